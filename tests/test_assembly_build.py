@@ -10,7 +10,8 @@ import pytest
 from mbs_gearbox import gears
 from mbs_gearbox.bearings import BearingGeometry
 from mbs_gearbox.bearings import axial_play
-from mbs_gearbox.mbs.assembly import FastMeshForce, build_gearbox
+from mbs_gearbox.mbs.assembly import build_gearbox
+from mbs_gearbox.mbs.mesh_law import FastMeshForce
 from mbs_gearbox.mbs.frame import rotation_to_z
 from mbs_gearbox.model import from_dict, load
 from mbs_gearbox.parts import derive

@@ -14,20 +14,10 @@ import pytest
 
 from mbs_gearbox.mbs import assembly
 from mbs_gearbox.mbs.force_bank import marker_point
+from mbs_gearbox.mbs.sensors import NullSink
 from mbs_gearbox.model import load
 from mbs_gearbox.parts import derive
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
-
-
-class _Null:
-    def add_group(self, *a, **k):
-        pass
-
-    def append(self, *a, **k):
-        pass
-
-    def flush(self):
-        pass
 
 
 def _run(model, rigid: bool, fuse: bool, duration: float):
@@ -36,7 +26,7 @@ def _run(model, rigid: bool, fuse: bool, duration: float):
     # eigen-coordinates), where the production tolerance stops Newton at other iterates (1e-6 apart)
     sim = Simulation(gb.mbs, IntegratorSettings(step=model.solver.step, spectral_radius=0.9, progress=False,
                                                 relative_tolerance=1e-8, absolute_tolerance=1e-7),
-                     gb.bank, _Null(), gb.load_probes)
+                     gb.bank, NullSink(), gb.load_probes)
     sim.run(duration)
     h = gb.housing
     out = ({n: gb.bearing_load(n) for n in gb.bearings},
@@ -50,9 +40,9 @@ def _run(model, rigid: bool, fuse: bool, duration: float):
 
 @pytest.mark.parametrize("rigid", [True, False], ids=["rigid_housing", "linear_housing"])
 def test_bank_follows_the_separate_elements(rigid):
-    """Rigid housing: the same coordinates, so the same Newton iterates. Flexible housing: the bank's
-    run has the housing in mounted eigen-coordinates with the mounts folded in (``ModalHandle``), the
-    separate run the interface-node superelement with mount connectors: a change of coordinates."""
+    """Rigid housing: the same coordinates. Flexible housing: the bank's run has the housing in mounted
+    eigen-coordinates with the mounts folded in (``ModalHandle``), the separate run the interface-node
+    superelement with mount connectors: a change of coordinates."""
     model = load("models/quickstart.toml")
     gb_sep, (loads_sep, mesh_sep, it_sep, mounts_sep, state_sep) = _run(model, rigid, False, 0.008)
     gb, (loads, mesh, it, mounts, state) = _run(model, rigid, True, 0.008)
@@ -68,10 +58,10 @@ def test_bank_follows_the_separate_elements(rigid):
         np.testing.assert_allclose(loads[name], L, rtol=0, atol=1e-8 * np.abs(L).max())
     for name, m in mesh_sep.items():
         np.testing.assert_allclose(mesh[name], m, rtol=1e-9)
-    if rigid:
-        assert it == it_sep
-    else:
-        assert abs(it - it_sep) < 0.05 * it_sep
+    # the bank brings its own Jacobian (central differences), the separate elements Exudyn's numerical
+    # one (forward differences): the iterates differ below the tolerance, the iteration counts a little
+    assert abs(it - it_sep) < 0.05 * it_sep
+    if not rigid:
         for name, F in mounts_sep.items():
             assert np.abs(F).max() > 10.0
             np.testing.assert_allclose(mounts[name], F, rtol=0, atol=1e-7 * np.abs(F).max())
@@ -79,6 +69,30 @@ def test_bank_follows_the_separate_elements(rigid):
         np.testing.assert_allclose(state, state_sep, rtol=0, atol=1e-6 * np.abs(state_sep).max())
     # the bank counts the solver's evaluations in the laws' counters (out-of-map notes)
     assert all(b.law.calls > 0 for b in gb.bearings.values())
+
+
+def test_bank_meshes_with_transmission_error_and_eccentricity_follow_the_separate_elements():
+    """The bank packs each mesh's TE series and eccentricities into flat arrays: the same run as with one
+    mesh item calling the law directly (two eccentric gears, three TE harmonics, a held speed ramp)."""
+    import tomllib
+    from pathlib import Path
+
+    from mbs_gearbox.model import from_dict
+
+    path = Path(__file__).resolve().parents[1] / "models" / "quickstart.toml"
+    data = tomllib.loads(path.read_text())
+    data["gear_pairs"][0]["transmission_error"] = {"sine": [2e-6, 0.5e-6, 0.2e-6], "cosine": [1e-6]}
+    data["excitations"] = {"eccentricity": [{"gear": "pinion", "amplitude": 6e-6, "phase_deg": 30.0},
+                                            {"gear": "wheel", "amplitude": 9e-6}]}
+    model = from_dict(data, path=str(path))
+    _, (loads_sep, mesh_sep, _, _, _) = _run(model, True, False, 0.006)
+    gb, (loads, mesh, _, _, _) = _run(model, True, True, 0.006)
+    law = gb.meshes["mesh"].law
+    assert law.series.shape == (3, 2) and law.ecc.shape == (2, 4)
+    for name, L in loads_sep.items():
+        np.testing.assert_allclose(loads[name], L, rtol=0, atol=1e-8 * np.abs(L).max())
+    for name, m in mesh_sep.items():
+        np.testing.assert_allclose(mesh[name], m, rtol=1e-9)
 
 
 def test_marker_points_of_rigid_markers_and_refusal_of_others():

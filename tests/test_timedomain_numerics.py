@@ -11,6 +11,7 @@ from mbs_gearbox.model import from_dict
 from mbs_gearbox.parts import derive
 from mbs_gearbox.mbs.assembly import build_gearbox
 from mbs_gearbox.mbs.nodes import kinetic_energy
+from mbs_gearbox.mbs.sensors import NullSink
 from mbs_gearbox.record import read_mcap
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
 from mbs_gearbox.simulate.operating_point import run_operating_point
@@ -57,12 +58,6 @@ def test_halving_the_step_changes_the_mesh_line_by_less_than_one_percent(tmp_pat
     assert abs(amp[1] - amp[0]) < 0.01 * amp[1], amp
 
 
-class _Null:
-    def add_group(self, *a, **k): pass
-    def append(self, *a): pass
-    def flush(self): pass
-
-
 def test_free_spinning_undamped_gearbox_conserves_energy():
     data = tomllib.loads(MODEL.read_text())
     k_b = 5e8
@@ -92,7 +87,7 @@ def test_free_spinning_undamped_gearbox_conserves_energy():
 
     T0, V0 = energy()
     sim = Simulation(mbs, IntegratorSettings(step=model.solver.step, spectral_radius=1.0, progress=False), gb.bank,
-                     _Null())
+                     NullSink())
     E = []
     for _ in range(20):
         sim.run(0.0005)

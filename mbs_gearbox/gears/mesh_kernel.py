@@ -58,3 +58,42 @@ def normal_force(grid: np.ndarray, rows: np.ndarray, loads: np.ndarray, m_eq: fl
     compression ``delta`` [m] and its rate ``delta_t`` [m/s]."""
     return (_flank(grid, rows, loads, m_eq, zeta, p, delta, delta_t)
             - _flank(grid, rows, loads, m_eq, zeta, -p, -delta - backlash, -delta_t))
+
+
+# entries of a mesh law's parameter vector (:class:`mbs_gearbox.mbs.mesh_law.MeshLaw`)
+M_EQ, ZETA, BACKLASH, POSITION, TE_RATE, RATIO, OMEGA0, ALPHA, HOLD = range(9)
+N_PAR = 9
+
+
+@njit(cache=True)
+def shaft_speed(par: np.ndarray, ratio: float, t: float) -> float:
+    """Speed [rad/s] of a shaft turning ``ratio`` times the input along the drive profile of ``par``."""
+    return ratio * (par[OMEGA0] + par[ALPHA] * max(t - par[HOLD], 0.0))
+
+
+@njit(cache=True)
+def mesh_force(grid: np.ndarray, rows: np.ndarray, loads: np.ndarray, par: np.ndarray, series: np.ndarray,
+               ecc: np.ndarray, t: float, delta: float, delta_t: float, theta1: float) -> float:
+    """Normal force [N] of a mesh at time ``t``, compression ``delta`` [m], its rate [m/s] and driving-gear
+    spin angle ``theta1`` [rad]: :func:`normal_force` at the mesh position ``frac(par[POSITION] theta1)``
+    with the kinematic transmission error subtracted from the compression.
+
+    The kinematic error is the Fourier series ``Σ C_j cos(2π j p) + S_j sin(2π j p)`` over the mesh
+    position (``series`` (n, 2) rows ``C_j, S_j``, j = 1..n; its rate uses the mesh frequency of the drive
+    profile) plus each eccentric gear's ``e sin(k theta1 + phase)`` (``ecc`` (m, 4) rows amplitude,
+    phase, angle ratio k to the driving gear, speed ratio to the input).
+    """
+    p = (par[POSITION] * theta1) % 1.0
+    n = series.shape[0]
+    if n > 0:
+        p_t = par[TE_RATE] * abs(shaft_speed(par, par[RATIO], t))
+        for j in range(n):
+            k = 2.0 * math.pi * (j + 1)
+            s, c = math.sin(k * p), math.cos(k * p)
+            delta -= series[j, 0] * c + series[j, 1] * s
+            delta_t -= k * (series[j, 1] * c - series[j, 0] * s) * p_t
+    for i in range(ecc.shape[0]):
+        a = ecc[i, 2] * theta1 + ecc[i, 1]
+        delta -= ecc[i, 0] * math.sin(a)
+        delta_t -= ecc[i, 0] * math.cos(a) * shaft_speed(par, ecc[i, 3], t)
+    return normal_force(grid, rows, loads, par[M_EQ], par[ZETA], par[BACKLASH], p, delta, delta_t)

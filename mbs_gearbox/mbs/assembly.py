@@ -26,17 +26,18 @@ import exudyn.itemInterface as ei
 import numpy as np
 
 from mbs_gearbox import gears
-from mbs_gearbox.gears.mesh_kernel import normal_force as mesh_normal_force
 from mbs_gearbox.bearings import BearingForceLaw, StiffnessMap, map_kernel
 from mbs_gearbox.mbs.bearing_element import (BearingElement, add_bearing, add_linear_bearing, add_state_bearing,
                                              inner_ring_law)
-from mbs_gearbox.mbs.drive import Drive, RoadLoad, SpeedProfile, add_load_torque, add_speed_drive, add_torque_ripple
+from mbs_gearbox.mbs.drive import (Drive, RoadLoad, SpeedProfile, add_load_torque, add_speed_drive, add_torque_ripple,
+                                   ramped_road_torque)
 from mbs_gearbox.mbs.excitations import add_harmonic_force, add_station_imbalance, harmonic_force
 from mbs_gearbox.mbs.flex_shaft import FlexShaft, add_flexible_shaft
 from mbs_gearbox.mbs.force_bank import ForceBank, marker_point
 from mbs_gearbox.mbs.frame import Frame, model_frame
 from mbs_gearbox.mbs.housing import FlexHousing, add_housing
 from mbs_gearbox.mbs.mesh_element import MeshElement, add_loa_mesh
+from mbs_gearbox.mbs.mesh_law import MeshLaw
 from mbs_gearbox.mbs.nodes import RigidBody, add_body_marker, add_rigid_body
 from mbs_gearbox.mbs.sensors import SensorBank
 from mbs_gearbox.model import GearboxModel
@@ -242,37 +243,8 @@ class MapLaw:
         return F.copy()
 
 
-def _kinematic_te(series, z1: int, eccentricities: list, speed1, position):
-    """``(te, te_t)`` along the line of action: Fourier series over the mesh cycle + gear eccentricities.
-
-    ``eccentricities``: (amplitude, phase, angle(t, theta1), speed(t)) per eccentric gear.
-    """
-    S = np.asarray(series.sine, float) if series is not None else np.zeros(0)
-    C = np.asarray(series.cosine, float) if series is not None else np.zeros(0)
-    n = max(len(S), len(C))
-    S = np.pad(S, (0, n - len(S)))
-    C = np.pad(C, (0, n - len(C)))
-    k = 2 * np.pi * np.arange(1, n + 1)
-
-    def te(t: float, theta1: float) -> tuple[float, float]:
-        v, v_t = 0.0, 0.0
-        if n:
-            p = position(theta1)
-            s, c = np.sin(k * p), np.cos(k * p)
-            p_t = z1 * abs(speed1(t)) / (2 * np.pi)
-            v = float(C @ c + S @ s)
-            v_t = float((k * (S * c - C * s)).sum() * p_t)
-        for e, phi, angle, speed in eccentricities:
-            a = angle(t, theta1) + phi
-            v += e * math.sin(a)
-            v_t += e * math.cos(a) * speed(t)
-        return v, v_t
-
-    return te if (n or eccentricities) else None
-
-
 def mesh_table_and_law(pp: PairPart, gear1: tuple, gear2: tuple, ecc: dict, profile: SpeedProfile, sign: int,
-                       m_eq: float) -> tuple[gears.MeshTable, object]:
+                       m_eq: float) -> tuple[gears.MeshTable, MeshLaw]:
     """The table and the normal-force law of one mesh: the STE table (or, for a transmission-error
     series in 'replace' mode, the constant mean-stiffness table), the kinematic transmission error of
     the series and of the gears' eccentricities, damping from ``m_eq``. ``gear1``/``gear2`` are
@@ -284,18 +256,17 @@ def mesh_table_and_law(pp: PairPart, gear1: tuple, gear2: tuple, ecc: dict, prof
         table = constant_stiffness_table(pp.mesh_stiffness(), (), pp.table.load, len(pp.table.position))
     else:
         table = pp.table
-    z1 = pp.z_driving
-    speed1 = (lambda r: (lambda t: r * profile.speed(t)))(s1.ratio)
-    position = (lambda sg, z: (lambda th: (z * sg * th / (2 * math.pi)) % 1.0))(sign, z1)
-    e_list = []
-    for g, shaft in ((g1, s1), (g2, s2)):
-        if g.name in ecc:
-            e = ecc[g.name]
-            k = shaft.ratio / s1.ratio
-            e_list.append((e.amplitude, math.radians(e.phase_deg), (lambda k_: lambda t, th: k_ * th)(k),
-                           (lambda r: lambda t: r * profile.speed(t))(shaft.ratio)))
-    te = _kinematic_te(series if series.active else None, z1, e_list, speed1, position)
-    return table, _mesh_law(table, position, te, m_eq, pair.damping_ratio, pair.backlash)
+    harmonics = None
+    if series.active:
+        S, C = np.asarray(series.sine, float), np.asarray(series.cosine, float)
+        n = max(len(S), len(C))
+        harmonics = np.column_stack((np.pad(C, (0, n - len(C))), np.pad(S, (0, n - len(S)))))
+    # eccentric gears: (amplitude, phase, angle per driving-gear angle, speed per input speed)
+    e_rows = [(ecc[g.name].amplitude, math.radians(ecc[g.name].phase_deg), shaft.ratio / s1.ratio, shaft.ratio)
+              for g, shaft in ((g1, s1), (g2, s2)) if g.name in ecc]
+    law = MeshLaw(table, m_eq, pair.damping_ratio, pair.backlash, z1=pp.z_driving, sign=sign, profile=profile,
+                  ratio1=s1.ratio, series=harmonics, eccentricities=np.array(e_rows, float).reshape(-1, 4))
+    return table, law
 
 
 def build_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housing: bool = False,
@@ -509,7 +480,7 @@ def build_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housing: bo
         ld = model.load
         road = RoadLoad(torque, ld.linear_coefficient, ld.quadratic_coefficient)
         if bank is not None:        # one Python call less per residual
-            bank.add_spin_torque(shafts[ld.shaft].body.node, _ramped(road, load_ramp))
+            bank.add_spin_torque(shafts[ld.shaft].body.node, road, load_ramp)
         elif load_ramp > 0:
             _add_ramped_load(mbs, shafts[ld.shaft].body, road, load_ramp)
         else:
@@ -564,64 +535,19 @@ def build_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housing: bo
     return gb
 
 
-class FastMeshForce:
-    """Scalar mesh normal force from an STE table (compiled: :func:`gears.mesh_kernel.normal_force`).
-
-    Same law as :func:`gears.line_of_action_force`: periodic linear interpolation of the STE rows over
-    the mesh position, inversion by linear interpolation over load (secant from zero below the first
-    load, last tangent above the last), damping ``c = 2 zeta sqrt(k m_eq)`` with the secant stiffness,
-    no tensile flank force, back flank = the table mirrored in position, gap ``backlash``. Checked
-    against the vectorised function in ``tests/test_assembly_build.py``.
-    """
-
-    def __init__(self, table: gears.MeshTable, m_eq: float, zeta: float, backlash: float):
-        if backlash < 0 or m_eq <= 0 or zeta < 0:
-            raise ValueError("need backlash >= 0, m_eq > 0 and zeta >= 0")
-        loads = np.asarray(table.load, float)
-        ste = np.asarray(table.ste, float)
-        if loads[0] > 0:
-            loads = np.concatenate(([0.0], loads))
-            ste = np.hstack((np.zeros((len(ste), 1)), ste))
-        self.loads = np.ascontiguousarray(loads)
-        self.rows = np.ascontiguousarray(np.vstack((ste, ste[:1])))
-        self.grid = np.concatenate((np.asarray(table.position, float), [float(table.position[0]) + 1.0]))
-        self.m_eq, self.zeta, self.backlash = float(m_eq), float(zeta), float(backlash)
-
-    def __call__(self, p: float, delta: float, delta_t: float) -> float:
-        return mesh_normal_force(self.grid, self.rows, self.loads, self.m_eq, self.zeta, self.backlash,
-                                              float(p), float(delta), float(delta_t))
-
-
-def _ramped(road: RoadLoad, ramp: float):
-    """``torque(t, ω)``: the road load times the smooth step ``3 x^2 - 2 x^3`` (x = t / ramp; ramp 0: 1)."""
-    def torque(t: float, w: float) -> float:
-        x = min(max(t / ramp, 0.0), 1.0) if ramp > 0 else 1.0
-        return x * x * (3.0 - 2.0 * x) * road.torque(w)
-    return torque
-
-
 def _add_ramped_load(mbs: exu.MainSystem, shaft: RigidBody, road: RoadLoad, ramp: float) -> int:
-    """The ramped road load (:func:`_ramped`) as a body-fixed ``LoadTorqueVector`` (without the bank)."""
+    """The ramped road load (:func:`drive.ramped_road_torque`) as a body-fixed ``LoadTorqueVector`` (without
+    the bank)."""
     node = shaft.node
-    torque = _ramped(road, ramp)
+
+    def torque(t: float, w: float) -> float:
+        return ramped_road_torque(road.T0, road.k1, road.k2, ramp, t, w)
 
     def uf(mbs_, t, vec):
         return [0.0, 0.0, torque(t, float(mbs_.GetNodeOutput(node, OVT.Coordinates_t)[5]))]
 
     return int(mbs.AddLoad(ei.LoadTorqueVector(markerNumber=shaft.marker, bodyFixed=True, loadVector=[0, 0, 0],
                                                loadVectorUserFunction=uf)))
-
-
-def _mesh_law(table, position, te, m_eq: float, zeta: float, backlash: float):
-    fast = FastMeshForce(table, m_eq, zeta, backlash)
-
-    def law(t: float, delta: float, delta_t: float, theta1: float) -> float:
-        p = position(theta1)
-        if te is not None:
-            v, v_t = te(t, theta1)
-            delta, delta_t = delta - v, delta_t - v_t
-        return fast(p, delta, delta_t)
-    return law
 
 
 def _seat_at(model: GearboxModel, shaft: str, station: float) -> str | None:

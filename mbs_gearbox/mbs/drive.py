@@ -20,6 +20,7 @@ from typing import Literal, Sequence
 import exudyn as exu
 import exudyn.itemInterface as ei
 import numpy as np
+from numba import njit
 
 from mbs_gearbox.mbs.nodes import RigidBody
 
@@ -119,7 +120,18 @@ class RoadLoad:
 
     def torque(self, omega: float) -> float:
         """Torque about +z acting on the shaft [N m] (negative for ω > 0)."""
-        return -np.sign(omega) * (self.T0 + self.k1 * abs(omega) + self.k2 * omega * omega)
+        return ramped_road_torque(self.T0, self.k1, self.k2, 0.0, 0.0, float(omega))
+
+
+@njit(cache=True)
+def ramped_road_torque(T0: float, k1: float, k2: float, ramp: float, t: float, omega: float) -> float:
+    """:meth:`RoadLoad.torque` times the smooth step ``3 x^2 - 2 x^3``, x = t / ramp (ramp 0: no ramp) [N m].
+
+    Compiled, so that the force bank's kernel and the Python load paths share it.
+    """
+    x = min(max(t / ramp, 0.0), 1.0) if ramp > 0 else 1.0
+    sign = 1.0 if omega > 0 else (-1.0 if omega < 0 else 0.0)
+    return -x * x * (3.0 - 2.0 * x) * sign * (T0 + k1 * abs(omega) + k2 * omega * omega)
 
 
 def _spin_speed(mbs: exu.MainSystem, node: int) -> float:

@@ -1,38 +1,41 @@
-"""The Python-law force elements of a gearbox as one Exudyn item with one user function.
+"""The Python-law force elements of a gearbox as one Exudyn item with compiled forces and Jacobian.
 
-Exudyn calls a Python user function about 9 µs a time (``ENGINE-NOTES.md``), against a few µs of
-compiled law: with one connector per bearing and one item per mesh, the calls themselves were the
+Exudyn calls a Python user function about 9 µs a time (``ENGINE-NOTES.md``) plus the conversion of its
+coordinate lists: with one connector per bearing and one item per mesh, the calls themselves were the
 larger part of the force elements' cost. The bank is one ``ObjectGenericODE2`` over every node the
-elements touch (no mass matrix); its ``forceUserFunction`` evaluates, once per residual, all
-stiffness-map bearings in one compiled kernel, the meshes, a modal housing's dense damping and the
-road-load torque.
+elements touch (no mass matrix). Its ``forceUserFunction`` makes one compiled call per residual
+(:func:`bank_forces`) for all stiffness-map bearings, all meshes (:func:`mesh_kernel.mesh_force`: STE
+table, transmission-error series, eccentricities), a modal housing's dense damping and the road-load
+torque. Its ``jacobianUserFunction`` (:func:`bank_jacobian`) differentiates each element over its own
+few inputs, where Exudyn's numerical Jacobian called the user function twice per bank coordinate
+(20-60 ms per update on a flexible housing, ~0.5 ms now).
 
 Bearings reproduce ``ObjectConnectorRigidBodySpringDamper`` (non-intrinsic, as in
 :mod:`mbs_gearbox.mbs.bearing_element`) from the node coordinates: each marker is a point ``r`` (body
 axes) on a ``NodeRigidBodyRxyz`` node (``MarkerBodyRigid`` on an ``ObjectRigidBody``,
-``MarkerNodeRigid``) or fixed on the ground; the housing marker's axes are the bearing frame J0; the
-state handed to :func:`mbs_gearbox.bearings.map_kernel.housing_load` is J0's displacement, Rxyz
-angles of ``A0ᵀ A1``, velocity and angular velocity; the load ``L`` (on the housing, J0) acts as
-``+A0 L`` at the housing marker and ``−A0 L`` at the shaft marker, turned into generalized forces by
-the Rxyz angular-velocity matrix ``G`` (``ω = G φ̇``). Meshes are the line-of-action element of
-:func:`mbs_gearbox.mbs.mesh_element.add_loa_mesh`, unchanged.
-``tests/test_force_bank.py`` checks the bank against the separate elements.
+``MarkerNodeRigid``), a modal interface ``phi x`` or fixed on the ground; the housing marker's axes are
+the bearing frame J0; the state handed to :func:`mbs_gearbox.bearings.map_kernel.housing_load` is J0's
+displacement, Rxyz angles of ``A0ᵀ A1``, velocity and angular velocity; the load ``L`` (on the
+housing, J0) acts as ``+A0 L`` at the housing marker and ``−A0 L`` at the shaft marker, turned into
+generalized forces by the Rxyz angular-velocity matrix ``G`` (``ω = G φ̇``). Meshes are the
+line-of-action element of :func:`mbs_gearbox.mbs.mesh_element.add_loa_mesh` with the same law.
+``tests/test_force_bank.py`` checks the bank against the separate elements,
+``tests/test_force_bank_jacobian.py`` its Jacobian against finite differences and Exudyn's.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable
 
 import exudyn as exu
 import exudyn.itemInterface as ei
 import numpy as np
 from numba import njit
-from numba.typed import List as TypedList
 
 from mbs_gearbox.bearings import map_kernel
-
-NormalForceLaw = Callable[[float, float, float, float], float]
+from mbs_gearbox.gears import mesh_kernel
+from mbs_gearbox.mbs.drive import RoadLoad, ramped_road_torque
+from mbs_gearbox.mbs.mesh_law import MeshLaw
 
 
 @dataclass(frozen=True)
@@ -92,31 +95,12 @@ def _rxyz(phi: np.ndarray, A: np.ndarray, G: np.ndarray) -> None:
 
 
 @njit(cache=True)
-def _side(slot: int, ref: np.ndarray, off: np.ndarray, phi: np.ndarray, nphi: int, q: np.ndarray, v: np.ndarray,
-          A: np.ndarray, G: np.ndarray, p: np.ndarray, r: np.ndarray, vel: np.ndarray, w: np.ndarray) -> None:
-    """Rotation, G, position, arm ``A off``, velocity and angular velocity of one marker (global).
-
-    ``slot`` < 0: ground; ``nphi`` > 0: modal interface ``phi[:, :nphi] x`` with x at ``slot``; else an
-    Rxyz node at ``slot``.
-    """
-    if slot < 0:
-        for i in range(3):
-            for j in range(3):
-                A[i, j] = 1.0 if i == j else 0.0
-                G[i, j] = 0.0
-            p[i], r[i], vel[i], w[i] = ref[i], 0.0, 0.0, 0.0
-        return
-    u = np.zeros(6)
-    u_t = np.zeros(6)
-    if nphi > 0:
-        for i in range(6):
-            for k in range(nphi):
-                u[i] += phi[i, k] * q[slot + k]
-                u_t[i] += phi[i, k] * v[slot + k]
-    else:
-        for i in range(6):
-            u[i], u_t[i] = q[slot + i], v[slot + i]
-    ang = np.empty(3)
+def _kinematics(ref: np.ndarray, off: np.ndarray, u: np.ndarray, u_t: np.ndarray, A: np.ndarray, G: np.ndarray,
+                x: np.ndarray) -> None:
+    """Rotation ``A``, angular-velocity matrix ``G`` and ``x`` (5, 3) = (position, arm ``A off``, velocity,
+    angular velocity, Rxyz angles), global, of a marker at offset ``off`` on a node with reference ``ref``
+    (6) moved by ``u`` (6: displacement, Rxyz angles) at rates ``u_t``."""
+    p, r, vel, w, ang = x[0], x[1], x[2], x[3], x[4]
     for i in range(3):
         ang[i] = ref[3 + i] + u[3 + i]
     _rxyz(ang, A, G)
@@ -131,18 +115,82 @@ def _side(slot: int, ref: np.ndarray, off: np.ndarray, phi: np.ndarray, nphi: in
 
 
 @njit(cache=True)
-def _apply(slot: int, phi: np.ndarray, nphi: int, sign: float, G: np.ndarray, r: np.ndarray, F: np.ndarray,
-           M: np.ndarray, f: np.ndarray) -> None:
-    """Add the generalized force of ``sign (F at arm r, M)`` at the side of :func:`_side` to ``f``."""
-    if slot < 0:
-        return
+def _generalized(sign: float, G: np.ndarray, r: np.ndarray, F: np.ndarray, M: np.ndarray, g: np.ndarray) -> None:
+    """Generalized force (6, on displacement and Rxyz angles) of ``sign (F at arm r, M)`` on a node."""
     t0 = sign * (r[1] * F[2] - r[2] * F[1] + M[0])
     t1 = sign * (r[2] * F[0] - r[0] * F[2] + M[1])
     t2 = sign * (r[0] * F[1] - r[1] * F[0] + M[2])
-    g = np.empty(6)
     for i in range(3):
         g[i] = sign * F[i]
         g[3 + i] = G[0, i] * t0 + G[1, i] * t1 + G[2, i] * t2
+
+
+@njit(cache=True)
+def _relative(A: np.ndarray, a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    """``out = Aᵀ (a − b)``."""
+    for i in range(3):
+        out[i] = A[0, i] * (a[0] - b[0]) + A[1, i] * (a[1] - b[1]) + A[2, i] * (a[2] - b[2])
+
+
+@njit(cache=True)
+def _bearing(coef: np.ndarray, box: np.ndarray, par: np.ndarray, geo: np.ndarray, u: np.ndarray, g: np.ndarray,
+             load: np.ndarray) -> bool:
+    """One map bearing from the motion of its two sides; returns the out-of-map flag.
+
+    ``u`` (24): housing-side node motion (6), shaft side (6), their rates (6, 6); ``geo`` (2, 9): node
+    reference (6) and marker offset (3) per side; ``par`` (7): mirror (6), damping factor beta. Writes
+    the generalized forces on the two nodes' coordinates into ``g`` (12) and the load on the housing
+    (global axes) into ``load`` (6).
+    """
+    # a few blocks instead of one array per quantity: each allocation costs ~20 ns, the whole bearing ~3 µs
+    m33 = np.empty((5, 3, 3))
+    x0, x1 = np.empty((5, 3)), np.empty((5, 3))
+    buf = np.empty(18)
+    A0, G0, A1, G1, R = m33[0], m33[1], m33[2], m33[3], m33[4]
+    _kinematics(geo[0, :6], geo[0, 6:], u[0:6], u[12:18], A0, G0, x0)
+    _kinematics(geo[1, :6], geo[1, 6:], u[6:12], u[18:24], A1, G1, x1)
+    state, out = buf[:12], buf[12:]
+    # J0 components of the relative position, velocity and angular velocity
+    _relative(A0, x1[0], x0[0], state[0:3])
+    _relative(A0, x1[2], x0[2], state[6:9])
+    _relative(A0, x1[3], x0[3], state[9:12])
+    for i in range(3):
+        for j in range(3):
+            R[i, j] = A0[0, i] * A1[0, j] + A0[1, i] * A1[1, j] + A0[2, i] * A1[2, j]
+    # Exudyn's RotationMatrix2RotXYZ
+    state[3] = math.atan2(-R[1, 2], R[2, 2])
+    state[4] = math.atan2(R[0, 2], math.sqrt(abs(1.0 - R[0, 2] * R[0, 2])))
+    state[5] = math.atan2(-R[0, 1], R[0, 0])
+    outside = map_kernel.housing_load(coef, box, par[:6], par[6], state, out)
+    F, M = load[:3], load[3:]
+    for i in range(3):
+        F[i] = A0[i, 0] * out[0] + A0[i, 1] * out[1] + A0[i, 2] * out[2]
+        M[i] = A0[i, 0] * out[3] + A0[i, 1] * out[4] + A0[i, 2] * out[5]
+    _generalized(1.0, G0, x0[1], F, M, g[0:6])
+    _generalized(-1.0, G1, x1[1], F, M, g[6:12])
+    return outside
+
+
+@njit(cache=True)
+def _gather(slot: int, nphi: int, phi: np.ndarray, q: np.ndarray, v: np.ndarray, u: np.ndarray, side: int) -> None:
+    """Motion of one bearing side into ``u`` (see :func:`_bearing`): a node's coordinates at ``slot``,
+    a modal interface ``phi[:, :nphi] x`` (x at ``slot``), or none (ground, ``slot`` < 0)."""
+    for i in range(6):
+        a, b = 0.0, 0.0
+        if slot >= 0 and nphi > 0:
+            for k in range(nphi):
+                a += phi[i, k] * q[slot + k]
+                b += phi[i, k] * v[slot + k]
+        elif slot >= 0:
+            a, b = q[slot + i], v[slot + i]
+        u[6 * side + i], u[12 + 6 * side + i] = a, b
+
+
+@njit(cache=True)
+def _scatter(slot: int, nphi: int, phi: np.ndarray, g: np.ndarray, f: np.ndarray) -> None:
+    """Add a side's generalized force ``g`` (6) to ``f`` (the transpose of :func:`_gather`)."""
+    if slot < 0:
+        return
     if nphi > 0:
         for k in range(nphi):
             f[slot + k] += (phi[0, k] * g[0] + phi[1, k] * g[1] + phi[2, k] * g[2] + phi[3, k] * g[3]
@@ -153,49 +201,188 @@ def _apply(slot: int, phi: np.ndarray, nphi: int, sign: float, G: np.ndarray, r:
 
 
 @njit(cache=True)
-def bearing_loads(q: np.ndarray, v: np.ndarray, slots: np.ndarray, refs: np.ndarray, offs: np.ndarray,
-                  phis: np.ndarray, nphis: np.ndarray, coefs, boxes: np.ndarray, mirrors: np.ndarray,
-                  betas: np.ndarray, f: np.ndarray, loads: np.ndarray, counts: np.ndarray) -> None:
-    """Add the generalized forces of all map bearings to ``f``; their loads on the housing, global
-    axes, into ``loads`` (nb, 6).
+def _coef(coef: np.ndarray, b_int: np.ndarray, b: int) -> np.ndarray:
+    """Bearing ``b``'s spline coefficients (n0, n1, n2, n3, 5) in the flat array of all maps."""
+    o = b_int[b, 3]
+    n0, n1, n2, n3 = b_int[b, 4], b_int[b, 5], b_int[b, 6], b_int[b, 7]
+    return coef[o:o + n0 * n1 * n2 * n3 * 5].reshape((n0, n1, n2, n3, 5))
 
-    slots (nb, 2): first coordinate of the housing / shaft node in q (−1: ground); refs (nb, 2, 6):
-    node reference coordinates (ground: the point); offs (nb, 2, 3): marker offsets in body axes;
-    phis (nb, 6, n), nphis (nb,): the housing side's modal interface map (nphis 0: a node);
-    counts (nb, 2): evaluations and out-of-map evaluations, incremented.
-    """
-    A0, G0, A1, G1 = np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3))
-    p0, r0, v0, w0 = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
-    p1, r1, v1, w1 = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
-    state, out, F, M, R = np.empty(12), np.empty(6), np.empty(3), np.empty(3), np.empty((3, 3))
-    for b in range(slots.shape[0]):
-        _side(slots[b, 0], refs[b, 0], offs[b, 0], phis[b], nphis[b], q, v, A0, G0, p0, r0, v0, w0)
-        _side(slots[b, 1], refs[b, 1], offs[b, 1], phis[b], 0, q, v, A1, G1, p1, r1, v1, w1)
-        for i in range(3):   # J0 components: A0ᵀ (.)
-            state[i] = A0[0, i] * (p1[0] - p0[0]) + A0[1, i] * (p1[1] - p0[1]) + A0[2, i] * (p1[2] - p0[2])
-            state[6 + i] = A0[0, i] * (v1[0] - v0[0]) + A0[1, i] * (v1[1] - v0[1]) + A0[2, i] * (v1[2] - v0[2])
-            state[9 + i] = A0[0, i] * (w1[0] - w0[0]) + A0[1, i] * (w1[1] - w0[1]) + A0[2, i] * (w1[2] - w0[2])
-        for i in range(3):
-            for j in range(3):
-                R[i, j] = A0[0, i] * A1[0, j] + A0[1, i] * A1[1, j] + A0[2, i] * A1[2, j]
-        # Exudyn's RotationMatrix2RotXYZ
-        state[3] = math.atan2(-R[1, 2], R[2, 2])
-        state[4] = math.atan2(R[0, 2], math.sqrt(abs(1.0 - R[0, 2] * R[0, 2])))
-        state[5] = math.atan2(-R[0, 1], R[0, 0])
-        outside = map_kernel.housing_load(coefs[b], boxes[b], mirrors[b], betas[b], state, out)
+
+@njit(cache=True)
+def _mesh_force(m: int, m_int: np.ndarray, m_real: np.ndarray, m_flat: np.ndarray, t: float, delta: float,
+                delta_t: float, theta1: float) -> float:
+    """Normal force of mesh ``m`` (:func:`mesh_kernel.mesh_force` on its arrays in the flat store)."""
+    go, ng, ro, nl, lo = m_int[m, 12], m_int[m, 13], m_int[m, 14], m_int[m, 15], m_int[m, 16]
+    so, ns, eo, ne = m_int[m, 17], m_int[m, 18], m_int[m, 19], m_int[m, 20]
+    return mesh_kernel.mesh_force(m_flat[go:go + ng], m_flat[ro:ro + ng * nl].reshape((ng, nl)), m_flat[lo:lo + nl],
+                                  m_real[m, 12:], m_flat[so:so + 2 * ns].reshape((ns, 2)),
+                                  m_flat[eo:eo + 4 * ne].reshape((ne, 4)), t, delta, delta_t, theta1)
+
+
+@njit(cache=True)
+def _mesh_state(m: int, m_int: np.ndarray, m_real: np.ndarray, q: np.ndarray, v: np.ndarray):
+    """Compression ``-D·q``, its rate and the driving gear's spin angle of mesh ``m``."""
+    d, d_t = 0.0, 0.0
+    for i in range(12):
+        d -= m_real[m, i] * q[m_int[m, i]]
+        d_t -= m_real[m, i] * v[m_int[m, i]]
+    return d, d_t, q[m_int[m, 5]]
+
+
+@njit(cache=True)
+def bank_forces(t: float, q: np.ndarray, v: np.ndarray, b_int: np.ndarray, b_geo: np.ndarray, b_phi: np.ndarray,
+                b_box: np.ndarray, b_par: np.ndarray, coef: np.ndarray, m_int: np.ndarray, m_real: np.ndarray,
+                m_flat: np.ndarray, d_int: np.ndarray, d_flat: np.ndarray, s_int: np.ndarray, s_real: np.ndarray,
+                f: np.ndarray, loads: np.ndarray, counts: np.ndarray) -> None:
+    """Add the generalized forces of every bank element at ``(t, q, v)`` to ``f``; bearing loads on the
+    housing (global axes) into ``loads`` (nb, 6); counts (nb, 2): evaluations and out-of-map
+    evaluations, incremented. The layout arrays are those of :meth:`ForceBank.build`."""
+    u, g = np.empty(24), np.empty(12)
+    for b in range(b_int.shape[0]):
+        _gather(b_int[b, 0], b_int[b, 2], b_phi[b], q, v, u, 0)
+        _gather(b_int[b, 1], 0, b_phi[b], q, v, u, 1)
+        outside = _bearing(_coef(coef, b_int, b), b_box[b], b_par[b], b_geo[b], u, g, loads[b])
         counts[b, 0] += 1
         counts[b, 1] += outside
-        for i in range(3):
-            F[i] = A0[i, 0] * out[0] + A0[i, 1] * out[1] + A0[i, 2] * out[2]
-            M[i] = A0[i, 0] * out[3] + A0[i, 1] * out[4] + A0[i, 2] * out[5]
-        for i in range(3):
-            loads[b, i], loads[b, 3 + i] = F[i], M[i]
-        _apply(slots[b, 0], phis[b], nphis[b], 1.0, G0, r0, F, M, f)
-        _apply(slots[b, 1], phis[b], 0, -1.0, G1, r1, F, M, f)
+        _scatter(b_int[b, 0], b_int[b, 2], b_phi[b], g[0:6], f)
+        _scatter(b_int[b, 1], 0, b_phi[b], g[6:12], f)
+    for m in range(m_int.shape[0]):
+        d, d_t, th = _mesh_state(m, m_int, m_real, q, v)
+        F = _mesh_force(m, m_int, m_real, m_flat, t, d, d_t, th)
+        for i in range(12):
+            f[m_int[m, i]] += F * m_real[m, i]
+    for k in range(d_int.shape[0]):
+        i0, n, o = d_int[k, 0], d_int[k, 1], d_int[k, 2]
+        f[i0:i0 + n] -= d_flat[o:o + n * n].reshape((n, n)) @ v[i0:i0 + n]
+    for k in range(s_int.shape[0]):
+        i = s_int[k]
+        tq = ramped_road_torque(s_real[k, 1], s_real[k, 2], s_real[k, 3], s_real[k, 4], t, v[i + 5])
+        f[i + 3] += tq * math.sin(s_real[k, 0] + q[i + 4])
+        f[i + 5] += tq
+
+
+@njit(cache=True)
+def _step(x: float, scale: float) -> float:
+    """Central-difference step for a coordinate of magnitude ``x`` on the scale ``scale``."""
+    return scale * (1.0 + abs(x))
+
+
+@njit(cache=True)
+def bank_jacobian(t: float, q: np.ndarray, v: np.ndarray, fq: float, fv: float, b_int: np.ndarray,
+                  b_geo: np.ndarray, b_phi: np.ndarray, b_box: np.ndarray, b_par: np.ndarray, coef: np.ndarray,
+                  m_int: np.ndarray, m_real: np.ndarray, m_flat: np.ndarray, d_int: np.ndarray, d_flat: np.ndarray,
+                  s_int: np.ndarray, s_real: np.ndarray, J: np.ndarray) -> None:
+    """``J`` (n, n) += ``-(fq ∂f/∂q + fv ∂f/∂v)`` of :func:`bank_forces` (Exudyn's left-hand-side
+    Jacobian with the integrator's factors).
+
+    Each bearing is differentiated over the motions of its non-ground sides (central differences in
+    the positions, forward differences in the rates, to which its load is linear) and chained with its
+    sides' maps (a node: identity; a modal interface: ``phi``); each mesh by central differences over
+    its compression, rate and spin angle; the dampers enter exactly. Steps: 1e-9 m, 1e-8 rad and 1e-6
+    per unit rate, scaled by ``1 + |x|``: the maps are cubic splines, so the truncation error stays
+    below the round-off.
+    """
+    u, up, g0, gp, gm, load = np.empty(24), np.empty(24), np.empty(12), np.empty(12), np.empty(12), np.empty(6)
+    K = np.zeros((12, 24))
+    W = np.empty((12, 12))
+    for b in range(b_int.shape[0]):
+        c = _coef(coef, b_int, b)
+        _gather(b_int[b, 0], b_int[b, 2], b_phi[b], q, v, u, 0)
+        _gather(b_int[b, 1], 0, b_phi[b], q, v, u, 1)
+        _bearing(c, b_box[b], b_par[b], b_geo[b], u, g0, load)
+        for j in range(24):
+            side = (j % 12) // 6
+            if b_int[b, side] < 0:      # the ground has no coordinates
+                continue
+            up[:] = u
+            if j < 12:                  # positions: central differences
+                h = _step(u[j], 1e-9 if j % 6 < 3 else 1e-8)
+                up[j] = u[j] + h
+                _bearing(c, b_box[b], b_par[b], b_geo[b], up, gp, load)
+                up[j] = u[j] - h
+                _bearing(c, b_box[b], b_par[b], b_geo[b], up, gm, load)
+                for i in range(12):
+                    K[i, j] = (gp[i] - gm[i]) / (2.0 * h)
+            else:                       # rates: the damping load is linear in them
+                h = _step(u[j], 1e-6)
+                up[j] = u[j] + h
+                _bearing(c, b_box[b], b_par[b], b_geo[b], up, gp, load)
+                for i in range(12):
+                    K[i, j] = (gp[i] - g0[i]) / h
+        for i in range(12):
+            for j in range(12):
+                W[i, j] = -(fq * K[i, j] + fv * K[i, 12 + j])
+        for a in range(2):
+            sa, na = b_int[b, a], (b_int[b, 2] if a == 0 else 0)
+            if sa < 0:
+                continue
+            for cc in range(2):
+                sc, nc = b_int[b, cc], (b_int[b, 2] if cc == 0 else 0)
+                if sc < 0:
+                    continue
+                _add_block(J, W[6 * a:6 * a + 6, 6 * cc:6 * cc + 6], sa, na, sc, nc, b_phi[b])
+    for m in range(m_int.shape[0]):
+        d, d_t, th = _mesh_state(m, m_int, m_real, q, v)
+        hd, hv, ht = _step(d, 1e-9), _step(d_t, 1e-6), _step(th, 1e-8)
+        F_d = (_mesh_force(m, m_int, m_real, m_flat, t, d + hd, d_t, th)
+               - _mesh_force(m, m_int, m_real, m_flat, t, d - hd, d_t, th)) / (2.0 * hd)
+        F_v = (_mesh_force(m, m_int, m_real, m_flat, t, d, d_t + hv, th)
+               - _mesh_force(m, m_int, m_real, m_flat, t, d, d_t - hv, th)) / (2.0 * hv)
+        F_t = (_mesh_force(m, m_int, m_real, m_flat, t, d, d_t, th + ht)
+               - _mesh_force(m, m_int, m_real, m_flat, t, d, d_t, th - ht)) / (2.0 * ht)
+        i5 = m_int[m, 5]
+        for i in range(12):
+            Di = m_real[m, i]
+            for j in range(12):   # f_i = F D_i with dδ/dq_j = dδ_t/dv_j = -D_j
+                J[m_int[m, i], m_int[m, j]] += Di * (fq * F_d + fv * F_v) * m_real[m, j]
+            J[m_int[m, i], i5] -= fq * Di * F_t
+    for k in range(d_int.shape[0]):
+        i0, n, o = d_int[k, 0], d_int[k, 1], d_int[k, 2]
+        for i in range(n):
+            for j in range(n):
+                J[i0 + i, i0 + j] += fv * d_flat[o + i * n + j]
+    for k in range(s_int.shape[0]):
+        i = s_int[k]
+        T0, k1, k2, ramp = s_real[k, 1], s_real[k, 2], s_real[k, 3], s_real[k, 4]
+        w = v[i + 5]
+        h = _step(w, 1e-6)
+        tq = ramped_road_torque(T0, k1, k2, ramp, t, w)
+        dtq = (ramped_road_torque(T0, k1, k2, ramp, t, w + h) - ramped_road_torque(T0, k1, k2, ramp, t, w - h)) / (2 * h)
+        a = s_real[k, 0] + q[i + 4]
+        J[i + 3, i + 4] -= fq * tq * math.cos(a)
+        J[i + 3, i + 5] -= fv * dtq * math.sin(a)
+        J[i + 5, i + 5] -= fv * dtq
+
+
+@njit(cache=True)
+def _add_block(J: np.ndarray, W: np.ndarray, sa: int, na: int, sc: int, nc: int, phi: np.ndarray) -> None:
+    """``J[rows a, cols c] += P_aᵀ W P_c`` with P the side map of :func:`_gather` (``n`` 0: identity)."""
+    ra = na if na > 0 else 6
+    rc = nc if nc > 0 else 6
+    WP = np.zeros((6, rc))
+    for i in range(6):
+        for k in range(rc):
+            if nc > 0:
+                s = 0.0
+                for l in range(6):
+                    s += W[i, l] * phi[l, k]
+                WP[i, k] = s
+            else:
+                WP[i, k] = W[i, k]
+    for r in range(ra):
+        for k in range(rc):
+            if na > 0:
+                s = 0.0
+                for l in range(6):
+                    s += phi[l, r] * WP[l, k]
+            else:
+                s = WP[r, k]
+            J[sa + r, sc + k] += s
 
 
 class ForceBank:
-    """Map bearings, line-of-action meshes, dampers and spin torques collected for one ``ObjectGenericODE2``.
+    """Map bearings, line-of-action meshes, dampers and road-load torques collected for one
+    ``ObjectGenericODE2`` with compiled forces (:func:`bank_forces`) and Jacobian (:func:`bank_jacobian`).
 
     Add elements with the ``add_*`` methods, then :meth:`build` once all nodes exist.
     ``law`` objects of bearings need the compiled map (``law.law.stiffness_map._coef`` / ``._box``,
@@ -205,117 +392,149 @@ class ForceBank:
 
     def __init__(self) -> None:
         self.bearings: list[tuple[str, MarkerPoint, MarkerPoint, object]] = []
-        self.meshes: list[tuple[str, int, int, np.ndarray, NormalForceLaw]] = []
+        self.meshes: list[tuple[str, int, int, np.ndarray, MeshLaw]] = []
         self.dampers: list[tuple[int, np.ndarray]] = []
-        self.torques: list[tuple[int, Callable[[float, float], float]]] = []
+        self.torques: list[tuple[int, RoadLoad, float]] = []
         self.object_number: int | None = None
 
     def add_bearing(self, name: str, housing: MarkerPoint, shaft: MarkerPoint, law) -> int:
         """Queue a bearing; returns its index (for :meth:`bearing_load`)."""
+        if shaft.phi is not None:
+            raise ValueError(f"bearing {name!r}: a modal interface must be the housing side")
         self.bearings.append((name, housing, shaft, law))
         return len(self.bearings) - 1
 
-    def add_mesh(self, name: str, node1: int, node2: int, d1: np.ndarray, d2: np.ndarray,
-                 normal_force: NormalForceLaw) -> None:
+    def add_mesh(self, name: str, node1: int, node2: int, d1: np.ndarray, d2: np.ndarray, law: MeshLaw) -> None:
         """Queue a mesh of :func:`~mbs_gearbox.mbs.mesh_element.add_loa_mesh` (same ``d1, d2``, law)."""
         D = np.concatenate((-np.asarray(d1, float), np.asarray(d2, float)))
-        self.meshes.append((name, node1, node2, D, normal_force))
+        self.meshes.append((name, node1, node2, D, law))
 
     def add_damping(self, node: int, damping: np.ndarray) -> None:
         """Queue the force ``-D ẋ`` on all coordinates ``x`` of ``node`` (a modal housing's dense damping)."""
         self.dampers.append((int(node), np.ascontiguousarray(damping, dtype=float)))
 
-    def add_spin_torque(self, node: int, torque: Callable[[float, float], float]) -> None:
-        """Queue a torque ``torque(t, φ̇z)`` [N m] about the body z axis of Rxyz node ``node`` (as a
-        body-fixed ``LoadTorqueVector``: generalized force ``T (sin φy, 0, 1)`` on the angles)."""
-        self.torques.append((int(node), torque))
+    def add_spin_torque(self, node: int, road: RoadLoad, ramp: float) -> None:
+        """Queue the road load ``road`` ramped in over ``ramp`` [s] (:func:`drive.ramped_road_torque` of the
+        spin speed φ̇z) about the body z axis of Rxyz node ``node``, as a body-fixed ``LoadTorqueVector``:
+        generalized force ``T (sin φy, 0, 1)`` on the angles."""
+        self.torques.append((int(node), road, float(ramp)))
 
     def build(self, mbs: exu.MainSystem) -> int:
-        """Add the ``ObjectGenericODE2``; returns its object number."""
+        """Pack the elements into the kernels' arrays and add the ``ObjectGenericODE2``; returns its number."""
         size: dict[int, int] = {}
         for _, h, s, _ in self.bearings:
             size.update({p.node: p.size for p in (h, s) if p.node is not None})
         for _, n1, n2, _, _ in self.meshes:
             size.update({n1: 6, n2: 6})
         size.update({n: len(D) for n, D in self.dampers})
-        size.update({n: 6 for n, _ in self.torques})
+        size.update({n: 6 for n, _, _ in self.torques})
         nodes = list(size)
         slot = dict(zip(nodes, np.cumsum([0] + [size[n] for n in nodes[:-1]]).tolist()))
-        nb = len(self.bearings)
-        n_phi = max([h.size for _, h, _, _ in self.bearings if h.phi is not None], default=1)
-        self._phis = np.zeros((max(nb, 1), 6, n_phi))
-        self._nphis = np.zeros(max(nb, 1), np.int64)
-        self._slots = np.full((nb, 2), -1, np.int64)
-        self._refs = np.zeros((nb, 2, 6))
-        self._offs = np.zeros((nb, 2, 3))
-        self._coefs = TypedList()
-        self._boxes = np.zeros((max(nb, 1), 4, 4))
-        self._mirrors = np.ones((max(nb, 1), 6))
-        self._betas = np.zeros(max(nb, 1))
-        self._counts = np.zeros((max(nb, 1), 2), np.int64)
-        for b, (_, h, s, law) in enumerate(self.bearings):
-            if s.phi is not None:
-                raise ValueError(f"bearing {self.bearings[b][0]!r}: a modal interface must be the housing side")
-            if h.phi is not None:
-                self._phis[b, :, :h.size] = h.phi
-                self._nphis[b] = h.size
-            for k, p in enumerate((h, s)):
-                self._slots[b, k] = -1 if p.node is None else slot[p.node]
-                self._refs[b, k, :len(p.reference)] = p.reference
-                self._offs[b, k] = p.offset
-            m = law.law.stiffness_map
-            self._coefs.append(m._coef)
-            self._boxes[b] = m._box
-            self._mirrors[b] = law._mirror
-            self._betas[b] = law.law.beta
-            self._counts[b] = law.counts
-            law.counts = self._counts[b]          # the law's counters now count the bank's evaluations
-        self._layout = (self._slots, self._refs, self._offs, self._phis, self._nphis, self._coefs, self._boxes,
-                        self._mirrors, self._betas)
-        self._scratch = np.zeros((max(nb, 1), 6))   # the kernel's loads output, unused in the residual
-        self._mesh_idx = [np.r_[slot[n1]:slot[n1] + 6, slot[n2]:slot[n2] + 6] for _, n1, n2, _, _ in self.meshes]
         self._n = int(sum(size.values()))
-        self._damp = [(slot[n], slot[n] + len(D), D) for n, D in self.dampers]
-        self._torq = [(slot[n], float(mbs.GetNode(n)["referenceCoordinates"][4]), T) for n, T in self.torques]
+        self._layout = self._bearing_arrays(slot) + self._mesh_arrays(slot) + self._damper_arrays(slot) + (
+            np.array([slot[n] for n, _, _ in self.torques], np.int64),
+            np.array([[float(mbs.GetNode(n)["referenceCoordinates"][4]), r.T0, r.k1, r.k2, ramp]
+                      for n, r, ramp in self.torques], float).reshape(-1, 5))
+        self._loads = np.zeros((len(self.bearings), 6))
         self._ltg = None      # global coordinate indices, after Assemble(): see :meth:`assembled`
         self.object_number = int(mbs.AddObject(ei.ObjectGenericODE2(
-            name="force_bank", nodeNumbers=nodes,
-            forceUserFunction=self._uf, visualization=ei.VObjectGenericODE2(show=False))))
+            name="force_bank", nodeNumbers=nodes, forceUserFunction=self._uf, jacobianUserFunction=self._jac,
+            visualization=ei.VObjectGenericODE2(show=False))))
         return self.object_number
+
+    def _bearing_arrays(self, slot: dict[int, int]) -> tuple:
+        nb = len(self.bearings)
+        n_phi = max([h.size for _, h, _, _ in self.bearings if h.phi is not None], default=1)
+        b_int = np.zeros((nb, 8), np.int64)
+        b_geo = np.zeros((nb, 2, 9))
+        b_phi = np.zeros((nb, 6, n_phi))
+        b_box = np.zeros((nb, 4, 4))
+        b_par = np.zeros((nb, 7))
+        coefs = []
+        self._counts = np.zeros((nb, 2), np.int64)
+        offset = 0
+        for b, (_, h, s, law) in enumerate(self.bearings):
+            for k, p in enumerate((h, s)):
+                b_int[b, k] = -1 if p.node is None else slot[p.node]
+                b_geo[b, k, :len(p.reference)] = p.reference
+                b_geo[b, k, 6:] = p.offset
+            if h.phi is not None:
+                b_phi[b, :, :h.size] = h.phi
+                b_int[b, 2] = h.size
+            m = law.law.stiffness_map
+            c = np.ascontiguousarray(m._coef, dtype=float)
+            b_int[b, 3] = offset
+            b_int[b, 4:8] = c.shape[:4]
+            offset += c.size
+            coefs.append(c.ravel())
+            b_box[b] = m._box
+            b_par[b, :6] = law._mirror
+            b_par[b, 6] = law.law.beta
+            self._counts[b] = law.counts
+            law.counts = self._counts[b]          # the law's counters now count the bank's evaluations
+        coef = np.concatenate(coefs) if coefs else np.zeros(0)
+        return b_int, b_geo, b_phi, b_box, b_par, coef
+
+    def _mesh_arrays(self, slot: dict[int, int]) -> tuple:
+        nm = len(self.meshes)
+        m_int = np.zeros((nm, 21), np.int64)
+        m_real = np.zeros((nm, 12 + mesh_kernel.N_PAR))
+        flat: list[np.ndarray] = []
+        offset = 0
+        for m, (_, n1, n2, D, law) in enumerate(self.meshes):
+            m_int[m, :12] = np.r_[slot[n1]:slot[n1] + 6, slot[n2]:slot[n2] + 6]
+            m_real[m, :12] = D
+            m_real[m, 12:] = law.par
+            f = law.fast
+            parts = (f.grid, f.rows, f.loads, law.series, law.ecc)
+            starts = offset + np.cumsum([0] + [a.size for a in parts[:-1]])
+            m_int[m, 12:] = (starts[0], len(f.grid), starts[1], len(f.loads), starts[2], starts[3], len(law.series),
+                             starts[4], len(law.ecc))
+            offset += sum(a.size for a in parts)
+            flat += [a.ravel() for a in parts]
+        return m_int, m_real, np.concatenate(flat) if flat else np.zeros(0)
+
+    def _damper_arrays(self, slot: dict[int, int]) -> tuple:
+        d_int = np.zeros((len(self.dampers), 3), np.int64)
+        offset = 0
+        for k, (n, D) in enumerate(self.dampers):
+            d_int[k] = slot[n], len(D), offset
+            offset += D.size
+        return d_int, np.concatenate([D.ravel() for _, D in self.dampers]) if self.dampers else np.zeros(0)
 
     def assembled(self, mbs: exu.MainSystem) -> None:
         """Read the bank's global coordinate indices (call after ``mbs.Assemble()``)."""
         self._ltg = np.asarray(mbs.systemData.GetObjectLTGODE2(self.object_number), np.int64)
 
-    def _evaluate(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def _uf(self, mbs, t, item, q, q_t):
         f = np.zeros(self._n)
-        if self.bearings:
-            bearing_loads(q, v, *self._layout, f, self._scratch, self._counts)
-        for (_, _, _, D, law), idx in zip(self.meshes, self._mesh_idx):
-            qm, vm = q[idx], v[idx]
-            f[idx] += law(t, -float(D @ qm), -float(D @ vm), float(qm[5])) * D
-        for i0, i1, D in self._damp:
-            f[i0:i1] -= D @ v[i0:i1]
-        for i, phi_y, T in self._torq:
-            tq = T(t, float(v[i + 5]))
-            f[i + 3] += tq * math.sin(phi_y + q[i + 4])
-            f[i + 5] += tq
+        bank_forces(t, np.fromiter(q, float, self._n), np.fromiter(q_t, float, self._n), *self._layout, f,
+                    self._loads, self._counts)
         return f
 
-    def _uf(self, mbs, t, item, q, q_t):
-        return self._evaluate(t, np.asarray(q), np.asarray(q_t))
+    def _jac(self, mbs, t, item, q, q_t, fq, fv):
+        J = np.zeros((self._n, self._n))
+        bank_jacobian(t, np.asarray(q, float), np.asarray(q_t, float), fq, fv, *self._layout, J)
+        return J
 
     def loads_at(self, system: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
         """Loads on the housing (global axes) of all bearings, (nb, 6), at ``system`` = (all ODE2
-        coordinates, their velocities) of the assembled system."""
+        coordinates, their velocities) of the assembled system (bearings only: the meshes are read
+        through their laws)."""
         q, v = system[0][self._ltg], system[1][self._ltg]
-        out = np.zeros((max(len(self.bearings), 1), 6))
+        out = np.zeros((len(self.bearings), 6))
         # sensor reads are not solver evaluations: counted into a throw-away array
-        bearing_loads(q, v, *self._layout, np.zeros(self._n), out, np.zeros_like(self._counts))
-        return out[:len(self.bearings)]
+        b = self._layout[:6]
+        bank_forces(0.0, q, v, *b, *_NO_ELEMENTS, np.zeros(self._n), out, np.zeros_like(self._counts))
+        return out
 
     def bearing_load(self, mbs: exu.MainSystem, index: int) -> np.ndarray:
         """``[Fx, Fy, Fz, Mx, My, Mz]`` on the housing (global axes) of bearing ``index`` at the current
         state (the sensors read all bearings at once through :meth:`loads_at`)."""
         sd = mbs.systemData
         return self.loads_at((np.asarray(sd.GetODE2Coordinates()), np.asarray(sd.GetODE2Coordinates_t())))[index]
+
+
+# the mesh, damper and torque arrays of a bank without them (bearing loads alone)
+_NO_ELEMENTS = (np.zeros((0, 21), np.int64), np.zeros((0, 12 + mesh_kernel.N_PAR)), np.zeros(0),
+                np.zeros((0, 3), np.int64), np.zeros(0), np.zeros(0, np.int64), np.zeros((0, 5)))

@@ -37,6 +37,19 @@ class Sink(Protocol):
     def flush(self) -> None: ...
 
 
+class NullSink:
+    """A :class:`Sink` that drops the samples (timing runs, and tests that read the state directly)."""
+
+    def add_group(self, topic: str, channel_names: Sequence[str], units: Sequence[str], description: str) -> None:
+        pass
+
+    def append(self, topic: str, t: np.ndarray, values: np.ndarray) -> None:
+        pass
+
+    def flush(self) -> None:
+        pass
+
+
 @dataclass
 class SensorGroup:
     """One topic: channel names/units and a sampler; samples buffer until :meth:`drain`."""

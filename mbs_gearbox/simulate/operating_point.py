@@ -36,12 +36,13 @@ LOAD_RAMP_FRACTION = 0.5
 #: settling time of a run-up (held at the start speed, load ramped) when the model gives none [s]
 RUNUP_SETTLE_TIME = 0.02
 LOAD_RAMP_MESH_PERIODS = 20
-#: modified Newton: refresh the Jacobian after this many iterations, by housing kind. The bearings
-#: start unloaded (zero stiffness inside their clearance); rigid housing: with 8 the first Jacobian was
-#: kept for the whole run (~5.3 iterations per step), with 3 about 3.8 and 35 % less wall time. A
-#: Jacobian of the flexible housing costs ~0.2 s (numerical differentiation), so there 8 is faster
-#: (measured on the quick-start model: 10.6 ms/step with 8 against 30 ms/step with 3).
-MAX_MODIFIED_NEWTON = {"rigid": 3, "flexible": 8}
+#: modified Newton: refresh the Jacobian after this many iterations. The bearings start unloaded (zero
+#: stiffness inside their clearance); with 8 the first Jacobian was kept for the whole run (~5.3
+#: iterations per step on the rigid-housing quick start), with 3 about 3.8 and 35 % less wall time. Since
+#: the force bank brings its own Jacobian (~0.5 ms a refresh instead of ~0.2 s of numerical
+#: differentiation with a flexible housing), the flexible housing takes the same value: quick-start
+#: operating point 13600 against 14116 Newton iterations with 8, the same run time.
+MAX_MODIFIED_NEWTON = 3
 
 
 @dataclass
@@ -154,8 +155,7 @@ def _run(model: GearboxModel, output: Path, kind: str, op: dict, profile: SpeedP
         rho = 0.9   # the index-3 speed constraint needs numerical damping
     settings = IntegratorSettings(step=step, spectral_radius=rho, progress=progress,
                                   relative_tolerance=model.solver.newton_tolerance,
-                                  max_modified_newton_iterations=MAX_MODIFIED_NEWTON[
-                                      "flexible" if gb.housing is not None else "rigid"])
+                                  max_modified_newton_iterations=MAX_MODIFIED_NEWTON)
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
     attachments = {"model.toml": (model.text or "").encode(),

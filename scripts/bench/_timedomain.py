@@ -22,22 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
+from mbs_gearbox.mbs.sensors import NullSink
+
 ROOT = Path(__file__).resolve().parents[2]
 MODELS = ROOT / "models"
 RESULTS = Path(__file__).resolve().parent
-
-
-class NullSink:
-    """Sink that drops the samples (sampling cost stays, MCAP cost is measured separately)."""
-
-    def add_group(self, *a, **k):
-        pass
-
-    def append(self, *a):
-        pass
-
-    def flush(self):
-        pass
 
 
 def model_data(name: str) -> dict:
@@ -78,7 +67,7 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
               modified_newton: bool = True, max_modified: int | None = None, step: float | None = None,
               timers: bool = False, profile: bool = False, speed_rpm: float | None = None,
               record_period: float | None = None, jacobian_every_step: bool = False, fuse: bool = True,
-              modal_housing: bool = True) -> dict:
+              modal_housing: bool = True, windows: int = 1) -> dict:
     """Build, warm up and time one run; returns per-step figures and Newton statistics.
 
     law : 'fast' (current), 'legacy' (full tangent stiffness per call, no cache), 'stub' (each map law
@@ -92,6 +81,8 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
     production path) or one item per element. The other laws patch the per-element builders.
     modal_housing : with the bank, the linear housing in mounted eigen-coordinates (production) or on
     interface nodes (what the per-element and built-in variants need).
+    windows : time this many consecutive windows of ``duration`` and report the cheapest (the step cost
+    is stationary; on a shared machine other jobs only add time).
     """
     import cProfile
 
@@ -106,7 +97,7 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
         # these variants patch the Python law: route the element through it
         assembly.MapLaw.housing_load = _python_housing_load
     saved_call = assembly.MapLaw.__call__
-    saved_mesh = assembly.FastMeshForce.__call__
+    saved_mesh = assembly.MeshLaw.__call__
     saved_builders = (assembly.add_bearing, assembly.add_state_bearing, assembly.inner_ring_law, assembly.add_loa_mesh)
     if law == "legacy":
         assembly.MapLaw.__call__ = legacy_map_call
@@ -132,7 +123,7 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
         kind = "flexible" if gb.housing is not None else "rigid"
         st = IntegratorSettings(step=h, spectral_radius=0.9, progress=False,
                                 relative_tolerance=model.solver.newton_tolerance,
-                                max_modified_newton_iterations=MAX_MODIFIED_NEWTON[kind])
+                                max_modified_newton_iterations=MAX_MODIFIED_NEWTON)
         if not sensors:
             gb.bank.groups.clear()
         sim = Simulation(gb.mbs, st, gb.bank, NullSink(), gb.load_probes)
@@ -151,59 +142,67 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
                 if b.law is not None:
                     _linearise(b.law)
         if mesh_stub:
-            assembly.FastMeshForce.__call__ = _linear_mesh_call
-        timer = sim._solver.timer
-        keys = ("factorization", "newtonIncrement", "integrationFormula", "ODE2RHS", "AERHS", "totalJacobian",
-                "massMatrix", "reactionForces", "postNewton", "python", "overhead")
-        t0 = {k: getattr(timer, k) for k in keys}
-        s0 = dict(sim.summary.as_dict())
-        calls0 = sum(getattr(b.law, "calls", 0) for b in gb.bearings.values())
-        pr = cProfile.Profile() if profile else None
-        wall, cpu = time.perf_counter(), time.process_time()
-        if pr:
-            pr.enable()
-        sim.run(duration)
-        if pr:
-            pr.disable()
-        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-        s1 = sim.summary.as_dict()
-        n = s1["steps"] - s0["steps"]
-        out = {"housing": kind, "modes": gb.housing.body.n_modes if gb.housing is not None else 0,
-               "step": h, "duration": duration, "steps": n, "build_time_s": t_build,
-               # CPU time of this (single-threaded) process: robust against the other jobs on the machine
-               "us_per_step": 1e6 * cpu / n, "wall_us_per_step": 1e6 * wall / n,
-               "sim_s_per_cpu_s": duration / cpu, "sim_s_per_wall_s": duration / wall,
-               "newton_iterations_per_step": (s1["newton_iterations"] - s0["newton_iterations"]) / n,
-               "jacobian_updates": s1["jacobian_updates"] - s0["jacobian_updates"],
-               "jacobians_per_step": (s1["jacobian_updates"] - s0["jacobian_updates"]) / n,
-               "bearing_law_evaluations_per_step": (sum(getattr(b.law, "calls", 0) for b in gb.bearings.values())
-                                                    - calls0) / n,
-               "map_bearings": sum(1 for b in gb.bearings.values() if b.law is not None),
-               "sensor_groups": len(gb.bank.groups), "record_period": gb.bank.sample_period,
-               "ode2_coordinates": len(gb.mbs.systemData.GetODE2Coordinates())}
-        # Exudyn's own solver timers (CSolverTimer, on by default): ODE2RHS includes the Python connector and
-        # mesh user functions, 'python' the step hook (sensors), totalJacobian the numerical differentiation
-        tm = {k: 1e6 * (getattr(timer, k) - t0[k]) / n for k in keys}
-        if timers:
-            out["exudyn_timer_us_per_step"] = tm
-        # SolveSteps refreshes the Jacobian at every chunk start, so a short window holds one Jacobian per
-        # window while a production run has one per chunk (IntegratorSettings.chunk): report both parts and
-        # the per-step cost at the production chunking
-        jac = out["jacobian_updates"]
-        jac_us = tm["totalJacobian"] * n / jac if jac else 0.0
-        per_chunk = max(1, int(round(IntegratorSettings.chunk / h)))
-        out["jacobian_ms"] = 1e-3 * jac_us
-        out["us_per_step_without_jacobians"] = out["us_per_step"] - tm["totalJacobian"]
-        out["us_per_step_production"] = out["us_per_step_without_jacobians"] + (
-            jac_us / per_chunk if modified_newton and not jacobian_every_step else tm["totalJacobian"])
-        if pr:
-            out["profile"] = _profile_split(pr, n)
+            assembly.MeshLaw.__call__ = _linear_mesh_call
+        def measure() -> dict:
+            timer = sim._solver.timer
+            keys = ("factorization", "newtonIncrement", "integrationFormula", "ODE2RHS", "AERHS", "totalJacobian",
+                    "massMatrix", "reactionForces", "postNewton", "python", "overhead")
+            t0 = {k: getattr(timer, k) for k in keys}
+            s0 = dict(sim.summary.as_dict())
+            calls0 = sum(getattr(b.law, "calls", 0) for b in gb.bearings.values())
+            pr = cProfile.Profile() if profile else None
+            wall, cpu = time.perf_counter(), time.process_time()
+            if pr:
+                pr.enable()
+            sim.run(duration)
+            if pr:
+                pr.disable()
+            wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+            s1 = sim.summary.as_dict()
+            n = s1["steps"] - s0["steps"]
+            out = {"housing": kind, "modes": gb.housing.body.n_modes if gb.housing is not None else 0,
+                   "step": h, "duration": duration, "steps": n, "build_time_s": t_build,
+                   # CPU time of this (single-threaded) process: robust against the other jobs on the machine
+                   "us_per_step": 1e6 * cpu / n, "wall_us_per_step": 1e6 * wall / n,
+                   "sim_s_per_cpu_s": duration / cpu, "sim_s_per_wall_s": duration / wall,
+                   "newton_iterations_per_step": (s1["newton_iterations"] - s0["newton_iterations"]) / n,
+                   "jacobian_updates": s1["jacobian_updates"] - s0["jacobian_updates"],
+                   "jacobians_per_step": (s1["jacobian_updates"] - s0["jacobian_updates"]) / n,
+                   "bearing_law_evaluations_per_step": (sum(getattr(b.law, "calls", 0) for b in gb.bearings.values())
+                                                        - calls0) / n,
+                   "map_bearings": sum(1 for b in gb.bearings.values() if b.law is not None),
+                   "sensor_groups": len(gb.bank.groups), "record_period": gb.bank.sample_period,
+                   "ode2_coordinates": len(gb.mbs.systemData.GetODE2Coordinates())}
+            # Exudyn's own solver timers (CSolverTimer, on by default): ODE2RHS includes the Python connector and
+            # mesh user functions, 'python' the step hook (sensors), totalJacobian the numerical differentiation
+            tm = {k: 1e6 * (getattr(timer, k) - t0[k]) / n for k in keys}
+            if timers:
+                out["exudyn_timer_us_per_step"] = tm
+            # SolveSteps refreshes the Jacobian at every chunk start, so a short window holds one Jacobian per
+            # window while a production run has one per chunk (IntegratorSettings.chunk): report both parts and
+            # the per-step cost at the production chunking
+            jac = out["jacobian_updates"]
+            jac_us = tm["totalJacobian"] * n / jac if jac else 0.0
+            per_chunk = max(1, int(round(IntegratorSettings.chunk / h)))
+            out["jacobian_ms"] = 1e-3 * jac_us
+            out["us_per_step_without_jacobians"] = out["us_per_step"] - tm["totalJacobian"]
+            out["us_per_step_production"] = out["us_per_step_without_jacobians"] + (
+                jac_us / per_chunk if modified_newton and not jacobian_every_step else tm["totalJacobian"])
+            if pr:
+                out["profile"] = _profile_split(pr, n)
+            return out
+
+        # the window with the least CPU time: other jobs on the machine only ever add time
+        runs = [measure() for _ in range(max(1, windows))]
+        out = min(runs, key=lambda r: r["us_per_step_production"])
+        out["windows"] = len(runs)
+        out["us_per_step_production_all_windows"] = [r["us_per_step_production"] for r in runs]
         sim.finalize()
         return out
     finally:
         assembly.MapLaw.housing_load = saved_state
         assembly.MapLaw.__call__ = saved_call
-        assembly.FastMeshForce.__call__ = saved_mesh
+        assembly.MeshLaw.__call__ = saved_mesh
         (assembly.add_bearing, assembly.add_state_bearing, assembly.inner_ring_law,
          assembly.add_loa_mesh) = saved_builders
 
@@ -272,13 +271,15 @@ def _linearise(maplaw) -> None:
     maplaw.__class__ = type("StubMapLaw", (maplaw.__class__,), {"__call__": lambda self, q, v: stub(q, v)})
 
 
-def _linear_mesh_call(self, p, delta, delta_t):
-    """Linear mesh stub: secant stiffness at the last table load, no backlash logic (benchmark only)."""
+def _linear_mesh_call(self, t, delta, delta_t, theta1):
+    """Linear mesh stub: secant stiffness at the last table load, no backlash logic, no transmission
+    error (benchmark only)."""
+    f = self.fast
     k = getattr(self, "_k_stub", None)
     if k is None:
-        L, row = self.loads, self.rows[0]
+        L, row = f.loads, f.rows[0]
         k = self._k_stub = (L[-1] - L[0]) / (row[-1] - row[0])
-    return k * delta + 2.0 * self.zeta * math.sqrt(k * self.m_eq) * delta_t
+    return k * delta + 2.0 * f.zeta * math.sqrt(k * f.m_eq) * delta_t
 
 
 def _profile_split(pr, steps: int) -> dict:

@@ -17,18 +17,12 @@ import numpy as np
 
 from mbs_gearbox.mbs.drive import SpeedProfile, add_load_torque, add_speed_drive
 from mbs_gearbox.mbs.examples import SpurPairGeometry, gear_pair_example
-from mbs_gearbox.mbs.sensors import SensorBank, add_bearing_sensor, add_mesh_sensor, add_shaft_sensor
+from mbs_gearbox.mbs.sensors import NullSink, SensorBank, add_bearing_sensor, add_mesh_sensor, add_shaft_sensor
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
 
 K_MESH, C_MESH = 2e8, 2000.0
 K_BRG = np.array([1e8, 1e8, 1e8, 1e4, 1e4, 0.0])
 D_BRG = np.array([1e3, 1e3, 1e3, 0.0, 0.0, 0.0])
-
-
-class NullSink:
-    def add_group(self, *a): pass
-    def append(self, *a): pass
-    def flush(self): pass
 
 
 def fast_laws():

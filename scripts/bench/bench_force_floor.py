@@ -8,7 +8,8 @@ coordinates: the force elements alone), (a'') one Exudyn item and call per eleme
 production path), (b) Exudyn's built-in linear connectors (``law='builtin'`` of ``_timedomain.timed_run``),
 (c) the straightforward per-connector Python version of the same map laws (``law='legacy'``: the map
 evaluated in Python with its full tangent stiffness at every call, per-call adapters, no cache), sensors
-off in all so only the force elements differ. Usage::
+off in all so only the force elements differ. Each run times three consecutive windows and keeps the
+cheapest (other jobs on a shared machine only add time). Usage::
 
     python3 scripts/bench/bench_force_floor.py [--duration 0.002]
 """
@@ -24,8 +25,9 @@ CASES = (("two_stage_helical", False), ("quickstart", False), ("quickstart", Tru
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--duration", type=float, default=0.002)
+    p.add_argument("--windows", type=int, default=3, help="timed windows per run; the cheapest counts")
     a = p.parse_args()
-    res: dict = {"timed_duration": a.duration, "cases": {}}
+    res: dict = {"timed_duration": a.duration, "windows": a.windows, "cases": {}}
     for name, rigid in CASES:
         key = f"{name}_{'rigid' if rigid else 'flexible'}"
         runs = {}
@@ -35,7 +37,8 @@ def main() -> None:
             if rigid and run == "bank_node_housing":
                 continue
             runs[run] = T.timed_run(T.make_model(T.model_data(name)), rigid_housing=rigid, duration=a.duration,
-                                    sensors=False, law=law, timers=True, fuse=fuse, modal_housing=modal)
+                                    sensors=False, law=law, timers=True, fuse=fuse, modal_housing=modal,
+                                    windows=a.windows)
         us = {k: r["us_per_step_production"] for k, r in runs.items()}
         ratio = us["fast"] / us["builtin"]
         naive = us["legacy"] / us["fast"]

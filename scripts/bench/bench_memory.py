@@ -50,7 +50,7 @@ def main() -> None:
         rec = Recorder().open(path, {"model_hash": model.sha256})
         from mbs_gearbox.simulate.operating_point import MAX_MODIFIED_NEWTON
         st = IntegratorSettings(step=model.solver.step, progress=False, relative_tolerance=model.solver.newton_tolerance,
-                                max_modified_newton_iterations=MAX_MODIFIED_NEWTON["flexible" if a.flexible else "rigid"])
+                                max_modified_newton_iterations=MAX_MODIFIED_NEWTON)
         sim = Simulation(gb.mbs, st, gb.bank, rec, gb.load_probes)
         wall = time.perf_counter()
         while sim.time < a.duration - 1e-12:
