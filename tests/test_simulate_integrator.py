@@ -92,7 +92,7 @@ def test_buffers_are_drained_every_chunk_and_all_samples_reach_the_sink():
     sim = Simulation(m.mbs, IntegratorSettings(step=2e-5, chunk=0.005, progress=False), bank, sink)
     sim.run(0.02)
     sim.finalize()
-    assert all(len(g._t) == 0 for g in bank.groups.values())
+    assert bank.buffered == 0
     t, _ = sink.get("shafts")
     assert len(sink.chunks["shafts"]) == 4 and sink.flushes == 4
     np.testing.assert_allclose(t, np.arange(201) * 1e-4, atol=1e-12)

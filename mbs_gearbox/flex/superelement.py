@@ -168,6 +168,11 @@ class SuperelementHandle:
         ovt = exu.OutputVariableType
         return self.T @ self._p(mbs, ovt.Coordinates), self.T @ self._p(mbs, ovt.Coordinates_t)
 
+    def state_map(self, mbs) -> tuple[np.ndarray, np.ndarray]:
+        """``(columns, M)``: ``[u_f, φ_f, q] = M @ (system ODE2 vector)[columns]`` (after ``Assemble``)."""
+        nodes = list(self.nodes.values()) + ([self.modal_node] if self.T.shape[1] > 6 * len(self.nodes) else [])
+        return np.concatenate([np.asarray(mbs.systemData.GetNodeLTGODE2(n), np.int64) for n in nodes]), self.T
+
 
 def add_superelement(mbs, body: ReducedBody, position: Sequence[float] = (0, 0, 0), modal_damping=0.0,
                      damping_basis: str = "component", name: str = "") -> SuperelementHandle:
@@ -239,6 +244,10 @@ class ModalHandle:
         """``[u_f, φ_f, q]`` and their time derivatives."""
         x, x_t = self.x(mbs)
         return self.TV @ x, self.TV @ x_t
+
+    def state_map(self, mbs) -> tuple[np.ndarray, np.ndarray]:
+        """``(columns, M)``: ``[u_f, φ_f, q] = M @ (system ODE2 vector)[columns]`` (after ``Assemble``)."""
+        return np.asarray(mbs.systemData.GetNodeLTGODE2(self.modal_node), np.int64), self.TV
 
     def spring_force(self, mbs, name: str, x: tuple | None = None) -> np.ndarray:
         """Force of the body on the ground at a folded spring, ``k u + d u_t`` (3); ``x`` = (x, x_t) if read."""

@@ -40,7 +40,6 @@ Metadata ``run`` (model hash, torque, lines with their orders) and ``harmonic`` 
 """
 from __future__ import annotations
 
-import contextlib
 import json
 import math
 import time
@@ -53,6 +52,7 @@ from mbs_gearbox.analysis.surface import C_AIR, RHO_AIR, erp, power_level
 from mbs_gearbox.frequency.linear_model import LinearModel, linear_model, spin_axis
 from mbs_gearbox.model import GearboxModel
 from mbs_gearbox.parts import constant_stiffness_table
+from mbs_gearbox.threads import one_blas_thread
 
 #: default number of transmission-error harmonics per mesh (paper 000 uses three)
 DEFAULT_HARMONICS = 3
@@ -370,20 +370,9 @@ def face_velocity(lm: LinearModel, x: np.ndarray, omega: np.ndarray) -> np.ndarr
     return 1j * np.asarray(omega)[..., None] * (np.asarray(x) @ lm.surface.S.T)
 
 
-def _one_blas_thread():
-    """Limit BLAS to one thread when ``threadpoolctl`` is installed: the batched solves are of small
-    matrices, and on a loaded 2-core machine threaded LAPACK made them 27x slower (0.73 s vs 19.4 s for
-    6 x 200 complex solves of order 125)."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:
-        return contextlib.nullcontext()
-    return threadpool_limits(1, user_api="blas")
-
-
 def solve_lines(lm: LinearModel, lines: list[Line], speeds: np.ndarray) -> list[np.ndarray]:
     """Complex coordinate amplitudes ``x`` (s, n) of every line at the input speeds [rad/s]."""
-    with _one_blas_thread():
+    with one_blas_thread():
         return _solve_lines(lm, lines, speeds)
 
 

@@ -97,3 +97,14 @@ def mesh_force(grid: np.ndarray, rows: np.ndarray, loads: np.ndarray, par: np.nd
         delta -= ecc[i, 0] * math.sin(a)
         delta_t -= ecc[i, 0] * math.cos(a) * shaft_speed(par, ecc[i, 3], t)
     return normal_force(grid, rows, loads, par[M_EQ], par[ZETA], par[BACKLASH], p, delta, delta_t)
+
+
+@njit(cache=True)
+def mesh_forces(grid: np.ndarray, rows: np.ndarray, loads: np.ndarray, par: np.ndarray, series: np.ndarray,
+                ecc: np.ndarray, t: np.ndarray, delta: np.ndarray, delta_t: np.ndarray,
+                theta1: np.ndarray) -> np.ndarray:
+    """:func:`mesh_force` at many states (recorded samples)."""
+    out = np.empty(t.shape[0])
+    for k in range(t.shape[0]):
+        out[k] = mesh_force(grid, rows, loads, par, series, ecc, t[k], delta[k], delta_t[k], theta1[k])
+    return out

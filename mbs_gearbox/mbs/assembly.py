@@ -112,6 +112,15 @@ class GearMesh:
         q2, q2t = _node_state(mbs, self.element.gear2.node)
         return self.evaluate_at(t, q1, q1t, q2, q2t)
 
+    def evaluate_series(self, t: np.ndarray, q1: np.ndarray, q1t: np.ndarray, q2: np.ndarray,
+                        q2t: np.ndarray) -> np.ndarray:
+        """:meth:`evaluate_at` at n samples of the two gear nodes' coordinates and velocities (n, 6); (n, 3)."""
+        delta = q1 @ self.d1 - q2 @ self.d2
+        delta_t = q1t @ self.d1 - q2t @ self.d2
+        force = self.law.forces(t, delta, delta_t, q1[:, 5])
+        position = gears.mesh_position(self.drive_sign * q1[:, 5], self.part.z_driving)
+        return np.column_stack((delta, force, position))
+
     def evaluate_at(self, t: float, q1, q1t, q2, q2t) -> tuple[float, float, float]:
         """:meth:`evaluate` from the two gear nodes' coordinates and velocities."""
         delta = float(self.d1 @ q1 - self.d2 @ q2)
@@ -588,82 +597,94 @@ def _initial_angles(mbs: exu.MainSystem, model: GearboxModel, shafts: dict[str, 
                 mbs.SetNodeParameter(n, "initialCoordinates", [0.0, 0.0, 0.0, 0.0, 0.0, float(th)])
 
 
-class _Snapshot:
-    """The system's ODE2 coordinates and velocities at a sample time, read once for all sensor groups
-    (one Exudyn output call per node and quantity cost more than the sensors' arithmetic)."""
+class _Columns:
+    """Global ODE2 indices of nodes, read once ``Assemble()`` has made them."""
 
     def __init__(self, mbs: exu.MainSystem):
         self.mbs = mbs
-        self.t = None
         self._ltg: dict[int, np.ndarray] = {}
 
-    def system(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        if t != self.t:
-            sd = self.mbs.systemData
-            self.q, self.v, self.t = np.asarray(sd.GetODE2Coordinates()), np.asarray(sd.GetODE2Coordinates_t()), t
-        return self.q, self.v
-
-    def node(self, node: int, t: float) -> tuple[np.ndarray, np.ndarray]:
-        self.system(t)
+    def __call__(self, node: int) -> np.ndarray:
         i = self._ltg.get(node)
-        if i is None:      # the map exists after Assemble()
+        if i is None:
             i = self._ltg[node] = np.asarray(self.mbs.systemData.GetNodeLTGODE2(node), np.int64)
-        return self.q[i], self.v[i]
+        return i
 
 
 def _add_sensors(gb: Gearbox) -> None:
-    bank, fr = gb.bank, gb.frame
-    snap = _Snapshot(gb.mbs)
+    """One sensor group per topic of ``docs/recording.md``. Everything that is a function of the state
+    (shafts, meshes, bank bearings, a linear housing and a modal housing's mounts) is a state group,
+    evaluated over the buffered samples when the bank drains; connectors and the drive are read live."""
+    bank, fr, mbs = gb.bank, gb.frame, gb.mbs
+    col = _Columns(mbs)
     for name, s in gb.shafts.items():
-        node = s.body.node
-        bank.add(f"/shaft/{name}/speed", ["angle", "speed"], ["rad", "rad/s"],
-                 (lambda n: lambda m, t: [x[5] for x in snap.node(n, t)])(node),
-                 f"spin angle and speed of shaft {name} about the common shaft axis")
+        bank.add_state(f"/shaft/{name}/speed", ["angle", "speed"], ["rad", "rad/s"],
+                       (lambda n: lambda t, q, v: np.column_stack((q[:, col(n)[5]], v[:, col(n)[5]])))(s.body.node),
+                       f"spin angle and speed of shaft {name} about the common shaft axis")
     for name, me in gb.meshes.items():
-        n1, n2 = me.element.gear1.node, me.element.gear2.node
-        bank.add(f"/mesh/{name}/dte", ["dte", "force", "position"], ["m", "N", "-"],
-                 (lambda me_, a, b: lambda m, t: me_.evaluate_at(t, *snap.node(a, t), *snap.node(b, t)))(me, n1, n2),
-                 f"gear mesh {name}: compression along the transverse line of action, force, mesh position")
+        bank.add_state(f"/mesh/{name}/dte", ["dte", "force", "position"], ["m", "N", "-"],
+                       (lambda me_, a, b: lambda t, q, v: me_.evaluate_series(
+                           t, q[:, col(a)], v[:, col(a)], q[:, col(b)], v[:, col(b)]))(
+                           me, me.element.gear1.node, me.element.gear2.node),
+                       f"gear mesh {name}: compression along the transverse line of action, force, mesh position")
         gb.load_probes[f"mesh {name}"] = (lambda me_: lambda m: abs(me_.evaluate(m, m.systemData.GetTime())[1]))(me)
-    bank_loads = {"t": None}
+    bank_loads: dict = {"q": None}
 
-    def bearing_sampler(name: str):
-        i = gb.bearings[name].bank_index
-        if i is None:
-            return lambda m, t: gb.bearing_load(name)
+    def bank_bearing(i: int):
+        def evaluate(t, q, v):
+            if bank_loads["q"] is not q:       # all bank bearings at once, in gearbox axes
+                L = gb.force_bank.loads_series(q, v)
+                bank_loads.update(q=q, L=fr.to_gearbox(L.reshape(len(t), -1, 2, 3)).reshape(len(t), -1, 6))
+            return bank_loads["L"][:, i]
+        return evaluate
 
-        def sample(m, t):
-            if bank_loads["t"] != t:       # all bank bearings at once, in gearbox axes
-                L = gb.force_bank.loads_at(snap.system(t))
-                bank_loads.update(t=t, L=fr.to_gearbox(L.reshape(-1, 2, 3)).reshape(-1, 6))
-            return bank_loads["L"][i]
-        return sample
-
-    for name in gb.bearings:
-        bank.add(f"/bearing/{name}/force", ["Fx", "Fy", "Fz", "Mx", "My", "Mz"], ["N"] * 3 + ["N m"] * 3,
-                 bearing_sampler(name),
-                 f"force and moment of the shaft on the outer ring of bearing {name}, gearbox coordinates")
+    for name, b in gb.bearings.items():
+        args = (f"/bearing/{name}/force", ["Fx", "Fy", "Fz", "Mx", "My", "Mz"], ["N"] * 3 + ["N m"] * 3)
+        what = f"force and moment of the shaft on the outer ring of bearing {name}, gearbox coordinates"
+        if b.bank_index is not None:
+            bank.add_state(*args, bank_bearing(b.bank_index), what)
+        else:
+            bank.add(*args, (lambda n: lambda m, t: gb.bearing_load(n))(name), what)
         gb.load_probes[f"bearing {name}"] = (lambda n: lambda m: float(np.linalg.norm(gb.bearing_load(n)[:3])))(name)
     h = gb.housing
     if h is not None:
         for name in h.mount_names():
-            bank.add(f"/mount/{name}/force", ["Fx", "Fy", "Fz"], ["N"] * 3,
-                     (lambda n: lambda m, t: fr.to_gearbox(h.mount_force(
-                         m, n, snap.node(h.handle.modal_node, t) if h.modal else None)))(name),
-                     f"force of the housing on the ground at mount {name}, gearbox coordinates")
-        nm = h.body.n_modes
-        bank.add("/housing/modal_coordinates", [f"q{i}" for i in range(nm)], ["-"] * nm,
-                 lambda m, t: h.state(m, t)[0][6:], "modal coordinates of the reduced housing")
-        bank.add("/housing/modal_velocities", [f"qd{i}" for i in range(nm)], ["1/s"] * nm,
-                 lambda m, t: h.state(m, t)[1][6:], "modal velocities of the reduced housing")
-        bank.add("/housing/frame_velocity", ["vx", "vy", "vz", "wx", "wy", "wz"], ["m/s"] * 3 + ["rad/s"] * 3,
-                 lambda m, t: np.concatenate((fr.to_gearbox(h.state(m, t)[1][:3]), fr.to_gearbox(h.state(m, t)[1][3:6]))),
-                 "velocity and angular velocity of the housing floating frame, gearbox coordinates")
-        for name in h.body.points:
-            bank.add(f"/housing/point/{name}/velocity", ["vx", "vy", "vz"], ["m/s"] * 3,
-                     (lambda k: lambda m, t: fr.to_gearbox(h.point_velocity(m, t, k)))(name),
-                     f"velocity of housing point {name}, gearbox coordinates")
+            args = (f"/mount/{name}/force", ["Fx", "Fy", "Fz"], ["N"] * 3)
+            what = f"force of the housing on the ground at mount {name}, gearbox coordinates"
+            if h.modal:
+                bank.add_state(*args, (lambda n: lambda t, q, v: fr.to_gearbox(h.mount_force_series(mbs, n, q, v)))(name),
+                               what)
+            else:
+                bank.add(*args, (lambda n: lambda m, t: fr.to_gearbox(h.mount_force(m, n)))(name), what)
+        _add_housing_sensors(bank, fr, mbs, h)
     if gb.drive is not None:
         d = gb.drive
         bank.add("/drive/torque", ["torque"], ["N m"], lambda m, t: [d.torque(m, t)],
                  f"torque of the input drive on shaft {gb.model.drive.shaft} ({d.mode})")
+
+
+def _add_housing_sensors(bank: SensorBank, fr: Frame, mbs: exu.MainSystem, h: FlexHousing) -> None:
+    """Modal coordinates and rates, frame velocity and point velocities of the housing: state groups for
+    a linear housing (its ``[u_f, φ_f, q]`` is a linear map of the system state), live for an FFRF body."""
+    nm = h.body.n_modes
+    groups = [("/housing/modal_coordinates", [f"q{i}" for i in range(nm)], ["-"] * nm,
+               lambda x, x_t: x[..., 6:], "modal coordinates of the reduced housing"),
+              ("/housing/modal_velocities", [f"qd{i}" for i in range(nm)], ["1/s"] * nm,
+               lambda x, x_t: x_t[..., 6:], "modal velocities of the reduced housing"),
+              ("/housing/frame_velocity", ["vx", "vy", "vz", "wx", "wy", "wz"], ["m/s"] * 3 + ["rad/s"] * 3,
+               lambda x, x_t: np.concatenate((fr.to_gearbox(x_t[..., :3]), fr.to_gearbox(x_t[..., 3:6])), axis=-1),
+               "velocity and angular velocity of the housing floating frame, gearbox coordinates")]
+    for topic, names, units, of_state, what in groups:
+        if h.linear:
+            bank.add_state(topic, names, units,
+                           (lambda f: lambda t, q, v: f(*h.state_series(mbs, q, v)))(of_state), what)
+        else:
+            bank.add(topic, names, units, (lambda f: lambda m, t: f(*h.state(m, t)))(of_state), what)
+    for name in h.body.points:
+        args = (f"/housing/point/{name}/velocity", ["vx", "vy", "vz"], ["m/s"] * 3)
+        what = f"velocity of housing point {name}, gearbox coordinates"
+        if h.linear:
+            bank.add_state(*args, (lambda k: lambda t, q, v: fr.to_gearbox(
+                h.point_velocity_series(h.state_series(mbs, q, v)[1], k)))(name), what)
+        else:
+            bank.add(*args, (lambda k: lambda m, t: fr.to_gearbox(h.point_velocity(m, t, k)))(name), what)

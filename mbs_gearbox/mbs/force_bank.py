@@ -528,11 +528,30 @@ class ForceBank:
         bank_forces(0.0, q, v, *b, *_NO_ELEMENTS, np.zeros(self._n), out, np.zeros_like(self._counts))
         return out
 
+    def loads_series(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """:meth:`loads_at` at many states: ``q``, ``v`` (n, N) system coordinates and velocities; (n, nb, 6)."""
+        return bearing_load_series(np.ascontiguousarray(q[:, self._ltg]), np.ascontiguousarray(v[:, self._ltg]),
+                                   *self._layout[:6], len(self.bearings))
+
     def bearing_load(self, mbs: exu.MainSystem, index: int) -> np.ndarray:
         """``[Fx, Fy, Fz, Mx, My, Mz]`` on the housing (global axes) of bearing ``index`` at the current
         state (the sensors read all bearings at once through :meth:`loads_at`)."""
         sd = mbs.systemData
         return self.loads_at((np.asarray(sd.GetODE2Coordinates()), np.asarray(sd.GetODE2Coordinates_t())))[index]
+
+
+@njit(cache=True)
+def bearing_load_series(q: np.ndarray, v: np.ndarray, b_int: np.ndarray, b_geo: np.ndarray, b_phi: np.ndarray,
+                        b_box: np.ndarray, b_par: np.ndarray, coef: np.ndarray, nb: int) -> np.ndarray:
+    """Bearing loads on the housing (global axes), (n, nb, 6), at n states ``q``, ``v`` (n, bank size)."""
+    out = np.zeros((q.shape[0], nb, 6))
+    u, g = np.empty(24), np.empty(12)
+    for k in range(q.shape[0]):
+        for b in range(nb):
+            _gather(b_int[b, 0], b_int[b, 2], b_phi[b], q[k], v[k], u, 0)
+            _gather(b_int[b, 1], 0, b_phi[b], q[k], v[k], u, 1)
+            _bearing(_coef(coef, b_int, b), b_box[b], b_par[b], b_geo[b], u, g, out[k, b])
+    return out
 
 
 # the mesh, damper and torque arrays of a bank without them (bearing loads alone)

@@ -61,6 +61,8 @@ class FlexHousing:
     mounts: dict[str, int]
     cache_hit: bool
     _state: tuple = (None, None, None)
+    _series: tuple = (None, None, None)
+    _map: tuple | None = None
 
     @property
     def linear(self) -> bool:
@@ -99,6 +101,28 @@ class FlexHousing:
                                       mbs.GetNodeOutput(mn, OVT.Coordinates_t)))
             self._state = (t, x, x_t)
         return self._state[1], self._state[2]
+
+    def state_series(self, mbs: exu.MainSystem, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`state` at n samples from the system ODE2 coordinates and velocities ``q``, ``v`` (n, N) of a
+        linear housing; memoised for the last ``q`` (the recorded groups of one drain share it)."""
+        if self._series[0] is not q:
+            if self._map is None:      # exists after Assemble()
+                self._map = self.handle.state_map(mbs)
+            cols, M = self._map
+            self._series = (q, q[:, cols] @ M.T, v[:, cols] @ M.T)
+        return self._series[1], self._series[2]
+
+    def point_velocity_series(self, x_t: np.ndarray, point: str) -> np.ndarray:
+        """:meth:`point_velocity` from the rates ``x_t`` (n, 6 + modes) of :meth:`state_series`; (n, 3)."""
+        i = self.body.points[point]
+        return x_t[:, :3] + np.cross(x_t[:, 3:6], self.body.positions[i]) + x_t[:, 6:] @ self.body.node_modes(i).T
+
+    def mount_force_series(self, mbs: exu.MainSystem, name: str, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """:meth:`mount_force` of a modal housing at n samples of the system state; (n, 3)."""
+        k, d = self.handle.springs[f"mount_{name}"]
+        cols = np.asarray(mbs.systemData.GetNodeLTGODE2(self.handle.modal_node), np.int64)
+        B = self.handle.interface_map(f"mount_{name}")[:3]
+        return k * (q[:, cols] @ B.T) + d * (v[:, cols] @ B.T)
 
     def point_velocity(self, mbs: exu.MainSystem, t: float, point: str) -> np.ndarray:
         """Velocity of a measurement point, simulation axes (first order in the frame rotation)."""

@@ -87,3 +87,9 @@ class MeshLaw:
         f = self.fast
         return mk.mesh_force(f.grid, f.rows, f.loads, self.par, self.series, self.ecc, float(t), float(delta),
                              float(delta_t), float(theta1))
+
+    def forces(self, t: np.ndarray, delta: np.ndarray, delta_t: np.ndarray, theta1: np.ndarray) -> np.ndarray:
+        """The law at many states (arrays of one length), for recorded samples."""
+        f = self.fast
+        a = [np.ascontiguousarray(x, dtype=float) for x in (t, delta, delta_t, theta1)]
+        return mk.mesh_forces(f.grid, f.rows, f.loads, self.par, self.series, self.ecc, *a)

@@ -5,7 +5,11 @@ Exudyn's own ``storeInternal`` sensor storage cannot be cleared during a run (1.
 ``storeInternal=False, writeToFile=False`` read by ``mbs.GetSensorValues`` (or plain Python
 samplers), sampled from the step hook of :mod:`mbs_gearbox.simulate.integrator` into numpy buffers.
 
-A :class:`SensorBank` holds groups; a group becomes one topic of the :class:`Sink`.
+A :class:`SensorBank` holds groups; a group becomes one topic of the :class:`Sink`. A group either
+samples live (:class:`SensorGroup`: a Python sampler called at every sample time) or is a function of
+the state (:class:`StateGroup`): the bank then copies the system's ODE2 coordinates and velocities once
+per sample time and evaluates all state groups together, vectorised over the buffered samples, when it
+drains (one state copy of ~2 µs against 5-40 µs per live group and sample).
 """
 from __future__ import annotations
 
@@ -24,6 +28,9 @@ from mbs_gearbox.mbs.nodes import RigidBody
 OVT = exu.OutputVariableType
 Sampler = Callable[[exu.MainSystem, float], np.ndarray]
 """``sampler(mbs, t) -> values`` of one group at the current (converged) state."""
+StateSampler = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+"""``evaluate(t (n,), q (n, N), v (n, N)) -> values (n, channels)`` of one group from the system's ODE2
+coordinates and velocities at n sample times."""
 
 
 class Sink(Protocol):
@@ -75,6 +82,17 @@ class SensorGroup:
         return t, v
 
 
+@dataclass
+class StateGroup:
+    """One topic computed from the buffered system state by ``evaluate`` (:data:`StateSampler`)."""
+
+    topic: str
+    channel_names: tuple[str, ...]
+    units: tuple[str, ...]
+    description: str
+    evaluate: StateSampler
+
+
 class SensorBank:
     """Groups of sensors sampled together every ``sample_period`` seconds of simulated time.
 
@@ -88,31 +106,61 @@ class SensorBank:
         if sample_period is not None and not sample_period > 0:
             raise ValueError(f"sample_period must be > 0 s or None, got {sample_period}")
         self.sample_period = sample_period
-        self.groups: dict[str, SensorGroup] = {}
+        self.groups: dict[str, SensorGroup | StateGroup] = {}
         self._next = -np.inf
+        self._state: tuple[list, list, list] = ([], [], [])    # t, q, v at the sample times
 
-    def add(self, topic: str, channel_names: Sequence[str], units: Sequence[str], sampler: Sampler,
-            description: str = "") -> SensorGroup:
+    def _check(self, topic: str, channel_names: Sequence[str], units: Sequence[str]) -> None:
         if topic in self.groups:
             raise ValueError(f"sensor topic {topic!r} exists already")
         if len(channel_names) != len(units):
             raise ValueError("channel_names and units must have the same length")
+
+    def add(self, topic: str, channel_names: Sequence[str], units: Sequence[str], sampler: Sampler,
+            description: str = "") -> SensorGroup:
+        """A live group: ``sampler(mbs, t)`` at every sample time."""
+        self._check(topic, channel_names, units)
         g = SensorGroup(topic, tuple(channel_names), tuple(units), description, sampler)
         self.groups[topic] = g
         return g
+
+    def add_state(self, topic: str, channel_names: Sequence[str], units: Sequence[str], evaluate: StateSampler,
+                  description: str = "") -> StateGroup:
+        """A group computed from the system state: ``evaluate(t, q, v)`` over the samples of a drain."""
+        self._check(topic, channel_names, units)
+        g = StateGroup(topic, tuple(channel_names), tuple(units), description, evaluate)
+        self.groups[topic] = g
+        return g
+
+    @property
+    def buffered(self) -> int:
+        """Samples held for the next drain (live groups and the state buffer)."""
+        return max([len(self._state[0])] + [len(g._t) for g in self.groups.values() if isinstance(g, SensorGroup)])
 
     def reset_clock(self) -> None:
         """Forget the last sample time (after a settling phase that was not recorded)."""
         self._next = -np.inf
         for g in self.groups.values():
-            g.drain()
+            if isinstance(g, SensorGroup):
+                g.drain()
+        for buf in self._state:
+            buf.clear()
 
     def maybe_sample(self, mbs: exu.MainSystem, t: float, h: float) -> None:
         """Sample all groups if ``t`` reached the next sample time (tolerance h/2 for round-off)."""
         if t < self._next - 0.5 * h:
             return
+        state = False
         for g in self.groups.values():
-            g.sample(mbs, t)
+            if isinstance(g, SensorGroup):
+                g.sample(mbs, t)
+            else:
+                state = True
+        if state:
+            sd = mbs.systemData
+            self._state[0].append(t)
+            self._state[1].append(np.asarray(sd.GetODE2Coordinates()))
+            self._state[2].append(np.asarray(sd.GetODE2Coordinates_t()))
         self._next = (t + self.sample_period) if self.sample_period is not None else t + h
 
     def register(self, sink: Sink) -> None:
@@ -122,10 +170,22 @@ class SensorBank:
     def drain_to(self, sink: Sink) -> int:
         """Push buffered samples of all groups to ``sink``; returns the number of samples moved."""
         n = 0
+        ts, qs, vs = self._state
+        t_state = np.array(ts, dtype=float)
+        if len(t_state):
+            q, v = np.vstack(qs), np.vstack(vs)
+            for buf in self._state:
+                buf.clear()
         for g in self.groups.values():
-            t, v = g.drain()
+            if isinstance(g, SensorGroup):
+                t, values = g.drain()
+            elif len(t_state):
+                t = t_state
+                values = np.asarray(g.evaluate(t, q, v), dtype=float).reshape(len(t), len(g.channel_names))
+            else:
+                continue
             if len(t):
-                sink.append(g.topic, t, v)
+                sink.append(g.topic, t, values)
                 n += len(t)
         return n
 

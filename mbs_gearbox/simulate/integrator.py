@@ -27,6 +27,7 @@ import numpy as np
 from tqdm import tqdm
 
 from mbs_gearbox.mbs.sensors import SensorBank, Sink
+from mbs_gearbox.threads import one_blas_thread
 
 LoadProbe = Callable[[exu.MainSystem], float]
 """``probe(mbs) -> |load|`` of one element at the current state [N] (for failure reports)."""
@@ -240,6 +241,10 @@ class Simulation:
         raise SimulationFailure(msg, t, self.settings.step, name)
 
     def _advance(self, t_end: float, bar: tqdm | None) -> None:
+        with one_blas_thread():        # the drains' small products (see mbs_gearbox.threads)
+            self._chunks(t_end, bar)
+
+    def _chunks(self, t_end: float, bar: tqdm | None) -> None:
         h = self.settings.step
         it = self._solver.it
         while self.time < t_end - 0.5 * h:

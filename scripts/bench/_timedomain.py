@@ -67,7 +67,7 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
               modified_newton: bool = True, max_modified: int | None = None, step: float | None = None,
               timers: bool = False, profile: bool = False, speed_rpm: float | None = None,
               record_period: float | None = None, jacobian_every_step: bool = False, fuse: bool = True,
-              modal_housing: bool = True, windows: int = 1) -> dict:
+              modal_housing: bool = True, windows: int = 1, bank_timer: bool = False) -> dict:
     """Build, warm up and time one run; returns per-step figures and Newton statistics.
 
     law : 'fast' (current), 'legacy' (full tangent stiffness per call, no cache), 'stub' (each map law
@@ -83,11 +83,13 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
     interface nodes (what the per-element and built-in variants need).
     windows : time this many consecutive windows of ``duration`` and report the cheapest (the step cost
     is stationary; on a shared machine other jobs only add time).
+    bank_timer : also time the force bank's user functions (adds two clock reads per call).
     """
     import cProfile
 
     from mbs_gearbox.mbs import assembly
     from mbs_gearbox.mbs.drive import SpeedProfile
+    from mbs_gearbox.mbs.force_bank import ForceBank
     from mbs_gearbox.parts import derive
     from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
     from mbs_gearbox.simulate.operating_point import MAX_MODIFIED_NEWTON
@@ -99,6 +101,11 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
     saved_call = assembly.MapLaw.__call__
     saved_mesh = assembly.MeshLaw.__call__
     saved_builders = (assembly.add_bearing, assembly.add_state_bearing, assembly.inner_ring_law, assembly.add_loa_mesh)
+    saved_bank = (ForceBank._uf, ForceBank._jac)
+    bank_cpu = {"forces": 0.0, "jacobian": 0.0}
+    if bank_timer:
+        ForceBank._uf = _cpu_timed(saved_bank[0], bank_cpu, "forces")
+        ForceBank._jac = _cpu_timed(saved_bank[1], bank_cpu, "jacobian")
     if law == "legacy":
         assembly.MapLaw.__call__ = legacy_map_call
     if law == "builtin":
@@ -148,6 +155,7 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
             keys = ("factorization", "newtonIncrement", "integrationFormula", "ODE2RHS", "AERHS", "totalJacobian",
                     "massMatrix", "reactionForces", "postNewton", "python", "overhead")
             t0 = {k: getattr(timer, k) for k in keys}
+            b0 = dict(bank_cpu)
             s0 = dict(sim.summary.as_dict())
             calls0 = sum(getattr(b.law, "calls", 0) for b in gb.bearings.values())
             pr = cProfile.Profile() if profile else None
@@ -173,6 +181,9 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
                    "map_bearings": sum(1 for b in gb.bearings.values() if b.law is not None),
                    "sensor_groups": len(gb.bank.groups), "record_period": gb.bank.sample_period,
                    "ode2_coordinates": len(gb.mbs.systemData.GetODE2Coordinates())}
+            if bank_timer:      # time inside the force bank's user functions (Python side: call, kernels)
+                out["bank_forces_us_per_step"] = 1e6 * (bank_cpu["forces"] - b0["forces"]) / n
+                out["bank_jacobian_us_per_step"] = 1e6 * (bank_cpu["jacobian"] - b0["jacobian"]) / n
             # Exudyn's own solver timers (CSolverTimer, on by default): ODE2RHS includes the Python connector and
             # mesh user functions, 'python' the step hook (sensors), totalJacobian the numerical differentiation
             tm = {k: 1e6 * (getattr(timer, k) - t0[k]) / n for k in keys}
@@ -203,8 +214,20 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
         assembly.MapLaw.housing_load = saved_state
         assembly.MapLaw.__call__ = saved_call
         assembly.MeshLaw.__call__ = saved_mesh
+        ForceBank._uf, ForceBank._jac = saved_bank
         (assembly.add_bearing, assembly.add_state_bearing, assembly.inner_ring_law,
          assembly.add_loa_mesh) = saved_builders
+
+
+def _cpu_timed(method, acc: dict, key: str):
+    """``method`` that adds its CPU time to ``acc[key]``."""
+    def timed(self, *args):
+        t = time.process_time()
+        try:
+            return method(self, *args)
+        finally:
+            acc[key] += time.process_time() - t
+    return timed
 
 
 def _python_housing_load(self, state):

@@ -42,8 +42,13 @@ def main() -> None:
         us = {k: r["us_per_step_production"] for k, r in runs.items()}
         ratio = us["fast"] / us["builtin"]
         naive = us["legacy"] / us["fast"]
+        # one residual evaluation (Exudyn's ODE2RHS timer over initial residual + Newton iterations): what
+        # the force elements cost per evaluation, apart from how many evaluations their laws need
+        rhs = {k: r["exudyn_timer_us_per_step"]["ODE2RHS"] / (r["newton_iterations_per_step"] + 1)
+               for k, r in runs.items()}
         res["cases"][key] = {"runs": runs, "ours_over_builtin": ratio, "python_over_ours": naive,
-                             "separate_over_bank": us["separate"] / us["fast"]}
+                             "separate_over_bank": us["separate"] / us["fast"],
+                             "rhs_us_per_residual": rhs, "ours_over_builtin_per_residual": rhs["fast"] / rhs["builtin"]}
         if "bank_node_housing" in us:   # the force elements alone, on the floor's housing coordinates
             res["cases"][key]["bank_on_node_housing_over_builtin"] = us["bank_node_housing"] / us["builtin"]
         extra = f", bank on the node housing {us['bank_node_housing']:6.0f}" if "bank_node_housing" in us else ""
@@ -51,7 +56,8 @@ def main() -> None:
               f"{us['builtin']:6.0f} us/step  ratio {ratio:.2f}  "
               f"(Newton/step {runs['fast']['newton_iterations_per_step']:.2f} vs "
               f"{runs['builtin']['newton_iterations_per_step']:.2f}); plain Python "
-              f"{us['legacy']:6.0f} us/step = {naive:.2f}x ours", flush=True)
+              f"{us['legacy']:6.0f} us/step = {naive:.2f}x ours; per residual {rhs['fast']:.0f} vs "
+              f"{rhs['builtin']:.0f} us = {rhs['fast'] / rhs['builtin']:.2f}", flush=True)
     T.write_result("bench_force_floor", res)
 
 

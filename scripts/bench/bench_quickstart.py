@@ -1,9 +1,11 @@
 """Cost per step of the default (quick-start) model and where it goes, all variants in one run.
 
 Rigid and flexible housing; for each: the current code, the bearing law as it was before the fast path
-(``legacy``: tangent stiffness every call, no cache), sensors off, bearing laws and mesh law replaced by
-cheap linear stubs after the warm-up (cost split), full vs modified Newton and the Jacobian refresh
-limit, Exudyn's solver timers and a cProfile of the Python side; ``exudynCPPfast`` in a subprocess
+(``legacy``: tangent stiffness every call, no cache), sensors off, the time inside the force bank's user
+functions (cost split), bearing laws and mesh law replaced by linear stubs after the warm-up (these patch
+the Python laws, so they run one item per element: their Newton iterations per step show what the
+non-linear laws cost in iterations), full vs modified Newton and the Jacobian refresh limit, Exudyn's
+solver timers and a cProfile of the Python side; ``exudynCPPfast`` in a subprocess
 (``EXUDYN_MODULE=fast``, the module is chosen at import). Projects the wall time of the default
 operating point (load ramp + settling + recording as ``run_operating_point`` does) from the per-step
 cost. Usage::
@@ -47,6 +49,7 @@ def main() -> None:
         ("current", {}),
         ("legacy_law", {"law": "legacy"}),
         ("sensors_off", {"sensors": False}),
+        ("sensors_off_bank_timed", {"sensors": False, "bank_timer": True}),
         ("record_20kHz", {"record_period": 5e-5}),     # 5 samples per period of max_frequency = 4 kHz
         ("bearing_stub", {"law": "stub"}),
         ("bearing_and_mesh_stub", {"law": "stub", "mesh_stub": True}),
@@ -81,15 +84,19 @@ def main() -> None:
             runs["exudyn_fast_error"] = str(exc)
         best = {name: min(runs[k]["us_per_step"] for k in runs if k.split("#")[0] == name) for name, _ in variants}
         c = best["current"]
+        timed = min((runs[k] for k in runs if k.split("#")[0] == "sensors_off_bank_timed"),
+                    key=lambda r: r["us_per_step"])
+        bank = timed["bank_forces_us_per_step"] + timed["bank_jacobian_us_per_step"]
         split = {
             "total_us_per_step": c,
-            "bearing_map_evaluation": c - best["bearing_stub"],
-            "mesh_law_evaluation": best["bearing_stub"] - best["bearing_and_mesh_stub"],
-            "sensors_and_step_hook (every step)": best["bearing_and_mesh_stub"] - best["bearing_and_mesh_stub_sensors_off"],
-            "rest_with_stubs_no_sensors (Exudyn bodies, markers, connectors, callbacks, linear solve)":
-                best["bearing_and_mesh_stub_sensors_off"],
+            "sensors_and_step_hook (every step)": c - best["sensors_off"],
+            "force_bank_user_functions (Python call, conversions, compiled forces and Jacobian)": bank,
+            "rest (Exudyn: bodies, housing, constraint, its side of the user-function calls, linear solve)":
+                best["sensors_off"] - bank,
+            "newton_iterations_per_step": {k: runs[k]["newton_iterations_per_step"] for k in
+                                           ("current", "bearing_stub", "bearing_and_mesh_stub_sensors_off")},
             "exudyn_timers_current": runs["current"]["exudyn_timer_us_per_step"],
-            "note": "minimum CPU us/step over the repeats; stubs change Newton iterations/step (see runs)",
+            "note": "minimum CPU us/step over the repeats; the stubs run one item per element (see docstring)",
         }
         ratios = {"legacy_over_current": best["legacy_law"] / c,
                   "sensors_off_over_current": best["sensors_off"] / c,

@@ -60,6 +60,8 @@ def goals(r: dict) -> dict:
     if ff:
         for case, c in ff["cases"].items():
             g[f"force_elements_over_builtin ({case}, production laws; goal <= 1.25)"] = c["ours_over_builtin"]
+            if "ours_over_builtin_per_residual" in c:
+                g[f"force_elements_over_builtin per residual evaluation ({case})"] = c["ours_over_builtin_per_residual"]
             g[f"plain_python_over_ours ({case}, production laws; goal >= 5)"] = c["python_over_ours"]
             if "separate_over_bank" in c:
                 g[f"one_item_per_element_over_force_bank ({case})"] = c["separate_over_bank"]
