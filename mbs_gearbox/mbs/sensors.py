@@ -58,13 +58,19 @@ class NullSink:
 
 
 @dataclass
-class SensorGroup:
-    """One topic: channel names/units and a sampler; samples buffer until :meth:`drain`."""
+class Topic:
+    """A recorded topic: its channels and their units."""
 
     topic: str
     channel_names: tuple[str, ...]
     units: tuple[str, ...]
     description: str
+
+
+@dataclass
+class SensorGroup(Topic):
+    """A topic sampled live by ``sampler``; samples buffer until :meth:`drain`."""
+
     sampler: Sampler
     _t: list = field(default_factory=list)
     _v: list = field(default_factory=list)
@@ -83,13 +89,9 @@ class SensorGroup:
 
 
 @dataclass
-class StateGroup:
-    """One topic computed from the buffered system state by ``evaluate`` (:data:`StateSampler`)."""
+class StateGroup(Topic):
+    """A topic computed from the buffered system state by ``evaluate`` (:data:`StateSampler`)."""
 
-    topic: str
-    channel_names: tuple[str, ...]
-    units: tuple[str, ...]
-    description: str
     evaluate: StateSampler
 
 
@@ -110,27 +112,23 @@ class SensorBank:
         self._next = -np.inf
         self._state: tuple[list, list, list] = ([], [], [])    # t, q, v at the sample times
 
-    def _check(self, topic: str, channel_names: Sequence[str], units: Sequence[str]) -> None:
-        if topic in self.groups:
-            raise ValueError(f"sensor topic {topic!r} exists already")
-        if len(channel_names) != len(units):
+    def _put(self, group: SensorGroup | StateGroup):
+        if group.topic in self.groups:
+            raise ValueError(f"sensor topic {group.topic!r} exists already")
+        if len(group.channel_names) != len(group.units):
             raise ValueError("channel_names and units must have the same length")
+        self.groups[group.topic] = group
+        return group
 
     def add(self, topic: str, channel_names: Sequence[str], units: Sequence[str], sampler: Sampler,
             description: str = "") -> SensorGroup:
         """A live group: ``sampler(mbs, t)`` at every sample time."""
-        self._check(topic, channel_names, units)
-        g = SensorGroup(topic, tuple(channel_names), tuple(units), description, sampler)
-        self.groups[topic] = g
-        return g
+        return self._put(SensorGroup(topic, tuple(channel_names), tuple(units), description, sampler))
 
     def add_state(self, topic: str, channel_names: Sequence[str], units: Sequence[str], evaluate: StateSampler,
                   description: str = "") -> StateGroup:
         """A group computed from the system state: ``evaluate(t, q, v)`` over the samples of a drain."""
-        self._check(topic, channel_names, units)
-        g = StateGroup(topic, tuple(channel_names), tuple(units), description, evaluate)
-        self.groups[topic] = g
-        return g
+        return self._put(StateGroup(topic, tuple(channel_names), tuple(units), description, evaluate))
 
     @property
     def buffered(self) -> int:
