@@ -193,12 +193,14 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
             # window while a production run has one per chunk (IntegratorSettings.chunk): report both parts and
             # the per-step cost at the production chunking
             jac = out["jacobian_updates"]
-            jac_us = tm["totalJacobian"] * n / jac if jac else 0.0
+            # a Jacobian update = its computation + the factorization of the system matrix
+            jac_window = tm["totalJacobian"] + tm["factorization"]
+            jac_us = jac_window * n / jac if jac else 0.0
             per_chunk = max(1, int(round(IntegratorSettings.chunk / h)))
             out["jacobian_ms"] = 1e-3 * jac_us
-            out["us_per_step_without_jacobians"] = out["us_per_step"] - tm["totalJacobian"]
+            out["us_per_step_without_jacobians"] = out["us_per_step"] - jac_window
             out["us_per_step_production"] = out["us_per_step_without_jacobians"] + (
-                jac_us / per_chunk if modified_newton and not jacobian_every_step else tm["totalJacobian"])
+                jac_us / per_chunk if modified_newton and not jacobian_every_step else jac_window)
             if pr:
                 out["profile"] = _profile_split(pr, n)
             return out

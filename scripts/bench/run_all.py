@@ -53,9 +53,12 @@ def goals(r: dict) -> dict:
     fe = r.get("bench_force_elements")
     if fe:
         runs = fe["runs"]
-        g["force_elements_over_builtin (gear pair, linear laws; goal <= 1.25)"] = runs["python"]["ratio_to_builtin"]
-        g["naive_python_over_ours (gear pair, linear laws; goal >= 5)"] = (runs["naive"]["us_per_step"]
-                                                                          / runs["python"]["us_per_step"])
+        # the generic per-element Python user-function elements of mbs/examples.py (linear laws), not the
+        # production force bank, whose goals are the bench_force_floor lines below
+        g["python_user_function_elements_over_builtin (example gear pair, linear laws)"] = \
+            runs["python"]["ratio_to_builtin"]
+        g["naive_python_over_python_user_function_elements (example gear pair, linear laws)"] = (
+            runs["naive"]["us_per_step"] / runs["python"]["us_per_step"])
     ff = r.get("bench_force_floor")
     if ff:
         for case, c in ff["cases"].items():
