@@ -184,7 +184,6 @@ def add_superelement(mbs, body: ReducedBody, position: Sequence[float] = (0, 0, 
     >>> h = add_superelement(exu.SystemContainer().AddSystem(), body)  # doctest: +SKIP
     >>> h.markers["bore_B1"]                                          # doctest: +SKIP
     """
-    import exudyn as exu
     import exudyn.itemInterface as eii
 
     se = superelement(body, modal_damping, damping_basis)
@@ -275,7 +274,6 @@ def add_modal_superelement(mbs, body: ReducedBody, position: Sequence[float] = (
     residual, where Exudyn's sparse container cost more than the mass matrix it saves). The model is
     the one of :func:`add_superelement` with mount connectors, in other coordinates.
     """
-    import exudyn as exu
     import exudyn.itemInterface as eii
     from scipy.linalg import eigh
 
