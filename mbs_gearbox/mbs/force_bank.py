@@ -263,7 +263,7 @@ def bank_forces(t: float, q: np.ndarray, v: np.ndarray, b_int: np.ndarray, b_geo
 
 @njit(cache=True)
 def _step(x: float, scale: float) -> float:
-    """Central-difference step for a coordinate of magnitude ``x`` on the scale ``scale``."""
+    """Finite-difference step for a coordinate of magnitude ``x`` on the scale ``scale``."""
     return scale * (1.0 + abs(x))
 
 
@@ -290,6 +290,7 @@ def bank_jacobian(t: float, q: np.ndarray, v: np.ndarray, fq: float, fv: float, 
         _gather(b_int[b, 0], b_int[b, 2], b_phi[b], q, v, u, 0)
         _gather(b_int[b, 1], 0, b_phi[b], q, v, u, 1)
         _bearing(c, b_box[b], b_par[b], b_geo[b], u, g0, load)
+        K[:, :] = 0.0
         for j in range(24):
             side = (j % 12) // 6
             if b_int[b, side] < 0:      # the ground has no coordinates
