@@ -209,6 +209,17 @@ def _coef(coef: np.ndarray, b_int: np.ndarray, b: int) -> np.ndarray:
 
 
 @njit(cache=True)
+def _bearing_at(b: int, b_int: np.ndarray, b_geo: np.ndarray, b_phi: np.ndarray, b_box: np.ndarray,
+                b_par: np.ndarray, coef: np.ndarray, q: np.ndarray, v: np.ndarray, u: np.ndarray, g: np.ndarray,
+                load: np.ndarray) -> bool:
+    """Bearing ``b`` of the layout at the bank state ``q``, ``v``: its side motions into ``u``, then
+    :func:`_bearing` (generalized forces ``g``, ``load``); returns the out-of-map flag."""
+    _gather(b_int[b, 0], b_int[b, 2], b_phi[b], q, v, u, 0)
+    _gather(b_int[b, 1], 0, b_phi[b], q, v, u, 1)
+    return _bearing(_coef(coef, b_int, b), b_box[b], b_par[b], b_geo[b], u, g, load)
+
+
+@njit(cache=True)
 def _mesh_force(m: int, m_int: np.ndarray, m_real: np.ndarray, m_flat: np.ndarray, t: float, delta: float,
                 delta_t: float, theta1: float) -> float:
     """Normal force of mesh ``m`` (:func:`mesh_kernel.mesh_force` on its arrays in the flat store)."""
@@ -239,9 +250,7 @@ def bank_forces(t: float, q: np.ndarray, v: np.ndarray, b_int: np.ndarray, b_geo
     evaluations, incremented. The layout arrays are those of :meth:`ForceBank.build`."""
     u, g = np.empty(24), np.empty(12)
     for b in range(b_int.shape[0]):
-        _gather(b_int[b, 0], b_int[b, 2], b_phi[b], q, v, u, 0)
-        _gather(b_int[b, 1], 0, b_phi[b], q, v, u, 1)
-        outside = _bearing(_coef(coef, b_int, b), b_box[b], b_par[b], b_geo[b], u, g, loads[b])
+        outside = _bearing_at(b, b_int, b_geo, b_phi, b_box, b_par, coef, q, v, u, g, loads[b])
         counts[b, 0] += 1
         counts[b, 1] += outside
         _scatter(b_int[b, 0], b_int[b, 2], b_phi[b], g[0:6], f)
@@ -287,9 +296,7 @@ def bank_jacobian(t: float, q: np.ndarray, v: np.ndarray, fq: float, fv: float, 
     W = np.empty((12, 12))
     for b in range(b_int.shape[0]):
         c = _coef(coef, b_int, b)
-        _gather(b_int[b, 0], b_int[b, 2], b_phi[b], q, v, u, 0)
-        _gather(b_int[b, 1], 0, b_phi[b], q, v, u, 1)
-        _bearing(c, b_box[b], b_par[b], b_geo[b], u, g0, load)
+        _bearing_at(b, b_int, b_geo, b_phi, b_box, b_par, coef, q, v, u, g0, load)
         K[:, :] = 0.0
         for j in range(24):
             side = (j % 12) // 6
@@ -518,27 +525,18 @@ class ForceBank:
         bank_jacobian(t, np.asarray(q, float), np.asarray(q_t, float), fq, fv, *self._layout, J)
         return J
 
-    def loads_at(self, system: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
-        """Loads on the housing (global axes) of all bearings, (nb, 6), at ``system`` = (all ODE2
-        coordinates, their velocities) of the assembled system (bearings only: the meshes are read
-        through their laws)."""
-        q, v = system[0][self._ltg], system[1][self._ltg]
-        out = np.zeros((len(self.bearings), 6))
-        # sensor reads are not solver evaluations: counted into a throw-away array
-        b = self._layout[:6]
-        bank_forces(0.0, q, v, *b, *_NO_ELEMENTS, np.zeros(self._n), out, np.zeros_like(self._counts))
-        return out
-
     def loads_series(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """:meth:`loads_at` at many states: ``q``, ``v`` (n, N) system coordinates and velocities; (n, nb, 6)."""
+        """Loads on the housing (global axes) of all bearings at n states: ``q``, ``v`` (n, N) coordinates and
+        velocities of the assembled system; (n, nb, 6). Sensor reads, not solver evaluations: not counted."""
         return bearing_load_series(np.ascontiguousarray(q[:, self._ltg]), np.ascontiguousarray(v[:, self._ltg]),
                                    *self._layout[:6], len(self.bearings))
 
     def bearing_load(self, mbs: exu.MainSystem, index: int) -> np.ndarray:
         """``[Fx, Fy, Fz, Mx, My, Mz]`` on the housing (global axes) of bearing ``index`` at the current
-        state (the sensors read all bearings at once through :meth:`loads_at`)."""
+        state (the recording reads all bearings over its samples through :meth:`loads_series`)."""
         sd = mbs.systemData
-        return self.loads_at((np.asarray(sd.GetODE2Coordinates()), np.asarray(sd.GetODE2Coordinates_t())))[index]
+        return self.loads_series(np.asarray(sd.GetODE2Coordinates())[None],
+                                 np.asarray(sd.GetODE2Coordinates_t())[None])[0, index]
 
 
 @njit(cache=True)
@@ -549,12 +547,5 @@ def bearing_load_series(q: np.ndarray, v: np.ndarray, b_int: np.ndarray, b_geo: 
     u, g = np.empty(24), np.empty(12)
     for k in range(q.shape[0]):
         for b in range(nb):
-            _gather(b_int[b, 0], b_int[b, 2], b_phi[b], q[k], v[k], u, 0)
-            _gather(b_int[b, 1], 0, b_phi[b], q[k], v[k], u, 1)
-            _bearing(_coef(coef, b_int, b), b_box[b], b_par[b], b_geo[b], u, g, out[k, b])
+            _bearing_at(b, b_int, b_geo, b_phi, b_box, b_par, coef, q[k], v[k], u, g, out[k, b])
     return out
-
-
-# the mesh, damper and torque arrays of a bank without them (bearing loads alone)
-_NO_ELEMENTS = (np.zeros((0, 21), np.int64), np.zeros((0, 12 + mesh_kernel.N_PAR)), np.zeros(0),
-                np.zeros((0, 3), np.int64), np.zeros(0), np.zeros(0, np.int64), np.zeros((0, 5)))
