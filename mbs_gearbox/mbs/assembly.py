@@ -103,9 +103,6 @@ class GearMesh:
     static_force: float
     static_ste: float
 
-    def position(self, theta1: float) -> float:
-        return float(gears.mesh_position(self.drive_sign * theta1, self.part.z_driving))
-
     def evaluate(self, mbs: exu.MainSystem, t: float) -> tuple[float, float, float]:
         """``(dte [m], force [N], mesh position [-])`` at the current state."""
         q1, q1t = _node_state(mbs, self.element.gear1.node)
@@ -123,9 +120,8 @@ class GearMesh:
 
     def evaluate_at(self, t: float, q1, q1t, q2, q2t) -> tuple[float, float, float]:
         """:meth:`evaluate` from the two gear nodes' coordinates and velocities."""
-        delta = float(self.d1 @ q1 - self.d2 @ q2)
-        delta_t = float(self.d1 @ q1t - self.d2 @ q2t)
-        return delta, float(self.law(t, delta, delta_t, q1[5])), self.position(q1[5])
+        row = self.evaluate_series(np.array([t], float), *(np.asarray(x, float)[None] for x in (q1, q1t, q2, q2t)))[0]
+        return float(row[0]), float(row[1]), float(row[2])
 
 
 @dataclass

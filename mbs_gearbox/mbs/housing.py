@@ -106,11 +106,14 @@ class FlexHousing:
         """:meth:`state` at n samples from the system ODE2 coordinates and velocities ``q``, ``v`` (n, N) of a
         linear housing; memoised for the last ``q`` (the recorded groups of one drain share it)."""
         if self._series[0] is not q:
-            if self._map is None:      # exists after Assemble()
-                self._map = self.handle.state_map(mbs)
-            cols, M = self._map
+            cols, M = self._state_map(mbs)
             self._series = (q, q[:, cols] @ M.T, v[:, cols] @ M.T)
         return self._series[1], self._series[2]
+
+    def _state_map(self, mbs: exu.MainSystem) -> tuple[np.ndarray, np.ndarray]:
+        if self._map is None:      # the global indices exist after Assemble()
+            self._map = self.handle.state_map(mbs)
+        return self._map
 
     def point_velocity_series(self, x_t: np.ndarray, point: str) -> np.ndarray:
         """:meth:`point_velocity` from the rates ``x_t`` (n, 6 + modes) of :meth:`state_series`; (n, 3)."""
@@ -120,7 +123,7 @@ class FlexHousing:
     def mount_force_series(self, mbs: exu.MainSystem, name: str, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """:meth:`mount_force` of a modal housing at n samples of the system state; (n, 3)."""
         k, d = self.handle.springs[f"mount_{name}"]
-        cols = np.asarray(mbs.systemData.GetNodeLTGODE2(self.handle.modal_node), np.int64)
+        cols = self._state_map(mbs)[0]         # a modal housing's state map reads its modal node
         B = self.handle.interface_map(f"mount_{name}")[:3]
         return k * (q[:, cols] @ B.T) + d * (v[:, cols] @ B.T)
 
