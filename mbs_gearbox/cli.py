@@ -29,8 +29,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     model = _load(args.model)
     result = run_operating_point(
-        model, speed_rpm=args.speed, torque=args.torque, duration=args.duration, output=Path(args.output),
-        rigid_housing=args.rigid_housing, time_step=args.step, progress=not args.quiet,
+        model,
+        speed_rpm=args.speed,
+        torque=args.torque,
+        duration=args.duration,
+        output=Path(args.output),
+        rigid_housing=args.rigid_housing,
+        time_step=args.step,
+        progress=not args.quiet,
     )
     print(result.describe())
     return 0
@@ -41,8 +47,15 @@ def _cmd_runup(args: argparse.Namespace) -> int:
 
     model = _load(args.model)
     result = run_runup(
-        model, from_rpm=getattr(args, "from"), to_rpm=args.to, ramp_time=args.time, torque=args.torque,
-        output=Path(args.output), rigid_housing=args.rigid_housing, time_step=args.step, progress=not args.quiet,
+        model,
+        from_rpm=getattr(args, "from"),
+        to_rpm=args.to,
+        ramp_time=args.time,
+        torque=args.torque,
+        output=Path(args.output),
+        rigid_housing=args.rigid_housing,
+        time_step=args.step,
+        progress=not args.quiet,
     )
     print(result.describe())
     return 0
@@ -53,8 +66,9 @@ def _cmd_modes(args: argparse.Namespace) -> int:
     if args.part:
         from .part_modes import part_modes_report
 
-        report = part_modes_report(model, args.part, output_dir=Path(args.output) if args.output else None,
-                                   convergence=args.convergence)
+        report = part_modes_report(
+            model, args.part, output_dir=Path(args.output) if args.output else None, convergence=args.convergence
+        )
     else:
         from .frequency import modal_table
 
@@ -66,8 +80,9 @@ def _cmd_modes(args: argparse.Namespace) -> int:
 def _cmd_report(args: argparse.Namespace) -> int:
     from .report import write_report
 
-    result = write_report(args.mcap, args.output, compare_with=args.compare, erp_frequency=args.erp_frequency,
-                          start=args.start)
+    result = write_report(
+        args.mcap, args.output, compare_with=args.compare, erp_frequency=args.erp_frequency, start=args.start
+    )
     for f in result.files:
         print(f)
     return 0
@@ -76,8 +91,15 @@ def _cmd_report(args: argparse.Namespace) -> int:
 def _cmd_compare(args: argparse.Namespace) -> int:
     from .compare import compare_runs
 
-    result = compare_runs(args.sim, args.measured, args.map, compensation_path=args.compensation,
-                          output_dir=Path(args.output), fill_nan=args.fill_nan, remove_offset=args.remove_offset)
+    result = compare_runs(
+        args.sim,
+        args.measured,
+        args.map,
+        compensation_path=args.compensation,
+        output_dir=Path(args.output),
+        fill_nan=args.fill_nan,
+        remove_offset=args.remove_offset,
+    )
     for w in result.warnings:
         print(f"warning: {w}", file=sys.stderr)
     for f in result.files:
@@ -91,8 +113,15 @@ def _cmd_harmonic(args: argparse.Namespace) -> int:
     model = _load(args.model)
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
-    result = harmonic_sweep(model, parse_speeds(args.speeds), torque=args.torque, output=out / "harmonic.mcap",
-                            plot_dir=out, harmonics=args.harmonics, rigid_housing=args.rigid_housing)
+    result = harmonic_sweep(
+        model,
+        parse_speeds(args.speeds),
+        torque=args.torque,
+        output=out / "harmonic.mcap",
+        plot_dir=out,
+        harmonics=args.harmonics,
+        rigid_housing=args.rigid_housing,
+    )
     print(result.summary())
     return 0
 
@@ -105,9 +134,17 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     else:
         if not (args.model and args.speeds and args.torques and args.output):
             raise ValueError("sweep needs MODEL, --speeds, --torques and --output (or --study FILE)")
-        spec = spec_from_args(args.model, speeds=args.speeds, torques=args.torques, vary=args.vary or (),
-                              output=args.output, duration=args.duration, rigid_housing=args.rigid_housing,
-                              time_step=args.step, design=args.design)
+        spec = spec_from_args(
+            args.model,
+            speeds=args.speeds,
+            torques=args.torques,
+            vary=args.vary or (),
+            output=args.output,
+            duration=args.duration,
+            rigid_housing=args.rigid_housing,
+            time_step=args.step,
+            design=args.design,
+        )
     result = run_study(spec, scheduler=args.scheduler, n_workers=args.workers, progress=not args.quiet)
     for f in study_figures(spec.output):
         print(f)
@@ -166,8 +203,13 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--study", default=None, help="study file (TOML, see docs/studies.md) instead of the options")
     s.add_argument("--speeds", default=None, help="input speeds: FROM:TO:STEP or a comma list [rpm]")
     s.add_argument("--torques", default=None, help="output torques: FROM:TO:STEP or a comma list [N m]")
-    s.add_argument("--vary", action="append", default=None, metavar="KEY=V1,V2",
-                   help="parameter variation by model key path, e.g. gear_pairs[0].damping_ratio=0.03,0.1")
+    s.add_argument(
+        "--vary",
+        action="append",
+        default=None,
+        metavar="KEY=V1,V2",
+        help="parameter variation by model key path, e.g. gear_pairs[0].damping_ratio=0.03,0.1",
+    )
     s.add_argument("--design", default="factorial", choices=("factorial", "one_at_a_time"))
     s.add_argument("--duration", type=float, default=None, help="recorded time per point [s]")
     s.add_argument("--rigid-housing", action="store_true")
@@ -193,8 +235,9 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--map", required=True, help="channel map (TOML, see docs/measured-data.md)")
     s.add_argument("--compensation", default=None, help="sensor compensation matrix (TOML or CSV)")
     s.add_argument("--output", "-o", required=True, help="folder for comparison.json/.md and figures")
-    s.add_argument("--fill-nan", default=None, choices=("interpolate",),
-                   help="fill NaN samples instead of refusing the data")
+    s.add_argument(
+        "--fill-nan", default=None, choices=("interpolate",), help="fill NaN samples instead of refusing the data"
+    )
     s.add_argument("--remove-offset", action="store_true", help="remove the mean of every measured channel")
     s.set_defaults(func=_cmd_compare)
 

@@ -48,20 +48,30 @@ class PartModes:
 
     def as_dict(self) -> dict:
         return {
-            "part": self.part, "condition": self.condition, "reduced_coordinates": self.n_modes,
-            "fe_nodes": self.n_nodes, "highest_fixed_interface_mode_Hz": self.cutoff_hz,
-            "full_Hz": self.full_hz.tolist(), "reduced_Hz": self.reduced_hz.tolist(),
-            "relative_error": self.relative_error.tolist(), "mac_diagonal": np.diag(self.mac).tolist(),
-            "mac": self.mac.tolist(), "timings_s": self.timings_s, "convergence": self.convergence,
+            "part": self.part,
+            "condition": self.condition,
+            "reduced_coordinates": self.n_modes,
+            "fe_nodes": self.n_nodes,
+            "highest_fixed_interface_mode_Hz": self.cutoff_hz,
+            "full_Hz": self.full_hz.tolist(),
+            "reduced_Hz": self.reduced_hz.tolist(),
+            "relative_error": self.relative_error.tolist(),
+            "mac_diagonal": np.diag(self.mac).tolist(),
+            "mac": self.mac.tolist(),
+            "timings_s": self.timings_s,
+            "convergence": self.convergence,
             "files": self.files,
         }
 
     def text(self) -> str:
-        lines = [f"{self.part}: {self.condition} natural frequencies, full FE ({self.n_nodes} nodes) vs reduced "
-                 f"body ({self.n_modes} coordinates; highest fixed-interface mode {self.cutoff_hz:.0f} Hz)",
-                 "mode   full [Hz]  reduced [Hz]  error [%]   MAC"]
-        for i, (a, r, e, c) in enumerate(zip(self.full_hz, self.reduced_hz, 100 * self.relative_error,
-                                            np.diag(self.mac))):
+        lines = [
+            f"{self.part}: {self.condition} natural frequencies, full FE ({self.n_nodes} nodes) vs reduced "
+            f"body ({self.n_modes} coordinates; highest fixed-interface mode {self.cutoff_hz:.0f} Hz)",
+            "mode   full [Hz]  reduced [Hz]  error [%]   MAC",
+        ]
+        for i, (a, r, e, c) in enumerate(
+            zip(self.full_hz, self.reduced_hz, 100 * self.relative_error, np.diag(self.mac))
+        ):
             lines.append(f"{i + 1:4d} {a:11.2f} {r:13.2f} {e:10.4f} {c:6.4f}")
         n = min(len(self.mac), 12)
         lines += ["", f"MAC matrix (first {n} modes; rows full FE, columns reduced)"]
@@ -69,8 +79,11 @@ class PartModes:
         for i in range(n):
             lines.append(f"{i + 1:4d} " + "".join(f"{self.mac[i, j]:6.2f}" for j in range(n)))
         if self.convergence:
-            lines += ["", "convergence of the full FE frequencies with element size and of the reduced body with "
-                      "the number of modes [Hz]"]
+            lines += [
+                "",
+                "convergence of the full FE frequencies with element size and of the reduced body with "
+                "the number of modes [Hz]",
+            ]
             for c in self.convergence:
                 f = ", ".join(f"{x:.1f}" for x in c["frequencies_Hz"][:10])
                 lines.append(f"  {c['label']:<36} {f}")
@@ -97,13 +110,17 @@ def shaft_geometry(model: GearboxModel, name: str) -> ShaftGeometry:
         i = int(np.clip(np.searchsorted(edges, c) - 1, 0, len(s.segments) - 1))
         lo, hi = max(seat.start, edges[i]), min(seat.start + seat.width, edges[i + 1])
         clipped.append(Seat(seat.name, lo, hi - lo))
-    return ShaftGeometry(tuple(ShaftSegment(seg.length, seg.diameter, seg.bore) for seg in s.segments),
-                         Material(mat.youngs_modulus, mat.poisson_ratio, mat.density), tuple(clipped),
-                         f_max=model.solver.max_frequency)
+    return ShaftGeometry(
+        tuple(ShaftSegment(seg.length, seg.diameter, seg.bore) for seg in s.segments),
+        Material(mat.youngs_modulus, mat.poisson_ratio, mat.density),
+        tuple(clipped),
+        f_max=model.solver.max_frequency,
+    )
 
 
-def part_modes_report(model: GearboxModel, part: str, output_dir: Path | None = None, n_compare: int = 20,
-                      convergence: bool = False) -> PartModes:
+def part_modes_report(
+    model: GearboxModel, part: str, output_dir: Path | None = None, n_compare: int = 20, convergence: bool = False
+) -> PartModes:
     """Full FE vs reduced natural frequencies and MAC of the housing or a shaft of ``model``.
 
     Parameters
@@ -131,17 +148,24 @@ def part_modes_report(model: GearboxModel, part: str, output_dir: Path | None = 
         from .report.mode_shapes import plot_mode_shapes
 
         output_dir.mkdir(parents=True, exist_ok=True)
-        png = plot_mode_shapes(body, output_dir / f"{part}_mode_shapes.png", n_modes=6,
-                               title=f"{model.meta.name}: {part} reduced-body modes", shapes=cmp.reduced_shapes,
-                               frequencies=cmp.reduced_hz, condition=result.condition)
+        png = plot_mode_shapes(
+            body,
+            output_dir / f"{part}_mode_shapes.png",
+            n_modes=6,
+            title=f"{model.meta.name}: {part} reduced-body modes",
+            shapes=cmp.reduced_shapes,
+            frequencies=cmp.reduced_hz,
+            condition=result.condition,
+        )
         result.files.append(str(png))
         (output_dir / f"{part}_modes.json").write_text(json.dumps(result.as_dict(), indent=2))
         result.files.append(str(output_dir / f"{part}_modes.json"))
     return result
 
 
-def _meshed_part_modes(model: GearboxModel, part: str, n_compare: int, convergence: bool,
-                       timings: dict[str, float]) -> tuple[PartModes, ReducedBody, checks.FrequencyComparison]:
+def _meshed_part_modes(
+    model: GearboxModel, part: str, n_compare: int, convergence: bool, timings: dict[str, float]
+) -> tuple[PartModes, ReducedBody, checks.FrequencyComparison]:
     """Mesh (as the simulation does), reduce and compare the box housing or a shaft."""
     if part == "housing":
         h = model.housing
@@ -176,16 +200,25 @@ def _meshed_part_modes(model: GearboxModel, part: str, n_compare: int, convergen
     n_compare = min(n_compare, body.n_modes - (0 if fixed else 6) - 6 * len(fixed))
     cmp = checks.compare_frequencies(fe, body, interfaces, fixed=fixed, n_compare=n_compare)
     timings["compare"] = time.perf_counter() - t0
-    result = PartModes(part, condition, cmp.full_hz, cmp.reduced_hz, cmp.mac, body.n_modes,
-                       fe.fem.NumberOfNodes(), timings, float(np.max(body.fixed_interface_hz))
-                       if len(body.fixed_interface_hz) else 0.0)
+    result = PartModes(
+        part,
+        condition,
+        cmp.full_hz,
+        cmp.reduced_hz,
+        cmp.mac,
+        body.n_modes,
+        fe.fem.NumberOfNodes(),
+        timings,
+        float(np.max(body.fixed_interface_hz)) if len(body.fixed_interface_hz) else 0.0,
+    )
     if convergence:
         result.convergence = _convergence(geom, mesher, reducer, interfaces_of, kind, n_modes, f_cut, fixed)
     return result, body, cmp
 
 
-def _imported_housing_modes(model: GearboxModel, n_compare: int, convergence: bool,
-                            timings: dict[str, float]) -> tuple[PartModes, ReducedBody, checks.FrequencyComparison]:
+def _imported_housing_modes(
+    model: GearboxModel, n_compare: int, convergence: bool, timings: dict[str, float]
+) -> tuple[PartModes, ReducedBody, checks.FrequencyComparison]:
     """Import (as the simulation does), reduce and compare the FE housing, mounts clamped; the
     convergence rows vary only the number of fixed-interface modes (the mesh is the file's)."""
     from dataclasses import replace
@@ -204,9 +237,17 @@ def _imported_housing_modes(model: GearboxModel, n_compare: int, convergence: bo
     n_compare = min(n_compare, body.n_modes - 6 * len(fixed))
     cmp = checks.compare_frequencies(fe, body, imp.interfaces, fixed=fixed, n_compare=n_compare)
     timings["compare"] = time.perf_counter() - t0
-    result = PartModes("housing", "mounted (mount node sets clamped)", cmp.full_hz, cmp.reduced_hz, cmp.mac,
-                       body.n_modes, fe.fem.NumberOfNodes(), timings,
-                       float(np.max(body.fixed_interface_hz)) if len(body.fixed_interface_hz) else 0.0)
+    result = PartModes(
+        "housing",
+        "mounted (mount node sets clamped)",
+        cmp.full_hz,
+        cmp.reduced_hz,
+        cmp.mac,
+        body.n_modes,
+        fe.fem.NumberOfNodes(),
+        timings,
+        float(np.max(body.fixed_interface_hz)) if len(body.fixed_interface_hz) else 0.0,
+    )
     if convergence:
         base = h.modes if h.cutoff_frequency <= 0 else len(body.fixed_interface_hz)
         for m in sorted({max(2, base // 2), base, 2 * base}):
@@ -214,8 +255,9 @@ def _imported_housing_modes(model: GearboxModel, n_compare: int, convergence: bo
             b = reduced_housing(variant, frame)[2]
             n = min(20, b.n_modes - 6 * len(fixed))
             c = checks.compare_frequencies(fe, b, imp.interfaces, fixed=fixed, n_compare=n)
-            result.convergence.append({"label": f"reduced, {m} fixed-interface modes",
-                                       "frequencies_Hz": c.reduced_hz.tolist()})
+            result.convergence.append(
+                {"label": f"reduced, {m} fixed-interface modes", "frequencies_Hz": c.reduced_hz.tolist()}
+            )
     return result, body, cmp
 
 
@@ -230,8 +272,12 @@ def _convergence(geom, mesher, reducer, interfaces_of, kind, n_modes, f_cut, fix
         body, _ = reducer(g, n_modes=n_modes, f_cutoff=f_cut, kind=kind)
         n = min(20, body.n_modes - (0 if fixed else 6) - 6 * len(fixed))
         c = checks.compare_frequencies(fe, body, interfaces_of(g, kind), fixed=fixed, n_compare=n)
-        rows.append({"label": f"full FE, element {g.element_size * 1e3:.1f} mm ({fe.fem.NumberOfNodes()} nodes)",
-                     "frequencies_Hz": c.full_hz.tolist()})
+        rows.append(
+            {
+                "label": f"full FE, element {g.element_size * 1e3:.1f} mm ({fe.fem.NumberOfNodes()} nodes)",
+                "frequencies_Hz": c.full_hz.tolist(),
+            }
+        )
     fe = mesher(geom)
     base = n_modes or 20
     for m in sorted({max(2, base // 2), base, 2 * base}):

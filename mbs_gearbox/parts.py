@@ -157,9 +157,11 @@ def derive(model: GearboxModel, torque: float | None = None) -> GearboxParts:
     ratios = shaft_speed_ratios(model)
     t_out = output_torque(model, model.drive.speed_rpm, ratios)
     forces, t_in = mesh_forces(model, geometries, t_out)
-    t_max = max([output_torque(model, model.drive.speed_rpm, ratios), torque or 0.0]
-                + [output_torque(model, o.speed_rpm, ratios, o.torque) for o in model.operating_points]
-                + [output_torque(model, max(r.from_rpm, r.to_rpm), ratios, r.torque) for r in model.runups])
+    t_max = max(
+        [output_torque(model, model.drive.speed_rpm, ratios), torque or 0.0]
+        + [output_torque(model, o.speed_rpm, ratios, o.torque) for o in model.operating_points]
+        + [output_torque(model, max(r.from_rpm, r.to_rpm), ratios, r.torque) for r in model.runups]
+    )
     f_max, _ = mesh_forces(model, geometries, t_max) if t_max > 0 else (forces, t_in)
 
     pairs = []
@@ -173,8 +175,7 @@ def derive(model: GearboxModel, torque: float | None = None) -> GearboxParts:
             iso = gears.iso6336_stiffness(geo, line_load=line_load)
         rb1 = geo.r_b1 if geo is not None else g1.reference_diameter / 2
         rb2 = geo.r_b2 if geo is not None else g2.reference_diameter / 2
-        pairs.append(PairPart(p, i, geo, table, iso, forces[p.name], g1.shaft, g2.shaft, g1.teeth, g2.teeth,
-                              rb1, rb2))
+        pairs.append(PairPart(p, i, geo, table, iso, forces[p.name], g1.shaft, g2.shaft, g1.teeth, g2.teeth, rb1, rb2))
     mass = {s.name: shaft_mass_properties(model, s) for s in model.shafts}
     return GearboxParts(model, tuple(pairs), ratios, mass, t_in, t_out, tuple(notes))
 
@@ -182,8 +183,9 @@ def derive(model: GearboxModel, torque: float | None = None) -> GearboxParts:
 # --- geometry ------------------------------------------------------------------------------------
 
 
-def _pair_geometry(model: GearboxModel, p: GearPair, i: int, issues: IssueList,
-                   notes: list[str]) -> gears.PairGeometry | None:
+def _pair_geometry(
+    model: GearboxModel, p: GearPair, i: int, issues: IssueList, notes: list[str]
+) -> gears.PairGeometry | None:
     if p.kind == "worm":
         return None
     g1, g2 = model.gear(p.driving), model.gear(p.driven)
@@ -192,10 +194,19 @@ def _pair_geometry(model: GearboxModel, p: GearPair, i: int, issues: IssueList,
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             geo = gears.pair_geometry(
-                g1.teeth, g2.teeth, g1.normal_module, g1.normal_pressure_angle, g1.helix_angle,
-                x1=g1.profile_shift, x2=g2.profile_shift, b1=g1.face_width, b2=g2.face_width,
-                d_a1=g1.tip_diameter or None, d_a2=g2.tip_diameter or None,
-                d_f1=g1.root_diameter or None, d_f2=g2.root_diameter or None,
+                g1.teeth,
+                g2.teeth,
+                g1.normal_module,
+                g1.normal_pressure_angle,
+                g1.helix_angle,
+                x1=g1.profile_shift,
+                x2=g2.profile_shift,
+                b1=g1.face_width,
+                b2=g2.face_width,
+                d_a1=g1.tip_diameter or None,
+                d_a2=g2.tip_diameter or None,
+                d_f1=g1.root_diameter or None,
+                d_f2=g2.root_diameter or None,
             )
         notes.extend(f"{key} ({p.name}): {w.message}" for w in caught)
     except ValueError as exc:
@@ -204,16 +215,22 @@ def _pair_geometry(model: GearboxModel, p: GearPair, i: int, issues: IssueList,
     s1, s2 = model.shaft(g1.shaft), model.shaft(g2.shaft)
     distance = axis_distance(s1, s2)
     if abs(distance - geo.a_w) > p.centre_distance_tolerance:
-        issues.add(key, f"the shafts {s1.name!r} and {s2.name!r} are {distance * 1e3:.4f} mm apart but the "
-                   f"working centre distance from the profile shifts (x = {g1.profile_shift:g}, "
-                   f"{g2.profile_shift:g}) is {geo.a_w * 1e3:.4f} mm; allowed difference "
-                   f"{p.centre_distance_tolerance * 1e3:g} mm (centre_distance_tolerance)")
+        issues.add(
+            key,
+            f"the shafts {s1.name!r} and {s2.name!r} are {distance * 1e3:.4f} mm apart but the "
+            f"working centre distance from the profile shifts (x = {g1.profile_shift:g}, "
+            f"{g2.profile_shift:g}) is {geo.a_w * 1e3:.4f} mm; allowed difference "
+            f"{p.centre_distance_tolerance * 1e3:g} mm (centre_distance_tolerance)",
+        )
     c1 = s1.point(g1.axial_position)
     c2 = s2.point(g2.axial_position)
     axial = abs(float(np.dot(c2 - c1, s1.direction)))
     if axial > 0.5 * max(g1.face_width, g2.face_width):
-        issues.add(key, f"the gears {g1.name!r} and {g2.name!r} are {axial * 1e3:.2f} mm apart along the axis; "
-                   "their face-width centres must lie within half a face width")
+        issues.add(
+            key,
+            f"the gears {g1.name!r} and {g2.name!r} are {axial * 1e3:.2f} mm apart along the axis; "
+            "their face-width centres must lie within half a face width",
+        )
     return geo
 
 
@@ -255,9 +272,13 @@ def _modifications(model: GearboxModel, p: GearPair, geo: gears.PairGeometry) ->
     def length(m) -> float:
         return m.tip_relief_length or long_relief if m.tip_relief > 0 else 0.0
 
-    return gears.Modifications(tip_relief1=m1.tip_relief, tip_length1=length(m1),
-                               tip_relief2=m2.tip_relief, tip_length2=length(m2),
-                               crowning=m1.crowning + m2.crowning)
+    return gears.Modifications(
+        tip_relief1=m1.tip_relief,
+        tip_length1=length(m1),
+        tip_relief2=m2.tip_relief,
+        tip_length2=length(m2),
+        crowning=m1.crowning + m2.crowning,
+    )
 
 
 def _mesh_table(model: GearboxModel, p: GearPair, geo: gears.PairGeometry | None, f_max: float) -> gears.MeshTable:
@@ -276,13 +297,20 @@ def _mesh_table(model: GearboxModel, p: GearPair, geo: gears.PairGeometry | None
     m1, m2 = model.material(g1.material), model.material(g2.material)
     bores = tuple(g.bore or model.shaft(g.shaft).diameter_at(g.axial_position) for g in (g1, g2))
     return gears.build_mesh_table(
-        geo, loads, n_positions=spec.positions, n_slices=spec.slices, modifications=_modifications(model, p, geo),
-        E=(m1.youngs_modulus, m2.youngs_modulus), nu=(m1.poisson_ratio, m2.poisson_ratio), bore_diameters=bores,
+        geo,
+        loads,
+        n_positions=spec.positions,
+        n_slices=spec.slices,
+        modifications=_modifications(model, p, geo),
+        E=(m1.youngs_modulus, m2.youngs_modulus),
+        nu=(m1.poisson_ratio, m2.poisson_ratio),
+        bore_diameters=bores,
     )
 
 
-def constant_stiffness_table(k_mean: float, variation: tuple[float, ...], loads: np.ndarray,
-                             n_positions: int) -> gears.MeshTable:
+def constant_stiffness_table(
+    k_mean: float, variation: tuple[float, ...], loads: np.ndarray, n_positions: int
+) -> gears.MeshTable:
     """A table of a linear mesh whose stiffness varies over the mesh cycle.
 
     ``k(p) = k_mean (1 + sum_h v_h cos(2 pi h p))``, ``STE(p, F) = F / k(p)``: the form used for the
@@ -294,9 +322,17 @@ def constant_stiffness_table(k_mean: float, variation: tuple[float, ...], loads:
         k = k + k_mean * v * np.cos(2 * np.pi * h * pos)
     loads = np.asarray(loads, float)
     ste = loads[None, :] / k[:, None]
-    return gears.MeshTable(position=pos, load=loads, ste=ste, stiffness=np.repeat(k[:, None], loads.size, axis=1),
-                           provenance={"method": "linear mesh k(p) = k_mean (1 + sum v_h cos(2 pi h p))",
-                                       "k_mean_N_per_m": k_mean, "variation": list(variation)})
+    return gears.MeshTable(
+        position=pos,
+        load=loads,
+        ste=ste,
+        stiffness=np.repeat(k[:, None], loads.size, axis=1),
+        provenance={
+            "method": "linear mesh k(p) = k_mean (1 + sum v_h cos(2 pi h p))",
+            "k_mean_N_per_m": k_mean,
+            "variation": list(variation),
+        },
+    )
 
 
 # --- bearings ------------------------------------------------------------------------------------
@@ -321,10 +357,18 @@ def bearing_geometry(model: GearboxModel, b: Bearing) -> bearings.BearingGeometr
         return None
     kind, pair = _KINDS[b.type]
     return bearings.BearingGeometry(
-        kind=kind, Z=b.element_count, D=b.element_diameter, d_m=b.pitch_diameter, alpha0=b.contact_angle,
-        f_i=b.inner_groove_curvature, f_o=b.outer_groove_curvature, clearance=b.clearance,
-        preload=b.preload if pair else 0.0, arrangement=b.arrangement if pair else "single",
-        roller_length=b.element_length, row_spacing=b.width / 2 if pair else 0.0,
+        kind=kind,
+        Z=b.element_count,
+        D=b.element_diameter,
+        d_m=b.pitch_diameter,
+        alpha0=b.contact_angle,
+        f_i=b.inner_groove_curvature,
+        f_o=b.outer_groove_curvature,
+        clearance=b.clearance,
+        preload=b.preload if pair else 0.0,
+        arrangement=b.arrangement if pair else "single",
+        roller_length=b.element_length,
+        row_spacing=b.width / 2 if pair else 0.0,
     )
 
 
@@ -348,8 +392,9 @@ def bearing_frame(model: GearboxModel, b: Bearing) -> np.ndarray:
 # --- kinematics and statics ----------------------------------------------------------------------
 
 
-def output_torque(model: GearboxModel, input_rpm: float, ratios: dict[str, float] | None = None,
-                  torque: float | None = None) -> float:
+def output_torque(
+    model: GearboxModel, input_rpm: float, ratios: dict[str, float] | None = None, torque: float | None = None
+) -> float:
     """Total load torque at the output at an input speed: ``T0 + c1 w + c2 w^2`` (road load) [N m].
 
     ``torque`` is T0 (default the model's ``load.torque``); ``w`` the output speed [rad/s].
@@ -372,8 +417,13 @@ def shaft_speed_ratios(model: GearboxModel) -> dict[str, float]:
         g1, g2 = model.gear(p.driving), model.gear(p.driven)
         if p.kind == "worm":
             s1, s2 = model.shaft(g1.shaft), model.shaft(g2.shaft)
-            r = g1.teeth / g2.teeth * gears.worm_speed_sign(
-                s1.direction, s2.direction, s1.point(g1.axial_position), s2.point(g2.axial_position), g1.hand)
+            r = (
+                g1.teeth
+                / g2.teeth
+                * gears.worm_speed_sign(
+                    s1.direction, s2.direction, s1.point(g1.axial_position), s2.point(g2.axial_position), g1.hand
+                )
+            )
         else:
             r = -g1.teeth / g2.teeth
         links.append((g1.shaft, g2.shaft, r))
@@ -426,8 +476,10 @@ def mesh_forces(model: GearboxModel, geometries: dict, output_torque: float) -> 
     try:
         F = np.linalg.solve(A, b)
     except np.linalg.LinAlgError as exc:
-        raise ValueError("the gear train's torque flow is statically indeterminate (several pairs drive one "
-                         "shaft); mesh forces cannot be derived from the load torque") from exc
+        raise ValueError(
+            "the gear train's torque flow is statically indeterminate (several pairs drive one "
+            "shaft); mesh forces cannot be derived from the load torque"
+        ) from exc
     forces = {p.name: float(f) for p, f in zip(pairs, F)}
     input_group = groups[model.drive.shaft]
     t_in = sum(forces[p.name] * rb(p, "driving") for p in pairs if groups[model.gear(p.driving).shaft] == input_group)
@@ -456,8 +508,8 @@ def _rigid_groups(model: GearboxModel) -> dict[str, str]:
 
 def _cylinder(mass: float, r_out: float, r_in: float, length: float) -> tuple[float, float]:
     """Polar and transverse (about the centre) moments of inertia of a hollow cylinder."""
-    polar = 0.5 * mass * (r_out ** 2 + r_in ** 2)
-    transverse = mass * (3.0 * (r_out ** 2 + r_in ** 2) + length ** 2) / 12.0
+    polar = 0.5 * mass * (r_out**2 + r_in**2)
+    transverse = mass * (3.0 * (r_out**2 + r_in**2) + length**2) / 12.0
     return polar, transverse
 
 
@@ -472,7 +524,7 @@ def shaft_mass_properties(model: GearboxModel, shaft: Shaft) -> MassProperties:
     rho = model.material(shaft.material).density
     s = 0.0
     for seg in shaft.segments:
-        m = rho * math.pi / 4 * (seg.diameter ** 2 - seg.bore ** 2) * seg.length
+        m = rho * math.pi / 4 * (seg.diameter**2 - seg.bore**2) * seg.length
         pieces.append((m, s + seg.length / 2, *_cylinder(m, seg.diameter / 2, seg.bore / 2, seg.length)))
         s += seg.length
     for g in model.gears_on(shaft.name):
@@ -480,12 +532,11 @@ def shaft_mass_properties(model: GearboxModel, shaft: Shaft) -> MassProperties:
         r_in = (g.bore or shaft.diameter_at(g.axial_position)) / 2
         if r_out <= r_in:
             continue
-        m = model.material(g.material).density * math.pi * (r_out ** 2 - r_in ** 2) * g.face_width
+        m = model.material(g.material).density * math.pi * (r_out**2 - r_in**2) * g.face_width
         pieces.append((m, g.axial_position, *_cylinder(m, r_out, r_in, g.face_width)))
     for c in model.clutches:
         if c.shaft == shaft.name and c.pack_mass > 0:
-            pieces.append((c.pack_mass, c.axial_position, c.pack_inertia if c.engaged else 0.0,
-                           0.5 * c.pack_inertia))
+            pieces.append((c.pack_mass, c.axial_position, c.pack_inertia if c.engaged else 0.0, 0.5 * c.pack_inertia))
     mass = sum(p[0] for p in pieces)
     station = sum(p[0] * p[1] for p in pieces) / mass
     polar = sum(p[2] for p in pieces)

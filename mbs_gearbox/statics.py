@@ -16,9 +16,15 @@ import numpy as np
 
 from . import bearings, gears
 from .model import Bearing, GearboxModel
-from .parts import (GearboxParts, bearing_frame, bearing_geometry, mesh_forces, output_torque, worm_normal_force,
-                    worm_pair_geometry)
-
+from .parts import (
+    GearboxParts,
+    bearing_frame,
+    bearing_geometry,
+    mesh_forces,
+    output_torque,
+    worm_normal_force,
+    worm_pair_geometry,
+)
 
 
 @dataclass(frozen=True)
@@ -154,8 +160,7 @@ def time_domain_map(model: GearboxModel, b: Bearing, state: "BearingState | None
 
 def linear_stiffness(b: Bearing) -> np.ndarray:
     """6x6 stiffness of a 'linear' bearing in its frame (no stiffness about the axis)."""
-    return np.diag([b.radial_stiffness, b.radial_stiffness, b.axial_stiffness,
-                    b.tilt_stiffness, b.tilt_stiffness, 0.0])
+    return np.diag([b.radial_stiffness, b.radial_stiffness, b.axial_stiffness, b.tilt_stiffness, b.tilt_stiffness, 0.0])
 
 
 def imported_map(model: GearboxModel, b: Bearing) -> bearings.StiffnessMap:
@@ -183,13 +188,18 @@ def _point_map(T: np.ndarray, x: np.ndarray, ref: np.ndarray) -> np.ndarray:
     skew = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
     G = np.zeros((6, 5))
     G[:3, :3] = np.eye(3)
-    G[:3, 3:] = -skew @ T        # theta x r = -r x theta
+    G[:3, 3:] = -skew @ T  # theta x r = -r x theta
     G[3:, 3:] = T
     return G
 
 
-def solve_statics(parts: GearboxParts, torque: float | None = None, laws: BearingLaws | None = None,
-                  tol: float = 1e-9, max_iterations: int = 100) -> StaticSolution:
+def solve_statics(
+    parts: GearboxParts,
+    torque: float | None = None,
+    laws: BearingLaws | None = None,
+    tol: float = 1e-9,
+    max_iterations: int = 100,
+) -> StaticSolution:
     """Static equilibrium of all shafts under the output torque (Newton with the exact tangent).
 
     Parameters
@@ -227,18 +237,23 @@ def solve_statics(parts: GearboxParts, torque: float | None = None, laws: Bearin
         F = forces[p.name]
         if p.geometry is None:
             # worm pair: the normal force along the worm contact normal carries the wheel torque
-            d_i, d_j = gears.worm_line_of_action_vectors(worm_pair_geometry(model, p.name), c1, s1.direction, c2,
-                                                         s2.direction, hand=g1.hand, drive=drive)
+            d_i, d_j = gears.worm_line_of_action_vectors(
+                worm_pair_geometry(model, p.name), c1, s1.direction, c2, s2.direction, hand=g1.hand, drive=drive
+            )
             F = worm_normal_force(model, p.name, F)
             forces[p.name] = F
         else:
             d_i, d_j = gears.line_of_action_vectors(
-                p.geometry, gears.GearPose(c1, np.asarray(s1.direction)), gears.GearPose(c2, np.asarray(s2.direction)),
-                hand=g1.hand, drive=drive)
+                p.geometry,
+                gears.GearPose(c1, np.asarray(s1.direction)),
+                gears.GearPose(c2, np.asarray(s2.direction)),
+                hand=g1.hand,
+                drive=drive,
+            )
         for shaft, centre, d, sign in ((s1.name, c1, d_i, -1.0), (s2.name, c2, d_j, 1.0)):
             # generalized force about the gear centre -> shaft unknowns: G^T [f, m]
             G = _point_map(tilt[shaft], centre, ref[shaft])
-            external[5 * index[shaft]: 5 * index[shaft] + 5] += G.T @ (sign * F * d)
+            external[5 * index[shaft] : 5 * index[shaft] + 5] += G.T @ (sign * F * d)
 
     # Each bearing: disp (bearing frame, 6) = B x, with x all unknowns.
     Bs = []
@@ -249,10 +264,10 @@ def solve_statics(parts: GearboxParts, torque: float | None = None, laws: Bearin
         x_b = model.shaft(b.shaft).point(b.axial_position)
         B = np.zeros((6, n))
         i = index[b.shaft]
-        B[:, 5 * i: 5 * i + 5] = Rb @ _point_map(tilt[b.shaft], x_b, ref[b.shaft])
+        B[:, 5 * i : 5 * i + 5] = Rb @ _point_map(tilt[b.shaft], x_b, ref[b.shaft])
         if b.outer_shaft:
             o = index[b.outer_shaft]
-            B[:, 5 * o: 5 * o + 5] -= Rb @ _point_map(tilt[b.outer_shaft], x_b, ref[b.outer_shaft])
+            B[:, 5 * o : 5 * o + 5] -= Rb @ _point_map(tilt[b.outer_shaft], x_b, ref[b.outer_shaft])
         B[5] = 0.0  # the spin about the axis carries no load
         Bs.append((b, B, R))
 
@@ -287,11 +302,13 @@ def solve_statics(parts: GearboxParts, torque: float | None = None, laws: Bearin
         x, r, J, states = x + step * dx, r_new, J_new, states_new
     res = float(np.abs(r).max())
     if res > 1e-6 * scale:
-        raise ValueError(f"no static equilibrium found for output torque {torque} N m (largest force residual "
-                         f"{res:.3g} N); is every shaft supported radially, axially and in tilt?")
+        raise ValueError(
+            f"no static equilibrium found for output torque {torque} N m (largest force residual "
+            f"{res:.3g} N); is every shaft supported radially, axially and in tilt?"
+        )
     qs = {}
     for s in shafts:
-        v = x[5 * index[s]: 5 * index[s] + 5]
+        v = x[5 * index[s] : 5 * index[s] + 5]
         qs[s] = np.concatenate((v[:3], tilt[s] @ v[3:]))
     bstates = {}
     for b, disp, f, K, R in states:

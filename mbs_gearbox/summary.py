@@ -43,21 +43,23 @@ def info_table(parts: GearboxParts) -> dict:
             "table_source": p.table.provenance.get("method", ""),
         }
         if g is not None:
-            entry.update({
-                "working_centre_distance_m": g.a_w,
-                "reference_centre_distance_m": g.a,
-                "working_transverse_pressure_angle_deg": math.degrees(g.alpha_wt),
-                "transverse_contact_ratio": g.eps_alpha,
-                "overlap_ratio": g.eps_beta,
-                "total_contact_ratio": g.eps_gamma,
-                "base_pitch_m": g.p_bt,
-                "length_of_path_of_contact_m": g.g_alpha,
-                "tip_diameters_m": [g.d_a1, g.d_a2],
-                "root_diameters_m": [g.d_f1, g.d_f2],
-                "iso6336_single_stiffness_N_per_mm_um": p.iso.c_prime / 1e9,
-                "iso6336_mesh_stiffness_c_gamma_alpha_N_per_mm_um": p.iso.c_gamma_alpha / 1e9,
-                "iso6336_mesh_stiffness_total_N_per_m": p.iso.mesh_total,
-            })
+            entry.update(
+                {
+                    "working_centre_distance_m": g.a_w,
+                    "reference_centre_distance_m": g.a,
+                    "working_transverse_pressure_angle_deg": math.degrees(g.alpha_wt),
+                    "transverse_contact_ratio": g.eps_alpha,
+                    "overlap_ratio": g.eps_beta,
+                    "total_contact_ratio": g.eps_gamma,
+                    "base_pitch_m": g.p_bt,
+                    "length_of_path_of_contact_m": g.g_alpha,
+                    "tip_diameters_m": [g.d_a1, g.d_a2],
+                    "root_diameters_m": [g.d_f1, g.d_f2],
+                    "iso6336_single_stiffness_N_per_mm_um": p.iso.c_prime / 1e9,
+                    "iso6336_mesh_stiffness_c_gamma_alpha_N_per_mm_um": p.iso.c_gamma_alpha / 1e9,
+                    "iso6336_mesh_stiffness_total_N_per_m": p.iso.mesh_total,
+                }
+            )
         out["gear_pairs"][p.name] = entry
     try:
         statics = solve_statics(parts)
@@ -96,7 +98,8 @@ def info_text(table: dict) -> str:
                 f"    contact ratios              eps_alpha {e['transverse_contact_ratio']:.4f}  eps_beta "
                 f"{e['overlap_ratio']:.4f}  eps_gamma {e['total_contact_ratio']:.4f}",
                 f"    ISO 6336-1 c'               {e['iso6336_single_stiffness_N_per_mm_um']:10.3f} N/(mm um)",
-                f"    ISO 6336-1 c_gamma_alpha    {e['iso6336_mesh_stiffness_c_gamma_alpha_N_per_mm_um']:10.3f} N/(mm um)"
+                "    ISO 6336-1 c_gamma_alpha    "
+                f"{e['iso6336_mesh_stiffness_c_gamma_alpha_N_per_mm_um']:10.3f} N/(mm um)"
                 f"  = {e['iso6336_mesh_stiffness_total_N_per_m'] / 1e6:.1f} N/um over the face",
             ]
         lines += [
@@ -106,13 +109,18 @@ def info_text(table: dict) -> str:
             f"    mesh frequency              {e['mesh_frequency_Hz']:10.2f} Hz (order {e['mesh_order_of_input']:.4g})",
         ]
     if table["bearings"]:
-        lines += ["", "bearings (static load at the nominal torque)",
-                  f"  {'name':<20} {'type':<22} {'F_r [N]':>9} {'F_a [N]':>9} {'k_r [N/um]':>11} {'k_a [N/um]':>11}"
-                  f" {'k_tilt [N m/mrad]':>17}"]
+        lines += [
+            "",
+            "bearings (static load at the nominal torque)",
+            f"  {'name':<20} {'type':<22} {'F_r [N]':>9} {'F_a [N]':>9} {'k_r [N/um]':>11} {'k_a [N/um]':>11}"
+            f" {'k_tilt [N m/mrad]':>17}",
+        ]
         for name, b in table["bearings"].items():
-            lines.append(f"  {name:<20} {b['type']:<22} {b['static_radial_load_N']:9.1f} {b['static_axial_load_N']:9.1f}"
-                         f" {b['radial_stiffness_N_per_m'] / 1e6:11.2f} {b['axial_stiffness_N_per_m'] / 1e6:11.2f}"
-                         f" {b['tilt_stiffness_Nm_per_rad'] / 1e3:17.3f}")
+            lines.append(
+                f"  {name:<20} {b['type']:<22} {b['static_radial_load_N']:9.1f} {b['static_axial_load_N']:9.1f}"
+                f" {b['radial_stiffness_N_per_m'] / 1e6:11.2f} {b['axial_stiffness_N_per_m'] / 1e6:11.2f}"
+                f" {b['tilt_stiffness_Nm_per_rad'] / 1e3:17.3f}"
+            )
     if table["warnings"]:
         lines += ["", "warnings"] + [f"  {w}" for w in table["warnings"]]
     return "\n".join(lines)

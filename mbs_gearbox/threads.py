@@ -5,6 +5,7 @@ on a 2-core machine they busy-wait on the core another job (a study worker, Exud
 recorded states of a drain (``q[:, cols] @ M.T``, 800 samples x 72) doubled the CPU time of a quick-start
 step (433 against 213 µs); batched complex solves of order 125 were 27x slower (19.4 s against 0.73 s).
 """
+
 from __future__ import annotations
 
 from threadpoolctl import threadpool_limits

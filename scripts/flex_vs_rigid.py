@@ -6,6 +6,7 @@ Run: python3 scripts/flex_vs_rigid.py [--model models/two_stage_helical.toml] [-
          [--duration 0.05] [--out DIR]
 (default: the quick-start model at its first operating point).
 """
+
 import argparse
 from pathlib import Path
 
@@ -28,8 +29,15 @@ def main() -> None:
     out = Path(args.out)
     data, res = {}, {}
     for label, rigid in (("flexible", False), ("rigid", True)):
-        r = run_operating_point(model, speed_rpm=args.speed, torque=args.torque, duration=args.duration, output=out / f"{label}.mcap", rigid_housing=rigid,
-                                progress=False)
+        r = run_operating_point(
+            model,
+            speed_rpm=args.speed,
+            torque=args.torque,
+            duration=args.duration,
+            output=out / f"{label}.mcap",
+            rigid_housing=rigid,
+            progress=False,
+        )
         print(r.describe())
         res[label], data[label] = r, read_mcap(r.output)
     print(f"\n{'quantity':42s} {'flexible':>12s} {'rigid':>12s} {'flex/rigid':>10s}")
@@ -42,13 +50,19 @@ def main() -> None:
         v = {k: np.linalg.norm(d[f"/bearing/{b.name}/force"].values[:, :3], axis=1) for k, d in data.items()}
         m = {k: x.mean() for k, x in v.items()}
         s = {k: np.sqrt(np.mean((x - x.mean()) ** 2)) for k, x in v.items()}
-        print(f"{'bearing ' + b.name + ' |F| mean [N]':42s} {m['flexible']:12.1f} {m['rigid']:12.1f} "
-              f"{m['flexible'] / m['rigid']:10.3f}")
-        print(f"{'bearing ' + b.name + ' |F| RMS fluctuation [N]':42s} {s['flexible']:12.2f} {s['rigid']:12.2f} "
-              f"{s['flexible'] / s['rigid']:10.3f}")
+        print(
+            f"{'bearing ' + b.name + ' |F| mean [N]':42s} {m['flexible']:12.1f} {m['rigid']:12.1f} "
+            f"{m['flexible'] / m['rigid']:10.3f}"
+        )
+        print(
+            f"{'bearing ' + b.name + ' |F| RMS fluctuation [N]':42s} {s['flexible']:12.2f} {s['rigid']:12.2f} "
+            f"{s['flexible'] / s['rigid']:10.3f}"
+        )
     for k, r in res.items():
-        print(f"{k}: {r.summary['us_per_step']:.0f} us/step, {r.summary['newton_iterations_per_step']:.2f} Newton "
-              f"it./step, wall {r.summary['total_wall_time']:.1f} s")
+        print(
+            f"{k}: {r.summary['us_per_step']:.0f} us/step, {r.summary['newton_iterations_per_step']:.2f} Newton "
+            f"it./step, wall {r.summary['total_wall_time']:.1f} s"
+        )
 
 
 if __name__ == "__main__":

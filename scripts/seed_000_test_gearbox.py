@@ -7,6 +7,7 @@ Usage: ``python3 scripts/seed_000_test_gearbox.py [--quick] [--out results/seed_
 Model: ``models/test_gearbox_te.toml`` as it is (flexible shafts, 60-mode box housing, kinematic TE
 ``Delta(t) = sum_k S_k sin(k w_z t)``, S = 5, 2.5, 1.67 um, ``mode = 'replace'``).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -45,27 +46,42 @@ def run(quick: bool, out: Path) -> dict:
     timings["linear models"] = time.perf_counter() - t0
 
     M, D, K = lm.housing_mounted()
-    table = {"shafts": complex_modes(rigid.M, 0 * rigid.D, rigid.K, rigid.blocks, 10),
-             "housing": complex_modes(M, 0 * D, K, {"housing": np.arange(M.shape[0])}, 10),
-             "coupled": complex_modes(lm.M, 0 * lm.D, lm.K, lm.blocks, 10)}
+    table = {
+        "shafts": complex_modes(rigid.M, 0 * rigid.D, rigid.K, rigid.blocks, 10),
+        "housing": complex_modes(M, 0 * D, K, {"housing": np.arange(M.shape[0])}, 10),
+        "coupled": complex_modes(lm.M, 0 * lm.D, lm.K, lm.blocks, 10),
+    }
     t1 = time.perf_counter()
     speeds = np.arange(200.0, 5001.0, 40.0 if quick else 10.0)
     res = harmonic.harmonic_sweep(model, speeds, lm=lm)
     timings["harmonic sweep"] = time.perf_counter() - t1
-    P = res.erp                                          # (3 lines, speeds) [W]
+    P = res.erp  # (3 lines, speeds) [W]
     P_up = res.erp_upper
     i_res = int(np.argmax(P_up))
     n_res = float(res.speeds_rpm[i_res])
     files = figures(out, res, i_res)
-    return {"model": model, "table": table, "res": res, "P": P, "P_up": P_up, "i_res": i_res, "n_res": n_res,
-            "L_up": power_level(P_up), "files": files, "timings": timings, "flexible": flexible,
-            "n_coordinates": lm.n}
+    return {
+        "model": model,
+        "table": table,
+        "res": res,
+        "P": P,
+        "P_up": P_up,
+        "i_res": i_res,
+        "n_res": n_res,
+        "L_up": power_level(P_up),
+        "files": files,
+        "timings": timings,
+        "flexible": flexible,
+        "n_coordinates": lm.n,
+    }
 
 
 def figures(out: Path, res, i_res: int) -> list[str]:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     from mbs_gearbox.analysis.surface import power_level
     from mbs_gearbox.report.figures import surface_erp_figure
 
@@ -87,8 +103,11 @@ def figures(out: Path, res, i_res: int) -> list[str]:
     files.append(p.name)
     s = res.surface
     n = res.speeds_rpm[i_res]
-    for line, tag, title in ((None, "upper", "upper effective estimates"), (0, "h1", "1st harmonic"),
-                             (2, "h3", "3rd harmonic")):
+    for line, tag, title in (
+        (None, "upper", "upper effective estimates"),
+        (0, "h1", "1st harmonic"),
+        (2, "h3", "3rd harmonic"),
+    ):
         w = res.power_density(i_res, line)
         f = surface_erp_figure(s["nodes"], s["faces"], w, f"acoustic power density at n = {n:.0f} rpm, {title}")
         p = out / f"power_density_{tag}.png"
@@ -100,14 +119,19 @@ def figures(out: Path, res, i_res: int) -> list[str]:
 def write_results(out: Path, r: dict, quick: bool, wall: float) -> None:
     res, tab = r["res"], r["table"]
     lines = [
-        "# Seed paper 000 — test gearbox excited by the kinematic transmission error", "",
+        "# Seed paper 000 — test gearbox excited by the kinematic transmission error",
+        "",
         f"Command: `python3 scripts/seed_000_test_gearbox.py{' --quick' if quick else ''}`; wall time {wall:.1f} s ("
-        + ", ".join(f"{k} {v:.1f} s" for k, v in r["timings"].items()) + ").", "",
+        + ", ".join(f"{k} {v:.1f} s" for k, v in r["timings"].items())
+        + ").",
+        "",
         "Model `models/test_gearbox_te.toml` as is: its header states what is assumed (the paper gives no "
         "dimensions: spur pair 30/60, module 3 mm, shafts 30/40 mm, four deep-groove ball bearings, a "
         "5 mm steel box). Shafts flexible (" + ", ".join(r["flexible"]) + f"; reduced shaft bodies), "
-        f"60 housing modes; {r['n_coordinates']} coordinates in the coupled linear model (paper: 580).", "",
-        "## Table 1: eigenfrequencies [Hz] (undamped, at standstill; paper 000 eq. (11))", "",
+        f"60 housing modes; {r['n_coordinates']} coordinates in the coupled linear model (paper: 580).",
+        "",
+        "## Table 1: eigenfrequencies [Hz] (undamped, at standstill; paper 000 eq. (11))",
+        "",
         "| nu | shafts on rigid frame: ours | paper | housing: ours | paper | whole gearbox: ours | paper |",
         "|---|---|---|---|---|---|---|",
     ]
@@ -124,15 +148,21 @@ def write_results(out: Path, r: dict, quick: bool, wall: float) -> None:
         f"of the whole gearbox are relatively low'): every coupled eigenfrequency nu = 1..10 lies at or below the "
         f"shafts-on-rigid-frame one: **{below_shafts}**; the first coupled one lies below the first housing one: "
         f"**{below_housing}**. (The rigid frame is the coupled system with the housing coordinates held, so by "
-        "the Rayleigh constraint theorem each of its eigenfrequencies is >= the coupled one of the same index.)", "",
-        "## Acoustic power over speed (harmonic sweep, upper effective estimate, eq. 19/22, sigma = 1)", "",
+        "the Rayleigh constraint theorem each of its eigenfrequencies is >= the coupled one of the same index.)",
+        "",
+        "## Acoustic power over speed (harmonic sweep, upper effective estimate, eq. 19/22, sigma = 1)",
+        "",
         f"Speeds {res.speeds_rpm[0]:.0f}-{res.speeds_rpm[-1]:.0f} rpm, {res.speeds_rpm.size} points; lines "
         f"{', '.join(res.lines)} (TE 5, 2.5, 1.67 um). Largest upper-estimate acoustic power {L[i]:.1f} dB re 1 pW "
         f"({r['P_up'][i]:.3g} W) at **{r['n_res']:.0f} rpm** (paper: resonance at 2350 rpm; it gives no power "
         f"values in the text). Excitation frequencies there: "
-        + ", ".join(f"{res.frequency_hz[k, i]:.0f} Hz" for k in range(len(res.lines))) + ".", "",
-        "The six highest resonance peaks (local maxima) of the upper estimate:", "",
-        "| n [rpm] | P [dB re 1 pW] | dominant harmonic |", "|---|---|---|",
+        + ", ".join(f"{res.frequency_hz[k, i]:.0f} Hz" for k in range(len(res.lines)))
+        + ".",
+        "",
+        "The six highest resonance peaks (local maxima) of the upper estimate:",
+        "",
+        "| n [rpm] | P [dB re 1 pW] | dominant harmonic |",
+        "|---|---|---|",
     ]
     peaks = [j for j in range(1, L.size - 1) if L[j] > L[j - 1] and L[j] > L[j + 1]]
     peaks = sorted(peaks, key=lambda j: -L[j])[:6]
@@ -140,17 +170,28 @@ def write_results(out: Path, r: dict, quick: bool, wall: float) -> None:
         k = int(np.argmax(r["P"][:, j]))
         lines.append(f"| {res.speeds_rpm[j]:.0f} | {L[j]:.1f} | {k + 1} ({res.frequency_hz[k, j]:.0f} Hz) |")
     lines += [
-        "", "## What does not match and why", "",
+        "",
+        "## What does not match and why",
+        "",
         "* The eigenfrequencies and the resonant speed: the paper's gearbox dimensions are unknown, the model's "
         "shafts, bearings and box are assumptions, so the numbers differ; the comparison is of the pattern "
         "(coupled frequencies below the subsystems').",
-        f"* The power-density figures are at our own resonant speed {r['n_res']:.0f} rpm instead of 2350 rpm.", "",
-        "Figures: " + ", ".join(f"`{f}`" for f in r["files"]) + " (cf. paper 000, Figs. 3-6).", "",
+        f"* The power-density figures are at our own resonant speed {r['n_res']:.0f} rpm instead of 2350 rpm.",
+        "",
+        "Figures: " + ", ".join(f"`{f}`" for f in r["files"]) + " (cf. paper 000, Figs. 3-6).",
+        "",
         "```json",
-        json.dumps({"coupled_below_shafts": below_shafts, "coupled_first_below_housing": below_housing,
-                    "resonance_rpm": r["n_res"], "flexible_shafts": bool(r["flexible"]),
-                    "table": {k: [round(float(x), 2) for x in v.frequency_hz[:10]] for k, v in tab.items()}}),
-        "```", "",
+        json.dumps(
+            {
+                "coupled_below_shafts": below_shafts,
+                "coupled_first_below_housing": below_housing,
+                "resonance_rpm": r["n_res"],
+                "flexible_shafts": bool(r["flexible"]),
+                "table": {k: [round(float(x), 2) for x in v.frequency_hz[:10]] for k, v in tab.items()},
+            }
+        ),
+        "```",
+        "",
     ]
     (out / "results.md").write_text("\n".join(lines))
 

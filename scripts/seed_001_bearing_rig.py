@@ -8,6 +8,7 @@ beside the shaker amplitudes, the paper's qualitative findings) and ``bearing_fo
 
 Run: ``python scripts/seed_001_bearing_rig.py [--quick] [--output DIR]``
 """
+
 from __future__ import annotations
 
 import sys
@@ -26,6 +27,7 @@ SKIP = 0.02
 def main() -> None:
     args = sc.parse_args(__doc__.splitlines()[0], "results/seed_001/bearing_rig")
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -65,11 +67,12 @@ def main() -> None:
     a = np.abs(sens.values)
     band = (sens.frequency > 200.0) & (sens.frequency < 2600.0)
     peaks = [i for i in np.flatnonzero(band)[1:-1] if a[i] >= a[i - 1] and a[i] >= a[i + 1]]
-    top = sorted(sorted(peaks, key=lambda i: -a[i])[:len(f_sh)], key=lambda i: sens.frequency[i])
+    top = sorted(sorted(peaks, key=lambda i: -a[i])[: len(f_sh)], key=lambda i: sens.frequency[i])
     top_f = sens.frequency[top]
     matched = sum(bool(np.min(np.abs(f_sh - f)) <= 1.5 * df) for f in top_f)
-    top5_at_shaker = all(np.min(np.abs(f_sh - f)) <= 1.5 * df for f in
-                         sens.frequency[sorted(peaks, key=lambda i: -a[i])[:5]])
+    top5_at_shaker = all(
+        np.min(np.abs(f_sh - f)) <= 1.5 * df for f in sens.frequency[sorted(peaks, key=lambda i: -a[i])[:5]]
+    )
     floor = float(np.median(a[band]))
     ratio = tones[SENSOR] / a_sh
     k_small = int(np.argmin(ratio))
@@ -86,77 +89,124 @@ def main() -> None:
     ax.legend(fontsize=8)
     ax.grid(True, which="both", alpha=0.3)
     sc.save_fig(fig, out / "bearing_force_spectrum.png")
-    (out / "rig.mcap").unlink(missing_ok=True)   # keep the results folder small
+    (out / "rig.mcap").unlink(missing_ok=True)  # keep the results folder small
     timer.lap("analysis and figure")
 
-    lines = ["# Seed 001 (ISMA 2018), sect. 6.1: bearing test rig under a shaker", "",
-             f"Mode: {'quick' if args.quick else 'full'}; command: `python scripts/seed_001_bearing_rig.py"
-             f"{' --quick' if args.quick else ''}`; model `models/bearing_test_rig.toml` "
-             f"(sha256 {model.sha256[:12]}).", "",
-             "## What is compared",
-             "",
-             "The paper (Fig. 10) gives no numbers, only the picture: the simulated bearing force shows peaks at "
-             "the shaker frequencies (350 Hz and the six first multiples) with the correct tendency, higher "
-             "than measured (default damping), no peak at 1750 Hz (a rig eigenfrequency not modelled), and a "
-             "small bearing response at 2100 Hz despite the high excitation there.", "",
-             "## Assumed (not in the paper)", "",
-             "- shaker amplitudes 100 N at 350 Hz falling as 1/k (the measured shaker force is not given);",
-             "- shaft dimensions, the support bearing (6007-like deep-groove, zero operating clearance), rigid "
-             "brackets;",
-             "- B71907 internal geometry (17 balls 6.35 mm, 25 deg, preload 170 N).", "",
-             "## Results", "",
-             f"Record {duration} s (first {SKIP} s skipped as start transient), resolution {df:.1f} Hz, "
-             f"force along the shaker ({ch}).", ""]
-    rows = [[f"{f:.0f}", f"{a0:.1f}", f"{ts:.2f}", f"{tp:.2f}", f"{r:.3f}"]
-            for f, a0, ts, tp, r in zip(f_sh, a_sh, tones[SENSOR], tones[SUPPORT], ratio)]
-    lines += sc.md_table(["frequency [Hz]", "shaker [N]", f"sensor bearing F{ch} [N]", f"support F{ch} [N]",
-                          "sensor / shaker"], rows)
-    lines += [f"- largest {len(f_sh)} spectral peaks of the sensor force (200-2600 Hz) at "
-              f"{', '.join(f'{f:.0f}' for f in top_f)} Hz: **{matched} of {len(f_sh)}** lie at shaker "
-              "frequencies (within 1.5 lines).",
-              f"- the five largest peaks all at shaker frequencies: **{top5_at_shaker}**; spectral floor "
-              f"(median 200-2600 Hz) {floor:.3g} N = {floor / tones[SENSOR][0]:.2e} of the 350 Hz line.",
-              f"- smallest sensor/shaker ratio at {f_sh[k_small]:.0f} Hz ({ratio[k_small]:.3f}); at 2100 Hz the "
-              f"ratio is {ratio[list(f_sh).index(2100.0)]:.3f}." if 2100.0 in list(f_sh) else "",
-              f"- linearised rotor modes at 1000 rpm (static state): "
-              f"{', '.join(f'{f:.0f}' for f in modes.coupled.frequency_hz)} Hz.", "",
-              "", "Paper (Fig. 10, qualitative) beside ours:", ""]
+    lines = [
+        "# Seed 001 (ISMA 2018), sect. 6.1: bearing test rig under a shaker",
+        "",
+        f"Mode: {'quick' if args.quick else 'full'}; command: `python scripts/seed_001_bearing_rig.py"
+        f"{' --quick' if args.quick else ''}`; model `models/bearing_test_rig.toml` "
+        f"(sha256 {model.sha256[:12]}).",
+        "",
+        "## What is compared",
+        "",
+        "The paper (Fig. 10) gives no numbers, only the picture: the simulated bearing force shows peaks at "
+        "the shaker frequencies (350 Hz and the six first multiples) with the correct tendency, higher "
+        "than measured (default damping), no peak at 1750 Hz (a rig eigenfrequency not modelled), and a "
+        "small bearing response at 2100 Hz despite the high excitation there.",
+        "",
+        "## Assumed (not in the paper)",
+        "",
+        "- shaker amplitudes 100 N at 350 Hz falling as 1/k (the measured shaker force is not given);",
+        "- shaft dimensions, the support bearing (6007-like deep-groove, zero operating clearance), rigid brackets;",
+        "- B71907 internal geometry (17 balls 6.35 mm, 25 deg, preload 170 N).",
+        "",
+        "## Results",
+        "",
+        f"Record {duration} s (first {SKIP} s skipped as start transient), resolution {df:.1f} Hz, "
+        f"force along the shaker ({ch}).",
+        "",
+    ]
+    rows = [
+        [f"{f:.0f}", f"{a0:.1f}", f"{ts:.2f}", f"{tp:.2f}", f"{r:.3f}"]
+        for f, a0, ts, tp, r in zip(f_sh, a_sh, tones[SENSOR], tones[SUPPORT], ratio)
+    ]
+    lines += sc.md_table(
+        ["frequency [Hz]", "shaker [N]", f"sensor bearing F{ch} [N]", f"support F{ch} [N]", "sensor / shaker"], rows
+    )
+    lines += [
+        f"- largest {len(f_sh)} spectral peaks of the sensor force (200-2600 Hz) at "
+        f"{', '.join(f'{f:.0f}' for f in top_f)} Hz: **{matched} of {len(f_sh)}** lie at shaker "
+        "frequencies (within 1.5 lines).",
+        f"- the five largest peaks all at shaker frequencies: **{top5_at_shaker}**; spectral floor "
+        f"(median 200-2600 Hz) {floor:.3g} N = {floor / tones[SENSOR][0]:.2e} of the 350 Hz line.",
+        f"- smallest sensor/shaker ratio at {f_sh[k_small]:.0f} Hz ({ratio[k_small]:.3f}); at 2100 Hz the "
+        f"ratio is {ratio[list(f_sh).index(2100.0)]:.3f}."
+        if 2100.0 in list(f_sh)
+        else "",
+        f"- linearised rotor modes at 1000 rpm (static state): "
+        f"{', '.join(f'{f:.0f}' for f in modes.coupled.frequency_hz)} Hz.",
+        "",
+        "",
+        "Paper (Fig. 10, qualitative) beside ours:",
+        "",
+    ]
     i1750, i2100 = list(f_sh).index(1750.0), list(f_sh).index(2100.0)
-    lines += sc.md_table(["finding of the paper", "ours"], [
-        ["peaks at the shaker frequencies", f"{matched} of the {len(f_sh)} largest peaks at shaker lines"],
-        ["no significant peak at 1750 Hz (simulation)",
-         f"sensor/shaker {ratio[i1750]:.3f} at 1750 Hz, rank {int(np.argsort(np.argsort(ratio))[i1750]) + 1} "
-         f"of {len(f_sh)} (1 = smallest)"],
-        ["small bearing response at 2100 Hz despite high excitation",
-         f"sensor/shaker {ratio[i2100]:.3f} at 2100 Hz (median of all lines {np.median(ratio):.3f})"],
-        ["simulated peaks higher than measured (default damping)", "no measurement to compare"]])
-    lines += ["## Physics conclusion", "",
-              f"The bearing force repeats the shaker's line spectrum: {matched} of the {len(f_sh)} largest peaks "
-              "sit at the shaker frequencies (paper: peaks at the shaker frequencies, correct tendency). "
-              "How much of each shaker line reaches the sensor bearing is set by the rotor's dynamics on its two "
-              "bearings (lever ratio and the rotor modes listed above), not by the shaker amplitude alone.", "",
-              "## Did not match / why", "",
-              "- Absolute levels cannot be compared: the paper shows only a figure and its measured shaker force "
-              "is not given (our shaker amplitudes are assumed).",
-              "- The paper explains its missing 1750 Hz peak by a rig mode not modelled and its small 2100 Hz "
-              "response by the rig's dynamics (condensed FE brackets); our rigid-bracket rig shows a small response "
-              "at both through the rotor's own dynamics on its two bearings (an anti-resonance of the sensor "
-              "bearing near 1750 Hz), with assumed dimensions: a qualitative agreement, not a validation.",
-              "- The support bearing carries no static load (no gravity in the model): its linearised Hertz "
-              "stiffness at rest is zero, hence the low rocking mode of the linear model above; the time domain "
-              "loads it with the shaker force (non-linear contact). With the original 10 um clearance the unloaded "
-              "rotor rattled in the gap and buried the lines in a broadband impact floor, so the model now has zero "
-              "operating clearance (model change, stated in the file).", "",
-              "## Run time", ""]
+    lines += sc.md_table(
+        ["finding of the paper", "ours"],
+        [
+            ["peaks at the shaker frequencies", f"{matched} of the {len(f_sh)} largest peaks at shaker lines"],
+            [
+                "no significant peak at 1750 Hz (simulation)",
+                f"sensor/shaker {ratio[i1750]:.3f} at 1750 Hz, rank {int(np.argsort(np.argsort(ratio))[i1750]) + 1} "
+                f"of {len(f_sh)} (1 = smallest)",
+            ],
+            [
+                "small bearing response at 2100 Hz despite high excitation",
+                f"sensor/shaker {ratio[i2100]:.3f} at 2100 Hz (median of all lines {np.median(ratio):.3f})",
+            ],
+            ["simulated peaks higher than measured (default damping)", "no measurement to compare"],
+        ],
+    )
+    lines += [
+        "## Physics conclusion",
+        "",
+        f"The bearing force repeats the shaker's line spectrum: {matched} of the {len(f_sh)} largest peaks "
+        "sit at the shaker frequencies (paper: peaks at the shaker frequencies, correct tendency). "
+        "How much of each shaker line reaches the sensor bearing is set by the rotor's dynamics on its two "
+        "bearings (lever ratio and the rotor modes listed above), not by the shaker amplitude alone.",
+        "",
+        "## Did not match / why",
+        "",
+        "- Absolute levels cannot be compared: the paper shows only a figure and its measured shaker force "
+        "is not given (our shaker amplitudes are assumed).",
+        "- The paper explains its missing 1750 Hz peak by a rig mode not modelled and its small 2100 Hz "
+        "response by the rig's dynamics (condensed FE brackets); our rigid-bracket rig shows a small response "
+        "at both through the rotor's own dynamics on its two bearings (an anti-resonance of the sensor "
+        "bearing near 1750 Hz), with assumed dimensions: a qualitative agreement, not a validation.",
+        "- The support bearing carries no static load (no gravity in the model): its linearised Hertz "
+        "stiffness at rest is zero, hence the low rocking mode of the linear model above; the time domain "
+        "loads it with the shaker force (non-linear contact). With the original 10 um clearance the unloaded "
+        "rotor rattled in the gap and buried the lines in a broadband impact floor, so the model now has zero "
+        "operating clearance (model change, stated in the file).",
+        "",
+        "## Run time",
+        "",
+    ]
     lines += timer.table()
-    lines += [f"Time integration: {res.summary.get('us_per_step', float('nan')):.0f} us/step, "
-              f"{t_run / duration:.0f} s wall per simulated second.", ""]
+    lines += [
+        f"Time integration: {res.summary.get('us_per_step', float('nan')):.0f} us/step, "
+        f"{t_run / duration:.0f} s wall per simulated second.",
+        "",
+    ]
     (out / "results.md").write_text("\n".join(lines))
-    sc.write_json(out / "results.json", {
-        "quick": args.quick, "duration_s": duration, "shaker_hz": f_sh, "shaker_n": a_sh,
-        "sensor_tone_n": tones[SENSOR], "support_tone_n": tones[SUPPORT], "top_peaks_hz": top_f,
-        "matched_of_top": matched, "top5_at_shaker": bool(top5_at_shaker), "floor_n": floor,
-        "wall_s": timer.total})
+    sc.write_json(
+        out / "results.json",
+        {
+            "quick": args.quick,
+            "duration_s": duration,
+            "shaker_hz": f_sh,
+            "shaker_n": a_sh,
+            "sensor_tone_n": tones[SENSOR],
+            "support_tone_n": tones[SUPPORT],
+            "top_peaks_hz": top_f,
+            "matched_of_top": matched,
+            "top5_at_shaker": bool(top5_at_shaker),
+            "floor_n": floor,
+            "wall_s": timer.total,
+        },
+    )
     print(f"wrote {out / 'results.md'}")
 
 

@@ -17,6 +17,7 @@ is resized so that the rear and front journals sit in its end walls and the whee
 wall (the built-in box seats bores only in walls); the centre journal, which lies inside the box, is
 dropped and its axial stiffness (the two axial pads) moved to the front journal.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -36,8 +37,16 @@ MODEL = ROOT / "models" / "window_lift_worm.toml"
 RPM = 6500.0
 Z2 = 73
 #: paper values (seed paper 003, sect. 5)
-PAPER = {"mode1_hz": 95.0, "mode3_hz": 640.0, "max_level_db": 74.0, "max_level_rpm": 5800.0,
-         "max_level_dba": 63.0, "max_level_dba_rpm": 3800.0, "ft_n": 5.0, "ft_ecc_n": 9.3}
+PAPER = {
+    "mode1_hz": 95.0,
+    "mode3_hz": 640.0,
+    "max_level_db": 74.0,
+    "max_level_rpm": 5800.0,
+    "max_level_dba": 63.0,
+    "max_level_dba_rpm": 3800.0,
+    "ft_n": 5.0,
+    "ft_ecc_n": 9.3,
+}
 #: noise floor of the sideband check: this far below the largest line at 6500 rpm (the dynamic range of a
 #: good measurement chain; the simulation's own numerical floor lies ~170 dB below the largest line)
 DYNAMIC_RANGE_DB = 100.0
@@ -45,11 +54,12 @@ DYNAMIC_RANGE_DB = 100.0
 SIDEBAND_MARGIN_DB = 20.0
 SIDEBANDS = ("H1-1/73", "H1+1/73", "H10-1", "H10+1")
 
+
 def variant_dict() -> dict:
     d = copy.deepcopy(tomllib.loads(MODEL.read_text()))
     t = d["housing"]["box"]["wall_thickness"]
-    x0, x1 = 0.005 - t / 2, 0.085 + t / 2              # end walls through the rear/front journals
-    z0, z1 = -0.020, 0.010 + t / 2                       # top wall through the wheel bearing
+    x0, x1 = 0.005 - t / 2, 0.085 + t / 2  # end walls through the rear/front journals
+    z0, z1 = -0.020, 0.010 + t / 2  # top wall through the wheel bearing
     d["housing"]["box"].update(origin=[x0, -0.020, z0], size=[x1 - x0, 0.110, z1 - z0], element_order=1)
     d["housing"]["mounts"] = [
         {"name": "fixation_1", "position": [x0, -0.020, -0.005]},
@@ -72,6 +82,7 @@ def variant_dict() -> dict:
 
 def load_variant(stiffness_variation: bool = True):
     from mbs_gearbox.model import from_dict
+
     d = variant_dict()
     if not stiffness_variation:
         d["gear_pairs"][0]["stiffness_variation"] = []
@@ -90,6 +101,7 @@ OUTPUT_DAMPING_RATIO = 0.1
 
 def _output_damping(model) -> float:
     from mbs_gearbox.parts import derive
+
     J = derive(model).mass["wheel_shaft"].polar
     return 2 * OUTPUT_DAMPING_RATIO * math.sqrt(OUTPUT_STIFFNESS * J)
 
@@ -101,20 +113,22 @@ def restrain_output_td(gb) -> None:
     from mbs_gearbox.mbs.drive import SpeedProfile, add_speed_drive
     from mbs_gearbox.mbs.worm import to_node
     from mbs_gearbox.statics import solve_statics
+
     st = solve_statics(gb.parts, gb.torque)
     R = gb.frame.rotation
 
     def node_q(shaft: str, worm: bool) -> np.ndarray:
         q = st.shafts[shaft]
-        return to_node(np.concatenate((R @ q[:3], R @ q[3:])), worm)   # spin entry stays 0
+        return to_node(np.concatenate((R @ q[:3], R @ q[3:])), worm)  # spin entry stays 0
 
     me = gb.meshes["worm_mesh"]
     q1, q2 = node_q("rotor", True), node_q("wheel_shaft", False)
     wheel = gb.shafts["wheel_shaft"]
     theta0 = float((me.d1 @ q1 - me.d2 @ q2 - me.static_ste) / me.d2[5])
     prof = SpeedProfile(wheel.ratio * gb.profile.omega0, 0.0, theta0)
-    add_speed_drive(gb.mbs, wheel.body, prof, mode="pd", kp=OUTPUT_STIFFNESS, kd=_output_damping(gb.model),
-                    name="output_chain")
+    add_speed_drive(
+        gb.mbs, wheel.body, prof, mode="pd", kp=OUTPUT_STIFFNESS, kd=_output_damping(gb.model), name="output_chain"
+    )
     gb.mbs.Assemble()
 
 
@@ -125,6 +139,7 @@ def restrain_output_fd(lm) -> None:
 
 
 # --- frequency domain --------------------------------------------------------------------------------
+
 
 def frequency_domain(model, speeds: np.ndarray) -> dict:
     from mbs_gearbox.analysis.bands import a_weighting
@@ -140,33 +155,44 @@ def frequency_domain(model, speeds: np.ndarray) -> dict:
     for x in (rigid, lm):
         restrain_output_fd(x)
     M, D, K = lm.housing_mounted()
-    table = SimpleNamespace(shafts=gearbox_modes(rigid, omega, 10),
-                            housing=complex_modes(M, D, K, {"housing": np.arange(M.shape[0])}, 10),
-                            coupled=gearbox_modes(lm, omega, 10))
+    table = SimpleNamespace(
+        shafts=gearbox_modes(rigid, omega, 10),
+        housing=complex_modes(M, D, K, {"housing": np.arange(M.shape[0])}, 10),
+        coupled=gearbox_modes(lm, omega, 10),
+    )
     res = harmonic.harmonic_sweep(model, speeds, lm=lm)
     S = float(res.areas.sum())
-    erp_l = res.erp                                             # (lines, speeds) [W], peak amplitudes
-    v2 = erp_l.sum(axis=0) / (RHO_AIR * C_AIR * S)              # <v^2>_s (mean square) [m^2/s^2]
+    erp_l = res.erp  # (lines, speeds) [W], peak amplitudes
+    v2 = erp_l.sum(axis=0) / (RHO_AIR * C_AIR * S)  # <v^2>_s (mean square) [m^2/s^2]
     L = power_level(erp_l.sum(axis=0))
     A = 10 ** (a_weighting(np.maximum(res.frequency_hz, 1e-3)) / 10)
     LA = power_level((erp_l * A).sum(axis=0))
-    mounts = np.stack([res.mount_force[m] for m in sorted(res.mount_force)], axis=2)   # (l, s, 3 mounts, 3)
+    mounts = np.stack([res.mount_force[m] for m in sorted(res.mount_force)], axis=2)  # (l, s, 3 mounts, 3)
     ecc = np.array(["ecc_" in n for n in res.lines])
 
-    def ft(mask):   # effective value per mount over the lines (peak / sqrt 2), summed over the mounts
+    def ft(mask):  # effective value per mount over the lines (peak / sqrt 2), summed over the mounts
         return transmitted_force(np.sqrt((np.abs(mounts[mask]) ** 2).sum(axis=0) / 2))
 
     i6500 = int(np.argmin(abs(speeds - RPM)))
     out = {
-        "modes": table, "result": res, "surface_m2": S, "v2": v2, "L": L, "LA": LA,
-        "ft": ft(np.ones(len(res.lines), bool)), "ft_no_ecc": ft(~ecc), "i6500": i6500,
+        "modes": table,
+        "result": res,
+        "surface_m2": S,
+        "v2": v2,
+        "L": L,
+        "LA": LA,
+        "ft": ft(np.ones(len(res.lines), bool)),
+        "ft_no_ecc": ft(~ecc),
+        "i6500": i6500,
         "line_levels": power_level(np.maximum(erp_l, 1e-30)),
-        "line_ft": transmitted_force(np.abs(mounts) / math.sqrt(2)), "time": time.perf_counter() - t0,
+        "line_ft": transmitted_force(np.abs(mounts) / math.sqrt(2)),
+        "time": time.perf_counter() - t0,
     }
     return out
 
 
 # --- time domain ------------------------------------------------------------------------------------
+
 
 class _Memory:
     def __init__(self):
@@ -203,19 +229,28 @@ def time_domain(model, revolutions: int, settle: float, samples_per_rev: int = 6
     n_settle = int(math.ceil(settle / T_wheel * samples_per_rev))
     n = revolutions * samples_per_rev
     sim.run((n_settle + n) * dt_rec)
-    force = sum(sink.get(f"/bearing/{b}/force")[:, :3] for b in gb.bearings)     # total force on the housing
+    force = sum(sink.get(f"/bearing/{b}/force")[:, :3] for b in gb.bearings)  # total force on the housing
     mesh = sink.get("/mesh/worm_mesh/dte")[:, 1]
     force, mesh = force[-n:], mesh[-n:]
     X = np.fft.rfft(force - force.mean(axis=0), axis=0) * 2 / n
-    amp = np.sqrt((np.abs(X) ** 2).sum(axis=1))                # |F| spectrum, peak amplitude [N]
+    amp = np.sqrt((np.abs(X) ** 2).sum(axis=1))  # |F| spectrum, peak amplitude [N]
     Xm = np.abs(np.fft.rfft(mesh - mesh.mean())) * 2 / n
     f = np.fft.rfftfreq(n, dt_rec)
     per_bearing = {b: sink.get(f"/bearing/{b}/force")[-n:, :3] for b in gb.bearings}
     ft_rms = sum(float(np.sqrt(((v - v.mean(axis=0)) ** 2).sum(axis=1).mean())) for v in per_bearing.values())
     s = sim.summary
-    return {"f": f, "amp": amp, "mesh_amp": Xm, "bins_per_wheel_order": revolutions, "step": step,
-            "steps": s.steps, "newton_per_step": s.newton_iterations / s.steps, "wall": time.perf_counter() - t0,
-            "mean_mesh_force": float(mesh.mean()), "ft_bearings_rms": ft_rms}
+    return {
+        "f": f,
+        "amp": amp,
+        "mesh_amp": Xm,
+        "bins_per_wheel_order": revolutions,
+        "step": step,
+        "steps": s.steps,
+        "newton_per_step": s.newton_iterations / s.steps,
+        "wall": time.perf_counter() - t0,
+        "mean_mesh_force": float(mesh.mean()),
+        "ft_bearings_rms": ft_rms,
+    }
 
 
 def sideband_table(td: dict) -> dict:
@@ -223,36 +258,58 @@ def sideband_table(td: dict) -> dict:
     ``DYNAMIC_RANGE_DB``) and re the numerical floor (median of the bins between the wheel-order lines)."""
     N = td["bins_per_wheel_order"]
     amp = td["amp"]
-    kr = Z2 * N                                  # bin of H1 (rotor = mesh frequency)
+    kr = Z2 * N  # bin of H1 (rotor = mesh frequency)
     lo, hi = kr // 2, min(40 * kr, amp.size - 1)
     idx = np.arange(lo, hi)
-    numerical = float(np.median(amp[idx[idx % N != 0]]))    # between the lines: no physical excitation
+    numerical = float(np.median(amp[idx[idx % N != 0]]))  # between the lines: no physical excitation
     floor = float(amp[lo:hi].max()) * 10 ** (-DYNAMIC_RANGE_DB / 20)
     rows = {}
-    for name, b in [("H1", kr), ("H1-1/73", kr - N), ("H1+1/73", kr + N),
-                    ("H2", 2 * kr), ("H2-1/73", 2 * kr - N), ("H2+1/73", 2 * kr + N),
-                    ("H10", 10 * kr), ("H10-1", 9 * kr), ("H10+1", 11 * kr)]:
-        rows[name] = {"f_hz": float(td["f"][b]), "amp_n": float(amp[b]),
-                      "db_re_floor": float(20 * np.log10(amp[b] / floor)),
-                      "db_re_numerical": float(20 * np.log10(amp[b] / numerical))}
+    for name, b in [
+        ("H1", kr),
+        ("H1-1/73", kr - N),
+        ("H1+1/73", kr + N),
+        ("H2", 2 * kr),
+        ("H2-1/73", 2 * kr - N),
+        ("H2+1/73", 2 * kr + N),
+        ("H10", 10 * kr),
+        ("H10-1", 9 * kr),
+        ("H10+1", 11 * kr),
+    ]:
+        rows[name] = {
+            "f_hz": float(td["f"][b]),
+            "amp_n": float(amp[b]),
+            "db_re_floor": float(20 * np.log10(amp[b] / floor)),
+            "db_re_numerical": float(20 * np.log10(amp[b] / numerical)),
+        }
     return {"floor_n": floor, "numerical_floor_n": numerical, "lines": rows}
 
 
 # --- plots --------------------------------------------------------------------------------------------
 
+
 def plots(out: Path, fd: dict, td_on: dict, td_off: dict, floor: float) -> list[str]:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     files = []
     res = fd["result"]
     fig, ax = plt.subplots(1, 2, figsize=(12, 4.5), layout="constrained")
-    for i, (key, label) in enumerate((("line_levels", "L_SV2 per line [dB re 1 pW]"), ("line_ft", "F_t per line [N] (dB re 1 N, 10 log10)"))):
+    for i, (key, label) in enumerate(
+        (("line_levels", "L_SV2 per line [dB re 1 pW]"), ("line_ft", "F_t per line [N] (dB re 1 N, 10 log10)"))
+    ):
         val = fd[key] if key == "line_levels" else 10 * np.log10(np.maximum(fd[key], 1e-12))
         rpm = np.broadcast_to(res.speeds_rpm, res.frequency_hz.shape)
-        sc = ax[i].scatter(rpm.ravel(), res.frequency_hz.ravel(), c=val.ravel(), s=6, cmap="viridis",
-                           vmin=np.percentile(val, 30), vmax=val.max())
+        sc = ax[i].scatter(
+            rpm.ravel(),
+            res.frequency_hz.ravel(),
+            c=val.ravel(),
+            s=6,
+            cmap="viridis",
+            vmin=np.percentile(val, 30),
+            vmax=val.max(),
+        )
         ax[i].set_yscale("log")
         ax[i].set_xlabel("rotor speed [rpm]")
         ax[i].set_ylabel("frequency [Hz]")
@@ -302,8 +359,18 @@ def plots(out: Path, fd: dict, td_on: dict, td_off: dict, floor: float) -> list[
 
 # --- report ------------------------------------------------------------------------------------------
 
-def write_results(out: Path, fd: dict, td_on: dict, td_off: dict, sb_on: dict, sb_off: dict, files: list[str],
-                  quick: bool, timings: dict) -> None:
+
+def write_results(
+    out: Path,
+    fd: dict,
+    td_on: dict,
+    td_off: dict,
+    sb_on: dict,
+    sb_off: dict,
+    files: list[str],
+    quick: bool,
+    timings: dict,
+) -> None:
     res = fd["result"]
     mt = fd["modes"]
     speeds = res.speeds_rpm
@@ -316,57 +383,83 @@ def write_results(out: Path, fd: dict, td_on: dict, td_off: dict, sb_on: dict, s
         return ", ".join(f"{x:.0f}" for x in m.frequency_hz[:k]) if m is not None else "-"
 
     lines = [
-        "# Seed paper 003 — window-lift worm-gear motor", "",
+        "# Seed paper 003 — window-lift worm-gear motor",
+        "",
         f"Command: `python3 scripts/seed_003_window_lift.py{' --quick' if quick else ''}`; run times: "
-        + ", ".join(f"{k} {v:.1f} s" for k, v in timings.items()) + ".", "",
-        "## Model and what is assumed", "",
+        + ", ".join(f"{k} {v:.1f} s" for k, v in timings.items())
+        + ".",
+        "",
+        "## Model and what is assumed",
+        "",
         "`models/window_lift_worm.toml` (its header lists paper values vs assumptions: worm module 1 mm, "
         "shaft dimensions, journal/pad stiffnesses, STE and stiffness harmonics, ripple and radial-force "
         "amplitudes, a small steel box housing). The worm geometry follows from it: z1 = 1, z2 = 73, axial "
         "module 1 mm, centre distance 41.5 mm -> worm reference diameter 10 mm, lead angle 5.71 deg, normal "
-        "pressure angle 20 deg; the mesh stiffness 2e6 N/m acts along the contact normal.", "",
+        "pressure angle 20 deg; the mesh stiffness 2e6 N/m acts along the contact normal.",
+        "",
         "Variant in memory (the built-in box seats bores only in walls across a shaft axis; no bore of the "
         "model file lies in a wall): box resized to x in [4.25, 85.75] mm, z in [-20, 10.75] mm so the rear "
         "and front journals sit in the end walls and the wheel bearing (moved to z = +10 mm) in the top wall; "
         "the centre journal (inside the box) is dropped and the axial pad stiffness 1e7 N/m moved to the front "
         "journal; fixation points on the bottom corners and the far side; linear tetrahedra. The time domain "
-        "uses the same variant with its bearings to ground (worm gearboxes run with a rigid housing).", "",
-        "## Eigenfrequencies [Hz] (first 10, 6500 rpm gyroscopics)", "",
-        "| system | ours | paper 003 |", "|---|---|---|",
+        "uses the same variant with its bearings to ground (worm gearboxes run with a rigid housing).",
+        "",
+        "## Eigenfrequencies [Hz] (first 10, 6500 rpm gyroscopics)",
+        "",
+        "| system | ours | paper 003 |",
+        "|---|---|---|",
         f"| rotor + wheel on a rigid frame | {fr(mt.shafts)} | - |",
         f"| housing on the 3 fixation points | {fr(mt.housing)} | - |",
-        f"| whole gear motor | {fr(mt.coupled)} | 95 (stator), 640 (plastic part twist), meshing mode ~4000 |", "",
-        "## Harmonic sweep (linearised, mean mesh stiffness)", "",
+        f"| whole gear motor | {fr(mt.coupled)} | 95 (stator), 640 (plastic part twist), meshing mode ~4000 |",
+        "",
+        "## Harmonic sweep (linearised, mean mesh stiffness)",
+        "",
         f"Speeds {speeds[0]:.0f}-{speeds[-1]:.0f} rpm ({speeds.size} points); lines: {', '.join(res.lines)}. "
-        f"Radiating surface S = {fd['surface_m2'] * 1e4:.1f} cm^2, rho c = 1.204 x 343 (unit radiation factor).", "",
-        "| quantity | ours | paper 003 |", "|---|---|---|",
-        f"| max L_SV2 = 10 log10(rho c S <v^2>_s / 1 pW) | {fd['L'][iL]:.1f} dB at {speeds[iL]:.0f} rpm | 74 dB at 5800 rpm |",
+        f"Radiating surface S = {fd['surface_m2'] * 1e4:.1f} cm^2, rho c = 1.204 x 343 (unit radiation factor).",
+        "",
+        "| quantity | ours | paper 003 |",
+        "|---|---|---|",
+        "| max L_SV2 = 10 log10(rho c S <v^2>_s / 1 pW) | "
+        f"{fd['L'][iL]:.1f} dB at {speeds[iL]:.0f} rpm | 74 dB at 5800 rpm |",
         f"| max A-weighted level | {fd['LA'][iA]:.1f} dBA at {speeds[iA]:.0f} rpm | 63 dBA at 3800 rpm |",
         f"| <v^2>_s at the max | {fd['v2'][iL] * 1e6:.3g} (mm/s)^2 | 1 (mm/s)^2 at 5800 rpm |",
-        f"| L_SV2 / A at 6500 rpm | {fd['L'][i65]:.1f} dB / {fd['LA'][i65]:.1f} dBA | 53-56 dBA (effective, 6000-8000 rpm) |",
-        f"| F_t (effective) at 6500 rpm, without eccentricity | {fd['ft_no_ecc'][i65]:.3g} N (L_Ft = {10 * np.log10(fd['ft_no_ecc'][i65]):.1f} dB) | 5 N (5.3 dB) |",
-        f"| F_t with the 40 um eccentricity (H1/73) | {fd['ft'][i65]:.3g} N (L_Ft = {10 * np.log10(fd['ft'][i65]):.1f} dB) | 9.3 N (9.7 dB) |", "",
-        "Largest level of each line over the sweep: " + "; ".join(
+        f"| L_SV2 / A at 6500 rpm | {fd['L'][i65]:.1f} dB / {fd['LA'][i65]:.1f} dBA | "
+        "53-56 dBA (effective, 6000-8000 rpm) |",
+        f"| F_t (effective) at 6500 rpm, without eccentricity | {fd['ft_no_ecc'][i65]:.3g} N "
+        f"(L_Ft = {10 * np.log10(fd['ft_no_ecc'][i65]):.1f} dB) | 5 N (5.3 dB) |",
+        f"| F_t with the 40 um eccentricity (H1/73) | {fd['ft'][i65]:.3g} N "
+        f"(L_Ft = {10 * np.log10(fd['ft'][i65]):.1f} dB) | 9.3 N (9.7 dB) |",
+        "",
+        "Largest level of each line over the sweep: "
+        + "; ".join(
             f"{n} {fd['line_levels'][k].max():.1f} dB at {speeds[int(np.argmax(fd['line_levels'][k]))]:.0f} rpm"
-            for k, n in enumerate(res.lines)) + ".", "",
+            for k, n in enumerate(res.lines)
+        )
+        + ".",
+        "",
         "Not in the linearised sweep: the torque ripple H10/H20/H30 (the speed drive holds the rotor spin, "
         "so a torque on it does nothing in the linear model) and the parametric mesh-stiffness terms "
-        "(k(t) couples the lines; the sweep uses the mean stiffness). Both are in the time domain below.", "",
-        "## 6500 rpm, time domain (parametric mesh stiffness)", "",
+        "(k(t) couples the lines; the sweep uses the mean stiffness). Both are in the time domain below.",
+        "",
+        "## 6500 rpm, time domain (parametric mesh stiffness)",
+        "",
         f"Exactly {td_on['bins_per_wheel_order']} wheel revolutions recorded after settling (every excitation "
         "line is a multiple of the wheel frequency 1.484 Hz, so the rectangular-window DFT has no leakage); "
         f"step {td_on['step'] * 1e6:.1f} us, {td_on['steps']} steps, {td_on['newton_per_step']:.2f} Newton "
         f"iterations per step, {td_on['wall']:.1f} s wall (with k(t)), {td_off['wall']:.1f} s (without). "
         f"Mean mesh normal force {td_on['mean_mesh_force']:.1f} N (3 N m / (r2 cos a_n cos gamma) = "
         f"{3.0 / (0.0365 * math.cos(math.radians(20)) * math.cos(math.atan(0.1))):.1f} N). Spectrum: |F| of the total "
-        "force the bearings put on the housing.", "",
+        "force the bearings put on the housing.",
+        "",
         "| line | f [Hz] | with k(t): amplitude [N] | dB re floor | without: amplitude [N] | dB re floor |",
         "|---|---|---|---|---|---|",
     ]
     for k in sb_on["lines"]:
         a, b = sb_on["lines"][k], sb_off["lines"][k]
-        lines.append(f"| {k} | {a['f_hz']:.2f} | {a['amp_n']:.3g} | {a['db_re_floor']:.1f} | {b['amp_n']:.3g} | "
-                     f"{b['db_re_floor']:.1f} |")
+        lines.append(
+            f"| {k} | {a['f_hz']:.2f} | {a['amp_n']:.3g} | {a['db_re_floor']:.1f} | {b['amp_n']:.3g} | "
+            f"{b['db_re_floor']:.1f} |"
+        )
     lines += [
         "",
         f"Noise floor = the largest line minus {DYNAMIC_RANGE_DB:.0f} dB (a measurement chain's dynamic range): "
@@ -382,8 +475,10 @@ def write_results(out: Path, fd: dict, td_on: dict, td_off: dict, sb_on: dict, s
         f"amplitudes themselves (paper sect. 5): H2 {sb_on['lines']['H2']['amp_n']:.3g} N with, "
         f"{sb_off['lines']['H2']['amp_n']:.3g} N without the fluctuation.",
         f"Sum over the bearings of the RMS dynamic bearing-seat force (rigid housing, with k(t), incl. the "
-        f"eccentricity at 1.48 Hz): {td_on['ft_bearings_rms']:.3g} N.", "",
-        "## What does not match and why", "",
+        f"eccentricity at 1.48 Hz): {td_on['ft_bearings_rms']:.3g} N.",
+        "",
+        "## What does not match and why",
+        "",
         f"* Assumed output chain: a torsional spring {OUTPUT_STIFFNESS:g} N m/rad (damping ratio "
         f"{OUTPUT_DAMPING_RATIO:g}) holds the wheel to its kinematic angle (both domains). Without it the wheel, "
         "loaded by a constant torque, follows the 1.48 Hz eccentricity freely: no mesh deflection, no force and "
@@ -396,11 +491,23 @@ def write_results(out: Path, fd: dict, td_on: dict, td_off: dict, sb_on: dict, s
         "differ from the paper's 74 dB at 5800 rpm and 63 dBA at 3800 rpm; the amplitudes of the excitations "
         "are assumptions of the model file, not paper data.",
         "* The time domain has no flexible housing for worm gearboxes (bearings to ground), so the sideband "
-        "check is on the bearing forces, and the fixation forces come from the frequency domain only.", "",
-        "Figures: " + ", ".join(f"`{f}`" for f in files) + ".", "",
-        "```json", json.dumps({"sidebands_present_with_variation": present, "sidebands_absent_without": absent,
-                               "margin_db": SIDEBAND_MARGIN_DB, "dynamic_range_db": DYNAMIC_RANGE_DB,
-                               "with": sb_on, "without": sb_off}), "```", "",
+        "check is on the bearing forces, and the fixation forces come from the frequency domain only.",
+        "",
+        "Figures: " + ", ".join(f"`{f}`" for f in files) + ".",
+        "",
+        "```json",
+        json.dumps(
+            {
+                "sidebands_present_with_variation": present,
+                "sidebands_absent_without": absent,
+                "margin_db": SIDEBAND_MARGIN_DB,
+                "dynamic_range_db": DYNAMIC_RANGE_DB,
+                "with": sb_on,
+                "without": sb_off,
+            }
+        ),
+        "```",
+        "",
     ]
     (out / "results.md").write_text("\n".join(lines))
 

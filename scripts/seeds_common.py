@@ -4,6 +4,7 @@ Command line, timing, markdown tables, tone amplitudes of recorded signals, the 
 transfer path synthesis (OTPA, seed paper 001 eq. (6)) from the linearised housing, and the
 free-free modes of the reduced housing.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -47,8 +48,9 @@ class Timer:
         return time.perf_counter() - self._t0
 
     def table(self) -> list[str]:
-        return md_table(["step", "wall time [s]"], [[n, f"{t:.1f}"] for n, t in self.steps]
-                        + [["total", f"{self.total:.1f}"]])
+        return md_table(
+            ["step", "wall time [s]"], [[n, f"{t:.1f}"] for n, t in self.steps] + [["total", f"{self.total:.1f}"]]
+        )
 
 
 def md_table(headers: list[str], rows: list[list[object]]) -> list[str]:
@@ -127,9 +129,12 @@ def otpa(lm, data: dict, point: str, f_max: float) -> PathSynthesis:
     k = list(arr["point_names"]).index(point)
     R = lm.frame.rotation
     # gearbox axes -> simulation axes for the loads, and back for the velocity
-    P = R.T @ np.hstack([arr["point_rigid"][k] @ np.kron(np.eye(2), R), arr["point_modes"][k]]) \
-        if not np.allclose(R, np.eye(3)) else np.hstack([arr["point_rigid"][k], arr["point_modes"][k]])
-    A = np.hstack([-lm.bearings[n].B[:, ih].T for n in names])           # (n_h, 6 n_paths)
+    P = (
+        R.T @ np.hstack([arr["point_rigid"][k] @ np.kron(np.eye(2), R), arr["point_modes"][k]])
+        if not np.allclose(R, np.eye(3))
+        else np.hstack([arr["point_rigid"][k], arr["point_modes"][k]])
+    )
+    A = np.hstack([-lm.bearings[n].B[:, ih].T for n in names])  # (n_h, 6 n_paths)
     vel = data[f"/housing/point/{point}/velocity"]
     fs = sample_rate(vel.time)
     direct = amplitude_spectrum(vel.values - vel.values.mean(0), fs, "hann", "peak")
@@ -137,7 +142,7 @@ def otpa(lm, data: dict, point: str, f_max: float) -> PathSynthesis:
     for n in names:
         g = data[f"/bearing/{n}/force"].values
         g = g - g.mean(0)
-        g = np.hstack([g[:, :3] @ R.T, g[:, 3:] @ R.T])                   # simulation axes
+        g = np.hstack([g[:, :3] @ R.T, g[:, 3:] @ R.T])  # simulation axes
         loads[n] = amplitude_spectrum(g, fs, "hann", "peak").values
     keep = (direct.frequency > 0) & (direct.frequency <= f_max)
     freq = direct.frequency[keep]
@@ -145,9 +150,9 @@ def otpa(lm, data: dict, point: str, f_max: float) -> PathSynthesis:
     for j, (fj, row) in enumerate(zip(freq, np.flatnonzero(keep))):
         om = 2.0 * np.pi * fj
         X = np.linalg.solve(-om * om * Mh + 1j * om * Dh + Kh, A)
-        H = 1j * om * (P @ X)                                             # (3, 6 n_paths)
+        H = 1j * om * (P @ X)  # (3, 6 n_paths)
         for i, n in enumerate(names):
-            contrib[n][j] = H[:, 6 * i:6 * i + 6] @ loads[n][row]
+            contrib[n][j] = H[:, 6 * i : 6 * i + 6] @ loads[n][row]
     return PathSynthesis(freq, direct.values[keep], contrib)
 
 
@@ -186,7 +191,7 @@ class TimePathSynthesis:
         k = self.time >= self.time[0] + skip
         e = self.direct[k] - self.synthesised[k]
         d = self.direct[k] - self.direct[k].mean(0)
-        return float(np.sqrt(np.sum(e ** 2) / np.sum(d ** 2)))
+        return float(np.sqrt(np.sum(e**2) / np.sum(d**2)))
 
 
 def otpa_time(lm, data: dict, point: str) -> TimePathSynthesis:
@@ -206,7 +211,7 @@ def otpa_time(lm, data: dict, point: str) -> TimePathSynthesis:
     Mh, Dh, Kh = lm.housing_mounted()
     arr = lm.surface.arrays
     k = list(arr["point_names"]).index(point)
-    P = np.hstack([arr["point_rigid"][k], arr["point_modes"][k]])            # (3, n)
+    P = np.hstack([arr["point_rigid"][k], arr["point_modes"][k]])  # (3, n)
     vel = data[f"/housing/point/{point}/velocity"]
     t = vel.time
     dt = float(np.mean(np.diff(t)))
@@ -266,11 +271,11 @@ def _hold_gains(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np
     n, m = B.shape
     big = np.zeros((n + 2 * m, n + 2 * m))
     big[:n, :n] = A * dt
-    big[:n, n:n + m] = B * dt
-    big[n:n + m, n + m:] = np.eye(m)
+    big[:n, n : n + m] = B * dt
+    big[n : n + m, n + m :] = np.eye(m)
     E = expm(big)
-    F1 = E[:n, n:n + m]          # int_0^dt e^{A s} ds B (constant part)
-    F2 = E[:n, n + m:]           # ramp part / dt
+    F1 = E[:n, n : n + m]  # int_0^dt e^{A s} ds B (constant part)
+    F2 = E[:n, n + m :]  # ramp part / dt
     return F1 - F2, F2
 
 
@@ -299,7 +304,9 @@ def write_json(path: Path, data: dict) -> Path:
         if isinstance(v, dict):
             return {str(k): plain(x) for k, x in v.items()}
         if isinstance(v, (list, tuple, np.ndarray)):
-            return [plain(x) for x in np.asarray(v, dtype=object).tolist()] if np.ndim(v) else plain(np.asarray(v).item())
+            return (
+                [plain(x) for x in np.asarray(v, dtype=object).tolist()] if np.ndim(v) else plain(np.asarray(v).item())
+            )
         if isinstance(v, (np.floating, np.integer, np.bool_)):
             return v.item()
         return v

@@ -3,19 +3,71 @@
 import numpy as np
 import pytest
 
-from mbs_gearbox.analysis import (a_weighting, amplitude_spectrum, band_power, band_table,
-                                  fractional_octave_bands, level, psd)
+from mbs_gearbox.analysis import (
+    a_weighting,
+    amplitude_spectrum,
+    band_power,
+    band_table,
+    fractional_octave_bands,
+    level,
+    psd,
+)
 
 # IEC 61672-1:2013, Table 3: A-weighting (design goal, dB) at the nominal frequencies;
 # the table is computed at the exact base-10 frequencies 1000 * 10^(n/10) and rounded
 # to 0.1 dB.
-IEC61672_TABLE3_A = {10: -70.4, 20: -50.5, 31.5: -39.4, 50: -30.2, 63: -26.2, 100: -19.1,
-                     125: -16.1, 250: -8.6, 500: -3.2, 1000: 0.0, 2000: 1.2, 2500: 1.3,
-                     4000: 1.0, 8000: -1.1, 10000: -2.5, 16000: -6.6, 20000: -9.3}
+IEC61672_TABLE3_A = {
+    10: -70.4,
+    20: -50.5,
+    31.5: -39.4,
+    50: -30.2,
+    63: -26.2,
+    100: -19.1,
+    125: -16.1,
+    250: -8.6,
+    500: -3.2,
+    1000: 0.0,
+    2000: 1.2,
+    2500: 1.3,
+    4000: 1.0,
+    8000: -1.1,
+    10000: -2.5,
+    16000: -6.6,
+    20000: -9.3,
+}
 # IEC 61260-1:2014 Annex E: nominal one-third-octave mid-band frequencies, 25 Hz-20 kHz
-IEC61260_NOMINAL_THIRDS = [25, 31.5, 40, 50, 63, 80, 100, 125, 160, 200, 250, 315, 400,
-                           500, 630, 800, 1000, 1250, 1600, 2000, 2500, 3150, 4000, 5000,
-                           6300, 8000, 10000, 12500, 16000, 20000]
+IEC61260_NOMINAL_THIRDS = [
+    25,
+    31.5,
+    40,
+    50,
+    63,
+    80,
+    100,
+    125,
+    160,
+    200,
+    250,
+    315,
+    400,
+    500,
+    630,
+    800,
+    1000,
+    1250,
+    1600,
+    2000,
+    2500,
+    3150,
+    4000,
+    5000,
+    6300,
+    8000,
+    10000,
+    12500,
+    16000,
+    20000,
+]
 
 
 def test_a_weighting_iec61672_table3():
@@ -34,15 +86,14 @@ def test_third_octave_centres_iec61260():
     # base-10 system: exact mid-band f_m = 1000 * G^(x/3), G = 10^(3/10) (eq. 1-2);
     # band edges f_m * G^(-+1/6) (eq. 3-4)
     x = np.arange(-16, 14)
-    g = 10 ** 0.3
+    g = 10**0.3
     assert b.center == pytest.approx(1000.0 * g ** (x / 3), rel=1e-12)
     assert b.lower == pytest.approx(b.center * g ** (-1 / 6), rel=1e-12)
     assert b.upper == pytest.approx(b.center * g ** (1 / 6), rel=1e-12)
     # nominal values are the exact ones rounded (within 1.8 % here, e.g. 31.5 vs 31.62)
     assert np.max(np.abs(b.nominal / b.center - 1)) < 0.02
     octave = fractional_octave_bands(25.0, 20000.0, 1)
-    assert octave.nominal.tolist() == [31.5, 63, 125, 250, 500, 1000, 2000, 4000, 8000,
-                                       16000]
+    assert octave.nominal.tolist() == [31.5, 63, 125, 250, 500, 1000, 2000, 4000, 8000, 16000]
 
 
 def test_band_level_of_tones_and_a_weighting():
@@ -64,7 +115,7 @@ def test_band_level_of_tones_and_a_weighting():
 
 def test_band_power_of_noise_matches_variance():
     rng = np.random.default_rng(2)
-    fs, n = 48000.0, 2 ** 18
+    fs, n = 48000.0, 2**18
     x = rng.standard_normal(n)
     b = fractional_octave_bands(20.0, 20000.0)
     in_range = (b.lower[0], b.upper[-1])

@@ -8,8 +8,7 @@ theta(t) = w0 t + alpha t^2 / 2; x = a37 cos(37 theta) + a74 cos(74 theta) holds
 import numpy as np
 import pytest
 
-from mbs_gearbox.analysis import (angle_from_tacho, campbell, order_cuts, order_spectrum,
-                                  resample_to_angle, waterfall)
+from mbs_gearbox.analysis import angle_from_tacho, campbell, order_cuts, order_spectrum, resample_to_angle, waterfall
 
 RPM = 2 * np.pi / 60.0
 FS = 50_000.0  # > 2 x order 74 at 3500 rpm (4.3 kHz) by a factor ~11, like a solver output
@@ -17,7 +16,7 @@ T_END = 10.0
 W0, W1 = 1000 * RPM, 3500 * RPM
 ALPHA = (W1 - W0) / T_END
 T = np.arange(int(T_END * FS)) / FS
-THETA = W0 * T + 0.5 * ALPHA * T ** 2
+THETA = W0 * T + 0.5 * ALPHA * T**2
 
 
 def test_run_up_order_cuts_within_one_percent():
@@ -54,7 +53,7 @@ def test_tacho_pulses_give_the_same_order_cuts():
     ppr = 60
     # closed-form pulse instants: theta(t_j) = 2 pi j / ppr
     j = np.arange(int(THETA[-1] / (2 * np.pi) * ppr) + 1)
-    tj = (-W0 + np.sqrt(W0 ** 2 + 2 * ALPHA * 2 * np.pi * j / ppr)) / ALPHA
+    tj = (-W0 + np.sqrt(W0**2 + 2 * ALPHA * 2 * np.pi * j / ppr)) / ALPHA
     inside = T <= tj[-1]
     ang = angle_from_tacho(tj, ppr, T[inside])
     assert np.max(np.abs(ang - THETA[inside])) < 1e-6  # spline through pulses
@@ -102,8 +101,7 @@ def test_campbell_crossings_closed_form():
     c = campbell(speed, [37, 74], fn)
     assert c.order_lines[1] == pytest.approx(74 * speed / (2 * np.pi))
     # crossing where order * rpm / 60 = fn, i.e. rpm = 60 fn / order, if inside range
-    expected = sorted((k, m, 60 * f / k) for k in (37, 74) for m, f in enumerate(fn)
-                      if 500 <= 60 * f / k <= 4000)
+    expected = sorted((k, m, 60 * f / k) for k in (37, 74) for m, f in enumerate(fn) if 500 <= 60 * f / k <= 4000)
     got = sorted((k, m, w / RPM) for k, m, w, _ in c.crossings)
     assert len(got) == len(expected) == 3
     for (k, m, r), (k2, m2, r2) in zip(got, expected):

@@ -3,8 +3,7 @@
 import numpy as np
 import pytest
 
-from mbs_gearbox.analysis import (amplitude_spectrum, enbw, harmonic_amplitudes,
-                                  interpolate_peak, psd)
+from mbs_gearbox.analysis import amplitude_spectrum, enbw, harmonic_amplitudes, interpolate_peak, psd
 
 FS = 8192.0
 N = 8192  # 1 s record -> 1 Hz lines
@@ -53,17 +52,17 @@ def test_flattop_reads_off_line_tones_without_interpolation():
 
 
 def test_parseval_rectangular_exact():
-    x = np.random.default_rng(0).standard_normal(2 ** 16) + 0.3
+    x = np.random.default_rng(0).standard_normal(2**16) + 0.3
     p = psd(x, FS, "boxcar", nperseg=4096, overlap=0.0)
     # with a rectangular window and no overlap the Welch sum is exactly the mean of the
     # segment mean squares, i.e. the mean square of x (round-off only)
-    assert np.sum(p.values) * p.resolution == pytest.approx(np.mean(x ** 2), rel=1e-12)
+    assert np.sum(p.values) * p.resolution == pytest.approx(np.mean(x**2), rel=1e-12)
     assert p.n_averages == 16
 
 
 def test_parseval_hann_overlap_variance():
     rng = np.random.default_rng(1)
-    n = 2 ** 20
+    n = 2**20
     t = np.arange(n) / FS
     x = 2.0 + 0.7 * rng.standard_normal(n) + 1.5 * np.cos(2 * np.pi * 333.3 * t)
     p = psd(x, FS, "hann", nperseg=8192, overlap=0.5, detrend="constant")
@@ -73,8 +72,9 @@ def test_parseval_hann_overlap_variance():
     assert np.var(x) == pytest.approx(0.49 + 1.125, rel=1e-2)
 
 
-@pytest.mark.parametrize("window,bins", [("boxcar", 1.00), ("hann", 1.50), ("hamming", 1.36),
-                                         ("blackman", 1.73), ("blackmanharris", 2.00)])
+@pytest.mark.parametrize(
+    "window,bins", [("boxcar", 1.00), ("hann", 1.50), ("hamming", 1.36), ("blackman", 1.73), ("blackmanharris", 2.00)]
+)
 def test_enbw_harris_table(window, bins):
     # F. J. Harris, "On the use of windows for harmonic analysis with the discrete
     # Fourier transform", Proc. IEEE 66(1), 1978, Table 1 (ENBW in bins, 2 decimals)

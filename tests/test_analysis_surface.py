@@ -7,10 +7,19 @@ References: ERP closed form from seed paper 001 eq. (5), P = 1/2 sigma c rho sum
 import numpy as np
 import pytest
 
-from mbs_gearbox.analysis import (amplitude_spectrum, erp, erp_density, face_geometry,
-                                  face_normal_modes, face_normal_velocity, power_level,
-                                  spatial_mean_square_velocity, transmitted_force,
-                                  transmitted_force_level, velocity_level)
+from mbs_gearbox.analysis import (
+    amplitude_spectrum,
+    erp,
+    erp_density,
+    face_geometry,
+    face_normal_modes,
+    face_normal_velocity,
+    power_level,
+    spatial_mean_square_velocity,
+    transmitted_force,
+    transmitted_force_level,
+    velocity_level,
+)
 
 RHO, C = 1.2, 340.0
 
@@ -37,8 +46,7 @@ def _rotation(axis, angle):
 def test_face_geometry_cube_outward():
     nodes = np.array([[x, y, z] for z in (0, 1) for y in (0, 1) for x in (0, 1)], float)
     # 0:(000) 1:(100) 2:(010) 3:(110) 4:(001) 5:(101) 6:(011) 7:(111), CCW from outside
-    faces = np.array([[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3],
-                      [0, 4, 6, 2], [1, 3, 7, 5]])
+    faces = np.array([[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]])
     n, a = face_geometry(2.0 * nodes, faces)
     assert a == pytest.approx(np.full(6, 4.0))
     centroids = (2.0 * nodes)[faces].mean(axis=1) - 1.0
@@ -60,13 +68,11 @@ def test_erp_uniform_face_closed_form(quads):
     n_nodes = nodes.shape[0]
     # mode 0: rigid translation along u / |u|; mode 1: in-plane translation (no v_n)
     in_plane = np.cross(n_plate, [1.0, 0, 0])
-    modes = np.column_stack([np.tile(u / np.linalg.norm(u), n_nodes),
-                             np.tile(in_plane, n_nodes)])
+    modes = np.column_stack([np.tile(u / np.linalg.norm(u), n_nodes), np.tile(in_plane, n_nodes)])
     psi = face_normal_modes(modes, faces, normals)
     fs, n = 4096.0, 4096
     t = np.arange(n) / fs
-    q_dot = np.column_stack([np.linalg.norm(u) * np.cos(2 * np.pi * 200 * t + 0.5),
-                             5e-3 * np.cos(2 * np.pi * 200 * t)])
+    q_dot = np.column_stack([np.linalg.norm(u) * np.cos(2 * np.pi * 200 * t + 0.5), 5e-3 * np.cos(2 * np.pi * 200 * t)])
     vn = face_normal_velocity(q_dot, psi)
     s_total = areas.sum()
     assert s_total == pytest.approx(0.12)
@@ -74,15 +80,16 @@ def test_erp_uniform_face_closed_form(quads):
     for scaling in ("peak", "rms"):
         spec = amplitude_spectrum(vn, fs, "hann", scaling)
         p = erp(spec.values, areas, scaling, rho=RHO, c=C, sigma=1.0)
-        closed = 0.5 * RHO * C * 1.0 * s_total * vn0 ** 2
+        closed = 0.5 * RHO * C * 1.0 * s_total * vn0**2
         assert p[200] == pytest.approx(closed, rel=1e-9)  # line-centred: exact
         dens = erp_density(spec.values[200], scaling, RHO, C)
         assert dens == pytest.approx(np.full(len(faces), closed / s_total), rel=1e-9)
     # time domain: <v^2>_s = vn0^2 / 2 and L_SV2 equals the ERP level for sigma = 1
     msv = spatial_mean_square_velocity(vn, areas)
-    assert msv == pytest.approx(0.5 * vn0 ** 2, rel=1e-12)
+    assert msv == pytest.approx(0.5 * vn0**2, rel=1e-12)
     assert velocity_level(msv, s_total, RHO, C) == pytest.approx(
-        10 * np.log10(0.5 * RHO * C * s_total * vn0 ** 2 / 1e-12), abs=1e-9)
+        10 * np.log10(0.5 * RHO * C * s_total * vn0**2 / 1e-12), abs=1e-9
+    )
     assert power_level(closed) == pytest.approx(velocity_level(msv, s_total, RHO, C))
 
 

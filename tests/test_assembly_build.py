@@ -1,4 +1,5 @@
 """Assembly building blocks: fast mesh law, frame rotation, model checks."""
+
 from __future__ import annotations
 
 import tomllib
@@ -8,11 +9,10 @@ import numpy as np
 import pytest
 
 from mbs_gearbox import gears
-from mbs_gearbox.bearings import BearingGeometry
-from mbs_gearbox.bearings import axial_play
+from mbs_gearbox.bearings import BearingGeometry, axial_play
 from mbs_gearbox.mbs.assembly import build_gearbox
-from mbs_gearbox.mbs.mesh_law import FastMeshForce
 from mbs_gearbox.mbs.frame import rotation_to_z
+from mbs_gearbox.mbs.mesh_law import FastMeshForce
 from mbs_gearbox.model import from_dict, load
 from mbs_gearbox.parts import derive
 
@@ -26,7 +26,7 @@ def test_fast_mesh_force_equals_vectorised_law():
     p, d, dt = rng.uniform(-2, 2, 3000), rng.uniform(-8e-5, 2e-5, 3000), rng.normal(0, 1e-3, 3000)
     ref = gears.line_of_action_force(tab, p, d, dt, 0.36, 0.05, 60e-6)
     mine = np.array([fast(*x) for x in zip(p, d, dt)])
-    assert (ref > 0).sum() > 100 and (ref < 0).sum() > 100     # both flanks and the gap are exercised
+    assert (ref > 0).sum() > 100 and (ref < 0).sum() > 100  # both flanks and the gap are exercised
     np.testing.assert_allclose(mine, ref, rtol=1e-12, atol=1e-9)
 
 
@@ -55,7 +55,7 @@ def test_worm_model_with_flexible_housing_is_rejected_clearly():
 
 def test_bore_outside_the_walls_is_named(tmp_path):
     data = tomllib.loads((ROOT / "models" / "quickstart.toml").read_text())
-    data["housing"]["box"]["size"] = [0.225, 0.130, 0.300]      # far wall 0.3 m away from the rear bearings
+    data["housing"]["box"]["size"] = [0.225, 0.130, 0.300]  # far wall 0.3 m away from the rear bearings
     m = from_dict(data)
     with pytest.raises(ValueError, match="in_rear"):
         build_gearbox(m, derive(m))
@@ -65,6 +65,7 @@ def test_rotated_model_records_rotated_vectors(tmp_path):
     """The same gearbox turned by Q (z -> x, x -> y, y -> z) records Q times the bearing loads."""
     from mbs_gearbox.record import read_mcap
     from mbs_gearbox.simulate.operating_point import run_operating_point
+
     Q = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     base = tomllib.loads((ROOT / "models" / "quickstart.toml").read_text())
     base["housing"] = {"kind": "rigid"}
@@ -96,7 +97,7 @@ def test_compiled_bearing_state_law_equals_the_python_chain():
     from mbs_gearbox.mbs.bearing_element import tilt_rates
 
     two = load(ROOT / "models" / "two_stage_helical.toml")
-    laws = [MapLaw(two, b) for b in two.bearings[:2]]          # a ball pair and a roller bearing
+    laws = [MapLaw(two, b) for b in two.bearings[:2]]  # a ball pair and a roller bearing
     tv = load(ROOT / "models" / "tracked_vehicle_6th.toml")
     laws += [MapLaw(tv, b) for b in tv.bearings if b.thrust_direction == "negative"][:1]
     assert any(law.S is not None for law in laws) and any(law.S is None for law in laws)
@@ -107,10 +108,16 @@ def test_compiled_bearing_state_law_equals_the_python_chain():
             # inside and outside the map box, with spin angle and spin speed in the raw rotation state
             ur = rng.uniform(0, 1.3) * m.upper[0]
             phi = rng.uniform(0, 2 * np.pi)
-            state = np.concatenate((
-                [ur * np.cos(phi), ur * np.sin(phi), rng.uniform(1.3 * m.lower[1], 1.3 * m.upper[1])],
-                rng.uniform(-1.2, 1.2, 2) * m.upper[2], [rng.uniform(-np.pi, np.pi)],
-                rng.normal(0, 1e-3, 3), rng.normal(0, 1e-2, 2), [rng.uniform(100, 400)]))
+            state = np.concatenate(
+                (
+                    [ur * np.cos(phi), ur * np.sin(phi), rng.uniform(1.3 * m.lower[1], 1.3 * m.upper[1])],
+                    rng.uniform(-1.2, 1.2, 2) * m.upper[2],
+                    [rng.uniform(-np.pi, np.pi)],
+                    rng.normal(0, 1e-3, 3),
+                    rng.normal(0, 1e-2, 2),
+                    [rng.uniform(100, 400)],
+                )
+            )
             rx_t, ry_t = tilt_rates(state[3:6], state[9:12])
             q = np.array([*state[:3], state[3], state[4], 0.0])
             v = np.array([*state[6:9], rx_t, ry_t, 0.0])

@@ -3,15 +3,21 @@
 import numpy as np
 import pytest
 
-from mbs_gearbox.bearings import (BearingForceLaw, BearingGeometry, RollingBearing,
-                                  StiffnessMap, b71907_e_pair, bearing_209,
-                                  beta_from_damping_ratio, static_stiffness)
+from mbs_gearbox.bearings import (
+    BearingForceLaw,
+    BearingGeometry,
+    RollingBearing,
+    StiffnessMap,
+    b71907_e_pair,
+    bearing_209,
+    beta_from_damping_ratio,
+    static_stiffness,
+)
 
 
 @pytest.fixture(scope="module")
 def law():
-    return BearingForceLaw(StiffnessMap.from_bearing(b71907_e_pair(), n=(13, 9, 5, 5)),
-                           beta=2e-5)
+    return BearingForceLaw(StiffnessMap.from_bearing(b71907_e_pair(), n=(13, 9, 5, 5)), beta=2e-5)
 
 
 def test_damping_is_beta_times_tangent_stiffness(law):
@@ -62,14 +68,13 @@ def test_static_stiffness_preloaded_pair_equilibrium():
     F = np.mean([b.forces(res["q"], psi) for psi in 2 * np.pi / g.Z * np.arange(4) / 4], 0)
     assert F[0] == pytest.approx(-800.0, rel=1e-8) and F[2] == pytest.approx(-300.0, rel=1e-8)
     zero = static_stiffness(g, 0.0)
-    assert zero["k_radial"] > 0 and zero["k_axial"] > 0   # preload gives stiffness at rest
+    assert zero["k_radial"] > 0 and zero["k_axial"] > 0  # preload gives stiffness at rest
 
 
 def test_static_stiffness_reports_impossible_equilibrium():
-    g = BearingGeometry(kind="angular_contact_ball", Z=12, D=8e-3, d_m=45e-3,
-                        alpha0=np.deg2rad(25.0))
+    g = BearingGeometry(kind="angular_contact_ball", Z=12, D=8e-3, d_m=45e-3, alpha0=np.deg2rad(25.0))
     with pytest.raises(ValueError, match="radial_load"):
-        static_stiffness(g, 500.0, -300.0)   # a single row cannot take axial load this way
+        static_stiffness(g, 500.0, -300.0)  # a single row cannot take axial load this way
 
 
 def test_direct_model_law_resolves_ball_pass_and_averages_to_map(law):
@@ -85,5 +90,6 @@ def test_direct_model_law_resolves_ball_pass_and_averages_to_map(law):
     Fmap = law.force(q, np.zeros(6))
     assert np.allclose(F.mean(0)[:3], Fmap[:3], rtol=0, atol=0.01 * abs(Fmap[0]))
     # period of the ripple is one ball pass
-    assert np.allclose(direct.force(q, np.zeros(6), 0.3),
-                       direct.force(q, np.zeros(6), 0.3 + 2 * np.pi / g.Z), rtol=1e-10)
+    assert np.allclose(
+        direct.force(q, np.zeros(6), 0.3), direct.force(q, np.zeros(6), 0.3 + 2 * np.pi / g.Z), rtol=1e-10
+    )

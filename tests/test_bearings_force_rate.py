@@ -57,8 +57,12 @@ def test_rate_outside_the_map_and_near_the_axis_equals_the_documented_tangent(sm
     box edge; polar terms regularised within 0.1 h_r of the axis), and the fast path must return it."""
     # q = 0: the radial direction is undefined, both take the x axis
     rng = np.random.default_rng(5)
-    for q in ([1.4 * U, 0.1 * U, 0.0, 0.1 * T, 0.0], [0.2 * U, 0.1 * U, 1.2 * U, 0.0, 0.0],
-              [1e-3 * U, -1e-3 * U, 0.1 * U, 0.1 * T, 0.2 * T], [0.0, 0.0, 0.0, 0.0, 0.0]):
+    for q in (
+        [1.4 * U, 0.1 * U, 0.0, 0.1 * T, 0.0],
+        [0.2 * U, 0.1 * U, 1.2 * U, 0.0, 0.0],
+        [1e-3 * U, -1e-3 * U, 0.1 * U, 0.1 * T, 0.2 * T],
+        [0.0, 0.0, 0.0, 0.0, 0.0],
+    ):
         v = rng.normal(size=5) * [U, U, U, T, T]
         F, dF, out = smap.force_and_rate(q, v)
         F0, K, out0 = smap.evaluate(q)
@@ -74,11 +78,15 @@ def test_force_and_flag_is_elastic_force_minus_beta_k_v(smap):
     beta = 2e-5
     law = BearingForceLaw(smap, beta=beta)
     q = np.array([0.3 * U, -0.2 * U, 0.1 * U, 0.2 * T, -0.1 * T, 0.0])
-    v = np.array([1e-3, 2e-3, -1e-3, 1e-2, 3e-2, 50.0])    # spin rate (entry 5) carries no load
+    v = np.array([1e-3, 2e-3, -1e-3, 1e-2, 3e-2, 50.0])  # spin rate (entry 5) carries no load
     F, out = law.force_and_flag(q, v)
     h = np.array([1e-10, 1e-10, 1e-10, 1e-8, 1e-8])
-    K = np.array([-(smap.evaluate(q[:5] + hi * e)[0] - smap.evaluate(q[:5] - hi * e)[0]) / (2 * hi)
-                  for hi, e in zip(h, np.eye(5))]).T
+    K = np.array(
+        [
+            -(smap.evaluate(q[:5] + hi * e)[0] - smap.evaluate(q[:5] - hi * e)[0]) / (2 * hi)
+            for hi, e in zip(h, np.eye(5))
+        ]
+    ).T
     ref = smap.evaluate(q[:5])[0] - beta * K @ v[:5]
     assert not out and F[5] == 0.0
     # finite-difference K: relative error ~1e-6 (as in test_bearings_map); the damping part is small

@@ -3,9 +3,15 @@
 import numpy as np
 import pytest
 
-from mbs_gearbox.bearings.hertz import (ball_race_curvatures, elliptic_contact, ellipticity,
-                                        line_contact_constant, reduced_modulus,
-                                        roller_constant, series_constant)
+from mbs_gearbox.bearings.hertz import (
+    ball_race_curvatures,
+    elliptic_contact,
+    ellipticity,
+    line_contact_constant,
+    reduced_modulus,
+    roller_constant,
+    series_constant,
+)
 
 E, NU = 206e9, 0.3
 
@@ -28,8 +34,14 @@ def test_sphere_contact_matches_closed_form_hertz():
 
 # Timoshenko & Goodier, Theory of Elasticity, 3rd ed. (1970), sec. 140, table of the Hertz
 # coefficients m, n versus theta with cos(theta) = |B - A| / (A + B) = F(rho).
-TG_TABLE = [(30, 2.731, 0.493), (40, 2.136, 0.567), (50, 1.754, 0.641), (60, 1.486, 0.717),
-            (70, 1.284, 0.802), (80, 1.128, 0.893)]
+TG_TABLE = [
+    (30, 2.731, 0.493),
+    (40, 2.136, 0.567),
+    (50, 1.754, 0.641),
+    (60, 1.486, 0.717),
+    (70, 1.284, 0.802),
+    (80, 1.128, 0.893),
+]
 
 
 @pytest.mark.parametrize("theta, m, n", TG_TABLE)
@@ -46,6 +58,7 @@ def test_ellipse_semi_axes_match_timoshenko_goodier_table(theta, m, n):
 
 def test_ellipticity_solves_the_defining_equation_with_exact_integrals():
     from scipy.special import ellipe, ellipk
+
     for F in (0.1, 0.5, 0.9, 0.95):
         k = ellipticity(F)
         mm = 1 - 1 / k**2

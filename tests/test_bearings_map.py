@@ -3,12 +3,20 @@
 import numpy as np
 import pytest
 
-from mbs_gearbox.bearings import (RollingBearing, StiffnessMap, b71907_e_pair, load_csv,
-                                  load_npz, pass_frequencies, save_csv, save_npz)
+from mbs_gearbox.bearings import (
+    RollingBearing,
+    StiffnessMap,
+    b71907_e_pair,
+    load_csv,
+    load_npz,
+    pass_frequencies,
+    save_csv,
+    save_npz,
+)
 
 G = b71907_e_pair()
-U = 2.5e-3 * G.D                 # default map half-range in u_r and u_z
-T = U / (0.5 * G.d_m)            # default tilt half-range
+U = 2.5e-3 * G.D  # default map half-range in u_r and u_z
+T = U / (0.5 * G.d_m)  # default tilt half-range
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +34,7 @@ def test_value_and_derivative_continuous_across_cells(smap):
     base = np.array([3.2e-6, 1.1e-6, 0.7e-4, -1.3e-4])
     for ax in range(4):
         p = base.copy()
-        p[ax] = smap.lower[ax] + 7 * h[ax]          # a cell boundary
+        p[ax] = smap.lower[ax] + 7 * h[ax]  # a cell boundary
         lo, hi = p.copy(), p.copy()
         lo[ax] -= 1e-9 * h[ax]
         hi[ax] += 1e-9 * h[ax]
@@ -41,8 +49,9 @@ def test_stiffness_is_derivative_of_map_force(smap):
     q = np.array([4e-6, -3e-6, 2e-6, 1e-4, 2e-4])
     _, K, _ = smap.evaluate(q)
     h = np.array([1e-10, 1e-10, 1e-10, 1e-8, 1e-8])
-    Kfd = np.array([-(smap.evaluate(q + hi * e)[0] - smap.evaluate(q - hi * e)[0]) / (2 * hi)
-                    for hi, e in zip(h, np.eye(5))]).T
+    Kfd = np.array(
+        [-(smap.evaluate(q + hi * e)[0] - smap.evaluate(q - hi * e)[0]) / (2 * hi) for hi, e in zip(h, np.eye(5))]
+    ).T
     assert np.allclose(K, Kfd, rtol=1e-5, atol=1e-5 * np.abs(K).max())
 
 
@@ -51,8 +60,7 @@ def test_axisymmetry_and_mirror(smap):
     F = smap.evaluate(q)[0]
     for beta in (0.3, 2.0):
         c, s = np.cos(beta), np.sin(beta)
-        R = np.array([[c, -s, 0, 0, 0], [s, c, 0, 0, 0], [0, 0, 1, 0, 0],
-                      [0, 0, 0, c, -s], [0, 0, 0, s, c]])
+        R = np.array([[c, -s, 0, 0, 0], [s, c, 0, 0, 0], [0, 0, 1, 0, 0], [0, 0, 0, c, -s], [0, 0, 0, s, c]])
         assert np.allclose(smap.evaluate(R @ q)[0], R @ F, atol=1e-9 * np.abs(F).max())
     Fp = smap.evaluate([6e-6, 0, 0, 0, 0])[0]
     Fn = smap.evaluate([-6e-6, 0, 0, 0, 0])[0]
@@ -127,7 +135,7 @@ def test_pass_frequencies_cwru_6205():
     # Z = 9, ball 0.3126 in, pitch 1.537 in; defect frequencies as multiples of shaft speed:
     # inner 5.4152, outer 3.5848, cage 0.39828, rolling element 4.7135 (= 2 x BSF).
     f = pass_frequencies(9, 0.3126, 1.537, 0.0, 1.0)
-    assert f["BPFI"] == pytest.approx(5.4152, abs=1e-4)   # 5 significant digits published
+    assert f["BPFI"] == pytest.approx(5.4152, abs=1e-4)  # 5 significant digits published
     assert f["BPFO"] == pytest.approx(3.5848, abs=1e-4)
     assert f["FTF"] == pytest.approx(0.39828, abs=5e-5)
     assert 2 * f["BSF"] == pytest.approx(4.7135, abs=1e-4)
@@ -140,7 +148,7 @@ def test_npz_and_csv_round_trip(tmp_path):
     assert np.array_equal(m2.values, m.values) and m2.provenance == m.provenance
     save_csv(m, tmp_path / "m.csv")
     m3 = load_csv(tmp_path / "m.csv")
-    assert np.allclose(m3.values, m.values, rtol=1e-11, atol=1e-9)   # 13 digits in CSV
+    assert np.allclose(m3.values, m.values, rtol=1e-11, atol=1e-9)  # 13 digits in CSV
     assert np.allclose(m3.lower, m.lower, rtol=1e-11) and m3.provenance["n_cage"] == 1
     q = [1e-6, 2e-6, 1e-6, 1e-4, 0]
     assert np.allclose(m3.evaluate(q)[0], m.evaluate(q)[0], rtol=1e-9)
@@ -148,7 +156,7 @@ def test_npz_and_csv_round_trip(tmp_path):
 
 def _write_table(path, header, rows):
     with open(path, "w") as fh:
-        fh.write("# mbs_gearbox bearing map v1\n# provenance: {\"source\": \"vendor export\"}\n")
+        fh.write('# mbs_gearbox bearing map v1\n# provenance: {"source": "vendor export"}\n')
         fh.write(header + "\n")
         for r in rows:
             fh.write(",".join(f"{v:.12e}" for v in r) + "\n")
@@ -161,8 +169,7 @@ def test_csv_import_half_map_with_units(tmp_path):
     grids = np.meshgrid(ax[0][4:], ax[1], ax[2], ax[3], indexing="ij")
     vals = m.values[4:].reshape(-1, 5)
     coords = np.stack([g.ravel() for g in grids], -1)
-    rows = np.hstack([coords[:, :2] * 1e3, coords[:, 2:] * 1e3, vals[:, :3] * 1e-3,
-                      vals[:, 3:] * 1e3])
+    rows = np.hstack([coords[:, :2] * 1e3, coords[:, 2:] * 1e3, vals[:, :3] * 1e-3, vals[:, 3:] * 1e3])
     header = "u_r [mm],u_z [mm],t1 [mrad],t2 [mrad],Fx [kN],Fy [kN],Fz [kN],Mx [N mm],My [N mm]"
     _write_table(tmp_path / "v.csv", header, rows)
     mi = load_csv(tmp_path / "v.csv")
@@ -180,8 +187,9 @@ def test_csv_validation_names_file_and_column(tmp_path):
     _write_table(p, good.replace("t1", "tilt"), [[0] * 9])
     with pytest.raises(ValueError, match=r"bad\.csv.*column 3"):
         load_csv(p)
-    rows = [[a, b, c, d, 0, 0, 0, 0, 0] for a in range(4) for b in range(4)
-            for c in (-1, 0, 1, 2) for d in (-1, 0, 1, 3)]
+    rows = [
+        [a, b, c, d, 0, 0, 0, 0, 0] for a in range(4) for b in range(4) for c in (-1, 0, 1, 2) for d in (-1, 0, 1, 3)
+    ]
     _write_table(p, good, rows)
     with pytest.raises(ValueError, match=r"bad\.csv.*'t2'.*uniformly"):
         load_csv(p)

@@ -47,8 +47,7 @@ def test_radial_load_converges_to_sjovall_integral_for_many_balls():
 def test_radial_load_line_contact_stribeck_4_08():
     # NSK Technical Report CAT. E728g, sec. 5.1 eq. (5) / Harris table 7.1: line contact,
     # zero clearance: Q_max = 4.08 F_r / (Z cos alpha) (J_r(0.5) = 0.2453)
-    g = BearingGeometry(kind="cylindrical_roller", Z=40, D=8e-3, d_m=70e-3,
-                        roller_length=8e-3, n_slices=4)
+    g = BearingGeometry(kind="cylindrical_roller", Z=40, D=8e-3, d_m=70e-3, roller_length=8e-3, n_slices=4)
     Fr, Qmax = _radial_case(g, 10e-6, 0.0)
     assert Qmax == pytest.approx(4.08 * Fr / g.Z, rel=0.01)  # J_r given to 4 digits; Z finite
 
@@ -56,16 +55,21 @@ def test_radial_load_line_contact_stribeck_4_08():
 def test_contact_angle_under_axial_load_follows_jones_equation():
     # Harris & Kotzalas (2007) eq. 7.22 (Jones): F_a / (Z K_n (BD)^1.5)
     #   = sin(alpha) (cos(alpha0)/cos(alpha) - 1)^1.5, solved here independently for alpha.
-    g = BearingGeometry(kind="angular_contact_ball", Z=16, D=22.225e-3, d_m=125.26e-3,
-                        alpha0=np.deg2rad(40.0), f_i=0.5232, f_o=0.5232)
+    g = BearingGeometry(
+        kind="angular_contact_ball", Z=16, D=22.225e-3, d_m=125.26e-3, alpha0=np.deg2rad(40.0), f_i=0.5232, f_o=0.5232
+    )
     b = RollingBearing(g)
     BD = (g.f_i + g.f_o - 1) * g.D
     previous = g.alpha0
     for dz in (10e-6, 40e-6, 100e-6):
         Fa = -b.forces(np.array([0, 0, dz, 0, 0]))[2]
         rhs = Fa / (g.Z * b.K_contact * BD**1.5)
-        alpha = brentq(lambda a: np.sin(a) * (np.cos(g.alpha0) / np.cos(a) - 1) ** 1.5 - rhs,
-                       g.alpha0 + 1e-12, np.deg2rad(89.0), xtol=1e-14)
+        alpha = brentq(
+            lambda a: np.sin(a) * (np.cos(g.alpha0) / np.cos(a) - 1) ** 1.5 - rhs,
+            g.alpha0 + 1e-12,
+            np.deg2rad(89.0),
+            xtol=1e-14,
+        )
         model_alpha = b.element_loads(np.array([0, 0, dz, 0, 0]))["alpha"]
         assert np.allclose(model_alpha, alpha, rtol=0, atol=1e-9)  # same closed form
         assert alpha > previous  # contact angle increases with axial load
@@ -74,8 +78,7 @@ def test_contact_angle_under_axial_load_follows_jones_equation():
 
 def test_pure_axial_load_shares_equally():
     # Harris & Kotzalas (2007) eq. 7.18: pure thrust, Q = F_a / (Z sin alpha)
-    g = BearingGeometry(kind="angular_contact_ball", Z=12, D=8e-3, d_m=45e-3,
-                        alpha0=np.deg2rad(25.0))
+    g = BearingGeometry(kind="angular_contact_ball", Z=12, D=8e-3, d_m=45e-3, alpha0=np.deg2rad(25.0))
     b = RollingBearing(g)
     q = np.array([0, 0, 20e-6, 0, 0])
     el = b.element_loads(q)
@@ -86,11 +89,21 @@ def test_pure_axial_load_shares_equally():
 GEOMETRIES = {
     "deep_groove": dataclasses.replace(bearing_209(), clearance=10e-6),
     "acbb_O": b71907_e_pair(),
-    "cylindrical": BearingGeometry(kind="cylindrical_roller", Z=14, D=10e-3, d_m=60e-3,
-                                   roller_length=10e-3, clearance=-2e-6, n_slices=8),
-    "tapered_X": BearingGeometry(kind="tapered_roller", Z=17, D=8e-3, d_m=55e-3,
-                                 alpha0=np.deg2rad(15), roller_length=12e-3, preload=500.0,
-                                 arrangement="X", row_spacing=20e-3, n_slices=6),
+    "cylindrical": BearingGeometry(
+        kind="cylindrical_roller", Z=14, D=10e-3, d_m=60e-3, roller_length=10e-3, clearance=-2e-6, n_slices=8
+    ),
+    "tapered_X": BearingGeometry(
+        kind="tapered_roller",
+        Z=17,
+        D=8e-3,
+        d_m=55e-3,
+        alpha0=np.deg2rad(15),
+        roller_length=12e-3,
+        preload=500.0,
+        arrangement="X",
+        row_spacing=20e-3,
+        n_slices=6,
+    ),
 }
 
 
@@ -114,8 +127,9 @@ def test_symmetry_and_tangent_stiffness(name):
     # analytic tangent stiffness vs central differences (h chosen for ~1e-6 truncation)
     _, K = b.forces_and_stiffness(q, 0.1)
     h = np.array([1e-9, 1e-9, 1e-9, 1e-8, 1e-8])
-    Kfd = np.array([-(b.forces(q + hi * e, 0.1) - b.forces(q - hi * e, 0.1)) / (2 * hi)
-                    for hi, e in zip(h, np.eye(5))]).T
+    Kfd = np.array(
+        [-(b.forces(q + hi * e, 0.1) - b.forces(q - hi * e, 0.1)) / (2 * hi) for hi, e in zip(h, np.eye(5))]
+    ).T
     assert np.allclose(K, Kfd, rtol=1e-5, atol=1e-6 * np.abs(K).max())
     assert np.allclose(K, K.T, rtol=1e-10, atol=1e-10 * np.abs(K).max())  # potential force
 
@@ -173,8 +187,7 @@ def test_geometry_validation_names_parameter():
     with pytest.raises(ValueError, match="roller_length"):
         BearingGeometry(kind="cylindrical_roller", Z=9, D=0.01, d_m=0.065)
     with pytest.raises(ValueError, match="row_spacing"):
-        BearingGeometry(kind="angular_contact_ball", Z=9, D=0.01, d_m=0.065, alpha0=0.4,
-                        arrangement="O")
+        BearingGeometry(kind="angular_contact_ball", Z=9, D=0.01, d_m=0.065, alpha0=0.4, arrangement="O")
 
 
 def test_cylindrical_roller_slicing_tilt_stiffness_closed_form():
@@ -182,14 +195,15 @@ def test_cylindrical_roller_slicing_tilt_stiffness_closed_form():
     # delta0 every slice has stiffness k' = (10/9) K_s delta0^(1/9); a tilt ry changes the
     # slice approach by z_k ry cos(psi), so K_tilt = k' sum_j cos^2(psi_j) sum_k z_k^2
     # = k' (Z/2) l^2 (n^2 - 1) / (12 n) for n equal slices (midpoints) and Z >= 3.
-    g = BearingGeometry(kind="cylindrical_roller", Z=14, D=10e-3, d_m=60e-3,
-                        roller_length=10e-3, clearance=-4e-6, n_slices=8)
+    g = BearingGeometry(
+        kind="cylindrical_roller", Z=14, D=10e-3, d_m=60e-3, roller_length=10e-3, clearance=-4e-6, n_slices=8
+    )
     b = RollingBearing(g)
     K = b.forces_and_stiffness(np.zeros(5))[1]
     delta0 = 2e-6
     kp = 10 / 9 * b.K_contact * delta0 ** (1 / 9)
-    n, l = g.n_slices, g.roller_length
-    K_tilt = kp * g.Z / 2 * l**2 * (n**2 - 1) / (12 * n)
+    n, length = g.n_slices, g.roller_length
+    K_tilt = kp * g.Z / 2 * length**2 * (n**2 - 1) / (12 * n)
     assert K[4, 4] == pytest.approx(K_tilt, rel=1e-10)
     assert K[3, 3] == pytest.approx(K_tilt, rel=1e-10)
     assert K[0, 0] == pytest.approx(kp * n * g.Z / 2, rel=1e-10)
@@ -202,7 +216,7 @@ def test_deep_groove_clearance_free_contact_angle_and_end_play():
     b = RollingBearing(g)
     A = (g.f_i + g.f_o - 1) * g.D
     alpha_f = np.arccos(1 - g.clearance / (2 * A))
-    half_play = A * np.sin(alpha_f)         # inner ring moves P_e / 2 before axial contact
+    half_play = A * np.sin(alpha_f)  # inner ring moves P_e / 2 before axial contact
     assert b.forces(np.array([0, 0, 0.999 * half_play, 0, 0]))[2] == 0.0
     assert b.forces(np.array([0, 0, 1.001 * half_play, 0, 0]))[2] < 0.0
     # radially, the clearance is taken up at P_d / 2

@@ -29,13 +29,14 @@ FS_SIM, FS_MEAS, DURATION = 20_000.0, 25_600.0, 2.0
 
 def _T(f, f0):
     r = f / f0
-    return (1 + 2j * ZETA * r) / (1 - r ** 2 + 2j * ZETA * r)
+    return (1 + 2j * ZETA * r) / (1 - r**2 + 2j * ZETA * r)
 
 
 def _force(theta, omega, f0, gain=1.0):
-    return 500.0 + gain * sum(a * np.abs(_T(k * omega / (2 * np.pi), f0))
-                              * np.cos(k * theta + np.angle(_T(k * omega / (2 * np.pi), f0)))
-                              for k, a in AMP.items())
+    return 500.0 + gain * sum(
+        a * np.abs(_T(k * omega / (2 * np.pi), f0)) * np.cos(k * theta + np.angle(_T(k * omega / (2 * np.pi), f0)))
+        for k, a in AMP.items()
+    )
 
 
 MAP = """
@@ -66,16 +67,19 @@ def files(tmp_path_factory):
     w = RPM_SIM * np.pi / 30
     t = np.arange(int(DURATION * FS_SIM)) / FS_SIM
     th = w * t
-    md = run_metadata("synthetic", 1 / FS_SIM, {"kind": "operating_point",
-                                                "speed_rpm": RPM_SIM, "torque": 100.0,
-                                                "duration": DURATION})
+    md = run_metadata(
+        "synthetic",
+        1 / FS_SIM,
+        {"kind": "operating_point", "speed_rpm": RPM_SIM, "torque": 100.0, "duration": DURATION},
+    )
     with Recorder().open(d / "sim.mcap", md) as rec:
         rec.add_group("/shaft/input/speed", ["angle", "speed"], ["rad", "rad/s"])
         rec.append("/shaft/input/speed", t, np.column_stack([th, np.full_like(t, w)]))
         z = np.zeros_like(t)
         for b, f in (("B1", z), ("B2", _force(th, w, F0))):
-            rec.add_group(f"/bearing/{b}/force", ["Fx", "Fy", "Fz", "Mx", "My", "Mz"],
-                          ["N", "N", "N", "N m", "N m", "N m"])
+            rec.add_group(
+                f"/bearing/{b}/force", ["Fx", "Fy", "Fz", "Mx", "My", "Mz"], ["N", "N", "N", "N m", "N m", "N m"]
+            )
             rec.append(f"/bearing/{b}/force", t, np.column_stack([f, z, z, z, z, z]))
         rec.add_group("/housing/point/P1/velocity", ["vx", "vy", "vz"], ["m/s"] * 3)
         vz = sum(v * np.cos(k * th) for k, v in VEL.items())
@@ -87,40 +91,43 @@ def files(tmp_path_factory):
     rng = np.random.default_rng(3)
     f_true = _force(thm, wm, SHIFT * F0, 10 ** (GAIN_DB / 20)) + 20.0
     f_file = -f_true / 1.02 + rng.normal(0, 0.5, tm.size)
-    acc = 10 ** (GAIN_ACC_DB / 20) * sum(-v * k * wm * np.sin(k * thm)
-                                        for k, v in VEL.items())
-    write_csv(d / "meas.csv", {"F_ring": (f_file, "N"),
-                               "acc_P1": (acc / G_STANDARD + rng.normal(0, 1e-3, tm.size), "g"),
-                               "n_in": (np.full(tm.size, RPM_MEAS), "rpm")}, time=tm)
+    acc = 10 ** (GAIN_ACC_DB / 20) * sum(-v * k * wm * np.sin(k * thm) for k, v in VEL.items())
+    write_csv(
+        d / "meas.csv",
+        {
+            "F_ring": (f_file, "N"),
+            "acc_P1": (acc / G_STANDARD + rng.normal(0, 1e-3, tm.size), "g"),
+            "n_in": (np.full(tm.size, RPM_MEAS), "rpm"),
+        },
+        time=tm,
+    )
     (d / "map.toml").write_text(MAP)
     return d
 
 
 def test_operating_point_levels(files):
-    res = compare_runs(files / "sim.mcap", files / "meas.csv", files / "map.toml",
-                       output_dir=files / "out")
+    res = compare_runs(files / "sim.mcap", files / "meas.csv", files / "map.toml", output_dir=files / "out")
     assert res.mode == "operating_point" and res.warnings == []
     ws, wm = RPM_SIM * np.pi / 30, RPM_MEAS * np.pi / 30
     for k in (21, 42):
-        expect = 20 * np.log10(10 ** (GAIN_DB / 20)
-                               * abs(_T(k * wm / (2 * np.pi), SHIFT * F0))
-                               / abs(_T(k * ws / (2 * np.pi), F0)))
+        expect = 20 * np.log10(
+            10 ** (GAIN_DB / 20) * abs(_T(k * wm / (2 * np.pi), SHIFT * F0)) / abs(_T(k * ws / (2 * np.pi), F0))
+        )
         o = res.order("bearing B2 Fx", k)
         # order lines over whole revolutions, noise 0.5 N vs >= 40 N tones: 0.05 dB
         assert o.diff_db == pytest.approx(expect, abs=0.05)
-        assert o.level_sim_db == pytest.approx(
-            20 * np.log10(AMP[k] * abs(_T(k * ws / (2 * np.pi), F0))), abs=0.05)
+        assert o.level_sim_db == pytest.approx(20 * np.log10(AMP[k] * abs(_T(k * ws / (2 * np.pi), F0))), abs=0.05)
         # acceleration = k Omega x velocity amplitude; the simulated velocity is
         # differentiated numerically (error (w h)^4 / 30 < 0.13 %): 0.05 dB
         a = res.order("point P1 z", k)
         assert a.diff_db == pytest.approx(GAIN_ACC_DB + 20 * np.log10(wm / ws), abs=0.05)
-        assert a.level_sim_db == pytest.approx(
-            20 * np.log10(VEL[k] * k * ws / 1e-6), abs=0.05)
+        assert a.level_sim_db == pytest.approx(20 * np.log10(VEL[k] * k * ws / 1e-6), abs=0.05)
 
 
 def test_operating_point_tone_shift_and_bands(files):
-    res = compare_runs(files / "sim.mcap", files / "meas.csv", files / "map.toml",
-                       output_dir=files / "out2", figures=False)
+    res = compare_runs(
+        files / "sim.mcap", files / "meas.csv", files / "map.toml", output_dir=files / "out2", figures=False
+    )
     s = res.signal("bearing B2 Fx")
     freqs = sorted(p.frequency_sim for p in s.spectral_peaks)
     ws = RPM_SIM / 60
@@ -139,12 +146,19 @@ def test_operating_point_tone_shift_and_bands(files):
 def test_operating_points_must_match(files):
     (files / "map_fast.toml").write_text(MAP)
     tm = np.arange(20_000) / FS_MEAS
-    write_csv(files / "fast.csv", {"F_ring": (np.cos(700 * tm), "N"),
-                                   "acc_P1": (np.sin(tm * 900), "g"),
-                                   "n_in": (np.full(tm.size, 2100.0), "rpm")}, time=tm)
+    write_csv(
+        files / "fast.csv",
+        {
+            "F_ring": (np.cos(700 * tm), "N"),
+            "acc_P1": (np.sin(tm * 900), "g"),
+            "n_in": (np.full(tm.size, 2100.0), "rpm"),
+        },
+        time=tm,
+    )
     with pytest.raises(ValueError, match=r"operating points differ.*2000\.0 rpm.*2100\.0"):
-        compare_runs(files / "sim.mcap", files / "fast.csv", files / "map_fast.toml",
-                     output_dir=files / "out3", figures=False)
+        compare_runs(
+            files / "sim.mcap", files / "fast.csv", files / "map_fast.toml", output_dir=files / "out3", figures=False
+        )
 
 
 def test_mcap_recording_as_measurement_is_identical(files):
@@ -162,8 +176,9 @@ unit = "N"
 [compare]
 orders = [21, 42]
 """)
-    res = compare_runs(files / "sim.mcap", files / "sim.mcap", files / "map_self.toml",
-                       output_dir=files / "out_self", figures=False)
+    res = compare_runs(
+        files / "sim.mcap", files / "sim.mcap", files / "map_self.toml", output_dir=files / "out_self", figures=False
+    )
     for k in (21, 42):
         # the measured angle is the integrated speed, the simulated one the recorded
         # angle; both exact here, so only round-off remains

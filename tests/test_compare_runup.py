@@ -66,12 +66,12 @@ def _ramp(rpm0, rpm1, duration, t_pre=0.0):
     w0, w1 = rpm0 * np.pi / 30, rpm1 * np.pi / 30
     tt = np.clip(t - t_pre, 0.0, None)
     alpha = (w1 - w0) / duration
-    return t, w0 * t + 0.5 * alpha * tt ** 2, w0 + alpha * tt
+    return t, w0 * t + 0.5 * alpha * tt**2, w0 + alpha * tt
 
 
 def _bearing_force(t, theta, f0, gain=1.0):
     wn = 2 * np.pi * f0
-    sdof = signal.lti([2 * ZETA * wn, wn ** 2], [1, 2 * ZETA * wn, wn ** 2])  # m = 1
+    sdof = signal.lti([2 * ZETA * wn, wn**2], [1, 2 * ZETA * wn, wn**2])  # m = 1
     u = gain * sum(a * np.cos(k * theta) for k, a in AMP.items())
     return signal.lsim(sdof, u, t)[1]
 
@@ -87,36 +87,47 @@ def _quasi_stationary(direction, order):
 
 
 def _transmissibility(r):
-    return np.abs((1 + 2j * ZETA * r) / (1 - r ** 2 + 2j * ZETA * r))
+    return np.abs((1 + 2j * ZETA * r) / (1 - r**2 + 2j * ZETA * r))
 
 
 def write_simulation(path, t, theta, w, forces, bearing="B1"):
     """A run recorded as docs/recording.md describes it."""
-    gearbox = {"input_shaft": "input", "shafts": {"input": {"ratio": 1.0},
-                                                  "output": {"ratio": 21 / 50}},
-               "meshes": {"stage1": {"driving_shaft": "input", "driven_shaft": "output",
-                                     "z_driving": 21, "z_driven": 50, "order": 21.0}},
-               "bearings": {}}
-    md = run_metadata("synthetic", 1 / FS, {"kind": "runup", "from_rpm": 1000,
-                                            "to_rpm": 3500, "time": 20.0, "torque": 0.0},
-                      status="completed")
+    gearbox = {
+        "input_shaft": "input",
+        "shafts": {"input": {"ratio": 1.0}, "output": {"ratio": 21 / 50}},
+        "meshes": {
+            "stage1": {
+                "driving_shaft": "input",
+                "driven_shaft": "output",
+                "z_driving": 21,
+                "z_driven": 50,
+                "order": 21.0,
+            }
+        },
+        "bearings": {},
+    }
+    md = run_metadata(
+        "synthetic",
+        1 / FS,
+        {"kind": "runup", "from_rpm": 1000, "to_rpm": 3500, "time": 20.0, "torque": 0.0},
+        status="completed",
+    )
     with Recorder(block_size=5000).open(path, md) as rec:
         rec.add_metadata("gearbox", {"json": json.dumps(gearbox)})
         rec.add_group("/shaft/input/speed", ["angle", "speed"], ["rad", "rad/s"])
         rec.append("/shaft/input/speed", t, np.column_stack([theta, w]))
-        rec.add_group(f"/bearing/{bearing}/force", ["Fx", "Fy", "Fz", "Mx", "My", "Mz"],
-                      ["N", "N", "N", "N m", "N m", "N m"])
+        rec.add_group(
+            f"/bearing/{bearing}/force", ["Fx", "Fy", "Fz", "Mx", "My", "Mz"], ["N", "N", "N", "N m", "N m", "N m"]
+        )
         z = np.zeros_like(t)
-        rec.append(f"/bearing/{bearing}/force", t,
-                   np.column_stack([forces["Fx"], forces["Fy"], forces["Fz"], z, z, z]))
+        rec.append(f"/bearing/{bearing}/force", t, np.column_stack([forces["Fx"], forces["Fy"], forces["Fz"], z, z, z]))
 
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     d = tmp_path_factory.mktemp("runup")
     t, th, w = _ramp(1000, 3500, 20.0)
-    write_simulation(d / "sim.mcap", t, th, w, {k: _bearing_force(t, th, f)
-                                                for k, f in F0.items()})
+    write_simulation(d / "sim.mcap", t, th, w, {k: _bearing_force(t, th, f) for k, f in F0.items()})
     tm, thm, _ = _ramp(950, 3550, 21.0, t_pre=0.3)
     g = 10 ** (GAIN_DB / 20)
     force_kn = np.vstack([_bearing_force(tm, thm, F0[k] * SHIFT, g) for k in F0]) / 1e3
@@ -126,23 +137,22 @@ def runs(tmp_path_factory):
     (d / "ring.toml").write_text(
         '[groups.ring_B1]\ninputs = ["SG1", "SG2", "SG3"]\n'
         'outputs = ["B1_Fx", "B1_Fy", "B1_Fz"]\ninput_unit = "mV/V"\noutput_unit = "kN"\n'
-        f"matrix = {EXAMPLE_RING_MATRIX.tolist()}\n")
+        f"matrix = {EXAMPLE_RING_MATRIX.tolist()}\n"
+    )
     return {"dir": d, "t": tm, "raw": raw, "tacho": 5.0 * np.sin(21 * thm)}
 
 
 def _signals(runs, raw=None, tacho=None):
     raw = runs["raw"] if raw is None else raw
     tacho = runs["tacho"] if tacho is None else tacho
-    return {"SG1": (raw[0], "mV/V"), "SG2": (raw[1], "mV/V"), "SG3": (raw[2], "mV/V"),
-            "tacho": (tacho, "V")}
+    return {"SG1": (raw[0], "mV/V"), "SG2": (raw[1], "mV/V"), "SG3": (raw[2], "mV/V"), "tacho": (tacho, "V")}
 
 
 def _measured(runs, fmt, name="meas", **kw):
     path = runs["dir"] / f"{name}.{fmt}"
     if not path.exists():
         if fmt == "csv":
-            write_csv(path, _signals(runs, **kw), sample_rate=FS,
-                      metadata={"test": "synthetic run-up"})
+            write_csv(path, _signals(runs, **kw), sample_rate=FS, metadata={"test": "synthetic run-up"})
         else:
             write_uff(path, _signals(runs, **kw), FS, binary=True)
     return path
@@ -151,13 +161,17 @@ def _measured(runs, fmt, name="meas", **kw):
 @pytest.fixture(scope="module", params=["csv", "uff"])
 def result(request, runs):
     d = runs["dir"]
-    return compare_runs(d / "sim.mcap", _measured(runs, request.param), d / "map.toml",
-                        d / "ring.toml", output_dir=d / f"out_{request.param}")
+    return compare_runs(
+        d / "sim.mcap",
+        _measured(runs, request.param),
+        d / "map.toml",
+        d / "ring.toml",
+        output_dir=d / f"out_{request.param}",
+    )
 
 
 def test_runup_recovers_resonance_shift(result):
-    r_peak = np.linspace(0.95, 1.05, 100_001)[np.argmax(_transmissibility(
-        np.linspace(0.95, 1.05, 100_001)))]
+    r_peak = np.linspace(0.95, 1.05, 100_001)[np.argmax(_transmissibility(np.linspace(0.95, 1.05, 100_001)))]
     for direction, order in RESONANT:
         peaks = result.order(f"bearing B1 {direction}", order).peaks
         assert len(peaks) >= 1, (direction, order)
@@ -177,13 +191,13 @@ def test_runup_recovers_level_difference(result):
         # block smoothing differs between the runs only by the 1 % different sweep rates
         # and the 3 % wider bandwidth, noise is >30 dB below the peaks: 0.3 dB
         assert o.diff_db == pytest.approx(GAIN_DB, abs=0.3)
-        # absolute level where the cut is quasi-stationary; lsim holds the input linear between samples, which scales a tone by
+        # absolute level where the cut is quasi-stationary; lsim holds the input linear between samples, which
+        # scales a tone by
         # the first-order-hold response sinc^2(f/fs) (0.18 dB at 800 Hz, 0.7 dB at
         # 1.5 kHz), included in the reference: 0.3 dB
         if _quasi_stationary(direction, order):
             foh = 20 * np.log10(np.sinc(SHIFT * F0[direction] / FS) ** 2)
-            assert o.level_meas_db == pytest.approx(
-                20 * np.log10(AMP[order]) + peak_t + GAIN_DB + foh, abs=0.3)
+            assert o.level_meas_db == pytest.approx(20 * np.log10(AMP[order]) + peak_t + GAIN_DB + foh, abs=0.3)
 
 
 def test_runup_order_cut_correlation_matches_closed_form(result):
@@ -200,8 +214,7 @@ def test_runup_order_cut_correlation_matches_closed_form(result):
         # quasi-stationary closed form vs order-tracked cuts: 0.02 on coefficients in
         # [0, 1]
         assert o.frac == pytest.approx(frac(a_sim, a_meas), abs=0.02)
-        assert o.pearson_db == pytest.approx(pearson(20 * np.log10(a_sim),
-                                                     20 * np.log10(a_meas)), abs=0.02)
+        assert o.pearson_db == pytest.approx(pearson(20 * np.log10(a_sim), 20 * np.log10(a_meas)), abs=0.02)
 
 
 def test_runup_report_files(result):
@@ -209,12 +222,10 @@ def test_runup_report_files(result):
     data = json.load(open(result.files["comparison.json"]))
     assert data["mode"] == "runup" and data["warnings"] == []
     assert data["orders"] == [21.0, 42.0]  # mesh order of the gearbox record + harmonic
-    assert {s["label"] for s in data["signals"]} == {"bearing B1 Fx", "bearing B1 Fy",
-                                                     "bearing B1 Fz"}
+    assert {s["label"] for s in data["signals"]} == {"bearing B1 Fx", "bearing B1 Fy", "bearing B1 Fz"}
     md = open(result.files["comparison.md"]).read()
     assert "## Warnings" in md and "bearing B1 Fx" in md
-    for name in ("order_cuts_bearing_B1_Fx.png", "waterfall_bearing_B1_Fx.png",
-                 "bands_bearing_B1_Fx.png"):
+    for name in ("order_cuts_bearing_B1_Fx.png", "waterfall_bearing_B1_Fx.png", "bands_bearing_B1_Fx.png"):
         assert os.path.getsize(os.path.join(out, name)) > 10_000
 
 
@@ -233,10 +244,18 @@ def test_bad_data_flagged_in_report(runs):
     path = _measured(runs, "csv", "bad", raw=raw, tacho=tacho)
     d = runs["dir"]
     with pytest.raises(ValueError, match=r"NaN.*SG2|SG2.*NaN"):
-        compare_runs(d / "sim.mcap", path, d / "map.toml", d / "ring.toml",
-                     output_dir=d / "out_bad_refused", figures=False)
-    res = compare_runs(d / "sim.mcap", path, d / "map.toml", d / "ring.toml",
-                       output_dir=d / "out_bad", fill_nan="interpolate", figures=False)
+        compare_runs(
+            d / "sim.mcap", path, d / "map.toml", d / "ring.toml", output_dir=d / "out_bad_refused", figures=False
+        )
+    res = compare_runs(
+        d / "sim.mcap",
+        path,
+        d / "map.toml",
+        d / "ring.toml",
+        output_dir=d / "out_bad",
+        fill_nan="interpolate",
+        figures=False,
+    )
     text = " | ".join(res.warnings)
     assert "missing pulses" in text and "10.0" in text
     assert "NaN" in text and "SG2" in text and "5.000" in text
@@ -249,8 +268,8 @@ def test_bad_data_flagged_in_report(runs):
 
 def test_channel_mapped_to_missing_bearing(runs):
     d = runs["dir"]
-    (d / "map_bad.toml").write_text(MAP.replace('bearing = "B1"\ndirection = "Fy"',
-                                                'bearing = "B7"\ndirection = "Fy"'))
+    (d / "map_bad.toml").write_text(MAP.replace('bearing = "B1"\ndirection = "Fy"', 'bearing = "B7"\ndirection = "Fy"'))
     with pytest.raises(ValueError, match=r"B1_Fy.*'B7'.*bearings in the simulation: B1"):
-        compare_runs(d / "sim.mcap", _measured(runs, "csv"), d / "map_bad.toml",
-                     d / "ring.toml", output_dir=d / "out_missing")
+        compare_runs(
+            d / "sim.mcap", _measured(runs, "csv"), d / "map_bad.toml", d / "ring.toml", output_dir=d / "out_missing"
+        )

@@ -36,19 +36,30 @@ from mbs_gearbox.model import ModelError, from_dict
 F_CUTOFF = 12000.0
 # bores first (bore_a carries the floating frame), kinds alternate so that each kind is loaded,
 # clamped and free somewhere
-MIXED = {"bore_a": "RBE2", "bore_b": "RBE3", "mount_f0": "RBE2", "mount_f1": "RBE3", "mount_f2": "RBE2",
-         "mount_f3": "RBE3"}
+MIXED = {
+    "bore_a": "RBE2",
+    "bore_b": "RBE3",
+    "mount_f0": "RBE2",
+    "mount_f1": "RBE3",
+    "mount_f2": "RBE2",
+    "mount_f3": "RBE3",
+}
 FEET = ["mount_f0", "mount_f1", "mount_f2", "mount_f3"]
 
 
 def small_housing() -> HousingGeometry:
     lx, ly, lz, t = 0.30, 0.22, 0.20, 0.008
-    bores = [Bore(lab, (x, -(ly / 2 - t / 2), 0.03), (0, -1.0, 0), 0.055, 0.085, 0.03)
-             for x, lab in ((-0.0475, "a"), (0.0475, "b"))]
-    feet = [Mount(f"f{i}", (sx * 0.12, sy * 0.08, -lz / 2 - 0.01), "foot", 0.04)
-            for i, (sx, sy) in enumerate(((-1, -1), (1, -1), (-1, 1), (1, 1)))]
-    return HousingGeometry((lx, ly, lz), t, Material(2.1e11, 0.3, 7850.0), tuple(bores), tuple(feet),
-                           max_element_size=0.03)
+    bores = [
+        Bore(lab, (x, -(ly / 2 - t / 2), 0.03), (0, -1.0, 0), 0.055, 0.085, 0.03)
+        for x, lab in ((-0.0475, "a"), (0.0475, "b"))
+    ]
+    feet = [
+        Mount(f"f{i}", (sx * 0.12, sy * 0.08, -lz / 2 - 0.01), "foot", 0.04)
+        for i, (sx, sy) in enumerate(((-1, -1), (1, -1), (-1, 1), (1, 1)))
+    ]
+    return HousingGeometry(
+        (lx, ly, lz), t, Material(2.1e11, 0.3, 7850.0), tuple(bores), tuple(feet), max_element_size=0.03
+    )
 
 
 @pytest.fixture(scope="module")
@@ -67,6 +78,7 @@ def mixed(housing):
 
 # ---- independent full-model references -----------------------------------------------------------
 
+
 def _skew(v: np.ndarray) -> np.ndarray:
     return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
 
@@ -79,8 +91,8 @@ def rbe3_map(positions: np.ndarray, nodes: np.ndarray, weights: np.ndarray) -> n
     W = -sum(wi * _skew(pi) @ _skew(pi) for wi, pi in zip(w, p))
     g = np.zeros((6, 3 * len(nodes)))
     for j, (wi, pi) in enumerate(zip(w, p)):
-        g[:3, 3 * j:3 * j + 3] = wi * np.eye(3)
-        g[3:, 3 * j:3 * j + 3] = wi * _skew(pi)
+        g[:3, 3 * j : 3 * j + 3] = wi * np.eye(3)
+        g[3:, 3 * j : 3 * j + 3] = wi * _skew(pi)
     g[3:] = np.linalg.solve(W, g[3:])
     return g
 
@@ -101,7 +113,7 @@ def full_transform(model, itfs, weights, clamped=()) -> tuple[sp.csr_matrix, dic
             slaved.update(d.tolist())
         elif itf.name in clamped:
             g = rbe3_map(pos, model.node_sets[itf.name], w)
-            piv = qr(g, pivoting=True, mode="r")[1][:6]         # 6 well-conditioned DOFs to eliminate
+            piv = qr(g, pivoting=True, mode="r")[1][:6]  # 6 well-conditioned DOFs to eliminate
             rest = np.setdiff1d(np.arange(len(d)), piv)
             dependent.extend(d[piv].tolist())
             rules.append((d[piv], d[rest], -np.linalg.solve(g[:, piv], g[:, rest])))
@@ -111,7 +123,9 @@ def full_transform(model, itfs, weights, clamped=()) -> tuple[sp.csr_matrix, dic
     rows, cols, vals = list(keep), list(col[keep]), [1.0] * len(keep)
     for dep, rest, a in rules:
         r, c = np.nonzero(a)
-        rows += dep[r].tolist(); cols += col[rest[c]].tolist(); vals += a[r, c].tolist()
+        rows += dep[r].tolist()
+        cols += col[rest[c]].tolist()
+        vals += a[r, c].tolist()
     masters, nxt = {}, len(keep)
     for itf in itfs:
         if itf.kind != "RBE2" or itf.name in clamped:
@@ -122,7 +136,9 @@ def full_transform(model, itfs, weights, clamped=()) -> tuple[sp.csr_matrix, dic
             for a in range(3):
                 for b in range(6):
                     if block[a, b] != 0:
-                        rows.append(3 * node + a); cols.append(nxt + b); vals.append(block[a, b])
+                        rows.append(3 * node + a)
+                        cols.append(nxt + b)
+                        vals.append(block[a, b])
         nxt += 6
     return sp.csr_matrix((vals, (rows, cols)), shape=(n, nxt)), masters
 
@@ -132,7 +148,7 @@ def reduced_interface_map(body, itf, b: np.ndarray) -> np.ndarray:
     if itf.kind == "RBE2":
         return interface_motion_map(body, itf.name, b)
     data = body.interfaces[itf.name]
-    rows = np.vstack([b[3 * j:3 * j + 3] for j in data.marker_nodes])
+    rows = np.vstack([b[3 * j : 3 * j + 3] for j in data.marker_nodes])
     return rbe3_map(body.positions, data.marker_nodes, data.weights) @ rows
 
 
@@ -157,22 +173,23 @@ def free_free_hz(model, basis: np.ndarray, n: int = 10) -> np.ndarray:
     for a in range(3):
         rigid[a::3, a] = 1.0
     for i, r in enumerate(pos):
-        rigid[3 * i:3 * i + 3, 3:] = -_skew(r)
+        rigid[3 * i : 3 * i + 3, 3:] = -_skew(r)
     t = np.hstack([rigid, basis])
     k = t.T @ (model.fem.GetStiffnessMatrix() @ t)
     m = t.T @ (model.fem.GetMassMatrix() @ t)
     w2 = eigh(0.5 * (k + k.T), 0.5 * (m + m.T), eigvals_only=True)
-    return np.sqrt(np.abs(w2[6:6 + n])) / (2 * np.pi)
+    return np.sqrt(np.abs(w2[6 : 6 + n])) / (2 * np.pi)
 
 
 # ---- (a) the sparse implementation reproduces Exudyn for one kind ---------------------------------
+
 
 @pytest.mark.parametrize("kind", ["RBE2", "RBE3"])
 def test_single_kind_reproduces_exudyn(housing, kind):
     geom, model = housing
     itfs = housing_interfaces(geom, kind)
     t0 = time.perf_counter()
-    ref = compute_hcb_modes(model, itfs, n_modes=20)          # Exudyn's ComputeHurtyCraigBamptonModes
+    ref = compute_hcb_modes(model, itfs, n_modes=20)  # Exudyn's ComputeHurtyCraigBamptonModes
     t1 = time.perf_counter()
     own = compute_hcb_modes_sparse(model, itfs, n_modes=20)
     t2 = time.perf_counter()
@@ -189,6 +206,7 @@ def test_single_kind_reproduces_exudyn(housing, kind):
 
 
 # ---- mixed kinds ------------------------------------------------------------------------------------
+
 
 def test_mixed_fixed_interface_modes_vs_full_constrained_problem(mixed):
     geom, model, itfs, body, hcb = mixed
@@ -208,7 +226,7 @@ def test_mixed_fixed_interface_modes_vs_full_constrained_problem(mixed):
             fit = a @ np.linalg.lstsq(a, u, rcond=None)[0]
             assert np.abs(u - fit).max() < 1e-9 * np.abs(hcb.mode_basis).max()
         else:
-            g = rbe3_map(pos, nodes, w) @ u[:, hcb.n_static:]
+            g = rbe3_map(pos, nodes, w) @ u[:, hcb.n_static :]
             assert np.abs(g).max() < 1e-9 * np.abs(hcb.mode_basis).max()
 
 
@@ -229,11 +247,11 @@ def test_mixed_static_interface_response(mixed, loaded):
         full_map = rbe3_map(model.positions, nodes, hcb.weights[itfs.index(itf)]) @ p[_dofs(nodes)].toarray()
     else:
         full_map = np.zeros((6, kf.shape[0]))
-        full_map[:, masters[loaded]:masters[loaded] + 6] = np.eye(6)
+        full_map[:, masters[loaded] : masters[loaded] + 6] = np.eye(6)
     worst = 0.0
-    for j in range(6):       # F_x, F_y, F_z (N), M_x, M_y, M_z (N m) at the interface
+    for j in range(6):  # F_x, F_y, F_z (N), M_x, M_y, M_z (N m) at the interface
         load = np.eye(6)[j]
-        u_full = full_map @ spsolve(kf, full_map.T @ load)     # loads dual to the measured motion
+        u_full = full_map @ spsolve(kf, full_map.T @ load)  # loads dual to the measured motion
         u_red = red_map @ z @ np.linalg.solve(z.T @ stiff @ z, z.T @ red_map.T @ load)
         part = slice(0, 3) if j < 3 else slice(3, 6)
         err = np.linalg.norm(u_red[part] - u_full[part]) / np.linalg.norm(u_full[part])
@@ -269,7 +287,7 @@ def test_mixed_mounted_frequencies(mixed):
     band = full < 0.4 * hcb.fixed_interface_hz.max()
     assert band.sum() >= 3
     assert np.all(red > full * (1 - 1e-6))
-    assert np.all(np.abs(red[band] / full[band] - 1) < 0.01)   # as the free-free budget above
+    assert np.all(np.abs(red[band] / full[band] - 1) < 0.01)  # as the free-free budget above
 
 
 def test_mixed_exudyn_object_mounted(mixed):
@@ -295,7 +313,7 @@ def test_mixed_exudyn_object_mounted(mixed):
     hz = np.sort(hz[hz > 1.0])[:3]
     full = full_mounted_hz(model, itfs, hcb.weights, FEET, 3)
     print("exudyn object mounted", hz, full)
-    np.testing.assert_allclose(hz, full, rtol=0.01)   # the budget of the reduced-vs-full tests above
+    np.testing.assert_allclose(hz, full, rtol=0.01)  # the budget of the reduced-vs-full tests above
 
 
 def test_rbe2_clamp_stiffer_than_rbe3(housing):
@@ -308,7 +326,7 @@ def test_rbe2_clamp_stiffer_than_rbe3(housing):
         body, hcb = build_reduced_body(model, itfs, f_cutoff=F_CUTOFF)
         red = reduced_mounted_hz(body, itfs, FEET, 3)
         full = full_mounted_hz(model, itfs, hcb.weights, FEET, 3)
-        np.testing.assert_allclose(red, full, rtol=0.01)        # budget of the tests above
+        np.testing.assert_allclose(red, full, rtol=0.01)  # budget of the tests above
         out[kind] = red
     print("mounted RBE2 feet", out["RBE2"], "RBE3 feet", out["RBE3"])
     assert np.all(out["RBE2"] >= out["RBE3"])
@@ -338,7 +356,7 @@ def test_loader_per_interface_kinds():
     text = str(exc.value)
     assert text.startswith("bad.toml:")
     assert "housing.interfaces.nosuch: no bearing in the housing or mount named 'nosuch'" in text
-    assert repr(foot) in text and repr(bearing) in text                     # the allowed names
+    assert repr(foot) in text and repr(bearing) in text  # the allowed names
     assert f"housing.interfaces.{foot}: must be one of 'RBE2', 'RBE3', got 'RBE4'" in text
     bad["housing"]["interfaces"] = "RBE3"
     with pytest.raises(ModelError, match="housing.interfaces: must be an inline table"):

@@ -5,17 +5,32 @@ import math
 import numpy as np
 import pytest
 
-from mbs_gearbox.flex.geometry import (Bore, HousingGeometry, Material, Mount, Seat, ShaftGeometry,
-                                       ShaftSegment, plate_bending_wavelength)
+from mbs_gearbox.flex.geometry import (
+    Bore,
+    HousingGeometry,
+    Material,
+    Mount,
+    Seat,
+    ShaftGeometry,
+    ShaftSegment,
+    plate_bending_wavelength,
+)
 from mbs_gearbox.flex.hcb import Interface, compute_hcb_modes
 from mbs_gearbox.flex.mesh import fe_model_from_occ, import_abaqus_inp, mesh_shaft
 
 STEEL = Material(2.1e11, 0.3, 7850.0)
 
 
-@pytest.mark.parametrize("e, nu, rho, word", [(0.0, 0.3, 7850, "youngs_modulus"), (-1e9, 0.3, 7850, "youngs_modulus"),
-                                              (2e11, 0.5, 7850, "poissons_ratio"), (2e11, -1.0, 7850, "poissons_ratio"),
-                                              (2e11, 0.3, 0.0, "density")])
+@pytest.mark.parametrize(
+    "e, nu, rho, word",
+    [
+        (0.0, 0.3, 7850, "youngs_modulus"),
+        (-1e9, 0.3, 7850, "youngs_modulus"),
+        (2e11, 0.5, 7850, "poissons_ratio"),
+        (2e11, -1.0, 7850, "poissons_ratio"),
+        (2e11, 0.3, 0.0, "density"),
+    ],
+)
 def test_nonphysical_material(e, nu, rho, word):
     with pytest.raises(ValueError, match=word):
         Material(e, nu, rho)
@@ -76,8 +91,12 @@ def test_interface_errors():
 
 
 def test_shaft_seats_are_named_faces():
-    geom = ShaftGeometry((ShaftSegment(0.06, 0.04, 0.01), ShaftSegment(0.1, 0.03)), STEEL,
-                         seats=(Seat("brg", 0.0, 0.02), Seat("gear", 0.08, 0.04)), max_element_size=0.01)
+    geom = ShaftGeometry(
+        (ShaftSegment(0.06, 0.04, 0.01), ShaftSegment(0.1, 0.03)),
+        STEEL,
+        seats=(Seat("brg", 0.0, 0.02), Seat("gear", 0.08, 0.04)),
+        max_element_size=0.01,
+    )
     model = mesh_shaft(geom)
     pos = model.positions
     for name, lo, hi, r in (("seat_brg", 0.0, 0.02, 0.02), ("seat_gear", 0.08, 0.12, 0.015)):
@@ -88,8 +107,10 @@ def test_shaft_seats_are_named_faces():
 
 def test_abaqus_missing_node_set(tmp_path):
     inp = tmp_path / "m.inp"
-    inp.write_text("*Part, name=Part-1\n*Node\n1, 0., 0., 0.\n2, 1., 0., 0.\n3, 0., 1., 0.\n4, 0., 0., 1.\n"
-                   "*Element, type=C3D4\n1, 1, 2, 3, 4\n*Nset, nset=BORE\n1, 2, 3\n*End Part\n")
+    inp.write_text(
+        "*Part, name=Part-1\n*Node\n1, 0., 0., 0.\n2, 1., 0., 0.\n3, 0., 1., 0.\n4, 0., 0., 1.\n"
+        "*Element, type=C3D4\n1, 1, 2, 3, 4\n*Nset, nset=BORE\n1, 2, 3\n*End Part\n"
+    )
     mm = tmp_path / "M.mtx"
     kk = tmp_path / "K.mtx"
     for f in (mm, kk):
@@ -115,10 +136,14 @@ def test_ribs_add_their_volume_and_stiffen_the_walls():
     ribs = []
     for s in (1.0, -1.0):
         z = s * size[2] / 2
-        ribs += [Rib((-size[0] / 2, 0, z), (size[0] / 2, 0, z), (0, 0, s), h, w),
-                 Rib((0, -size[1] / 2, z), (0, size[1] / 2, z), (0, 0, s), h, w)]
-    bolts = tuple(Mount(f"b{i}", (x, -size[1] / 2 - 0.01, zz), "bolt", 0.03)
-                  for i, (x, zz) in enumerate([(-0.1, -0.04), (0.1, -0.04), (-0.1, 0.04), (0.1, 0.04)]))
+        ribs += [
+            Rib((-size[0] / 2, 0, z), (size[0] / 2, 0, z), (0, 0, s), h, w),
+            Rib((0, -size[1] / 2, z), (0, size[1] / 2, z), (0, 0, s), h, w),
+        ]
+    bolts = tuple(
+        Mount(f"b{i}", (x, -size[1] / 2 - 0.01, zz), "bolt", 0.03)
+        for i, (x, zz) in enumerate([(-0.1, -0.04), (0.1, -0.04), (-0.1, 0.04), (0.1, 0.04)])
+    )
     out = {}
     for key, rb in (("plain", ()), ("ribbed", tuple(ribs))):
         # quadratic tetrahedra: linear ones lock in the bending of the 6 mm walls (1 -> 4 x too stiff)
@@ -126,7 +151,7 @@ def test_ribs_add_their_volume_and_stiffen_the_walls():
         fe = mesh_housing(geom)
         m, k = fe.fem.GetMassMatrix(), fe.fem.GetStiffnessMatrix()
         w2 = np.sort(eigsh(k, k=8, M=m, sigma=-1e5, which="LM")[0])
-        out[key] = (m[0::3, 0::3].sum(), np.sqrt(np.abs(w2[6:])) / (2 * np.pi), fe)   # u = e_x: u^T M u = mass
+        out[key] = (m[0::3, 0::3].sum(), np.sqrt(np.abs(w2[6:])) / (2 * np.pi), fe)  # u = e_x: u^T M u = mass
         print(f"{key}: mass {out[key][0]:.5f} kg, first elastic free-free modes {np.round(out[key][1], 1)} Hz")
     # rib volume outside the wall: 2 faces x (Lx + Ly) x w x h, minus the two crossings counted twice.
     # Box and ribs are plane-faced, so the mass matrix integrates them exactly; only the round bolt pads
@@ -141,5 +166,5 @@ def test_ribs_add_their_volume_and_stiffen_the_walls():
     for b in bolts:
         p = fe.positions[fe.node_sets[b.face_name]]
         r = np.hypot(p[:, 0] - b.position[0], p[:, 2] - b.position[2])
-        np.testing.assert_allclose(p[:, 1], b.position[1], atol=1e-9)       # the plane contact face
-        assert r.max() == pytest.approx(b.size / 2, rel=1e-6)               # the rim nodes lie on the circle
+        np.testing.assert_allclose(p[:, 1], b.position[1], atol=1e-9)  # the plane contact face
+        assert r.max() == pytest.approx(b.size / 2, rel=1e-6)  # the rim nodes lie on the circle

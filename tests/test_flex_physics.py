@@ -42,8 +42,9 @@ def bar():
     # slenderness L/h = 60: Timoshenko (shear + rotary inertia) lowers mode 3 by ~0.6 %
     # (1/2 (beta r)^2 (1 + E/(kappa G)), Blevins 1979 Table 8-9 discussion), inside the 2 % budget
     length, h = 0.6, 0.01
-    model = fe_model_from_occ(_box((0, 0, 0), (length, h, h)), STEEL, max_element_size=h,
-                              interface_names=["clamp"], mesh_order=2)
+    model = fe_model_from_occ(
+        _box((0, 0, 0), (length, h, h)), STEEL, max_element_size=h, interface_names=["clamp"], mesh_order=2
+    )
     f0 = np.sqrt(STEEL.youngs_modulus * h**2 / (12 * STEEL.density)) / (2 * np.pi * length**2)
     return model, f0
 
@@ -75,8 +76,9 @@ def test_bar_cantilever_bending_vs_euler_bernoulli(bar):
 @pytest.mark.slow
 def test_cantilever_square_plate_vs_leissa():
     a, h = 0.2, 0.004  # a/h = 50: transverse shear changes the first modes by < 0.5 %
-    model = fe_model_from_occ(_box((0, 0, 0), (a, a, h)), STEEL, max_element_size=0.02,
-                              interface_names=["clamp"], mesh_order=2)
+    model = fe_model_from_occ(
+        _box((0, 0, 0), (a, a, h)), STEEL, max_element_size=0.02, interface_names=["clamp"], mesh_order=2
+    )
     hz = _clamped_frequencies(model, 3)
     d = STEEL.youngs_modulus * h**3 / (12 * (1 - STEEL.poissons_ratio**2))
     ref = np.array([3.4917, 8.5246, 21.429]) / (2 * np.pi * a**2) * np.sqrt(d / (STEEL.density * h))

@@ -22,12 +22,24 @@ F_CUTOFF = 6000.0
 
 def small_housing(h=0.02):
     lx, ly, lz, t = 0.30, 0.22, 0.20, 0.008
-    bores = [Bore(f"s{i}{lab}", (x, s * (ly / 2 - t / 2), 0.03), (0, s * 1.0, 0), 0.055, 0.085, 0.03)
-             for i, x in enumerate((-0.0475, 0.0475)) for s, lab in ((-1, "a"), (1, "b"))]
-    feet = [Mount(f"f{i}", (sx * 0.12, sy * 0.08, -lz / 2 - 0.01), "foot", 0.04)
-            for i, (sx, sy) in enumerate(((-1, -1), (1, -1), (-1, 1), (1, 1)))]
-    return HousingGeometry((lx, ly, lz), t, Material(2.1e11, 0.3, 7850.0), tuple(bores), tuple(feet),
-                           points=(MeasurementPoint("top", (0.0, 0.0, lz / 2)),), max_element_size=h)
+    bores = [
+        Bore(f"s{i}{lab}", (x, s * (ly / 2 - t / 2), 0.03), (0, s * 1.0, 0), 0.055, 0.085, 0.03)
+        for i, x in enumerate((-0.0475, 0.0475))
+        for s, lab in ((-1, "a"), (1, "b"))
+    ]
+    feet = [
+        Mount(f"f{i}", (sx * 0.12, sy * 0.08, -lz / 2 - 0.01), "foot", 0.04)
+        for i, (sx, sy) in enumerate(((-1, -1), (1, -1), (-1, 1), (1, 1)))
+    ]
+    return HousingGeometry(
+        (lx, ly, lz),
+        t,
+        Material(2.1e11, 0.3, 7850.0),
+        tuple(bores),
+        tuple(feet),
+        points=(MeasurementPoint("top", (0.0, 0.0, lz / 2)),),
+        max_element_size=h,
+    )
 
 
 @pytest.fixture(scope="module")

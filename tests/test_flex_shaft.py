@@ -22,14 +22,18 @@ from mbs_gearbox.flex.geometry import Material, Seat, ShaftGeometry, ShaftSegmen
 from mbs_gearbox.flex.reduced_body import build_reduced_body
 
 STEEL = Material(2.1e11, 0.3, 7850.0)
-LENGTH, DIAMETER = 0.5, 0.02   # L/d = 25: slender, the Timoshenko correction is 0.4-2.4 %
+LENGTH, DIAMETER = 0.5, 0.02  # L/d = 25: slender, the Timoshenko correction is 0.4-2.4 %
 
 
 @pytest.fixture(scope="module")
 def shaft():
-    geom = ShaftGeometry((ShaftSegment(LENGTH, DIAMETER),), STEEL,
-                         (Seat("a", 0.0, 0.02), Seat("b", 0.24, 0.02), Seat("c", 0.48, 0.02)),
-                         max_element_size=0.01, mesh_order=2)
+    geom = ShaftGeometry(
+        (ShaftSegment(LENGTH, DIAMETER),),
+        STEEL,
+        (Seat("a", 0.0, 0.02), Seat("b", 0.24, 0.02), Seat("c", 0.48, 0.02)),
+        max_element_size=0.01,
+        mesh_order=2,
+    )
     fe = mesh.mesh_shaft(geom)
     interfaces = build.shaft_interfaces(geom)
     body, _ = build_reduced_body(fe, interfaces, n_modes=12)
@@ -39,10 +43,10 @@ def shaft():
 def test_full_fe_free_free_bending_vs_timoshenko(shaft):
     _, fe, _, _ = shaft
     k, m = fe.fem.GetStiffnessMatrix().tocsc(), fe.fem.GetMassMatrix().tocsc()
-    w2 = np.sort(eigsh(k, k=14, M=m, sigma=-(2 * np.pi * 100.0) ** 2, which="LM")[0])
+    w2 = np.sort(eigsh(k, k=14, M=m, sigma=-((2 * np.pi * 100.0) ** 2), which="LM")[0])
     hz = np.sqrt(np.abs(w2[6:])) / (2 * np.pi)
     e, nu, rho = STEEL.youngs_modulus, STEEL.poissons_ratio, STEEL.density
-    r = DIAMETER / 4                      # radius of gyration of a solid circle
+    r = DIAMETER / 4  # radius of gyration of a solid circle
     beta = np.array([4.730, 7.853, 10.996]) / LENGTH
     f_eb = beta**2 * r * np.sqrt(e / rho) / (2 * np.pi)
     kappa = 6 * (1 + nu) / (7 + 6 * nu)
@@ -76,8 +80,9 @@ def test_rotated_body_matches_exudyn_integrals_of_the_rotated_mesh():
     from mbs_gearbox.flex.reduced_body import FFRF_TERMS
     from mbs_gearbox.mbs.flex_shaft import flex_to_sim_rotation
 
-    geom = ShaftGeometry((ShaftSegment(0.12, 0.03),), STEEL, (Seat("a", 0.0, 0.02), Seat("b", 0.1, 0.02)),
-                         max_element_size=0.015)
+    geom = ShaftGeometry(
+        (ShaftSegment(0.12, 0.03),), STEEL, (Seat("a", 0.0, 0.02), Seat("b", 0.1, 0.02)), max_element_size=0.015
+    )
     fe = mesh.mesh_shaft(geom)
     body, hcb = build_reduced_body(fe, build.shaft_interfaces(geom), n_modes=4)
     for axis in (1.0, -1.0):

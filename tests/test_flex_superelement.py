@@ -11,6 +11,7 @@ References
 * Component modal damping: each fixed-interface mode, uncoupled in ``M`` and ``K``, gets exactly
   ``d_ii = 2 zeta omega_i m_i`` (single-degree-of-freedom oscillator).
 """
+
 from __future__ import annotations
 
 import copy
@@ -52,8 +53,9 @@ def _mounted_hz(body, centre, formulation: str, free: bool = False) -> np.ndarra
     if not free:
         for name, mk in markers.items():
             if name.startswith("mount_"):
-                mg = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=ground,
-                                                       localPosition=list(centre + body.interfaces[name].centre)))
+                mg = mbs.AddMarker(
+                    eii.MarkerBodyRigid(bodyNumber=ground, localPosition=list(centre + body.interfaces[name].centre))
+                )
                 mbs.AddObject(eii.CartesianSpringDamper(markerNumbers=[mg, mk], stiffness=[2e8, 3e8, 4e8]))
     mbs.Assemble()
     values, _ = mbs.ComputeODE2Eigenvalues()
@@ -98,18 +100,31 @@ def _run(tmp_path, formulation: str, damping_basis_free: bool = False):
     d = copy.deepcopy(d)
     d["housing"]["formulation"] = formulation
     d.setdefault("excitations", {})["harmonic_force"] = [
-        {"name": "shaker", "point": "top_centre", "direction": [0.0, 0.0, 1.0], "frequencies": [1500.0],
-         "amplitudes": [20.0]}]
-    res = run_operating_point(from_dict(d, path=str(MODEL)), duration=0.006, output=tmp_path / f"{formulation}.mcap",
-                              progress=False)
+        {
+            "name": "shaker",
+            "point": "top_centre",
+            "direction": [0.0, 0.0, 1.0],
+            "frequencies": [1500.0],
+            "amplitudes": [20.0],
+        }
+    ]
+    res = run_operating_point(
+        from_dict(d, path=str(MODEL)), duration=0.006, output=tmp_path / f"{formulation}.mcap", progress=False
+    )
     return read_mcap(res.output)
 
 
 def test_time_domain_matches_the_ffrf_body(tmp_path):
     lin, ffrf = _run(tmp_path, "linear"), _run(tmp_path, "ffrf")
     worst = 0.0
-    for topic in ("/bearing/in_front/force", "/bearing/out_rear/force", "/mount/foot_1/force",
-                  "/housing/point/top_centre/velocity", "/housing/modal_velocities", "/mesh/mesh/dte"):
+    for topic in (
+        "/bearing/in_front/force",
+        "/bearing/out_rear/force",
+        "/mount/foot_1/force",
+        "/housing/point/top_centre/velocity",
+        "/housing/modal_velocities",
+        "/mesh/mesh/dte",
+    ):
         a, b = lin[topic].values, ffrf[topic].values
         assert a.shape == b.shape
         swing = np.abs(b - b.mean(0)).max()

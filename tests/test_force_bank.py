@@ -5,6 +5,7 @@ kinematics computed by the engine) and one ``ObjectGenericODE2`` per mesh: the s
 ways must follow the same trajectory. The bank recomputes the connector kinematics from the Rxyz node
 coordinates, so any slip in a rotation, an arm or a sign shows up as a force difference.
 """
+
 from __future__ import annotations
 
 import exudyn as exu
@@ -24,16 +25,28 @@ def _run(model, rigid: bool, fuse: bool, duration: float):
     gb = assembly.build_gearbox(model, derive(model), rigid_housing=rigid, load_ramp=0.004, fuse_elements=fuse)
     # tight Newton tolerances: the flexible housing has other coordinates in the bank (mounted
     # eigen-coordinates), where the production tolerance stops Newton at other iterates (1e-6 apart)
-    sim = Simulation(gb.mbs, IntegratorSettings(step=model.solver.step, spectral_radius=0.9, progress=False,
-                                                relative_tolerance=1e-8, absolute_tolerance=1e-7),
-                     gb.bank, NullSink(), gb.load_probes)
+    sim = Simulation(
+        gb.mbs,
+        IntegratorSettings(
+            step=model.solver.step,
+            spectral_radius=0.9,
+            progress=False,
+            relative_tolerance=1e-8,
+            absolute_tolerance=1e-7,
+        ),
+        gb.bank,
+        NullSink(),
+        gb.load_probes,
+    )
     sim.run(duration)
     h = gb.housing
-    out = ({n: gb.bearing_load(n) for n in gb.bearings},
-           {n: np.array(m.evaluate(gb.mbs, sim.time)) for n, m in gb.meshes.items()},
-           sim.summary.newton_iterations,
-           {} if h is None else {n: h.mount_force(gb.mbs, n) for n in h.mount_names()},
-           None if h is None else np.concatenate(h.state(gb.mbs, sim.time)))
+    out = (
+        {n: gb.bearing_load(n) for n in gb.bearings},
+        {n: np.array(m.evaluate(gb.mbs, sim.time)) for n, m in gb.meshes.items()},
+        sim.summary.newton_iterations,
+        {} if h is None else {n: h.mount_force(gb.mbs, n) for n in h.mount_names()},
+        None if h is None else np.concatenate(h.state(gb.mbs, sim.time)),
+    )
     sim.finalize()
     return gb, out
 
@@ -82,8 +95,9 @@ def test_bank_meshes_with_transmission_error_and_eccentricity_follow_the_separat
     path = Path(__file__).resolve().parents[1] / "models" / "quickstart.toml"
     data = tomllib.loads(path.read_text())
     data["gear_pairs"][0]["transmission_error"] = {"sine": [2e-6, 0.5e-6, 0.2e-6], "cosine": [1e-6]}
-    data["excitations"] = {"eccentricity": [{"gear": "pinion", "amplitude": 6e-6, "phase_deg": 30.0},
-                                            {"gear": "wheel", "amplitude": 9e-6}]}
+    data["excitations"] = {
+        "eccentricity": [{"gear": "pinion", "amplitude": 6e-6, "phase_deg": 30.0}, {"gear": "wheel", "amplitude": 9e-6}]
+    }
     model = from_dict(data, path=str(path))
     _, (loads_sep, mesh_sep, _, _, _) = _run(model, True, False, 0.006)
     gb, (loads, mesh, _, _, _) = _run(model, True, True, 0.006)
@@ -128,5 +142,5 @@ def test_ffrf_shafts_keep_their_bearing_connectors_and_the_node_housing():
     assert gb.housing is not None and not gb.housing.modal
     assert all(b.bank_index is None for b in gb.bearings.values())
     assert len(gb.force_bank.meshes) == len(gb.meshes)
-    loads = [gb.bearing_load(n) for n in gb.bearings]     # the connectors report (unloaded at t = 0)
+    loads = [gb.bearing_load(n) for n in gb.bearings]  # the connectors report (unloaded at t = 0)
     assert all(np.all(np.isfinite(L)) for L in loads)

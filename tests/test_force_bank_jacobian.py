@@ -6,6 +6,7 @@ modal interface through its map, so this checks the chain and the assembly); (2)
 Exudyn builds by its own numerical differentiation once the function is removed, at the same state and
 with the integrator's factors (checks sign convention, factors and the local-to-global placement).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -24,8 +25,13 @@ def loaded():
     """The quick-start gearbox with its modal housing, loaded (after the 4 ms load ramp)."""
     model = load("models/quickstart.toml")
     gb = assembly.build_gearbox(model, derive(model), load_ramp=0.004)
-    sim = Simulation(gb.mbs, IntegratorSettings(step=model.solver.step, spectral_radius=0.9, progress=False),
-                     gb.bank, NullSink(), gb.load_probes)
+    sim = Simulation(
+        gb.mbs,
+        IntegratorSettings(step=model.solver.step, spectral_radius=0.9, progress=False),
+        gb.bank,
+        NullSink(),
+        gb.load_probes,
+    )
     sim.run(0.006)
     yield gb, sim
     sim.finalize()
@@ -57,7 +63,7 @@ def test_bank_jacobian_equals_central_differences_of_its_forces(loaded):
                 ref[:, j] = -(forces(q + e, v) - forces(q - e, v)) / (2 * e[j])
             else:
                 ref[:, j] = -(forces(q, v + e) - forces(q, v - e)) / (2 * e[j])
-        assert np.abs(ref).max() > (1e8 if fq else 1e3)       # bearing and mesh stiffness / damping
+        assert np.abs(ref).max() > (1e8 if fq else 1e3)  # bearing and mesh stiffness / damping
         np.testing.assert_allclose(J, ref, rtol=0, atol=1e-6 * np.abs(ref).max())
 
 
@@ -65,17 +71,17 @@ def test_exudyn_builds_the_same_system_jacobian_with_and_without_the_bank_functi
     gb, sim = loaded
     solver = sim._solver
     obj = gb.force_bank.object_number
-    fq, fv = 1.0, 1e4        # the ratio of the integrator's factors at this step size (1/h scale)
+    fq, fv = 1.0, 1e4  # the ratio of the integrator's factors at this step size (1/h scale)
     solver.ComputeJacobianODE2RHS(gb.mbs, scalarFactor_ODE2=fq, scalarFactor_ODE2_t=fv)
     mine = np.array(solver.GetSystemJacobian())
     function = gb.mbs.GetObjectParameter(obj, "jacobianUserFunction")
-    gb.mbs.SetObjectParameter(obj, "jacobianUserFunction", 0)      # Exudyn differentiates the bank itself
+    gb.mbs.SetObjectParameter(obj, "jacobianUserFunction", 0)  # Exudyn differentiates the bank itself
     try:
         solver.ComputeJacobianODE2RHS(gb.mbs, scalarFactor_ODE2=fq, scalarFactor_ODE2_t=fv)
         numerical = np.array(solver.GetSystemJacobian())
     finally:
         gb.mbs.SetObjectParameter(obj, "jacobianUserFunction", function)
-    n2 = len(gb.mbs.systemData.GetODE2Coordinates())     # the ODE2 block (the drive constraint's row is empty)
+    n2 = len(gb.mbs.systemData.GetODE2Coordinates())  # the ODE2 block (the drive constraint's row is empty)
     mine, numerical = mine[:n2, :n2], numerical[:n2, :n2]
     rows = np.abs(numerical).max(axis=1)
     assert rows.min() > 0

@@ -19,6 +19,7 @@ Two bearing variants:
   bearings of each shaft share the helical mesh's axial force through their axial play, and that
   split is set by where each takes up its play (measured up to 9 dB apart, both ways).
 """
+
 import math
 import tomllib
 from pathlib import Path
@@ -53,7 +54,7 @@ def _amplitude(t: np.ndarray, x: np.ndarray, f: float) -> float:
 def _steady(rec, f_mesh: float, channel: str):
     t = rec.time
     start = t[0] + 0.06
-    keep = (t >= start) & (t < start + np.floor((t[-1] - start) * f_mesh) / f_mesh)   # whole mesh periods
+    keep = (t >= start) & (t < start + np.floor((t[-1] - start) * f_mesh) / f_mesh)  # whole mesh periods
     return t[keep], rec.channel(channel)[keep]
 
 
@@ -67,8 +68,9 @@ def test_bearing_force_at_mesh_order_time_vs_harmonic(tmp_path, linear_bearings,
     rpm, torque = 1500.0, 100.0
     h = harmonic_sweep(model, [rpm], torque=torque, harmonics=1, rigid_housing=True)
     f_mesh = h.frequency_hz[0, 0]
-    run = run_operating_point(model, speed_rpm=rpm, torque=torque, duration=0.1, output=tmp_path / "td.mcap",
-                              progress=False)
+    run = run_operating_point(
+        model, speed_rpm=rpm, torque=torque, duration=0.1, output=tmp_path / "td.mcap", progress=False
+    )
     assert run.summary["status"] == "completed"
     g = read_mcap(tmp_path / "td.mcap")
     compared = 0
@@ -77,7 +79,7 @@ def test_bearing_force_at_mesh_order_time_vs_harmonic(tmp_path, linear_bearings,
         for j, axis in enumerate("xyz"):
             fh = h.bearing_force[name][0, 0, j]
             if axis not in axes or fh < floor * h.bearing_force[name][0, 0].max():
-                continue       # a small component is a difference of large ones: see the module doc
+                continue  # a small component is a difference of large ones: see the module doc
             ft = _amplitude(*_steady(rec, f_mesh, f"F{axis}"), f_mesh)
             # the issue's criterion is 1 dB; the linear variant is held to 0.5 dB (5x its measured error)
             assert 20 * math.log10(ft / fh) == pytest.approx(0.0, abs=tol_db), (name, axis, ft, fh)

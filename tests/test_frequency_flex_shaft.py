@@ -10,6 +10,7 @@ References
 * Strain energy: in a shaft bending mode most of the strain energy sits in the shaft's elastic (HCB)
   coordinates, not in the bearings and meshes.
 """
+
 import math
 import tomllib
 from pathlib import Path
@@ -61,8 +62,10 @@ def test_flexible_shaft_frequencies_match_exudyn_eigenvalues(rigid_housing, form
     n_interfaces = sum(b.in_housing for b in model.bearings) + len(model.housing.mounts)
     n_housing = 0 if rigid_housing else 6 + 6 * (n_interfaces - 1) + model.housing.modes
     assert f.size == f_exu.size == n_shafts + n_housing
-    print(f"first coupled modes [Hz]: {np.round(f[:8], 1)}; max rel. difference of the first 20: "
-          f"{np.max(np.abs(f[:20] / f_exu[:20] - 1)):.1e}")
+    print(
+        f"first coupled modes [Hz]: {np.round(f[:8], 1)}; max rel. difference of the first 20: "
+        f"{np.max(np.abs(f[:20] / f_exu[:20] - 1)):.1e}"
+    )
     # the issue asks for 0.5 %; both linearise the same laws, so they agree to Exudyn's numerical
     # differentiation error
     np.testing.assert_allclose(f[:20], f_exu[:20], rtol=5e-3)
@@ -73,7 +76,7 @@ def _strain_fractions(lm, phi):
     total = np.real(phi.conj() @ lm.K @ phi)
     out = {}
     for s in lm.model.shafts:
-        q = lm.blocks[s.name][6:]    # elastic (HCB) coordinates of the shaft
+        q = lm.blocks[s.name][6:]  # elastic (HCB) coordinates of the shaft
         out[s.name] = float(np.real(phi[q].conj() @ lm.K[np.ix_(q, q)] @ phi[q]) / total)
     return out
 
@@ -85,8 +88,10 @@ def test_test_gearbox_shafts_on_rigid_frame_have_bending_modes():
     modes = gearbox_modes(lm, model.drive.speed_rpm * math.pi / 30, 12)
     fractions = [_strain_fractions(lm, modes.shapes[:, k]) for k in range(12)]
     bending = [k for k, fr in enumerate(fractions) if sum(fr.values()) > 0.5]
-    print("rigid frame [Hz] / shaft strain-energy share:",
-          [(round(float(modes.frequency_hz[k]), 1), round(sum(fractions[k].values()), 2)) for k in range(12)])
+    print(
+        "rigid frame [Hz] / shaft strain-energy share:",
+        [(round(float(modes.frequency_hz[k]), 1), round(sum(fractions[k].values()), 2)) for k in range(12)],
+    )
     # at least two of the first 12 modes are mostly shaft bending (strain energy in the shafts' HCB
     # coordinates), and the shafts carry all the kinetic energy on the rigid frame
     assert len(bending) >= 2

@@ -14,6 +14,7 @@ References
 * ERP of a baffled/unbaffled rigid piston with radiation efficiency 1 and peak velocity ``v``:
   ``P = 1/2 rho c S v^2`` (seed paper 001, eq. 5; seed paper 000, eqs. 21-22).
 """
+
 import math
 import sys
 import tomllib
@@ -37,7 +38,7 @@ QUICKSTART = ROOT / "models" / "quickstart.toml"
 
 def test_imbalance_response_of_rigid_rotor():
     k, kz, a, beta = 2e7, 5e7, 0.12, 3e-5
-    U, a_u = 2e-4, 0.1                                       # 0.2 kg mm at 100 mm from the centre
+    U, a_u = 2e-4, 0.1  # 0.2 kg mm at 100 mm from the centre
     model = rotor_model(k=k, kz=kz, a=a, beta=beta, imbalance=(U, a_u))
     m, Jd, Jp = cylinder()
     rpm = np.linspace(500, 60000, 120)
@@ -45,14 +46,14 @@ def test_imbalance_response_of_rigid_rotor():
     assert r.lines == ["imbalance_rotor"]
     W = rpm * math.pi / 30
     kc = k * (1 + 1j * W * beta)
-    X = U * W ** 2 / (2 * kc - m * W ** 2)
-    Th = U * W ** 2 * a_u / (2 * kc * a * a - (Jd - Jp) * W ** 2)
+    X = U * W**2 / (2 * kc - m * W**2)
+    Th = U * W**2 * a_u / (2 * kc * a * a - (Jd - Jp) * W**2)
     for name, aj in (("left", -a), ("right", a)):
         expected = np.abs(kc * (X + aj * Th))
         f = r.bearing_force[name][0]
         # exact for this model (rigid body, linear springs): 1e-9 relative
         np.testing.assert_allclose(f[:, 0], expected, rtol=1e-9)
-        np.testing.assert_allclose(f[:, 1], expected, rtol=1e-9)     # circular whirl
+        np.testing.assert_allclose(f[:, 1], expected, rtol=1e-9)  # circular whirl
         np.testing.assert_allclose(f[:, 2], 0.0, atol=1e-9 * expected.max())
 
 
@@ -73,14 +74,14 @@ def test_transmission_error_response_single_dof():
     J1, J2 = lm.parts.mass["input"].polar, lm.parts.mass["output"].polar
     k, zeta = 4e8, model.gear_pairs[0].damping_ratio
     c = 2 * zeta * math.sqrt(k * gears.equivalent_mass(J1, J2, pp.r_b_driving, pp.r_b_driven))
-    m = J2 / pp.r_b_driven ** 2                              # input spin held by the drive
+    m = J2 / pp.r_b_driven**2  # input spin held by the drive
     fn = math.sqrt(k / m) / (2 * math.pi)
     rpm = np.linspace(0.3, 2.0, 80) * fn * 60 / pp.z_driving
     r = harmonic_sweep(model, rpm, harmonics=1, lm=lm)
     assert r.lines == ["mesh.h1", "ecc_wheel"]
 
     def force(w, te):
-        return np.abs((k + 1j * w * c) * m * w ** 2 * te / (k + 1j * w * c - m * w ** 2))
+        return np.abs((k + 1j * w * c) * m * w**2 * te / (k + 1j * w * c - m * w**2))
 
     # the (near-rigid, 1e14 N/m) bearings leave the torsional mode coupled to the translations and
     # tilts by ~ k / k_bearing ~ 4e-6, amplified ~1/zeta near resonance: 1e-4 tolerance
@@ -95,7 +96,7 @@ def test_transmission_error_response_single_dof():
 def test_erp_of_uniformly_vibrating_top_wall():
     model = load(QUICKSTART)
     lm = linear_model(model)
-    X, w = 1e-7, 2 * math.pi * 800.0                        # housing translating along y (top normal)
+    X, w = 1e-7, 2 * math.pi * 800.0  # housing translating along y (top normal)
     x = np.zeros(lm.n)
     x[lm.labels.index("housing.frame.uy")] = X
     v = face_velocity(lm, x, np.array(w))
@@ -129,7 +130,7 @@ def test_sweep_writes_mcap_and_plots(tmp_path):
     r = harmonic_sweep(model, rpm, output=tmp_path / "h.mcap", plot_dir=tmp_path)
     g = read_mcap(tmp_path / "h.mcap")
     b = g["/harmonic/bearing/in_front/force_amplitude"]
-    np.testing.assert_allclose(b.time, rpm)                  # the speed is the log-time axis
+    np.testing.assert_allclose(b.time, rpm)  # the speed is the log-time axis
     np.testing.assert_allclose(b.channel("mesh.h1.Fx"), r.bearing_force["in_front"][0, :, 0])
     np.testing.assert_allclose(g["/harmonic/erp"].channel("upper"), r.erp_upper)
     assert (tmp_path / "harmonic_erp.png").stat().st_size > 0

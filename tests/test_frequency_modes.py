@@ -11,6 +11,7 @@ References
   the same system linearised numerically by an independent code path (C++ Jacobians, constraint
   projection of the speed drive, the FFRF housing object and its markers).
 """
+
 import math
 import tomllib
 from pathlib import Path
@@ -32,24 +33,43 @@ def rotor_model(k=2e7, kz=5e7, length=0.3, d=0.05, a=0.12, beta=0.0, imbalance=N
     centre; the drive holds its spin."""
     data = {
         "meta": {"name": "rotor"},
-        "shafts": [{"name": "rotor", "position": [0.0, 0.0, 0.0], "direction": [0.0, 0.0, 1.0],
-                    "segments": [{"length": length, "diameter": d}]}],
-        "bearings": [{"name": n, "shaft": "rotor", "axial_position": length / 2 + s * a, "type": "linear",
-                      "radial_stiffness": k, "axial_stiffness": kz, "tilt_stiffness": 0.0,
-                      "damping_factor": beta, "bore": d, "outer_diameter": 2 * d,
-                      "width": 0.02} for n, s in (("left", -1), ("right", 1))],
+        "shafts": [
+            {
+                "name": "rotor",
+                "position": [0.0, 0.0, 0.0],
+                "direction": [0.0, 0.0, 1.0],
+                "segments": [{"length": length, "diameter": d}],
+            }
+        ],
+        "bearings": [
+            {
+                "name": n,
+                "shaft": "rotor",
+                "axial_position": length / 2 + s * a,
+                "type": "linear",
+                "radial_stiffness": k,
+                "axial_stiffness": kz,
+                "tilt_stiffness": 0.0,
+                "damping_factor": beta,
+                "bore": d,
+                "outer_diameter": 2 * d,
+                "width": 0.02,
+            }
+            for n, s in (("left", -1), ("right", 1))
+        ],
         "drive": {"shaft": "rotor", "speed_rpm": 1000.0},
         "load": {"shaft": "rotor", "torque": 0.0},
     }
     if imbalance is not None:
-        data["excitations"] = {"imbalance": [{"shaft": "rotor", "axial_position": length / 2 + imbalance[1],
-                                              "mass_radius": imbalance[0]}]}
+        data["excitations"] = {
+            "imbalance": [{"shaft": "rotor", "axial_position": length / 2 + imbalance[1], "mass_radius": imbalance[0]}]
+        }
     return from_dict(data)
 
 
 def cylinder(length=0.3, d=0.05):
-    m = RHO_STEEL * math.pi * d ** 2 / 4 * length
-    return m, m * (3 * (d / 2) ** 2 + length ** 2) / 12, m * (d / 2) ** 2 / 2
+    m = RHO_STEEL * math.pi * d**2 / 4 * length
+    return m, m * (3 * (d / 2) ** 2 + length**2) / 12, m * (d / 2) ** 2 / 2
 
 
 @pytest.mark.parametrize("rpm", [0.0, 6000.0, 30000.0])
@@ -120,7 +140,7 @@ def test_modal_table_layout_and_energy():
     assert len(d["shafts_rigid_frame"]["frequency_hz"]) == 6
     assert d["housing_mounted"] is not None and len(d["whole_gearbox"]["frequency_hz"]) == 6
     e = np.array(list(d["whole_gearbox"]["energy_fraction"].values()))
-    np.testing.assert_allclose(e.sum(axis=0), 1.0, rtol=1e-12)     # fractions of one mode's energy
+    np.testing.assert_allclose(e.sum(axis=0), 1.0, rtol=1e-12)  # fractions of one mode's energy
     # a softer support can only lower the lowest frequency (Rayleigh quotient, coupled <= rigid frame)
     assert d["whole_gearbox"]["frequency_hz"][0] <= d["shafts_rigid_frame"]["frequency_hz"][0]
     assert "whole gearbox" in r.text()
@@ -137,7 +157,14 @@ def test_campbell_critical_speeds_of_rigid_rotor():
     assert c.orders.tolist() == [1.0]
     found = sorted(w for order, mode, w, f in c.crossings)
     bounce = math.sqrt(2 * k / m)
-    expected = sorted([bounce, bounce, math.sqrt(2 * k * a * a / (Jd + Jp)),
-                       math.sqrt(2 * k * a * a / (Jd - Jp)), math.sqrt(2 * kz / m)])
+    expected = sorted(
+        [
+            bounce,
+            bounce,
+            math.sqrt(2 * k * a * a / (Jd + Jp)),
+            math.sqrt(2 * k * a * a / (Jd - Jp)),
+            math.sqrt(2 * kz / m),
+        ]
+    )
     # crossings are linear interpolations on a 100 rpm grid of smooth curves: 0.1 %
     np.testing.assert_allclose(found, expected, rtol=1e-3)

@@ -1,4 +1,5 @@
 """Involute pair geometry (ISO 21771) against published data and closed forms."""
+
 import numpy as np
 import pytest
 

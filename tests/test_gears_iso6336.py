@@ -7,6 +7,7 @@ in the comments from the standard's table of C1..C9, and (2) the guide values
 c' ~ 14 and c_gamma ~ 20 N/(mm um) that ISO 6336-1 / DIN 3990 quote for solid
 steel spur gears with the standard basic rack.
 """
+
 import numpy as np
 import pytest
 
@@ -54,9 +55,12 @@ def test_profile_shift_terms_hand_calculation():
     assert 1e9 / c == pytest.approx(0.0554394, rel=2e-5)
     g = pair_geometry(28, 43, 2.5e-3, 20 * DEG, 20 * DEG, -0.0054, 0.2314, 22e-3, 20e-3)
     s = iso6336_stiffness(g)
+
     # the standard's virtual teeth z_n = z / (cos^2 beta_b cos beta) (ISO/TR 6336-30 example 1 prints
     # z_n1 = 18.905, see test_published_references.py); c' = c_th 0.8 * 0.975 * cos(20 deg)
-    zn = lambda z: z / (np.cos(g.beta_b) ** 2 * np.cos(g.beta))
+    def zn(z):
+        return z / (np.cos(g.beta_b) ** 2 * np.cos(g.beta))
+
     c_v = theoretical_single_stiffness(zn(28), zn(43), -0.0054, 0.2314)
     assert s.c_prime == pytest.approx(c_v * 0.8 * 0.975 * np.cos(20 * DEG), rel=1e-12)
 
@@ -65,8 +69,8 @@ def test_small_line_load_correction():
     # ISO 6336-1: for F_t K_A / b < 100 N/mm, c' is multiplied by (F_t K_A / b / 100)^0.25
     g = pair_geometry(30, 60, 4e-3, 20 * DEG, 0.0, b1=0.04, b2=0.04)
     full = iso6336_stiffness(g)
-    low = iso6336_stiffness(g, line_load=50e3)          # 50 N/mm
-    assert low.c_prime / full.c_prime == pytest.approx(0.5 ** 0.25, rel=1e-12)
+    low = iso6336_stiffness(g, line_load=50e3)  # 50 N/mm
+    assert low.c_prime / full.c_prime == pytest.approx(0.5**0.25, rel=1e-12)
     assert iso6336_stiffness(g, line_load=150e3).c_prime == pytest.approx(full.c_prime)
     with pytest.raises(ValueError, match="line_load"):
         iso6336_stiffness(g, line_load=-1.0)

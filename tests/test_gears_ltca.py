@@ -1,4 +1,5 @@
 """Loaded tooth contact analysis: STE and mesh-stiffness tables."""
+
 import time
 
 import numpy as np
@@ -6,8 +7,13 @@ import pytest
 
 from mbs_gearbox.gears.involute import pair_geometry
 from mbs_gearbox.gears.iso6336 import iso6336_stiffness
-from mbs_gearbox.gears.ltca import (Modifications, beam_section_integrals, build_mesh_table,
-                                    cantilever_compliance, static_transmission_error)
+from mbs_gearbox.gears.ltca import (
+    Modifications,
+    beam_section_integrals,
+    build_mesh_table,
+    cantilever_compliance,
+    static_transmission_error,
+)
 
 DEG = np.pi / 180
 
@@ -51,18 +57,18 @@ def test_tapered_cantilever_bending_closed_form():
     ref = 24 * L**3 * (4 * np.log(2) - 2.5) / (E * t0**3)
     u = np.linspace(0, L, 40001)
     beam = beam_section_integrals(u, 0.5 * t0 * (1 - u / (2 * L)), E, 0.3)
-    bending = (cantilever_compliance(beam, L, 0.0, 0.0)
-               - 1.2 * np.trapezoid(1 / ((E / 2.6) * t0 * (1 - u / (2 * L))), u))
+    bending = cantilever_compliance(beam, L, 0.0, 0.0) - 1.2 * np.trapezoid(1 / ((E / 2.6) * t0 * (1 - u / (2 * L))), u)
     assert bending == pytest.approx(ref, rel=1e-6)
 
 
 # --- (b) mean LTCA stiffness against ISO 6336-1 (independent empirical reference) ----
-@pytest.mark.parametrize("geom", [spur_1p65, stage1,
-                                  lambda: pair_geometry(30, 60, 4e-3, 20 * DEG, 0.0, b1=0.04, b2=0.04)])
+@pytest.mark.parametrize(
+    "geom", [spur_1p65, stage1, lambda: pair_geometry(30, 60, 4e-3, 20 * DEG, 0.0, b1=0.04, b2=0.04)]
+)
 def test_mean_stiffness_vs_iso6336(geom):
     g = geom()
     iso = iso6336_stiffness(g)
-    F = 200e3 * g.b / np.cos(g.alpha_wt)   # 200 N/mm tangential line load (>= 100 N/mm: no ISO reduction)
+    F = 200e3 * g.b / np.cos(g.alpha_wt)  # 200 N/mm tangential line load (>= 100 N/mm: no ISO reduction)
     t = build_mesh_table(g, [F], n_positions=128, n_slices=41)
     # ISO 6336-1 c_gamma_alpha is an empirical fit (C_M = 0.8 calibrates the
     # theory to measurements); potential-energy models are reported to differ
@@ -100,8 +106,9 @@ def test_tip_relief_lowers_ste_peak_to_peak_at_design_load():
     loads = [0.02 * F, F]
     plain = build_mesh_table(g, loads, 256, 1)
     delta_mean = plain.ste_at_load(F).mean()
-    mods = Modifications(tip_relief1=delta_mean, tip_length1=0.3 * g.g_alpha,
-                         tip_relief2=delta_mean, tip_length2=0.3 * g.g_alpha)
+    mods = Modifications(
+        tip_relief1=delta_mean, tip_length1=0.3 * g.g_alpha, tip_relief2=delta_mean, tip_length2=0.3 * g.g_alpha
+    )
     relieved = build_mesh_table(g, loads, 256, 1, mods)
     assert relieved.ste_peak_to_peak(F) < 0.7 * plain.ste_peak_to_peak(F)
     assert relieved.ste_peak_to_peak(loads[0]) > plain.ste_peak_to_peak(loads[0])
@@ -117,7 +124,7 @@ def test_ste_periodic_monotone_and_stiffness_positive():
     np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-18)
     np.testing.assert_allclose(a[0], a[-1], rtol=1e-12)
     assert np.all(ka > 0)
-    assert np.all(np.diff(a, axis=1) > 0)   # STE grows with load
+    assert np.all(np.diff(a, axis=1) > 0)  # STE grows with load
     # no-load STE equals the smallest initial separation (crowning + relief >= 0)
     assert np.all(a[:, 0] >= 0)
 
@@ -133,8 +140,13 @@ def test_linear_model_consistency_without_modifications():
 def test_table_build_is_fast():
     g = stage1()
     t0 = time.perf_counter()
-    t = build_mesh_table(g, np.linspace(200, 4000, 8), n_positions=64, n_slices=21,
-                         modifications=Modifications(tip_relief1=5e-6, tip_length1=1e-3, crowning=5e-6))
+    t = build_mesh_table(
+        g,
+        np.linspace(200, 4000, 8),
+        n_positions=64,
+        n_slices=21,
+        modifications=Modifications(tip_relief1=5e-6, tip_length1=1e-3, crowning=5e-6),
+    )
     assert time.perf_counter() - t0 < 3.0
     assert t.ste.shape == (64, 8) and t.provenance["n_slices"] == 21
 

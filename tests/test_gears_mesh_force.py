@@ -1,14 +1,22 @@
 """Mesh force law: directions, signs, contact loss, backlash, virtual work."""
+
 import numpy as np
 import pytest
 from scipy.integrate import quad
 
 from mbs_gearbox.gears.involute import pair_geometry
 from mbs_gearbox.gears.ltca import build_mesh_table
-from mbs_gearbox.gears.mesh_force import (GearPose, elastic_force, equivalent_mass, force_components,
-                                          generalized_forces, line_of_action_force,
-                                          line_of_action_vectors, mesh_position,
-                                          mesh_stiffness_matrix)
+from mbs_gearbox.gears.mesh_force import (
+    GearPose,
+    elastic_force,
+    equivalent_mass,
+    force_components,
+    generalized_forces,
+    line_of_action_force,
+    line_of_action_vectors,
+    mesh_position,
+    mesh_stiffness_matrix,
+)
 
 DEG = np.pi / 180
 EZ = np.array([0.0, 0.0, 1.0])
@@ -39,8 +47,8 @@ def test_directions_torques_and_balance(drive, hand):
     # rotation sense (external gear turns opposite: -drive)
     assert np.sign(Qi[5]) == -drive and np.sign(Qj[5]) == -drive
     assert Qi[5] == pytest.approx(-drive * F * g.r_b1, rel=1e-12)
-    assert Qj[5] / Qi[5] == pytest.approx(g.r_b2 / g.r_b1, rel=1e-12)   # torque ratio = base radius ratio
-    np.testing.assert_allclose(Qi[:3], -Qj[:3], rtol=1e-14)            # action = reaction
+    assert Qj[5] / Qi[5] == pytest.approx(g.r_b2 / g.r_b1, rel=1e-12)  # torque ratio = base radius ratio
+    np.testing.assert_allclose(Qi[:3], -Qj[:3], rtol=1e-14)  # action = reaction
     # moment balance of the pair about the pinion centre
     M_total = Qi[3:] + Qj[3:] + np.cross(wp.centre - pp.centre, Qj[:3])
     np.testing.assert_allclose(M_total, 0.0, atol=1e-12 * F)
@@ -61,9 +69,9 @@ def test_components_reduce_to_seed_paper_001_eq3():
     pp, wp = poses(g)
     di, dj = line_of_action_vectors(g, pp, wp, "right", 1)
     _, Qj = generalized_forces(1000.0, di, dj)
-    assert Qj[1] == pytest.approx(F_t, rel=1e-12)     # tangential (+y = e_t)
-    assert Qj[0] == pytest.approx(F_r, rel=1e-12)     # radial
-    assert Qj[2] == pytest.approx(-F_a, rel=1e-12)    # axial, sign of eq. (3) for this hand/drive
+    assert Qj[1] == pytest.approx(F_t, rel=1e-12)  # tangential (+y = e_t)
+    assert Qj[0] == pytest.approx(F_r, rel=1e-12)  # radial
+    assert Qj[2] == pytest.approx(-F_a, rel=1e-12)  # axial, sign of eq. (3) for this hand/drive
 
 
 def test_rigid_rolling_gives_zero_compression_and_translation_projection():
@@ -94,8 +102,8 @@ def test_loss_of_contact_backlash_and_no_tensile_damping(table):
     g = helical()
     m_eq = equivalent_mass(2e-3, 8e-3, g.r_b1, g.r_b2)
     pos = 0.3
-    assert line_of_action_force(table, pos, -1e-7, 0.0, m_eq, backlash=50e-6) == 0.0    # in the gap
-    assert line_of_action_force(table, pos, 0.0, 1.0, m_eq, backlash=50e-6) == 0.0      # touching, no penetration
+    assert line_of_action_force(table, pos, -1e-7, 0.0, m_eq, backlash=50e-6) == 0.0  # in the gap
+    assert line_of_action_force(table, pos, 0.0, 1.0, m_eq, backlash=50e-6) == 0.0  # touching, no penetration
     d = table.ste[10, 3]
     # strongly separating velocity: damping may not pull
     assert line_of_action_force(table, table.position[10], d, -1e3, m_eq, zeta=0.1) == 0.0
@@ -127,7 +135,7 @@ def test_generalized_force_is_minus_gradient_of_potential(table):
     pos = 0.41
     rng = np.random.default_rng(1)
     q = np.concatenate((rng.normal(0, 1e-6, 6), rng.normal(0, 1e-6, 6)))
-    q[5] += 2e-4   # loaded state: delta ~ r_b1 * 2e-4 = 8 um
+    q[5] += 2e-4  # loaded state: delta ~ r_b1 * 2e-4 = 8 um
 
     def delta(q):
         return di @ q[:6] - dj @ q[6:]

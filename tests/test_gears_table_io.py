@@ -1,4 +1,5 @@
 """Mesh-table NPZ/CSV round trip and validation."""
+
 import numpy as np
 import pytest
 
@@ -12,8 +13,9 @@ DEG = np.pi / 180
 @pytest.fixture(scope="module")
 def table():
     g = pair_geometry(28, 43, 2.5e-3, 20 * DEG, 20 * DEG, -0.0054, 0.2314, 22e-3, 20e-3)
-    return build_mesh_table(g, [200.0, 1000.0, 4000.0], 16, 11,
-                            Modifications(tip_relief1=4e-6, tip_length1=1e-3, crowning=3e-6))
+    return build_mesh_table(
+        g, [200.0, 1000.0, 4000.0], 16, 11, Modifications(tip_relief1=4e-6, tip_length1=1e-3, crowning=3e-6)
+    )
 
 
 def _assert_same(a: MeshTable, b: MeshTable, rtol):
@@ -38,7 +40,7 @@ def test_csv_round_trip_and_header(table, tmp_path):
     assert "# load_N: force along the transverse line of action [N]" in text
     assert "position,load_N,ste_m,stiffness_N_per_m" in text
     back = load_csv(f)
-    _assert_same(table, back, 1e-11)   # 12 significant digits written
+    _assert_same(table, back, 1e-11)  # 12 significant digits written
     assert back.provenance["n_slices"] == 11
 
 
@@ -57,13 +59,16 @@ def test_csv_from_other_software_any_row_order(tmp_path):
     assert t.provenance["source_file"] == str(f)
 
 
-@pytest.mark.parametrize("body, match", [
-    ("0.0,100,1e-6,2e8\n0.0,200,2e-6,-1e8\n0.5,100,1e-6,2e8\n0.5,200,2e-6,2e8\n", "stiffness_N_per_m"),
-    ("0.0,100,1e-6,2e8\n0.0,200,nan,2e8\n0.5,100,1e-6,2e8\n0.5,200,2e-6,2e8\n", "ste_m"),
-    ("0.0,100,1e-6,2e8\n0.0,200,2e-6,2e8\n0.5,100,1e-6,2e8\n", "full grid"),
-    ("0.0,100,1e-6,2e8\n0.0,200,2e-6,2e8\n1.5,100,1e-6,2e8\n1.5,200,2e-6,2e8\n", "position"),
-    ("0.0,100,2e-6,2e8\n0.0,200,1e-6,2e8\n0.5,100,1e-6,2e8\n0.5,200,2e-6,2e8\n", "ste_m"),
-])
+@pytest.mark.parametrize(
+    "body, match",
+    [
+        ("0.0,100,1e-6,2e8\n0.0,200,2e-6,-1e8\n0.5,100,1e-6,2e8\n0.5,200,2e-6,2e8\n", "stiffness_N_per_m"),
+        ("0.0,100,1e-6,2e8\n0.0,200,nan,2e8\n0.5,100,1e-6,2e8\n0.5,200,2e-6,2e8\n", "ste_m"),
+        ("0.0,100,1e-6,2e8\n0.0,200,2e-6,2e8\n0.5,100,1e-6,2e8\n", "full grid"),
+        ("0.0,100,1e-6,2e8\n0.0,200,2e-6,2e8\n1.5,100,1e-6,2e8\n1.5,200,2e-6,2e8\n", "position"),
+        ("0.0,100,2e-6,2e8\n0.0,200,1e-6,2e8\n0.5,100,1e-6,2e8\n0.5,200,2e-6,2e8\n", "ste_m"),
+    ],
+)
 def test_csv_validation_names_file_and_column(tmp_path, body, match):
     f = tmp_path / "bad.csv"
     f.write_text("position,load_N,ste_m,stiffness_N_per_m\n" + body)

@@ -8,6 +8,7 @@ give the same reduced body (fixed-interface frequencies, free-free FE frequencie
 rely on the box path: the imported mass equals density x mesh volume in both unit systems (a wrong
 unit conversion of M is a factor 1000), and frequencies in Hz do not depend on the length unit.
 """
+
 from __future__ import annotations
 
 import os
@@ -33,15 +34,20 @@ def _box_text() -> str:
     # coarser than the quick start (C3D4, 40 mm elements, 8 modes) and a short settling, for speed;
     # the quadratic C3D10 path is checked alone in test_c3d10_export_import_is_exact
     text = (ROOT / "models" / "quickstart.toml").read_text()
-    return (text.replace("modes = 24", "modes = 8")
-            .replace("element_size = 0.03", "element_size = 0.04, element_order = 1")
-            .replace("settle_time = 0.02", "settle_time = 0.004"))
+    return (
+        text.replace("modes = 24", "modes = 8")
+        .replace("element_size = 0.03", "element_size = 0.04, element_order = 1")
+        .replace("settle_time = 0.02", "settle_time = 0.004")
+    )
 
 
 def _fe_text(box: str, sub: str, unit: float, sets: dict[str, str], extra: str = "") -> str:
-    fe = (f'fe = {{ file = "{sub}/housing.inp", mass_matrix = "{sub}/housing_MASS1.mtx", stiffness_matrix = '
-          f'"{sub}/housing_STIF1.mtx", length_unit = {unit!r}, node_sets = {{ '
-          + ", ".join(f'{k} = "{v}"' for k, v in sets.items()) + f" }}{extra} }}\n")
+    fe = (
+        f'fe = {{ file = "{sub}/housing.inp", mass_matrix = "{sub}/housing_MASS1.mtx", stiffness_matrix = '
+        f'"{sub}/housing_STIF1.mtx", length_unit = {unit!r}, node_sets = {{ '
+        + ", ".join(f'{k} = "{v}"' for k, v in sets.items())
+        + f" }}{extra} }}\n"
+    )
     text = re.sub(r"box = \{.*\}\n", "", box).replace('kind = "box"', 'kind = "fe"')
     return text.replace("\nmounts = [", "\n" + fe + "mounts = [", 1)
 
@@ -53,7 +59,7 @@ SETS = {**{b: f"BORE_{b.upper()}" for b in BEARINGS}, **{m: f"MOUNT_{m.upper()}"
 def case(tmp_path_factory):
     d = tmp_path_factory.mktemp("fe_import")
     old = os.environ.get("MBS_GEARBOX_CACHE")
-    os.environ["MBS_GEARBOX_CACHE"] = str(d / "cache")   # fresh cache: every body below is built here
+    os.environ["MBS_GEARBOX_CACHE"] = str(d / "cache")  # fresh cache: every body below is built here
     try:
         box_text = _box_text()
         (d / "box.toml").write_text(box_text)
@@ -61,14 +67,14 @@ def case(tmp_path_factory):
         frame = model_frame(box)
         geom, centre = housing_geometry(box, frame)
         fe = mesh_housing(geom)
-        sets = {SETS[n.split("_", 1)[1]]: v for n, v in fe.node_sets.items()}   # bore_in_front -> BORE_IN_FRONT
-        transform(fe, frame.rotation.T, frame.to_gearbox(centre))     # flex frame -> gearbox coordinates
+        sets = {SETS[n.split("_", 1)[1]]: v for n, v in fe.node_sets.items()}  # bore_in_front -> BORE_IN_FRONT
+        transform(fe, frame.rotation.T, frame.to_gearbox(centre))  # flex frame -> gearbox coordinates
         models = {}
         for sub, unit in (("si", 1.0), ("mm", 1e-3)):
             write_abaqus(fe, d / sub, length_unit=unit, node_sets=sets)
             (d / f"fe_{sub}.toml").write_text(_fe_text(box_text, sub, unit, SETS))
             models[sub] = load(d / f"fe_{sub}.toml")
-        transform(fe, frame.rotation, -centre)                        # back to the flex frame
+        transform(fe, frame.rotation, -centre)  # back to the flex frame
         yield {"dir": d, "box": box, "fe": models, "mesh": fe, "geom": geom, "box_text": box_text}
     finally:
         if old is None:
@@ -91,8 +97,10 @@ def test_round_trip_gives_the_box_frequencies_in_m_and_mm(case):
     for sub, model in case["fe"].items():
         _, c_fe, b_fe, hit = reduced_housing(model, frame)
         assert not hit
-        print(f"{sub}: fixed-interface Hz box {np.round(b_box.fixed_interface_hz, 3)}, "
-              f"fe {np.round(b_fe.fixed_interface_hz, 3)}")
+        print(
+            f"{sub}: fixed-interface Hz box {np.round(b_box.fixed_interface_hz, 3)}, "
+            f"fe {np.round(b_fe.fixed_interface_hz, 3)}"
+        )
         # same mesh, same matrices up to the 17 significant digits written (and x L, / L in mm): the
         # eigenvalues agree to round-off; 1e-9 leaves room for the iterative eigensolver
         np.testing.assert_allclose(b_fe.fixed_interface_hz, b_box.fixed_interface_hz, rtol=1e-9)
@@ -107,16 +115,18 @@ def test_round_trip_gives_the_box_frequencies_in_m_and_mm(case):
         rho = box.material(box.housing.material).density
         volume = _tet_volume(fe.positions, fe.elements)
         assert b_fe.total_mass == pytest.approx(rho * volume, rel=1e-9)
+
         # the outer skin: about the box path's radiating area (the feet contact faces count here,
         # faces that look at another foot do not), every triangle outward
         def area(m):
             p = m.positions[m.radiating_trigs]
             return 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()
+
         assert area(fe) == pytest.approx(area(case["mesh"]), rel=0.02)
         tri = fe.positions[fe.radiating_trigs]
         n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
         outward = np.einsum("ij,ij->i", n, tri.mean(1) - fe.positions.mean(0)) > 0
-        assert outward.mean() > 0.9       # a convex-ish box: nearly all outer normals point away from its centre
+        assert outward.mean() > 0.9  # a convex-ish box: nearly all outer normals point away from its centre
         # measurement points snapped to outer-surface nodes, as for the box
         assert set(b_fe.points) == {"top_centre", "side_centre"}
 
@@ -134,23 +144,34 @@ def test_c3d10_export_import_is_exact(case, tmp_path):
     p = fe2.positions
     mids = ((0, 1), (1, 2), (0, 2), (0, 3), (1, 3), (2, 3))
     # C3D10 node order: mid nodes 5..10 on the edges 1-2, 2-3, 3-1, 1-4, 2-4, 3-4 (straight interior edges)
-    d = [np.median(np.linalg.norm(p[fe2.elements[:, 4 + k]] - 0.5 * (p[fe2.elements[:, i]] + p[fe2.elements[:, j]]),
-                                  axis=1)) for k, (i, j) in enumerate(mids)]
+    d = [
+        np.median(
+            np.linalg.norm(p[fe2.elements[:, 4 + k]] - 0.5 * (p[fe2.elements[:, i]] + p[fe2.elements[:, j]]), axis=1)
+        )
+        for k, (i, j) in enumerate(mids)
+    ]
     assert max(d) < 1e-12
-    assert _tet_volume(p, fe2.elements) > 0 and np.all(np.einsum(
-        "ij,ij->i", np.cross(p[fe2.elements[:, 1]] - p[fe2.elements[:, 0]], p[fe2.elements[:, 2]] - p[fe2.elements[:, 0]]),
-        p[fe2.elements[:, 3]] - p[fe2.elements[:, 0]]) > 0)
+    assert _tet_volume(p, fe2.elements) > 0 and np.all(
+        np.einsum(
+            "ij,ij->i",
+            np.cross(p[fe2.elements[:, 1]] - p[fe2.elements[:, 0]], p[fe2.elements[:, 2]] - p[fe2.elements[:, 0]]),
+            p[fe2.elements[:, 3]] - p[fe2.elements[:, 0]],
+        )
+        > 0
+    )
     files = write_abaqus(fe2, tmp_path, length_unit=1e-3)
-    back = import_abaqus_inp(files["inp"], list(fe2.node_sets), files["mass_matrix"], files["stiffness_matrix"],
-                             length_unit=1e-3)
+    back = import_abaqus_inp(
+        files["inp"], list(fe2.node_sets), files["mass_matrix"], files["stiffness_matrix"], length_unit=1e-3
+    )
     np.testing.assert_allclose(back.positions, p, rtol=0, atol=1e-15)
     for get in ("GetMassMatrix", "GetStiffnessMatrix"):
         a, b = getattr(fe2.fem, get)(), getattr(back.fem, get)()
         assert abs(a - b).max() <= 1e-14 * abs(a).max()
     for name, nodes in fe2.node_sets.items():
         np.testing.assert_array_equal(back.node_sets[name], nodes)
-        np.testing.assert_allclose(back.fem.GetNodeWeightsFromSurfaceAreas(nodes),
-                                   fe2.fem.GetNodeWeightsFromSurfaceAreas(nodes), rtol=1e-12)
+        np.testing.assert_allclose(
+            back.fem.GetNodeWeightsFromSurfaceAreas(nodes), fe2.fem.GetNodeWeightsFromSurfaceAreas(nodes), rtol=1e-12
+        )
 
 
 def test_cache_is_keyed_by_file_contents(case, tmp_path):
@@ -188,8 +209,11 @@ def test_time_domain_bearing_forces_match_the_box(case):
         # Newton tolerance and round-off stay far below 1e-6 of the force swing
         assert err <= 1e-6 * swing
     for m in MOUNTS:
-        np.testing.assert_allclose(runs["fe"][f"/mount/{m}/force"].values, runs["box"][f"/mount/{m}/force"].values,
-                                   atol=1e-6 * np.abs(runs["box"][f"/mount/{m}/force"].values).max())
+        np.testing.assert_allclose(
+            runs["fe"][f"/mount/{m}/force"].values,
+            runs["box"][f"/mount/{m}/force"].values,
+            atol=1e-6 * np.abs(runs["box"][f"/mount/{m}/force"].values).max(),
+        )
 
 
 def test_modes_part_housing_of_an_imported_housing(case, tmp_path):
@@ -232,7 +256,7 @@ def test_missing_node_set_lists_the_sets_of_the_file(case, tmp_path):
         reduced_housing(model, model_frame(model))
     msg = str(e.value)
     assert "bad.toml" in msg and "housing.fe.node_sets" in msg and "'in_rear'" in msg
-    assert "BORE_IN_REAR" in msg and "MOUNT_FOOT_1" in msg      # the available set names
+    assert "BORE_IN_REAR" in msg and "MOUNT_FOOT_1" in msg  # the available set names
     # a set name the file does not have
     model = load(_write(case, tmp_path, {**SETS, "in_rear": "BORE_X"}))
     with pytest.raises(ModelError, match=r"housing.fe.node_sets.in_rear: node set 'BORE_X' is not in housing.inp"):
@@ -269,8 +293,9 @@ def test_loader_checks_of_housing_fe(case, tmp_path):
     p = _write(case, tmp_path, {**SETS, "in_middle": "BORE_IN_FRONT"})
     with pytest.raises(ModelError, match=r"housing.fe.node_sets.in_middle: no bearing in the housing or mount"):
         load(p)
-    p.write_text(p.read_text().replace('in_middle = "BORE_IN_FRONT", ', "").replace(
-        'mass_matrix = "mm/housing_MASS1.mtx", ', ""))
+    p.write_text(
+        p.read_text().replace('in_middle = "BORE_IN_FRONT", ', "").replace('mass_matrix = "mm/housing_MASS1.mtx", ', "")
+    )
     with pytest.raises(ModelError, match=r"housing.fe.mass_matrix: missing required key"):
         load(p)
     p = _write(case, tmp_path, {**SETS, "in_rear": SETS["in_front"]})
@@ -289,7 +314,7 @@ def test_transform_turns_nodes_and_matrices(case, tmp_path):
     d = case["dir"] / "si"
     args = (d / "housing.inp", ["BORE_IN_FRONT"], d / "housing_MASS1.mtx", d / "housing_STIF1.mtx")
     a, b = import_abaqus_inp(*args), import_abaqus_inp(*args)
-    r = rotation_to_z(np.array([1.0, 2.0, 2.0]) / 3.0)      # not a coordinate permutation
+    r = rotation_to_z(np.array([1.0, 2.0, 2.0]) / 3.0)  # not a coordinate permutation
     transform(b, r, (0.1, -0.2, 0.3))
     np.testing.assert_allclose(b.positions, a.positions @ r.T + (0.1, -0.2, 0.3), atol=1e-15)
 
@@ -297,7 +322,7 @@ def test_transform_turns_nodes_and_matrices(case, tmp_path):
         w2 = eigsh(m.fem.GetStiffnessMatrix(), k=10, M=m.fem.GetMassMatrix(), sigma=-1e5, which="LM")[0]
         return np.sqrt(np.abs(np.sort(w2)[6:])) / (2 * np.pi)
 
-    np.testing.assert_allclose(hz(b), hz(a), rtol=1e-8)     # iterative eigensolver on equal spectra
+    np.testing.assert_allclose(hz(b), hz(a), rtol=1e-8)  # iterative eigensolver on equal spectra
     u = np.tile(r @ [1.0, 0.0, 0.0], b.n_nodes)
     assert u @ b.fem.GetMassMatrix() @ u == pytest.approx(a.fem.GetMassMatrix()[0::3, 0::3].sum(), rel=1e-12)
     assert np.abs(b.fem.GetStiffnessMatrix() @ u).max() < 1e-6 * abs(b.fem.GetStiffnessMatrix()).max()

@@ -1,19 +1,31 @@
 """Single elements against closed-form references. Force laws are TEST FIXTURES (linear)."""
+
 import exudyn as exu
 import exudyn.itemInterface as ei
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
+from test_mbs_gear_pair import MemorySink
 
 from mbs_gearbox.mbs.bearing_element import add_bearing, add_linear_bearing, inner_ring_law, tilt_rates
-from mbs_gearbox.mbs.drive import (RoadLoad, SpeedProfile, add_imbalance, add_load_torque, add_speed_drive,
-                                   add_torque_ripple)
+from mbs_gearbox.mbs.drive import (
+    RoadLoad,
+    SpeedProfile,
+    add_imbalance,
+    add_load_torque,
+    add_speed_drive,
+    add_torque_ripple,
+)
 from mbs_gearbox.mbs.nodes import add_rigid_body, join_rigid
-from mbs_gearbox.mbs.sensors import (SensorBank, add_bearing_sensor, add_drive_sensor, add_modal_sensor,
-                                     add_point_sensor, add_shaft_sensor)
+from mbs_gearbox.mbs.sensors import (
+    SensorBank,
+    add_bearing_sensor,
+    add_drive_sensor,
+    add_modal_sensor,
+    add_point_sensor,
+    add_shaft_sensor,
+)
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
-
-from test_mbs_gear_pair import MemorySink
 
 OVT = exu.OutputVariableType
 M, J = 3.0, np.array([0.004, 0.004, 0.006])
@@ -36,8 +48,7 @@ def shaft_on_bearings(law=None, spin=0.0, D=np.zeros(6)):
 def run(mbs, bank, duration, step=1e-4, rho=0.9):
     mbs.Assemble()
     sink = MemorySink()
-    sim = Simulation(mbs, IntegratorSettings(step=step, spectral_radius=rho, chunk=0.05, progress=False),
-                     bank, sink)
+    sim = Simulation(mbs, IntegratorSettings(step=step, spectral_radius=rho, chunk=0.05, progress=False), bank, sink)
     sim.run(duration)
     sim.finalize()
     return sink
@@ -49,10 +60,13 @@ def test_tilt_rates_match_finite_difference_of_rxyz_angles():
         ang = np.array([*rng.uniform(-0.2, 0.2, 2), rng.uniform(-3, 3)])
         rate = rng.normal(size=3) * [1, 1, 100]
         h = 1e-7
-        A = lambda a: Rotation.from_euler("XYZ", a).as_matrix()     # intrinsic = Rx·Ry·Rz
+
+        def A(a):
+            return Rotation.from_euler("XYZ", a).as_matrix()  # intrinsic = Rx·Ry·Rz
+
         Adot = (A(ang + h * rate) - A(ang - h * rate)) / (2 * h)
         W = Adot @ A(ang).T
-        omega = np.array([W[2, 1], W[0, 2], W[1, 0]])                # global angular velocity
+        omega = np.array([W[2, 1], W[0, 2], W[1, 0]])  # global angular velocity
         np.testing.assert_allclose(tilt_rates(ang, omega), rate[:2], rtol=1e-6, atol=1e-6)
 
 
@@ -74,17 +88,17 @@ def test_bearing_law_sees_tilt_only_for_spinning_shaft(spin_angle):
     np.testing.assert_allclose(d, [1e-4, 0, 0], atol=1e-15)
     np.testing.assert_allclose(r[:2], [0.01, -0.02], rtol=1e-12)
     assert r[2] == 0 and w[2] == 0
-    np.testing.assert_allclose(w[:2], 0, atol=1e-12)           # spin × tilt removed
+    np.testing.assert_allclose(w[:2], 0, atol=1e-12)  # spin × tilt removed
     assert f[2] == 0
 
 
 def test_bearing_force_sign_is_load_on_housing_and_restores_shaft():
-    mbs, s, b = shaft_on_bearings(D=np.array([2e3, 2e3, 2e3, 0, 0, 0]))   # ζ ≈ 0.18
+    mbs, s, b = shaft_on_bearings(D=np.array([2e3, 2e3, 2e3, 0, 0, 0]))  # ζ ≈ 0.18
     add_load_torque(mbs, s, 0.0)
     mbs.AddLoad(ei.LoadForceVector(markerNumber=s.marker, loadVector=[100.0, -50.0, 0.0]))
     bank = SensorBank()
     add_bearing_sensor(bank, mbs, b)
-    sink = run(mbs, bank, 0.05, step=1e-4)    # step response decayed by e^{-16}
+    sink = run(mbs, bank, 0.05, step=1e-4)  # step response decayed by e^{-16}
     t, f = sink.get(f"bearing/{b.name}")
     np.testing.assert_allclose(f[-1, :2], [100.0, -50.0], rtol=1e-3)  # housing carries the load
     q = mbs.systemData.GetODE2Coordinates()
@@ -111,8 +125,10 @@ def test_inner_ring_adapter_matches_builtin_bearing():
 def test_road_load_linear_and_quadratic_decay():
     """J ω̇ = −k1 ω → ω0 e^{−k1 t/J};  J ω̇ = −k2 ω² → ω0 / (1 + k2 ω0 t / J)."""
     w0, T = 200.0, 0.2
-    for load, ref in ((RoadLoad(0.0, k1=0.01), lambda t: w0 * np.exp(-0.01 * t / J[2])),
-                      (RoadLoad(0.0, k2=5e-5), lambda t: w0 / (1 + 5e-5 * w0 * t / J[2]))):
+    for load, ref in (
+        (RoadLoad(0.0, k1=0.01), lambda t: w0 * np.exp(-0.01 * t / J[2])),
+        (RoadLoad(0.0, k2=5e-5), lambda t: w0 / (1 + 5e-5 * w0 * t / J[2])),
+    ):
         mbs, s, b = shaft_on_bearings(spin=w0)
         add_load_torque(mbs, s, load)
         bank = SensorBank()
@@ -154,7 +170,7 @@ def test_ripple_is_absorbed_by_constraint_drive():
     t, T = sink.get("drive")
     th = w * t
     ripple = 5.0 * np.sin(2 * th) + 1.0 * np.sin(4 * th + 0.5)
-    np.testing.assert_allclose(T[5:, 0], -ripple[5:], atol=0.01)   # 0.2 % of the 5 N m amplitude
+    np.testing.assert_allclose(T[5:, 0], -ripple[5:], atol=0.01)  # 0.2 % of the 5 N m amplitude
 
 
 def test_imbalance_orbit_radius_and_centripetal_point_acceleration():
@@ -169,13 +185,13 @@ def test_imbalance_orbit_radius_and_centripetal_point_acceleration():
     add_point_sensor(bank, mbs, s.body, (0.05, 0.0, 0.0), "rim", ("Velocity", "Acceleration"))
     sink = run(mbs, bank, 0.3, step=1e-4)
     t, x = sink.get("centre")
-    late = t > 0.2      # free vibration decays with c/(2M) = 33 1/s: e^{-3.3} plus margin
+    late = t > 0.2  # free vibration decays with c/(2M) = 33 1/s: e^{-3.3} plus margin
     r = np.hypot(x[late, 0], x[late, 1])
-    ref = me * w ** 2 / np.hypot(K[0] - M * w ** 2, c * w)
-    np.testing.assert_allclose(r, ref, rtol=0.02)      # residual free vibration e^{-6.6} ≈ 0.1 %, + h²
+    ref = me * w**2 / np.hypot(K[0] - M * w**2, c * w)
+    np.testing.assert_allclose(r, ref, rtol=0.02)  # residual free vibration e^{-6.6} ≈ 0.1 %, + h²
     t, va = sink.get("rim")
     np.testing.assert_allclose(np.linalg.norm(va[late, :3], axis=1), w * 0.05, rtol=1e-3)
-    np.testing.assert_allclose(np.linalg.norm(va[late, 3:], axis=1), w ** 2 * 0.05, rtol=1e-2)
+    np.testing.assert_allclose(np.linalg.norm(va[late, 3:], axis=1), w**2 * 0.05, rtol=1e-2)
 
 
 def test_gear_joined_rigidly_and_elastically_turns_with_shaft():
@@ -201,11 +217,14 @@ def test_gear_joined_rigidly_and_elastically_turns_with_shaft():
 def test_modal_sensor_reads_generic_node_rates():
     """SDOF ODE2 (m q̈ + k q = 0, q(0)=0, q̇(0)=1): q̇ = cos(ω t)."""
     mbs = exu.SystemContainer().AddSystem()
-    n = mbs.AddNode(ei.NodeGenericODE2(referenceCoordinates=[0.0], initialCoordinates=[0.0],
-                                       initialCoordinates_t=[1.0], numberOfODE2Coordinates=1))
+    n = mbs.AddNode(
+        ei.NodeGenericODE2(
+            referenceCoordinates=[0.0], initialCoordinates=[0.0], initialCoordinates_t=[1.0], numberOfODE2Coordinates=1
+        )
+    )
     mbs.AddObject(ei.ObjectGenericODE2(nodeNumbers=[n], massMatrix=[[1.0]], stiffnessMatrix=[[100.0]]))
     bank = SensorBank()
     add_modal_sensor(bank, mbs, n, 1, "modal")
     sink = run(mbs, bank, 0.5, step=1e-4, rho=1.0)
     t, q = sink.get("modal")
-    np.testing.assert_allclose(q[:, 0], np.cos(10 * t), atol=1e-5)   # trapezoidal phase error ω³h²t/12
+    np.testing.assert_allclose(q[:, 0], np.cos(10 * t), atol=1e-5)  # trapezoidal phase error ω³h²t/12

@@ -6,6 +6,7 @@ NumPy: the Fourier series over the mesh position ``Σ C_j cos(2 pi j p) + S_j si
 at the mesh frequency of the prescribed speed) plus each eccentric gear's ``e sin(k theta + phase)``
 (rate ``e cos(.) ratio omega(t)``).
 """
+
 from __future__ import annotations
 
 import math
@@ -31,8 +32,18 @@ def test_mesh_law_with_transmission_error_and_eccentricities_follows_the_formula
     S = np.array([2.0e-6, 0.7e-6, 0.0])
     ecc = np.array([[8e-6, 0.3, 1.0, 1.0], [5e-6, -1.1, -23 / 41, -23 / 41]])
     m_eq, zeta, backlash = 0.36, 0.05, 60e-6
-    law = MeshLaw(tab, m_eq, zeta, backlash, z1=z1, sign=sign, profile=profile, ratio1=ratio1,
-                  series=np.column_stack((C, S)), eccentricities=ecc)
+    law = MeshLaw(
+        tab,
+        m_eq,
+        zeta,
+        backlash,
+        z1=z1,
+        sign=sign,
+        profile=profile,
+        ratio1=ratio1,
+        series=np.column_stack((C, S)),
+        eccentricities=ecc,
+    )
     rng = np.random.default_rng(3)
     n = 2000
     t = rng.uniform(0.0, 0.05, n)
@@ -45,7 +56,12 @@ def test_mesh_law_with_transmission_error_and_eccentricities_follows_the_formula
     j = np.arange(1, len(C) + 1)
     arg = 2 * math.pi * np.outer(p, j)
     te = np.cos(arg) @ C + np.sin(arg) @ S
-    te_t = ((2 * math.pi * j) * (np.cos(arg) * S - np.sin(arg) * C)).sum(axis=1) * z1 * np.abs(ratio1 * omega) / (2 * math.pi)
+    te_t = (
+        ((2 * math.pi * j) * (np.cos(arg) * S - np.sin(arg) * C)).sum(axis=1)
+        * z1
+        * np.abs(ratio1 * omega)
+        / (2 * math.pi)
+    )
     for a, phase, k, r in ecc:
         te += a * np.sin(k * theta + phase)
         te_t += a * np.cos(k * theta + phase) * r * omega

@@ -38,6 +38,9 @@ def test_shaft_seats_follow_the_model() -> None:
 
 
 def test_modes_cli_part_unknown_shaft_is_a_clear_error() -> None:
-    out = subprocess.run([sys.executable, "-m", "mbs_gearbox.cli", "modes", str(MODELS / "quickstart.toml"),
-                          "--part", "layshaft"], capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "mbs_gearbox.cli", "modes", str(MODELS / "quickstart.toml"), "--part", "layshaft"],
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 2 and "layshaft" in out.stderr and "Traceback" not in out.stderr

@@ -55,10 +55,13 @@ def test_centre_distance_mismatch_is_reported_with_the_key() -> None:
     assert "gear_pairs[0]" in text and "working centre distance" in text and "95.0001 mm" in text
 
 
-@pytest.mark.parametrize("change, expected", [
-    ({"teeth": 8, "profile_shift": -0.5}, "undercut"),
-    ({"profile_shift": 1.4}, "interferes"),
-])
+@pytest.mark.parametrize(
+    "change, expected",
+    [
+        ({"teeth": 8, "profile_shift": -0.5}, "undercut"),
+        ({"profile_shift": 1.4}, "interferes"),
+    ],
+)
 def test_geometry_errors_name_the_pair(change: dict, expected: str) -> None:
     d = tomllib.loads((MODELS / "quickstart.toml").read_text())
     d["gears"][0].update(change)
@@ -81,7 +84,8 @@ def _pinion_mesh_force() -> tuple[np.ndarray, np.ndarray]:
     """Force of the wheel on the right-hand pinion (turning +z, driving) and its point, by hand.
 
     (The shifts -0.0054/+0.2314 put the working centre distance 0.1 um from the 95 mm shaft
-    distance; the operating pressure angle follows the shaft distance.) Tangential force F_t = T1 / r_w1 at the working pitch point, radial F_r = F_t tan(alpha_wt),
+    distance; the operating pressure angle follows the shaft distance.) Tangential force F_t = T1 / r_w1 at the
+    working pitch point, radial F_r = F_t tan(alpha_wt),
     axial F_a = F_t tan(beta_w) with tan(beta_w) = tan(beta_b)/cos(alpha_wt) (ISO 21771 relations
     written out here); the tooth normal of a right-hand helix in the pitch plane is
     (cos b e_t - sin b e_z), so the wheel pushes the pinion with -F_t e_t + F_a e_z.
@@ -89,7 +93,7 @@ def _pinion_mesh_force() -> tuple[np.ndarray, np.ndarray]:
     z1, z2 = 28, 43
     beta, alpha_n = math.radians(20), math.radians(20)
     alpha_t = math.atan(math.tan(alpha_n) / math.cos(beta))
-    a = 0.095                                   # shaft distance in the model
+    a = 0.095  # shaft distance in the model
     r_w1 = a * z1 / (z1 + z2)
     m_t = 2.5e-3 / math.cos(beta)
     # operating pressure angle at the actual shaft distance: cos(alpha_wt) = (r_b1 + r_b2) / a
@@ -109,7 +113,7 @@ def test_static_bearing_loads_equal_lever_rule_of_a_simply_supported_pinion_shaf
     A = np.array([0.0, 0.0, 0.0125])
     L = 0.1075 - 0.0125
     M_A = np.cross(P - A, F)
-    F_B = np.array([-M_A[1] / L, M_A[0] / L])           # reaction on the shaft at B (x, y)
+    F_B = np.array([-M_A[1] / L, M_A[0] / L])  # reaction on the shaft at B (x, y)
     F_A = -F[:2] - F_B
     # the bearing load on the housing is minus the reaction on the shaft
     np.testing.assert_allclose(st.bearings["in_front"].force[:2], -F_A, rtol=1e-6, atol=1e-6 * abs(F[1]))
@@ -150,15 +154,26 @@ def test_bearing_stiffness_of_a_preloaded_pair_is_positive_in_every_direction() 
 
 
 def test_info_command_prints_every_pair_and_bearing() -> None:
-    out = subprocess.run([sys.executable, "-m", "mbs_gearbox.cli", "info", str(MODELS / "two_stage_helical.toml"),
-                          "--json"], capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "mbs_gearbox.cli", "info", str(MODELS / "two_stage_helical.toml"), "--json"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     table = json.loads(out.stdout)
     assert set(table["gear_pairs"]) == {"stage_1", "stage_2"}
     assert len(table["bearings"]) == 5
     s1 = table["gear_pairs"]["stage_1"]
-    for key in ("working_centre_distance_m", "working_transverse_pressure_angle_deg", "transverse_contact_ratio",
-                "overlap_ratio", "iso6336_mesh_stiffness_c_gamma_alpha_N_per_mm_um",
-                "table_mean_mesh_stiffness_N_per_m", "table_ste_peak_to_peak_m", "mesh_frequency_Hz"):
+    for key in (
+        "working_centre_distance_m",
+        "working_transverse_pressure_angle_deg",
+        "transverse_contact_ratio",
+        "overlap_ratio",
+        "iso6336_mesh_stiffness_c_gamma_alpha_N_per_mm_um",
+        "table_mean_mesh_stiffness_N_per_m",
+        "table_ste_peak_to_peak_m",
+        "mesh_frequency_Hz",
+    ):
         assert key in s1
     # 28 teeth at 2000 rpm
     assert s1["mesh_frequency_Hz"] == pytest.approx(28 * 2000 / 60)

@@ -38,6 +38,7 @@ Brewe & Hamrock (1977) values, and a published potential-energy / LTCA mesh-stif
 (Yang & Lin, Tian, Chaari, Kiekbusch) with numbers -- so the LTCA peak-to-peak stiffness has
 no published reference here.
 """
+
 import numpy as np
 import pytest
 
@@ -82,36 +83,49 @@ def test_ball_inner_race_approach_ames():
     delta = ames_inner_contact().delta1 * Q ** (2 / 3)
     assert 0.0115e-3 <= delta < 0.0125e-3
     # Hertz scaling delta ~ Q^(2/3) of the same constant (load-deflection law Q = K delta^1.5)
-    assert ames_inner_contact().stiffness * delta ** 1.5 == pytest.approx(Q, rel=1e-12)
+    assert ames_inner_contact().stiffness * delta**1.5 == pytest.approx(Q, rel=1e-12)
 
 
 # --------------------------------------------------------------------------------------------
 # (3) ISO/TR 6336-30 example 1: geometry [TR22] and ISO 6336-1 stiffness [TR17]
 # --------------------------------------------------------------------------------------------
 def tr_example_1(x1=0.14522):
-    return pair_geometry(17, 103, 8e-3, 20 * DEG, 15.8 * DEG, x1=x1, x2=0.0, b1=0.1, b2=0.1,
-                         d_a1=159.66e-3, d_a2=872.35e-3, h_f_coef=1.4, rho_f_coef=0.39)
+    return pair_geometry(
+        17,
+        103,
+        8e-3,
+        20 * DEG,
+        15.8 * DEG,
+        x1=x1,
+        x2=0.0,
+        b1=0.1,
+        b2=0.1,
+        d_a1=159.66e-3,
+        d_a2=872.35e-3,
+        h_f_coef=1.4,
+        rho_f_coef=0.39,
+    )
 
 
 MM, DEGREE = 1e3, 1 / DEG
 # (attribute, scale to the printed unit, printed value [TR22 A.6], printed decimals)
 TR22_RESULTS = [
-    ("u", 1.0, 6.05882, 5),            # "Gear ratio u 6,058 82"
-    ("m_t", MM, 8.31412, 5),           # "Transverse module m_t 8,314 12 mm"
-    ("d1", MM, 141.340, 3),            # "Reference diameter d 141,340 mm"
-    ("d2", MM, 856.355, 3),            #   "856,355 mm"
-    ("alpha_t", DEGREE, 20.720, 3),    # "Transverse pressure angle alpha_t 20,720°"
-    ("alpha_wt", DEGREE, 21.066, 3),   # "Transverse working pressure angle alpha_wt 21,066°"
-    ("d_b1", MM, 132.199, 3),          # "Base diameter d_b 132,199 mm"
-    ("d_b2", MM, 800.968, 3),          #   "800,968 mm"
-    ("beta_b", DEGREE, 14.825, 3),     # "Base helix angle beta_b 14,825°"
-    ("d_w1", MM, 141.667, 3),          # "Working pitch diameter d_w 141,667 mm"
-    ("d_w2", MM, 858.333, 3),          #   "858,333 mm"
-    ("p_bt", MM, 24.430, 3),           # "Transverse base pitch p_bt 24,430 mm"
-    ("g_alpha", MM, 37.845, 3),        # "Length of line of contact g_alpha 37,845 mm"
-    ("eps_alpha", 1.0, 1.54909, 5),    # "Transverse contact ratio epsilon_alpha 1,549 09"
-    ("eps_beta", 1.0, 1.08337, 5),     # "Overlap ratio epsilon_beta 1,083 37"
-    ("eps_gamma", 1.0, 2.63246, 5),    # "Total contact ratio epsilon_gamma 2,632 46"
+    ("u", 1.0, 6.05882, 5),  # "Gear ratio u 6,058 82"
+    ("m_t", MM, 8.31412, 5),  # "Transverse module m_t 8,314 12 mm"
+    ("d1", MM, 141.340, 3),  # "Reference diameter d 141,340 mm"
+    ("d2", MM, 856.355, 3),  #   "856,355 mm"
+    ("alpha_t", DEGREE, 20.720, 3),  # "Transverse pressure angle alpha_t 20,720°"
+    ("alpha_wt", DEGREE, 21.066, 3),  # "Transverse working pressure angle alpha_wt 21,066°"
+    ("d_b1", MM, 132.199, 3),  # "Base diameter d_b 132,199 mm"
+    ("d_b2", MM, 800.968, 3),  #   "800,968 mm"
+    ("beta_b", DEGREE, 14.825, 3),  # "Base helix angle beta_b 14,825°"
+    ("d_w1", MM, 141.667, 3),  # "Working pitch diameter d_w 141,667 mm"
+    ("d_w2", MM, 858.333, 3),  #   "858,333 mm"
+    ("p_bt", MM, 24.430, 3),  # "Transverse base pitch p_bt 24,430 mm"
+    ("g_alpha", MM, 37.845, 3),  # "Length of line of contact g_alpha 37,845 mm"
+    ("eps_alpha", 1.0, 1.54909, 5),  # "Transverse contact ratio epsilon_alpha 1,549 09"
+    ("eps_beta", 1.0, 1.08337, 5),  # "Overlap ratio epsilon_beta 1,083 37"
+    ("eps_gamma", 1.0, 2.63246, 5),  # "Total contact ratio epsilon_gamma 2,632 46"
 ]
 
 
@@ -120,7 +134,7 @@ def test_iso_tr_6336_30_example_1_geometry(name, scale, printed, decimals):
     # Tolerance: half a unit of the last printed digit (the example's precision). All our
     # values lie within 0.93 of that half unit.
     g = tr_example_1()
-    assert getattr(g, name) * scale == pytest.approx(printed, abs=0.5 * 10.0 ** -decimals)
+    assert getattr(g, name) * scale == pytest.approx(printed, abs=0.5 * 10.0**-decimals)
 
 
 def test_iso_tr_6336_30_example_1_centre_distance():
@@ -133,7 +147,7 @@ def test_iso_tr_6336_30_example_1_centre_distance():
 def test_iso_6336_1_stiffness_of_example_1():
     # [TR17] evaluates q' with x_1 = 0.145 (input 'x', [0.145 0.0]); the line load
     # F_t K_A / b = 127352 N / 100 mm = 1273.5 N/mm >= 100 N/mm, so c' is not reduced.
-    line_load = 127352.0 / 0.1                                     # N/m
+    line_load = 127352.0 / 0.1  # N/m
     s = iso6336_stiffness(tr_example_1(x1=0.145), line_load=line_load)
     # Published values carry 5 decimals: tolerance half a unit of the last digit.
     # (Before the virtual-number fix in iso6336.py, z_n = z/cos^3(beta) gave c'_th = 17.8842,
@@ -168,7 +182,7 @@ def test_ltca_mean_mesh_stiffness_vs_iso_tr_example_1():
     # action) per unit face width, N/(mm um) (ISO c_gamma_alpha is the mean mesh stiffness per
     # unit face width in the transverse plane). The example's tip relief C_a = 70 um is left
     # out: c_gamma_alpha of ISO 6336-1 does not depend on it.
-    k_mean = t.mean_stiffness(F_bt) / g.b / NMMUM                  # ours: 18.55
+    k_mean = t.mean_stiffness(F_bt) / g.b / NMMUM  # ours: 18.55
     # 20 % (brief): ISO's C_M = 0.8 calibrates the potential-energy-like theory to measured
     # stiffness, and potential-energy models scatter by up to ~20 % around it.
     assert k_mean == pytest.approx(17.46485, rel=0.20)

@@ -18,8 +18,15 @@ import pytest
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
-from mbs_gearbox.record import (Recorder, SampleBlock, encode_block, read_attachments,
-                                read_mcap, read_metadata, run_metadata)
+from mbs_gearbox.record import (
+    Recorder,
+    SampleBlock,
+    encode_block,
+    read_attachments,
+    read_mcap,
+    read_metadata,
+    run_metadata,
+)
 
 H = 1e-5  # step of a typical run [s]
 
@@ -29,13 +36,15 @@ def _signals(rng):
     t_uniform = 2.0**-10 + np.arange(n) * 2.0**-14  # dyadic step: t0 + dt*k is exact
     t_sim = np.cumsum(np.full(n, H))  # accumulated steps: not bitwise uniform
     return {
-        "/bearing/B1/force": (["Fx", "Fy", "Fz", "Mx", "My", "Mz"],
-                              ["N", "N", "N", "N*m", "N*m", "N*m"], t_sim,
-                              rng.standard_normal((n, 6)) * 1e3),
+        "/bearing/B1/force": (
+            ["Fx", "Fy", "Fz", "Mx", "My", "Mz"],
+            ["N", "N", "N", "N*m", "N*m", "N*m"],
+            t_sim,
+            rng.standard_normal((n, 6)) * 1e3,
+        ),
         "/mesh/stage1/dte": (["dte"], ["m"], t_sim, rng.standard_normal((n, 1)) * 1e-6),
         "/shaft/in/speed": (["omega"], ["rad/s"], t_uniform, 200 + rng.random((n, 1))),
-        "/housing/modal_coordinates": ([f"q{i}" for i in range(12)], ["1"] * 12, t_sim,
-                                       rng.standard_normal((n, 12))),
+        "/housing/modal_coordinates": ([f"q{i}" for i in range(12)], ["1"] * 12, t_sim, rng.standard_normal((n, 12))),
     }
 
 
@@ -54,7 +63,7 @@ def _write(path, sig, block_size=4000):
                 if k == 1:
                     rec.append(topic, float(t[pos]), v[pos])
                 else:
-                    rec.append(topic, t[pos:pos + k], v[pos:pos + k])
+                    rec.append(topic, t[pos : pos + k], v[pos : pos + k])
             pos += k
     return md, att
 
@@ -114,9 +123,15 @@ def test_hand_packed_block_equals_protobuf_serializer():
     rng = np.random.default_rng(3)
     t = np.cumsum(rng.random(500))
     v = rng.standard_normal((500, 3))
-    ref = SampleBlock(t0=t[0], dt=0.0, times=t.tolist(), n_channels=3,
-                      channel_names=["x", "y", "z"], n_samples=500,
-                      values=v.ravel().tolist()).SerializeToString()
+    ref = SampleBlock(
+        t0=t[0],
+        dt=0.0,
+        times=t.tolist(),
+        n_channels=3,
+        channel_names=["x", "y", "z"],
+        n_samples=500,
+        values=v.ravel().tolist(),
+    ).SerializeToString()
     assert encode_block(t, v, ["x", "y", "z"]) == ref
 
 
@@ -125,8 +140,7 @@ def test_time_range_filter(tmp_path):
     path = tmp_path / "run.mcap"
     _write(str(path), sig, block_size=1000)
     start, end = 0.0612345, 0.1500001
-    got = read_mcap(path, topics=["/bearing/B1/force", "/shaft/in/speed"], start=start,
-                    end=end)
+    got = read_mcap(path, topics=["/bearing/B1/force", "/shaft/in/speed"], start=start, end=end)
     assert set(got) == {"/bearing/B1/force", "/shaft/in/speed"}
     for topic, g in got.items():
         _, _, t, v = sig[topic]
@@ -140,13 +154,15 @@ def test_preview_topic_decimated_with_named_fields(tmp_path):
     t = np.arange(20_000) * 1e-5  # 0.2 s at 100 kHz
     v = np.column_stack([np.sin(t), np.cos(t)])
     with Recorder(block_size=3000).open(path) as rec:
-        rec.add_group("/shaft/out/speed", ["omega", "theta"], ["rad/s", "rad"], "",
-                      preview_rate=250.0)
+        rec.add_group("/shaft/out/speed", ["omega", "theta"], ["rad/s", "rad"], "", preview_rate=250.0)
         rec.append("/shaft/out/speed", t, v)
     with open(path, "rb") as f:
-        msgs = [(s.name, m) for s, _, _, m in make_reader(
-            f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
-            topics=["/preview/shaft/out/speed"])]
+        msgs = [
+            (s.name, m)
+            for s, _, _, m in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
+                topics=["/preview/shaft/out/speed"]
+            )
+        ]
     # one sample per 4 ms interval: 0.2 s * 250 Hz = 50 messages
     assert len(msgs) == 50
     name, m = msgs[7]
@@ -197,11 +213,9 @@ def test_memory_flat_and_throughput(tmp_path):
     tracemalloc.start()
     t0 = time.perf_counter()
     with Recorder(block_size=5000, chunk_size=1 << 20).open(path) as rec:
-        rec.add_group("/housing/modal_coordinates", [f"q{i}" for i in range(nch)],
-                      ["1"] * nch, "", preview_rate=None)
+        rec.add_group("/housing/modal_coordinates", [f"q{i}" for i in range(nch)], ["1"] * nch, "", preview_rate=None)
         for k in range(n // batch):
-            rec.append("/housing/modal_coordinates",
-                       (k * batch + np.arange(batch)) * H, v)
+            rec.append("/housing/modal_coordinates", (k * batch + np.arange(batch)) * H, v)
     t_write = time.perf_counter() - t0
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
@@ -213,8 +227,10 @@ def test_memory_flat_and_throughput(tmp_path):
     g = read_mcap(path)["/housing/modal_coordinates"]
     t_read = time.perf_counter() - t0
     assert g.values.shape == (n, nch)
-    print(f"\nMCAP write {mb / t_write:.0f} MB/s, read {mb / t_read:.0f} MB/s "
-          f"({mb:.1f} MB float64, file {os.path.getsize(path) / 1e6:.1f} MB)")
+    print(
+        f"\nMCAP write {mb / t_write:.0f} MB/s, read {mb / t_read:.0f} MB/s "
+        f"({mb:.1f} MB float64, file {os.path.getsize(path) / 1e6:.1f} MB)"
+    )
 
 
 def test_bad_arguments_raise():

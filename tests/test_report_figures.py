@@ -15,8 +15,7 @@ MIN_PNG_BYTES = 10_000  # a blank 1100x600 PNG is ~5 kB; real content is far abo
 
 def _data_lines(ax):
     # curves of data, not the dashed vertical harmonic markers (constant x)
-    return [ln for ln in ax.get_lines() if isinstance(ln, Line2D)
-            and np.ptp(np.asarray(ln.get_xdata(), float)) > 0]
+    return [ln for ln in ax.get_lines() if isinstance(ln, Line2D) and np.ptp(np.asarray(ln.get_xdata(), float)) > 0]
 
 
 def check_readable(name, fig):
@@ -31,8 +30,9 @@ def check_readable(name, fig):
         if len(_data_lines(ax)) > 1:
             # a legend (in this or another panel of the figure), or curves labelled in place
             # (order lines on a waterfall)
-            assert any(a.get_legend() is not None for a in axes) or ax.texts, \
+            assert any(a.get_legend() is not None for a in axes) or ax.texts, (
                 f"{name}: several lines, neither legend nor labels"
+            )
     for ax in axes:
         if ax.name != "3d" and ax.get_label() != "<colorbar>":
             assert any(g.get_visible() for g in ax.get_xgridlines()), f"{name}: no grid"
@@ -41,10 +41,10 @@ def check_readable(name, fig):
 @pytest.fixture(scope="module")
 def op_pair(tmp_path_factory):
     d = tmp_path_factory.mktemp("fig_op")
-    flex = write_example_run(d / "flexible.mcap", ExampleRun(surface="box", surface_n=6,
-                                                             face_mode_shapes="random"))
-    rigid = write_example_run(d / "rigid.mcap", ExampleRun(
-        surface=None, points=(), default_amplitudes={21.0: 80.0, 42.0: 10.0, 9.0: 20.0}))
+    flex = write_example_run(d / "flexible.mcap", ExampleRun(surface="box", surface_n=6, face_mode_shapes="random"))
+    rigid = write_example_run(
+        d / "rigid.mcap", ExampleRun(surface=None, points=(), default_amplitudes={21.0: 80.0, 42.0: 10.0, 9.0: 20.0})
+    )
     return flex, rigid
 
 
@@ -52,12 +52,20 @@ def test_operating_point_report_files(op_pair, tmp_path):
     flex, rigid = op_pair
     res = write_report(flex, tmp_path, compare_with=rigid, erp_frequency=1400.0)
     names = sorted(p.name for p in res.files)
-    expected = {"bearing_B1_spectrum.png", "bearing_B2_spectrum.png",
-                "compare_bearing_B1_spectrum.png", "compare_bearing_B2_spectrum.png",
-                "point_P1_velocity_spectrum.png", "erp_spectrum.png",
-                "erp_surface_mesh_harmonics.png", "erp_surface_stage1_1x.png",
-                "erp_surface_stage2_1x.png", "erp_surface_1400Hz.png",
-                "summary.json", "summary.md"}
+    expected = {
+        "bearing_B1_spectrum.png",
+        "bearing_B2_spectrum.png",
+        "compare_bearing_B1_spectrum.png",
+        "compare_bearing_B2_spectrum.png",
+        "point_P1_velocity_spectrum.png",
+        "erp_spectrum.png",
+        "erp_surface_mesh_harmonics.png",
+        "erp_surface_stage1_1x.png",
+        "erp_surface_stage2_1x.png",
+        "erp_surface_1400Hz.png",
+        "summary.json",
+        "summary.md",
+    }
     assert expected <= set(names), expected - set(names)
     for p in res.files:
         assert p.stat().st_size > (MIN_PNG_BYTES if p.suffix == ".png" else 500), p.name
@@ -87,17 +95,31 @@ def test_operating_point_figures_readable(op_pair):
 
 
 def test_runup_report_files_and_figures(tmp_path):
-    spec = ExampleRun(kind="runup", duration=1.5, resonance_rpm=2300.0, surface="box",
-                      surface_n=4, face_mode_shapes="random",
-                      natural_frequencies_hz=(450.0, 820.0, 1310.0))
+    spec = ExampleRun(
+        kind="runup",
+        duration=1.5,
+        resonance_rpm=2300.0,
+        surface="box",
+        surface_n=4,
+        face_mode_shapes="random",
+        natural_frequencies_hz=(450.0, 820.0, 1310.0),
+    )
     path = write_example_run(tmp_path / "ru.mcap", spec)
-    rigid = write_example_run(tmp_path / "ru_rigid.mcap",
-                              ExampleRun(kind="runup", duration=1.5, surface=None, points=()))
+    rigid = write_example_run(
+        tmp_path / "ru_rigid.mcap", ExampleRun(kind="runup", duration=1.5, surface=None, points=())
+    )
     run, other = RunData.from_mcap(path), RunData.from_mcap(rigid)
     figs, _ = build_report(run, other)
-    expected = {"waterfall_bearing_B1", "waterfall_bearing_B2", "order_cuts_bearing_B1",
-                "order_cuts_bearing_B2", "compare_order_cuts_bearing_B1", "campbell",
-                "erp_order_cuts", "erp_surface_mesh_harmonics"}
+    expected = {
+        "waterfall_bearing_B1",
+        "waterfall_bearing_B2",
+        "order_cuts_bearing_B1",
+        "order_cuts_bearing_B2",
+        "compare_order_cuts_bearing_B1",
+        "campbell",
+        "erp_order_cuts",
+        "erp_surface_mesh_harmonics",
+    }
     assert expected <= set(figs), expected - set(figs)
     for name, fig in figs.items():
         check_readable(name, fig)
@@ -110,8 +132,7 @@ def test_runup_report_files_and_figures(tmp_path):
 
 
 def test_campbell_without_natural_frequencies(tmp_path):
-    path = write_example_run(tmp_path / "ru.mcap", ExampleRun(kind="runup", duration=1.0,
-                                                              surface=None, points=()))
+    path = write_example_run(tmp_path / "ru.mcap", ExampleRun(kind="runup", duration=1.0, surface=None, points=()))
     figs, _ = build_report(RunData.from_mcap(path))
     ax = figs["campbell"].axes[0]
     assert all(np.ptp(ln.get_ydata()) > 0 for ln in ax.get_lines())  # no horizontal lines
@@ -121,10 +142,16 @@ def test_campbell_without_natural_frequencies(tmp_path):
 def test_full_size_operating_point_report_time(tmp_path):
     """0.2 s at h = 1e-5 s (20,000 samples), 6 bearings, 40 modes, 2028 faces."""
     n = 13  # 12 n^2 = 2028 faces
-    spec = ExampleRun(fs=100_000.0, bearings=tuple(f"B{i}" for i in range(1, 7)), n_modes=40,
-                      modal_amplitudes={j: {21.0: 1e-3 / (1 + j), 42.0: 5e-4} for j in range(40)},
-                      surface="box", surface_n=n, face_mode_shapes="random",
-                      points=("P1", "P2", "P3"))
+    spec = ExampleRun(
+        fs=100_000.0,
+        bearings=tuple(f"B{i}" for i in range(1, 7)),
+        n_modes=40,
+        modal_amplitudes={j: {21.0: 1e-3 / (1 + j), 42.0: 5e-4} for j in range(40)},
+        surface="box",
+        surface_n=n,
+        face_mode_shapes="random",
+        points=("P1", "P2", "P3"),
+    )
     assert box_surface(n)[1].shape[0] == 2028
     path = write_example_run(tmp_path / "big.mcap", spec)
     t0 = time.perf_counter()

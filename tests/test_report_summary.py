@@ -54,7 +54,7 @@ def test_bearing_mean_rms_peak_to_peak_and_mesh_order_amplitudes(op_summary):
             # integer numbers of cycles of every tone: the mean is exact (round-off only)
             assert d["mean_N"] == pytest.approx(mean, abs=1e-9)
             # RMS of a sum of sines of distinct frequencies: sqrt(sum A^2 / 2)
-            rms = np.sqrt(sum(a ** 2 for a in amps.values()) / 2)
+            rms = np.sqrt(sum(a**2 for a in amps.values()) / 2)
             assert d["rms_fluctuation_N"] == pytest.approx(rms, rel=1e-9)
             # on-line tones with Hann: exact line, and the Hann transform of an on-line tone
             # vanishes at every other line, so nothing leaks: round-off tolerance
@@ -101,7 +101,7 @@ def test_erp_of_uniformly_vibrating_plate_closed_form(tmp_path):
     spec = ExampleRun(modal_amplitudes={0: {21.0: v / 2}}, frame_amplitudes={2: {21.0: v / 2}})
     path = write_example_run(tmp_path / "p.mcap", spec)
     s = write_report(path, tmp_path / "out").summary
-    expected = 0.5 * RHO_AIR * C_AIR * PLATE_AREA * v ** 2
+    expected = 0.5 * RHO_AIR * C_AIR * PLATE_AREA * v**2
     # on-line tone: the 3 Hann lines hold exactly 1.5 x the tone power (= ENBW): round-off
     assert s["erp"]["total_W"] == pytest.approx(expected, rel=1e-9)
     h = s["erp"]["harmonics"]["stage1 1x"]
@@ -112,8 +112,7 @@ def test_erp_of_uniformly_vibrating_plate_closed_form(tmp_path):
     run = RunData.from_mcap(path)
     t, z = run.surface_velocity_inputs()
     vn = z @ run.surface.face_matrix.T
-    assert RHO_AIR * C_AIR * np.mean(vn ** 2, axis=0) @ run.surface.areas == \
-        pytest.approx(expected, rel=1e-9)
+    assert RHO_AIR * C_AIR * np.mean(vn**2, axis=0) @ run.surface.areas == pytest.approx(expected, rel=1e-9)
 
 
 def test_erp_total_off_line_tone(tmp_path):
@@ -124,7 +123,7 @@ def test_erp_total_off_line_tone(tmp_path):
     spec = ExampleRun(speed_rpm=2010.0, duration=0.21, modal_amplitudes={0: {21.0: v}})
     run = RunData.from_mcap(write_example_run(tmp_path / "q.mcap", spec))
     es = erp_spectrum(surface_spectrum(run))
-    expected = 0.5 * RHO_AIR * C_AIR * PLATE_AREA * v ** 2
+    expected = 0.5 * RHO_AIR * C_AIR * PLATE_AREA * v**2
     assert es.total == pytest.approx(expected, rel=1e-3)
     assert es.tone(21 * 2010 / 60) == pytest.approx(expected, rel=5e-3)
 
@@ -151,10 +150,28 @@ def test_summary_keys_carry_units(op_summary, tmp_path):
                 yield from walk(v, f"{path}/{k}")
             elif isinstance(v, float) and not path.startswith("/run/operating_point"):
                 yield f"{path}/{k}"
-    unitless = [k for k in walk(op_summary)
-                if not any(k.endswith(u) for u in ("_N", "_Nm", "_m", "_m_per_s", "_W",
-                                                   "_dB_re_1pW", "_Hz", "_rpm", "_s", "_m2",
-                                                   "/order", "rms_fluctuation"))]
+
+    unitless = [
+        k
+        for k in walk(op_summary)
+        if not any(
+            k.endswith(u)
+            for u in (
+                "_N",
+                "_Nm",
+                "_m",
+                "_m_per_s",
+                "_W",
+                "_dB_re_1pW",
+                "_Hz",
+                "_rpm",
+                "_s",
+                "_m2",
+                "/order",
+                "rms_fluctuation",
+            )
+        )
+    ]
     # band tables: signal RMS carries its unit in the signal name and in "unit"
     assert [k for k in unitless if "/bands/" not in k] == []
     json.dumps(op_summary, allow_nan=False)
@@ -164,14 +181,13 @@ def test_summary_keys_carry_units(op_summary, tmp_path):
 def runup(tmp_path_factory):
     # 1500 -> 3000 rpm in 3 s (500 rpm/s); every amplitude follows
     # 0.1 + exp(-((rpm - 2350)/200)^2), maximum 1.1 at 2350 rpm.
-    spec = ExampleRun(kind="runup", duration=3.0, resonance_rpm=2350.0,
-                      natural_frequencies_hz=(450.0, 820.0))
+    spec = ExampleRun(kind="runup", duration=3.0, resonance_rpm=2350.0, natural_frequencies_hz=(450.0, 820.0))
     path = write_example_run(tmp_path_factory.mktemp("ru") / "ru.mcap", spec)
     return spec, write_report(path, tmp_path_factory.mktemp("ru_out")).summary
 
 
 def _gain(rpm):
-    return 0.1 + np.exp(-((rpm - 2350.0) / 200.0) ** 2)
+    return 0.1 + np.exp(-(((rpm - 2350.0) / 200.0) ** 2))
 
 
 def test_runup_detected_and_order_cut_maximum(runup):
@@ -196,7 +212,7 @@ def test_runup_erp_order_cut_maximum(runup):
     assert abs(d["rpm_at_max"] - 2350.0) <= 0.5 * BLOCK_REVOLUTIONS / (2350 / 60) * 500
     v = 2e-3 * _gain(d["rpm_at_max"])  # piston mode 0, 2e-3 peak at order 21
     # power ~ amplitude^2: twice the 1.5 % amplitude tolerance of the force cut
-    assert d["max_W"] == pytest.approx(0.5 * RHO_AIR * C_AIR * PLATE_AREA * v ** 2, rel=3e-2)
+    assert d["max_W"] == pytest.approx(0.5 * RHO_AIR * C_AIR * PLATE_AREA * v**2, rel=3e-2)
 
 
 def test_rigid_housing_has_no_erp_and_bad_input(tmp_path):
@@ -206,8 +222,7 @@ def test_rigid_housing_has_no_erp_and_bad_input(tmp_path):
     with pytest.raises(ValueError, match="mcap_path"):
         RunData.from_mcap(tmp_path / "missing.mcap")
     with pytest.raises(ValueError, match="erp_frequency"):
-        build_report(RunData.from_mcap(write_example_run(tmp_path / "f.mcap", ExampleRun())),
-                     erp_frequency=1e6)
+        build_report(RunData.from_mcap(write_example_run(tmp_path / "f.mcap", ExampleRun())), erp_frequency=1e6)
 
 
 def test_start_skips_the_beginning(op_path, tmp_path):

@@ -9,6 +9,7 @@ quick mode, and the physics conclusions of the papers they reproduce.
   components H1 +- 1/73 and H10 +- 1 come from the coupling of the mesh-stiffness fluctuation with
   the eccentricity and the input-torque fluctuation, so they vanish without the fluctuation.
 """
+
 from __future__ import annotations
 
 import json
@@ -23,8 +24,13 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _run(script: str, out: Path) -> tuple[str, dict]:
-    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / script), "--quick", "--out", str(out)],
-                          capture_output=True, text=True, timeout=240, cwd=ROOT)
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / script), "--quick", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=240,
+        cwd=ROOT,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     text = (out / "results.md").read_text()
     data = json.loads(re.search(r"```json\n(.*?)\n```", text, re.S).group(1))

@@ -11,6 +11,7 @@ Each script runs in a subprocess into a temporary folder; the checks read its ``
   seed 004 (coupling of gear shafts and housing): housing flexibility leaves the output speed and the
   mesh force nearly unchanged (mean -0.84 %, peak -2.89 %) but amplifies the bearing-force fluctuation.
 """
+
 from __future__ import annotations
 
 import json
@@ -24,8 +25,13 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def run_script(name: str, out: Path, timeout: float) -> dict:
-    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / name), "--quick", "--output", str(out)],
-                          capture_output=True, text=True, timeout=timeout, cwd=ROOT)
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / name), "--quick", "--output", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=ROOT,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert (out / "results.md").is_file()
     return json.loads((out / "results.json").read_text())
@@ -71,7 +77,9 @@ def test_tracked_vehicle_flexible_vs_rigid(tmp_path):
     assert abs(sp["flexible"]["mean"] / sp["rigid"]["mean"] - 1) < 0.01
     # seed 002 sect. 7.1.2: mesh force mean -0.84 %, peak -2.89 % between the housings; we allow 5 % / 10 %
     # (our short quick record holds few ripple periods, so the peak is a short-sample statistic)
-    assert abs(r["mesh_force_n"]["pair_1"]["flexible"]["mean"] / r["mesh_force_n"]["pair_1"]["rigid"]["mean"] - 1) < 0.05
+    assert (
+        abs(r["mesh_force_n"]["pair_1"]["flexible"]["mean"] / r["mesh_force_n"]["pair_1"]["rigid"]["mean"] - 1) < 0.05
+    )
     assert abs(r["mesh_peak_change_pct"]) < 10.0
     # seed 002 sect. 7.1.2 / seed 004: the bearing-force fluctuation is larger with the flexible housing
     # (on the majority of the six bearings: the papers show one output-shaft bearing)

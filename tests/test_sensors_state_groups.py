@@ -6,17 +6,18 @@ bank's or connector's :meth:`Gearbox.bearing_load` and :meth:`FlexHousing.mount_
 state item by item, where the state groups slice the buffered system vectors by the items' global indices.
 The last recorded sample is the end state of the last chunk, i.e. the final state.
 """
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_mbs_gear_pair import MemorySink
 
 from mbs_gearbox.mbs import assembly
 from mbs_gearbox.mbs.sensors import StateGroup
 from mbs_gearbox.model import load
 from mbs_gearbox.parts import derive
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
-from test_mbs_gear_pair import MemorySink
 
 
 @pytest.mark.parametrize("fuse", [True, False], ids=["bank_modal_housing", "connectors_node_housing"])
@@ -25,8 +26,13 @@ def test_state_groups_record_what_the_live_reads_give(fuse):
     gb = assembly.build_gearbox(model, derive(model), load_ramp=0.004, fuse_elements=fuse)
     assert gb.housing.linear and gb.housing.modal == fuse
     sink = MemorySink()
-    sim = Simulation(gb.mbs, IntegratorSettings(step=model.solver.step, spectral_radius=0.9, progress=False,
-                                                chunk=0.002), gb.bank, sink, gb.load_probes)
+    sim = Simulation(
+        gb.mbs,
+        IntegratorSettings(step=model.solver.step, spectral_radius=0.9, progress=False, chunk=0.002),
+        gb.bank,
+        sink,
+        gb.load_probes,
+    )
     sim.run(0.006)
     mbs, fr, h = gb.mbs, gb.frame, gb.housing
     state = [k for k, g in gb.bank.groups.items() if isinstance(g, StateGroup)]
@@ -35,13 +41,18 @@ def test_state_groups_record_what_the_live_reads_give(fuse):
 
     def last(topic):
         t, v = sink.get(topic)
-        assert len(t) == 481 and t[-1] == pytest.approx(sim.time)     # every step, no gaps over 3 drains
+        assert len(t) == 481 and t[-1] == pytest.approx(sim.time)  # every step, no gaps over 3 drains
         return v[-1]
 
     x, x_t = h.state(mbs, sim.time)
-    expected = {"/housing/modal_coordinates": x[6:], "/housing/modal_velocities": x_t[6:],
-                "/housing/frame_velocity": np.concatenate((fr.to_gearbox(x_t[:3]), fr.to_gearbox(x_t[3:6])))}
-    expected |= {f"/housing/point/{p}/velocity": fr.to_gearbox(h.point_velocity(mbs, sim.time, p)) for p in h.body.points}
+    expected = {
+        "/housing/modal_coordinates": x[6:],
+        "/housing/modal_velocities": x_t[6:],
+        "/housing/frame_velocity": np.concatenate((fr.to_gearbox(x_t[:3]), fr.to_gearbox(x_t[3:6]))),
+    }
+    expected |= {
+        f"/housing/point/{p}/velocity": fr.to_gearbox(h.point_velocity(mbs, sim.time, p)) for p in h.body.points
+    }
     expected |= {f"/mount/{n}/force": fr.to_gearbox(h.mount_force(mbs, n)) for n in h.mount_names()}
     expected |= {f"/mesh/{n}/dte": np.array(m.evaluate(mbs, sim.time)) for n, m in gb.meshes.items()}
     expected |= {f"/bearing/{n}/force": gb.bearing_load(n) for n in gb.bearings}

@@ -26,15 +26,24 @@ def _value(speed: float, torque: float, damping: float | None) -> float:
 
 
 def _rows(design: str, fail: tuple[float, float] | None = None) -> list[dict]:
-    spec = spec_from_args(MODEL, speeds="1000:3000:1000", torques="50,100", vary=[f"{P}=0.02,0.1,0.2"],
-                          output="o", design=design)
+    spec = spec_from_args(
+        MODEL, speeds="1000:3000:1000", torques="50,100", vary=[f"{P}=0.02,0.1,0.2"], output="o", design=design
+    )
     rows = []
     for p in spec.points():
         d = dict(p.variation).get(P)
         failed = fail == (p.speed_rpm, p.torque) and not p.variation
-        rows.append({"id": p.id, "kind": p.kind, "variant": p.variant_id, "parameters": p.parameters,
-                     "status": "failed" if failed else "ok", "error": "boom" if failed else "",
-                     "results": {} if failed else {KEY: _value(p.speed_rpm, p.torque, d)}})
+        rows.append(
+            {
+                "id": p.id,
+                "kind": p.kind,
+                "variant": p.variant_id,
+                "parameters": p.parameters,
+                "status": "failed" if failed else "ok",
+                "error": "boom" if failed else "",
+                "results": {} if failed else {KEY: _value(p.speed_rpm, p.torque, d)},
+            }
+        )
     return rows
 
 
@@ -72,8 +81,9 @@ def test_sensitivity_shows_the_relative_change(design):
 
 def test_study_figures_writes_pngs(tmp_path):
     rows = _rows("one_at_a_time")
-    (tmp_path / "index.json").write_text(json.dumps(
-        {"study": {"model": str(MODEL), "variations": {P: [0.02, 0.1, 0.2]}}, "points": rows}))
+    (tmp_path / "index.json").write_text(
+        json.dumps({"study": {"model": str(MODEL), "variations": {P: [0.02, 0.1, 0.2]}}, "points": rows})
+    )
     paths = study_figures(tmp_path)
     # a map per variant (4, the default limit) and one sensitivity figure for the one key
     assert len(paths) == 5 and all(p.suffix == ".png" and p.stat().st_size > 10_000 for p in paths)

@@ -18,13 +18,13 @@ from mbs_gearbox.studies.spec import StudyPoint
 from mbs_gearbox.studies.surrogate import surrogate_point
 
 ROOT = Path(__file__).resolve().parents[1]
-Z = 28            # mesh order of the synthetic single stage
+Z = 28  # mesh order of the synthetic single stage
 RPM = 1500.0
 FS = 20_000.0
-DURATION = 0.2    # 5 input revolutions: every mesh harmonic falls on an FFT line
-A1, A2, PHI2 = 40.0, 12.0, 0.7   # mesh-force tone amplitudes [N] at 1x and 2x mesh order
-V_FRAME = 2e-3                    # housing frame velocity amplitude [m/s] at the mesh order
-AREA = 0.3                        # m^2
+DURATION = 0.2  # 5 input revolutions: every mesh harmonic falls on an FFT line
+A1, A2, PHI2 = 40.0, 12.0, 0.7  # mesh-force tone amplitudes [N] at 1x and 2x mesh order
+V_FRAME = 2e-3  # housing frame velocity amplitude [m/s] at the mesh order
+AREA = 0.3  # m^2
 
 
 def _write(path: Path, with_surface: bool = False, settle: float = 0.05) -> None:
@@ -34,16 +34,27 @@ def _write(path: Path, with_surface: bool = False, settle: float = 0.05) -> None
     # A start-up transient before `settle` that the analysis must leave out (last `duration` s).
     transient = np.where(t < settle, 500.0, 0.0)
     force = 1000.0 + A1 * np.cos(wm * t) + A2 * np.cos(2 * wm * t + PHI2) + transient
-    gearbox = {"input_shaft": "in", "shafts": {"in": {"ratio": 1.0}},
-               "meshes": {"m": {"driving_shaft": "in", "driven_shaft": "out", "z_driving": Z, "z_driven": 40,
-                                "order": float(Z)}},
-               "bearings": {"b": {"shaft": "in", "orders": {}}}}
+    gearbox = {
+        "input_shaft": "in",
+        "shafts": {"in": {"ratio": 1.0}},
+        "meshes": {
+            "m": {"driving_shaft": "in", "driven_shaft": "out", "z_driving": Z, "z_driven": 40, "order": float(Z)}
+        },
+        "bearings": {"b": {"shaft": "in", "orders": {}}},
+    }
     att = {}
     if with_surface:
         buf = io.BytesIO()
         # one face whose normal velocity is the frame's vx; two modes that do not move it
-        np.savez(buf, nodes=np.zeros((3, 3)), faces=np.array([[0, 1, 2]]), normals=np.array([[1.0, 0, 0]]),
-                 areas=np.array([AREA]), face_modes=np.zeros((1, 2)), face_rigid=np.array([[1.0, 0, 0, 0, 0, 0]]))
+        np.savez(
+            buf,
+            nodes=np.zeros((3, 3)),
+            faces=np.array([[0, 1, 2]]),
+            normals=np.array([[1.0, 0, 0]]),
+            areas=np.array([AREA]),
+            face_modes=np.zeros((1, 2)),
+            face_rigid=np.array([[1.0, 0, 0, 0, 0, 0]]),
+        )
         att["housing_surface.npz"] = buf.getvalue()
     op = {"kind": "operating_point", "speed_rpm": RPM, "torque": 100.0, "duration": DURATION}
     with Recorder(block_size=1000).open(path, attachments=att) as rec:
@@ -113,8 +124,9 @@ def test_surrogate_mean_mesh_force_balances_the_load(tmp_path):
 
     model = load(ROOT / "models" / "quickstart.toml")
     torque = 150.0
-    res = surrogate_point(model, StudyPoint("operating_point", torque, speed_rpm=1200.0), tmp_path / "s.mcap",
-                          duration=0.05)
+    res = surrogate_point(
+        model, StudyPoint("operating_point", torque, speed_rpm=1200.0), tmp_path / "s.mcap", duration=0.05
+    )
     g = read_mcap(res.output)["/mesh/mesh/dte"]
     force, pos = g.channel("force"), g.channel("position")
     whole = slice(np.flatnonzero(np.diff(pos) < 0)[0] + 1, np.flatnonzero(np.diff(pos) < 0)[-1] + 1)
@@ -134,9 +146,14 @@ def test_runup_peak_mesh_order_amplitude(tmp_path):
     t = np.arange(0.0, 1.0 + 0.5 / FS, 1.0 / FS)
     theta = w0 * t + 0.5 * alpha * t**2
     force = 1000.0 + (a0 + a1 * (w0 + alpha * t)) * np.cos(Z * theta)
-    gearbox = {"input_shaft": "in", "shafts": {"in": {"ratio": 1.0}}, "bearings": {},
-               "meshes": {"m": {"driving_shaft": "in", "driven_shaft": "out", "z_driving": Z, "z_driven": 40,
-                                "order": float(Z)}}}
+    gearbox = {
+        "input_shaft": "in",
+        "shafts": {"in": {"ratio": 1.0}},
+        "bearings": {},
+        "meshes": {
+            "m": {"driving_shaft": "in", "driven_shaft": "out", "z_driving": Z, "z_driven": 40, "order": float(Z)}
+        },
+    }
     path = tmp_path / "runup.mcap"
     with Recorder(block_size=2000).open(path) as rec:
         rec.add_group("/shaft/in/speed", ["angle", "speed"], ["rad", "rad/s"])
@@ -144,8 +161,14 @@ def test_runup_peak_mesh_order_amplitude(tmp_path):
         rec.add_group("/mesh/m/dte", ["dte", "force", "position"], ["m", "N", "-"])
         rec.append("/mesh/m/dte", t, np.column_stack([force / 4e8, force, np.mod(Z * theta / 2 / np.pi, 1)]))
         rec.add_metadata("gearbox", {"json": json.dumps(gearbox)})
-        rec.add_metadata("run", {"operating_point": json.dumps({"kind": "runup", "from_rpm": 600.0, "to_rpm": 1800.0,
-                                                                "time": 1.0, "torque": 100.0})})
+        rec.add_metadata(
+            "run",
+            {
+                "operating_point": json.dumps(
+                    {"kind": "runup", "from_rpm": 600.0, "to_rpm": 1800.0, "time": 1.0, "torque": 100.0}
+                )
+            },
+        )
     r = key_results(path)
     t_n = lambda n: (-10 + math.sqrt(100 + 40 * n)) / 20  # noqa: E731
     w_block = 16 * math.pi / (t_n(20) - t_n(12))

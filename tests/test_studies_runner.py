@@ -26,9 +26,9 @@ from mbs_gearbox.studies.surrogate import surrogate_point
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / "models" / "quickstart.toml"
 LOG_ENV = "MBS_STUDY_TEST_DIR"
-FAIL_RPM = 1234.0   # the point function raises at this speed
-KILL_RPM = 1500.0   # the point function kills its own worker process here, once
-DURATION = 0.01     # s recorded per point: ~0.2 s of integration, enough for order amplitudes
+FAIL_RPM = 1234.0  # the point function raises at this speed
+KILL_RPM = 1500.0  # the point function kills its own worker process here, once
+DURATION = 0.01  # s recorded per point: ~0.2 s of integration, enough for order amplitudes
 
 
 def _log(name: str, text: str) -> None:
@@ -96,21 +96,58 @@ def cluster(tmp_path_factory):
     log_dir = base / "log"
     log_dir.mkdir()
     sched_file = base / "scheduler.json"
-    env = {**os.environ, LOG_ENV: str(log_dir),
-           "PYTHONPATH": os.pathsep.join([str(ROOT / "tests"), str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    procs = [subprocess.Popen(["dask", "scheduler", "--port", "0", "--no-dashboard", "--host", "127.0.0.1",
-                               "--scheduler-file", str(sched_file)], env=env, cwd=base,
-                              stdout=subprocess.DEVNULL, stderr=open(base / "scheduler.log", "w"))]
+    env = {
+        **os.environ,
+        LOG_ENV: str(log_dir),
+        "PYTHONPATH": os.pathsep.join([str(ROOT / "tests"), str(ROOT), os.environ.get("PYTHONPATH", "")]),
+    }
+    procs = [
+        subprocess.Popen(
+            [
+                "dask",
+                "scheduler",
+                "--port",
+                "0",
+                "--no-dashboard",
+                "--host",
+                "127.0.0.1",
+                "--scheduler-file",
+                str(sched_file),
+            ],
+            env=env,
+            cwd=base,
+            stdout=subprocess.DEVNULL,
+            stderr=open(base / "scheduler.log", "w"),
+        )
+    ]
     try:
         deadline = time.time() + 30
         while not sched_file.exists() and time.time() < deadline:
             time.sleep(0.1)
         address = json.loads(sched_file.read_text())["address"]
         for i in range(2):
-            procs.append(subprocess.Popen(
-                ["dask", "worker", address, "--nthreads", "1", "--nworkers", "1", "--no-dashboard",
-                 "--name", f"w{i}", "--local-directory", str(base / f"w{i}")],
-                env=env, cwd=base, stdout=subprocess.DEVNULL, stderr=open(base / f"worker{i}.log", "w")))
+            procs.append(
+                subprocess.Popen(
+                    [
+                        "dask",
+                        "worker",
+                        address,
+                        "--nthreads",
+                        "1",
+                        "--nworkers",
+                        "1",
+                        "--no-dashboard",
+                        "--name",
+                        f"w{i}",
+                        "--local-directory",
+                        str(base / f"w{i}"),
+                    ],
+                    env=env,
+                    cwd=base,
+                    stdout=subprocess.DEVNULL,
+                    stderr=open(base / f"worker{i}.log", "w"),
+                )
+            )
         os.environ[LOG_ENV] = str(log_dir)
         yield {"address": address, "log": log_dir, "env": env}
     finally:
@@ -134,11 +171,22 @@ def fresh_log(cluster):
 
 def test_failed_points_are_recorded_and_the_others_go_on(cluster, fresh_log, tmp_path, monkeypatch):
     monkeypatch.setenv("MBS_GEARBOX_CACHE", str(tmp_path / "cache"))
-    spec = spec_from_args(MODEL, speeds=f"1000,{FAIL_RPM}", torques="100",
-                          vary=["gear_pairs[mesh].damping_ratio=0.05,0.1,-1"], output=tmp_path / "study",
-                          duration=DURATION)
-    res = run_study(spec, scheduler=cluster["address"], n_workers=2, point_function=logging_point,
-                    prepare_function=logging_prepare, progress=False)
+    spec = spec_from_args(
+        MODEL,
+        speeds=f"1000,{FAIL_RPM}",
+        torques="100",
+        vary=["gear_pairs[mesh].damping_ratio=0.05,0.1,-1"],
+        output=tmp_path / "study",
+        duration=DURATION,
+    )
+    res = run_study(
+        spec,
+        scheduler=cluster["address"],
+        n_workers=2,
+        point_function=logging_point,
+        prepare_function=logging_prepare,
+        progress=False,
+    )
     by_id = {r["id"]: r for r in res.rows}
     assert len(res.rows) == 6
     for p in spec.points():
@@ -170,8 +218,9 @@ def test_failed_points_are_recorded_and_the_others_go_on(cluster, fresh_log, tmp
 
 
 def test_a_lost_worker_is_replaced_and_its_point_rerun(cluster, fresh_log, tmp_path):
-    spec = spec_from_args(MODEL, speeds=f"1000,{KILL_RPM},2000", torques="100", output=tmp_path / "study",
-                          duration=DURATION)
+    spec = spec_from_args(
+        MODEL, speeds=f"1000,{KILL_RPM},2000", torques="100", output=tmp_path / "study", duration=DURATION
+    )
     res = run_study(spec, scheduler=cluster["address"], point_function=killing_point, progress=False)
     assert [r["status"] for r in res.rows] == ["ok"] * 3, [r["error"] for r in res.rows]
     killed_pid = int((fresh_log / "killed_once").read_text())
@@ -184,10 +233,10 @@ def test_a_lost_worker_is_replaced_and_its_point_rerun(cluster, fresh_log, tmp_p
 
 
 def test_a_point_that_keeps_killing_workers_fails_alone(cluster, fresh_log, tmp_path):
-    spec = spec_from_args(MODEL, speeds=f"1000,{KILL_RPM}", torques="100", output=tmp_path / "study",
-                          duration=DURATION)
-    res = run_study(spec, scheduler=cluster["address"], n_workers=2, point_function=always_killing_point,
-                    retries=0, progress=False)
+    spec = spec_from_args(MODEL, speeds=f"1000,{KILL_RPM}", torques="100", output=tmp_path / "study", duration=DURATION)
+    res = run_study(
+        spec, scheduler=cluster["address"], n_workers=2, point_function=always_killing_point, retries=0, progress=False
+    )
     by_speed = {r["parameters"]["speed_rpm"]: r for r in res.rows}
     assert by_speed[1000.0]["status"] == "ok", by_speed[1000.0]["error"]
     bad = by_speed[KILL_RPM]
@@ -205,7 +254,7 @@ def test_resume_after_interruption_skips_completed_points(cluster, fresh_log, tm
         from mbs_gearbox.studies.runner import run_study
         from mbs_gearbox.studies.spec import spec_from_args
         from test_studies_runner import slow_point
-        run_study(spec_from_args({str(MODEL)!r}, **{args!r}), scheduler={cluster['address']!r},
+        run_study(spec_from_args({str(MODEL)!r}, **{args!r}), scheduler={cluster["address"]!r},
                   point_function=slow_point, progress=False)
     """)
     first = subprocess.Popen([sys.executable, "-c", script], env=cluster["env"], cwd=tmp_path)
@@ -227,8 +276,13 @@ def test_resume_after_interruption_skips_completed_points(cluster, fresh_log, tm
     calls_before = len(_calls(fresh_log))
 
     spec = spec_from_args(MODEL, **{**args, "output": out})
-    res = run_study(spec, scheduler=cluster["address"], point_function=logging_point,
-                    prepare_function=logging_prepare, progress=False)
+    res = run_study(
+        spec,
+        scheduler=cluster["address"],
+        point_function=logging_point,
+        prepare_function=logging_prepare,
+        progress=False,
+    )
     rerun = _calls(fresh_log)[calls_before:]
     assert set(res.skipped) >= set(done)
     assert not set(rerun) & set(done), "completed points must not run again"

@@ -29,8 +29,9 @@ def test_prepare_builds_the_housing_body_the_simulator_then_loads(tmp_path, monk
     assert info["housing_cache_hit"] is False
     entries = sorted((tmp_path / "cache").iterdir())
     assert len(entries) == 2  # <key>.npz + <key>.json
-    gb = build_gearbox(model, derive(model, torque=100.0), rigid_housing=False,
-                       profile=SpeedProfile(2000 * math.pi / 30), torque=100.0)
+    gb = build_gearbox(
+        model, derive(model, torque=100.0), rigid_housing=False, profile=SpeedProfile(2000 * math.pi / 30), torque=100.0
+    )
     assert gb.housing.cache_hit, "the simulator must load the body the prepare task built"
     assert sorted((tmp_path / "cache").iterdir()) == entries  # nothing rebuilt
 
@@ -38,8 +39,9 @@ def test_prepare_builds_the_housing_body_the_simulator_then_loads(tmp_path, monk
 def test_two_point_study_with_the_simulator(tmp_path, monkeypatch):
     monkeypatch.setenv("MBS_GEARBOX_CACHE", str(tmp_path / "cache"))
     torque = 100.0
-    spec = spec_from_args(MODEL, speeds="1500,2500", torques=str(torque), output=tmp_path / "study",
-                          duration=0.004, rigid_housing=True)
+    spec = spec_from_args(
+        MODEL, speeds="1500,2500", torques=str(torque), output=tmp_path / "study", duration=0.004, rigid_housing=True
+    )
     res = run_study(spec, n_workers=2, progress=False)
     assert [r["status"] for r in res.rows] == ["ok", "ok"], [r["error"] for r in res.rows]
     rb2 = derive(load(MODEL)).pairs[0].r_b_driven

@@ -35,8 +35,7 @@ def test_factorial_and_one_at_a_time_point_counts():
     vary = ["gear_pairs[mesh].damping_ratio=0.03,0.05,0.1", "bearings[in_front].preload=0,500"]
     fact = spec_from_args(MODEL, speeds="1000:2000:500", torques="50,100", vary=vary, output="o")
     assert len(fact.points()) == 3 * 2 * 3 * 2
-    oat = spec_from_args(MODEL, speeds="1000:2000:500", torques="50,100", vary=vary, output="o",
-                         design="one_at_a_time")
+    oat = spec_from_args(MODEL, speeds="1000:2000:500", torques="50,100", vary=vary, output="o", design="one_at_a_time")
     assert len(oat.points()) == 3 * 2 * (1 + 3 + 2)  # the model as it is, then each parameter alone
     assert all(len(p.variation) <= 1 for p in oat.points())
 
@@ -87,8 +86,14 @@ def test_set_value_by_name_and_index_and_nested_defaults():
     by_index = set_value(d, "gear_pairs[0].damping_ratio", 0.1)
     assert by_name == by_index and by_name["gear_pairs"][0]["damping_ratio"] == 0.1
     assert d["gear_pairs"][0]["damping_ratio"] == 0.05  # the input is not changed
-    m = variant_model(MODEL, (("gears[pinion].microgeometry.tip_relief", 2e-5),
-                              ("bearings[in_front].preload", 300.0), ("housing.box.wall_thickness", 0.01)))
+    m = variant_model(
+        MODEL,
+        (
+            ("gears[pinion].microgeometry.tip_relief", 2e-5),
+            ("bearings[in_front].preload", 300.0),
+            ("housing.box.wall_thickness", 0.01),
+        ),
+    )
     assert m.gear("pinion").microgeometry.tip_relief == 2e-5
     assert next(b for b in m.bearings if b.name == "in_front").preload == 300.0
     assert m.housing.box.wall_thickness == 0.01
@@ -96,13 +101,16 @@ def test_set_value_by_name_and_index_and_nested_defaults():
     assert get_value(d, "bearings[in_rear].preload") == 0.0  # schema default of an omitted key
 
 
-@pytest.mark.parametrize("path, message", [
-    ("housing.box.wal", r"no key 'wal' under 'housing.box'; allowed keys: .*wall_thickness"),
-    ("gear_pairs[stage_9].damping_ratio", r"no entry named 'stage_9' in gear_pairs; defined: 'mesh'"),
-    ("gear_pairs[3].damping_ratio", r"gear_pairs has 1 entries"),
-    ("bearings.preload", r"name the entry as bearings\[index\] or bearings\[name\]"),
-    ("housing.box", r"ends at the table housing.box"),
-])
+@pytest.mark.parametrize(
+    "path, message",
+    [
+        ("housing.box.wal", r"no key 'wal' under 'housing.box'; allowed keys: .*wall_thickness"),
+        ("gear_pairs[stage_9].damping_ratio", r"no entry named 'stage_9' in gear_pairs; defined: 'mesh'"),
+        ("gear_pairs[3].damping_ratio", r"gear_pairs has 1 entries"),
+        ("bearings.preload", r"name the entry as bearings\[index\] or bearings\[name\]"),
+        ("housing.box", r"ends at the table housing.box"),
+    ],
+)
 def test_bad_key_paths_name_the_path_and_what_exists(path, message):
     with pytest.raises(ValueError, match=message) as err:
         set_value(_data(), path, 1.0)

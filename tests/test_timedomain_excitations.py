@@ -4,6 +4,7 @@ Reference for the imbalance and the harmonic force: quasi-static rigid-shaft sta
 2e9 N/m linear bearings (shaft-bearing modes above 5 kHz), so at 33 Hz and 500 Hz the bearing loads
 follow the applied force with a dynamic factor 1 / (1 - (f / f_n)^2) < 1.01 and split by the lever rule.
 """
+
 from __future__ import annotations
 
 import math
@@ -38,14 +39,24 @@ def _linear(data):
 
 def test_imbalance_and_harmonic_force_reach_the_bearings_by_the_lever_rule(tmp_path):
     data = _linear(tomllib.loads(MODEL.read_text()))
-    me = 2e-3                                    # kg m
+    me = 2e-3  # kg m
     data["excitations"] = {
         "imbalance": [{"shaft": "input", "axial_position": 0.035, "mass_radius": me}],
-        "harmonic_force": [{"name": "shaker", "shaft": "output", "axial_position": 0.090, "direction": [0, 1, 0],
-                            "frequencies": [500.0], "amplitudes": [200.0]}]}
+        "harmonic_force": [
+            {
+                "name": "shaker",
+                "shaft": "output",
+                "axial_position": 0.090,
+                "direction": [0, 1, 0],
+                "frequencies": [500.0],
+                "amplitudes": [200.0],
+            }
+        ],
+    }
     model = from_dict(data, text="")
-    r = run_operating_point(model, speed_rpm=SPEED_RPM, torque=100.0, duration=0.06, output=tmp_path / "e.mcap",
-                            progress=False)
+    r = run_operating_point(
+        model, speed_rpm=SPEED_RPM, torque=100.0, duration=0.06, output=tmp_path / "e.mcap", progress=False
+    )
     d = read_mcap(r.output)
     w = SPEED_RPM * math.pi / 30
     f_rot = w / (2 * math.pi)
@@ -70,6 +81,7 @@ def test_kinematic_transmission_error_drives_the_free_output_inertia(tmp_path):
     (constant load torque): one DOF along the line of action, mass m = J2 / r_b2^2, spring k_eff (mesh in
     series with the bearings): |F| = k_eff S1 r^2 / |1 - r^2| with r^2 = m w^2 / k_eff."""
     from mbs_gearbox.parts import derive
+
     data = _linear(tomllib.loads(MODEL.read_text()))
     S1 = 2e-6
     data["gear_pairs"][0]["transmission_error"] = {"sine": [S1], "mode": "replace"}
@@ -79,12 +91,13 @@ def test_kinematic_transmission_error_drives_the_free_output_inertia(tmp_path):
     k = pp.mesh_stiffness()
     # bearings along the line of action: two 2e9 N/m supports per shaft, both shafts in series
     k_eff = 1.0 / (1.0 / k + 2.0 / 4e9)
-    m = parts.mass["output"].polar / pp.r_b_driven ** 2
+    m = parts.mass["output"].polar / pp.r_b_driven**2
     w = 2 * math.pi * SPEED_RPM / 60 * 28
     r2 = m * w * w / k_eff
     F_ref = k_eff * S1 * r2 / abs(1 - r2)
-    r = run_operating_point(model, speed_rpm=SPEED_RPM, torque=100.0, duration=0.03, output=tmp_path / "te.mcap",
-                            progress=False)
+    r = run_operating_point(
+        model, speed_rpm=SPEED_RPM, torque=100.0, duration=0.03, output=tmp_path / "te.mcap", progress=False
+    )
     g = read_mcap(r.output)["/mesh/mesh/dte"]
     amp = abs(_line(g.time, g.channel("force"), w / (2 * math.pi)))
     # 15 %: the shaft masses on the bearings and the tilt of the helical mesh (not in the 1-DOF model)
@@ -96,10 +109,13 @@ def test_torque_ripple_through_the_pd_drive_and_eccentricity(tmp_path):
     133 Hz the geared inertia J = J1 + J2 (z1/z2)^2 is stiff against the mesh (mesh modes > 4 kHz), so the
     input speed line is T / |kd + kp / (i w) + i w J|."""
     from mbs_gearbox.parts import derive
+
     data = _linear(tomllib.loads(MODEL.read_text()))
     T = 5.0
-    data["excitations"] = {"eccentricity": [{"gear": "wheel", "amplitude": 10e-6}],
-                           "torque_ripple": [{"shaft": "input", "orders": [4.0], "amplitudes": [T]}]}
+    data["excitations"] = {
+        "eccentricity": [{"gear": "wheel", "amplitude": 10e-6}],
+        "torque_ripple": [{"shaft": "input", "orders": [4.0], "amplitudes": [T]}],
+    }
     model = from_dict(data, text="")
     parts = derive(model)
     J = parts.mass["input"].polar + parts.mass["output"].polar * (28 / 43) ** 2
@@ -107,8 +123,9 @@ def test_torque_ripple_through_the_pd_drive_and_eccentricity(tmp_path):
     kp = kd * 2 * math.pi * 10.0
     w = 4 * SPEED_RPM * math.pi / 30
     ref = T / abs(kd + kp / (1j * w) + 1j * w * J)
-    r = run_operating_point(model, speed_rpm=SPEED_RPM, torque=100.0, duration=0.03, output=tmp_path / "x.mcap",
-                            progress=False)
+    r = run_operating_point(
+        model, speed_rpm=SPEED_RPM, torque=100.0, duration=0.03, output=tmp_path / "x.mcap", progress=False
+    )
     g = read_mcap(r.output)["/shaft/input/speed"]
     amp = abs(_line(g.time, g.channel("speed"), w / (2 * math.pi)))
     # 5 %: least-squares leakage over 4 ripple periods of the remaining PD-loop transient (measured 1 %)
@@ -116,5 +133,6 @@ def test_torque_ripple_through_the_pd_drive_and_eccentricity(tmp_path):
     # the drive absorbs the ripple: kd >> w J, so its torque line is T kd-weighted, ~T
     tq = read_mcap(r.output)["/drive/torque"]
     assert abs(_line(tq.time, tq.channel("torque"), w / (2 * math.pi))) == pytest.approx(
-        T * abs((kd + kp / (1j * w)) / (kd + kp / (1j * w) + 1j * w * J)), rel=0.05)
+        T * abs((kd + kp / (1j * w)) / (kd + kp / (1j * w) + 1j * w * J)), rel=0.05
+    )
     assert r.summary["status"] == "completed"

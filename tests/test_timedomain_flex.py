@@ -5,6 +5,7 @@ flexibility leaves the mean mesh force practically unchanged (the torque flow is
 it changes the dynamic bearing forces; here the flexible housing adds compliance and modes between the
 bearings and the ground, so the bearing-force fluctuation must grow.
 """
+
 from __future__ import annotations
 
 import io
@@ -30,8 +31,9 @@ def runs(tmp_path_factory):
     d = tmp_path_factory.mktemp("fvr")
     out = {}
     for rigid in (False, True):
-        res = run_operating_point(load(MODEL), duration=0.01, output=d / f"{rigid}.mcap", rigid_housing=rigid,
-                                  progress=False)
+        res = run_operating_point(
+            load(MODEL), duration=0.01, output=d / f"{rigid}.mcap", rigid_housing=rigid, progress=False
+        )
         out["rigid" if rigid else "flex"] = (res, read_mcap(res.output))
     return out
 
@@ -69,16 +71,23 @@ def test_housing_statics_mounts_carry_the_bearing_loads(runs):
 
 def test_flexible_recording_layout(runs):
     res, d = runs["flex"]
-    assert {"/housing/modal_coordinates", "/housing/modal_velocities", "/housing/frame_velocity",
-            "/housing/point/top_centre/velocity", "/housing/point/side_centre/velocity"} <= set(d)
+    assert {
+        "/housing/modal_coordinates",
+        "/housing/modal_velocities",
+        "/housing/frame_velocity",
+        "/housing/point/top_centre/velocity",
+        "/housing/point/side_centre/velocity",
+    } <= set(d)
     npz = np.load(io.BytesIO(read_attachments(res.output)["housing_surface.npz"]))
     m = d["/housing/modal_velocities"].values.shape[1]
     assert npz["face_modes"].shape == (len(npz["faces"]), m)
     np.testing.assert_allclose(np.linalg.norm(npz["normals"], axis=1), 1.0, rtol=1e-9)
     # point velocity reconstructed from the attachment (rigid + modal, small rotations) equals the sensor
     i = list(npz["point_names"]).index("top_centre")
-    v_rec = (d["/housing/frame_velocity"].values @ npz["point_rigid"][i].T
-             + d["/housing/modal_velocities"].values @ npz["point_modes"][i].T)
+    v_rec = (
+        d["/housing/frame_velocity"].values @ npz["point_rigid"][i].T
+        + d["/housing/modal_velocities"].values @ npz["point_modes"][i].T
+    )
     v = d["/housing/point/top_centre/velocity"].values
     np.testing.assert_allclose(v_rec, v, atol=1e-3 * np.abs(v).max())
     assert read_metadata(res.output)["run"]["status"] == "completed"
@@ -87,8 +96,13 @@ def test_flexible_recording_layout(runs):
 def test_cli_main_command(tmp_path):
     out = tmp_path / "cli.mcap"
     t0 = time.perf_counter()
-    p = subprocess.run([sys.executable, "-m", "mbs_gearbox.cli", "run", str(MODEL), "--output", str(out),
-                        "--duration", "0.02"], capture_output=True, text=True, cwd=ROOT, timeout=600)
+    p = subprocess.run(
+        [sys.executable, "-m", "mbs_gearbox.cli", "run", str(MODEL), "--output", str(out), "--duration", "0.02"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=600,
+    )
     wall = time.perf_counter() - t0
     print(f"CLI run --duration 0.02 (flexible housing): {wall:.1f} s wall")
     assert p.returncode == 0, p.stderr[-2000:]

@@ -5,6 +5,7 @@ Reference: a flexible body whose material is 1000x stiffer (same density) tends 
 mesh compliances), so the quick-start operating point must reproduce the rigid-shaft mean bearing
 and mesh forces and the kinematic speed ratio -z1/z2 = -28/43 (independent of either model).
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -26,22 +27,28 @@ BEARINGS = ("in_front", "in_rear", "out_front", "out_rear")
 def _model(flexible: bool, stiffness_factor: float = 1000.0):
     data = tomllib.loads(MODEL.read_text())
     if flexible:
-        data.setdefault("materials", {})["shaft_steel"] = {"youngs_modulus": 2.1e11, "poisson_ratio": 0.3,
-                                                           "density": 7850.0}
+        data.setdefault("materials", {})["shaft_steel"] = {
+            "youngs_modulus": 2.1e11,
+            "poisson_ratio": 0.3,
+            "density": 7850.0,
+        }
         for s in data["shafts"]:
             s.update(flexible=True, material="shaft_steel")
     model = from_dict(data, text=MODEL.read_text())
     if flexible:
         # the loader caps E at 1e13 Pa (real materials); the limit test goes beyond it on purpose
-        mats = tuple(dataclasses.replace(m, youngs_modulus=m.youngs_modulus * stiffness_factor)
-                     if m.name == "shaft_steel" else m for m in model.materials)
+        mats = tuple(
+            dataclasses.replace(m, youngs_modulus=m.youngs_modulus * stiffness_factor) if m.name == "shaft_steel" else m
+            for m in model.materials
+        )
         model = dataclasses.replace(model, materials=mats)
     return model
 
 
 def _run(model, path: Path):
-    res = run_operating_point(model, speed_rpm=SPEED_RPM, torque=TORQUE, duration=RECORD, output=path,
-                              rigid_housing=True, progress=False)
+    res = run_operating_point(
+        model, speed_rpm=SPEED_RPM, torque=TORQUE, duration=RECORD, output=path, rigid_housing=True, progress=False
+    )
     return res, read_mcap(path)
 
 
@@ -54,18 +61,21 @@ def runs(tmp_path_factory):
 def _mean_speed_ratio(d) -> float:
     inp, out = d["/shaft/input/speed"], d["/shaft/output/speed"]
     pos = d["/mesh/mesh/dte"].channel("position")
-    cyc = np.flatnonzero(np.diff(pos) < -0.5)       # whole mesh periods
+    cyc = np.flatnonzero(np.diff(pos) < -0.5)  # whole mesh periods
     i0, i1 = cyc[0] + 1, cyc[-1] + 1
-    return float((out.channel("angle")[i1] - out.channel("angle")[i0])
-                 / (inp.channel("angle")[i1] - inp.channel("angle")[i0]))
+    return float(
+        (out.channel("angle")[i1] - out.channel("angle")[i0]) / (inp.channel("angle")[i1] - inp.channel("angle")[i0])
+    )
 
 
 def test_stiff_flexible_shafts_reproduce_rigid_forces(runs):
     (res_r, d_r), (res_f, d_f) = runs
     assert any("flexible" in n for n in res_f.summary["notes"])
-    print(f"us/step rigid {res_r.summary['us_per_step']:.0f}, flexible {res_f.summary['us_per_step']:.0f}; "
-          f"Newton/step {res_r.summary['newton_iterations_per_step']:.2f} / "
-          f"{res_f.summary['newton_iterations_per_step']:.2f}")
+    print(
+        f"us/step rigid {res_r.summary['us_per_step']:.0f}, flexible {res_f.summary['us_per_step']:.0f}; "
+        f"Newton/step {res_r.summary['newton_iterations_per_step']:.2f} / "
+        f"{res_f.summary['newton_iterations_per_step']:.2f}"
+    )
     for b in BEARINGS:
         fr = np.array([d_r[f"/bearing/{b}/force"].channel(c).mean() for c in ("Fx", "Fy", "Fz")])
         ff = np.array([d_f[f"/bearing/{b}/force"].channel(c).mean() for c in ("Fx", "Fy", "Fz")])

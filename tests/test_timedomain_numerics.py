@@ -1,4 +1,5 @@
 """Numerical checks of the assembled gearbox: step convergence and energy conservation."""
+
 from __future__ import annotations
 
 import tomllib
@@ -7,11 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mbs_gearbox.model import from_dict
-from mbs_gearbox.parts import derive
 from mbs_gearbox.mbs.assembly import build_gearbox
 from mbs_gearbox.mbs.nodes import kinetic_energy
 from mbs_gearbox.mbs.sensors import NullSink
+from mbs_gearbox.model import from_dict
+from mbs_gearbox.parts import derive
 from mbs_gearbox.record import read_mcap
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
 from mbs_gearbox.simulate.operating_point import run_operating_point
@@ -21,9 +22,9 @@ MODEL = Path(__file__).resolve().parents[1] / "models" / "quickstart.toml"
 
 def _mesh_line(path, f_mesh):
     g = read_mcap(path)["/mesh/mesh/dte"]
-    wraps = np.flatnonzero(np.diff(g.channel("position")) < -0.5) + 1     # whole mesh periods only
-    f = g.channel("force")[wraps[0]:wraps[-1]]
-    t = g.time[wraps[0]:wraps[-1]] - g.time[0]
+    wraps = np.flatnonzero(np.diff(g.channel("position")) < -0.5) + 1  # whole mesh periods only
+    f = g.channel("force")[wraps[0] : wraps[-1]]
+    t = g.time[wraps[0] : wraps[-1]] - g.time[0]
     # amplitude of the mesh-frequency line by projection on sin/cos over the record (a least-squares fit,
     # independent of the step size as long as the record spans the same time)
     A = np.column_stack([np.ones_like(t), np.cos(2 * np.pi * f_mesh * t), np.sin(2 * np.pi * f_mesh * t)])
@@ -53,8 +54,10 @@ def test_halving_the_step_changes_the_mesh_line_by_less_than_one_percent(tmp_pat
     for k, step in enumerate((h, h / 2)):
         r = run_operating_point(model, duration=0.02, output=tmp_path / f"{k}.mcap", time_step=step, progress=False)
         amp.append(_mesh_line(r.output, f_mesh))
-    print(f"{bearings}: mesh line amplitude h: {amp[0]:.4f} N, h/2: {amp[1]:.4f} N, "
-          f"change {abs(amp[1] - amp[0]) / amp[1]:.2e}")
+    print(
+        f"{bearings}: mesh line amplitude h: {amp[0]:.4f} N, h/2: {amp[1]:.4f} N, "
+        f"change {abs(amp[1] - amp[0]) / amp[1]:.2e}"
+    )
     assert abs(amp[1] - amp[0]) < 0.01 * amp[1], amp
 
 
@@ -79,15 +82,16 @@ def test_free_spinning_undamped_gearbox_conserves_energy():
         bodies = list(gb.shafts.values())
         T = kinetic_energy(mbs, [s.body for s in bodies], [s.mass for s in bodies], [s.inertia for s in bodies])
         d, F, _ = me.evaluate(mbs, 0.0)
-        V = 0.5 * k_m * d ** 2
+        V = 0.5 * k_m * d**2
         for b in gb.bearings.values():
             L = np.asarray(mbs.GetObjectOutput(b.element.object_number, exu_ovt().ForceLocal))
             V += 0.5 * float(L @ (L / b.linear_stiffness[:3]))
         return T, V
 
     T0, V0 = energy()
-    sim = Simulation(mbs, IntegratorSettings(step=model.solver.step, spectral_radius=1.0, progress=False), gb.bank,
-                     NullSink())
+    sim = Simulation(
+        mbs, IntegratorSettings(step=model.solver.step, spectral_radius=1.0, progress=False), gb.bank, NullSink()
+    )
     E = []
     for _ in range(20):
         sim.run(0.0005)
@@ -105,4 +109,5 @@ def test_free_spinning_undamped_gearbox_conserves_energy():
 
 def exu_ovt():
     import exudyn as exu
+
     return exu.OutputVariableType

@@ -3,6 +3,7 @@
 References are independent of the code under test: the gear ratio -z1/z2, rigid-body statics of a
 shaft on two moment-free supports, the mesh frequency z1 n / 60, the standard ``mcap`` reader.
 """
+
 from __future__ import annotations
 
 import json
@@ -33,8 +34,9 @@ def _data() -> dict:
 @pytest.fixture(scope="module")
 def rigid_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("rigid") / "q.mcap"
-    res = run_operating_point(load(MODEL), speed_rpm=SPEED_RPM, torque=TORQUE, duration=0.02, output=out,
-                              rigid_housing=True, progress=False)
+    res = run_operating_point(
+        load(MODEL), speed_rpm=SPEED_RPM, torque=TORQUE, duration=0.02, output=out, rigid_housing=True, progress=False
+    )
     return res, read_mcap(out)
 
 
@@ -58,7 +60,7 @@ def linear_run(tmp_path_factory):
 
 def _whole_mesh_periods(d):
     pos = d["/mesh/mesh/dte"].channel("position")
-    cyc = np.flatnonzero(np.diff(pos) < -0.5)        # mesh-cycle wraps
+    cyc = np.flatnonzero(np.diff(pos) < -0.5)  # mesh-cycle wraps
     return cyc[0] + 1, cyc[-1] + 1
 
 
@@ -87,7 +89,7 @@ def test_output_speed_ratio_with_ball_bearings(rigid_run):
     # (measured 3e-6 relative, 8e-5 before the load ramp); the 1e-6 check is the linear-bearing test above
     pos = d["/mesh/mesh/dte"].channel("position")
     t = inp.time
-    cyc = np.flatnonzero(np.diff(pos) < -0.5)        # mesh-cycle wraps
+    cyc = np.flatnonzero(np.diff(pos) < -0.5)  # mesh-cycle wraps
     i0, i1 = cyc[0] + 1, cyc[-1] + 1
     w_in = (inp.channel("angle")[i1] - inp.channel("angle")[i0]) / (t[i1] - t[i0])
     w_out = (out.channel("angle")[i1] - out.channel("angle")[i0]) / (t[i1] - t[i0])
@@ -102,7 +104,7 @@ def test_mesh_force_spectrum_lines_at_mesh_harmonics(linear_run):
     i0, i1 = _whole_mesh_periods(d)
     f = g.channel("force")[i0:i1]
     fs = 1.0 / np.median(np.diff(g.time))
-    f_mesh = SPEED_RPM / 60 * 28                       # z1 n / 60
+    f_mesh = SPEED_RPM / 60 * 28  # z1 n / 60
     spec = amplitude_spectrum(f - f.mean(), fs)
     amp = np.abs(spec.values)
     top = np.argsort(amp)[::-1]
@@ -116,9 +118,11 @@ def test_mesh_force_spectrum_lines_at_mesh_harmonics(linear_run):
     near = np.zeros(amp.shape, bool)
     for k in range(1, int(fs / 2 / f_mesh) + 1):
         near |= np.abs(spec.frequency - k * f_mesh) <= 2.01 * spec.resolution
-    print(f"mesh-force power at mesh harmonics: {(amp[near] ** 2).sum() / (amp ** 2).sum():.4f}; top lines "
-          f"{[round(spec.frequency[i], 1) for i in peaks]} Hz")
-    assert (amp[near] ** 2).sum() > 0.9 * (amp ** 2).sum()
+    print(
+        f"mesh-force power at mesh harmonics: {(amp[near] ** 2).sum() / (amp**2).sum():.4f}; top lines "
+        f"{[round(spec.frequency[i], 1) for i in peaks]} Hz"
+    )
+    assert (amp[near] ** 2).sum() > 0.9 * (amp**2).sum()
 
 
 def test_mean_drive_torque_is_output_torque_over_ratio(rigid_run):
@@ -144,7 +148,8 @@ def test_mcap_round_trip_with_standard_reader(rigid_run):
             t = np.array(msg.times) if len(msg.times) else msg.t0 + msg.dt * np.arange(n)
             seen.setdefault(channel.topic, []).append((t, np.array(msg.values).reshape(n, nc)))
     topics = {"/shaft/input/speed", "/shaft/output/speed", "/mesh/mesh/dte", "/drive/torque"} | {
-        f"/bearing/{b}/force" for b in ("in_front", "in_rear", "out_front", "out_rear")}
+        f"/bearing/{b}/force" for b in ("in_front", "in_rear", "out_front", "out_rear")
+    }
     assert topics <= set(seen)
     for topic, blocks in seen.items():
         t = np.concatenate([b[0] for b in blocks])
@@ -176,17 +181,30 @@ def test_static_bearing_reactions_match_hand_statics(linear_run):
     F_wheel = np.array([Fr, Ft, -Fa])
     z_g, z_a, z_b = 0.060, 0.0125, 0.1075
     for shaft, F, x_axis, x_pitch, names in (
-            ("output", F_wheel, 0.095, 0.095 - r_w2, ("out_front", "out_rear")),
-            ("input", -F_wheel, 0.0, 0.095 - r_w2, ("in_front", "in_rear"))):
-        arm = np.array([x_pitch - x_axis, 0.0, z_g - z_a])     # pitch point relative to bearing A
+        ("output", F_wheel, 0.095, 0.095 - r_w2, ("out_front", "out_rear")),
+        ("input", -F_wheel, 0.0, 0.095 - r_w2, ("in_front", "in_rear")),
+    ):
+        arm = np.array([x_pitch - x_axis, 0.0, z_g - z_a])  # pitch point relative to bearing A
         M = np.cross(arm, F)
         L = z_b - z_a
         RB = np.array([M[1] / L, -M[0] / L])
         RA = F[:2] - RB
         mean = {n: d[f"/bearing/{n}/force"].values.mean(axis=0) for n in names}
-        print(shaft, "A sim", mean[names[0]][:2].round(2), "hand", RA.round(2), "| B sim", mean[names[1]][:2].round(2),
-              "hand", RB.round(2), "| axial sum sim", round(mean[names[0]][2] + mean[names[1]][2], 2), "hand",
-              round(F[2], 2))
+        print(
+            shaft,
+            "A sim",
+            mean[names[0]][:2].round(2),
+            "hand",
+            RA.round(2),
+            "| B sim",
+            mean[names[1]][:2].round(2),
+            "hand",
+            RB.round(2),
+            "| axial sum sim",
+            round(mean[names[0]][2] + mean[names[1]][2], 2),
+            "hand",
+            round(F[2], 2),
+        )
         # 1 %: the bearings deflect ~1 um, changing the lever arms by < 1e-4 relative; the mesh-force
         # fluctuation averages out over ~9 mesh periods to well below 1 %
         np.testing.assert_allclose(mean[names[0]][:2], RA, rtol=0.01, atol=0.01 * np.linalg.norm(F))
@@ -199,7 +217,7 @@ def test_diverging_run_fails_clearly_and_leaves_readable_mcap(tmp_path):
     data["housing"] = {"kind": "rigid"}
     for b in data["bearings"]:
         b.update(type="linear", radial_stiffness=1e3, axial_stiffness=1e3, tilt_stiffness=0.0, damping_factor=0.0)
-    data["operating_points"][0]["settle_time"] = 0.0       # record from t = 0 (no unrecorded settling)
+    data["operating_points"][0]["settle_time"] = 0.0  # record from t = 0 (no unrecorded settling)
     model = from_dict(data, text=MODEL.read_text())
     out = tmp_path / "fail.mcap"
     # bearings 1e6 times too soft: the mesh force throws the shafts out of their seats (the state
@@ -219,19 +237,28 @@ def test_diverging_run_fails_clearly_and_leaves_readable_mcap(tmp_path):
 
 def test_runup_follows_the_ramp_and_records_throughout(tmp_path):
     from mbs_gearbox.simulate.operating_point import run_runup
-    res = run_runup(load(MODEL), from_rpm=1000.0, to_rpm=1500.0, ramp_time=0.01, torque=TORQUE,
-                    output=tmp_path / "r.mcap", rigid_housing=True, progress=False)
+
+    res = run_runup(
+        load(MODEL),
+        from_rpm=1000.0,
+        to_rpm=1500.0,
+        ramp_time=0.01,
+        torque=TORQUE,
+        output=tmp_path / "r.mcap",
+        rigid_housing=True,
+        progress=False,
+    )
     g = read_mcap(res.output)["/shaft/input/speed"]
     op = json.loads(read_metadata(res.output)["run"]["operating_point"])
     assert op["kind"] == "runup"
-    hold = op["settle_time"]     # unrecorded: start speed held while the load comes on
+    hold = op["settle_time"]  # unrecorded: start speed held while the load comes on
     assert hold > 0
     # the speed constraint prescribes theta(t) = w0 t + alpha (t - hold)^2 / 2 (tracked to the Newton
     # tolerance); generalized-alpha gives the velocity of an index-3 constraint with an O(h) error
     # (measured 6e-6 relative at h = 12.5 us, alpha = 5236 rad/s^2), hence 2e-5 on the speed
     w0, alpha = 1000.0 * math.pi / 30, 500.0 * math.pi / 30 / 0.01
     tau = g.time - hold
-    np.testing.assert_allclose(g.channel("angle"), w0 * g.time + 0.5 * alpha * tau ** 2, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(g.channel("angle"), w0 * g.time + 0.5 * alpha * tau**2, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(g.channel("speed"), w0 + alpha * tau, rtol=2e-5)
     assert tau[0] == pytest.approx(0.0, abs=2e-5) and tau[-1] == pytest.approx(0.01)
 
@@ -241,8 +268,15 @@ def test_newton_tolerance_key_reaches_the_solver_and_changes_the_iterations(tmp_
     data = _data()
     data.setdefault("solver", {})["newton_tolerance"] = 1e-2
     out = tmp_path / "loose.mcap"
-    res = run_operating_point(from_dict(data, text=""), speed_rpm=SPEED_RPM, torque=TORQUE, duration=0.02,
-                              output=out, rigid_housing=True, progress=False)
+    res = run_operating_point(
+        from_dict(data, text=""),
+        speed_rpm=SPEED_RPM,
+        torque=TORQUE,
+        duration=0.02,
+        output=out,
+        rigid_housing=True,
+        progress=False,
+    )
     settings = json.loads(read_attachments(out)["solver_settings.json"])
     assert settings["relative_tolerance"] == 1e-2
     default = json.loads(read_attachments(rigid_run[0].output)["solver_settings.json"])

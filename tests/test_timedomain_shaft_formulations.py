@@ -10,6 +10,7 @@ References
   accuracy of the statics and the dynamic bearing forces closely (tolerances below).
 * Kinematics: with both shafts flexible the mean speed ratio stays the tooth ratio -z1/z2.
 """
+
 from __future__ import annotations
 
 import tomllib
@@ -30,8 +31,15 @@ def _run(tmp_path: Path, formulation: str):
     data = tomllib.loads(MODEL.read_text())
     for s in data["shafts"]:
         s.update(flexible=True, formulation=formulation)
-    res = run_operating_point(from_dict(data, path=str(MODEL)), speed_rpm=2000.0, torque=100.0, duration=0.005,
-                              output=tmp_path / f"{formulation}.mcap", rigid_housing=True, progress=False)
+    res = run_operating_point(
+        from_dict(data, path=str(MODEL)),
+        speed_rpm=2000.0,
+        torque=100.0,
+        duration=0.005,
+        output=tmp_path / f"{formulation}.mcap",
+        rigid_housing=True,
+        progress=False,
+    )
     return res, read_mcap(res.output)
 
 
@@ -43,15 +51,19 @@ def runs(tmp_path_factory):
 
 def test_linear_shafts_reproduce_the_ffrf_shafts(runs):
     (rf, df), (rl, dl) = runs["ffrf"], runs["linear"]
-    print(f"us/step ffrf {rf.summary['us_per_step']:.0f} ({rf.summary['newton_iterations_per_step']:.2f} it/step), "
-          f"linear {rl.summary['us_per_step']:.0f} ({rl.summary['newton_iterations_per_step']:.2f} it/step)")
+    print(
+        f"us/step ffrf {rf.summary['us_per_step']:.0f} ({rf.summary['newton_iterations_per_step']:.2f} it/step), "
+        f"linear {rl.summary['us_per_step']:.0f} ({rl.summary['newton_iterations_per_step']:.2f} it/step)"
+    )
     for b in BEARINGS:
         vf, vl = df[f"/bearing/{b}/force"].values[:, :3], dl[f"/bearing/{b}/force"].values[:, :3]
         mean_err = np.linalg.norm(vl.mean(0) - vf.mean(0)) / np.linalg.norm(vf.mean(0))
         rms_f = np.sqrt(np.mean(np.sum((vf - vf.mean(0)) ** 2, axis=1)))
         rms_l = np.sqrt(np.mean(np.sum((vl - vl.mean(0)) ** 2, axis=1)))
-        print(f"bearing {b}: mean |F| {np.linalg.norm(vf.mean(0)):.1f} N, mean diff {mean_err:.1e}; "
-              f"RMS fluctuation ffrf {rms_f:.2f} N, linear {rms_l:.2f} N")
+        print(
+            f"bearing {b}: mean |F| {np.linalg.norm(vf.mean(0)):.1f} N, mean diff {mean_err:.1e}; "
+            f"RMS fluctuation ffrf {rms_f:.2f} N, linear {rms_l:.2f} N"
+        )
         assert mean_err < 2e-3
         assert rms_l == pytest.approx(rms_f, rel=0.05)
     ff, fl = df["/mesh/mesh/dte"].channel("force"), dl["/mesh/mesh/dte"].channel("force")

@@ -5,6 +5,7 @@ Shigley's Mechanical Engineering Design, 9th ed. (2011), eq. (13-43): frictionle
 W_x = W cos(phi_n) sin(lambda) (worm tangential), W_y = W sin(phi_n) (separating),
 W_z = W cos(phi_n) cos(lambda) (worm axial = wheel tangential).
 """
+
 from __future__ import annotations
 
 import math
@@ -32,16 +33,22 @@ def _geo():
 def test_geometry_closed_form():
     g = _geo()
     assert g.d2 == pytest.approx(0.073, rel=1e-12)
-    assert g.d1 == pytest.approx(2 * 0.0415 - 0.073, rel=1e-12)         # d1 = 2a - d2 = 10 mm
+    assert g.d1 == pytest.approx(2 * 0.0415 - 0.073, rel=1e-12)  # d1 = 2a - d2 = 10 mm
     assert math.tan(g.lead_angle) == pytest.approx(1e-3 / 0.010, rel=1e-12)
     assert g.lead == pytest.approx(math.pi * 1e-3, rel=1e-12)
     assert g.ratio == pytest.approx(1 / 73)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(z1=0), "z1"), (dict(z2=0), "z2"), (dict(m_x=0.0), "m_x"), (dict(alpha_n=0.0), "alpha_n"),
-    (dict(a=0.03), "centre distance"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(z1=0), "z1"),
+        (dict(z2=0), "z2"),
+        (dict(m_x=0.0), "m_x"),
+        (dict(alpha_n=0.0), "alpha_n"),
+        (dict(a=0.03), "centre distance"),
+    ],
+)
 def test_geometry_rejects_bad_arguments(kwargs, match):
     args = dict(z1=1, z2=73, m_x=1e-3, a=0.0415, alpha_n=AN) | kwargs
     with pytest.raises(ValueError, match=match):
@@ -49,9 +56,9 @@ def test_geometry_rejects_bad_arguments(kwargs, match):
 
 
 CASES = [(hand, drive) for hand in ("right", "left") for drive in (1, -1)]
-C1, E1 = np.array([0.02, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])       # worm centre and axis
-C2, E2 = np.array([0.07, 0.0415, 0.002]), np.array([0.0, 0.0, 1.0])   # wheel (offset along its axis)
-EC = np.array([0.0, 1.0, 0.0])                                          # worm axis -> wheel axis
+C1, E1 = np.array([0.02, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])  # worm centre and axis
+C2, E2 = np.array([0.07, 0.0415, 0.002]), np.array([0.0, 0.0, 1.0])  # wheel (offset along its axis)
+EC = np.array([0.0, 1.0, 0.0])  # worm axis -> wheel axis
 
 
 @pytest.mark.parametrize("hand, drive", CASES)
@@ -84,14 +91,14 @@ def test_force_components_and_torque_ratio(hand, drive):
     di, dj = worm_line_of_action_vectors(g, C1, E1, C2, E2, hand, drive)
     n = di[:3]
     assert np.linalg.norm(n) == pytest.approx(1.0, abs=1e-14)
-    assert abs(n @ E1) == pytest.approx(math.cos(AN) * math.cos(g.lead_angle), rel=1e-12)   # wheel tangential
-    assert n @ EC == pytest.approx(math.sin(AN), rel=1e-12)                                   # separating
-    assert abs(n @ E2) == pytest.approx(math.cos(AN) * math.sin(g.lead_angle), rel=1e-12)   # wheel axial
+    assert abs(n @ E1) == pytest.approx(math.cos(AN) * math.cos(g.lead_angle), rel=1e-12)  # wheel tangential
+    assert n @ EC == pytest.approx(math.sin(AN), rel=1e-12)  # separating
+    assert abs(n @ E2) == pytest.approx(math.cos(AN) * math.sin(g.lead_angle), rel=1e-12)  # wheel axial
     F = 100.0
-    T1 = -F * di[3:] @ E1          # generalized force -F delta_i on the worm, about its axis
+    T1 = -F * di[3:] @ E1  # generalized force -F delta_i on the worm, about its axis
     T2 = F * dj[3:] @ E2
     assert abs(T2 / T1) == pytest.approx(73.0, rel=1e-12)
-    assert drive * T1 < 0           # the driven wheel resists the worm
+    assert drive * T1 < 0  # the driven wheel resists the worm
     s = worm_speed_sign(E1, E2, C1, C2, hand)
     w1 = drive * 100.0
     assert T1 * w1 + T2 * s * w1 / 73 == pytest.approx(0.0, abs=1e-9 * abs(T1 * w1))
@@ -125,13 +132,20 @@ def test_worm_node_spins_about_global_y_with_one_newton_iteration():
     mbs = exu.SystemContainer().AddSystem()
     ground = mbs.AddObject(ei.ObjectGround())
     w = 6500 * math.pi / 30
-    J = np.diag([2e-6, 4e-7, 2e-6])                  # simulation axes: polar about y
+    J = np.diag([2e-6, 4e-7, 2e-6])  # simulation axes: polar about y
     b = add_worm_body(mbs, (0.0, 0.0, 0.0), 0.05, J, spin_speed=w)
     for i, y in enumerate((-0.03, 0.03)):
         # body-local position of global (0, y, 0): A0^T (0, y, 0)
         ms = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=b.body, localPosition=(WORM_REFERENCE.T @ [0, y, 0]).tolist()))
-        add_worm_bearing(mbs, ground, [0.0, y, 0.0], ms, np.array([2e7, 2e7, 1e7, 0, 0, 0.0]),
-                         np.array([40.0, 40.0, 20.0, 0, 0, 0]), name=f"b{i}")
+        add_worm_bearing(
+            mbs,
+            ground,
+            [0.0, y, 0.0],
+            ms,
+            np.array([2e7, 2e7, 1e7, 0, 0, 0.0]),
+            np.array([40.0, 40.0, 20.0, 0, 0, 0]),
+            name=f"b{i}",
+        )
     # a constant radial (global x) and axial (global y) load checks the bearing frame J0 = A0
     mbs.AddLoad(ei.LoadForceVector(markerNumber=b.marker, loadVector=[10.0, 10.0, 0.0]))
     bank = SensorBank(None)
@@ -142,14 +156,14 @@ def test_worm_node_spins_about_global_y_with_one_newton_iteration():
     q = np.asarray(mbs.GetNodeOutput(b.node, exu.OutputVariableType.Coordinates))
     omega = np.asarray(mbs.GetNodeOutput(b.node, exu.OutputVariableType.AngularVelocity))
     A = np.asarray(mbs.GetNodeOutput(b.node, exu.OutputVariableType.RotationMatrix)).reshape(3, 3)
-    assert q[5] == pytest.approx(w * T, rel=1e-9)               # free spin: angle = omega t
+    assert q[5] == pytest.approx(w * T, rel=1e-9)  # free spin: angle = omega t
     # static deflection F / (2 k): radial 2.5e-7 m, axial 5e-7 m; 1 % covers the decayed start
     # oscillation (axial: 3.2 kHz, damping ratio 0.02, 95 periods in 0.03 s: amplitude x 6e-6)
     assert q[0] == pytest.approx(10.0 / 4e7, rel=0.01)
     assert q[1] == pytest.approx(10.0 / 2e7, rel=0.01)
-    assert np.allclose(q[2:5], 0.0, atol=1e-12)                 # no lateral z motion, no tilt
+    assert np.allclose(q[2:5], 0.0, atol=1e-12)  # no lateral z motion, no tilt
     assert np.allclose(omega, [0.0, w, 0.0], rtol=0, atol=1e-9 * w)
-    assert np.allclose(A[:, 2], [0.0, 1.0, 0.0], atol=1e-12)    # body z = global y at any spin angle
+    assert np.allclose(A[:, 2], [0.0, 1.0, 0.0], atol=1e-12)  # body z = global y at any spin angle
     s = sim.summary
     assert s.newton_iterations / s.steps == pytest.approx(1.0, abs=0.02)
 
@@ -249,7 +263,7 @@ def test_time_domain_matches_the_harmonic_sweep_on_the_worm_model():
         X = np.abs(np.fft.rfft(F - F.mean(axis=0), axis=0)) * 2 / n
         for k in (1, 2):
             ref = res.bearing_force[b][k - 1, 0]
-            big = ref > 1e-3                       # components that carry the line (others are ~0)
+            big = ref > 1e-3  # components that carry the line (others are ~0)
             assert np.allclose(X[2 * 73 * k][big], ref[big], rtol=0.01)
             checked += int(big.sum())
     assert checked >= 10

@@ -58,8 +58,7 @@ class Bands:
     fraction: int
 
 
-def fractional_octave_bands(f_min: float = 20.0, f_max: float = 20_000.0,
-                            fraction: int = 3) -> Bands:
+def fractional_octave_bands(f_min: float = 20.0, f_max: float = 20_000.0, fraction: int = 3) -> Bands:
     """Octave (``fraction=1``) or one-third-octave (``fraction=3``) bands in a range.
 
     Bands whose nominal centre lies in ``[f_min, f_max]`` (10 Hz .. 20 kHz for nominal
@@ -75,17 +74,14 @@ def fractional_octave_bands(f_min: float = 20.0, f_max: float = 20_000.0,
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # pyfar warns outside 10 Hz..20 kHz
         nominal = pfc.fractional_octave_frequencies_nominal(fraction, (f_min, f_max))
-        center, lower, upper = pfc.fractional_octave_frequencies_exact(fraction,
-                                                                      (f_min, f_max))
+        center, lower, upper = pfc.fractional_octave_frequencies_exact(fraction, (f_min, f_max))
     keep_n = (nominal >= f_min) & (nominal <= f_max)
     # exact and nominal lists cover the same bands; match each nominal to its exact centre
-    idx = np.array([int(np.argmin(np.abs(np.log(center / f)))) for f in nominal[keep_n]],
-                   dtype=int)
+    idx = np.array([int(np.argmin(np.abs(np.log(center / f)))) for f in nominal[keep_n]], dtype=int)
     return Bands(nominal[keep_n], center[idx], lower[idx], upper[idx], fraction)
 
 
-def band_power(spectrum: Spectrum, bands: Bands, weighting: str | None = None
-               ) -> np.ndarray:
+def band_power(spectrum: Spectrum, bands: Bands, weighting: str | None = None) -> np.ndarray:
     """Mean-square value per band [unit^2] from a spectrum (spectral synthesis).
 
     Parameters
@@ -107,14 +103,13 @@ def band_power(spectrum: Spectrum, bands: Bands, weighting: str | None = None
     elif weighting is not None:
         raise ValueError(f"weighting must be None or 'A', got {weighting!r}")
     f = spectrum.frequency
-    return np.stack([p[(f >= lo) & (f < hi)].sum(axis=0)
-                     for lo, hi in zip(bands.lower, bands.upper)])
+    return np.stack([p[(f >= lo) & (f < hi)].sum(axis=0) for lo, hi in zip(bands.lower, bands.upper)])
 
 
 def level(mean_square: np.ndarray, reference: float) -> np.ndarray:
     """``10 log10(mean_square / reference^2)`` [dB] (reference in the signal's unit)."""
     with np.errstate(divide="ignore"):
-        return 10.0 * np.log10(np.asarray(mean_square, dtype=float) / reference ** 2)
+        return 10.0 * np.log10(np.asarray(mean_square, dtype=float) / reference**2)
 
 
 @dataclass(frozen=True)
@@ -143,8 +138,9 @@ class BandTable:
     weighting: str | None
 
 
-def band_table(signals: dict[str, np.ndarray], fs: float, bands: Bands,
-               window: str | tuple = "hann", weighting: str | None = None) -> BandTable:
+def band_table(
+    signals: dict[str, np.ndarray], fs: float, bands: Bands, window: str | tuple = "hann", weighting: str | None = None
+) -> BandTable:
     """RMS and peak tables per signal and per band.
 
     Parameters
@@ -166,7 +162,15 @@ def band_table(signals: dict[str, np.ndarray], fs: float, bands: Bands,
     if weighting == "A":
         amp = amp * (10.0 ** (a_weighting(spec.frequency) / 20.0))[:, None]
     f = spec.frequency
-    band_peak = np.stack([amp[(f >= lo) & (f < hi)].max(axis=0, initial=0.0)
-                          for lo, hi in zip(bands.lower, bands.upper)])
-    return BandTable(names, np.sqrt(np.mean(x ** 2, axis=0)), np.max(np.abs(x), axis=0),
-                     bands, np.sqrt(band_power(spec, bands, weighting)), band_peak, weighting)
+    band_peak = np.stack(
+        [amp[(f >= lo) & (f < hi)].max(axis=0, initial=0.0) for lo, hi in zip(bands.lower, bands.upper)]
+    )
+    return BandTable(
+        names,
+        np.sqrt(np.mean(x**2, axis=0)),
+        np.max(np.abs(x), axis=0),
+        bands,
+        np.sqrt(band_power(spec, bands, weighting)),
+        band_peak,
+        weighting,
+    )

@@ -24,8 +24,7 @@ from .spectra import Spectrum, amplitude_spectrum, interpolate_peak
 TWO_PI = 2.0 * np.pi
 
 
-def angle_from_tacho(pulse_times: np.ndarray, pulses_per_rev: int, t: np.ndarray
-                     ) -> np.ndarray:
+def angle_from_tacho(pulse_times: np.ndarray, pulses_per_rev: int, t: np.ndarray) -> np.ndarray:
     """Shaft angle [rad] at times ``t`` from tacho pulse times.
 
     Pulse ``j`` is taken at angle ``2 pi j / pulses_per_rev``; the angle between pulses is
@@ -63,8 +62,7 @@ class AngleSignal:
     samples_per_rev: int
 
 
-def resample_to_angle(t: np.ndarray, x: np.ndarray, angle: np.ndarray,
-                      samples_per_rev: int = 256) -> AngleSignal:
+def resample_to_angle(t: np.ndarray, x: np.ndarray, angle: np.ndarray, samples_per_rev: int = 256) -> AngleSignal:
     """Resample ``x(t)`` onto a uniform grid of the (strictly increasing) shaft angle.
 
     Parameters
@@ -86,8 +84,7 @@ def resample_to_angle(t: np.ndarray, x: np.ndarray, angle: np.ndarray,
     angle = np.asarray(angle, dtype=float)
     x = np.asarray(x, dtype=float)
     if t.ndim != 1 or angle.shape != t.shape or x.shape[0] != t.shape[0]:
-        raise ValueError(f"t {t.shape}, angle {angle.shape} and x {x.shape} must share "
-                         "their first dimension")
+        raise ValueError(f"t {t.shape}, angle {angle.shape} and x {x.shape} must share their first dimension")
     if np.any(np.diff(angle) <= 0):
         raise ValueError("angle must be strictly increasing (shaft turning one way)")
     if samples_per_rev < 4:
@@ -99,8 +96,9 @@ def resample_to_angle(t: np.ndarray, x: np.ndarray, angle: np.ndarray,
     return AngleSignal(grid, t_grid, CubicSpline(t, x, axis=0)(t_grid), samples_per_rev)
 
 
-def order_spectrum(sig: AngleSignal, window: str | tuple = "hann", scaling: str = "peak",
-                   revolutions: int | None = None) -> Spectrum:
+def order_spectrum(
+    sig: AngleSignal, window: str | tuple = "hann", scaling: str = "peak", revolutions: int | None = None
+) -> Spectrum:
     """Order spectrum over whole revolutions of an angle-domain signal.
 
     Parameters
@@ -166,26 +164,40 @@ def _blocks(n: int, size: int, overlap: float) -> list[int]:
     return list(range(0, n - size + 1, hop))
 
 
-def _order_blocks(t: np.ndarray, x: np.ndarray, angle: np.ndarray, block_revolutions: int,
-                  samples_per_rev: int, overlap: float, window: str | tuple, scaling: str
-                  ) -> tuple[list[float], list[tuple[float, float]], list[Spectrum]]:
+def _order_blocks(
+    t: np.ndarray,
+    x: np.ndarray,
+    angle: np.ndarray,
+    block_revolutions: int,
+    samples_per_rev: int,
+    overlap: float,
+    window: str | tuple,
+    scaling: str,
+) -> tuple[list[float], list[tuple[float, float]], list[Spectrum]]:
     """Order spectra of successive angle-domain blocks of whole revolutions."""
     if block_revolutions < 1:
         raise ValueError(f"block_revolutions must be >= 1, got {block_revolutions}")
     sig = resample_to_angle(t, x, angle, samples_per_rev)
     size = block_revolutions * samples_per_rev
     starts = _blocks(sig.values.shape[0], size, overlap)
-    spectra = [amplitude_spectrum(sig.values[s:s + size], float(samples_per_rev), window,
-                                  scaling) for s in starts]
+    spectra = [amplitude_spectrum(sig.values[s : s + size], float(samples_per_rev), window, scaling) for s in starts]
     tb = [(sig.time[s], sig.time[s + size - 1]) for s in starts]
     span = (size - 1) * TWO_PI / samples_per_rev
     return [span / (b - a) for a, b in tb], tb, spectra
 
 
-def waterfall(t: np.ndarray, x: np.ndarray, angle: np.ndarray, axis: str = "order",
-              block_revolutions: int = 8, block_duration: float | None = None,
-              samples_per_rev: int = 256, overlap: float = 0.5,
-              window: str | tuple = "hann", scaling: str = "peak") -> Waterfall:
+def waterfall(
+    t: np.ndarray,
+    x: np.ndarray,
+    angle: np.ndarray,
+    axis: str = "order",
+    block_revolutions: int = 8,
+    block_duration: float | None = None,
+    samples_per_rev: int = 256,
+    overlap: float = 0.5,
+    window: str | tuple = "hann",
+    scaling: str = "peak",
+) -> Waterfall:
     """Waterfall (spectrum vs speed) on an order or a frequency axis.
 
     Parameters
@@ -214,22 +226,26 @@ def waterfall(t: np.ndarray, x: np.ndarray, angle: np.ndarray, axis: str = "orde
     if x.ndim != 1:
         raise ValueError(f"x must be 1-D, got shape {x.shape}")
     if axis == "order":
-        speed, tb, spectra = _order_blocks(t, x, angle, block_revolutions, samples_per_rev,
-                                           overlap, window, scaling)
+        speed, tb, spectra = _order_blocks(t, x, angle, block_revolutions, samples_per_rev, overlap, window, scaling)
     elif axis == "frequency":
         if block_duration is None or block_duration <= 0:
             raise ValueError("block_duration [s] > 0 is needed for axis='frequency'")
         fs = (t.size - 1) / (t[-1] - t[0])
         size = int(round(block_duration * fs))
         starts = _blocks(t.size, size, overlap)
-        spectra = [amplitude_spectrum(x[s:s + size], fs, window, scaling) for s in starts]
+        spectra = [amplitude_spectrum(x[s : s + size], fs, window, scaling) for s in starts]
         tb = [(t[s], t[s + size - 1]) for s in starts]
         speed = [(angle[s + size - 1] - angle[s]) / (t[s + size - 1] - t[s]) for s in starts]
     else:
         raise ValueError(f"axis must be 'order' or 'frequency', got {axis!r}")
-    return Waterfall(np.array(speed), np.array([0.5 * (a + b) for a, b in tb]),
-                     spectra[0].frequency, np.array([np.abs(s.values) for s in spectra]),
-                     axis, scaling)
+    return Waterfall(
+        np.array(speed),
+        np.array([0.5 * (a + b) for a, b in tb]),
+        spectra[0].frequency,
+        np.array([np.abs(s.values) for s in spectra]),
+        axis,
+        scaling,
+    )
 
 
 @dataclass(frozen=True)
@@ -258,10 +274,17 @@ class OrderCuts:
         return self.speed * 60.0 / TWO_PI
 
 
-def order_cuts(t: np.ndarray, x: np.ndarray, angle: np.ndarray, orders: np.ndarray,
-               block_revolutions: int = 8, samples_per_rev: int = 256,
-               overlap: float = 0.5, window: str | tuple = "hann",
-               scaling: str = "peak") -> OrderCuts:
+def order_cuts(
+    t: np.ndarray,
+    x: np.ndarray,
+    angle: np.ndarray,
+    orders: np.ndarray,
+    block_revolutions: int = 8,
+    samples_per_rev: int = 256,
+    overlap: float = 0.5,
+    window: str | tuple = "hann",
+    scaling: str = "peak",
+) -> OrderCuts:
     """Order cuts over a run-up from short angle-domain blocks.
 
     Each block holds ``block_revolutions`` whole revolutions; an order with
@@ -282,9 +305,9 @@ def order_cuts(t: np.ndarray, x: np.ndarray, angle: np.ndarray, orders: np.ndarr
     t = np.asarray(t, dtype=float)
     if np.ndim(x) != 1:
         raise ValueError(f"x must be 1-D, got shape {np.shape(x)}")
-    speed, tb, spectra = _order_blocks(t, np.asarray(x, dtype=float), angle,
-                                       block_revolutions, samples_per_rev, overlap, window,
-                                       scaling)
+    speed, tb, spectra = _order_blocks(
+        t, np.asarray(x, dtype=float), angle, block_revolutions, samples_per_rev, overlap, window, scaling
+    )
     lines = orders * block_revolutions
     size = block_revolutions * samples_per_rev
     amp = np.empty((len(spectra), orders.size))
@@ -293,8 +316,7 @@ def order_cuts(t: np.ndarray, x: np.ndarray, angle: np.ndarray, orders: np.ndarr
             amp[:, j] = [abs(s.values[int(round(lines[j]))]) for s in spectra]
         else:
             amp[:, j] = [interpolate_peak(s, k, size)[0] for s in spectra]
-    return OrderCuts(orders, np.array(speed), np.array([0.5 * (a + b) for a, b in tb]),
-                     amp, scaling)
+    return OrderCuts(orders, np.array(speed), np.array([0.5 * (a + b) for a, b in tb]), amp, scaling)
 
 
 @dataclass(frozen=True)
@@ -322,8 +344,7 @@ class CampbellData:
     crossings: list[tuple[float, int, float, float]]
 
 
-def campbell(speed: np.ndarray, orders: np.ndarray,
-             natural_frequencies: np.ndarray) -> CampbellData:
+def campbell(speed: np.ndarray, orders: np.ndarray, natural_frequencies: np.ndarray) -> CampbellData:
     """Order lines and their crossings with natural frequencies.
 
     Examples
@@ -340,8 +361,7 @@ def campbell(speed: np.ndarray, orders: np.ndarray,
         raise ValueError("speed must be a strictly increasing 1-D array of >= 2 values")
     fn2 = np.broadcast_to(fn[:, None], (fn.size, speed.size)) if fn.ndim == 1 else fn
     if fn2.shape[1] != speed.size:
-        raise ValueError(f"natural_frequencies must be (n_modes,) or (n_modes, "
-                         f"{speed.size}), got {fn.shape}")
+        raise ValueError(f"natural_frequencies must be (n_modes,) or (n_modes, {speed.size}), got {fn.shape}")
     lines = orders[:, None] * speed[None, :] / TWO_PI
     crossings = []
     for i, k in enumerate(orders):

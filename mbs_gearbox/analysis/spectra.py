@@ -93,7 +93,7 @@ def enbw(window: str | tuple, n: int, fs: float = 1.0) -> float:
     1.5
     """
     w = get_window(window, n)
-    return float(fs * np.sum(w ** 2) / np.sum(w) ** 2)
+    return float(fs * np.sum(w**2) / np.sum(w) ** 2)
 
 
 def _check(x: np.ndarray, fs: float, scaling: str) -> np.ndarray:
@@ -107,8 +107,7 @@ def _check(x: np.ndarray, fs: float, scaling: str) -> np.ndarray:
     return x
 
 
-def amplitude_spectrum(x: np.ndarray, fs: float, window: str | tuple = "hann",
-                       scaling: str = "peak") -> Spectrum:
+def amplitude_spectrum(x: np.ndarray, fs: float, window: str | tuple = "hann", scaling: str = "peak") -> Spectrum:
     """Single-FFT amplitude spectrum along axis 0.
 
     Parameters
@@ -144,12 +143,17 @@ def amplitude_spectrum(x: np.ndarray, fs: float, window: str | tuple = "hann",
         spec[-1] /= 2.0  # Nyquist line has no negative-frequency twin
     if scaling == "rms":
         spec[1:] /= np.sqrt(2.0)
-    return Spectrum(np.fft.rfftfreq(n, 1.0 / fs), spec, scaling, window, fs / n,
-                    enbw(window, n, fs))
+    return Spectrum(np.fft.rfftfreq(n, 1.0 / fs), spec, scaling, window, fs / n, enbw(window, n, fs))
 
 
-def psd(x: np.ndarray, fs: float, window: str | tuple = "hann", nperseg: int | None = None,
-        overlap: float = 0.5, detrend: str | bool = False) -> Spectrum:
+def psd(
+    x: np.ndarray,
+    fs: float,
+    window: str | tuple = "hann",
+    nperseg: int | None = None,
+    overlap: float = 0.5,
+    detrend: str | bool = False,
+) -> Spectrum:
     """Welch-averaged power spectral density along axis 0.
 
     Parameters
@@ -179,8 +183,9 @@ def psd(x: np.ndarray, fs: float, window: str | tuple = "hann", nperseg: int | N
     if not 0.0 <= overlap < 1.0:
         raise ValueError(f"overlap must be in [0, 1), got {overlap}")
     noverlap = int(round(overlap * nperseg))
-    f, p = signal.welch(x, fs=fs, window=window, nperseg=nperseg, noverlap=noverlap,
-                        detrend=detrend, scaling="density", axis=0)
+    f, p = signal.welch(
+        x, fs=fs, window=window, nperseg=nperseg, noverlap=noverlap, detrend=detrend, scaling="density", axis=0
+    )
     n_avg = 1 + (n - nperseg) // (nperseg - noverlap)
     return Spectrum(f, p, "psd", window, fs / nperseg, enbw(window, nperseg, fs), n_avg)
 
@@ -219,8 +224,7 @@ def interpolate_peak(spectrum: Spectrum, frequency: float, n: int) -> tuple[floa
         raise ValueError("interpolate_peak needs the spectrum of a 1-D signal")
     k0 = int(round(frequency / spectrum.resolution))
     if not 1 <= k0 < a.size - 1:
-        raise ValueError(f"frequency {frequency} Hz must lie inside "
-                         f"(0, {spectrum.frequency[-1]}) Hz")
+        raise ValueError(f"frequency {frequency} Hz must lie inside (0, {spectrum.frequency[-1]}) Hz")
     lo, hi = max(k0 - 1, 1), min(k0 + 2, a.size - 1)
     k = lo + int(np.argmax(a[lo:hi]))
     k = k if a[k + 1] >= a[k - 1] else k - 1  # tone lies between k and k+1
@@ -237,9 +241,15 @@ def interpolate_peak(spectrum: Spectrum, frequency: float, n: int) -> tuple[floa
     return float(amp), float((k + delta) * spectrum.resolution)
 
 
-def harmonic_amplitudes(x: np.ndarray, fs: float, speed: float, orders: np.ndarray,
-                        window: str | tuple = "hann", scaling: str = "peak",
-                        method: str = "auto") -> np.ndarray:
+def harmonic_amplitudes(
+    x: np.ndarray,
+    fs: float,
+    speed: float,
+    orders: np.ndarray,
+    window: str | tuple = "hann",
+    scaling: str = "peak",
+    method: str = "auto",
+) -> np.ndarray:
     """Amplitudes of shaft orders in a steady-speed record.
 
     Parameters
@@ -276,8 +286,7 @@ def harmonic_amplitudes(x: np.ndarray, fs: float, speed: float, orders: np.ndarr
     lines = orders * n_rev
     exact_ok = bool(np.all(np.abs(lines - np.round(lines)) < 1e-6))
     if method == "exact" and not exact_ok:
-        raise ValueError(f"method 'exact' needs integer order*revolutions; record holds "
-                         f"{n_rev:.6g} revolutions")
+        raise ValueError(f"method 'exact' needs integer order*revolutions; record holds {n_rev:.6g} revolutions")
     spec = amplitude_spectrum(x, fs, window, scaling)
     if method == "exact" or (method == "auto" and exact_ok):
         return np.abs(spec.values[np.round(lines).astype(int)])

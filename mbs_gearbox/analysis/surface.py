@@ -75,8 +75,7 @@ def _check_faces(faces: np.ndarray, n_nodes: int) -> np.ndarray:
     return faces.astype(np.intp)
 
 
-def face_normal_modes(modes: np.ndarray, faces: np.ndarray, normals: np.ndarray
-                      ) -> np.ndarray:
+def face_normal_modes(modes: np.ndarray, faces: np.ndarray, normals: np.ndarray) -> np.ndarray:
     """Face-normal modal matrix ``Psi``: normal velocity of each face per unit modal velocity.
 
     Parameters
@@ -135,8 +134,9 @@ def _amp_factor(scaling: str) -> float:
     raise ValueError(f"scaling must be 'peak' or 'rms', got {scaling!r}")
 
 
-def erp_density(vn: np.ndarray, scaling: str = "peak", rho: float = RHO_AIR,
-                c: float = C_AIR, sigma: float | np.ndarray = 1.0) -> np.ndarray:
+def erp_density(
+    vn: np.ndarray, scaling: str = "peak", rho: float = RHO_AIR, c: float = C_AIR, sigma: float | np.ndarray = 1.0
+) -> np.ndarray:
     """ERP per unit area ``f rho c sigma |v_n|^2`` [W/m^2] for each face and line.
 
     ``f`` is 1/2 for peak amplitudes (paper 001, eq. 5) and 1 for RMS amplitudes.
@@ -158,8 +158,14 @@ def erp_density(vn: np.ndarray, scaling: str = "peak", rho: float = RHO_AIR,
     return _amp_factor(scaling) * rho * c * sigma[..., None] * np.abs(vn) ** 2
 
 
-def erp(vn: np.ndarray, areas: np.ndarray, scaling: str = "peak", rho: float = RHO_AIR,
-        c: float = C_AIR, sigma: float | np.ndarray = 1.0) -> np.ndarray:
+def erp(
+    vn: np.ndarray,
+    areas: np.ndarray,
+    scaling: str = "peak",
+    rho: float = RHO_AIR,
+    c: float = C_AIR,
+    sigma: float | np.ndarray = 1.0,
+) -> np.ndarray:
     """Equivalent radiated power per line ``f rho c sigma sum_i A_i |v_n,i|^2`` [W].
 
     Sum over lines for the total of a multi-line spectrum.
@@ -206,11 +212,12 @@ def spatial_mean_square_velocity(vn: np.ndarray, areas: np.ndarray) -> float:
     vn = np.asarray(vn, dtype=float)
     if vn.ndim != 2 or vn.shape[1] != areas.size:
         raise ValueError(f"vn must have shape (n_t, {areas.size}), got {vn.shape}")
-    return float(np.mean(vn ** 2, axis=0) @ areas / areas.sum())
+    return float(np.mean(vn**2, axis=0) @ areas / areas.sum())
 
 
-def velocity_level(mean_square_velocity: float | np.ndarray, surface: float,
-                   rho: float = RHO_AIR, c: float = C_AIR) -> np.ndarray:
+def velocity_level(
+    mean_square_velocity: float | np.ndarray, surface: float, rho: float = RHO_AIR, c: float = C_AIR
+) -> np.ndarray:
     """``L_SV2 = 10 log10(rho c S <v^2>_s / 1e-12 W)`` [dB] (paper 003, sect. 3.4).
 
     The sound power level of the surface for a radiation factor of 1.

@@ -117,8 +117,9 @@ def _cage_averaged(bearing: RollingBearing, q, n_cage: int):
     return F / n_cage, K / n_cage
 
 
-def static_stiffness(bearing: BearingGeometry | RollingBearing, radial_load: float,
-                     axial_load: float = 0.0, n_cage: int = 4) -> dict:
+def static_stiffness(
+    bearing: BearingGeometry | RollingBearing, radial_load: float, axial_load: float = 0.0, n_cage: int = 4
+) -> dict:
     """Displacement and stiffness of the inner ring under a static radial + axial load.
 
     The inner ring is held square (rx = ry = 0, as by a stiff shaft); the radial load acts
@@ -149,8 +150,10 @@ def static_stiffness(bearing: BearingGeometry | RollingBearing, radial_load: flo
         sol = root(residual, x0, jac=True, method="hybr", options={"xtol": 1e-12})
         res = np.abs(residual(sol.x)[0]).max()
         if not sol.success or res > 1e-6 * max(n, 1.0):
-            raise ValueError(f"no static equilibrium for radial_load={radial_load} N, "
-                             f"axial_load={axial_load} N (residual {res:.3g} N)")
+            raise ValueError(
+                f"no static equilibrium for radial_load={radial_load} N, "
+                f"axial_load={axial_load} N (residual {res:.3g} N)"
+            )
         x = sol.x
     q = np.array([x[0], 0.0, x[1], 0.0, 0.0])
     _, K = _cage_averaged(b, q, n_cage)

@@ -15,8 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 
-def pass_frequencies(Z: int, D: float, d_m: float, alpha: float,
-                     f_shaft: float) -> dict[str, float]:
+def pass_frequencies(Z: int, D: float, d_m: float, alpha: float, f_shaft: float) -> dict[str, float]:
     """Ball-pass, ball-spin and cage frequencies [Hz] for shaft (inner-ring) speed f_shaft [Hz].
 
     Returns

@@ -64,8 +64,19 @@ class BearingGeometry:
 
     def __post_init__(self) -> None:
         # plain Python numbers keep repr/hash stable (the repr goes into map provenance)
-        for name in ("D", "d_m", "alpha0", "f_i", "f_o", "clearance", "preload",
-                     "roller_length", "row_spacing", "E", "nu"):
+        for name in (
+            "D",
+            "d_m",
+            "alpha0",
+            "f_i",
+            "f_o",
+            "clearance",
+            "preload",
+            "roller_length",
+            "row_spacing",
+            "E",
+            "nu",
+        ):
             try:
                 object.__setattr__(self, name, float(getattr(self, name)))
             except (TypeError, ValueError):
@@ -147,9 +158,18 @@ def b71907_e_pair(preload: float = 180.0, arrangement: str = "O") -> BearingGeom
     45 mm, ball 6.35 mm (1/4 in), Z = 18, f_i = 0.52, f_o = 0.53.  The preload default
     (180 N) is an assumed 'medium' (UM) preload.  Row spacing = bearing width 10 mm.
     """
-    return BearingGeometry(kind="angular_contact_ball", Z=18, D=6.35e-3, d_m=45e-3,
-                           alpha0=np.deg2rad(25.0), f_i=0.52, f_o=0.53, preload=preload,
-                           arrangement=arrangement, row_spacing=10e-3)
+    return BearingGeometry(
+        kind="angular_contact_ball",
+        Z=18,
+        D=6.35e-3,
+        d_m=45e-3,
+        alpha0=np.deg2rad(25.0),
+        f_i=0.52,
+        f_o=0.53,
+        preload=preload,
+        arrangement=arrangement,
+        row_spacing=10e-3,
+    )
 
 
 def bearing_209() -> BearingGeometry:
@@ -158,8 +178,7 @@ def bearing_209() -> BearingGeometry:
     D = 12.7 mm, d_m = 65 mm, Z = 9, f_i = f_o = 0.52, zero clearance (their examples also
     use P_d = 0.015 mm; pass ``dataclasses.replace(..., clearance=15e-6)``).
     """
-    return BearingGeometry(kind="deep_groove_ball", Z=9, D=12.7e-3, d_m=65e-3,
-                           f_i=0.52, f_o=0.52)
+    return BearingGeometry(kind="deep_groove_ball", Z=9, D=12.7e-3, d_m=65e-3, f_i=0.52, f_o=0.52)
 
 
 def seed004_bearing(index: int) -> BearingGeometry:
@@ -172,5 +191,4 @@ def seed004_bearing(index: int) -> BearingGeometry:
     if not 0 <= index < len(table):
         raise ValueError(f"index={index} must lie in [0, {len(table) - 1}]")
     dm, d = table[index]
-    return BearingGeometry(kind="angular_contact_ball", Z=12, D=d * 1e-3, d_m=dm * 1e-3,
-                           alpha0=np.deg2rad(35.0))
+    return BearingGeometry(kind="angular_contact_ball", Z=12, D=d * 1e-3, d_m=dm * 1e-3, alpha0=np.deg2rad(35.0))

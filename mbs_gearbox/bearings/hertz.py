@@ -25,8 +25,9 @@ STEEL_E = 206e9
 STEEL_NU = 0.3
 
 
-def reduced_modulus(E1: float = STEEL_E, nu1: float = STEEL_NU,
-                    E2: float | None = None, nu2: float | None = None) -> float:
+def reduced_modulus(
+    E1: float = STEEL_E, nu1: float = STEEL_NU, E2: float | None = None, nu2: float | None = None
+) -> float:
     """Hamrock's effective modulus ``E' = 2 / ((1-nu1^2)/E1 + (1-nu2^2)/E2)`` [Pa]."""
     E2 = E1 if E2 is None else E2
     nu2 = nu1 if nu2 is None else nu2
@@ -37,8 +38,7 @@ def reduced_modulus(E1: float = STEEL_E, nu1: float = STEEL_NU,
     return 2.0 / ((1 - nu1**2) / E1 + (1 - nu2**2) / E2)
 
 
-def ball_race_curvatures(D: float, d_m: float, alpha: float, f: float,
-                         race: str) -> tuple[float, float]:
+def ball_race_curvatures(D: float, d_m: float, alpha: float, f: float, race: str) -> tuple[float, float]:
     """Curvature sum and difference of a ball on a raceway.
 
     Parameters
@@ -93,7 +93,7 @@ class EllipticContact:
     @property
     def stiffness(self) -> float:
         """Load-deflection constant K in Q = K delta^1.5 [N/m^1.5]."""
-        return self.delta1 ** -1.5
+        return self.delta1**-1.5
 
 
 def ellipticity(F_rho: float) -> float:
@@ -135,8 +135,9 @@ def elliptic_contact(sum_rho: float, F_rho: float, E_prime: float) -> EllipticCo
     return EllipticContact(float(kappa), K_e, E_e, float(a1), float(b1), float(delta1))
 
 
-def ball_race_constant(D: float, d_m: float, alpha: float, f: float, race: str,
-                       E: float = STEEL_E, nu: float = STEEL_NU) -> float:
+def ball_race_constant(
+    D: float, d_m: float, alpha: float, f: float, race: str, E: float = STEEL_E, nu: float = STEEL_NU
+) -> float:
     """Load-deflection constant K [N/m^1.5] of one ball-raceway contact, Q = K delta^1.5."""
     s, F = ball_race_curvatures(D, d_m, alpha, f, race)
     return elliptic_contact(s, F, reduced_modulus(E, nu)).stiffness
@@ -147,8 +148,9 @@ def series_constant(K_a: float, K_b: float, exponent: float) -> float:
     return (K_a ** (-1 / exponent) + K_b ** (-1 / exponent)) ** (-exponent)
 
 
-def ball_constant(D: float, d_m: float, alpha: float, f_i: float, f_o: float,
-                  E: float = STEEL_E, nu: float = STEEL_NU) -> float:
+def ball_constant(
+    D: float, d_m: float, alpha: float, f_i: float, f_o: float, E: float = STEEL_E, nu: float = STEEL_NU
+) -> float:
     """Total ball constant K_n (inner + outer contact in series) [N/m^1.5]."""
     K_i = ball_race_constant(D, d_m, alpha, f_i, "inner", E, nu)
     K_o = ball_race_constant(D, d_m, alpha, f_o, "outer", E, nu)

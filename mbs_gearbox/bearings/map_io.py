@@ -42,10 +42,14 @@ _MIRROR = np.array([-1.0, -1.0, 1.0, -1.0, -1.0])
 
 def save_npz(stiffness_map: StiffnessMap, path: str | Path) -> None:
     """Write a map to ``path`` (NPZ: lower, upper, values, provenance JSON)."""
-    np.savez(path, format=np.array("mbs_gearbox bearing map v1"),
-             lower=stiffness_map.lower, upper=stiffness_map.upper,
-             values=stiffness_map.values,
-             provenance=np.array(json.dumps(stiffness_map.provenance)))
+    np.savez(
+        path,
+        format=np.array("mbs_gearbox bearing map v1"),
+        lower=stiffness_map.lower,
+        upper=stiffness_map.upper,
+        values=stiffness_map.values,
+        provenance=np.array(json.dumps(stiffness_map.provenance)),
+    )
 
 
 def load_npz(path: str | Path) -> StiffnessMap:
@@ -55,8 +59,7 @@ def load_npz(path: str | Path) -> StiffnessMap:
         if missing:
             raise ValueError(f"{path}: missing arrays {sorted(missing)}")
         try:
-            return StiffnessMap(data["lower"], data["upper"], data["values"],
-                                json.loads(str(data["provenance"])))
+            return StiffnessMap(data["lower"], data["upper"], data["values"], json.loads(str(data["provenance"])))
         except ValueError as err:
             raise ValueError(f"{path}: {err}") from err
 
@@ -88,8 +91,7 @@ def _parse_columns(line: str, path) -> np.ndarray:
         if label != name:
             raise ValueError(f"{path}: column {k + 1} is '{label}', expected '{name}'")
         if unit not in _UNITS[kind]:
-            raise ValueError(f"{path}: column '{name}' has unit '{unit}', allowed "
-                             f"{sorted(_UNITS[kind])}")
+            raise ValueError(f"{path}: column '{name}' has unit '{unit}', allowed {sorted(_UNITS[kind])}")
         scale[k] = _UNITS[kind][unit]
     return scale
 
@@ -150,8 +152,7 @@ def load_csv(path: str | Path) -> StiffnessMap:
     if abs(ur[0]) < 1e-6 * (ur[-1] - ur[0]):
         for k in (2, 3):
             if not np.allclose(axes[k], -axes[k][::-1]):
-                raise ValueError(f"{path}: column '{COLUMNS[k]}' must be symmetric about 0 "
-                                 "to mirror a half map in u_r")
+                raise ValueError(f"{path}: column '{COLUMNS[k]}' must be symmetric about 0 to mirror a half map in u_r")
         mirrored = values[:0:-1, :, ::-1, ::-1] * _MIRROR
         values = np.concatenate([mirrored, values], 0)
         ur = np.concatenate([-ur[:0:-1], ur])

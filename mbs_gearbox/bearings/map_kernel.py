@@ -6,6 +6,7 @@ kernel is :meth:`StiffnessMap.evaluate`'s arithmetic contracted with a direction
 compiled with numba; ``tests/test_bearings_force_rate.py`` checks it against ``evaluate`` (the
 Python reference, still used where K is needed: statics, frequency domain) and finite differences.
 """
+
 from __future__ import annotations
 
 import math
@@ -30,8 +31,9 @@ def _basis(u: float, d: float, w: np.ndarray, dw: np.ndarray) -> None:
 
 
 @njit(cache=True)
-def _spline(coef: np.ndarray, lo: np.ndarray, hl: np.ndarray, ih: np.ndarray, p: np.ndarray,
-            f: np.ndarray, g: np.ndarray) -> None:
+def _spline(
+    coef: np.ndarray, lo: np.ndarray, hl: np.ndarray, ih: np.ndarray, p: np.ndarray, f: np.ndarray, g: np.ndarray
+) -> None:
     """Value f (5) and gradient g (4, 5) of the tensor-product spline at p (inside the box)."""
     W = np.empty((4, 4))
     D = np.empty((4, 4))
@@ -156,8 +158,9 @@ def force_and_rate(coef: np.ndarray, box: np.ndarray, q: np.ndarray, dq: np.ndar
 
 
 @njit(cache=True)
-def housing_load(coef: np.ndarray, box: np.ndarray, mirror: np.ndarray, beta: float, state: np.ndarray,
-                 out: np.ndarray) -> bool:
+def housing_load(
+    coef: np.ndarray, box: np.ndarray, mirror: np.ndarray, beta: float, state: np.ndarray, out: np.ndarray
+) -> bool:
     """Load of the shaft on the housing (6) of a map bearing from Exudyn's connector state.
 
     ``state`` = (displacement 3, Rxyz rotation 3, velocity 3, angular velocity 3) of the shaft marker

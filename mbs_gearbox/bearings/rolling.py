@@ -84,7 +84,7 @@ class RollingBearing:
         t = (np.arange(n_sl) + 0.5) / n_sl - 0.5
         for z_row, sgn in rows:
             for j in range(g.Z):
-                for tk in (t * g.roller_length if not g.is_ball else [0.0]):
+                for tk in t * g.roller_length if not g.is_ball else [0.0]:
                     psi0.append(2 * np.pi * j / g.Z)
                     s_ax.append(sgn)
                     if g.is_ball:
@@ -139,7 +139,7 @@ class RollingBearing:
         qq = q.reshape(-1, N_DOF)
         psi = np.asarray(psi_cage, dtype=float).reshape(-1, 1) + self.psi0
         c, s = np.cos(psi), np.sin(psi)
-        dx, dy, dz, rx, ry = (qq[:, i:i + 1] for i in range(N_DOF))
+        dx, dy, dz, rx, ry = (qq[:, i : i + 1] for i in range(N_DOF))
         dr = c * dx + s * dy + self.p_z * (ry * c - rx * s)
         dzz = dz + self.p_r * (rx * s - ry * c)
         return batch, c, s, dr, dzz
@@ -185,16 +185,23 @@ class RollingBearing:
         Q, dQ, nr, nz, dist, _ = self._contact(dr, dz)
         Fr, Fz = -Q * nr, -Q * nz
         pr, pz = self.p_r, self.p_z
-        F = np.stack([
-            np.sum(Fr * c, -1), np.sum(Fr * s, -1), np.sum(Fz, -1),
-            np.sum(-pz * s * Fr + pr * s * Fz, -1), np.sum(pz * c * Fr - pr * c * Fz, -1),
-        ], -1)
+        F = np.stack(
+            [
+                np.sum(Fr * c, -1),
+                np.sum(Fr * s, -1),
+                np.sum(Fz, -1),
+                np.sum(-pz * s * Fr + pr * s * Fz, -1),
+                np.sum(pz * c * Fr - pr * c * Fz, -1),
+            ],
+            -1,
+        )
         if not stiffness:
             return F.reshape(batch + (N_DOF,)), None
         zero = np.zeros_like(c)
         one = np.ones_like(c)
-        G = np.stack([np.stack([c, s, zero, -pz * s, pz * c], -1),
-                      np.stack([zero, zero, one, pr * s, -pr * c], -1)], -2)  # (N, M, 2, 5)
+        G = np.stack(
+            [np.stack([c, s, zero, -pz * s, pz * c], -1), np.stack([zero, zero, one, pr * s, -pr * c], -1)], -2
+        )  # (N, M, 2, 5)
         nn = np.stack([np.stack([nr * nr, nr * nz], -1), np.stack([nr * nz, nz * nz], -1)], -2)
         S = dQ[..., None, None] * nn
         if dist is not None:
@@ -208,6 +215,10 @@ class RollingBearing:
         """Per-element azimuth, deformation, load and contact angle, shape (N, M)."""
         _, c, s, dr, dz = self._kinematics(q, psi_cage)
         Q, _, nr, nz, _, delta = self._contact(dr, dz)
-        return {"psi": np.arctan2(s, c), "delta": delta, "Q": Q,
-                "alpha": np.arctan2(np.abs(nz), nr),
-                "row_sign": np.broadcast_to(self.s_ax, Q.shape)}
+        return {
+            "psi": np.arctan2(s, c),
+            "delta": delta,
+            "Q": Q,
+            "alpha": np.arctan2(np.abs(nz), nr),
+            "row_sign": np.broadcast_to(self.s_ax, Q.shape),
+        }

@@ -45,9 +45,9 @@ def _not_a_knot_operator(n: int) -> np.ndarray:
         raise ValueError(f"each map axis needs >= 4 nodes, got {n}")
     A = np.zeros((n + 2, n + 2))
     for i in range(n):  # value at node i: (c_{i-1} + 4 c_i + c_{i+1}) / 6, stored shifted by 1
-        A[i, i:i + 3] = (1 / 6, 4 / 6, 1 / 6)
-    A[n, 0:5] = (1, -4, 6, -4, 1)           # no third-derivative jump at the 2nd knot
-    A[n + 1, n - 3:n + 2] = (1, -4, 6, -4, 1)
+        A[i, i : i + 3] = (1 / 6, 4 / 6, 1 / 6)
+    A[n, 0:5] = (1, -4, 6, -4, 1)  # no third-derivative jump at the 2nd knot
+    A[n + 1, n - 3 : n + 2] = (1, -4, 6, -4, 1)
     rhs = np.zeros((n + 2, n))
     rhs[:n] = np.eye(n)
     return np.linalg.solve(A, rhs)
@@ -63,8 +63,7 @@ def _weights(u: float) -> tuple[list[float], list[float]]:
     """Uniform cubic B-spline basis and derivative (per unit cell) at local u in [0, 1]."""
     v = 1.0 - u
     u2 = u * u
-    w = [v * v * v / 6, (3 * u2 * u - 6 * u2 + 4) / 6, (-3 * u2 * u + 3 * u2 + 3 * u + 1) / 6,
-         u2 * u / 6]
+    w = [v * v * v / 6, (3 * u2 * u - 6 * u2 + 4) / 6, (-3 * u2 * u + 3 * u2 + 3 * u + 1) / 6, u2 * u / 6]
     dw = [-0.5 * v * v, 1.5 * u2 - 2 * u, -1.5 * u2 + u + 0.5, 0.5 * u2]
     return w, dw
 
@@ -118,9 +117,15 @@ class StiffnessMap:
 
     # ---------------------------------------------------------------- construction
     @classmethod
-    def from_bearing(cls, geometry: BearingGeometry, n=(25, 17, 9, 9), u_max: float | None = None,
-                     uz_range: tuple[float, float] | None = None, t_max: float | None = None,
-                     n_cage: int = 4) -> "StiffnessMap":
+    def from_bearing(
+        cls,
+        geometry: BearingGeometry,
+        n=(25, 17, 9, 9),
+        u_max: float | None = None,
+        uz_range: tuple[float, float] | None = None,
+        t_max: float | None = None,
+        n_cage: int = 4,
+    ) -> "StiffnessMap":
         """Tabulate the cage-averaged quasi-static model over a grid generated from geometry.
 
         Defaults: ``u_max = 2.5e-3 D`` (elastic approach at a heavy load), axial range
@@ -143,8 +148,11 @@ class StiffnessMap:
         for k in range(n_cage):
             F += bearing.forces(q, 2 * np.pi / geometry.Z * k / n_cage)
         F /= n_cage
-        prov = {"source": "mbs_gearbox.bearings.rolling quasi-static model",
-                "geometry": repr(geometry), "n_cage": int(n_cage)}
+        prov = {
+            "source": "mbs_gearbox.bearings.rolling quasi-static model",
+            "geometry": repr(geometry),
+            "n_cage": int(n_cage),
+        }
         return cls(lower, upper, F.reshape(tuple(n) + (N_DOF,)), prov)
 
     @property
@@ -165,7 +173,7 @@ class StiffnessMap:
             W += w
             W += [x * hi for x in dw]
         i0, i1, i2, i3 = idx
-        blk = self._coef[i0:i0 + 4, i1:i1 + 4, i2:i2 + 4, i3:i3 + 4].reshape(4, 64 * N_DOF)
+        blk = self._coef[i0 : i0 + 4, i1 : i1 + 4, i2 : i2 + 4, i3 : i3 + 4].reshape(4, 64 * N_DOF)
         W = np.array(W).reshape(4, 2, 4)  # (axis, value/derivative, 4)
         # successive contraction; each step keeps (value, derivative) of the contracted axis
         E = W[0] @ blk
@@ -215,8 +223,7 @@ class StiffnessMap:
         Jp[:, 0] = g[0]
         Jp[:, 1] = tang
         Jp[:, 2:] = g[1:].T
-        T = np.array([[c, -s, 0, 0, 0], [s, c, 0, 0, 0], [0, 0, 1, 0, 0],
-                      [0, 0, 0, c, -s], [0, 0, 0, s, c]])
+        T = np.array([[c, -s, 0, 0, 0], [s, c, 0, 0, 0], [0, 0, 1, 0, 0], [0, 0, 0, c, -s], [0, 0, 0, s, c]])
         return T @ f, -(T @ Jp @ T.T), outside
 
     def force_and_rate(self, q, dq) -> tuple[list[float], list[float], bool]:
@@ -283,12 +290,17 @@ class StiffnessMap:
         def rows(*r):
             return np.stack([np.stack(x, -1) for x in r], -2)
 
-        T = rows([c, -s, zero, zero, zero], [s, c, zero, zero, zero], [zero, zero, one, zero, zero],
-                 [zero, zero, zero, c, -s], [zero, zero, zero, s, c])
-        P = rows([c, s, zero, zero, zero], [zero, zero, one, zero, zero],
-                 [zero, zero, zero, c, s], [zero, zero, zero, -s, c])
-        tang = (ge[:, 2] * t2[:, None] - ge[:, 3] * t1[:, None] + fe[:, _ROT] * _ROT_SIGN) \
-            / ure[:, None]
+        T = rows(
+            [c, -s, zero, zero, zero],
+            [s, c, zero, zero, zero],
+            [zero, zero, one, zero, zero],
+            [zero, zero, zero, c, -s],
+            [zero, zero, zero, s, c],
+        )
+        P = rows(
+            [c, s, zero, zero, zero], [zero, zero, one, zero, zero], [zero, zero, zero, c, s], [zero, zero, zero, -s, c]
+        )
+        tang = (ge[:, 2] * t2[:, None] - ge[:, 3] * t1[:, None] + fe[:, _ROT] * _ROT_SIGN) / ure[:, None]
         dphi = np.stack([-s, c, zero, zero, zero], -1)
         J = T @ (np.swapaxes(g, 1, 2) @ P + tang[:, :, None] * dphi[:, None, :])
         F = np.einsum("nij,nj->ni", T, f)
@@ -301,16 +313,18 @@ class StiffnessMap:
         i = np.clip(np.floor(sc).astype(int), 0, self._n - 2)
         u = sc - i
         v = 1.0 - u
-        w = np.stack([v**3 / 6, (3 * u**3 - 6 * u**2 + 4) / 6,
-                      (-3 * u**3 + 3 * u**2 + 3 * u + 1) / 6, u**3 / 6], -1)   # (N, 4, 4)
-        dw = np.stack([-0.5 * v**2, 1.5 * u**2 - 2 * u, -1.5 * u**2 + u + 0.5,
-                       0.5 * u**2], -1) / h[None, :, None]
+        w = np.stack(
+            [v**3 / 6, (3 * u**3 - 6 * u**2 + 4) / 6, (-3 * u**3 + 3 * u**2 + 3 * u + 1) / 6, u**3 / 6], -1
+        )  # (N, 4, 4)
+        dw = np.stack([-0.5 * v**2, 1.5 * u**2 - 2 * u, -1.5 * u**2 + u + 0.5, 0.5 * u**2], -1) / h[None, :, None]
         r = np.arange(4)
-        blk = self._coef[(i[:, 0, None] + r)[:, :, None, None, None],
-                         (i[:, 1, None] + r)[:, None, :, None, None],
-                         (i[:, 2, None] + r)[:, None, None, :, None],
-                         (i[:, 3, None] + r)[:, None, None, None, :]]       # (N, 4, 4, 4, 4, 5)
-        W = [np.stack([w[:, a], dw[:, a]], 1) for a in range(4)]               # (N, 2, 4)
+        blk = self._coef[
+            (i[:, 0, None] + r)[:, :, None, None, None],
+            (i[:, 1, None] + r)[:, None, :, None, None],
+            (i[:, 2, None] + r)[:, None, None, :, None],
+            (i[:, 3, None] + r)[:, None, None, None, :],
+        ]  # (N, 4, 4, 4, 4, 5)
+        W = [np.stack([w[:, a], dw[:, a]], 1) for a in range(4)]  # (N, 2, 4)
         E = np.einsum("nai,nijklo->najklo", W[0], blk)
         E = np.einsum("nbj,najklo->nabklo", W[1], E)
         E = np.einsum("nck,nabklo->nabclo", W[2], E)

@@ -6,10 +6,20 @@ Entry point: :func:`compare_runs` (``mbs-gearbox compare``).
 """
 
 from .metrics import db, frac, interpolated_peaks, pair_peaks, pearson
-from .runs import (ComparisonResult, OrderComparison, PeakShift, SignalComparison,
-                   compare_runs)
+from .runs import ComparisonResult, OrderComparison, PeakShift, SignalComparison, compare_runs
 from .simulation import SimulationRun, read_simulation
 
-__all__ = ["compare_runs", "ComparisonResult", "SignalComparison", "OrderComparison",
-           "PeakShift", "SimulationRun", "read_simulation", "db", "frac", "pearson",
-           "interpolated_peaks", "pair_peaks"]
+__all__ = [
+    "compare_runs",
+    "ComparisonResult",
+    "SignalComparison",
+    "OrderComparison",
+    "PeakShift",
+    "SimulationRun",
+    "read_simulation",
+    "db",
+    "frac",
+    "pearson",
+    "interpolated_peaks",
+    "pair_peaks",
+]

@@ -26,7 +26,7 @@ def pearson(a: np.ndarray, b: np.ndarray) -> float:
     if a.shape != b.shape or a.size < 2:
         raise ValueError(f"curves must share a shape of >= 2 points, got {a.shape}, {b.shape}")
     da, dbb = a - a.mean(), b - b.mean()
-    den = np.sqrt(np.sum(da ** 2) * np.sum(dbb ** 2))
+    den = np.sqrt(np.sum(da**2) * np.sum(dbb**2))
     return float(np.sum(da * dbb) / den) if den > 0 else float("nan")
 
 
@@ -47,8 +47,7 @@ def frac(a: np.ndarray, b: np.ndarray) -> float:
     return float(abs(np.vdot(a, b)) ** 2 / den) if den > 0 else float("nan")
 
 
-def interpolated_peaks(x: np.ndarray, level_db: np.ndarray, prominence_db: float = 6.0
-                       ) -> list[tuple[float, float]]:
+def interpolated_peaks(x: np.ndarray, level_db: np.ndarray, prominence_db: float = 6.0) -> list[tuple[float, float]]:
     """Peaks of a curve in dB with sub-sample position from a parabola through 3 points.
 
     Parameters
@@ -79,7 +78,7 @@ def interpolated_peaks(x: np.ndarray, level_db: np.ndarray, prominence_db: float
     idx, _ = find_peaks(y, prominence=prominence_db)
     out = []
     for i in idx:
-        c = np.polyfit(x[i - 1:i + 2] - x[i], y[i - 1:i + 2], 2)
+        c = np.polyfit(x[i - 1 : i + 2] - x[i], y[i - 1 : i + 2], 2)
         if c[0] >= 0:
             out.append((float(x[i]), float(y[i])))
             continue
@@ -88,14 +87,14 @@ def interpolated_peaks(x: np.ndarray, level_db: np.ndarray, prominence_db: float
     return sorted(out, key=lambda p: -p[1])
 
 
-def pair_peaks(sim: list[tuple[float, float]], meas: list[tuple[float, float]],
-               max_rel: float = 0.2) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+def pair_peaks(
+    sim: list[tuple[float, float]], meas: list[tuple[float, float]], max_rel: float = 0.2
+) -> list[tuple[tuple[float, float], tuple[float, float]]]:
     """Pair each simulated peak with the nearest unused measured peak within ``max_rel``
     relative distance, strongest simulated peaks first."""
     used, pairs = set(), []
     for p in sim:
-        cand = [(abs(q[0] / p[0] - 1.0), j) for j, q in enumerate(meas)
-                if j not in used and p[0] != 0]
+        cand = [(abs(q[0] / p[0] - 1.0), j) for j, q in enumerate(meas) if j not in used and p[0] != 0]
         cand = [c for c in cand if c[0] <= max_rel]
         if cand:
             j = min(cand)[1]

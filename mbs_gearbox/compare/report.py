@@ -24,49 +24,74 @@ def _slug(label: str) -> str:
 
 def markdown(result: "ComparisonResult") -> str:
     """The report as Markdown text."""
-    lines = [f"# Simulation vs measurement ({result.mode.replace('_', ' ')})", "",
-             f"- simulation: `{result.sim_source}`", f"- measurement: `{result.measured_source}`",
-             f"- orders of shaft `{result.shaft}`: {', '.join(f'{k:g}' for k in result.orders)}",
-             ("- common speed range: {:.0f}-{:.0f} rpm" if result.mode == "runup" else
-              "- mean speeds: simulation {:.1f} rpm, measurement {:.1f} rpm"
-              ).format(*result.speed_range_rpm),
-             "- differences are measured minus simulated", ""]
+    lines = [
+        f"# Simulation vs measurement ({result.mode.replace('_', ' ')})",
+        "",
+        f"- simulation: `{result.sim_source}`",
+        f"- measurement: `{result.measured_source}`",
+        f"- orders of shaft `{result.shaft}`: {', '.join(f'{k:g}' for k in result.orders)}",
+        (
+            "- common speed range: {:.0f}-{:.0f} rpm"
+            if result.mode == "runup"
+            else "- mean speeds: simulation {:.1f} rpm, measurement {:.1f} rpm"
+        ).format(*result.speed_range_rpm),
+        "- differences are measured minus simulated",
+        "",
+    ]
     lines += ["## Warnings", ""]
     lines += [f"- **{w}**" for w in result.warnings] or ["- none"]
     for s in result.signals:
-        lines += ["", f"## {s.label} ({s.quantity}, dB re {s.reference:g} {s.unit})", "",
-                  f"RMS (AC): simulation {s.rms_sim:.4g} {s.unit}, measurement "
-                  f"{s.rms_meas:.4g} {s.unit}, difference {_f(s.rms_diff_db)} dB", ""]
+        lines += [
+            "",
+            f"## {s.label} ({s.quantity}, dB re {s.reference:g} {s.unit})",
+            "",
+            f"RMS (AC): simulation {s.rms_sim:.4g} {s.unit}, measurement "
+            f"{s.rms_meas:.4g} {s.unit}, difference {_f(s.rms_diff_db)} dB",
+            "",
+        ]
         if result.mode == "runup":
-            lines += ["| order | peak sim [dB] | peak meas [dB] | diff [dB] | mean diff [dB] "
-                      "| Pearson (dB) | FRAC |", "|---|---|---|---|---|---|---|"]
-            lines += [f"| {o.order:g} | {_f(o.level_sim_db)} | {_f(o.level_meas_db)} | "
-                      f"{_f(o.diff_db)} | {_f(o.mean_diff_db)} | {_f(o.pearson_db, '.3f')} | "
-                      f"{_f(o.frac, '.3f')} |" for o in s.orders]
+            lines += [
+                "| order | peak sim [dB] | peak meas [dB] | diff [dB] | mean diff [dB] | Pearson (dB) | FRAC |",
+                "|---|---|---|---|---|---|---|",
+            ]
+            lines += [
+                f"| {o.order:g} | {_f(o.level_sim_db)} | {_f(o.level_meas_db)} | "
+                f"{_f(o.diff_db)} | {_f(o.mean_diff_db)} | {_f(o.pearson_db, '.3f')} | "
+                f"{_f(o.frac, '.3f')} |"
+                for o in s.orders
+            ]
             peaks = [(o.order, p) for o in s.orders for p in o.peaks]
         else:
             lines += ["| order | sim [dB] | meas [dB] | diff [dB] |", "|---|---|---|---|"]
-            lines += [f"| {o.order:g} | {_f(o.level_sim_db)} | {_f(o.level_meas_db)} | "
-                      f"{_f(o.diff_db)} |" for o in s.orders]
+            lines += [
+                f"| {o.order:g} | {_f(o.level_sim_db)} | {_f(o.level_meas_db)} | {_f(o.diff_db)} |" for o in s.orders
+            ]
             peaks = [(None, p) for p in s.spectral_peaks]
         lines += ["", "Peaks (resonances on order cuts / tones in spectra):", ""]
         if peaks:
-            lines += ["| order | f sim [Hz] | f meas [Hz] | shift [%] | level sim [dB] | "
-                      "level meas [dB] |", "|---|---|---|---|---|---|"]
-            lines += [f"| {'-' if k is None else f'{k:g}'} | {p.frequency_sim:.2f} | "
-                      f"{p.frequency_meas:.2f} | {100 * p.shift:+.2f} | "
-                      f"{_f(p.level_sim_db)} | {_f(p.level_meas_db)} |" for k, p in peaks]
+            lines += [
+                "| order | f sim [Hz] | f meas [Hz] | shift [%] | level sim [dB] | level meas [dB] |",
+                "|---|---|---|---|---|---|",
+            ]
+            lines += [
+                f"| {'-' if k is None else f'{k:g}'} | {p.frequency_sim:.2f} | "
+                f"{p.frequency_meas:.2f} | {100 * p.shift:+.2f} | "
+                f"{_f(p.level_sim_db)} | {_f(p.level_meas_db)} |"
+                for k, p in peaks
+            ]
         else:
             lines += ["none paired"]
-        lines += ["", "| 1/3-octave band [Hz] | sim [dB] | meas [dB] | diff [dB] |",
-                  "|---|---|---|---|"]
-        lines += [f"| {f:g} | {_f(a)} | {_f(b)} | {_f(d)} |" for f, a, b, d in
-                  zip(s.band_nominal_hz, s.band_sim_db, s.band_meas_db, s.band_diff_db)]
+        lines += ["", "| 1/3-octave band [Hz] | sim [dB] | meas [dB] | diff [dB] |", "|---|---|---|---|"]
+        lines += [
+            f"| {f:g} | {_f(a)} | {_f(b)} | {_f(d)} |"
+            for f, a, b, d in zip(s.band_nominal_hz, s.band_sim_db, s.band_meas_db, s.band_diff_db)
+        ]
     return "\n".join(lines) + "\n"
 
 
 def _figures(result: "ComparisonResult", out: Path) -> dict[str, str]:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -76,17 +101,16 @@ def _figures(result: "ComparisonResult", out: Path) -> dict[str, str]:
         unit = f"dB re {s.reference:g} {s.unit}"
         if result.mode == "runup":
             n = len(s.orders)
-            fig, axes = plt.subplots(n, 1, figsize=(8, 2.6 * n + 0.6), sharex=True,
-                                     squeeze=False)
+            fig, axes = plt.subplots(n, 1, figsize=(8, 2.6 * n + 0.6), sharex=True, squeeze=False)
             for j, (ax, o) in enumerate(zip(axes[:, 0], s.orders)):
                 for key, style, name in (("sim", "-", "simulation"), ("meas", "--", "measurement")):
                     oc = c[key]
                     idx = np.argsort(oc.rpm)
-                    ax.plot(oc.rpm[idx], db(oc.amplitude[idx, j], s.reference), style,
-                            label=name)
+                    ax.plot(oc.rpm[idx], db(oc.amplitude[idx, j], s.reference), style, label=name)
                 ax.axvspan(*c["range"], color="0.9", zorder=0)
-                ax.set_title(f"order {o.order:g}: peak diff {_f(o.diff_db)} dB, "
-                             f"Pearson {_f(o.pearson_db, '.3f')}", fontsize=9)
+                ax.set_title(
+                    f"order {o.order:g}: peak diff {_f(o.diff_db)} dB, Pearson {_f(o.pearson_db, '.3f')}", fontsize=9
+                )
                 ax.set_ylabel(f"level [{unit}]")
                 ax.grid(True, alpha=0.3)
                 ax.legend(fontsize=8)
@@ -158,5 +182,4 @@ def write_report(result: "ComparisonResult", out: Path, figures: bool = True) ->
     result.files["comparison.md"] = str(out / "comparison.md")
     result.files["comparison.json"] = str(out / "comparison.json")
     (out / "comparison.md").write_text(markdown(result), encoding="utf-8")
-    (out / "comparison.json").write_text(json.dumps(result.as_dict(), indent=2),
-                                         encoding="utf-8")
+    (out / "comparison.json").write_text(json.dumps(result.as_dict(), indent=2), encoding="utf-8")

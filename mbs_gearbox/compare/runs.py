@@ -28,9 +28,17 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis import (amplitude_spectrum, band_power, fractional_octave_bands,
-                        interpolate_peak, order_cuts, order_spectrum, psd, resample_to_angle,
-                        waterfall)
+from ..analysis import (
+    amplitude_spectrum,
+    band_power,
+    fractional_octave_bands,
+    interpolate_peak,
+    order_cuts,
+    order_spectrum,
+    psd,
+    resample_to_angle,
+    waterfall,
+)
 from ..analysis.orders import OrderCuts
 from ..measured.channels import load_channel_map
 from ..measured.conditioning import ConditionedRun, condition, load_compensation
@@ -187,7 +195,7 @@ def _as_quantity(x: np.ndarray, fs: float, have: str, want: str, label: str) -> 
 
 
 def _ms_level(a: np.ndarray, ref: float) -> float:
-    return float(10.0 * np.log10(np.mean(a ** 2) / ref ** 2)) if np.any(a) else -np.inf
+    return float(10.0 * np.log10(np.mean(a**2) / ref**2)) if np.any(a) else -np.inf
 
 
 def _sorted_cut(oc: OrderCuts) -> tuple[np.ndarray, np.ndarray]:
@@ -195,18 +203,18 @@ def _sorted_cut(oc: OrderCuts) -> tuple[np.ndarray, np.ndarray]:
     return oc.rpm[order], oc.amplitude[order]
 
 
-def _bands(x_sim: np.ndarray, fs_sim: float, x_meas: np.ndarray, fs_meas: float,
-           ref: float) -> tuple[list[float], np.ndarray, np.ndarray]:
+def _bands(
+    x_sim: np.ndarray, fs_sim: float, x_meas: np.ndarray, fs_meas: float, ref: float
+) -> tuple[list[float], np.ndarray, np.ndarray]:
     seg = 1.0  # s: Welch segments of 1 s give 1 Hz lines, fine for bands from 20 Hz
     ns, nm = min(x_sim.size, int(seg * fs_sim)), min(x_meas.size, int(seg * fs_meas))
-    ps, pm = psd(x_sim, fs_sim, nperseg=ns, detrend="constant"), \
-        psd(x_meas, fs_meas, nperseg=nm, detrend="constant")
+    ps, pm = psd(x_sim, fs_sim, nperseg=ns, detrend="constant"), psd(x_meas, fs_meas, nperseg=nm, detrend="constant")
     f_lo = max(20.0, 4.0 * max(ps.resolution, pm.resolution))
     f_hi = min(20_000.0, min(fs_sim, fs_meas) / 2.56)
     bands = fractional_octave_bands(f_lo, f_hi, 3)
     with np.errstate(divide="ignore"):
-        ls = 10 * np.log10(band_power(ps, bands) / ref ** 2)
-        lm = 10 * np.log10(band_power(pm, bands) / ref ** 2)
+        ls = 10 * np.log10(band_power(ps, bands) / ref**2)
+        lm = 10 * np.log10(band_power(pm, bands) / ref**2)
     # a band more than FLOOR_DB below the signal's strongest band holds only numerical or
     # measurement noise: its level is not compared (NaN, None in the JSON)
     for lv in (ls, lm):
@@ -214,15 +222,14 @@ def _bands(x_sim: np.ndarray, fs_sim: float, x_meas: np.ndarray, fs_meas: float,
     return bands.nominal.tolist(), ls, lm
 
 
-def _compare_runup(sim: SimulationRun, cond: ConditionedRun, orders: np.ndarray,
-                   block_revolutions: int, samples_per_rev: int
-                   ) -> tuple[list[SignalComparison], tuple[float, float], dict]:
+def _compare_runup(
+    sim: SimulationRun, cond: ConditionedRun, orders: np.ndarray, block_revolutions: int, samples_per_rev: int
+) -> tuple[list[SignalComparison], tuple[float, float], dict]:
     results, curves, rng = [], {}, None
     for label, x_meas in cond.signals.items():
         q = cond.quantities[label]
         ref = REFERENCE[q]
-        x_sim = _as_quantity(sim.signals[label], sim.sample_rate, sim.quantities[label], q,
-                             label)
+        x_sim = _as_quantity(sim.signals[label], sim.sample_rate, sim.quantities[label], q, label)
         kw = dict(block_revolutions=block_revolutions, samples_per_rev=samples_per_rev)
         oc_s = order_cuts(sim.time, x_sim, sim.angle, orders, **kw)
         oc_m = order_cuts(cond.time, x_meas, cond.angle, orders, **kw)
@@ -230,8 +237,10 @@ def _compare_runup(sim: SimulationRun, cond: ConditionedRun, orders: np.ndarray,
         rm, am = _sorted_cut(oc_m)
         lo, hi = max(rs[0], rm[0]), min(rs[-1], rm[-1])
         if hi <= lo:
-            raise ValueError(f"{label}: no common speed range: simulation {rs[0]:.0f}-"
-                             f"{rs[-1]:.0f} rpm, measurement {rm[0]:.0f}-{rm[-1]:.0f} rpm")
+            raise ValueError(
+                f"{label}: no common speed range: simulation {rs[0]:.0f}-"
+                f"{rs[-1]:.0f} rpm, measurement {rm[0]:.0f}-{rm[-1]:.0f} rpm"
+            )
         rng = (float(lo), float(hi))
         grid = np.linspace(lo, hi, max(20, int(np.sum((rs >= lo) & (rs <= hi)))))
         per_order = []
@@ -241,25 +250,52 @@ def _compare_runup(sim: SimulationRun, cond: ConditionedRun, orders: np.ndarray,
             ins, inm = (rs >= lo) & (rs <= hi), (rm >= lo) & (rm <= hi)
             pk_s = interpolated_peaks(rs[ins], db(as_[ins, j], ref))
             pk_m = interpolated_peaks(rm[inm], db(am[inm, j], ref))
-            peaks = [PeakShift(k * ps[0] / 60, k * pm[0] / 60, pm[0] / ps[0] - 1.0, ps[1],
-                               pm[1], ps[0], pm[0]) for ps, pm in pair_peaks(pk_s, pk_m)]
+            peaks = [
+                PeakShift(k * ps[0] / 60, k * pm[0] / 60, pm[0] / ps[0] - 1.0, ps[1], pm[1], ps[0], pm[0])
+                for ps, pm in pair_peaks(pk_s, pk_m)
+            ]
             mls, mlm = _ms_level(gs, ref), _ms_level(gm, ref)
-            per_order.append(OrderComparison(
-                float(k), float(np.max(ls)), float(np.max(lm)),
-                float(np.max(lm) - np.max(ls)), mls, mlm, mlm - mls,
-                pearson(ls, lm) if np.all(np.isfinite(ls + lm)) else float("nan"),
-                frac(gs, gm), peaks))
+            per_order.append(
+                OrderComparison(
+                    float(k),
+                    float(np.max(ls)),
+                    float(np.max(lm)),
+                    float(np.max(lm) - np.max(ls)),
+                    mls,
+                    mlm,
+                    mlm - mls,
+                    pearson(ls, lm) if np.all(np.isfinite(ls + lm)) else float("nan"),
+                    frac(gs, gm),
+                    peaks,
+                )
+            )
         ts = (sim.speed * 60 / (2 * np.pi) >= lo) & (sim.speed * 60 / (2 * np.pi) <= hi)
         tm = (cond.speed * 60 / (2 * np.pi) >= lo) & (cond.speed * 60 / (2 * np.pi) <= hi)
-        nominal, bs, bm = _bands(x_sim[ts], sim.sample_rate, x_meas[tm], cond.sample_rate,
-                                 ref)
+        nominal, bs, bm = _bands(x_sim[ts], sim.sample_rate, x_meas[tm], cond.sample_rate, ref)
         rms_s, rms_m = float(np.std(x_sim[ts])), float(np.std(x_meas[tm]))
-        results.append(SignalComparison(
-            label, q, UNIT[q], ref, rms_s, rms_m, float(db(rms_m / rms_s)), per_order,
-            nominal, bs.tolist(), bm.tolist(), (bm - bs).tolist()))
-        curves[label] = {"sim": oc_s, "meas": oc_m, "range": rng,
-                         "waterfall_sim": waterfall(sim.time, x_sim, sim.angle, **kw),
-                         "waterfall_meas": waterfall(cond.time, x_meas, cond.angle, **kw)}
+        results.append(
+            SignalComparison(
+                label,
+                q,
+                UNIT[q],
+                ref,
+                rms_s,
+                rms_m,
+                float(db(rms_m / rms_s)),
+                per_order,
+                nominal,
+                bs.tolist(),
+                bm.tolist(),
+                (bm - bs).tolist(),
+            )
+        )
+        curves[label] = {
+            "sim": oc_s,
+            "meas": oc_m,
+            "range": rng,
+            "waterfall_sim": waterfall(sim.time, x_sim, sim.angle, **kw),
+            "waterfall_meas": waterfall(cond.time, x_meas, cond.angle, **kw),
+        }
     return results, rng, curves
 
 
@@ -280,44 +316,66 @@ def _tonal_peaks(x: np.ndarray, fs: float, n_peaks: int = 8) -> tuple[object, li
     return spec, peaks
 
 
-def _compare_operating_point(sim: SimulationRun, cond: ConditionedRun, orders: np.ndarray,
-                             samples_per_rev: int, tolerance: float
-                             ) -> tuple[list[SignalComparison], tuple[float, float], dict]:
+def _compare_operating_point(
+    sim: SimulationRun, cond: ConditionedRun, orders: np.ndarray, samples_per_rev: int, tolerance: float
+) -> tuple[list[SignalComparison], tuple[float, float], dict]:
     ws, wm = float(np.mean(sim.speed)), float(np.mean(cond.speed))
     if abs(wm / ws - 1.0) > tolerance:
-        raise ValueError(f"operating points differ: simulation {ws * 30 / np.pi:.1f} rpm, "
-                         f"measurement {wm * 30 / np.pi:.1f} rpm (tolerance "
-                         f"{100 * tolerance:g} %)")
+        raise ValueError(
+            f"operating points differ: simulation {ws * 30 / np.pi:.1f} rpm, "
+            f"measurement {wm * 30 / np.pi:.1f} rpm (tolerance "
+            f"{100 * tolerance:g} %)"
+        )
     # equal durations -> equal spectral resolution for the overlays
     dur = min(sim.time[-1] - sim.time[0], cond.time[-1] - cond.time[0])
     results, curves = [], {}
     for label, x_meas in cond.signals.items():
         q = cond.quantities[label]
         ref = REFERENCE[q]
-        x_sim = _as_quantity(sim.signals[label], sim.sample_rate, sim.quantities[label], q,
-                             label)
+        x_sim = _as_quantity(sim.signals[label], sim.sample_rate, sim.quantities[label], q, label)
         amps = []
         for t, x, ang in ((sim.time, x_sim, sim.angle), (cond.time, x_meas, cond.angle)):
             sig = resample_to_angle(t, x, ang, samples_per_rev)
             spec = order_spectrum(sig)
             n = (sig.values.shape[0] // samples_per_rev) * samples_per_rev
-            amps.append([abs(spec.values[int(round(k / spec.resolution))])
-                         if abs(k / spec.resolution - round(k / spec.resolution)) < 1e-9
-                         else interpolate_peak(spec, k, n)[0] for k in orders])
-        per_order = [OrderComparison(float(k), float(db(a_s, ref)), float(db(a_m, ref)),
-                                     float(db(a_m / a_s)))
-                     for k, a_s, a_m in zip(orders, *amps)]
+            amps.append(
+                [
+                    abs(spec.values[int(round(k / spec.resolution))])
+                    if abs(k / spec.resolution - round(k / spec.resolution)) < 1e-9
+                    else interpolate_peak(spec, k, n)[0]
+                    for k in orders
+                ]
+            )
+        per_order = [
+            OrderComparison(float(k), float(db(a_s, ref)), float(db(a_m, ref)), float(db(a_m / a_s)))
+            for k, a_s, a_m in zip(orders, *amps)
+        ]
         ns, nm = int(dur * sim.sample_rate), int(dur * cond.sample_rate)
         spec_s, pk_s = _tonal_peaks(x_sim[:ns], sim.sample_rate)
         spec_m, pk_m = _tonal_peaks(x_meas[:nm], cond.sample_rate)
-        shifts = [PeakShift(ps[0], pm[0], pm[0] / ps[0] - 1.0, ps[1] - 20 * np.log10(ref),
-                            pm[1] - 20 * np.log10(ref))
-                  for ps, pm in pair_peaks(pk_s, pk_m, max_rel=0.05)]
+        shifts = [
+            PeakShift(ps[0], pm[0], pm[0] / ps[0] - 1.0, ps[1] - 20 * np.log10(ref), pm[1] - 20 * np.log10(ref))
+            for ps, pm in pair_peaks(pk_s, pk_m, max_rel=0.05)
+        ]
         nominal, bs, bm = _bands(x_sim, sim.sample_rate, x_meas, cond.sample_rate, ref)
         rms_s, rms_m = float(np.std(x_sim)), float(np.std(x_meas))
-        results.append(SignalComparison(
-            label, q, UNIT[q], ref, rms_s, rms_m, float(db(rms_m / rms_s)), per_order,
-            nominal, bs.tolist(), bm.tolist(), (bm - bs).tolist(), shifts))
+        results.append(
+            SignalComparison(
+                label,
+                q,
+                UNIT[q],
+                ref,
+                rms_s,
+                rms_m,
+                float(db(rms_m / rms_s)),
+                per_order,
+                nominal,
+                bs.tolist(),
+                bm.tolist(),
+                (bm - bs).tolist(),
+                shifts,
+            )
+        )
         curves[label] = {"sim": spec_s, "meas": spec_m}
     return results, (ws * 30 / np.pi, wm * 30 / np.pi), curves
 
@@ -330,13 +388,21 @@ def _is_runup(sim: SimulationRun, cond: ConditionedRun, tolerance: float) -> boo
     return hi > lo * (1.0 + 2.0 * tolerance)
 
 
-def compare_runs(sim_mcap: str | os.PathLike, measured_path: str | os.PathLike,
-                 map_path: str | os.PathLike, compensation_path: str | os.PathLike | None = None,
-                 output_dir: str | os.PathLike = "comparison", orders: list[float] | None = None,
-                 speed_tolerance: float = 0.02, fill_nan: str | None = None,
-                 remove_offset: bool = False, resample_to: float | None = None,
-                 block_revolutions: int = 8, samples_per_rev: int = 256,
-                 figures: bool = True) -> ComparisonResult:
+def compare_runs(
+    sim_mcap: str | os.PathLike,
+    measured_path: str | os.PathLike,
+    map_path: str | os.PathLike,
+    compensation_path: str | os.PathLike | None = None,
+    output_dir: str | os.PathLike = "comparison",
+    orders: list[float] | None = None,
+    speed_tolerance: float = 0.02,
+    fill_nan: str | None = None,
+    remove_offset: bool = False,
+    resample_to: float | None = None,
+    block_revolutions: int = 8,
+    samples_per_rev: int = 256,
+    figures: bool = True,
+) -> ComparisonResult:
     """Compare a simulated run with a measured one and write the report.
 
     Parameters
@@ -372,35 +438,51 @@ def compare_runs(sim_mcap: str | os.PathLike, measured_path: str | os.PathLike,
     cmap = load_channel_map(map_path)
     sim = read_simulation(sim_mcap, cmap)
     comp = load_compensation(compensation_path) if compensation_path else ()
-    cond = condition(load_measured(measured_path), cmap, comp, fill_nan=fill_nan,
-                     remove_offset=remove_offset, resample_to=resample_to)
+    cond = condition(
+        load_measured(measured_path),
+        cmap,
+        comp,
+        fill_nan=fill_nan,
+        remove_offset=remove_offset,
+        resample_to=resample_to,
+    )
     warnings = [i.message for i in cond.issues]
     if orders is None:
         orders = list(cmap.orders)
     if not orders:
         mesh = sim.mesh_orders()
         if not mesh:
-            raise ValueError(f"no orders to compare: the map {cmap.source} has no [compare] "
-                             f"orders and the simulation {sim.source} no gearbox meshes")
+            raise ValueError(
+                f"no orders to compare: the map {cmap.source} has no [compare] "
+                f"orders and the simulation {sim.source} no gearbox meshes"
+            )
         orders = sorted({k * h for k in mesh for h in (1, 2)})
     orders_arr = np.asarray(orders, dtype=float)
-    if any(q == "acceleration" and sim.quantities[k] == "velocity"
-           for k, q in cond.quantities.items()):
+    if any(q == "acceleration" and sim.quantities[k] == "velocity" for k, q in cond.quantities.items()):
         w_max = np.max(sim.speed) * orders_arr.max()
         err = (w_max / sim.sample_rate) ** 4 / 30
         if err > 0.005:
-            warnings.append(f"simulated velocity differentiated with a central difference: "
-                            f"amplitude error up to {100 * err:.1f} % at the highest order")
+            warnings.append(
+                f"simulated velocity differentiated with a central difference: "
+                f"amplitude error up to {100 * err:.1f} % at the highest order"
+            )
     if _is_runup(sim, cond, speed_tolerance):
-        signals, rng, curves = _compare_runup(sim, cond, orders_arr, block_revolutions,
-                                              samples_per_rev)
+        signals, rng, curves = _compare_runup(sim, cond, orders_arr, block_revolutions, samples_per_rev)
         mode = "runup"
     else:
-        signals, rng, curves = _compare_operating_point(sim, cond, orders_arr,
-                                                        samples_per_rev, speed_tolerance)
+        signals, rng, curves = _compare_operating_point(sim, cond, orders_arr, samples_per_rev, speed_tolerance)
         mode = "operating_point"
-    result = ComparisonResult(mode, cmap.tacho.shaft, orders_arr.tolist(), rng, signals,
-                              warnings, str(sim_mcap), str(measured_path), curves=curves)
+    result = ComparisonResult(
+        mode,
+        cmap.tacho.shaft,
+        orders_arr.tolist(),
+        rng,
+        signals,
+        warnings,
+        str(sim_mcap),
+        str(measured_path),
+        curves=curves,
+    )
     from .report import write_report
 
     write_report(result, Path(output_dir), figures=figures)

@@ -24,8 +24,7 @@ def _topics(path: str) -> list[str]:
 
 
 def _names(topics: list[str], prefix: str, suffix: str) -> list[str]:
-    return sorted(t[len(prefix):-len(suffix)] for t in topics
-                  if t.startswith(prefix) and t.endswith(suffix))
+    return sorted(t[len(prefix) : -len(suffix)] for t in topics if t.startswith(prefix) and t.endswith(suffix))
 
 
 @dataclass(frozen=True)
@@ -74,8 +73,7 @@ class SimulationRun:
         ratio = shafts.get(self.shaft, {}).get("ratio")
         if ratio is None:
             return []
-        return sorted({float(m["order"]) / float(ratio)
-                       for m in self.gearbox.get("meshes", {}).values()})
+        return sorted({float(m["order"]) / float(ratio) for m in self.gearbox.get("meshes", {}).values()})
 
 
 def _check_items(path: str, cmap: ChannelMap, topics: list[str]) -> None:
@@ -85,17 +83,20 @@ def _check_items(path: str, cmap: ChannelMap, topics: list[str]) -> None:
     for e in cmap.entries:
         have = bearings if e.kind == "bearing" else points
         if e.item not in have:
-            raise ValueError(f"{cmap.source}: channel {e.channel!r} is mapped to {e.kind} "
-                             f"{e.item!r}, which the simulation {path} does not have; "
-                             f"{e.kind}s in the simulation: {', '.join(have) or 'none'}")
+            raise ValueError(
+                f"{cmap.source}: channel {e.channel!r} is mapped to {e.kind} "
+                f"{e.item!r}, which the simulation {path} does not have; "
+                f"{e.kind}s in the simulation: {', '.join(have) or 'none'}"
+            )
     if cmap.tacho.shaft not in shafts:
-        raise ValueError(f"{cmap.source}: tacho shaft {cmap.tacho.shaft!r} is not in the "
-                         f"simulation {path}; shafts: {', '.join(shafts) or 'none'}")
+        raise ValueError(
+            f"{cmap.source}: tacho shaft {cmap.tacho.shaft!r} is not in the "
+            f"simulation {path}; shafts: {', '.join(shafts) or 'none'}"
+        )
 
 
 def _topic(e: MapEntry) -> str:
-    return f"/bearing/{e.item}/force" if e.kind == "bearing" else \
-        f"/housing/point/{e.item}/velocity"
+    return f"/bearing/{e.item}/force" if e.kind == "bearing" else f"/housing/point/{e.item}/velocity"
 
 
 def read_simulation(path: str | os.PathLike, cmap: ChannelMap) -> SimulationRun:
@@ -122,6 +123,7 @@ def read_simulation(path: str | os.PathLike, cmap: ChannelMap) -> SimulationRun:
         if tt.shape == grid.shape and np.array_equal(tt, grid):
             return x
         from scipy.interpolate import CubicSpline
+
         return CubicSpline(tt, x)(np.clip(grid, tt[0], tt[-1]))
 
     signals, quantities = {}, {}
@@ -132,5 +134,6 @@ def read_simulation(path: str | os.PathLike, cmap: ChannelMap) -> SimulationRun:
     run = meta.get("run", {})
     op = json.loads(run.get("operating_point", "{}"))
     gearbox = json.loads(meta.get("gearbox", {}).get("json", "{}"))
-    return SimulationRun(grid, 1.0 / step, signals, quantities,
-                         on_grid(t, sh.channel("angle")), cmap.tacho.shaft, op, gearbox, path)
+    return SimulationRun(
+        grid, 1.0 / step, signals, quantities, on_grid(t, sh.channel("angle")), cmap.tacho.shaft, op, gearbox, path
+    )

@@ -31,7 +31,7 @@ _TYPES = {4: "C3D4", 10: "C3D10"}
 
 def _nset_lines(nodes: Sequence[int]) -> list[str]:
     ids = np.asarray(nodes, dtype=int) + 1
-    return [", ".join(str(i) for i in ids[k:k + 16]) for k in range(0, len(ids), 16)]
+    return [", ".join(str(i) for i in ids[k : k + 16]) for k in range(0, len(ids), 16)]
 
 
 def write_matrix(matrix, path: str | Path) -> Path:
@@ -45,8 +45,13 @@ def write_matrix(matrix, path: str | Path) -> Path:
     return path
 
 
-def write_abaqus(model: FEModel, directory: str | Path, name: str = "housing", length_unit: float = 1.0,
-                 node_sets: Mapping[str, Sequence[int]] | None = None) -> dict[str, Path]:
+def write_abaqus(
+    model: FEModel,
+    directory: str | Path,
+    name: str = "housing",
+    length_unit: float = 1.0,
+    node_sets: Mapping[str, Sequence[int]] | None = None,
+) -> dict[str, Path]:
     """Write ``model`` as ``<name>.inp``, ``<name>_MASS1.mtx`` and ``<name>_STIF1.mtx`` in ``directory``.
 
     Parameters
@@ -81,8 +86,12 @@ def write_abaqus(model: FEModel, directory: str | Path, name: str = "housing", l
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     pos = model.positions / length_unit
-    lines = ["*Heading", f"** {name}: written by mbs_gearbox.flex.abaqus (length unit {length_unit:g} m, N, s)",
-             "*Part, name=Part-1", "*Node"]
+    lines = [
+        "*Heading",
+        f"** {name}: written by mbs_gearbox.flex.abaqus (length unit {length_unit:g} m, N, s)",
+        "*Part, name=Part-1",
+        "*Node",
+    ]
     lines += [f"{i + 1}, {x:.17g}, {y:.17g}, {z:.17g}" for i, (x, y, z) in enumerate(pos)]
     lines.append(f"*Element, type={_TYPES[el.shape[1]]}")
     lines += [f"{i + 1}, " + ", ".join(str(n + 1) for n in e) for i, e in enumerate(el)]
@@ -93,13 +102,23 @@ def write_abaqus(model: FEModel, directory: str | Path, name: str = "housing", l
     lines.append("*End Part")
     mat = model.material
     if mat is not None:
-        lines += ["*Material, name=MAT", "*Density", f"{mat.density * length_unit ** 4:.17g},", "*Elastic",
-                  f"{mat.youngs_modulus * length_unit ** 2:.17g}, {mat.poissons_ratio:.17g}"]
-    lines += ["*Step, name=matrices", "*Matrix Generate, stiffness, mass",
-              "*Matrix Output, stiffness, mass, format=COORDINATE", "*End Step"]
+        lines += [
+            "*Material, name=MAT",
+            "*Density",
+            f"{mat.density * length_unit**4:.17g},",
+            "*Elastic",
+            f"{mat.youngs_modulus * length_unit**2:.17g}, {mat.poissons_ratio:.17g}",
+        ]
+    lines += [
+        "*Step, name=matrices",
+        "*Matrix Generate, stiffness, mass",
+        "*Matrix Output, stiffness, mass, format=COORDINATE",
+        "*End Step",
+    ]
     inp = directory / f"{name}.inp"
     inp.write_text("\n".join(lines) + "\n")
-    return {"inp": inp,
-            "mass_matrix": write_matrix(model.fem.GetMassMatrix() * length_unit, directory / f"{name}_MASS1.mtx"),
-            "stiffness_matrix": write_matrix(model.fem.GetStiffnessMatrix() * length_unit,
-                                             directory / f"{name}_STIF1.mtx")}
+    return {
+        "inp": inp,
+        "mass_matrix": write_matrix(model.fem.GetMassMatrix() * length_unit, directory / f"{name}_MASS1.mtx"),
+        "stiffness_matrix": write_matrix(model.fem.GetStiffnessMatrix() * length_unit, directory / f"{name}_STIF1.mtx"),
+    }

@@ -35,21 +35,30 @@ def package_versions() -> dict[str, str]:
 
     import mbs_gearbox
 
-    return {"exudyn": exudyn.__version__, "ngsolve": ngsolve.__version__, "mbs_gearbox": mbs_gearbox.__version__,
-            "format": str(FORMAT_VERSION)}
+    return {
+        "exudyn": exudyn.__version__,
+        "ngsolve": ngsolve.__version__,
+        "mbs_gearbox": mbs_gearbox.__version__,
+        "format": str(FORMAT_VERSION),
+    }
 
 
 def _canonical(obj: Any) -> Any:
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return {"__type__": type(obj).__name__,
-                **{f.name: _canonical(getattr(obj, f.name)) for f in dataclasses.fields(obj)}}
+        return {
+            "__type__": type(obj).__name__,
+            **{f.name: _canonical(getattr(obj, f.name)) for f in dataclasses.fields(obj)},
+        }
     if isinstance(obj, dict):
         return {str(k): _canonical(v) for k, v in sorted(obj.items(), key=lambda kv: str(kv[0]))}
     if isinstance(obj, (list, tuple)):
         return [_canonical(v) for v in obj]
     if isinstance(obj, np.ndarray):
-        return {"__array__": hashlib.sha256(np.ascontiguousarray(obj).tobytes()).hexdigest(),
-                "shape": list(obj.shape), "dtype": str(obj.dtype)}
+        return {
+            "__array__": hashlib.sha256(np.ascontiguousarray(obj).tobytes()).hexdigest(),
+            "shape": list(obj.shape),
+            "dtype": str(obj.dtype),
+        }
     if isinstance(obj, (np.floating, float)):
         return repr(float(obj))
     if isinstance(obj, (np.integer, int, bool, str)) or obj is None:
@@ -117,8 +126,7 @@ def load_body(key: str, directory: Path | None = None) -> ReducedBody | None:
         return ReducedBody.from_arrays({k: arrays[k] for k in arrays.files})
 
 
-def cached_body(key: str, build: Callable[[], ReducedBody], directory: Path | None = None
-                ) -> tuple[ReducedBody, bool]:
+def cached_body(key: str, build: Callable[[], ReducedBody], directory: Path | None = None) -> tuple[ReducedBody, bool]:
     """Load entry ``key`` or build, store and return it; second value True on a cache hit."""
     directory = Path(directory or cache_dir())
     try:

@@ -25,8 +25,9 @@ def _skew(v: np.ndarray) -> np.ndarray:
     return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
 
 
-def _full_transform(model: FEModel, interfaces: Sequence[Interface], body: ReducedBody,
-                    fixed: Sequence[str]) -> tuple[sp.csr_matrix, dict[str, int]]:
+def _full_transform(
+    model: FEModel, interfaces: Sequence[Interface], body: ReducedBody, fixed: Sequence[str]
+) -> tuple[sp.csr_matrix, dict[str, int]]:
     """P with u_full = P x; x = free node DOFs + 6 master DOFs per free RBE2 interface."""
     if any(i.kind != "RBE2" for i in interfaces):
         raise ValueError("full-model checks implement RBE2 interfaces only")
@@ -40,7 +41,10 @@ def _full_transform(model: FEModel, interfaces: Sequence[Interface], body: Reduc
     col = 0
     for node in free_nodes:
         for a in range(3):
-            rows.append(3 * node + a); cols.append(col); vals.append(1.0); col += 1
+            rows.append(3 * node + a)
+            cols.append(col)
+            vals.append(1.0)
+            col += 1
     masters = {}
     for itf in interfaces:
         if itf.name in fixed:
@@ -52,7 +56,9 @@ def _full_transform(model: FEModel, interfaces: Sequence[Interface], body: Reduc
             for a in range(3):
                 for b in range(6):
                     if block[a, b] != 0:
-                        rows.append(3 * node + a); cols.append(col + b); vals.append(block[a, b])
+                        rows.append(3 * node + a)
+                        cols.append(col + b)
+                        vals.append(block[a, b])
         col += 6
     return sp.csr_matrix((vals, (rows, cols)), shape=(3 * n, col)), masters
 
@@ -79,7 +85,7 @@ def reduced_system(body: ReducedBody) -> tuple[np.ndarray, np.ndarray, np.ndarra
     b = np.zeros((3 * k, 6 + nm))
     b[:, :3] = np.tile(np.eye(3), (k, 1))
     for i, p in enumerate(body.positions):
-        b[3 * i:3 * i + 3, 3:6] = -_skew(p)
+        b[3 * i : 3 * i + 3, 3:6] = -_skew(p)
     b[:, 6:] = body.modes
     return mass, stiff, b
 
@@ -89,7 +95,7 @@ def interface_motion_map(body: ReducedBody, name: str, b: np.ndarray) -> np.ndar
     over its marker nodes."""
     itf = body.interfaces[name]
     a = np.vstack([np.hstack([np.eye(3), -_skew(body.positions[j] - itf.centre)]) for j in itf.marker_nodes])
-    rows = np.vstack([b[3 * j:3 * j + 3] for j in itf.marker_nodes])
+    rows = np.vstack([b[3 * j : 3 * j + 3] for j in itf.marker_nodes])
     return np.linalg.pinv(a) @ rows
 
 
@@ -97,8 +103,8 @@ def interface_motion_map(body: ReducedBody, name: str, b: np.ndarray) -> np.ndar
 class FrequencyComparison:
     full_hz: np.ndarray
     reduced_hz: np.ndarray
-    mac: np.ndarray          # MAC[i, j] between full mode i and reduced mode j on the kept nodes
-    reduced_shapes: np.ndarray | None = None   # (3k, n) kept-node displacements of the reduced modes
+    mac: np.ndarray  # MAC[i, j] between full mode i and reduced mode j on the kept nodes
+    reduced_shapes: np.ndarray | None = None  # (3k, n) kept-node displacements of the reduced modes
 
     @property
     def relative_error(self) -> np.ndarray:
@@ -110,8 +116,9 @@ class FrequencyComparison:
 
     def table(self) -> str:
         lines = ["mode   full [Hz]  reduced [Hz]  error [%]   MAC"]
-        for i, (a, r, e, c) in enumerate(zip(self.full_hz, self.reduced_hz, 100 * self.relative_error,
-                                            self.mac_diagonal)):
+        for i, (a, r, e, c) in enumerate(
+            zip(self.full_hz, self.reduced_hz, 100 * self.relative_error, self.mac_diagonal)
+        ):
             lines.append(f"{i + 1:4d} {a:11.2f} {r:13.2f} {e:10.4f} {c:6.4f}")
         return "\n".join(lines)
 
@@ -121,8 +128,9 @@ def _mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return num / np.outer(np.sum(a * a, axis=0), np.sum(b * b, axis=0))
 
 
-def compare_frequencies(model: FEModel, body: ReducedBody, interfaces: Sequence[Interface],
-                        fixed: Sequence[str] = (), n_compare: int = 10) -> FrequencyComparison:
+def compare_frequencies(
+    model: FEModel, body: ReducedBody, interfaces: Sequence[Interface], fixed: Sequence[str] = (), n_compare: int = 10
+) -> FrequencyComparison:
     """Natural frequencies (Hz) and MAC of full vs reduced model, free-free (``fixed=()``, rigid
     modes dropped) or mounted (the named interfaces clamped)."""
     mass, stiff, b = reduced_system(body)
@@ -133,7 +141,7 @@ def compare_frequencies(model: FEModel, body: ReducedBody, interfaces: Sequence[
         nsp = np.eye(mass.shape[0])
     n_rigid = 0 if fixed else 6
     w2r, vr = eigh(nsp.T @ stiff @ nsp, nsp.T @ mass @ nsp)
-    idx = np.argsort(w2r)[n_rigid:n_rigid + n_compare]
+    idx = np.argsort(w2r)[n_rigid : n_rigid + n_compare]
     red_hz = np.sqrt(np.abs(w2r[idx])) / (2 * np.pi)
     red_shapes = b @ nsp @ vr[:, idx]
 
@@ -153,9 +161,14 @@ def compare_frequencies(model: FEModel, body: ReducedBody, interfaces: Sequence[
     return FrequencyComparison(full_hz, red_hz, _mac(full_shapes, red_shapes), red_shapes)
 
 
-def static_interface_check(model: FEModel, body: ReducedBody, interfaces: Sequence[Interface],
-                           loaded: str, fixed: Sequence[str], force: Sequence[float] = (1.0, 0, 0)
-                           ) -> tuple[np.ndarray, np.ndarray]:
+def static_interface_check(
+    model: FEModel,
+    body: ReducedBody,
+    interfaces: Sequence[Interface],
+    loaded: str,
+    fixed: Sequence[str],
+    force: Sequence[float] = (1.0, 0, 0),
+) -> tuple[np.ndarray, np.ndarray]:
     """Displacement (m) of interface ``loaded`` under a force (N) at its centre, ``fixed`` clamped:
     (full FE, reduced body)."""
     if loaded in fixed:
@@ -164,8 +177,8 @@ def static_interface_check(model: FEModel, body: ReducedBody, interfaces: Sequen
     kf = (p.T @ model.fem.GetStiffnessMatrix() @ p).tocsc()
     rhs = np.zeros(kf.shape[0])
     j = masters[loaded]
-    rhs[j:j + 3] = force
-    u_full = spsolve(kf, rhs)[j:j + 3]
+    rhs[j : j + 3] = force
+    u_full = spsolve(kf, rhs)[j : j + 3]
 
     _, stiff, b = reduced_system(body)
     g = np.vstack([interface_motion_map(body, k, b) for k in fixed])

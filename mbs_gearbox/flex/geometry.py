@@ -92,8 +92,9 @@ def plate_bending_wavelength(material: Material, thickness: float, frequency: fl
     return 2.0 * math.pi * (e * thickness**2 / (12.0 * rho * (1.0 - nu**2))) ** 0.25 / math.sqrt(omega)
 
 
-def beam_bending_wavelength(material: Material, outer_diameter: float, inner_diameter: float,
-                            frequency: float) -> float:
+def beam_bending_wavelength(
+    material: Material, outer_diameter: float, inner_diameter: float, frequency: float
+) -> float:
     """Bending wavelength of an Euler-Bernoulli tube, m: 2 pi (E I / (rho A))^(1/4) / sqrt(omega)."""
     area = math.pi / 4 * (outer_diameter**2 - inner_diameter**2)
     inertia = math.pi / 64 * (outer_diameter**4 - inner_diameter**4)
@@ -140,8 +141,9 @@ class Bore:
         _positive("Bore.bore_diameter", self.bore_diameter)
         _positive("Bore.boss_length", self.boss_length)
         if not self.boss_diameter > self.bore_diameter:
-            raise ValueError(f"Bore.boss_diameter must be > bore_diameter ({self.bore_diameter} m), "
-                             f"got {self.boss_diameter!r}")
+            raise ValueError(
+                f"Bore.boss_diameter must be > bore_diameter ({self.bore_diameter} m), got {self.boss_diameter!r}"
+            )
 
     @property
     def face_name(self) -> str:
@@ -245,8 +247,9 @@ class HousingGeometry:
         object.__setattr__(self, "size", size)
         t = _positive("HousingGeometry.wall_thickness", self.wall_thickness)
         if not t < 0.5 * min(size):
-            raise ValueError(f"HousingGeometry.wall_thickness must be < half the smallest outer size "
-                             f"({0.5 * min(size)} m), got {t}")
+            raise ValueError(
+                f"HousingGeometry.wall_thickness must be < half the smallest outer size ({0.5 * min(size)} m), got {t}"
+            )
         if not isinstance(self.material, Material):
             raise ValueError("HousingGeometry.material must be a Material")
         for attr in ("bores", "mounts", "ribs", "points"):
@@ -287,8 +290,10 @@ class ShaftSegment:
         _positive("ShaftSegment.length", self.length)
         _positive("ShaftSegment.outer_diameter", self.outer_diameter)
         if not (0.0 <= self.inner_diameter < self.outer_diameter):
-            raise ValueError(f"ShaftSegment.inner_diameter must be in [0, outer_diameter="
-                             f"{self.outer_diameter}) m, got {self.inner_diameter!r}")
+            raise ValueError(
+                f"ShaftSegment.inner_diameter must be in [0, outer_diameter="
+                f"{self.outer_diameter}) m, got {self.inner_diameter!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -339,8 +344,9 @@ class ShaftGeometry:
             lo, hi = s.start, s.start + s.width
             inside = [i for i in range(len(segs)) if edges[i] - 1e-12 <= lo and hi <= edges[i + 1] + 1e-12]
             if not inside:
-                raise ValueError(f"Seat {s.name!r}: [{lo}, {hi}] m must lie within one segment; "
-                                 f"segment edges are {list(edges)}")
+                raise ValueError(
+                    f"Seat {s.name!r}: [{lo}, {hi}] m must lie within one segment; segment edges are {list(edges)}"
+                )
         names = [s.face_name for s in self.seats]
         if len(set(names)) != len(names):
             raise ValueError(f"ShaftGeometry: seat names must be unique, got {names}")

@@ -56,10 +56,10 @@ class Interface:
 class HCBModes:
     """Result of a reduction on the full mesh (full-size mode matrix)."""
 
-    mode_basis: np.ndarray          # (3 n_nodes, n_modes), xyz interleaved
+    mode_basis: np.ndarray  # (3 n_nodes, n_modes), xyz interleaved
     n_static: int
     fixed_interface_hz: np.ndarray  # eigenfrequencies of the kept fixed-interface modes
-    node_sets: list[np.ndarray]     # per interface, in order
+    node_sets: list[np.ndarray]  # per interface, in order
     weights: list[np.ndarray]
 
 
@@ -96,8 +96,9 @@ def _interface_sets(model: FEModel, interfaces: Sequence[Interface]) -> tuple[li
     for itf in interfaces:
         nodes = model.node_sets.get(itf.name)
         if nodes is None:
-            raise ValueError(f"interface {itf.name!r} is not a node set of the model; available: "
-                             f"{sorted(model.node_sets)}")
+            raise ValueError(
+                f"interface {itf.name!r} is not a node set of the model; available: {sorted(model.node_sets)}"
+            )
         if len(nodes) < 3:
             raise ValueError(f"interface {itf.name!r} has {len(nodes)} nodes; needs >= 3 non-collinear")
         if seen.intersection(nodes.tolist()):
@@ -117,8 +118,13 @@ def _check_selection(n_modes: int | None, f_cutoff: float | None) -> None:
         raise ValueError(f"f_cutoff must be > 0 Hz, got {f_cutoff!r}")
 
 
-def _select(run: Callable[[int], tuple[np.ndarray, np.ndarray]], n_static: int, n_modes: int | None,
-            f_cutoff: float | None, max_modes: int) -> tuple[np.ndarray, np.ndarray]:
+def _select(
+    run: Callable[[int], tuple[np.ndarray, np.ndarray]],
+    n_static: int,
+    n_modes: int | None,
+    f_cutoff: float | None,
+    max_modes: int,
+) -> tuple[np.ndarray, np.ndarray]:
     """Mode basis (static modes, then the kept eigenmodes by frequency) and the kept frequencies (Hz).
 
     ``run(n_eig)`` returns (frequencies in Hz, full basis with the static modes first); n_eig doubles
@@ -141,8 +147,13 @@ def _select(run: Callable[[int], tuple[np.ndarray, np.ndarray]], n_static: int, 
     return np.hstack([basis[:, :n_static], basis[:, n_static + keep]]), hz[keep]
 
 
-def compute_hcb_modes(model: FEModel, interfaces: Sequence[Interface], n_modes: int | None = None,
-                      f_cutoff: float | None = None, max_modes: int = 200) -> HCBModes:
+def compute_hcb_modes(
+    model: FEModel,
+    interfaces: Sequence[Interface],
+    n_modes: int | None = None,
+    f_cutoff: float | None = None,
+    max_modes: int = 200,
+) -> HCBModes:
     """Hurty-Craig-Bampton modes of ``model`` for ``interfaces``.
 
     Parameters
@@ -169,9 +180,14 @@ def compute_hcb_modes(model: FEModel, interfaces: Sequence[Interface], n_modes: 
     n_static = 6 * (len(interfaces) - 1)
 
     def run(n_eig: int) -> tuple[np.ndarray, np.ndarray]:
-        model.fem.ComputeHurtyCraigBamptonModes(boundaryNodesList=sets, nEigenModes=n_eig,
-                                                useSparseSolver=True, boundaryNodesWeights=weights,
-                                                excludeRigidBodyMotion=True, computationMode=mode)
+        model.fem.ComputeHurtyCraigBamptonModes(
+            boundaryNodesList=sets,
+            nEigenModes=n_eig,
+            useSparseSolver=True,
+            boundaryNodesWeights=weights,
+            excludeRigidBodyMotion=True,
+            computationMode=mode,
+        )
         return np.asarray(model.fem.GetEigenFrequenciesHz()), np.asarray(model.fem.modeBasis["matrix"])
 
     basis, hz = _select(run, n_static, n_modes, f_cutoff, max_modes)
@@ -189,8 +205,13 @@ def _dofs(nodes: np.ndarray) -> np.ndarray:
     return (3 * np.asarray(nodes)[:, None] + np.arange(3)).ravel()
 
 
-def compute_hcb_modes_sparse(model: FEModel, interfaces: Sequence[Interface], n_modes: int | None = None,
-                             f_cutoff: float | None = None, max_modes: int = 200) -> HCBModes:
+def compute_hcb_modes_sparse(
+    model: FEModel,
+    interfaces: Sequence[Interface],
+    n_modes: int | None = None,
+    f_cutoff: float | None = None,
+    max_modes: int = 200,
+) -> HCBModes:
     """Hurty-Craig-Bampton modes with the coupling kind of each interface, any mix (scipy sparse).
 
     Each kind as Exudyn 1.13.6 ``ComputeHurtyCraigBamptonModes`` builds it (p = node position about the
@@ -234,9 +255,9 @@ def compute_hcb_modes_sparse(model: FEModel, interfaces: Sequence[Interface], n_
     index[free] = np.arange(len(free))
     nf, nc = len(free), 6 * len(mean)
 
-    face_motion: dict[int, np.ndarray] = {}     # RBE2: (3k, 6) face DOFs of the 6 rigid motions
-    rows_c: dict[int, np.ndarray] = {}          # RBE3: (6, 3k) mean-motion constraint rows C
-    moment_w: dict[int, np.ndarray] = {}        # RBE3: W
+    face_motion: dict[int, np.ndarray] = {}  # RBE2: (3k, 6) face DOFs of the 6 rigid motions
+    rows_c: dict[int, np.ndarray] = {}  # RBE3: (6, 3k) mean-motion constraint rows C
+    moment_w: dict[int, np.ndarray] = {}  # RBE3: W
     for i in rigid + mean:
         p = pos[sets[i]] - weights[i] @ pos[sets[i]]
         s = _skews(p)
@@ -257,8 +278,11 @@ def compute_hcb_modes_sparse(model: FEModel, interfaces: Sequence[Interface], n_
         rows.append(6 * r + rr)
         cols.append(index[_dofs(sets[i])][cc])
         vals.append(c[rr, cc])
-    C = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nc, nf)) \
-        if mean else sp.csr_matrix((0, nf))
+    C = (
+        sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nc, nf))
+        if mean
+        else sp.csr_matrix((0, nf))
+    )
     Kf = K[free]
     Kff, Kfh = Kf[:, free], Kf[:, held]
     Mff = M[free][:, free]
@@ -278,11 +302,11 @@ def compute_hcb_modes_sparse(model: FEModel, interfaces: Sequence[Interface], n_
     hpos[held] = np.arange(len(held))
     for j, i in enumerate(static):
         if interfaces[i].kind == "RBE2":
-            u_held[hpos[_dofs(sets[i])], 6 * j:6 * j + 6] = face_motion[i]
+            u_held[hpos[_dofs(sets[i])], 6 * j : 6 * j + 6] = face_motion[i]
         else:
             r = 6 * mean.index(i)
-            rhs_c[r:r + 3, 6 * j:6 * j + 3] = np.eye(3)
-            rhs_c[r + 3:r + 6, 6 * j + 3:6 * j + 6] = moment_w[i]
+            rhs_c[r : r + 3, 6 * j : 6 * j + 3] = np.eye(3)
+            rhs_c[r + 3 : r + 6, 6 * j + 3 : 6 * j + 6] = moment_w[i]
     basis_static = np.zeros((n, n_static))
     if n_static:
         sol = lu.solve(np.vstack([-(Kfh @ u_held), scale * rhs_c]))
@@ -290,12 +314,13 @@ def compute_hcb_modes_sparse(model: FEModel, interfaces: Sequence[Interface], n_
         basis_static[free] = sol[:nf]
         for j, i in enumerate(static):
             if interfaces[i].kind == "RBE3":
-                block = basis_static[:, 6 * j:6 * j + 6]
+                block = basis_static[:, 6 * j : 6 * j + 6]
                 top = float(np.amax(block))
                 block /= top if top != 0 else 1.0
 
-    op = LinearOperator((nf, nf), dtype=float,
-                        matvec=lambda b: lu.solve(np.concatenate([np.ravel(b), np.zeros(nc)]))[:nf])
+    op = LinearOperator(
+        (nf, nf), dtype=float, matvec=lambda b: lu.solve(np.concatenate([np.ravel(b), np.zeros(nc)]))[:nf]
+    )
 
     def run(n_eig: int) -> tuple[np.ndarray, np.ndarray]:
         w2, vec = eigsh(Kff, k=n_eig, M=Mff, sigma=0.0, which="LM", OPinv=op)

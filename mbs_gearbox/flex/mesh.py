@@ -62,8 +62,9 @@ class FEModel:
 def _require_sets(node_sets: Mapping[str, np.ndarray], names: Iterable[str], where: str) -> None:
     for name in names:
         if name not in node_sets:
-            raise ValueError(f"{where}: requested interface {name!r} has no faces/node set; "
-                             f"available: {sorted(node_sets)}")
+            raise ValueError(
+                f"{where}: requested interface {name!r} has no faces/node set; available: {sorted(node_sets)}"
+            )
         if len(node_sets[name]) == 0:
             raise ValueError(f"{where}: interface {name!r} has no nodes")
 
@@ -90,9 +91,15 @@ def _surface_from_ngmesh(ngmesh, order: int) -> tuple[dict[str, set], dict[str, 
     return nodes, trigs
 
 
-def fe_model_from_occ(shape, material: Material, max_element_size: float, interface_names: Sequence[str],
-                      mesh_order: int = 1, radiating_filter=None,
-                      points: Mapping[str, Sequence[float]] | None = None) -> FEModel:
+def fe_model_from_occ(
+    shape,
+    material: Material,
+    max_element_size: float,
+    interface_names: Sequence[str],
+    mesh_order: int = 1,
+    radiating_filter=None,
+    points: Mapping[str, Sequence[float]] | None = None,
+) -> FEModel:
     """Mesh a Netgen OCC shape whose faces are named and build the :class:`FEModel`.
 
     Parameters
@@ -118,9 +125,14 @@ def fe_model_from_occ(shape, material: Material, max_element_size: float, interf
     ngmesh = occ.OCCGeometry(shape).GenerateMesh(maxh=float(max_element_size))
     mesh = ngs.Mesh(ngmesh)
     fem = FEMinterface()
-    fem.ImportMeshFromNGsolve(mesh, density=material.density, youngsModulus=material.youngs_modulus,
-                              poissonsRatio=material.poissons_ratio, meshOrder=mesh_order,
-                              createBoundaryNodeSets=False)
+    fem.ImportMeshFromNGsolve(
+        mesh,
+        density=material.density,
+        youngsModulus=material.youngs_modulus,
+        poissonsRatio=material.poissons_ratio,
+        meshOrder=mesh_order,
+        createBoundaryNodeSets=False,
+    )
     nodes, trigs = _surface_from_ngmesh(mesh.ngmesh, mesh_order)
     node_sets = {k: np.array(sorted(v), dtype=int) for k, v in nodes.items()}
     _require_sets(node_sets, interface_names, "fe_model_from_occ")
@@ -128,9 +140,14 @@ def fe_model_from_occ(shape, material: Material, max_element_size: float, interf
     pos = np.asarray(fem.GetNodePositionsAsArray())
     if radiating_filter is not None and len(rad):
         rad = rad[radiating_filter(pos[rad].mean(axis=1))]
-    model = FEModel(fem=fem, material=material,
-                    node_sets={k: node_sets[k] for k in interface_names},
-                    radiating_trigs=rad, mesh_order=mesh_order, elements=_abaqus_tets(mesh.ngmesh, pos))
+    model = FEModel(
+        fem=fem,
+        material=material,
+        node_sets={k: node_sets[k] for k in interface_names},
+        radiating_trigs=rad,
+        mesh_order=mesh_order,
+        elements=_abaqus_tets(mesh.ngmesh, pos),
+    )
     model.points = snap_points(model, points or {})
     return model
 
@@ -148,8 +165,9 @@ def _abaqus_tets(ngmesh, positions: np.ndarray) -> np.ndarray:
     if el.shape[1] == 10:
         el = el[:, _NETGEN_TO_C3D10]
     p = positions
-    vol = np.einsum("ij,ij->i", np.cross(p[el[:, 1]] - p[el[:, 0]], p[el[:, 2]] - p[el[:, 0]]),
-                    p[el[:, 3]] - p[el[:, 0]])
+    vol = np.einsum(
+        "ij,ij->i", np.cross(p[el[:, 1]] - p[el[:, 0]], p[el[:, 2]] - p[el[:, 0]]), p[el[:, 3]] - p[el[:, 0]]
+    )
     swap = _C3D10_SWAP12 if el.shape[1] == 10 else [0, 2, 1, 3]
     el[vol < 0] = el[vol < 0][:, swap]
     return el
@@ -180,10 +198,19 @@ def housing_shape(geom: HousingGeometry):
     half = np.array(geom.size) / 2
     for rib in geom.ribs:
         d = np.subtract(rib.end, rib.start)
-        wp = occ.WorkPlane(occ.Axes(p=tuple(np.add(rib.start, -0.5 * t * np.asarray(rib.normal))),
-                                    n=rib.normal, h=tuple(d / np.linalg.norm(d))))
-        body = wp.MoveTo(0, -rib.thickness / 2).Rectangle(np.linalg.norm(d), rib.thickness).Face() \
+        wp = occ.WorkPlane(
+            occ.Axes(
+                p=tuple(np.add(rib.start, -0.5 * t * np.asarray(rib.normal))),
+                n=rib.normal,
+                h=tuple(d / np.linalg.norm(d)),
+            )
+        )
+        body = (
+            wp.MoveTo(0, -rib.thickness / 2)
+            .Rectangle(np.linalg.norm(d), rib.thickness)
+            .Face()
             .Extrude(rib.height + 0.5 * t)
+        )
         body.faces.name = RADIATING
         shape = shape + body
     for m in geom.mounts:
@@ -233,9 +260,15 @@ def mesh_housing(geom: HousingGeometry) -> FEModel:
     def outside_cavity(c: np.ndarray) -> np.ndarray:
         return ~np.all(np.abs(c) < cav - 1e-9, axis=1)
 
-    return fe_model_from_occ(housing_shape(geom), geom.material, geom.element_size, geom.interface_names,
-                             mesh_order=geom.mesh_order, radiating_filter=outside_cavity,
-                             points={p.name: p.position for p in geom.points})
+    return fe_model_from_occ(
+        housing_shape(geom),
+        geom.material,
+        geom.element_size,
+        geom.interface_names,
+        mesh_order=geom.mesh_order,
+        radiating_filter=outside_cavity,
+        points={p.name: p.position for p in geom.points},
+    )
 
 
 def shaft_shape(geom: ShaftGeometry):
@@ -270,8 +303,14 @@ def shaft_shape(geom: ShaftGeometry):
 def mesh_shaft(geom: ShaftGeometry) -> FEModel:
     """Tetrahedral FE model of a :class:`ShaftGeometry` (seat faces count as radiating too)."""
     shape = shaft_shape(geom)
-    model = fe_model_from_occ(shape, geom.material, geom.element_size, geom.interface_names,
-                              mesh_order=geom.mesh_order, points={p.name: p.position for p in geom.points})
+    model = fe_model_from_occ(
+        shape,
+        geom.material,
+        geom.element_size,
+        geom.interface_names,
+        mesh_order=geom.mesh_order,
+        points={p.name: p.position for p in geom.points},
+    )
     return model
 
 
@@ -303,10 +342,17 @@ def read_abaqus_node_sets(path: Path) -> dict[str, np.ndarray]:
     return {k: np.array(sorted(set(v)), dtype=int) - 1 for k, v in sets.items()}
 
 
-def import_abaqus_inp(path: str | Path, node_sets: Sequence[str], mass_matrix_file: str | Path,
-                      stiffness_matrix_file: str | Path, part_type: str = "Part", part_name: str = "Part-1",
-                      material: Material | None = None, length_unit: float = 1.0,
-                      points: Mapping[str, Sequence[float]] | None = None) -> FEModel:
+def import_abaqus_inp(
+    path: str | Path,
+    node_sets: Sequence[str],
+    mass_matrix_file: str | Path,
+    stiffness_matrix_file: str | Path,
+    part_type: str = "Part",
+    part_name: str = "Part-1",
+    material: Material | None = None,
+    length_unit: float = 1.0,
+    points: Mapping[str, Sequence[float]] | None = None,
+) -> FEModel:
     """Import an Abaqus model: mesh from ``.inp``, M and K from ``*MATRIX OUTPUT, FORMAT=COORDINATE``.
 
     Abaqus has no units: the coordinates, M and K are read as one consistent unit system of
@@ -344,8 +390,10 @@ def import_abaqus_inp(path: str | Path, node_sets: Sequence[str], mass_matrix_fi
     n = fem.NumberOfNodes()
     for what, mat in (("mass", fem.GetMassMatrix()), ("stiffness", fem.GetStiffnessMatrix())):
         if mat.shape != (3 * n, 3 * n):
-            raise ValueError(f"import_abaqus_inp: {what} matrix has shape {mat.shape}, expected 3 x {n} nodes "
-                             f"= ({3 * n}, {3 * n}) (a matrix file of another model, or unused nodes?)")
+            raise ValueError(
+                f"import_abaqus_inp: {what} matrix has shape {mat.shape}, expected 3 x {n} nodes "
+                f"= ({3 * n}, {3 * n}) (a matrix file of another model, or unused nodes?)"
+            )
     for k in node_sets:
         if sets[k].min() < 0 or sets[k].max() >= n:
             raise ValueError(f"import_abaqus_inp({path.name}): node set {k!r} refers to nodes outside 1..{n}")
@@ -353,9 +401,14 @@ def import_abaqus_inp(path: str | Path, node_sets: Sequence[str], mass_matrix_fi
     fem.massMatrix = fem.massMatrix / length_unit
     fem.stiffnessMatrix = fem.stiffnessMatrix / length_unit
     elements = tetrahedra(fem)
-    model = FEModel(fem=fem, material=material, node_sets={k: sets[k] for k in node_sets},
-                    radiating_trigs=np.zeros((0, 3), int), mesh_order=2 if elements.shape[1] == 10 else 1,
-                    elements=elements)
+    model = FEModel(
+        fem=fem,
+        material=material,
+        node_sets={k: sets[k] for k in node_sets},
+        radiating_trigs=np.zeros((0, 3), int),
+        mesh_order=2 if elements.shape[1] == 10 else 1,
+        elements=elements,
+    )
     corner, sub = boundary_triangles(model.positions, elements)
     # the whole boundary, split as Exudyn's NGsolve import does: the interface node weights (surface
     # areas, GetNodeWeightsFromSurfaceAreas) come from it
@@ -400,7 +453,7 @@ def boundary_triangles(positions: np.ndarray, elements: np.ndarray) -> tuple[np.
     corner : (f, 3) corner nodes of each boundary face
     sub : (f, k, 3) the face as triangles on all its nodes (k = 1 for C3D4, 4 for C3D10)
     """
-    faces = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]])   # face i lies opposite corner i
+    faces = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]])  # face i lies opposite corner i
     tri = elements[:, faces].reshape(-1, 3)
     opposite = elements[:, :4].reshape(-1)
     key = np.sort(tri, axis=1)
@@ -438,10 +491,10 @@ def outer_triangles(positions: np.ndarray, trigs: np.ndarray, chunk: int = 256) 
     origin = p.mean(axis=1) + 1e-7 * scale * normal
     visible = np.ones(len(trigs), dtype=bool)
     for s in range(0, len(trigs), chunk):
-        o, d = origin[s:s + chunk, None, :], normal[s:s + chunk, None, :]
+        o, d = origin[s : s + chunk, None, :], normal[s : s + chunk, None, :]
         h = np.cross(d, e2[None])
         det = np.einsum("rtk,tk->rt", h, e1)
-        ok = np.abs(det) > 1e-14 * scale ** 2
+        ok = np.abs(det) > 1e-14 * scale**2
         inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
         sv = o - v0[None]
         u = np.einsum("rtk,rtk->rt", sv, h) * inv
@@ -450,13 +503,19 @@ def outer_triangles(positions: np.ndarray, trigs: np.ndarray, chunk: int = 256) 
         t = np.einsum("rtk,tk->rt", q, e2) * inv
         tol = 1e-9
         hit = ok & (u >= -tol) & (v >= -tol) & (u + v <= 1 + tol) & (t > 0)
-        visible[s:s + chunk] = ~hit.any(axis=1)
+        visible[s : s + chunk] = ~hit.any(axis=1)
     return visible
 
 
-def import_ansys(nodes_file: str | Path, elements_file: str | Path, mass_matrix_file: str | Path,
-                 stiffness_matrix_file: str | Path, dof_mapping_file: str | Path,
-                 node_sets: Mapping[str, Sequence[int]], material: Material | None = None) -> FEModel:
+def import_ansys(
+    nodes_file: str | Path,
+    elements_file: str | Path,
+    mass_matrix_file: str | Path,
+    stiffness_matrix_file: str | Path,
+    dof_mapping_file: str | Path,
+    node_sets: Mapping[str, Sequence[int]],
+    material: Material | None = None,
+) -> FEModel:
     """Import an ANSYS model through Exudyn's readers (``ReadNodalCoordinatesFromAnsys``,
     ``ReadElementsFromAnsys``, ``ReadMassMatrixFromAnsys``, ``ReadStiffnessMatrixFromAnsys``).
 

@@ -18,8 +18,16 @@ import numpy as np
 from .hcb import HCBModes, Interface, compute_hcb_modes, marker_subset
 from .mesh import FEModel
 
-FFRF_TERMS = ("inertiaLocal", "chiU", "mPsiTildePsi", "mPsiTildePsiTilde", "mPhitTPsi",
-              "mPhitTPsiTilde", "mXRefTildePsi", "mXRefTildePsiTilde")
+FFRF_TERMS = (
+    "inertiaLocal",
+    "chiU",
+    "mPsiTildePsi",
+    "mPsiTildePsiTilde",
+    "mPhitTPsi",
+    "mPhitTPsiTilde",
+    "mXRefTildePsi",
+    "mXRefTildePsiTilde",
+)
 
 
 @dataclass
@@ -82,10 +90,11 @@ class ReducedBody:
 
     def node_modes(self, local_node: int) -> np.ndarray:
         """(3, m) mode rows of one kept node: its displacement = rows @ q."""
-        return self.modes[3 * local_node:3 * local_node + 3]
+        return self.modes[3 * local_node : 3 * local_node + 3]
 
-    def damping_matrix(self, modal_damping: float | Sequence[float] | Callable[[np.ndarray], np.ndarray],
-                       basis: str = "free") -> np.ndarray:
+    def damping_matrix(
+        self, modal_damping: float | Sequence[float] | Callable[[np.ndarray], np.ndarray], basis: str = "free"
+    ) -> np.ndarray:
         """Reduced damping matrix with damping ratio zeta_i on each mode of a modal basis.
 
         ``basis='free'``: the modes of the whole reduced body (K_r, M_r),
@@ -119,7 +128,7 @@ class ReducedBody:
         k = 0
         for b, w, phi in zip(blocks, omegas, phis):
             mphi = self.mass_matrix[b, b] @ phi
-            D[b, b] = mphi @ np.diag(2 * zeta[k:k + len(w)] * w) @ mphi.T
+            D[b, b] = mphi @ np.diag(2 * zeta[k : k + len(w)] * w) @ mphi.T
             k += len(w)
         return D
 
@@ -143,26 +152,53 @@ class ReducedBody:
         k, m = len(self.positions), self.n_modes
         f = self.ffrf
         bm = blocks(m)
-        ffrf = {"inertiaLocal": c @ f["inertiaLocal"] @ c.T, "chiU": c @ f["chiU"],
-                "mPsiTildePsi": bm @ f["mPsiTildePsi"], "mPsiTildePsiTilde": bm @ f["mPsiTildePsiTilde"] @ bm.T,
-                "mPhitTPsi": c @ f["mPhitTPsi"], "mPhitTPsiTilde": c @ f["mPhitTPsiTilde"] @ bm.T,
-                "mXRefTildePsi": c @ f["mXRefTildePsi"], "mXRefTildePsiTilde": c @ f["mXRefTildePsiTilde"] @ bm.T}
-        itfs = {n: InterfaceData(i.name, i.kind, i.marker_nodes, i.weights, c @ np.asarray(i.centre, float))
-                for n, i in self.interfaces.items()}
-        return ReducedBody(node_ids=self.node_ids, positions=self.positions @ c.T, modes=blocks(k) @ self.modes,
-                           mass_matrix=self.mass_matrix, stiffness_matrix=self.stiffness_matrix,
-                           n_static=self.n_static, fixed_interface_hz=self.fixed_interface_hz,
-                           total_mass=self.total_mass, ffrf=ffrf, interfaces=itfs,
-                           surface_trigs=self.surface_trigs, points=dict(self.points))
+        ffrf = {
+            "inertiaLocal": c @ f["inertiaLocal"] @ c.T,
+            "chiU": c @ f["chiU"],
+            "mPsiTildePsi": bm @ f["mPsiTildePsi"],
+            "mPsiTildePsiTilde": bm @ f["mPsiTildePsiTilde"] @ bm.T,
+            "mPhitTPsi": c @ f["mPhitTPsi"],
+            "mPhitTPsiTilde": c @ f["mPhitTPsiTilde"] @ bm.T,
+            "mXRefTildePsi": c @ f["mXRefTildePsi"],
+            "mXRefTildePsiTilde": c @ f["mXRefTildePsiTilde"] @ bm.T,
+        }
+        itfs = {
+            n: InterfaceData(i.name, i.kind, i.marker_nodes, i.weights, c @ np.asarray(i.centre, float))
+            for n, i in self.interfaces.items()
+        }
+        return ReducedBody(
+            node_ids=self.node_ids,
+            positions=self.positions @ c.T,
+            modes=blocks(k) @ self.modes,
+            mass_matrix=self.mass_matrix,
+            stiffness_matrix=self.stiffness_matrix,
+            n_static=self.n_static,
+            fixed_interface_hz=self.fixed_interface_hz,
+            total_mass=self.total_mass,
+            ffrf=ffrf,
+            interfaces=itfs,
+            surface_trigs=self.surface_trigs,
+            points=dict(self.points),
+        )
 
     # ---- storage (plain arrays; see cache.py for checksums) ----
     def to_arrays(self) -> dict[str, np.ndarray]:
-        meta = {"n_static": self.n_static, "total_mass": self.total_mass, "points": self.points,
-                "interfaces": {k: {"kind": v.kind} for k, v in self.interfaces.items()}}
-        out = {"node_ids": self.node_ids, "positions": self.positions, "modes": self.modes,
-               "mass_matrix": self.mass_matrix, "stiffness_matrix": self.stiffness_matrix,
-               "fixed_interface_hz": self.fixed_interface_hz, "surface_trigs": self.surface_trigs,
-               "meta": np.array(json.dumps(meta))}
+        meta = {
+            "n_static": self.n_static,
+            "total_mass": self.total_mass,
+            "points": self.points,
+            "interfaces": {k: {"kind": v.kind} for k, v in self.interfaces.items()},
+        }
+        out = {
+            "node_ids": self.node_ids,
+            "positions": self.positions,
+            "modes": self.modes,
+            "mass_matrix": self.mass_matrix,
+            "stiffness_matrix": self.stiffness_matrix,
+            "fixed_interface_hz": self.fixed_interface_hz,
+            "surface_trigs": self.surface_trigs,
+            "meta": np.array(json.dumps(meta)),
+        }
         for k, v in self.ffrf.items():
             out[f"ffrf_{k}"] = v
         for k, v in self.interfaces.items():
@@ -174,19 +210,34 @@ class ReducedBody:
     @classmethod
     def from_arrays(cls, a: dict[str, np.ndarray]) -> "ReducedBody":
         meta = json.loads(str(a["meta"]))
-        itfs = {k: InterfaceData(k, v["kind"], a[f"itf_{k}_nodes"], a[f"itf_{k}_weights"], a[f"itf_{k}_centre"])
-                for k, v in meta["interfaces"].items()}
-        return cls(node_ids=a["node_ids"], positions=a["positions"], modes=a["modes"],
-                   mass_matrix=a["mass_matrix"], stiffness_matrix=a["stiffness_matrix"],
-                   n_static=int(meta["n_static"]), fixed_interface_hz=a["fixed_interface_hz"],
-                   total_mass=float(meta["total_mass"]),
-                   ffrf={k: a[f"ffrf_{k}"] for k in FFRF_TERMS}, interfaces=itfs,
-                   surface_trigs=a["surface_trigs"], points={k: int(v) for k, v in meta["points"].items()})
+        itfs = {
+            k: InterfaceData(k, v["kind"], a[f"itf_{k}_nodes"], a[f"itf_{k}_weights"], a[f"itf_{k}_centre"])
+            for k, v in meta["interfaces"].items()
+        }
+        return cls(
+            node_ids=a["node_ids"],
+            positions=a["positions"],
+            modes=a["modes"],
+            mass_matrix=a["mass_matrix"],
+            stiffness_matrix=a["stiffness_matrix"],
+            n_static=int(meta["n_static"]),
+            fixed_interface_hz=a["fixed_interface_hz"],
+            total_mass=float(meta["total_mass"]),
+            ffrf={k: a[f"ffrf_{k}"] for k in FFRF_TERMS},
+            interfaces=itfs,
+            surface_trigs=a["surface_trigs"],
+            points={k: int(v) for k, v in meta["points"].items()},
+        )
 
 
-def build_reduced_body(model: FEModel, interfaces: Sequence[Interface], n_modes: int | None = None,
-                       f_cutoff: float | None = None, marker_nodes: int = 6,
-                       extra_nodes: Sequence[int] = ()) -> tuple[ReducedBody, HCBModes]:
+def build_reduced_body(
+    model: FEModel,
+    interfaces: Sequence[Interface],
+    n_modes: int | None = None,
+    f_cutoff: float | None = None,
+    marker_nodes: int = 6,
+    extra_nodes: Sequence[int] = (),
+) -> tuple[ReducedBody, HCBModes]:
     """Reduce ``model`` (HCB) and keep only the needed nodes.
 
     Parameters
@@ -227,15 +278,24 @@ def build_reduced_body(model: FEModel, interfaces: Sequence[Interface], n_modes:
     local[node_ids] = np.arange(len(node_ids))
     dofs = (3 * node_ids[:, None] + np.arange(3)).ravel()
 
-    itf_data = {k: InterfaceData(k, next(i.kind for i in interfaces if i.name == k), local[sub], w, c)
-                for k, (sub, w, c) in chosen.items()}
+    itf_data = {
+        k: InterfaceData(k, next(i.kind for i in interfaces if i.name == k), local[sub], w, c)
+        for k, (sub, w, c) in chosen.items()
+    }
     body = ReducedBody(
-        node_ids=node_ids, positions=pos[node_ids], modes=hcb.mode_basis[dofs],
-        mass_matrix=np.asarray(cms.massMatrixReduced), stiffness_matrix=np.asarray(cms.stiffnessMatrixReduced),
-        n_static=hcb.n_static, fixed_interface_hz=hcb.fixed_interface_hz, total_mass=float(cms.totalMass),
-        ffrf={k: np.asarray(getattr(cms, k)) for k in FFRF_TERMS}, interfaces=itf_data,
+        node_ids=node_ids,
+        positions=pos[node_ids],
+        modes=hcb.mode_basis[dofs],
+        mass_matrix=np.asarray(cms.massMatrixReduced),
+        stiffness_matrix=np.asarray(cms.stiffnessMatrixReduced),
+        n_static=hcb.n_static,
+        fixed_interface_hz=hcb.fixed_interface_hz,
+        total_mass=float(cms.totalMass),
+        ffrf={k: np.asarray(getattr(cms, k)) for k in FFRF_TERMS},
+        interfaces=itf_data,
         surface_trigs=local[model.radiating_trigs] if len(model.radiating_trigs) else np.zeros((0, 3), int),
-        points={k: int(local[v]) for k, v in model.points.items()})
+        points={k: int(local[v]) for k, v in model.points.items()},
+    )
     return body, hcb
 
 
@@ -245,16 +305,23 @@ class BodyHandle:
 
     object_number: int
     rigid_node: int
-    modal_node: int               # NodeGenericODE2 of the modal coordinates (SensorNode, Coordinates_t)
-    markers: dict[str, int]       # MarkerSuperElementRigid per interface
+    modal_node: int  # NodeGenericODE2 of the modal coordinates (SensorNode, Coordinates_t)
+    markers: dict[str, int]  # MarkerSuperElementRigid per interface
     point_markers: dict[str, int]  # MarkerSuperElementPosition per measurement point
     gravity_load: int | None = None
 
 
-def add_to_mbs(mbs, body: ReducedBody, position: Sequence[float] = (0, 0, 0),
-               rotation_matrix: np.ndarray | None = None, modal_damping=0.0,
-               gravity: Sequence[float] | None = None, node_type: str = "NodeType.RotationRxyz",
-               name: str = "", show: bool = True) -> BodyHandle:
+def add_to_mbs(
+    mbs,
+    body: ReducedBody,
+    position: Sequence[float] = (0, 0, 0),
+    rotation_matrix: np.ndarray | None = None,
+    modal_damping=0.0,
+    gravity: Sequence[float] | None = None,
+    node_type: str = "NodeType.RotationRxyz",
+    name: str = "",
+    show: bool = True,
+) -> BodyHandle:
     """Add the body as an ``ObjectFFRFreducedOrder`` (C++ FFRF terms) to ``mbs``.
 
     Parameters
@@ -280,8 +347,14 @@ def add_to_mbs(mbs, body: ReducedBody, position: Sequence[float] = (0, 0, 0),
     node_item = GetRigidBodyNode(nodeType=node_type, position=list(position), rotationMatrix=rot)
     n_rigid = mbs.AddNode(node_item)
     m = body.n_modes
-    n_modal = mbs.AddNode(eii.NodeGenericODE2(numberOfODE2Coordinates=m, referenceCoordinates=[0] * m,
-                                              initialCoordinates=[0] * m, initialCoordinates_t=[0] * m))
+    n_modal = mbs.AddNode(
+        eii.NodeGenericODE2(
+            numberOfODE2Coordinates=m,
+            referenceCoordinates=[0] * m,
+            initialCoordinates=[0] * m,
+            initialCoordinates_t=[0] * m,
+        )
+    )
 
     def container(mat: np.ndarray):
         mc = exu.MatrixContainer()
@@ -290,28 +363,52 @@ def add_to_mbs(mbs, body: ReducedBody, position: Sequence[float] = (0, 0, 0),
 
     damping = body.damping_matrix(modal_damping)
     f = body.ffrf
-    obj = mbs.AddObject(eii.ObjectFFRFreducedOrder(
-        name=name, nodeNumbers=[n_rigid, n_modal],
-        stiffnessMatrixReduced=container(body.stiffness_matrix), massMatrixReduced=container(body.mass_matrix),
-        dampingMatrixReduced=container(damping) if np.any(damping) else [],
-        modeBasis=body.modes, referencePositions=body.positions.ravel(),
-        mass=body.total_mass, inertia=f["inertiaLocal"], centerOfMass=f["chiU"],
-        mPsiTildePsi=f["mPsiTildePsi"], mPsiTildePsiTilde=f["mPsiTildePsiTilde"], mPhitTPsi=f["mPhitTPsi"],
-        mPhitTPsiTilde=f["mPhitTPsiTilde"], mXRefTildePsi=f["mXRefTildePsi"],
-        mXRefTildePsiTilde=f["mXRefTildePsiTilde"], computeFFRFterms=True,
-        visualization=eii.VObjectFFRFreducedOrder(show=show, triangleMesh=body.surface_trigs.tolist())))
+    obj = mbs.AddObject(
+        eii.ObjectFFRFreducedOrder(
+            name=name,
+            nodeNumbers=[n_rigid, n_modal],
+            stiffnessMatrixReduced=container(body.stiffness_matrix),
+            massMatrixReduced=container(body.mass_matrix),
+            dampingMatrixReduced=container(damping) if np.any(damping) else [],
+            modeBasis=body.modes,
+            referencePositions=body.positions.ravel(),
+            mass=body.total_mass,
+            inertia=f["inertiaLocal"],
+            centerOfMass=f["chiU"],
+            mPsiTildePsi=f["mPsiTildePsi"],
+            mPsiTildePsiTilde=f["mPsiTildePsiTilde"],
+            mPhitTPsi=f["mPhitTPsi"],
+            mPhitTPsiTilde=f["mPhitTPsiTilde"],
+            mXRefTildePsi=f["mXRefTildePsi"],
+            mXRefTildePsiTilde=f["mXRefTildePsiTilde"],
+            computeFFRFterms=True,
+            visualization=eii.VObjectFFRFreducedOrder(show=show, triangleMesh=body.surface_trigs.tolist()),
+        )
+    )
     markers = {}
     for k, itf in body.interfaces.items():
         mean = itf.weights @ body.positions[itf.marker_nodes] / itf.weights.sum()
-        markers[k] = mbs.AddMarker(eii.MarkerSuperElementRigid(
-            bodyNumber=obj, meshNodeNumbers=itf.marker_nodes.tolist(), weightingFactors=itf.weights.tolist(),
-            offset=list(itf.centre - mean)))
-    points = {k: mbs.AddMarker(eii.MarkerSuperElementPosition(bodyNumber=obj, meshNodeNumbers=[v],
-                                                               weightingFactors=[1.0]))
-              for k, v in body.points.items()}
+        markers[k] = mbs.AddMarker(
+            eii.MarkerSuperElementRigid(
+                bodyNumber=obj,
+                meshNodeNumbers=itf.marker_nodes.tolist(),
+                weightingFactors=itf.weights.tolist(),
+                offset=list(itf.centre - mean),
+            )
+        )
+    points = {
+        k: mbs.AddMarker(eii.MarkerSuperElementPosition(bodyNumber=obj, meshNodeNumbers=[v], weightingFactors=[1.0]))
+        for k, v in body.points.items()
+    }
     load = None
     if gravity is not None and np.any(gravity):
         mass_marker = mbs.AddMarker(eii.MarkerBodyMass(bodyNumber=obj))
         load = mbs.AddLoad(eii.LoadMassProportional(markerNumber=mass_marker, loadVector=list(gravity)))
-    return BodyHandle(object_number=obj, rigid_node=n_rigid, modal_node=n_modal, markers=markers,
-                      point_markers=points, gravity_load=load)
+    return BodyHandle(
+        object_number=obj,
+        rigid_node=n_rigid,
+        modal_node=n_modal,
+        markers=markers,
+        point_markers=points,
+        gravity_load=load,
+    )

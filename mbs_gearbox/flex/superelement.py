@@ -28,6 +28,7 @@ step), the mounts folded into ``K`` and ``D`` (exactly: a change of coordinates)
 through the force bank, which maps ``x`` to each bore's motion ``V_i x``
 (:class:`mbs_gearbox.mbs.force_bank.MarkerPoint`) and applies the dense damping ``Vᵀ D V``.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -57,7 +58,7 @@ def interface_motion_map(body: ReducedBody, name: str) -> np.ndarray:
     nodes = np.asarray(itf.marker_nodes, int)
     pos = body.positions[nodes]
     p = pos - w @ pos
-    psi = np.array([body.node_modes(j) for j in nodes])            # (k, 3, m)
+    psi = np.array([body.node_modes(j) for j in nodes])  # (k, 3, m)
     W = -sum(wi * _skew(pi) @ _skew(pi) for wi, pi in zip(w, p))
     A = np.zeros((6, 6 + body.n_modes))
     A[:3, :3] = np.eye(3)
@@ -107,8 +108,9 @@ def _clean(a: np.ndarray) -> np.ndarray:
     return out
 
 
-def superelement(body: ReducedBody, modal_damping=0.0, damping_basis: str = "component",
-                 max_condition: float = 1e10) -> Superelement:
+def superelement(
+    body: ReducedBody, modal_damping=0.0, damping_basis: str = "component", max_condition: float = 1e10
+) -> Superelement:
     """The body's linear superelement matrices in interface coordinates.
 
     Parameters
@@ -124,16 +126,19 @@ def superelement(body: ReducedBody, modal_damping=0.0, damping_basis: str = "com
     names = tuple(body.interfaces)
     n_s, m = body.n_static, body.n_modes
     if n_s != 6 * (len(names) - 1):
-        raise ValueError(f"superelement: {len(names)} interfaces need {6 * (len(names) - 1)} static modes, the "
-                         f"body has {n_s} (first interface = floating frame expected)")
+        raise ValueError(
+            f"superelement: {len(names)} interfaces need {6 * (len(names) - 1)} static modes, the "
+            f"body has {n_s} (first interface = floating frame expected)"
+        )
     A = np.zeros((6 + m, 6 + m))
     for i, n in enumerate(names):
-        A[6 * i:6 * i + 6] = interface_motion_map(body, n)
-    A[6 * len(names):, 6 + n_s:] = np.eye(m - n_s)
+        A[6 * i : 6 * i + 6] = interface_motion_map(body, n)
+    A[6 * len(names) :, 6 + n_s :] = np.eye(m - n_s)
     cond = np.linalg.cond(A)
     if not np.isfinite(cond) or cond > max_condition:
-        raise ValueError(f"superelement: interface coordinates are not independent (condition {cond:.3g}); "
-                         "use formulation = 'ffrf'")
+        raise ValueError(
+            f"superelement: interface coordinates are not independent (condition {cond:.3g}); use formulation = 'ffrf'"
+        )
     T = np.linalg.inv(A)
     M, K, _ = reduced_system(body)
     D = np.zeros_like(M)
@@ -165,6 +170,7 @@ class SuperelementHandle:
     def coordinates(self, mbs) -> tuple[np.ndarray, np.ndarray]:
         """``[u_f, φ_f, q]`` and their time derivatives."""
         import exudyn as exu
+
         ovt = exu.OutputVariableType
         return self.T @ self._p(mbs, ovt.Coordinates), self.T @ self._p(mbs, ovt.Coordinates_t)
 
@@ -174,8 +180,14 @@ class SuperelementHandle:
         return np.concatenate([np.asarray(mbs.systemData.GetNodeLTGODE2(n), np.int64) for n in nodes]), self.T
 
 
-def add_superelement(mbs, body: ReducedBody, position: Sequence[float] = (0, 0, 0), modal_damping=0.0,
-                     damping_basis: str = "component", name: str = "") -> SuperelementHandle:
+def add_superelement(
+    mbs,
+    body: ReducedBody,
+    position: Sequence[float] = (0, 0, 0),
+    modal_damping=0.0,
+    damping_basis: str = "component",
+    name: str = "",
+) -> SuperelementHandle:
     """Add ``body`` (frame at ``position``, identity rotation) as a linear superelement.
 
     Examples
@@ -191,20 +203,34 @@ def add_superelement(mbs, body: ReducedBody, position: Sequence[float] = (0, 0, 
     nodes = {}
     for n in se.interfaces:
         ref = c + np.asarray(body.interfaces[n].centre, float)
-        nodes[n] = mbs.AddNode(eii.NodeRigidBodyRxyz(referenceCoordinates=ref.tolist() + [0.0] * 3,
-                                                     visualization=eii.VNodeRigidBodyRxyz(show=False)))
+        nodes[n] = mbs.AddNode(
+            eii.NodeRigidBodyRxyz(
+                referenceCoordinates=ref.tolist() + [0.0] * 3, visualization=eii.VNodeRigidBodyRxyz(show=False)
+            )
+        )
     node_list = list(nodes.values())
     modal = -1
     if se.n_fixed:
-        modal = mbs.AddNode(eii.NodeGenericODE2(numberOfODE2Coordinates=se.n_fixed,
-                                                referenceCoordinates=[0.0] * se.n_fixed,
-                                                initialCoordinates=[0.0] * se.n_fixed,
-                                                initialCoordinates_t=[0.0] * se.n_fixed))
+        modal = mbs.AddNode(
+            eii.NodeGenericODE2(
+                numberOfODE2Coordinates=se.n_fixed,
+                referenceCoordinates=[0.0] * se.n_fixed,
+                initialCoordinates=[0.0] * se.n_fixed,
+                initialCoordinates_t=[0.0] * se.n_fixed,
+            )
+        )
         node_list.append(modal)
 
-    obj = mbs.AddObject(eii.ObjectGenericODE2(
-        name=name, nodeNumbers=node_list, massMatrix=_container(se.mass), stiffnessMatrix=_container(se.stiffness),
-        dampingMatrix=_container(se.damping), visualization=eii.VObjectGenericODE2(show=False)))
+    obj = mbs.AddObject(
+        eii.ObjectGenericODE2(
+            name=name,
+            nodeNumbers=node_list,
+            massMatrix=_container(se.mass),
+            stiffnessMatrix=_container(se.stiffness),
+            dampingMatrix=_container(se.damping),
+            visualization=eii.VObjectGenericODE2(show=False),
+        )
+    )
     markers = {n: mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=k)) for n, k in nodes.items()}
     return SuperelementHandle(int(obj), nodes, int(modal), markers, se.T)
 
@@ -226,8 +252,8 @@ class ModalHandle:
     T: np.ndarray
     rows: dict[str, slice]
     springs: dict[str, tuple[np.ndarray, np.ndarray]]
-    TV: np.ndarray          # q = T V x
-    damping: np.ndarray     # Vᵀ D V: not in the Exudyn object, applied by the caller (force bank)
+    TV: np.ndarray  # q = T V x
+    damping: np.ndarray  # Vᵀ D V: not in the Exudyn object, applied by the caller (force bank)
 
     def interface_map(self, name: str) -> np.ndarray:
         """``(6, n)``: the interface's displacement and small rotation from ``x``."""
@@ -235,9 +261,12 @@ class ModalHandle:
 
     def x(self, mbs) -> tuple[np.ndarray, np.ndarray]:
         import exudyn as exu
+
         ovt = exu.OutputVariableType
-        return (np.asarray(mbs.GetNodeOutput(self.modal_node, ovt.Coordinates)),
-                np.asarray(mbs.GetNodeOutput(self.modal_node, ovt.Coordinates_t)))
+        return (
+            np.asarray(mbs.GetNodeOutput(self.modal_node, ovt.Coordinates)),
+            np.asarray(mbs.GetNodeOutput(self.modal_node, ovt.Coordinates_t)),
+        )
 
     def coordinates(self, mbs) -> tuple[np.ndarray, np.ndarray]:
         """``[u_f, φ_f, q]`` and their time derivatives."""
@@ -256,9 +285,15 @@ class ModalHandle:
         return k * (B @ x) + d * (B @ x_t)
 
 
-def add_modal_superelement(mbs, body: ReducedBody, position: Sequence[float] = (0, 0, 0), modal_damping=0.0,
-                           damping_basis: str = "component", springs: dict | None = None,
-                           name: str = "") -> ModalHandle:
+def add_modal_superelement(
+    mbs,
+    body: ReducedBody,
+    position: Sequence[float] = (0, 0, 0),
+    modal_damping=0.0,
+    damping_basis: str = "component",
+    springs: dict | None = None,
+    name: str = "",
+) -> ModalHandle:
     """Add ``body`` on translational springs to ground in its mounted eigen-coordinates.
 
     Parameters
@@ -286,20 +321,37 @@ def add_modal_superelement(mbs, body: ReducedBody, position: Sequence[float] = (
         K[r, r] += k
         D[r, r] += d
     lam, V = eigh(K, se.mass)
-    lam = np.where(lam < 1e-12 * lam.max(), 0.0, lam)     # an unmounted body: rigid modes at round-off
+    lam = np.where(lam < 1e-12 * lam.max(), 0.0, lam)  # an unmounted body: rigid modes at round-off
     n = len(lam)
 
-    node = mbs.AddNode(eii.NodeGenericODE2(numberOfODE2Coordinates=n, referenceCoordinates=[0.0] * n,
-                                           initialCoordinates=[0.0] * n, initialCoordinates_t=[0.0] * n))
-    obj = mbs.AddObject(eii.ObjectGenericODE2(
-        name=name, nodeNumbers=[node], massMatrix=_container(np.eye(n)), stiffnessMatrix=_container(np.diag(lam)),
-        visualization=eii.VObjectGenericODE2(show=False)))
-    return ModalHandle(int(obj), int(node), V, se.T, rows, springs, se.T @ V,
-                       np.ascontiguousarray(V.T @ D @ V))
+    node = mbs.AddNode(
+        eii.NodeGenericODE2(
+            numberOfODE2Coordinates=n,
+            referenceCoordinates=[0.0] * n,
+            initialCoordinates=[0.0] * n,
+            initialCoordinates_t=[0.0] * n,
+        )
+    )
+    obj = mbs.AddObject(
+        eii.ObjectGenericODE2(
+            name=name,
+            nodeNumbers=[node],
+            massMatrix=_container(np.eye(n)),
+            stiffnessMatrix=_container(np.diag(lam)),
+            visualization=eii.VObjectGenericODE2(show=False),
+        )
+    )
+    return ModalHandle(int(obj), int(node), V, se.T, rows, springs, se.T @ V, np.ascontiguousarray(V.T @ D @ V))
 
 
-def point_force_object(mbs, handle: SuperelementHandle | ModalHandle, body: ReducedBody, point: str,
-                       force: Callable[[float], np.ndarray], name: str = "") -> int:
+def point_force_object(
+    mbs,
+    handle: SuperelementHandle | ModalHandle,
+    body: ReducedBody,
+    point: str,
+    force: Callable[[float], np.ndarray],
+    name: str = "",
+) -> int:
     """A force ``force(t)`` (3, global = body axes) at a measurement point of the superelement.
 
     The point moves with ``[I, -[x]x, Φ_x] q`` (``x`` its position in the body frame), so the force
@@ -311,16 +363,19 @@ def point_force_object(mbs, handle: SuperelementHandle | ModalHandle, body: Redu
     i = body.points[point]
     x = body.positions[i]
     B = np.hstack((np.eye(3), -_skew(x), body.node_modes(i)))
-    G = handle.T.T @ B.T                                # (n_p, 3)
+    G = handle.T.T @ B.T  # (n_p, 3)
     if isinstance(handle, ModalHandle):
         G, nodes = handle.V.T @ G, [handle.modal_node]
     else:
-        nodes = list(handle.nodes.values()) + ([handle.modal_node] if handle.T.shape[1] > 6 * len(handle.nodes)
-                                               else [])
+        nodes = list(handle.nodes.values()) + ([handle.modal_node] if handle.T.shape[1] > 6 * len(handle.nodes) else [])
 
     def uf(mbs_, t, item, q, q_t):
         return G @ np.asarray(force(t), float)
 
-    return int(mbs.AddObject(eii.ObjectGenericODE2(
-        name=name, nodeNumbers=nodes, forceUserFunction=uf,
-        visualization=eii.VObjectGenericODE2(show=False))))
+    return int(
+        mbs.AddObject(
+            eii.ObjectGenericODE2(
+                name=name, nodeNumbers=nodes, forceUserFunction=uf, visualization=eii.VObjectGenericODE2(show=False)
+            )
+        )
+    )

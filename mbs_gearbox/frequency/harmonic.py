@@ -38,6 +38,7 @@ Metadata ``run`` (model hash, torque, lines with their orders) and ``harmonic`` 
 "log time [s] = input speed [rpm]"``); attachments ``model.toml`` and, with a flexible housing,
 ``housing_surface.npz`` (``mbs.housing.surface_arrays``).
 """
+
 from __future__ import annotations
 
 import json
@@ -65,10 +66,10 @@ class Line:
     transmission error ``te[z]`` of each mesh at this line (complex amplitude, m)."""
 
     name: str
-    order: float = 0.0             # of the input speed; 0 for a fixed-frequency line
-    frequency: float = 0.0         # [Hz] for a fixed-frequency line
+    order: float = 0.0  # of the input speed; 0 for a fixed-frequency line
+    frequency: float = 0.0  # [Hz] for a fixed-frequency line
     f0: np.ndarray | None = None
-    f2: np.ndarray | None = None   # per input speed squared
+    f2: np.ndarray | None = None  # per input speed squared
     te: dict[str, complex] = field(default_factory=dict)
 
     def omega(self, speed: np.ndarray) -> np.ndarray:
@@ -108,7 +109,7 @@ def fourier_coefficients(values: np.ndarray, harmonics: int) -> tuple[np.ndarray
     if harmonics >= n / 2:
         raise ValueError(f"harmonics must be < {n / 2} for {n} samples per period, got {harmonics}")
     c = np.fft.rfft(v) * 2 / n
-    return c.real[1:harmonics + 1].copy(), -c.imag[1:harmonics + 1].copy()
+    return c.real[1 : harmonics + 1].copy(), -c.imag[1 : harmonics + 1].copy()
 
 
 def te_harmonics(lm: LinearModel, harmonics: int = DEFAULT_HARMONICS) -> dict[str, np.ndarray]:
@@ -147,8 +148,9 @@ def excitation_lines(lm: LinearModel, harmonics: int = DEFAULT_HARMONICS) -> lis
 
     def line(name: str, order: float = 0.0, frequency: float = 0.0) -> Line:
         for ln in lines:
-            if (order and math.isclose(ln.order, order, rel_tol=1e-12)) or \
-                    (frequency and math.isclose(ln.frequency, frequency, rel_tol=1e-12)):
+            if (order and math.isclose(ln.order, order, rel_tol=1e-12)) or (
+                frequency and math.isclose(ln.frequency, frequency, rel_tol=1e-12)
+            ):
                 ln.name += "+" + name
                 return ln
         ln = Line(name, order, frequency, np.zeros(n, complex), np.zeros(n, complex))
@@ -169,14 +171,21 @@ def excitation_lines(lm: LinearModel, harmonics: int = DEFAULT_HARMONICS) -> lis
             if g.name in (pp.pair.driving, pp.pair.driven):
                 ln = line(f"ecc_{g.name}", order=abs(r))
                 # e sin(s W t + phi) = Re(-i s e^{i s phi} e^{i W t})
-                ln.te[pp.name] = ln.te.get(pp.name, 0) - 1j * s * e.amplitude * np.exp(1j * s * math.radians(e.phase_deg))
+                ln.te[pp.name] = ln.te.get(pp.name, 0) - 1j * s * e.amplitude * np.exp(
+                    1j * s * math.radians(e.phase_deg)
+                )
     for im in model.excitations.imbalance:
         r = ratios[im.shaft]
         s = 1.0 if r > 0 else -1.0
         p = frame.to_sim(model.shaft(im.shaft).point(im.axial_position))
         T = lm.shaft_point(im.shaft, p)
-        f = im.mass_radius * r * r * _rotating(s, spin_axis(model, frame, im.shaft)) * np.exp(
-            1j * s * math.radians(im.phase_deg))
+        f = (
+            im.mass_radius
+            * r
+            * r
+            * _rotating(s, spin_axis(model, frame, im.shaft))
+            * np.exp(1j * s * math.radians(im.phase_deg))
+        )
         ln = line(f"imbalance_{im.shaft}", order=abs(r))
         ln.f2 = ln.f2 + T[:3].T @ f
     for hf in model.excitations.harmonic_force:
@@ -186,10 +195,11 @@ def excitation_lines(lm: LinearModel, harmonics: int = DEFAULT_HARMONICS) -> lis
             T = lm.shaft_point(hf.shaft, frame.to_sim(model.shaft(hf.shaft).point(hf.axial_position)))[:3]
         elif lm.housing is not None:
             from mbs_gearbox.flex.checks import reduced_system
+
             b = reduced_system(lm.housing)[2]
             j = lm.housing.points[hf.point]
             T = np.zeros((3, n))
-            T[:, lm.blocks["housing"]] = b[3 * j:3 * j + 3]
+            T[:, lm.blocks["housing"]] = b[3 * j : 3 * j + 3]
         else:
             continue
         phases = hf.phases_deg or (0.0,) * len(hf.amplitudes)
@@ -244,27 +254,33 @@ class HarmonicResult:
         """ERP of the upper effective estimate of the face velocities [W] (= sum of the lines' ERPs)."""
         return self.erp.sum(axis=0)
 
-    def power_density(self, speed_index: int, line: int | None = None, rho: float = RHO_AIR,
-                      c: float = C_AIR) -> np.ndarray:
+    def power_density(
+        self, speed_index: int, line: int | None = None, rho: float = RHO_AIR, c: float = C_AIR
+    ) -> np.ndarray:
         """Acoustic power density per face ``1/2 rho c |v|^2`` [W/m^2] (paper 000, eq. 21, sigma = 1)
         of one line, or of the upper estimate (``line=None``), at one speed."""
         v = self.face_velocity[:, speed_index]
-        v2 = np.sum(v ** 2, axis=0) if line is None else v[line] ** 2
+        v2 = np.sum(v**2, axis=0) if line is None else v[line] ** 2
         return 0.5 * rho * c * v2
 
     def summary(self) -> str:
         i = int(np.argmax(self.erp_upper)) if self.erp.size else 0
-        s = [f"harmonic sweep of {self.model.meta.name!r}: {len(self.speeds_rpm)} speeds "
-             f"{self.speeds_rpm[0]:g}-{self.speeds_rpm[-1]:g} rpm, output torque {self.torque:g} N m, "
-             f"{len(self.lines)} lines ({', '.join(self.lines)})"]
+        s = [
+            f"harmonic sweep of {self.model.meta.name!r}: {len(self.speeds_rpm)} speeds "
+            f"{self.speeds_rpm[0]:g}-{self.speeds_rpm[-1]:g} rpm, output torque {self.torque:g} N m, "
+            f"{len(self.lines)} lines ({', '.join(self.lines)})"
+        ]
         if self.erp.size and self.face_velocity.size:
-            s.append(f"largest ERP (upper estimate) {power_level(self.erp_upper[i]):.1f} dB re 1 pW at "
-                     f"{self.speeds_rpm[i]:g} rpm")
+            s.append(
+                f"largest ERP (upper estimate) {power_level(self.erp_upper[i]):.1f} dB re 1 pW at "
+                f"{self.speeds_rpm[i]:g} rpm"
+            )
         for name, f in self.bearing_force.items():
             u = np.linalg.norm(self.upper(f), axis=-1)
             j = int(np.argmax(u))
-            s.append(f"bearing {name}: largest force amplitude (upper estimate) {u[j]:.2f} N at "
-                     f"{self.speeds_rpm[j]:g} rpm")
+            s.append(
+                f"bearing {name}: largest force amplitude (upper estimate) {u[j]:.2f} N at {self.speeds_rpm[j]:g} rpm"
+            )
         if self.timing:
             s.append("timing: " + ", ".join(f"{k} {v:.3g} s" for k, v in self.timing.items()))
         s += [f"wrote {o}" for o in self.outputs]
@@ -277,20 +293,36 @@ class HarmonicResult:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         t = self.speeds_rpm.astype(float)
-        md = run_metadata(self.model.sha256, 0.0, {"kind": "harmonic_sweep", "torque": self.torque,
-                                                   "from_rpm": float(t[0]), "to_rpm": float(t[-1]),
-                                                   "speeds": len(t)}, status="completed",
-                          housing="flexible" if self.face_velocity.size else "rigid")
+        md = run_metadata(
+            self.model.sha256,
+            0.0,
+            {
+                "kind": "harmonic_sweep",
+                "torque": self.torque,
+                "from_rpm": float(t[0]),
+                "to_rpm": float(t[-1]),
+                "speeds": len(t),
+            },
+            status="completed",
+            housing="flexible" if self.face_velocity.size else "rigid",
+        )
         att = {"model.toml": (self.model.text or "").encode()}
         if self.surface is not None:
             import io
+
             buf = io.BytesIO()
             np.savez(buf, **self.surface)
             att["housing_surface.npz"] = buf.getvalue()
         rec = Recorder().open(path, md, att)
-        rec.add_metadata("harmonic", {"speed_axis": "log time [s] = input speed [rpm]",
-                                      "lines": json.dumps(self.lines), "orders": json.dumps(self.orders.tolist()),
-                                      "amplitudes": "peak"})
+        rec.add_metadata(
+            "harmonic",
+            {
+                "speed_axis": "log time [s] = input speed [rpm]",
+                "lines": json.dumps(self.lines),
+                "orders": json.dumps(self.orders.tolist()),
+                "amplitudes": "peak",
+            },
+        )
         names = list(self.lines)
 
         def group(topic, channels, units, values, desc):
@@ -300,20 +332,39 @@ class HarmonicResult:
         group("/harmonic/frequency", names, ["Hz"] * len(names), self.frequency_hz.T, "excitation frequency per line")
         if self.face_velocity.size:
             e = np.vstack((self.erp, self.erp_upper)).T
-            group("/harmonic/erp", names + ["upper"], ["W"] * (len(names) + 1), e,
-                  "equivalent radiated power per line and of the upper effective estimate (sigma = 1)")
-            group("/harmonic/erp_level", names + ["upper"], ["dB re 1 pW"] * (len(names) + 1), power_level(e),
-                  "ERP level per line and of the upper effective estimate")
+            group(
+                "/harmonic/erp",
+                names + ["upper"],
+                ["W"] * (len(names) + 1),
+                e,
+                "equivalent radiated power per line and of the upper effective estimate (sigma = 1)",
+            )
+            group(
+                "/harmonic/erp_level",
+                names + ["upper"],
+                ["dB re 1 pW"] * (len(names) + 1),
+                power_level(e),
+                "ERP level per line and of the upper effective estimate",
+            )
         for name, f in self.mesh_force.items():
-            group(f"/harmonic/mesh/{name}/force_amplitude", names + ["upper"], ["N"] * (len(names) + 1),
-                  np.vstack((f, self.upper(f))).T, f"dynamic mesh force amplitude of {name}")
+            group(
+                f"/harmonic/mesh/{name}/force_amplitude",
+                names + ["upper"],
+                ["N"] * (len(names) + 1),
+                np.vstack((f, self.upper(f))).T,
+                f"dynamic mesh force amplitude of {name}",
+            )
         for kind, data in (("bearing", self.bearing_force), ("mount", self.mount_force)):
             for name, f in data.items():
                 ch = [f"{ln}.F{a}" for ln in names + ["upper"] for a in "xyz"]
-                v = np.concatenate((f, self.upper(f)[None]), axis=0)       # (l+1, s, 3)
-                group(f"/harmonic/{kind}/{name}/force_amplitude", ch, ["N"] * len(ch),
-                      v.transpose(1, 0, 2).reshape(len(t), -1),
-                      f"{kind} {name}: force amplitude per line and direction (gearbox axes)")
+                v = np.concatenate((f, self.upper(f)[None]), axis=0)  # (l+1, s, 3)
+                group(
+                    f"/harmonic/{kind}/{name}/force_amplitude",
+                    ch,
+                    ["N"] * len(ch),
+                    v.transpose(1, 0, 2).reshape(len(t), -1),
+                    f"{kind} {name}: force amplitude per line and direction (gearbox axes)",
+                )
         rec.close()
         self.outputs.append(str(path))
         return path
@@ -321,6 +372,7 @@ class HarmonicResult:
     def plot(self, directory: str | Path) -> list[Path]:
         """PNG figures: ERP per line and upper estimate vs rpm; bearing-force amplitudes vs rpm."""
         import matplotlib
+
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
@@ -332,8 +384,11 @@ class HarmonicResult:
             for i, ln in enumerate(self.lines):
                 ax.plot(self.speeds_rpm, power_level(self.erp[i]), lw=1, label=ln)
             ax.plot(self.speeds_rpm, power_level(self.erp_upper), "k", lw=2, label="upper estimate")
-            ax.set(xlabel="input speed [rpm]", ylabel="ERP [dB re 1 pW]",
-                   title=f"{self.model.meta.name}: ERP, {self.torque:g} N m")
+            ax.set(
+                xlabel="input speed [rpm]",
+                ylabel="ERP [dB re 1 pW]",
+                title=f"{self.model.meta.name}: ERP, {self.torque:g} N m",
+            )
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7)
             p = directory / "harmonic_erp.png"
@@ -381,20 +436,31 @@ def _solve_lines(lm: LinearModel, lines: list[Line], speeds: np.ndarray) -> list
     Dmesh = {k: m.D for k, m in lm.meshes.items()}
     for ln in lines:
         w = ln.omega(speeds)
-        f = ln.f0[None, :] + (speeds ** 2)[:, None] * ln.f2[None, :]
+        f = ln.f0[None, :] + (speeds**2)[:, None] * ln.f2[None, :]
         for name, a in ln.te.items():
             m = lm.meshes[name]
             f = f + ((m.k + 1j * w * m.c) * a)[:, None] * Dmesh[name][None, :]
-        Z = (lm.K[None] - (w ** 2)[:, None, None] * lm.M[None]
-             + 1j * w[:, None, None] * (lm.D[None] + speeds[:, None, None] * lm.G1[None]))
+        Z = (
+            lm.K[None]
+            - (w**2)[:, None, None] * lm.M[None]
+            + 1j * w[:, None, None] * (lm.D[None] + speeds[:, None, None] * lm.G1[None])
+        )
         out.append(np.linalg.solve(Z, f[..., None])[..., 0])
     return out
 
 
-def harmonic_sweep(model: GearboxModel, speeds_rpm, torque: float | None = None, output: str | Path | None = None,
-                   plot_dir: str | Path | None = None, harmonics: int = DEFAULT_HARMONICS,
-                   rigid_housing: bool = False, lm: LinearModel | None = None, rho: float = RHO_AIR,
-                   c: float = C_AIR) -> HarmonicResult:
+def harmonic_sweep(
+    model: GearboxModel,
+    speeds_rpm,
+    torque: float | None = None,
+    output: str | Path | None = None,
+    plot_dir: str | Path | None = None,
+    harmonics: int = DEFAULT_HARMONICS,
+    rigid_housing: bool = False,
+    lm: LinearModel | None = None,
+    rho: float = RHO_AIR,
+    c: float = C_AIR,
+) -> HarmonicResult:
     """Steady-state response to all excitation lines at every speed of a sweep.
 
     Parameters
@@ -440,8 +506,12 @@ def harmonic_sweep(model: GearboxModel, speeds_rpm, torque: float | None = None,
         mesh_force[name] = np.abs((m.k + 1j * w * m.c) * (np.array([x @ m.D for x in xs]).reshape(nl, ns) - a))
     bearing_force = {}
     for name, b in lm.bearings.items():
-        f = np.array([((b.K[None] + 1j * wl[:, None, None] * b.C[None]) @ (x @ b.B.T)[..., None])[..., :3, 0]
-                      for x, wl in zip(xs, w)]).reshape(nl, ns, 3)
+        f = np.array(
+            [
+                ((b.K[None] + 1j * wl[:, None, None] * b.C[None]) @ (x @ b.B.T)[..., None])[..., :3, 0]
+                for x, wl in zip(xs, w)
+            ]
+        ).reshape(nl, ns, 3)
         bearing_force[name] = np.abs(f @ b.to_gearbox.T)
     mount_force = {}
     R = lm.frame.rotation
@@ -455,10 +525,22 @@ def harmonic_sweep(model: GearboxModel, speeds_rpm, torque: float | None = None,
     else:
         v, e, areas, surface = np.zeros((nl, ns, 0)), np.zeros((nl, ns)), np.zeros(0), None
     t3 = time.perf_counter()
-    res = HarmonicResult(model, lm.statics.torque, speeds_rpm, [ln.name for ln in lines],
-                         np.array([ln.order for ln in lines]), w / (2 * np.pi), mesh_force, bearing_force,
-                         mount_force, v, e, areas, surface,
-                         {"linear_model": t1 - t0, "solve": t2 - t1, "post": t3 - t2})
+    res = HarmonicResult(
+        model,
+        lm.statics.torque,
+        speeds_rpm,
+        [ln.name for ln in lines],
+        np.array([ln.order for ln in lines]),
+        w / (2 * np.pi),
+        mesh_force,
+        bearing_force,
+        mount_force,
+        v,
+        e,
+        areas,
+        surface,
+        {"linear_model": t1 - t0, "solve": t2 - t1, "post": t3 - t2},
+    )
     if output is not None:
         res.write_mcap(output)
     if plot_dir is not None:

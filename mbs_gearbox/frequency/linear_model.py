@@ -23,7 +23,8 @@ frame and reference points as the Exudyn assembly of :mod:`mbs_gearbox.mbs.assem
 Force laws, linearised at the static state of :func:`mbs_gearbox.statics.solve_statics`:
 
 * bearings: the 6x6 tangent stiffness from statics (bearing frame -> simulation frame; the quasi-static
-  rolling-bearing model itself, while the time domain integrates its stiffness map), ``B_B = beta_B K_B`` with ``beta_B`` the bearing's ``damping_factor`` (paper 000, eq. (6) ff.);
+  rolling-bearing model itself, while the time domain integrates its stiffness map), ``B_B = beta_B K_B``
+  with ``beta_B`` the bearing's ``damping_factor`` (paper 000, eq. (6) ff.);
 * meshes: ``k`` = mean tangent mesh stiffness of the STE table at the static mesh force,
   ``b = 2 zeta sqrt(k m_eq)``, ``K_G = k D D^T`` with ``D = [d_1; -d_2]`` (paper 000, eq. (4));
 * gyroscopic terms of each shaft: ``G = -J_p Omega_s [e]_x`` on its rotations (``Omega_s`` = ratio x
@@ -44,6 +45,7 @@ Example
 >>> lm.n, lm.labels[:2]                                                      # doctest: +SKIP
 (11, ['input.ux', 'input.uy'])
 """
+
 from __future__ import annotations
 
 import math
@@ -54,10 +56,10 @@ import numpy as np
 from mbs_gearbox import gears
 from mbs_gearbox.flex.checks import reduced_system
 from mbs_gearbox.flex.reduced_body import ReducedBody
+from mbs_gearbox.flex.superelement import interface_motion_map as marker_motion_map
 from mbs_gearbox.mbs.assembly import CLUTCH_DAMPING_RATIO
 from mbs_gearbox.mbs.flex_shaft import gear_disc, reduced_shaft
 from mbs_gearbox.mbs.frame import Frame, model_frame
-from mbs_gearbox.flex.superelement import interface_motion_map as marker_motion_map
 from mbs_gearbox.mbs.housing import FlexHousing, reduced_housing, surface_arrays
 from mbs_gearbox.model import GearboxModel
 from mbs_gearbox.parts import GearboxParts, bearing_frame, derive
@@ -229,8 +231,9 @@ def spin_axis(model: GearboxModel, frame: Frame, shaft: str) -> np.ndarray:
     return frame.to_sim(e / np.linalg.norm(e))
 
 
-def mesh_vectors(model: GearboxModel, parts: GearboxParts, frame: Frame, pair: str,
-                 centres: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, int]:
+def mesh_vectors(
+    model: GearboxModel, parts: GearboxParts, frame: Frame, pair: str, centres: dict[str, np.ndarray]
+) -> tuple[np.ndarray, np.ndarray, int]:
     """``d1, d2`` (6 each, about the shafts' centres of mass, simulation frame) and the drive sign,
     exactly as the Exudyn assembly builds its line-of-action mesh."""
     pp = parts.pair(pair)
@@ -238,8 +241,9 @@ def mesh_vectors(model: GearboxModel, parts: GearboxParts, frame: Frame, pair: s
     sign = 1 if parts.ratios[g1.shaft] > 0 else -1
     c1 = frame.to_sim(model.shaft(g1.shaft).point(g1.axial_position))
     c2 = frame.to_sim(model.shaft(g2.shaft).point(g2.axial_position))
-    di, dj = gears.line_of_action_vectors(pp.geometry, gears.GearPose(c1, Z_AXIS), gears.GearPose(c2, Z_AXIS),
-                                          hand=g1.hand, drive=sign)
+    di, dj = gears.line_of_action_vectors(
+        pp.geometry, gears.GearPose(c1, Z_AXIS), gears.GearPose(c2, Z_AXIS), hand=g1.hand, drive=sign
+    )
     f = di[:3]
     d1 = np.concatenate((f, di[3:] + np.cross(c1 - centres[g1.shaft], f)))
     d2 = np.concatenate((f, dj[3:] + np.cross(c2 - centres[g2.shaft], f)))
@@ -259,8 +263,13 @@ def load_housing(model: GearboxModel, frame: Frame) -> tuple[ReducedBody, np.nda
     return body, centre, FlexHousing(geom, body, None, centre, {}, hit)
 
 
-def linear_model(model: GearboxModel, torque: float | None = None, rigid_housing: bool = False,
-                 parts: GearboxParts | None = None, statics: StaticSolution | None = None) -> LinearModel:
+def linear_model(
+    model: GearboxModel,
+    torque: float | None = None,
+    rigid_housing: bool = False,
+    parts: GearboxParts | None = None,
+    statics: StaticSolution | None = None,
+) -> LinearModel:
     """Assemble the linearised gearbox at the static state under the output torque.
 
     Parameters
@@ -284,8 +293,9 @@ def linear_model(model: GearboxModel, torque: float | None = None, rigid_housing
     flexible = {s.name for s in model.shafts if s.flexible}
     for c in model.clutches:
         if c.shaft in flexible and c.pack_mass > 0:
-            raise NotImplementedError(f"clutches: clutch {c.name!r} has a pack mass on flexible shaft {c.shaft!r}; "
-                                      "not supported yet")
+            raise NotImplementedError(
+                f"clutches: clutch {c.name!r} has a pack mass on flexible shaft {c.shaft!r}; not supported yet"
+            )
     torque = model.load.torque if torque is None else float(torque)
     parts = parts or derive(model, torque=torque)
     statics = statics or solve_statics(parts, torque)
@@ -339,11 +349,14 @@ def linear_model(model: GearboxModel, torque: float | None = None, rigid_housing
         basis = "component" if s.formulation == "linear" else "free"
         D[np.ix_(i[6:], i[6:])] = sb.damping_matrix(s.modal_damping, basis)
         # frame origin on the spin axis: inertiaLocal[2, 2] is the shaft body's polar inertia
-        G1[np.ix_(i, i)] = parts.ratios[s.name] * np.pad(gyroscopic_block(sb.ffrf["inertiaLocal"][2, 2]),
-                                                         ((0, sb.n_modes), (0, sb.n_modes)))
+        G1[np.ix_(i, i)] = parts.ratios[s.name] * np.pad(
+            gyroscopic_block(sb.ffrf["inertiaLocal"][2, 2]), ((0, sb.n_modes), (0, sb.n_modes))
+        )
         P = sel(s.name)
-        seat_maps[s.name] = {k[len("seat_"):]: (centres[s.name] + sb.interfaces[k].centre, marker_motion_map(sb, k) @ P)
-                             for k in sb.interfaces}
+        seat_maps[s.name] = {
+            k[len("seat_") :]: (centres[s.name] + sb.interfaces[k].centre, marker_motion_map(sb, k) @ P)
+            for k in sb.interfaces
+        }
         for g in model.gears_on(s.name):
             m_g, polar, transverse = gear_disc(model, g)
             c_seat, A = seat_maps[s.name][g.name]
@@ -385,8 +398,10 @@ def linear_model(model: GearboxModel, torque: float | None = None, rigid_housing
         Bq = station(b.shaft, b.name, p)
         if b.outer_shaft:
             if b.outer_shaft in flexible:
-                raise NotImplementedError(f"bearings: bearing {b.name!r} has its outer ring on flexible shaft "
-                                          f"{b.outer_shaft!r}; not supported yet")
+                raise NotImplementedError(
+                    f"bearings: bearing {b.name!r} has its outer ring on flexible shaft "
+                    f"{b.outer_shaft!r}; not supported yet"
+                )
             po = frame.to_sim(model.shaft(b.outer_shaft).point(b.outer_axial_position))
             Bq = Bq - point_map(po - centres[b.outer_shaft]) @ shaft_P[b.outer_shaft]
             outer = b.outer_shaft
@@ -405,7 +420,7 @@ def linear_model(model: GearboxModel, torque: float | None = None, rigid_housing
     if body is not None:
         for m in model.housing.mounts:
             H = itf_map[f"mount_{m.name}"][:3]
-            k = np.abs(R) @ np.asarray(m.stiffness, float)   # axis-aligned frame: a permutation
+            k = np.abs(R) @ np.asarray(m.stiffness, float)  # axis-aligned frame: a permutation
             c = np.abs(R) @ np.asarray(m.damping, float)
             K += H.T @ np.diag(k) @ H
             D += H.T @ np.diag(c) @ H
@@ -417,6 +432,7 @@ def linear_model(model: GearboxModel, torque: float | None = None, rigid_housing
         if pp.geometry is None:
             # worm pair (mean mesh stiffness only: the parametric k(t) terms need the time domain)
             from mbs_gearbox.mbs.worm import worm_mesh_vectors
+
             d1, d2, _, _ = worm_mesh_vectors(model, parts, frame, pp.name, centres)
             rb1 = abs(d1[3:] @ spin_axis(model, frame, pp.driving_shaft))
             rb2 = abs(d2[3:] @ spin_axis(model, frame, pp.driven_shaft))
@@ -425,8 +441,7 @@ def linear_model(model: GearboxModel, torque: float | None = None, rigid_housing
             rb1, rb2 = pp.r_b_driving, pp.r_b_driven
         g1, g2 = model.gear(pp.pair.driving), model.gear(pp.pair.driven)
         # d1, d2 are about centres[shaft]: on a flexible shaft that point moves rigidly with the gear seat
-        Dv = (d1 @ station(g1.shaft, g1.name, centres[g1.shaft])
-              - d2 @ station(g2.shaft, g2.name, centres[g2.shaft]))
+        Dv = d1 @ station(g1.shaft, g1.name, centres[g1.shaft]) - d2 @ station(g2.shaft, g2.name, centres[g2.shaft])
         F0 = statics.mesh_forces[pp.name]
         k = pp.mesh_stiffness(F0)
         m_eq = gears.equivalent_mass(parts.mass[pp.driving_shaft].polar, parts.mass[pp.driven_shaft].polar, rb1, rb2)
@@ -452,7 +467,15 @@ def linear_model(model: GearboxModel, torque: float | None = None, rigid_housing
     new[keep] = np.arange(keep.sum())
     cut = np.ix_(keep, keep)
     lm = LinearModel(
-        model, parts, statics, frame, M[cut], D[cut], K[cut], G1[cut], [l for l, k_ in zip(labels, keep) if k_],
+        model,
+        parts,
+        statics,
+        frame,
+        M[cut],
+        D[cut],
+        K[cut],
+        G1[cut],
+        [lab for lab, k_ in zip(labels, keep) if k_],
         {k: new[v][new[v] >= 0] for k, v in index.items()},
         {k: BearingLink(v.name, v.B[:, keep], v.K, v.C, v.outer, v.to_gearbox) for k, v in links.items()},
         {k: MeshLink(v.name, v.D[keep], v.k, v.c, v.m_eq, v.static_force, v.order) for k, v in meshes.items()},

@@ -13,6 +13,7 @@ Example
 >>> from mbs_gearbox.model import load
 >>> print(modal_table(load("models/quickstart.toml"), n=5).text())   # doctest: +SKIP
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -53,8 +54,9 @@ class Modes:
         return [self.subsystems[i] for i in np.argmax(self.energy, axis=1)] if self.energy.size else []
 
 
-def complex_modes(M: np.ndarray, C: np.ndarray, K: np.ndarray, blocks: dict[str, np.ndarray] | None = None,
-                  n: int | None = None) -> Modes:
+def complex_modes(
+    M: np.ndarray, C: np.ndarray, K: np.ndarray, blocks: dict[str, np.ndarray] | None = None, n: int | None = None
+) -> Modes:
     """Modes of ``M q'' + C q' + K q = 0`` from the state-space generalized eigenproblem.
 
     Parameters
@@ -83,8 +85,12 @@ def complex_modes(M: np.ndarray, C: np.ndarray, K: np.ndarray, blocks: dict[str,
     norms = np.sqrt(np.real(np.einsum("ik,ij,jk->k", phi.conj(), M, phi)))
     phi = phi / norms
     names = tuple(blocks)
-    energy = np.array([[np.real(phi[i, k].conj() @ M[np.ix_(i, i)] @ phi[i, k]) for i in blocks.values()]
-                       for k in range(phi.shape[1])]).reshape(phi.shape[1], len(names))
+    energy = np.array(
+        [
+            [np.real(phi[i, k].conj() @ M[np.ix_(i, i)] @ phi[i, k]) for i in blocks.values()]
+            for k in range(phi.shape[1])
+        ]
+    ).reshape(phi.shape[1], len(names))
     energy = energy / np.maximum(energy.sum(axis=1, keepdims=True), 1e-300)
     return Modes(np.abs(lam) / (2 * np.pi), -lam.real / np.abs(lam), phi, energy, names)
 
@@ -112,10 +118,14 @@ class ModalResult:
     def text(self) -> str:
         """The side-by-side table with damping ratios and each coupled mode's dominant subsystem."""
         k = len(self.coupled.frequency_hz)
-        head = (f"Natural frequencies of {self.model_name!r} at {self.speed_rpm:g} rpm, output torque "
-                f"{self.torque:g} N m (damping ratio in brackets)\n")
-        cols = f"{'nu':>3}  {'shafts on rigid frame [Hz]':>27}  {'housing [Hz]':>19}  {'whole gearbox [Hz]':>21}  " \
-               f"dominant (kinetic energy)"
+        head = (
+            f"Natural frequencies of {self.model_name!r} at {self.speed_rpm:g} rpm, output torque "
+            f"{self.torque:g} N m (damping ratio in brackets)\n"
+        )
+        cols = (
+            f"{'nu':>3}  {'shafts on rigid frame [Hz]':>27}  {'housing [Hz]':>19}  {'whole gearbox [Hz]':>21}  "
+            f"dominant (kinetic energy)"
+        )
         lines = [head + cols]
         dom = self.coupled.dominant()
 
@@ -127,8 +137,10 @@ class ModalResult:
         for i in range(k):
             e = self.coupled.energy[i]
             j = int(np.argmax(e))
-            lines.append(f"{i + 1:>3}  {cell(self.shafts, i, 27)}  {cell(self.housing, i, 19)}  "
-                         f"{cell(self.coupled, i, 21)}  {dom[i]} {100 * e[j]:.0f} %")
+            lines.append(
+                f"{i + 1:>3}  {cell(self.shafts, i, 27)}  {cell(self.housing, i, 19)}  "
+                f"{cell(self.coupled, i, 21)}  {dom[i]} {100 * e[j]:.0f} %"
+            )
         lines += self.notes
         return "\n".join(lines)
 
@@ -136,15 +148,26 @@ class ModalResult:
         def d(m: Modes | None):
             if m is None:
                 return None
-            return {"frequency_hz": m.frequency_hz.tolist(), "damping_ratio": m.damping_ratio.tolist(),
-                    "energy_fraction": {s: m.energy[:, j].tolist() for j, s in enumerate(m.subsystems)}}
-        return {"model": self.model_name, "speed_rpm": self.speed_rpm, "torque_Nm": self.torque,
-                "shafts_rigid_frame": d(self.shafts), "housing_mounted": d(self.housing),
-                "whole_gearbox": d(self.coupled), "notes": self.notes}
+            return {
+                "frequency_hz": m.frequency_hz.tolist(),
+                "damping_ratio": m.damping_ratio.tolist(),
+                "energy_fraction": {s: m.energy[:, j].tolist() for j, s in enumerate(m.subsystems)},
+            }
+
+        return {
+            "model": self.model_name,
+            "speed_rpm": self.speed_rpm,
+            "torque_Nm": self.torque,
+            "shafts_rigid_frame": d(self.shafts),
+            "housing_mounted": d(self.housing),
+            "whole_gearbox": d(self.coupled),
+            "notes": self.notes,
+        }
 
 
-def modal_table(model: GearboxModel, speed_rpm: float | None = None, n: int = 10,
-                torque: float | None = None) -> ModalResult:
+def modal_table(
+    model: GearboxModel, speed_rpm: float | None = None, n: int = 10, torque: float | None = None
+) -> ModalResult:
     """Natural frequencies [Hz] and damping ratios of the three systems of paper 000, Table 1.
 
     Parameters
@@ -176,8 +199,7 @@ def modal_table(model: GearboxModel, speed_rpm: float | None = None, n: int = 10
     return ModalResult(model.meta.name, speed_rpm, rigid.statics.torque, shafts, housing, coupled, notes)
 
 
-def campbell_diagram(lm: LinearModel, speeds_rpm: np.ndarray, n: int = 10,
-                     harmonics: int = 3) -> CampbellData:
+def campbell_diagram(lm: LinearModel, speeds_rpm: np.ndarray, n: int = 10, harmonics: int = 3) -> CampbellData:
     """Coupled natural frequencies over input speed and their crossings with the mesh-order lines.
 
     Frequencies are sorted per speed (no mode tracking). Orders: ``h x`` each mesh order for
@@ -192,6 +214,8 @@ def campbell_diagram(lm: LinearModel, speeds_rpm: np.ndarray, n: int = 10,
     speeds_rpm = np.asarray(speeds_rpm, float)
     w = speeds_rpm * np.pi / 30.0
     fn = np.array([gearbox_modes(lm, s, n).frequency_hz for s in w]).T
-    orders = sorted({h * m.order for m in lm.meshes.values() for h in range(1, harmonics + 1)}
-                    | {abs(r) for r in lm.parts.ratios.values()})
+    orders = sorted(
+        {h * m.order for m in lm.meshes.values() for h in range(1, harmonics + 1)}
+        | {abs(r) for r in lm.parts.ratios.values()}
+    )
     return campbell(w, np.array(orders), fn)

@@ -11,6 +11,7 @@ Example
 >>> round(float(g.a_w) * 1e3, 1)
 95.0
 """
+
 from __future__ import annotations
 
 import warnings
@@ -106,20 +107,34 @@ class PairGeometry:
         return 2.0 * self.a_w * self.u / (1.0 + self.u)
 
 
-def _tooth_half_angle(d: float, d_b: float, m_t: float, x: float, alpha_n: float,
-                      alpha_t: float, r: np.ndarray | float) -> np.ndarray | float:
+def _tooth_half_angle(
+    d: float, d_b: float, m_t: float, x: float, alpha_n: float, alpha_t: float, r: np.ndarray | float
+) -> np.ndarray | float:
     """Half tooth-thickness angle at radius ``r`` on the involute (transverse)."""
     s_t = m_t * (0.5 * np.pi + 2.0 * x * np.tan(alpha_n))
     alpha_r = np.arccos(np.clip(0.5 * d_b / r, -1.0, 1.0))
     return s_t / d + inv(alpha_t) - inv(alpha_r)
 
 
-def pair_geometry(z1: int, z2: int, m_n: float, alpha_n: float, beta: float,
-                  x1: float = 0.0, x2: float = 0.0, b1: float = 0.02, b2: float = 0.02,
-                  d_a1: float | None = None, d_a2: float | None = None,
-                  d_f1: float | None = None, d_f2: float | None = None,
-                  h_a_coef: float = 1.0, h_f_coef: float = 1.25, rho_f_coef: float = 0.38,
-                  tip_reduction: bool = True) -> PairGeometry:
+def pair_geometry(
+    z1: int,
+    z2: int,
+    m_n: float,
+    alpha_n: float,
+    beta: float,
+    x1: float = 0.0,
+    x2: float = 0.0,
+    b1: float = 0.02,
+    b2: float = 0.02,
+    d_a1: float | None = None,
+    d_a2: float | None = None,
+    d_f1: float | None = None,
+    d_f2: float | None = None,
+    h_a_coef: float = 1.0,
+    h_f_coef: float = 1.25,
+    rho_f_coef: float = 0.38,
+    tip_reduction: bool = True,
+) -> PairGeometry:
     """Compute the geometry of an external involute gear pair (ISO 21771).
 
     Parameters
@@ -199,7 +214,7 @@ def pair_geometry(z1: int, z2: int, m_n: float, alpha_n: float, beta: float,
     d_Ff = []
     for z, x, d, d_b in ((z1, x1, d1, d_b1), (z2, x2, d2, d_b2)):
         rho_F = 0.5 * d * np.sin(alpha_t) - (h_lin - x) * m_n / np.sin(alpha_t)
-        d_Ff.append(np.sqrt(d_b ** 2 + (2 * max(rho_F, 0.0)) ** 2))
+        d_Ff.append(np.sqrt(d_b**2 + (2 * max(rho_F, 0.0)) ** 2))
     d_Ff1, d_Ff2 = d_Ff
 
     for name, d_a, d_b, d, x in (("d_a1", d_a1, d_b1, d1, x1), ("d_a2", d_a2, d_b2, d2, x2)):
@@ -209,9 +224,11 @@ def pair_geometry(z1: int, z2: int, m_n: float, alpha_n: float, beta: float,
         beta_a = np.arctan(np.tan(beta) * d_a / d)
         s_an = d_a * psi_a * np.cos(beta_a)
         if s_an <= 0.0:
-            raise ValueError(f"{name} = {d_a:.6g} m: pointed tooth (normal tip thickness {s_an:.3g} m <= 0); reduce {name} or x")
+            raise ValueError(
+                f"{name} = {d_a:.6g} m: pointed tooth (normal tip thickness {s_an:.3g} m <= 0); reduce {name} or x"
+            )
         if s_an < 0.2 * m_n:
-            warnings.warn(f"{name}: normal tip thickness {s_an*1e3:.3f} mm < 0.2 m_n", stacklevel=2)
+            warnings.warn(f"{name}: normal tip thickness {s_an * 1e3:.3f} mm < 0.2 m_n", stacklevel=2)
 
     T1T2 = a_w * np.sin(alpha_wt)
     rho_E = np.sqrt((0.5 * d_a1) ** 2 - (0.5 * d_b1) ** 2)
@@ -221,8 +238,10 @@ def pair_geometry(z1: int, z2: int, m_n: float, alpha_n: float, beta: float,
     rho_Ff1 = np.sqrt(max((0.5 * d_Ff1) ** 2 - (0.5 * d_b1) ** 2, 0.0))
     rho_Ff2 = np.sqrt(max((0.5 * d_Ff2) ** 2 - (0.5 * d_b2) ** 2, 0.0))
     if rho_A < rho_Ff1 - 1e-12:
-        raise ValueError(f"d_a2 = {d_a2:.6g} m: wheel tip interferes below the pinion involute form circle "
-                         f"(start of contact roll {rho_A:.4g} m < form roll {rho_Ff1:.4g} m)")
+        raise ValueError(
+            f"d_a2 = {d_a2:.6g} m: wheel tip interferes below the pinion involute form circle "
+            f"(start of contact roll {rho_A:.4g} m < form roll {rho_Ff1:.4g} m)"
+        )
     if T1T2 - rho_E < rho_Ff2 - 1e-12:
         raise ValueError(f"d_a1 = {d_a1:.6g} m: pinion tip interferes below the wheel involute form circle")
 
@@ -235,10 +254,42 @@ def pair_geometry(z1: int, z2: int, m_n: float, alpha_n: float, beta: float,
     eps_beta = b * np.sin(beta) / (np.pi * m_n)
     beta_w = np.arctan(np.tan(beta_b) / np.cos(alpha_wt))
     return PairGeometry(
-        z1=int(z1), z2=int(z2), m_n=m_n, alpha_n=alpha_n, beta=beta, x1=x1, x2=x2, b1=b1, b2=b2,
-        m_t=m_t, alpha_t=alpha_t, beta_b=beta_b, d1=d1, d2=d2, d_b1=d_b1, d_b2=d_b2,
-        d_a1=float(d_a1), d_a2=float(d_a2), d_f1=float(d_f1), d_f2=float(d_f2),
-        d_Ff1=float(d_Ff1), d_Ff2=float(d_Ff2), alpha_wt=alpha_wt, a=a, a_w=a_w, beta_w=beta_w,
-        p_bt=p_bt, g_alpha=g_alpha, eps_alpha=eps_alpha, eps_beta=eps_beta,
-        eps_gamma=eps_alpha + eps_beta, u=z2 / z1, mesh_frequency_per_rpm=z1 / 60.0,
-        rho_A=rho_A, rho_E=rho_E, T1T2=T1T2, h_fP=h_f_coef * m_n, rho_fP=rho_f_coef * m_n)
+        z1=int(z1),
+        z2=int(z2),
+        m_n=m_n,
+        alpha_n=alpha_n,
+        beta=beta,
+        x1=x1,
+        x2=x2,
+        b1=b1,
+        b2=b2,
+        m_t=m_t,
+        alpha_t=alpha_t,
+        beta_b=beta_b,
+        d1=d1,
+        d2=d2,
+        d_b1=d_b1,
+        d_b2=d_b2,
+        d_a1=float(d_a1),
+        d_a2=float(d_a2),
+        d_f1=float(d_f1),
+        d_f2=float(d_f2),
+        d_Ff1=float(d_Ff1),
+        d_Ff2=float(d_Ff2),
+        alpha_wt=alpha_wt,
+        a=a,
+        a_w=a_w,
+        beta_w=beta_w,
+        p_bt=p_bt,
+        g_alpha=g_alpha,
+        eps_alpha=eps_alpha,
+        eps_beta=eps_beta,
+        eps_gamma=eps_alpha + eps_beta,
+        u=z2 / z1,
+        mesh_frequency_per_rpm=z1 / 60.0,
+        rho_A=rho_A,
+        rho_E=rho_E,
+        T1T2=T1T2,
+        h_fP=h_f_coef * m_n,
+        rho_fP=rho_f_coef * m_n,
+    )

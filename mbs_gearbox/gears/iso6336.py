@@ -13,6 +13,7 @@ Example
 >>> round(float(s.c_prime) / 1e9, 2)   # N/(mm um)
 13.75
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -72,14 +73,28 @@ def theoretical_single_stiffness(z_n1: float, z_n2: float, x1: float, x2: float)
     if z_n1 <= 0 or z_n2 <= 0:
         raise ValueError(f"z_n1, z_n2 must be > 0 (external gears), got {z_n1}, {z_n2}")
     c = C_Q
-    q = (c[0] + c[1] / z_n1 + c[2] / z_n2 + c[3] * x1 + c[4] * x1 / z_n1
-         + c[5] * x2 + c[6] * x2 / z_n2 + c[7] * x1 ** 2 + c[8] * x2 ** 2)
+    q = (
+        c[0]
+        + c[1] / z_n1
+        + c[2] / z_n2
+        + c[3] * x1
+        + c[4] * x1 / z_n1
+        + c[5] * x2
+        + c[6] * x2 / z_n2
+        + c[7] * x1**2
+        + c[8] * x2**2
+    )
     return N_PER_MM_UM / q
 
 
-def iso6336_stiffness(geometry: PairGeometry, line_load: float | None = None,
-                      C_M: float = 0.8, C_R: float = 1.0, K_A: float = 1.0,
-                      E_ratio: float = 1.0) -> Iso6336Stiffness:
+def iso6336_stiffness(
+    geometry: PairGeometry,
+    line_load: float | None = None,
+    C_M: float = 0.8,
+    C_R: float = 1.0,
+    K_A: float = 1.0,
+    E_ratio: float = 1.0,
+) -> Iso6336Stiffness:
     """Single and mesh stiffness of ISO 6336-1:2019 method B.
 
     Parameters
@@ -120,5 +135,6 @@ def iso6336_stiffness(geometry: PairGeometry, line_load: float | None = None,
         if w < 1e5:
             c_p *= (w / 1e5) ** 0.25
     c_ga = c_p * (0.75 * g.eps_alpha + 0.25)
-    return Iso6336Stiffness(q_prime=1.0 / c_th, c_th_prime=c_th, c_prime=c_p,
-                            c_gamma_alpha=c_ga, c_gamma_beta=0.85 * c_ga, b=g.b)
+    return Iso6336Stiffness(
+        q_prime=1.0 / c_th, c_th_prime=c_th, c_prime=c_p, c_gamma_alpha=c_ga, c_gamma_beta=0.85 * c_ga, b=g.b
+    )

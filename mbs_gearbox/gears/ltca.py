@@ -39,6 +39,7 @@ no-load separation created by the modifications; ``stiffness = dF/dSTE``
 ``frac(z1 theta_1 / 2 pi)``; position 0 puts the start of active profile A
 of one tooth pair at the face centre.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -189,8 +190,9 @@ def beam_section_integrals(u: np.ndarray, half_thickness: np.ndarray, E: float, 
     def cum(f):
         return np.concatenate(([0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(u))))
 
-    return BeamIntegrals(u=u, I0=cum(inv_EI), I1=cum(u * inv_EI), I2=cum(u ** 2 * inv_EI),
-                         J_s=cum(inv_GA), J_a=cum(inv_EA))
+    return BeamIntegrals(
+        u=u, I0=cum(inv_EI), I1=cum(u * inv_EI), I2=cum(u**2 * inv_EI), J_s=cum(inv_GA), J_a=cum(inv_EA)
+    )
 
 
 def cantilever_compliance(beam: BeamIntegrals, u_c, y_c, load_angle) -> np.ndarray:
@@ -204,7 +206,7 @@ def cantilever_compliance(beam: BeamIntegrals, u_c, y_c, load_angle) -> np.ndarr
     ca, sa = np.cos(load_angle), np.sin(load_angle)
     I0, I1, I2, Js, Ja = (np.interp(u_c, beam.u, q) for q in (beam.I0, beam.I1, beam.I2, beam.J_s, beam.J_a))
     A = u_c * ca - y_c * sa
-    return A ** 2 * I0 - 2 * A * ca * I1 + ca ** 2 * I2 + ca ** 2 * Js + sa ** 2 * Ja
+    return A**2 * I0 - 2 * A * ca * I1 + ca**2 * I2 + ca**2 * Js + sa**2 * Ja
 
 
 @dataclass(frozen=True)
@@ -221,10 +223,12 @@ class _ToothProfile:
     alpha_t: float
 
 
-def _profile(g: PairGeometry, gear: int, E: float, nu: float, bore_diameter: float | None,
-             n_profile: int) -> _ToothProfile:
-    z, d, d_b, d_a, d_f, x = ((g.z1, g.d1, g.d_b1, g.d_a1, g.d_f1, g.x1) if gear == 1
-                              else (g.z2, g.d2, g.d_b2, g.d_a2, g.d_f2, g.x2))
+def _profile(
+    g: PairGeometry, gear: int, E: float, nu: float, bore_diameter: float | None, n_profile: int
+) -> _ToothProfile:
+    z, d, d_b, d_a, d_f, x = (
+        (g.z1, g.d1, g.d_b1, g.d_a1, g.d_f1, g.x1) if gear == 1 else (g.z2, g.d2, g.d_b2, g.d_a2, g.d_f2, g.x2)
+    )
     r_b, r_f, r_a = 0.5 * d_b, 0.5 * d_f, 0.5 * d_a
     s_over_d = g.m_t * (0.5 * np.pi + 2.0 * x * np.tan(g.alpha_n)) / d
 
@@ -234,24 +238,28 @@ def _profile(g: PairGeometry, gear: int, E: float, nu: float, bore_diameter: flo
     r_s = max(r_b, r_f)
     # Dense near the root where 1/I is largest.
     t = np.linspace(0.0, 1.0, n_profile)
-    r = r_f + (r_a - r_f) * t ** 1.5
+    r = r_f + (r_a - r_f) * t**1.5
     ps = np.where(r < r_s, psi(r_s), psi(np.maximum(r, r_s)))
     beam = beam_section_integrals(r * np.cos(ps), r * np.sin(ps), E, nu)
     # Half tooth angle at the root circle from the generating rack (tangency of
     # the rack tip rounding with the root line), transverse plane.
-    X = (0.25 * np.pi * g.m_t + g.h_fP * np.tan(g.alpha_t)
-         + g.rho_fP * (1.0 - np.sin(g.alpha_n)) / np.cos(g.alpha_n) / np.cos(g.beta))
+    X = (
+        0.25 * np.pi * g.m_t
+        + g.h_fP * np.tan(g.alpha_t)
+        + g.rho_fP * (1.0 - np.sin(g.alpha_n)) / np.cos(g.alpha_n) / np.cos(g.beta)
+    )
     theta_f = X / (0.5 * d)
     r_int = 0.5 * (bore_diameter if bore_diameter is not None else 0.5 * d_f)
     if not 0 < r_int < r_f:
         raise ValueError(f"bore_diameter{gear} must be in (0, d_f{gear}) [m], got {2 * r_int}")
-    return _ToothProfile(r_b=r_b, r_f=r_f, beam=beam, E=E, theta_f=theta_f, h_fi=r_f / r_int,
-                         s_over_d=s_over_d, alpha_t=g.alpha_t)
+    return _ToothProfile(
+        r_b=r_b, r_f=r_f, beam=beam, E=E, theta_f=theta_f, h_fi=r_f / r_int, s_over_d=s_over_d, alpha_t=g.alpha_t
+    )
 
 
 def _sainsot(name: str, h_fi: float, theta_f: float) -> float:
     A, B, C, D, E, F = _SAINSOT[name]
-    return A / theta_f ** 2 + B * h_fi ** 2 + C * h_fi / theta_f + D / theta_f + E * h_fi + F
+    return A / theta_f**2 + B * h_fi**2 + C * h_fi / theta_f + D / theta_f + E * h_fi + F
 
 
 def tooth_compliance(p: _ToothProfile, rho: np.ndarray, include_fillet: bool = True) -> np.ndarray:
@@ -262,10 +270,10 @@ def tooth_compliance(p: _ToothProfile, rho: np.ndarray, include_fillet: bool = T
     distance from the tangency point on the base circle is ``rho``.
     """
     rho = np.asarray(rho, dtype=float)
-    r_c = np.sqrt(p.r_b ** 2 + rho ** 2)
+    r_c = np.sqrt(p.r_b**2 + rho**2)
     alpha_c = np.arctan2(rho, p.r_b)
     psi_c = p.s_over_d + inv(p.alpha_t) - inv(alpha_c)
-    a1 = alpha_c - psi_c            # angle of the load with the normal to the centreline
+    a1 = alpha_c - psi_c  # angle of the load with the normal to the centreline
     u_c = r_c * np.cos(psi_c)
     y_c = r_c * np.sin(psi_c)
     ca = np.cos(a1)
@@ -274,13 +282,19 @@ def tooth_compliance(p: _ToothProfile, rho: np.ndarray, include_fillet: bool = T
         u_f = u_c - y_c * np.tan(a1) - p.r_f
         S_f = 2.0 * p.r_f * p.theta_f
         L, M, P, Q = (_sainsot(k, p.h_fi, p.theta_f) for k in "LMPQ")
-        q = q + ca ** 2 / p.E * (L * (u_f / S_f) ** 2 + M * (u_f / S_f) + P * (1 + Q * np.tan(a1) ** 2))
+        q = q + ca**2 / p.E * (L * (u_f / S_f) ** 2 + M * (u_f / S_f) + P * (1 + Q * np.tan(a1) ** 2))
     return q
 
 
-def pair_compliance(geometry: PairGeometry, rho1: np.ndarray, E: tuple[float, float] = (206e9, 206e9),
-                    nu: tuple[float, float] = (0.3, 0.3), bore_diameters: tuple = (None, None),
-                    n_profile: int = 400, include_fillet: bool = True) -> np.ndarray:
+def pair_compliance(
+    geometry: PairGeometry,
+    rho1: np.ndarray,
+    E: tuple[float, float] = (206e9, 206e9),
+    nu: tuple[float, float] = (0.3, 0.3),
+    bore_diameters: tuple = (None, None),
+    n_profile: int = 400,
+    include_fillet: bool = True,
+) -> np.ndarray:
     """Tooth-pair compliance per unit width along the transverse line of action.
 
     Parameters
@@ -303,7 +317,7 @@ def pair_compliance(geometry: PairGeometry, rho1: np.ndarray, E: tuple[float, fl
     p2 = _profile(g, 2, E[1], nu[1], bore_diameters[1], n_profile)
     rho1 = np.asarray(rho1, dtype=float)
     q_h = 2.0 / np.pi * ((1 - nu[0] ** 2) / E[0] + (1 - nu[1] ** 2) / E[1])
-    return (tooth_compliance(p1, rho1, include_fillet) + tooth_compliance(p2, g.T1T2 - rho1, include_fillet) + q_h)
+    return tooth_compliance(p1, rho1, include_fillet) + tooth_compliance(p2, g.T1T2 - rho1, include_fillet) + q_h
 
 
 def _separation(g: PairGeometry, mods: Modifications, rho1: np.ndarray, zeta: np.ndarray) -> np.ndarray:
@@ -311,20 +325,27 @@ def _separation(g: PairGeometry, mods: Modifications, rho1: np.ndarray, zeta: np
     power = 1 if mods.relief_shape == "linear" else 2
     if mods.tip_relief1 > 0:
         s = np.clip((rho1 - (g.rho_E - mods.tip_length1)) / mods.tip_length1, 0.0, None)
-        e = e + mods.tip_relief1 * s ** power
+        e = e + mods.tip_relief1 * s**power
     if mods.tip_relief2 > 0:
         s = np.clip(((g.rho_A + mods.tip_length2) - rho1) / mods.tip_length2, 0.0, None)
-        e = e + mods.tip_relief2 * s ** power
+        e = e + mods.tip_relief2 * s**power
     b = g.b
     e = e + mods.crowning * (2.0 * zeta / b) ** 2 + mods.lead_slope * (zeta / b + 0.5)
     return e
 
 
-def static_transmission_error(geometry: PairGeometry, positions, loads, n_slices: int = 21,
-                              modifications: Modifications | None = None,
-                              E: tuple[float, float] = (206e9, 206e9), nu: tuple[float, float] = (0.3, 0.3),
-                              bore_diameters: tuple = (None, None), n_profile: int = 400,
-                              include_fillet: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def static_transmission_error(
+    geometry: PairGeometry,
+    positions,
+    loads,
+    n_slices: int = 21,
+    modifications: Modifications | None = None,
+    E: tuple[float, float] = (206e9, 206e9),
+    nu: tuple[float, float] = (0.3, 0.3),
+    bore_diameters: tuple = (None, None),
+    n_profile: int = 400,
+    include_fillet: bool = True,
+) -> tuple[np.ndarray, np.ndarray]:
     """Solve the contact problem at arbitrary mesh positions and loads.
 
     Parameters
@@ -383,12 +404,16 @@ def static_transmission_error(geometry: PairGeometry, positions, loads, n_slices
     k_s = np.take_along_axis(k_pt, order, axis=1)
     finite = np.isfinite(e_s)
     e_f = np.where(finite, e_s, 0.0)
-    S1 = np.cumsum(k_s, axis=1)                 # sum of k over the first m+1 points
+    S1 = np.cumsum(k_s, axis=1)  # sum of k over the first m+1 points
     S2 = np.cumsum(k_s * e_f, axis=1)
     # Force needed to close point m: G_m = e_m S1_{m-1} - S2_{m-1}
-    G = np.where(finite, e_f * np.concatenate((np.zeros((n_pos, 1)), S1[:, :-1]), axis=1)
-                 - np.concatenate((np.zeros((n_pos, 1)), S2[:, :-1]), axis=1), np.inf)
-    m = (G[:, None, :] <= loads[None, :, None]).sum(axis=2) - 1   # last closed point
+    G = np.where(
+        finite,
+        e_f * np.concatenate((np.zeros((n_pos, 1)), S1[:, :-1]), axis=1)
+        - np.concatenate((np.zeros((n_pos, 1)), S2[:, :-1]), axis=1),
+        np.inf,
+    )
+    m = (G[:, None, :] <= loads[None, :, None]).sum(axis=2) - 1  # last closed point
     m = np.maximum(m, 0)
     S1m = np.take_along_axis(S1, m, axis=1)
     S2m = np.take_along_axis(S2, m, axis=1)
@@ -396,11 +421,18 @@ def static_transmission_error(geometry: PairGeometry, positions, loads, n_slices
     return ste, S1m
 
 
-def build_mesh_table(geometry: PairGeometry, loads, n_positions: int = 64, n_slices: int = 21,
-                     modifications: Modifications | None = None,
-                     E: tuple[float, float] = (206e9, 206e9), nu: tuple[float, float] = (0.3, 0.3),
-                     bore_diameters: tuple = (None, None), n_profile: int = 400,
-                     include_fillet: bool = True) -> MeshTable:
+def build_mesh_table(
+    geometry: PairGeometry,
+    loads,
+    n_positions: int = 64,
+    n_slices: int = 21,
+    modifications: Modifications | None = None,
+    E: tuple[float, float] = (206e9, 206e9),
+    nu: tuple[float, float] = (0.3, 0.3),
+    bore_diameters: tuple = (None, None),
+    n_profile: int = 400,
+    include_fillet: bool = True,
+) -> MeshTable:
     """Build the STE / mesh-stiffness table of a gear pair.
 
     Parameters
@@ -438,18 +470,29 @@ def build_mesh_table(geometry: PairGeometry, loads, n_positions: int = 64, n_sli
         raise ValueError(f"n_positions must be >= 4, got {n_positions}")
     mods = modifications or Modifications()
     pos = np.arange(n_positions) / n_positions
-    ste, stiffness = static_transmission_error(g, pos, loads, n_slices, mods, E, nu, bore_diameters,
-                                               n_profile, include_fillet)
+    ste, stiffness = static_transmission_error(
+        g, pos, loads, n_slices, mods, E, nu, bore_diameters, n_profile, include_fillet
+    )
     provenance = {
         "method": "thin-slice LTCA, potential energy (Yang & Lin 1987 / Tian 2004) + fillet foundation "
-                  "(Sainsot et al. 2004) + linear Hertz (Yang & Sun 1985), uncoupled slices",
+        "(Sainsot et al. 2004) + linear Hertz (Yang & Sun 1985), uncoupled slices",
         "load_definition": "force along the transverse line of action F_bt = T1/r_b1 [N]",
         "ste_definition": "approach along the transverse line of action [m]",
-        "n_slices": n_slices, "n_positions": n_positions, "n_profile": n_profile,
-        "include_fillet": include_fillet, "E": list(E), "nu": list(nu),
+        "n_slices": n_slices,
+        "n_positions": n_positions,
+        "n_profile": n_profile,
+        "include_fillet": include_fillet,
+        "E": list(E),
+        "nu": list(nu),
         "bore_diameters": [None if d is None else float(d) for d in bore_diameters],
-        "z1": g.z1, "z2": g.z2, "m_n": g.m_n, "alpha_n": g.alpha_n, "beta": g.beta,
-        "x1": g.x1, "x2": g.x2, "b": g.b,
+        "z1": g.z1,
+        "z2": g.z2,
+        "m_n": g.m_n,
+        "alpha_n": g.alpha_n,
+        "beta": g.beta,
+        "x1": g.x1,
+        "x2": g.x2,
+        "b": g.b,
         "modifications": {k: getattr(mods, k) for k in mods.__dataclass_fields__},
     }
     return MeshTable(position=pos, load=loads, ste=ste, stiffness=stiffness, provenance=provenance)

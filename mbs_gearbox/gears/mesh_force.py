@@ -24,6 +24,7 @@ Conventions
   eq. (3) of seed paper 001, ``F_t {tan(a_n)/cos(beta), 1, -tan(beta)}``.
 * The force acts at the working pitch point in the pinion's mid-plane.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -56,8 +57,9 @@ def _sign(value, name: str, allowed: dict) -> int:
     raise ValueError(f"{name} must be one of {sorted(map(str, allowed))}, got {value!r}")
 
 
-def line_of_action_vectors(geometry: PairGeometry, pinion_pose: GearPose, wheel_pose: GearPose,
-                           hand: str = "right", drive: int = 1) -> tuple[np.ndarray, np.ndarray]:
+def line_of_action_vectors(
+    geometry: PairGeometry, pinion_pose: GearPose, wheel_pose: GearPose, hand: str = "right", drive: int = 1
+) -> tuple[np.ndarray, np.ndarray]:
     """Generalized direction vectors ``delta_i``, ``delta_j`` of the mesh.
 
     Parameters
@@ -130,7 +132,7 @@ def equivalent_mass(J1: float, J2: float, r_b1: float, r_b2: float) -> float:
     """
     if J1 <= 0 or J2 <= 0:
         raise ValueError(f"J1, J2 must be > 0 [kg m^2], got {J1}, {J2}")
-    return J1 * J2 / (J1 * r_b2 ** 2 + J2 * r_b1 ** 2)
+    return J1 * J2 / (J1 * r_b2**2 + J2 * r_b1**2)
 
 
 def _ste_rows(table: MeshTable, position) -> np.ndarray:
@@ -179,8 +181,16 @@ def elastic_force(table: MeshTable, position, delta) -> np.ndarray:
     return F.reshape(shape)
 
 
-def line_of_action_force(table: MeshTable, position, delta, delta_dot, m_eq: float, zeta: float = 0.05,
-               backlash: float = 0.0, back_table: MeshTable | None = None) -> np.ndarray:
+def line_of_action_force(
+    table: MeshTable,
+    position,
+    delta,
+    delta_dot,
+    m_eq: float,
+    zeta: float = 0.05,
+    backlash: float = 0.0,
+    back_table: MeshTable | None = None,
+) -> np.ndarray:
     """Mesh force along the transverse line of action, drive and back flank [N].
 
     Parameters

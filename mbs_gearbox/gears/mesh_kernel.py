@@ -6,6 +6,7 @@ interpolation of the STE rows over the mesh position, inversion by linear interp
 with the secant stiffness, no tensile flank force, back flank = the table mirrored in position, gap
 ``backlash``. ``tests/test_assembly_build.py`` checks it against the vectorised function.
 """
+
 from __future__ import annotations
 
 import math
@@ -52,12 +53,22 @@ def _flank(grid, rows, loads, m_eq, zeta, p, d, d_t) -> float:
 
 
 @njit(cache=True)
-def normal_force(grid: np.ndarray, rows: np.ndarray, loads: np.ndarray, m_eq: float, zeta: float,
-                 backlash: float, p: float, delta: float, delta_t: float) -> float:
+def normal_force(
+    grid: np.ndarray,
+    rows: np.ndarray,
+    loads: np.ndarray,
+    m_eq: float,
+    zeta: float,
+    backlash: float,
+    p: float,
+    delta: float,
+    delta_t: float,
+) -> float:
     """Normal force [N] (> 0 on the drive flank, < 0 on the back flank) at position ``p`` [cycles],
     compression ``delta`` [m] and its rate ``delta_t`` [m/s]."""
-    return (_flank(grid, rows, loads, m_eq, zeta, p, delta, delta_t)
-            - _flank(grid, rows, loads, m_eq, zeta, -p, -delta - backlash, -delta_t))
+    return _flank(grid, rows, loads, m_eq, zeta, p, delta, delta_t) - _flank(
+        grid, rows, loads, m_eq, zeta, -p, -delta - backlash, -delta_t
+    )
 
 
 # entries of a mesh law's parameter vector (:class:`mbs_gearbox.mbs.mesh_law.MeshLaw`)
@@ -72,8 +83,18 @@ def shaft_speed(par: np.ndarray, ratio: float, t: float) -> float:
 
 
 @njit(cache=True)
-def mesh_force(grid: np.ndarray, rows: np.ndarray, loads: np.ndarray, par: np.ndarray, series: np.ndarray,
-               ecc: np.ndarray, t: float, delta: float, delta_t: float, theta1: float) -> float:
+def mesh_force(
+    grid: np.ndarray,
+    rows: np.ndarray,
+    loads: np.ndarray,
+    par: np.ndarray,
+    series: np.ndarray,
+    ecc: np.ndarray,
+    t: float,
+    delta: float,
+    delta_t: float,
+    theta1: float,
+) -> float:
     """Normal force [N] of a mesh at time ``t``, compression ``delta`` [m], its rate [m/s] and driving-gear
     spin angle ``theta1`` [rad]: :func:`normal_force` at the mesh position ``frac(par[POSITION] theta1)``
     with the kinematic transmission error subtracted from the compression.
@@ -100,9 +121,18 @@ def mesh_force(grid: np.ndarray, rows: np.ndarray, loads: np.ndarray, par: np.nd
 
 
 @njit(cache=True)
-def mesh_forces(grid: np.ndarray, rows: np.ndarray, loads: np.ndarray, par: np.ndarray, series: np.ndarray,
-                ecc: np.ndarray, t: np.ndarray, delta: np.ndarray, delta_t: np.ndarray,
-                theta1: np.ndarray) -> np.ndarray:
+def mesh_forces(
+    grid: np.ndarray,
+    rows: np.ndarray,
+    loads: np.ndarray,
+    par: np.ndarray,
+    series: np.ndarray,
+    ecc: np.ndarray,
+    t: np.ndarray,
+    delta: np.ndarray,
+    delta_t: np.ndarray,
+    theta1: np.ndarray,
+) -> np.ndarray:
     """:func:`mesh_force` at many states (recorded samples)."""
     out = np.empty(t.shape[0])
     for k in range(t.shape[0]):

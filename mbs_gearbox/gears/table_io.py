@@ -16,6 +16,7 @@ One row per (position, load) pair; the rows must fill the full grid (any
 order). Lines starting with ``#`` before the column header are ``key: value``
 metadata.
 """
+
 from __future__ import annotations
 
 import json
@@ -57,9 +58,15 @@ def validate_table(table: MeshTable, source: str = "table") -> MeshTable:
 
 def save_npz(table: MeshTable, path: str | Path) -> None:
     """Write ``table`` to a compressed NPZ file (provenance as JSON)."""
-    np.savez_compressed(path, position=table.position, load=table.load, ste=table.ste,
-                        stiffness=table.stiffness, provenance=json.dumps(table.provenance),
-                        format=_FORMAT)
+    np.savez_compressed(
+        path,
+        position=table.position,
+        load=table.load,
+        ste=table.ste,
+        stiffness=table.stiffness,
+        provenance=json.dumps(table.provenance),
+        format=_FORMAT,
+    )
 
 
 def load_npz(path: str | Path) -> MeshTable:
@@ -69,9 +76,13 @@ def load_npz(path: str | Path) -> MeshTable:
             if key not in f:
                 raise ValueError(f"{path}: missing array '{key}'")
         prov = json.loads(str(f["provenance"])) if "provenance" in f else {}
-        table = MeshTable(position=f["position"].astype(float), load=f["load"].astype(float),
-                          ste=f["ste"].astype(float), stiffness=f["stiffness"].astype(float),
-                          provenance=prov)
+        table = MeshTable(
+            position=f["position"].astype(float),
+            load=f["load"].astype(float),
+            ste=f["ste"].astype(float),
+            stiffness=f["stiffness"].astype(float),
+            provenance=prov,
+        )
     return validate_table(table, str(path))
 
 
@@ -107,7 +118,7 @@ def load_csv(path: str | Path) -> MeshTable:
     if missing:
         raise ValueError(f"{path}: missing column(s) {missing}; header is {cols}")
     try:
-        data = np.loadtxt(lines[i + 1:], delimiter=",", ndmin=2)
+        data = np.loadtxt(lines[i + 1 :], delimiter=",", ndmin=2)
     except ValueError as exc:
         raise ValueError(f"{path}: non-numeric data ({exc})") from exc
     if data.shape[1] != len(cols):
@@ -120,8 +131,9 @@ def load_csv(path: str | Path) -> MeshTable:
     load_u, il = np.unique(c["load_N"], return_inverse=True)
     P, L = pos_u.size, load_u.size
     if data.shape[0] != P * L or np.unique(ip * L + il).size != P * L:
-        raise ValueError(f"{path}: rows do not fill the full grid of {P} positions x {L} loads "
-                         f"(columns 'position', 'load_N')")
+        raise ValueError(
+            f"{path}: rows do not fill the full grid of {P} positions x {L} loads (columns 'position', 'load_N')"
+        )
     ste = np.empty((P, L))
     k = np.empty((P, L))
     ste[ip, il] = c["ste_m"]

@@ -24,6 +24,7 @@ rotations that obey the kinematics ``omega_2 = sign z1 / z2 omega_1`` with ``sig
 hand e_1 . (e_2 x e_c)`` (:func:`worm_speed_sign`): a right-hand worm turned positively moves its thread
 along ``-e_1`` at the contact, like a screw in a fixed nut.
 """
+
 from __future__ import annotations
 
 import math
@@ -154,9 +155,16 @@ def worm_speed_sign(worm_axis, wheel_axis, worm_centre, wheel_centre, hand: str 
     return int(h * np.sign(e1 @ np.cross(e2, ec)))
 
 
-def worm_line_of_action_vectors(geometry: WormGeometry, worm_centre, worm_axis, wheel_centre, wheel_axis,
-                                hand: str = "right", drive: int = 1,
-                                tolerance: float = 1e-4) -> tuple[np.ndarray, np.ndarray]:
+def worm_line_of_action_vectors(
+    geometry: WormGeometry,
+    worm_centre,
+    worm_axis,
+    wheel_centre,
+    wheel_axis,
+    hand: str = "right",
+    drive: int = 1,
+    tolerance: float = 1e-4,
+) -> tuple[np.ndarray, np.ndarray]:
     """Generalized direction vectors ``delta_i`` (worm), ``delta_j`` (wheel) about the gear centres.
 
     Parameters
@@ -192,13 +200,15 @@ def worm_line_of_action_vectors(geometry: WormGeometry, worm_centre, worm_axis, 
     c2 = np.asarray(wheel_centre, float)
     e1, e2, ec, a = _axes(c1, worm_axis, c2, wheel_axis)
     if abs(a - geometry.a) > tolerance:
-        raise ValueError(f"the shafts are {a * 1e3:.4f} mm apart along their common perpendicular but the worm "
-                         f"geometry needs a = {geometry.a * 1e3:.4f} mm (tolerance {tolerance * 1e3:g} mm)")
+        raise ValueError(
+            f"the shafts are {a * 1e3:.4f} mm apart along their common perpendicular but the worm "
+            f"geometry needs a = {geometry.a * 1e3:.4f} mm (tolerance {tolerance * 1e3:g} mm)"
+        )
     gam, an = geometry.lead_angle, geometry.alpha_n
     u = -h * drive * e1
     w = drive * np.cross(e1, ec)
     n = math.cos(an) * math.cos(gam) * u + math.sin(an) * ec + math.cos(an) * math.sin(gam) * w
     # pitch point on the common perpendicular, in the plane of the wheel and of the worm centre
-    foot1 = c1 + ((c2 - c1) @ e1) * e1          # worm axis point facing the wheel centre
+    foot1 = c1 + ((c2 - c1) @ e1) * e1  # worm axis point facing the wheel centre
     P = foot1 + 0.5 * geometry.d1 * ec
     return np.concatenate((n, np.cross(P - c1, n))), np.concatenate((n, np.cross(P - c2, n)))

@@ -16,6 +16,7 @@ is zero at zero load, destabilised the tracked-vehicle model). Without a ramp (r
 from t = 0) the load acts from the start and the driven shaft of each pair starts turned by the static
 STE at the run's nominal mesh force, so the meshes start near their static compression.
 """
+
 from __future__ import annotations
 
 import math
@@ -27,10 +28,22 @@ import numpy as np
 
 from mbs_gearbox import gears
 from mbs_gearbox.bearings import BearingForceLaw, StiffnessMap, map_kernel
-from mbs_gearbox.mbs.bearing_element import (BearingElement, add_bearing, add_linear_bearing, add_state_bearing,
-                                             inner_ring_law)
-from mbs_gearbox.mbs.drive import (Drive, RoadLoad, SpeedProfile, add_load_torque, add_speed_drive, add_torque_ripple,
-                                   ramped_road_torque)
+from mbs_gearbox.mbs.bearing_element import (
+    BearingElement,
+    add_bearing,
+    add_linear_bearing,
+    add_state_bearing,
+    inner_ring_law,
+)
+from mbs_gearbox.mbs.drive import (
+    Drive,
+    RoadLoad,
+    SpeedProfile,
+    add_load_torque,
+    add_speed_drive,
+    add_torque_ripple,
+    ramped_road_torque,
+)
 from mbs_gearbox.mbs.excitations import add_harmonic_force, add_station_imbalance, harmonic_force
 from mbs_gearbox.mbs.flex_shaft import FlexShaft, add_flexible_shaft
 from mbs_gearbox.mbs.force_bank import ForceBank, marker_point
@@ -82,8 +95,10 @@ class ShaftBody:
         if self.flex is None:
             return add_body_marker(mbs, self.body, tuple(np.asarray(point) - self.centre))
         if seat is None or f"seat_{seat}" not in self.flex.handle.markers:
-            raise NotImplementedError(f"shaft {self.name!r} is flexible: loads and rings attach at its gear and "
-                                      f"bearing seats only, not at {seat or 'a free station'!r}")
+            raise NotImplementedError(
+                f"shaft {self.name!r} is flexible: loads and rings attach at its gear and "
+                f"bearing seats only, not at {seat or 'a free station'!r}"
+            )
         return self.flex.seat_marker(seat)
 
 
@@ -109,8 +124,9 @@ class GearMesh:
         q2, q2t = _node_state(mbs, self.element.gear2.node)
         return self.evaluate_at(t, q1, q1t, q2, q2t)
 
-    def evaluate_series(self, t: np.ndarray, q1: np.ndarray, q1t: np.ndarray, q2: np.ndarray,
-                        q2t: np.ndarray) -> np.ndarray:
+    def evaluate_series(
+        self, t: np.ndarray, q1: np.ndarray, q1t: np.ndarray, q2: np.ndarray, q2t: np.ndarray
+    ) -> np.ndarray:
         """:meth:`evaluate_at` at n samples of the two gear nodes' coordinates and velocities (n, 6); (n, 3)."""
         delta = q1 @ self.d1 - q2 @ self.d2
         delta_t = q1t @ self.d1 - q2t @ self.d2
@@ -131,11 +147,11 @@ class GearboxBearing:
     name: str
     element: BearingElement
     centre: np.ndarray
-    outer: str                      # 'ground', 'housing' or the outer shaft's name
+    outer: str  # 'ground', 'housing' or the outer shaft's name
     frame_node: int | None
     law: object | None
     linear_stiffness: np.ndarray | None = None
-    bank_index: int | None = None   # row in Gearbox.force_bank (None: a connector of its own)
+    bank_index: int | None = None  # row in Gearbox.force_bank (None: a connector of its own)
 
 
 @dataclass
@@ -166,7 +182,7 @@ class Gearbox:
     def bearing_load(self, name: str) -> np.ndarray:
         """``[Fx, Fy, Fz, Mx, My, Mz]`` the shaft puts on the outer ring, gearbox coordinates."""
         b = self.bearings[name]
-        if b.bank_index is not None:        # the bank's loads are in simulation axes
+        if b.bank_index is not None:  # the bank's loads are in simulation axes
             L = self.force_bank.bearing_load(self.mbs, b.bank_index)
             return np.concatenate((self.frame.to_gearbox(L[:3]), self.frame.to_gearbox(L[3:])))
         f = np.asarray(self.mbs.GetObjectOutput(b.element.object_number, OVT.ForceLocal))
@@ -178,8 +194,10 @@ class Gearbox:
 
 
 def _node_state(mbs: exu.MainSystem, node: int) -> tuple[np.ndarray, np.ndarray]:
-    return (np.asarray(mbs.GetNodeOutput(node, OVT.Coordinates)),
-            np.asarray(mbs.GetNodeOutput(node, OVT.Coordinates_t)))
+    return (
+        np.asarray(mbs.GetNodeOutput(node, OVT.Coordinates)),
+        np.asarray(mbs.GetNodeOutput(node, OVT.Coordinates_t)),
+    )
 
 
 def static_ste(table: gears.MeshTable, force: float) -> float:
@@ -202,7 +220,7 @@ class MapLaw:
         # axial vectors (rotations, moments) flip x and y
         mirror = b.thrust_direction == "negative" and b.type in ("angular_contact_ball", "tapered_roller")
         self.S = np.array([1.0, 1.0, -1.0, -1.0, -1.0, 1.0]) if mirror else None
-        self.counts = np.zeros(2, np.int64)     # evaluations, out-of-map evaluations
+        self.counts = np.zeros(2, np.int64)  # evaluations, out-of-map evaluations
         self._key = None
         self._last = None
         self._mirror = np.ascontiguousarray(self.S if mirror else np.ones(6))
@@ -248,8 +266,9 @@ class MapLaw:
         return F.copy()
 
 
-def mesh_table_and_law(pp: PairPart, gear1: tuple, gear2: tuple, ecc: dict, profile: SpeedProfile, sign: int,
-                       m_eq: float) -> tuple[gears.MeshTable, MeshLaw]:
+def mesh_table_and_law(
+    pp: PairPart, gear1: tuple, gear2: tuple, ecc: dict, profile: SpeedProfile, sign: int, m_eq: float
+) -> tuple[gears.MeshTable, MeshLaw]:
     """The table and the normal-force law of one mesh: the STE table (or, for a transmission-error
     series in 'replace' mode, the constant mean-stiffness table), the kinematic transmission error of
     the series and of the gears' eccentricities, damping from ``m_eq``. ``gear1``/``gear2`` are
@@ -267,17 +286,39 @@ def mesh_table_and_law(pp: PairPart, gear1: tuple, gear2: tuple, ecc: dict, prof
         n = max(len(S), len(C))
         harmonics = np.column_stack((np.pad(C, (0, n - len(C))), np.pad(S, (0, n - len(S)))))
     # eccentric gears: (amplitude, phase, angle per driving-gear angle, speed per input speed)
-    e_rows = [(ecc[g.name].amplitude, math.radians(ecc[g.name].phase_deg), shaft.ratio / s1.ratio, shaft.ratio)
-              for g, shaft in ((g1, s1), (g2, s2)) if g.name in ecc]
-    law = MeshLaw(table, m_eq, pair.damping_ratio, pair.backlash, z1=pp.z_driving, sign=sign, profile=profile,
-                  ratio1=s1.ratio, series=harmonics, eccentricities=np.array(e_rows, float).reshape(-1, 4))
+    e_rows = [
+        (ecc[g.name].amplitude, math.radians(ecc[g.name].phase_deg), shaft.ratio / s1.ratio, shaft.ratio)
+        for g, shaft in ((g1, s1), (g2, s2))
+        if g.name in ecc
+    ]
+    law = MeshLaw(
+        table,
+        m_eq,
+        pair.damping_ratio,
+        pair.backlash,
+        z1=pp.z_driving,
+        sign=sign,
+        profile=profile,
+        ratio1=s1.ratio,
+        series=harmonics,
+        eccentricities=np.array(e_rows, float).reshape(-1, 4),
+    )
     return table, law
 
 
-def build_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housing: bool = False,
-                  profile: SpeedProfile | None = None, torque: float | None = None, drive: bool = True,
-                  record_period: float | None = None, load_ramp: float = 0.0,
-                  fuse_elements: bool = True, modal_housing: bool = True) -> Gearbox:
+def build_gearbox(
+    model: GearboxModel,
+    parts: GearboxParts,
+    *,
+    rigid_housing: bool = False,
+    profile: SpeedProfile | None = None,
+    torque: float | None = None,
+    drive: bool = True,
+    record_period: float | None = None,
+    load_ramp: float = 0.0,
+    fuse_elements: bool = True,
+    modal_housing: bool = True,
+) -> Gearbox:
     """Assemble ``model`` into an Exudyn system.
 
     Parameters
@@ -318,9 +359,18 @@ def build_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housing: bo
         away from its seats.
     """
     if any(p.kind == "worm" for p in model.gear_pairs):
-        from mbs_gearbox.mbs.worm import build_worm_gearbox   # crossed shafts: worm bodies spin about y
-        return build_worm_gearbox(model, parts, rigid_housing=rigid_housing, profile=profile, torque=torque,
-                                  drive=drive, record_period=record_period, load_ramp=load_ramp)
+        from mbs_gearbox.mbs.worm import build_worm_gearbox  # crossed shafts: worm bodies spin about y
+
+        return build_worm_gearbox(
+            model,
+            parts,
+            rigid_housing=rigid_housing,
+            profile=profile,
+            torque=torque,
+            drive=drive,
+            record_period=record_period,
+            load_ramp=load_ramp,
+        )
     frame = model_frame(model)
     torque = model.load.torque if torque is None else float(torque)
     profile = profile or SpeedProfile(model.drive.speed_rpm * np.pi / 30.0)
@@ -351,8 +401,10 @@ def build_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housing: bo
         J = R @ mp.inertia @ R.T
         if s.flexible:
             fs = add_flexible_shaft(mbs, model, frame, s.name, ratios[s.name] * w0)
-            notes.append(f"shaft {s.name}: flexible, {fs.body.n_modes} modal coordinates "
-                         f"({'cache hit' if fs.cache_hit else 'reduced'})")
+            notes.append(
+                f"shaft {s.name}: flexible, {fs.body.n_modes} modal coordinates "
+                f"({'cache hit' if fs.cache_hit else 'reduced'})"
+            )
             shafts[s.name] = ShaftBody(s.name, fs.frame, mp.mass, fs.origin, J, mp.polar, ratios[s.name], fs)
             continue
         body = add_rigid_body(mbs, tuple(centre), mp.mass, J, spin_speed=ratios[s.name] * w0, name=s.name)
@@ -371,8 +423,9 @@ def build_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housing: bo
         sign = 1 if s1.ratio > 0 else -1
         c1 = frame.to_sim(model.shaft(g1.shaft).point(g1.axial_position))
         c2 = frame.to_sim(model.shaft(g2.shaft).point(g2.axial_position))
-        di, dj = gears.line_of_action_vectors(pp.geometry, gears.GearPose(c1, Z_AXIS), gears.GearPose(c2, Z_AXIS),
-                                              hand=g1.hand, drive=sign)
+        di, dj = gears.line_of_action_vectors(
+            pp.geometry, gears.GearPose(c1, Z_AXIS), gears.GearPose(c2, Z_AXIS), hand=g1.hand, drive=sign
+        )
         f = di[:3]
         b1, r1 = s1.gear_body(g1.name)
         b2, r2 = s2.gear_body(g2.name)
@@ -383,18 +436,22 @@ def build_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housing: bo
         table, law = mesh_table_and_law(pp, (g1, s1), (g2, s2), ecc, profile, sign, m_eq)
         if bank is not None:
             bank.add_mesh(pair.name, b1.node, b2.node, d1, d2, law)
-            element = MeshElement(pair.name, -1, b1, b2, None)    # object number: the bank's, below
+            element = MeshElement(pair.name, -1, b1, b2, None)  # object number: the bank's, below
         else:
             element = add_loa_mesh(mbs, b1, b2, d1, d2, law, name=pair.name)
         F0 = forces[pair.name]
-        meshes[pair.name] = GearMesh(pair.name, element, pp, d1, d2, sign, law, table, m_eq, F0,
-                                     static_ste(table, F0) if F0 > 0 else 0.0)
+        meshes[pair.name] = GearMesh(
+            pair.name, element, pp, d1, d2, sign, law, table, m_eq, F0, static_ste(table, F0) if F0 > 0 else 0.0
+        )
     if not load_ramp > 0:
         _initial_angles(mbs, model, shafts, meshes)
 
     # --- bearing laws -------------------------------------------------------------------------
-    laws = {b.name: MapLaw(model, b, None if statics is None else statics.bearings.get(b.name))
-            for b in model.bearings if b.type != "linear"}
+    laws = {
+        b.name: MapLaw(model, b, None if statics is None else statics.bearings.get(b.name))
+        for b in model.bearings
+        if b.type != "linear"
+    }
 
     def compiled(b) -> bool:
         return b.name in laws and isinstance(laws[b.name].law.stiffness_map, StiffnessMap)
@@ -404,11 +461,17 @@ def build_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housing: bo
     if model.housing.flexible and not rigid_housing:
         # every bore in the bank: the housing in mounted eigen-coordinates, without interface nodes
         # (a bearing on an FFRF shaft has a superelement marker, which the bank cannot evaluate)
-        modal = modal_housing and bank is not None and all(
-            compiled(b) and (not model.shaft(b.shaft).flexible or model.shaft(b.shaft).formulation == "linear")
-            for b in model.bearings if not b.outer_shaft)
+        modal = (
+            modal_housing
+            and bank is not None
+            and all(
+                compiled(b) and (not model.shaft(b.shaft).flexible or model.shaft(b.shaft).formulation == "linear")
+                for b in model.bearings
+                if not b.outer_shaft
+            )
+        )
         housing = add_housing(mbs, model, frame, ground, modal=modal)
-        if housing.modal:       # its damping (incl. the mount dampers) is applied by the bank
+        if housing.modal:  # its damping (incl. the mount dampers) is applied by the bank
             bank.add_damping(housing.handle.modal_node, housing.handle.damping)
 
     # --- bearings ----------------------------------------------------------------------------
@@ -420,27 +483,36 @@ def build_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housing: bo
         if b.outer_shaft:
             o = shafts[b.outer_shaft]
             if o.flex is not None:
-                raise NotImplementedError(f"bearings: bearing {b.name!r} has its outer ring on flexible shaft "
-                                          f"{b.outer_shaft!r}; not supported yet (make that shaft rigid)")
+                raise NotImplementedError(
+                    f"bearings: bearing {b.name!r} has its outer ring on flexible shaft "
+                    f"{b.outer_shaft!r}; not supported yet (make that shaft rigid)"
+                )
             po = frame.to_sim(model.shaft(b.outer_shaft).point(b.outer_axial_position))
             gap = float(np.linalg.norm(po - p))
             if gap > 1e-6:
                 # both rings must start concentric and in one plane, else the law starts displaced by the gap
-                notes.append(f"bearing {b.name!r}: its centre on {b.outer_shaft!r} (outer_axial_position) is "
-                             f"{gap * 1e3:.3g} mm from its centre on {b.shaft!r}; the outer ring is placed at the "
-                             "inner ring's centre")
+                notes.append(
+                    f"bearing {b.name!r}: its centre on {b.outer_shaft!r} (outer_axial_position) is "
+                    f"{gap * 1e3:.3g} mm from its centre on {b.shaft!r}; the outer ring is placed at the "
+                    "inner ring's centre"
+                )
                 po = p
             m_h, outer, node = add_body_marker(mbs, o.body, tuple(po - o.centre)), b.outer_shaft, o.body.node
         elif housing is not None and housing.modal:
             m_h, outer, node = None, "housing", None
         elif housing is not None:
-            m_h, outer, node = housing.handle.markers[f"bore_{b.name}"], "housing", housing.marker_node(f"bore_{b.name}")
+            m_h, outer, node = (
+                housing.handle.markers[f"bore_{b.name}"],
+                "housing",
+                housing.marker_node(f"bore_{b.name}"),
+            )
         else:
             m_h = int(mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=ground, localPosition=p.tolist())))
             outer, node = "ground", None
         if b.type == "linear":
-            K = np.array([b.radial_stiffness, b.radial_stiffness, b.axial_stiffness, b.tilt_stiffness,
-                          b.tilt_stiffness, 0.0])
+            K = np.array(
+                [b.radial_stiffness, b.radial_stiffness, b.axial_stiffness, b.tilt_stiffness, b.tilt_stiffness, 0.0]
+            )
             # tilt damping stays zero: the built-in damper acts on omega, which holds spin x tilt
             D = b.damping_factor * np.array([K[0], K[1], K[2], 0.0, 0.0, 0.0])
             el = add_linear_bearing(mbs, m_h, m_shaft, K, D, name=b.name)
@@ -449,8 +521,10 @@ def build_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housing: bo
             force = laws[b.name]
             points = (None, None)
             if compiled(b) and bank is not None:
-                points = (housing.bank_point(f"bore_{b.name}") if m_h is None else marker_point(mbs, m_h),
-                          marker_point(mbs, m_shaft))
+                points = (
+                    housing.bank_point(f"bore_{b.name}") if m_h is None else marker_point(mbs, m_h),
+                    marker_point(mbs, m_shaft),
+                )
             index = None
             if None not in points:
                 index = bank.add_bearing(b.name, points[0], points[1], force)
@@ -467,9 +541,15 @@ def build_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housing: bo
             a, b_ = shafts[c.shaft], shafts[c.shaft_b]
             j_eq = a.polar * b_.polar / (a.polar + b_.polar)
             d = 2 * CLUTCH_DAMPING_RATIO * math.sqrt(c.torsional_stiffness * j_eq)
-            mbs.AddObject(ei.CoordinateSpringDamper(
-                name=f"clutch_{c.name}", markerNumbers=[a.body.spin_marker, b_.body.spin_marker],
-                stiffness=c.torsional_stiffness, damping=d, visualization=ei.VCoordinateSpringDamper(show=False)))
+            mbs.AddObject(
+                ei.CoordinateSpringDamper(
+                    name=f"clutch_{c.name}",
+                    markerNumbers=[a.body.spin_marker, b_.body.spin_marker],
+                    stiffness=c.torsional_stiffness,
+                    damping=d,
+                    visualization=ei.VCoordinateSpringDamper(show=False),
+                )
+            )
 
     # --- drive, load, excitations --------------------------------------------------------------
     ripple = model.excitations.torque_ripple
@@ -484,7 +564,7 @@ def build_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housing: bo
             drv = add_speed_drive(mbs, inp.body, profile, mode="constraint")
         ld = model.load
         road = RoadLoad(torque, ld.linear_coefficient, ld.quadratic_coefficient)
-        if bank is not None:        # one Python call less per residual
+        if bank is not None:  # one Python call less per residual
             bank.add_spin_torque(shafts[ld.shaft].body.node, road, load_ramp)
         elif load_ramp > 0:
             _add_ramped_load(mbs, shafts[ld.shaft].body, road, load_ramp)
@@ -496,9 +576,13 @@ def build_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housing: bo
     for im in model.excitations.imbalance:
         sh = shafts[im.shaft]
         p = frame.to_sim(model.shaft(im.shaft).point(im.axial_position))
-        add_station_imbalance(mbs, sh.marker_at(mbs, p, seat=_seat_at(model, im.shaft, im.axial_position)),
-                              sh.body.node,
-                              im.mass_radius, math.radians(im.phase_deg))
+        add_station_imbalance(
+            mbs,
+            sh.marker_at(mbs, p, seat=_seat_at(model, im.shaft, im.axial_position)),
+            sh.body.node,
+            im.mass_radius,
+            math.radians(im.phase_deg),
+        )
     for hf in model.excitations.harmonic_force:
         ph = [math.radians(x) for x in hf.phases_deg] or [0.0] * len(hf.amplitudes)
         if hf.orders:
@@ -512,8 +596,12 @@ def build_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housing: bo
             p = frame.to_sim(model.shaft(hf.shaft).point(hf.axial_position))
             marker = sh.marker_at(mbs, p, seat=_seat_at(model, hf.shaft, hf.axial_position))
         elif housing is not None:
-            housing.add_point_force(mbs, hf.point, harmonic_force(frame.to_sim(hf.direction), hf.amplitudes, ph, arg),
-                                    name=f"force_{hf.name}")
+            housing.add_point_force(
+                mbs,
+                hf.point,
+                harmonic_force(frame.to_sim(hf.direction), hf.amplitudes, ph, arg),
+                name=f"force_{hf.name}",
+            )
             continue
         else:
             notes.append(f"harmonic force {hf.name!r} on housing point {hf.point!r} ignored: rigid housing")
@@ -531,8 +619,24 @@ def build_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housing: bo
     else:
         bank = None
 
-    gb = Gearbox(SC, mbs, model, parts, frame, shafts, meshes, bearings, drv, profile, housing,
-                 SensorBank(record_period), {}, torque, notes, force_bank=bank)
+    gb = Gearbox(
+        SC,
+        mbs,
+        model,
+        parts,
+        frame,
+        shafts,
+        meshes,
+        bearings,
+        drv,
+        profile,
+        housing,
+        SensorBank(record_period),
+        {},
+        torque,
+        notes,
+        force_bank=bank,
+    )
     _add_sensors(gb)
     mbs.Assemble()
     if bank is not None:
@@ -551,8 +655,13 @@ def _add_ramped_load(mbs: exu.MainSystem, shaft: RigidBody, road: RoadLoad, ramp
     def uf(mbs_, t, vec):
         return [0.0, 0.0, torque(t, float(mbs_.GetNodeOutput(node, OVT.Coordinates_t)[5]))]
 
-    return int(mbs.AddLoad(ei.LoadTorqueVector(markerNumber=shaft.marker, bodyFixed=True, loadVector=[0, 0, 0],
-                                               loadVectorUserFunction=uf)))
+    return int(
+        mbs.AddLoad(
+            ei.LoadTorqueVector(
+                markerNumber=shaft.marker, bodyFixed=True, loadVector=[0, 0, 0], loadVectorUserFunction=uf
+            )
+        )
+    )
 
 
 def _seat_at(model: GearboxModel, shaft: str, station: float) -> str | None:
@@ -565,8 +674,9 @@ def _seat_at(model: GearboxModel, shaft: str, station: float) -> str | None:
     return None
 
 
-def _initial_angles(mbs: exu.MainSystem, model: GearboxModel, shafts: dict[str, ShaftBody],
-                    meshes: dict[str, GearMesh]) -> None:
+def _initial_angles(
+    mbs: exu.MainSystem, model: GearboxModel, shafts: dict[str, ShaftBody], meshes: dict[str, GearMesh]
+) -> None:
     """Turn each driven shaft so that its mesh starts compressed by the static STE (spin coordinates only).
 
     ``delta = d1[5] theta1 - d2[5] theta2`` with zero translations, so ``theta2 = (d1[5] theta1 - ste) / d2[5]``;
@@ -614,24 +724,35 @@ def _add_sensors(gb: Gearbox) -> None:
     bank, fr, mbs = gb.bank, gb.frame, gb.mbs
     col = _Columns(mbs)
     for name, s in gb.shafts.items():
-        bank.add_state(f"/shaft/{name}/speed", ["angle", "speed"], ["rad", "rad/s"],
-                       (lambda n: lambda t, q, v: np.column_stack((q[:, col(n)[5]], v[:, col(n)[5]])))(s.body.node),
-                       f"spin angle and speed of shaft {name} about the common shaft axis")
+        bank.add_state(
+            f"/shaft/{name}/speed",
+            ["angle", "speed"],
+            ["rad", "rad/s"],
+            (lambda n: lambda t, q, v: np.column_stack((q[:, col(n)[5]], v[:, col(n)[5]])))(s.body.node),
+            f"spin angle and speed of shaft {name} about the common shaft axis",
+        )
     for name, me in gb.meshes.items():
-        bank.add_state(f"/mesh/{name}/dte", ["dte", "force", "position"], ["m", "N", "-"],
-                       (lambda me_, a, b: lambda t, q, v: me_.evaluate_series(
-                           t, q[:, col(a)], v[:, col(a)], q[:, col(b)], v[:, col(b)]))(
-                           me, me.element.gear1.node, me.element.gear2.node),
-                       f"gear mesh {name}: compression along the transverse line of action, force, mesh position")
+        bank.add_state(
+            f"/mesh/{name}/dte",
+            ["dte", "force", "position"],
+            ["m", "N", "-"],
+            (
+                lambda me_, a, b: (
+                    lambda t, q, v: me_.evaluate_series(t, q[:, col(a)], v[:, col(a)], q[:, col(b)], v[:, col(b)])
+                )
+            )(me, me.element.gear1.node, me.element.gear2.node),
+            f"gear mesh {name}: compression along the transverse line of action, force, mesh position",
+        )
         gb.load_probes[f"mesh {name}"] = (lambda me_: lambda m: abs(me_.evaluate(m, m.systemData.GetTime())[1]))(me)
     bank_loads: dict = {"q": None}
 
     def bank_bearing(i: int):
         def evaluate(t, q, v):
-            if bank_loads["q"] is not q:       # all bank bearings at once, in gearbox axes
+            if bank_loads["q"] is not q:  # all bank bearings at once, in gearbox axes
                 L = gb.force_bank.loads_series(q, v)
                 bank_loads.update(q=q, L=fr.to_gearbox(L.reshape(len(t), -1, 2, 3)).reshape(len(t), -1, 6))
             return bank_loads["L"][:, i]
+
         return evaluate
 
     for name, b in gb.bearings.items():
@@ -648,39 +769,67 @@ def _add_sensors(gb: Gearbox) -> None:
             args = (f"/mount/{name}/force", ["Fx", "Fy", "Fz"], ["N"] * 3)
             what = f"force of the housing on the ground at mount {name}, gearbox coordinates"
             if h.modal:
-                bank.add_state(*args, (lambda n: lambda t, q, v: fr.to_gearbox(h.mount_force_series(mbs, n, q, v)))(name),
-                               what)
+                bank.add_state(
+                    *args, (lambda n: lambda t, q, v: fr.to_gearbox(h.mount_force_series(mbs, n, q, v)))(name), what
+                )
             else:
                 bank.add(*args, (lambda n: lambda m, t: fr.to_gearbox(h.mount_force(m, n)))(name), what)
         _add_housing_sensors(bank, fr, mbs, h)
     if gb.drive is not None:
         d = gb.drive
-        bank.add("/drive/torque", ["torque"], ["N m"], lambda m, t: [d.torque(m, t)],
-                 f"torque of the input drive on shaft {gb.model.drive.shaft} ({d.mode})")
+        bank.add(
+            "/drive/torque",
+            ["torque"],
+            ["N m"],
+            lambda m, t: [d.torque(m, t)],
+            f"torque of the input drive on shaft {gb.model.drive.shaft} ({d.mode})",
+        )
 
 
 def _add_housing_sensors(bank: SensorBank, fr: Frame, mbs: exu.MainSystem, h: FlexHousing) -> None:
     """Modal coordinates and rates, frame velocity and point velocities of the housing: state groups for
     a linear housing (its ``[u_f, φ_f, q]`` is a linear map of the system state), live for an FFRF body."""
     nm = h.body.n_modes
-    groups = [("/housing/modal_coordinates", [f"q{i}" for i in range(nm)], ["-"] * nm,
-               lambda x, x_t: x[..., 6:], "modal coordinates of the reduced housing"),
-              ("/housing/modal_velocities", [f"qd{i}" for i in range(nm)], ["1/s"] * nm,
-               lambda x, x_t: x_t[..., 6:], "modal velocities of the reduced housing"),
-              ("/housing/frame_velocity", ["vx", "vy", "vz", "wx", "wy", "wz"], ["m/s"] * 3 + ["rad/s"] * 3,
-               lambda x, x_t: np.concatenate((fr.to_gearbox(x_t[..., :3]), fr.to_gearbox(x_t[..., 3:6])), axis=-1),
-               "velocity and angular velocity of the housing floating frame, gearbox coordinates")]
+    groups = [
+        (
+            "/housing/modal_coordinates",
+            [f"q{i}" for i in range(nm)],
+            ["-"] * nm,
+            lambda x, x_t: x[..., 6:],
+            "modal coordinates of the reduced housing",
+        ),
+        (
+            "/housing/modal_velocities",
+            [f"qd{i}" for i in range(nm)],
+            ["1/s"] * nm,
+            lambda x, x_t: x_t[..., 6:],
+            "modal velocities of the reduced housing",
+        ),
+        (
+            "/housing/frame_velocity",
+            ["vx", "vy", "vz", "wx", "wy", "wz"],
+            ["m/s"] * 3 + ["rad/s"] * 3,
+            lambda x, x_t: np.concatenate((fr.to_gearbox(x_t[..., :3]), fr.to_gearbox(x_t[..., 3:6])), axis=-1),
+            "velocity and angular velocity of the housing floating frame, gearbox coordinates",
+        ),
+    ]
     for topic, names, units, of_state, what in groups:
         if h.linear:
-            bank.add_state(topic, names, units,
-                           (lambda f: lambda t, q, v: f(*h.state_series(mbs, q, v)))(of_state), what)
+            bank.add_state(
+                topic, names, units, (lambda f: lambda t, q, v: f(*h.state_series(mbs, q, v)))(of_state), what
+            )
         else:
             bank.add(topic, names, units, (lambda f: lambda m, t: f(*h.state(m, t)))(of_state), what)
     for name in h.body.points:
         args = (f"/housing/point/{name}/velocity", ["vx", "vy", "vz"], ["m/s"] * 3)
         what = f"velocity of housing point {name}, gearbox coordinates"
         if h.linear:
-            bank.add_state(*args, (lambda k: lambda t, q, v: fr.to_gearbox(
-                h.point_velocity_series(h.state_series(mbs, q, v)[1], k)))(name), what)
+            bank.add_state(
+                *args,
+                (lambda k: lambda t, q, v: fr.to_gearbox(h.point_velocity_series(h.state_series(mbs, q, v)[1], k)))(
+                    name
+                ),
+                what,
+            )
         else:
             bank.add(*args, (lambda k: lambda m, t: fr.to_gearbox(h.point_velocity(m, t, k)))(name), what)

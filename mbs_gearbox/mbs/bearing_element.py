@@ -12,6 +12,7 @@ The user-function variant therefore gives the law the tilts and the true tilt *r
 (``d/dt [θx, θy]``, solved from ω) with the spin entries zeroed, so the shaft's spin never loads the
 bearing and a tilt damper does not brake a statically tilted spinning shaft.
 """
+
 from __future__ import annotations
 
 import math
@@ -61,18 +62,33 @@ def _frame(axis_rotation: np.ndarray | None) -> list:
     return R.tolist()
 
 
-def _add_user_bearing(mbs: exu.MainSystem, marker_housing: int, marker_shaft: int, uf,
-                      axis_rotation: np.ndarray | None, name: str) -> BearingElement:
+def _add_user_bearing(
+    mbs: exu.MainSystem, marker_housing: int, marker_shaft: int, uf, axis_rotation: np.ndarray | None, name: str
+) -> BearingElement:
     R = _frame(axis_rotation)
-    obj = mbs.AddObject(ei.RigidBodySpringDamper(
-        name=name, markerNumbers=[marker_housing, marker_shaft], rotationMarker0=R, rotationMarker1=R,
-        stiffness=np.zeros((6, 6)), damping=np.zeros((6, 6)), springForceTorqueUserFunction=uf,
-        visualization=ei.VRigidBodySpringDamper(show=False)))
+    obj = mbs.AddObject(
+        ei.RigidBodySpringDamper(
+            name=name,
+            markerNumbers=[marker_housing, marker_shaft],
+            rotationMarker0=R,
+            rotationMarker1=R,
+            stiffness=np.zeros((6, 6)),
+            damping=np.zeros((6, 6)),
+            springForceTorqueUserFunction=uf,
+            visualization=ei.VRigidBodySpringDamper(show=False),
+        )
+    )
     return BearingElement(name, int(obj), marker_housing, marker_shaft)
 
 
-def add_bearing(mbs: exu.MainSystem, marker_housing: int, marker_shaft: int, law: BearingLaw,
-                axis_rotation: np.ndarray | None = None, name: str = "bearing") -> BearingElement:
+def add_bearing(
+    mbs: exu.MainSystem,
+    marker_housing: int,
+    marker_shaft: int,
+    law: BearingLaw,
+    axis_rotation: np.ndarray | None = None,
+    name: str = "bearing",
+) -> BearingElement:
     """Bearing with a Python force law (e.g. a 6-dof stiffness-map law).
 
     Parameters
@@ -84,6 +100,7 @@ def add_bearing(mbs: exu.MainSystem, marker_housing: int, marker_shaft: int, law
     axis_rotation : (3, 3), optional
         ``rotationMarker0/1``: columns = bearing axes in marker axes; z must be the spin axis.
     """
+
     def uf(mbs_, t, item, disp, rot, vel, angvel, stiffness, damping, rotJ0, rotJ1, offset):
         rx_t, ry_t = tilt_rates(rot, angvel)
         return law(disp, np.array([rot[0], rot[1], 0.0]), vel, np.array([rx_t, ry_t, 0.0]))
@@ -98,22 +115,35 @@ wrapped, ω with spin x tilt, see the module docstring): the law itself drops th
 tilt rates (e.g. the compiled map law :func:`mbs_gearbox.bearings.map_kernel.housing_load`)."""
 
 
-def add_state_bearing(mbs: exu.MainSystem, marker_housing: int, marker_shaft: int, law: StateLaw,
-                      axis_rotation: np.ndarray | None = None, name: str = "bearing") -> BearingElement:
+def add_state_bearing(
+    mbs: exu.MainSystem,
+    marker_housing: int,
+    marker_shaft: int,
+    law: StateLaw,
+    axis_rotation: np.ndarray | None = None,
+    name: str = "bearing",
+) -> BearingElement:
     """Bearing whose law takes the raw connector state in one array (one call, no per-call adapters).
 
     Same element as :func:`add_bearing`; the law receives what :func:`add_bearing`'s adapter would
     convert (``tilt_rates``, spin zeroed), see :data:`StateLaw`.
     """
+
     def uf(mbs_, t, item, disp, rot, vel, angvel, stiffness, damping, rotJ0, rotJ1, offset):
         return law(np.concatenate((disp, rot, vel, angvel)))
 
     return _add_user_bearing(mbs, marker_housing, marker_shaft, uf, axis_rotation, name)
 
 
-def add_linear_bearing(mbs: exu.MainSystem, marker_housing: int, marker_shaft: int,
-                       stiffness: np.ndarray, damping: np.ndarray | None = None,
-                       axis_rotation: np.ndarray | None = None, name: str = "bearing") -> BearingElement:
+def add_linear_bearing(
+    mbs: exu.MainSystem,
+    marker_housing: int,
+    marker_shaft: int,
+    stiffness: np.ndarray,
+    damping: np.ndarray | None = None,
+    axis_rotation: np.ndarray | None = None,
+    name: str = "bearing",
+) -> BearingElement:
     """Constant-stiffness bearing without user function (benchmarks, rigid-support checks).
 
     Parameters
@@ -124,16 +154,27 @@ def add_linear_bearing(mbs: exu.MainSystem, marker_housing: int, marker_shaft: i
         shaft: the built-in damper acts on ω, whose x/y parts contain spin × tilt.
     """
     K = np.diag(stiffness) if np.ndim(stiffness) == 1 else np.asarray(stiffness, dtype=float)
-    D = np.zeros((6, 6)) if damping is None else (
-        np.diag(damping) if np.ndim(damping) == 1 else np.asarray(damping, dtype=float))
+    D = (
+        np.zeros((6, 6))
+        if damping is None
+        else (np.diag(damping) if np.ndim(damping) == 1 else np.asarray(damping, dtype=float))
+    )
     if K.shape != (6, 6) or D.shape != (6, 6):
         raise ValueError("stiffness and damping must be 6x6 or 6 diagonal values")
     if np.any(K[5, :] != 0) or np.any(K[:, 5] != 0) or np.any(D[5, :] != 0) or np.any(D[:, 5] != 0):
         raise ValueError("stiffness/damping row and column 5 (spin about the bearing axis) must be zero")
     R = _frame(axis_rotation)
-    obj = mbs.AddObject(ei.RigidBodySpringDamper(
-        name=name, markerNumbers=[marker_housing, marker_shaft], rotationMarker0=R, rotationMarker1=R,
-        stiffness=K, damping=D, visualization=ei.VRigidBodySpringDamper(show=False)))
+    obj = mbs.AddObject(
+        ei.RigidBodySpringDamper(
+            name=name,
+            markerNumbers=[marker_housing, marker_shaft],
+            rotationMarker0=R,
+            rotationMarker1=R,
+            stiffness=K,
+            damping=D,
+            visualization=ei.VRigidBodySpringDamper(show=False),
+        )
+    )
     return BearingElement(name, int(obj), marker_housing, marker_shaft)
 
 
@@ -147,6 +188,8 @@ def bearing_load(mbs: exu.MainSystem, bearing: BearingElement) -> np.ndarray:
 def inner_ring_law(force: Callable[[np.ndarray, np.ndarray], np.ndarray]) -> BearingLaw:
     """Adapt ``force(disp6, vel6) -> load on the inner ring`` (e.g. ``BearingForceLaw.force`` of
     ``bearings/``, 6-vectors (dx, dy, dz, rx, ry, rz)) to a :data:`BearingLaw` (load on the housing)."""
+
     def law(disp, rot, vel, angvel):
         return -np.asarray(force(np.concatenate((disp, rot)), np.concatenate((vel, angvel))))
+
     return law

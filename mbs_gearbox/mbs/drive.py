@@ -12,6 +12,7 @@ Newton Jacobian) and an ODE, so it allows engine ripple to reach the shaft.
 In both modes the reaction torque (the torque the drive puts into the shaft) is the connector's
 ``Force`` output with the sign flipped, see :meth:`Drive.torque`.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -39,7 +40,7 @@ class SpeedProfile:
     hold: float = 0.0
 
     def angle(self, t: float) -> float:
-        tau = np.maximum(t - self.hold, 0.0)    # arrays of times too
+        tau = np.maximum(t - self.hold, 0.0)  # arrays of times too
         return self.theta0 + self.omega0 * t + 0.5 * self.alpha * tau * tau
 
     def speed(self, t: float) -> float:
@@ -77,9 +78,15 @@ def _ground_coordinate_marker(mbs: exu.MainSystem) -> int:
     return int(mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=n, coordinate=0)))
 
 
-def add_speed_drive(mbs: exu.MainSystem, shaft: RigidBody, profile: SpeedProfile,
-                    mode: Literal["constraint", "pd"] = "constraint", kp: float = 0.0,
-                    kd: float = 0.0, name: str = "drive") -> Drive:
+def add_speed_drive(
+    mbs: exu.MainSystem,
+    shaft: RigidBody,
+    profile: SpeedProfile,
+    mode: Literal["constraint", "pd"] = "constraint",
+    kp: float = 0.0,
+    kd: float = 0.0,
+    name: str = "drive",
+) -> Drive:
     """Drive the spin coordinate of ``shaft`` along ``profile``.
 
     Parameters
@@ -90,11 +97,15 @@ def add_speed_drive(mbs: exu.MainSystem, shaft: RigidBody, profile: SpeedProfile
     """
     mg = _ground_coordinate_marker(mbs)
     if mode == "constraint":
-        obj = mbs.AddObject(ei.CoordinateConstraint(
-            name=name, markerNumbers=[mg, shaft.spin_marker],
-            offsetUserFunction=lambda mbs_, t, item, off: profile.angle(t),
-            offsetUserFunction_t=lambda mbs_, t, item, off: profile.speed(t),
-            visualization=ei.VCoordinateConstraint(show=False)))
+        obj = mbs.AddObject(
+            ei.CoordinateConstraint(
+                name=name,
+                markerNumbers=[mg, shaft.spin_marker],
+                offsetUserFunction=lambda mbs_, t, item, off: profile.angle(t),
+                offsetUserFunction_t=lambda mbs_, t, item, off: profile.speed(t),
+                visualization=ei.VCoordinateConstraint(show=False),
+            )
+        )
     elif mode == "pd":
         if not (kp > 0 and kd > 0):
             raise ValueError(f"kp and kd must be > 0 for mode 'pd', got kp={kp}, kd={kd}")
@@ -102,9 +113,16 @@ def add_speed_drive(mbs: exu.MainSystem, shaft: RigidBody, profile: SpeedProfile
         def uf(mbs_, t, item, u, u_t, k, d, off):
             return kp * (u - profile.angle(t)) + kd * (u_t - profile.speed(t))
 
-        obj = mbs.AddObject(ei.CoordinateSpringDamper(
-            name=name, markerNumbers=[mg, shaft.spin_marker], stiffness=0.0, damping=0.0,
-            springForceUserFunction=uf, visualization=ei.VCoordinateSpringDamper(show=False)))
+        obj = mbs.AddObject(
+            ei.CoordinateSpringDamper(
+                name=name,
+                markerNumbers=[mg, shaft.spin_marker],
+                stiffness=0.0,
+                damping=0.0,
+                springForceUserFunction=uf,
+                visualization=ei.VCoordinateSpringDamper(show=False),
+            )
+        )
     else:
         raise ValueError(f"mode must be 'constraint' or 'pd', got {mode!r}")
     return Drive(mode, int(obj), shaft, profile, float(kp), float(kd))
@@ -150,16 +168,29 @@ def add_load_torque(mbs: exu.MainSystem, shaft: RigidBody, load: RoadLoad | floa
     which is harmless while k1, k2 are small against the mesh stiffness.
     """
     if isinstance(load, RoadLoad):
+
         def uf(mbs_, t, vec):
             return [0.0, 0.0, load.torque(_spin_speed(mbs_, shaft.node))]
-        return int(mbs.AddLoad(ei.LoadTorqueVector(markerNumber=shaft.marker, bodyFixed=True,
-                                                   loadVector=[0, 0, 0], loadVectorUserFunction=uf)))
-    return int(mbs.AddLoad(ei.LoadTorqueVector(markerNumber=shaft.marker, bodyFixed=True,
-                                               loadVector=[0.0, 0.0, float(load)])))
+
+        return int(
+            mbs.AddLoad(
+                ei.LoadTorqueVector(
+                    markerNumber=shaft.marker, bodyFixed=True, loadVector=[0, 0, 0], loadVectorUserFunction=uf
+                )
+            )
+        )
+    return int(
+        mbs.AddLoad(ei.LoadTorqueVector(markerNumber=shaft.marker, bodyFixed=True, loadVector=[0.0, 0.0, float(load)]))
+    )
 
 
-def add_torque_ripple(mbs: exu.MainSystem, shaft: RigidBody, orders: Sequence[float],
-                      amplitudes: Sequence[float], phases: Sequence[float] | None = None) -> int:
+def add_torque_ripple(
+    mbs: exu.MainSystem,
+    shaft: RigidBody,
+    orders: Sequence[float],
+    amplitudes: Sequence[float],
+    phases: Sequence[float] | None = None,
+) -> int:
     """Engine ripple T(θ) = Σ A_k sin(o_k θ + φ_k) about +z on ``shaft`` [N m], θ its spin angle.
 
     Meaningful with a ``"pd"`` drive (a ``"constraint"`` drive absorbs it in its reaction torque).
@@ -173,8 +204,13 @@ def add_torque_ripple(mbs: exu.MainSystem, shaft: RigidBody, orders: Sequence[fl
     def uf(mbs_, t, vec):
         return [0.0, 0.0, float(a @ np.sin(o * _spin_angle(mbs_, shaft.node) + p))]
 
-    return int(mbs.AddLoad(ei.LoadTorqueVector(markerNumber=shaft.marker, bodyFixed=True,
-                                               loadVector=[0, 0, 0], loadVectorUserFunction=uf)))
+    return int(
+        mbs.AddLoad(
+            ei.LoadTorqueVector(
+                markerNumber=shaft.marker, bodyFixed=True, loadVector=[0, 0, 0], loadVectorUserFunction=uf
+            )
+        )
+    )
 
 
 def add_imbalance(mbs: exu.MainSystem, shaft: RigidBody, unbalance: float, phase: float = 0.0) -> int:
@@ -191,5 +227,10 @@ def add_imbalance(mbs: exu.MainSystem, shaft: RigidBody, unbalance: float, phase
         f = unbalance * _spin_speed(mbs_, shaft.node) ** 2
         return [f * c, f * s, 0.0]
 
-    return int(mbs.AddLoad(ei.LoadForceVector(markerNumber=shaft.marker, bodyFixed=True,
-                                              loadVector=[0, 0, 0], loadVectorUserFunction=uf)))
+    return int(
+        mbs.AddLoad(
+            ei.LoadForceVector(
+                markerNumber=shaft.marker, bodyFixed=True, loadVector=[0, 0, 0], loadVectorUserFunction=uf
+            )
+        )
+    )

@@ -3,6 +3,7 @@
 The force laws are arguments, so the same topology runs with test fixtures, built-in connectors or the
 real laws of ``gears/`` and ``bearings/``.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -48,7 +49,7 @@ class SpurPairGeometry:
     def disc(self, r: float) -> tuple[float, np.ndarray]:
         """Mass [kg] and principal inertia [kg m^2] of a solid disc gear of pitch radius r."""
         m = self.density * np.pi * r * r * self.face_width
-        jt = m * (3 * r * r + self.face_width ** 2) / 12.0
+        jt = m * (3 * r * r + self.face_width**2) / 12.0
         return m, np.array([jt, jt, 0.5 * m * r * r])
 
     def loa_vectors(self) -> tuple[np.ndarray, np.ndarray]:
@@ -77,10 +78,13 @@ class GearPairModel:
     inertias: list[np.ndarray]
 
 
-def gear_pair_example(mesh_law: NormalForceLaw | FullMeshLaw | tuple[float, float],
-                      bearing: BearingLaw | tuple[np.ndarray, np.ndarray],
-                      geometry: SpurPairGeometry = SpurPairGeometry(),
-                      speed1: float = 100.0, mesh_variant: Literal["loa", "full", "builtin"] = "loa") -> GearPairModel:
+def gear_pair_example(
+    mesh_law: NormalForceLaw | FullMeshLaw | tuple[float, float],
+    bearing: BearingLaw | tuple[np.ndarray, np.ndarray],
+    geometry: SpurPairGeometry = SpurPairGeometry(),
+    speed1: float = 100.0,
+    mesh_variant: Literal["loa", "full", "builtin"] = "loa",
+) -> GearPairModel:
     """Two rigid gear shafts on four bearings to ground (rigid housing), one mesh; not assembled.
 
     Parameters
@@ -111,11 +115,17 @@ def gear_pair_example(mesh_law: NormalForceLaw | FullMeshLaw | tuple[float, floa
     elif mesh_variant == "builtin":
         k, c = mesh_law
         D = np.concatenate((-d1, d2))
-        mesh = int(mbs.AddObject(ei.ObjectGenericODE2(nodeNumbers=[gear1.node, gear2.node],
-                                                      massMatrix=np.zeros((12, 12)),
-                                                      stiffnessMatrix=k * np.outer(D, D),
-                                                      dampingMatrix=c * np.outer(D, D),
-                                                      visualization=ei.VObjectGenericODE2(show=False))))
+        mesh = int(
+            mbs.AddObject(
+                ei.ObjectGenericODE2(
+                    nodeNumbers=[gear1.node, gear2.node],
+                    massMatrix=np.zeros((12, 12)),
+                    stiffnessMatrix=k * np.outer(D, D),
+                    dampingMatrix=c * np.outer(D, D),
+                    visualization=ei.VObjectGenericODE2(show=False),
+                )
+            )
+        )
     else:
         raise ValueError(f"mesh_variant must be 'loa', 'full' or 'builtin', got {mesh_variant!r}")
     bearings = []

@@ -4,6 +4,7 @@
 an axial station, and the moment of the force about the centre of mass loads the bearings unequally,
 so these loads take the marker at the station.
 """
+
 from __future__ import annotations
 
 from typing import Callable, Sequence
@@ -13,8 +14,7 @@ import exudyn.itemInterface as ei
 import numpy as np
 
 
-def add_station_imbalance(mbs: exu.MainSystem, marker: int, node: int, unbalance: float,
-                          phase: float = 0.0) -> int:
+def add_station_imbalance(mbs: exu.MainSystem, marker: int, node: int, unbalance: float, phase: float = 0.0) -> int:
     """Rotating force ``m e w^2 [cos phi, sin phi, 0]`` fixed in the shaft frame, at ``marker``.
 
     ``node`` is the shaft's Rxyz node (its spin speed is coordinate 5); ``unbalance`` m e [kg m].
@@ -28,12 +28,19 @@ def add_station_imbalance(mbs: exu.MainSystem, marker: int, node: int, unbalance
         f = unbalance * w * w
         return [f * c, f * s, 0.0]
 
-    return int(mbs.AddLoad(ei.LoadForceVector(markerNumber=marker, bodyFixed=True, loadVector=[0, 0, 0],
-                                              loadVectorUserFunction=uf)))
+    return int(
+        mbs.AddLoad(
+            ei.LoadForceVector(markerNumber=marker, bodyFixed=True, loadVector=[0, 0, 0], loadVectorUserFunction=uf)
+        )
+    )
 
 
-def harmonic_force(direction: Sequence[float], amplitudes: Sequence[float], phases: Sequence[float],
-                   argument: Callable[[float], np.ndarray]) -> Callable[[float], np.ndarray]:
+def harmonic_force(
+    direction: Sequence[float],
+    amplitudes: Sequence[float],
+    phases: Sequence[float],
+    argument: Callable[[float], np.ndarray],
+) -> Callable[[float], np.ndarray]:
     """``t -> d sum_k A_k sin(arg_k(t) + phi_k)`` [N] with ``d`` the unit ``direction``."""
     d = np.asarray(direction, float)
     d = d / np.linalg.norm(d)
@@ -42,9 +49,14 @@ def harmonic_force(direction: Sequence[float], amplitudes: Sequence[float], phas
     return lambda t: d * float(a @ np.sin(argument(t) + p))
 
 
-def add_harmonic_force(mbs: exu.MainSystem, marker: int, direction: Sequence[float],
-                       amplitudes: Sequence[float], phases: Sequence[float],
-                       argument: Callable[[float], np.ndarray]) -> int:
+def add_harmonic_force(
+    mbs: exu.MainSystem,
+    marker: int,
+    direction: Sequence[float],
+    amplitudes: Sequence[float],
+    phases: Sequence[float],
+    argument: Callable[[float], np.ndarray],
+) -> int:
     """Force ``d sum_k A_k sin(arg_k(t) + phi_k)`` (global direction ``d``) at ``marker``.
 
     ``argument(t)`` returns the phase angles ``arg_k(t)`` [rad]: ``2 pi f_k t`` for fixed frequencies,
@@ -55,5 +67,8 @@ def add_harmonic_force(mbs: exu.MainSystem, marker: int, direction: Sequence[flo
     def uf(mbs_, t, vec):
         return force(t).tolist()
 
-    return int(mbs.AddLoad(ei.LoadForceVector(markerNumber=marker, bodyFixed=False, loadVector=[0, 0, 0],
-                                              loadVectorUserFunction=uf)))
+    return int(
+        mbs.AddLoad(
+            ei.LoadForceVector(markerNumber=marker, bodyFixed=False, loadVector=[0, 0, 0], loadVectorUserFunction=uf)
+        )
+    )

@@ -23,6 +23,7 @@ what the fixed-frame description leaves out are the gyroscopic moments of the sh
 (the Rxyz rates are used as angular velocities), while each gear body keeps its exact rigid-body
 dynamics. The spin coordinate of the first gear seat carries the drive and the load.
 """
+
 from __future__ import annotations
 
 import math
@@ -96,15 +97,18 @@ def gear_disc(model: GearboxModel, gear) -> tuple[float, float, float]:
     r_out = gear.reference_diameter / 2
     r_in = (gear.bore or shaft.diameter_at(gear.axial_position)) / 2
     if not r_out > r_in:
-        raise ValueError(f"gears: gear {gear.name!r} on flexible shaft {shaft.name!r} has a reference diameter "
-                         f"({2 * r_out} m) not larger than its bore ({2 * r_in} m): no disc to model")
+        raise ValueError(
+            f"gears: gear {gear.name!r} on flexible shaft {shaft.name!r} has a reference diameter "
+            f"({2 * r_out} m) not larger than its bore ({2 * r_in} m): no disc to model"
+        )
     b = gear.face_width
-    m = model.material(gear.material).density * math.pi * (r_out ** 2 - r_in ** 2) * b
-    return m, 0.5 * m * (r_out ** 2 + r_in ** 2), m * (3 * (r_out ** 2 + r_in ** 2) + b ** 2) / 12
+    m = model.material(gear.material).density * math.pi * (r_out**2 - r_in**2) * b
+    return m, 0.5 * m * (r_out**2 + r_in**2), m * (3 * (r_out**2 + r_in**2) + b**2) / 12
 
 
-def reduced_shaft(model: GearboxModel, frame: Frame, name: str
-                  ) -> tuple[ShaftGeometry, ReducedBody, np.ndarray, np.ndarray, bool]:
+def reduced_shaft(
+    model: GearboxModel, frame: Frame, name: str
+) -> tuple[ShaftGeometry, ReducedBody, np.ndarray, np.ndarray, bool]:
     """Geometry (flex frame), reduced body in simulation axes (spin axis z, origin at the shaft start),
     the shaft start in the simulation frame, the rotation C (flex -> simulation axes) and whether the
     body came from the on-disk cache, for the flexible model shaft ``name``."""
@@ -120,8 +124,9 @@ def reduced_shaft(model: GearboxModel, frame: Frame, name: str
     return geom, body_flex.rotated(C), frame.to_sim(s.position), C, hit
 
 
-def add_flexible_shaft(mbs: exu.MainSystem, model: GearboxModel, frame: Frame, name: str,
-                       spin_speed: float) -> FlexShaft:
+def add_flexible_shaft(
+    mbs: exu.MainSystem, model: GearboxModel, frame: Frame, name: str, spin_speed: float
+) -> FlexShaft:
     """Reduce (cached) shaft ``name`` and add it with its gear bodies, spinning at ``spin_speed`` [rad/s].
 
     Raises
@@ -132,27 +137,38 @@ def add_flexible_shaft(mbs: exu.MainSystem, model: GearboxModel, frame: Frame, n
     s = model.shaft(name)
     for c in model.clutches:
         if c.shaft == name and c.pack_mass > 0:
-            raise NotImplementedError(f"clutches: clutch {c.name!r} has a pack mass on flexible shaft {name!r}; "
-                                      "clutch packs on flexible shafts are not supported yet")
+            raise NotImplementedError(
+                f"clutches: clutch {c.name!r} has a pack mass on flexible shaft {name!r}; "
+                "clutch packs on flexible shafts are not supported yet"
+            )
     gears = model.gears_on(name)
     if not gears:
-        raise NotImplementedError(f"shafts: flexible shaft {name!r} carries no gear (its first gear seat holds "
-                                  "the floating frame)")
+        raise NotImplementedError(
+            f"shafts: flexible shaft {name!r} carries no gear (its first gear seat holds the floating frame)"
+        )
     geom, body, origin, C, hit = reduced_shaft(model, frame, name)
     # at zero tilt the Rxyz angle rates equal the angular velocity; the nodes lie on the spin axis
     spinning = [0.0, 0.0, 0.0, 0.0, 0.0, float(spin_speed)]
     if s.formulation == "linear":
-        handle = add_superelement(mbs, body, position=tuple(origin), modal_damping=s.modal_damping,
-                                  name=f"shaft_{name}")
+        handle = add_superelement(
+            mbs, body, position=tuple(origin), modal_damping=s.modal_damping, name=f"shaft_{name}"
+        )
         for node in handle.nodes.values():
             mbs.SetNodeParameter(node, "initialVelocities", spinning)
-        first = next(iter(handle.nodes))          # the first gear seat: the drive and load act there
+        first = next(iter(handle.nodes))  # the first gear seat: the drive and load act there
         n = handle.nodes[first]
         marker = handle.markers[first]
         node_origin = origin + np.asarray(body.interfaces[first].centre, float)
     else:
-        handle = add_to_mbs(mbs, body, position=tuple(origin), modal_damping=s.modal_damping,
-                            node_type="NodeType.RotationRxyz", name=f"shaft_{name}", show=False)
+        handle = add_to_mbs(
+            mbs,
+            body,
+            position=tuple(origin),
+            modal_damping=s.modal_damping,
+            node_type="NodeType.RotationRxyz",
+            name=f"shaft_{name}",
+            show=False,
+        )
         n = handle.rigid_node
         mbs.SetNodeParameter(n, "initialVelocities", spinning)
         marker = int(mbs.AddMarker(ei.MarkerNodeRigid(nodeNumber=n)))
@@ -172,9 +188,17 @@ def add_flexible_shaft(mbs: exu.MainSystem, model: GearboxModel, frame: Frame, n
             offset = c - (origin + np.asarray(body.interfaces[seat].centre, float))
             # Exudyn takes the inertia about the node (the reference point): parallel-axis shift
             J = np.diag([transverse, transverse, polar]) + m * (offset @ offset * np.eye(3) - np.outer(offset, offset))
-            obj = int(mbs.AddObject(ei.ObjectRigidBody(
-                name=g.name, mass=float(m), inertia=[J[0, 0], J[1, 1], J[2, 2], J[1, 2], J[0, 2], J[0, 1]],
-                centerOfMass=offset.tolist(), nodeNumber=node)))
+            obj = int(
+                mbs.AddObject(
+                    ei.ObjectRigidBody(
+                        name=g.name,
+                        mass=float(m),
+                        inertia=[J[0, 0], J[1, 1], J[2, 2], J[1, 2], J[0, 2], J[0, 1]],
+                        centerOfMass=offset.tolist(),
+                        nodeNumber=node,
+                    )
+                )
+            )
             mk = int(mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=obj, localPosition=offset.tolist())))
             sp = int(mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=node, coordinate=SPIN_COORDINATE)))
             gear_bodies[g.name], centres[g.name] = RigidBody(int(node), obj, mk, sp, tuple(map(float, c))), c
@@ -182,9 +206,15 @@ def add_flexible_shaft(mbs: exu.MainSystem, model: GearboxModel, frame: Frame, n
         gb = add_rigid_body(mbs, tuple(c), m, (transverse, transverse, polar), spin_speed=spin_speed, name=g.name)
         seat_centre = origin + body.interfaces[f"seat_{g.name}"].centre
         mg = int(mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=gb.body, localPosition=(seat_centre - c).tolist())))
-        joints[g.name] = int(mbs.AddObject(ei.GenericJoint(
-            name=f"seat_{g.name}", markerNumbers=[handle.markers[f"seat_{g.name}"], mg],
-            constrainedAxes=[1, 1, 1, 1, 1, 1], visualization=ei.VGenericJoint(show=False))))
+        joints[g.name] = int(
+            mbs.AddObject(
+                ei.GenericJoint(
+                    name=f"seat_{g.name}",
+                    markerNumbers=[handle.markers[f"seat_{g.name}"], mg],
+                    constrainedAxes=[1, 1, 1, 1, 1, 1],
+                    visualization=ei.VGenericJoint(show=False),
+                )
+            )
+        )
         gear_bodies[g.name], centres[g.name] = gb, c
     return FlexShaft(geom, body, handle, frame_body, origin, gear_bodies, centres, joints, C, hit)
-

@@ -22,6 +22,7 @@ line-of-action element of :func:`mbs_gearbox.mbs.mesh_element.add_loa_mesh` with
 ``tests/test_force_bank.py`` checks the bank against the separate elements,
 ``tests/test_force_bank_jacobian.py`` its Jacobian against finite differences and Exudyn's.
 """
+
 from __future__ import annotations
 
 import math
@@ -47,8 +48,8 @@ class MarkerPoint:
     """
 
     node: int | None
-    offset: np.ndarray        # body axes [m]
-    reference: np.ndarray     # node reference coordinates (6) or the ground point (3)
+    offset: np.ndarray  # body axes [m]
+    reference: np.ndarray  # node reference coordinates (6) or the ground point (3)
     phi: np.ndarray | None = None
 
     @property
@@ -95,8 +96,9 @@ def _rxyz(phi: np.ndarray, A: np.ndarray, G: np.ndarray) -> None:
 
 
 @njit(cache=True)
-def _kinematics(ref: np.ndarray, off: np.ndarray, u: np.ndarray, u_t: np.ndarray, A: np.ndarray, G: np.ndarray,
-                x: np.ndarray) -> None:
+def _kinematics(
+    ref: np.ndarray, off: np.ndarray, u: np.ndarray, u_t: np.ndarray, A: np.ndarray, G: np.ndarray, x: np.ndarray
+) -> None:
     """Rotation ``A``, angular-velocity matrix ``G`` and ``x`` (5, 3) = (position, arm ``A off``, velocity,
     angular velocity, Rxyz angles), global, of a marker at offset ``off`` on a node with reference ``ref``
     (6) moved by ``u`` (6: displacement, Rxyz angles) at rates ``u_t``."""
@@ -133,8 +135,9 @@ def _relative(A: np.ndarray, a: np.ndarray, b: np.ndarray, out: np.ndarray) -> N
 
 
 @njit(cache=True)
-def _bearing(coef: np.ndarray, box: np.ndarray, par: np.ndarray, geo: np.ndarray, u: np.ndarray, g: np.ndarray,
-             load: np.ndarray) -> bool:
+def _bearing(
+    coef: np.ndarray, box: np.ndarray, par: np.ndarray, geo: np.ndarray, u: np.ndarray, g: np.ndarray, load: np.ndarray
+) -> bool:
     """One map bearing from the motion of its two sides; returns the out-of-map flag.
 
     ``u`` (24): housing-side node motion (6), shaft side (6), their rates (6, 6); ``geo`` (2, 9): node
@@ -193,8 +196,14 @@ def _scatter(slot: int, nphi: int, phi: np.ndarray, g: np.ndarray, f: np.ndarray
         return
     if nphi > 0:
         for k in range(nphi):
-            f[slot + k] += (phi[0, k] * g[0] + phi[1, k] * g[1] + phi[2, k] * g[2] + phi[3, k] * g[3]
-                            + phi[4, k] * g[4] + phi[5, k] * g[5])
+            f[slot + k] += (
+                phi[0, k] * g[0]
+                + phi[1, k] * g[1]
+                + phi[2, k] * g[2]
+                + phi[3, k] * g[3]
+                + phi[4, k] * g[4]
+                + phi[5, k] * g[5]
+            )
     else:
         for i in range(6):
             f[slot + i] += g[i]
@@ -205,13 +214,24 @@ def _coef(coef: np.ndarray, b_int: np.ndarray, b: int) -> np.ndarray:
     """Bearing ``b``'s spline coefficients (n0, n1, n2, n3, 5) in the flat array of all maps."""
     o = b_int[b, 3]
     n0, n1, n2, n3 = b_int[b, 4], b_int[b, 5], b_int[b, 6], b_int[b, 7]
-    return coef[o:o + n0 * n1 * n2 * n3 * 5].reshape((n0, n1, n2, n3, 5))
+    return coef[o : o + n0 * n1 * n2 * n3 * 5].reshape((n0, n1, n2, n3, 5))
 
 
 @njit(cache=True)
-def _bearing_at(b: int, b_int: np.ndarray, b_geo: np.ndarray, b_phi: np.ndarray, b_box: np.ndarray,
-                b_par: np.ndarray, coef: np.ndarray, q: np.ndarray, v: np.ndarray, u: np.ndarray, g: np.ndarray,
-                load: np.ndarray) -> bool:
+def _bearing_at(
+    b: int,
+    b_int: np.ndarray,
+    b_geo: np.ndarray,
+    b_phi: np.ndarray,
+    b_box: np.ndarray,
+    b_par: np.ndarray,
+    coef: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    u: np.ndarray,
+    g: np.ndarray,
+    load: np.ndarray,
+) -> bool:
     """Bearing ``b`` of the layout at the bank state ``q``, ``v``: its side motions into ``u``, then
     :func:`_bearing` (generalized forces ``g``, ``load``); returns the out-of-map flag."""
     _gather(b_int[b, 0], b_int[b, 2], b_phi[b], q, v, u, 0)
@@ -220,14 +240,31 @@ def _bearing_at(b: int, b_int: np.ndarray, b_geo: np.ndarray, b_phi: np.ndarray,
 
 
 @njit(cache=True)
-def _mesh_force(m: int, m_int: np.ndarray, m_real: np.ndarray, m_flat: np.ndarray, t: float, delta: float,
-                delta_t: float, theta1: float) -> float:
+def _mesh_force(
+    m: int,
+    m_int: np.ndarray,
+    m_real: np.ndarray,
+    m_flat: np.ndarray,
+    t: float,
+    delta: float,
+    delta_t: float,
+    theta1: float,
+) -> float:
     """Normal force of mesh ``m`` (:func:`mesh_kernel.mesh_force` on its arrays in the flat store)."""
     go, ng, ro, nl, lo = m_int[m, 12], m_int[m, 13], m_int[m, 14], m_int[m, 15], m_int[m, 16]
     so, ns, eo, ne = m_int[m, 17], m_int[m, 18], m_int[m, 19], m_int[m, 20]
-    return mesh_kernel.mesh_force(m_flat[go:go + ng], m_flat[ro:ro + ng * nl].reshape((ng, nl)), m_flat[lo:lo + nl],
-                                  m_real[m, 12:], m_flat[so:so + 2 * ns].reshape((ns, 2)),
-                                  m_flat[eo:eo + 4 * ne].reshape((ne, 4)), t, delta, delta_t, theta1)
+    return mesh_kernel.mesh_force(
+        m_flat[go : go + ng],
+        m_flat[ro : ro + ng * nl].reshape((ng, nl)),
+        m_flat[lo : lo + nl],
+        m_real[m, 12:],
+        m_flat[so : so + 2 * ns].reshape((ns, 2)),
+        m_flat[eo : eo + 4 * ne].reshape((ne, 4)),
+        t,
+        delta,
+        delta_t,
+        theta1,
+    )
 
 
 @njit(cache=True)
@@ -241,10 +278,27 @@ def _mesh_state(m: int, m_int: np.ndarray, m_real: np.ndarray, q: np.ndarray, v:
 
 
 @njit(cache=True)
-def bank_forces(t: float, q: np.ndarray, v: np.ndarray, b_int: np.ndarray, b_geo: np.ndarray, b_phi: np.ndarray,
-                b_box: np.ndarray, b_par: np.ndarray, coef: np.ndarray, m_int: np.ndarray, m_real: np.ndarray,
-                m_flat: np.ndarray, d_int: np.ndarray, d_flat: np.ndarray, s_int: np.ndarray, s_real: np.ndarray,
-                f: np.ndarray, loads: np.ndarray, counts: np.ndarray) -> None:
+def bank_forces(
+    t: float,
+    q: np.ndarray,
+    v: np.ndarray,
+    b_int: np.ndarray,
+    b_geo: np.ndarray,
+    b_phi: np.ndarray,
+    b_box: np.ndarray,
+    b_par: np.ndarray,
+    coef: np.ndarray,
+    m_int: np.ndarray,
+    m_real: np.ndarray,
+    m_flat: np.ndarray,
+    d_int: np.ndarray,
+    d_flat: np.ndarray,
+    s_int: np.ndarray,
+    s_real: np.ndarray,
+    f: np.ndarray,
+    loads: np.ndarray,
+    counts: np.ndarray,
+) -> None:
     """Add the generalized forces of every bank element at ``(t, q, v)`` to ``f``; bearing loads on the
     housing (global axes) into ``loads`` (nb, 6); counts (nb, 2): evaluations and out-of-map
     evaluations, incremented. The layout arrays are those of :meth:`ForceBank.build`."""
@@ -262,7 +316,7 @@ def bank_forces(t: float, q: np.ndarray, v: np.ndarray, b_int: np.ndarray, b_geo
             f[m_int[m, i]] += F * m_real[m, i]
     for k in range(d_int.shape[0]):
         i0, n, o = d_int[k, 0], d_int[k, 1], d_int[k, 2]
-        f[i0:i0 + n] -= d_flat[o:o + n * n].reshape((n, n)) @ v[i0:i0 + n]
+        f[i0 : i0 + n] -= d_flat[o : o + n * n].reshape((n, n)) @ v[i0 : i0 + n]
     for k in range(s_int.shape[0]):
         i = s_int[k]
         tq = ramped_road_torque(s_real[k, 1], s_real[k, 2], s_real[k, 3], s_real[k, 4], t, v[i + 5])
@@ -277,10 +331,27 @@ def _step(x: float, scale: float) -> float:
 
 
 @njit(cache=True)
-def bank_jacobian(t: float, q: np.ndarray, v: np.ndarray, fq: float, fv: float, b_int: np.ndarray,
-                  b_geo: np.ndarray, b_phi: np.ndarray, b_box: np.ndarray, b_par: np.ndarray, coef: np.ndarray,
-                  m_int: np.ndarray, m_real: np.ndarray, m_flat: np.ndarray, d_int: np.ndarray, d_flat: np.ndarray,
-                  s_int: np.ndarray, s_real: np.ndarray, J: np.ndarray) -> None:
+def bank_jacobian(
+    t: float,
+    q: np.ndarray,
+    v: np.ndarray,
+    fq: float,
+    fv: float,
+    b_int: np.ndarray,
+    b_geo: np.ndarray,
+    b_phi: np.ndarray,
+    b_box: np.ndarray,
+    b_par: np.ndarray,
+    coef: np.ndarray,
+    m_int: np.ndarray,
+    m_real: np.ndarray,
+    m_flat: np.ndarray,
+    d_int: np.ndarray,
+    d_flat: np.ndarray,
+    s_int: np.ndarray,
+    s_real: np.ndarray,
+    J: np.ndarray,
+) -> None:
     """``J`` (n, n) += ``-(fq ∂f/∂q + fv ∂f/∂v)`` of :func:`bank_forces` (Exudyn's left-hand-side
     Jacobian with the integrator's factors).
 
@@ -300,10 +371,10 @@ def bank_jacobian(t: float, q: np.ndarray, v: np.ndarray, fq: float, fv: float, 
         K[:, :] = 0.0
         for j in range(24):
             side = (j % 12) // 6
-            if b_int[b, side] < 0:      # the ground has no coordinates
+            if b_int[b, side] < 0:  # the ground has no coordinates
                 continue
             up[:] = u
-            if j < 12:                  # positions: central differences
+            if j < 12:  # positions: central differences
                 h = _step(u[j], 1e-9 if j % 6 < 3 else 1e-8)
                 up[j] = u[j] + h
                 _bearing(c, b_box[b], b_par[b], b_geo[b], up, gp, load)
@@ -311,7 +382,7 @@ def bank_jacobian(t: float, q: np.ndarray, v: np.ndarray, fq: float, fv: float, 
                 _bearing(c, b_box[b], b_par[b], b_geo[b], up, gm, load)
                 for i in range(12):
                     K[i, j] = (gp[i] - gm[i]) / (2.0 * h)
-            else:                       # rates: the damping load is linear in them
+            else:  # rates: the damping load is linear in them
                 h = _step(u[j], 1e-6)
                 up[j] = u[j] + h
                 _bearing(c, b_box[b], b_par[b], b_geo[b], up, gp, load)
@@ -328,20 +399,26 @@ def bank_jacobian(t: float, q: np.ndarray, v: np.ndarray, fq: float, fv: float, 
                 sc, nc = b_int[b, cc], (b_int[b, 2] if cc == 0 else 0)
                 if sc < 0:
                     continue
-                _add_block(J, W[6 * a:6 * a + 6, 6 * cc:6 * cc + 6], sa, na, sc, nc, b_phi[b])
+                _add_block(J, W[6 * a : 6 * a + 6, 6 * cc : 6 * cc + 6], sa, na, sc, nc, b_phi[b])
     for m in range(m_int.shape[0]):
         d, d_t, th = _mesh_state(m, m_int, m_real, q, v)
         hd, hv, ht = _step(d, 1e-9), _step(d_t, 1e-6), _step(th, 1e-8)
-        F_d = (_mesh_force(m, m_int, m_real, m_flat, t, d + hd, d_t, th)
-               - _mesh_force(m, m_int, m_real, m_flat, t, d - hd, d_t, th)) / (2.0 * hd)
-        F_v = (_mesh_force(m, m_int, m_real, m_flat, t, d, d_t + hv, th)
-               - _mesh_force(m, m_int, m_real, m_flat, t, d, d_t - hv, th)) / (2.0 * hv)
-        F_t = (_mesh_force(m, m_int, m_real, m_flat, t, d, d_t, th + ht)
-               - _mesh_force(m, m_int, m_real, m_flat, t, d, d_t, th - ht)) / (2.0 * ht)
+        F_d = (
+            _mesh_force(m, m_int, m_real, m_flat, t, d + hd, d_t, th)
+            - _mesh_force(m, m_int, m_real, m_flat, t, d - hd, d_t, th)
+        ) / (2.0 * hd)
+        F_v = (
+            _mesh_force(m, m_int, m_real, m_flat, t, d, d_t + hv, th)
+            - _mesh_force(m, m_int, m_real, m_flat, t, d, d_t - hv, th)
+        ) / (2.0 * hv)
+        F_t = (
+            _mesh_force(m, m_int, m_real, m_flat, t, d, d_t, th + ht)
+            - _mesh_force(m, m_int, m_real, m_flat, t, d, d_t, th - ht)
+        ) / (2.0 * ht)
         i5 = m_int[m, 5]
         for i in range(12):
             Di = m_real[m, i]
-            for j in range(12):   # f_i = F D_i with dδ/dq_j = dδ_t/dv_j = -D_j
+            for j in range(12):  # f_i = F D_i with dδ/dq_j = dδ_t/dv_j = -D_j
                 J[m_int[m, i], m_int[m, j]] += Di * (fq * F_d + fv * F_v) * m_real[m, j]
             J[m_int[m, i], i5] -= fq * Di * F_t
     for k in range(d_int.shape[0]):
@@ -355,7 +432,9 @@ def bank_jacobian(t: float, q: np.ndarray, v: np.ndarray, fq: float, fv: float, 
         w = v[i + 5]
         h = _step(w, 1e-6)
         tq = ramped_road_torque(T0, k1, k2, ramp, t, w)
-        dtq = (ramped_road_torque(T0, k1, k2, ramp, t, w + h) - ramped_road_torque(T0, k1, k2, ramp, t, w - h)) / (2 * h)
+        dtq = (ramped_road_torque(T0, k1, k2, ramp, t, w + h) - ramped_road_torque(T0, k1, k2, ramp, t, w - h)) / (
+            2 * h
+        )
         a = s_real[k, 0] + q[i + 4]
         J[i + 3, i + 4] -= fq * tq * math.cos(a)
         J[i + 3, i + 5] -= fv * dtq * math.sin(a)
@@ -372,8 +451,8 @@ def _add_block(J: np.ndarray, W: np.ndarray, sa: int, na: int, sc: int, nc: int,
         for k in range(rc):
             if nc > 0:
                 s = 0.0
-                for l in range(6):
-                    s += W[i, l] * phi[l, k]
+                for j in range(6):
+                    s += W[i, j] * phi[j, k]
                 WP[i, k] = s
             else:
                 WP[i, k] = W[i, k]
@@ -381,8 +460,8 @@ def _add_block(J: np.ndarray, W: np.ndarray, sa: int, na: int, sc: int, nc: int,
         for k in range(rc):
             if na > 0:
                 s = 0.0
-                for l in range(6):
-                    s += phi[l, r] * WP[l, k]
+                for j in range(6):
+                    s += phi[j, r] * WP[j, k]
             else:
                 s = WP[r, k]
             J[sa + r, sc + k] += s
@@ -439,15 +518,34 @@ class ForceBank:
         nodes = list(size)
         slot = dict(zip(nodes, np.cumsum([0] + [size[n] for n in nodes[:-1]]).tolist()))
         self._n = int(sum(size.values()))
-        self._layout = self._bearing_arrays(slot) + self._mesh_arrays(slot) + self._damper_arrays(slot) + (
-            np.array([slot[n] for n, _, _ in self.torques], np.int64),
-            np.array([[float(mbs.GetNode(n)["referenceCoordinates"][4]), r.T0, r.k1, r.k2, ramp]
-                      for n, r, ramp in self.torques], float).reshape(-1, 5))
+        self._layout = (
+            self._bearing_arrays(slot)
+            + self._mesh_arrays(slot)
+            + self._damper_arrays(slot)
+            + (
+                np.array([slot[n] for n, _, _ in self.torques], np.int64),
+                np.array(
+                    [
+                        [float(mbs.GetNode(n)["referenceCoordinates"][4]), r.T0, r.k1, r.k2, ramp]
+                        for n, r, ramp in self.torques
+                    ],
+                    float,
+                ).reshape(-1, 5),
+            )
+        )
         self._loads = np.zeros((len(self.bearings), 6))
-        self._ltg = None      # global coordinate indices, after Assemble(): see :meth:`assembled`
-        self.object_number = int(mbs.AddObject(ei.ObjectGenericODE2(
-            name="force_bank", nodeNumbers=nodes, forceUserFunction=self._uf, jacobianUserFunction=self._jac,
-            visualization=ei.VObjectGenericODE2(show=False))))
+        self._ltg = None  # global coordinate indices, after Assemble(): see :meth:`assembled`
+        self.object_number = int(
+            mbs.AddObject(
+                ei.ObjectGenericODE2(
+                    name="force_bank",
+                    nodeNumbers=nodes,
+                    forceUserFunction=self._uf,
+                    jacobianUserFunction=self._jac,
+                    visualization=ei.VObjectGenericODE2(show=False),
+                )
+            )
+        )
         return self.object_number
 
     def _bearing_arrays(self, slot: dict[int, int]) -> tuple:
@@ -464,10 +562,10 @@ class ForceBank:
         for b, (_, h, s, law) in enumerate(self.bearings):
             for k, p in enumerate((h, s)):
                 b_int[b, k] = -1 if p.node is None else slot[p.node]
-                b_geo[b, k, :len(p.reference)] = p.reference
+                b_geo[b, k, : len(p.reference)] = p.reference
                 b_geo[b, k, 6:] = p.offset
             if h.phi is not None:
-                b_phi[b, :, :h.size] = h.phi
+                b_phi[b, :, : h.size] = h.phi
                 b_int[b, 2] = h.size
             m = law.law.stiffness_map
             c = np.ascontiguousarray(m._coef, dtype=float)
@@ -479,7 +577,7 @@ class ForceBank:
             b_par[b, :6] = law._mirror
             b_par[b, 6] = law.law.beta
             self._counts[b] = law.counts
-            law.counts = self._counts[b]          # the law's counters now count the bank's evaluations
+            law.counts = self._counts[b]  # the law's counters now count the bank's evaluations
         coef = np.concatenate(coefs) if coefs else np.zeros(0)
         return b_int, b_geo, b_phi, b_box, b_par, coef
 
@@ -490,14 +588,23 @@ class ForceBank:
         flat: list[np.ndarray] = []
         offset = 0
         for m, (_, n1, n2, D, law) in enumerate(self.meshes):
-            m_int[m, :12] = np.r_[slot[n1]:slot[n1] + 6, slot[n2]:slot[n2] + 6]
+            m_int[m, :12] = np.r_[slot[n1] : slot[n1] + 6, slot[n2] : slot[n2] + 6]
             m_real[m, :12] = D
             m_real[m, 12:] = law.par
             f = law.fast
             parts = (f.grid, f.rows, f.loads, law.series, law.ecc)
             starts = offset + np.cumsum([0] + [a.size for a in parts[:-1]])
-            m_int[m, 12:] = (starts[0], len(f.grid), starts[1], len(f.loads), starts[2], starts[3], len(law.series),
-                             starts[4], len(law.ecc))
+            m_int[m, 12:] = (
+                starts[0],
+                len(f.grid),
+                starts[1],
+                len(f.loads),
+                starts[2],
+                starts[3],
+                len(law.series),
+                starts[4],
+                len(law.ecc),
+            )
             offset += sum(a.size for a in parts)
             flat += [a.ravel() for a in parts]
         return m_int, m_real, np.concatenate(flat) if flat else np.zeros(0)
@@ -516,8 +623,15 @@ class ForceBank:
 
     def _uf(self, mbs, t, item, q, q_t):
         f = np.zeros(self._n)
-        bank_forces(t, np.fromiter(q, float, self._n), np.fromiter(q_t, float, self._n), *self._layout, f,
-                    self._loads, self._counts)
+        bank_forces(
+            t,
+            np.fromiter(q, float, self._n),
+            np.fromiter(q_t, float, self._n),
+            *self._layout,
+            f,
+            self._loads,
+            self._counts,
+        )
         return f
 
     def _jac(self, mbs, t, item, q, q_t, fq, fv):
@@ -528,20 +642,34 @@ class ForceBank:
     def loads_series(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Loads on the housing (global axes) of all bearings at n states: ``q``, ``v`` (n, N) coordinates and
         velocities of the assembled system; (n, nb, 6). Sensor reads, not solver evaluations: not counted."""
-        return bearing_load_series(np.ascontiguousarray(q[:, self._ltg]), np.ascontiguousarray(v[:, self._ltg]),
-                                   *self._layout[:6], len(self.bearings))
+        return bearing_load_series(
+            np.ascontiguousarray(q[:, self._ltg]),
+            np.ascontiguousarray(v[:, self._ltg]),
+            *self._layout[:6],
+            len(self.bearings),
+        )
 
     def bearing_load(self, mbs: exu.MainSystem, index: int) -> np.ndarray:
         """``[Fx, Fy, Fz, Mx, My, Mz]`` on the housing (global axes) of bearing ``index`` at the current
         state (the recording reads all bearings over its samples through :meth:`loads_series`)."""
         sd = mbs.systemData
-        return self.loads_series(np.asarray(sd.GetODE2Coordinates())[None],
-                                 np.asarray(sd.GetODE2Coordinates_t())[None])[0, index]
+        return self.loads_series(
+            np.asarray(sd.GetODE2Coordinates())[None], np.asarray(sd.GetODE2Coordinates_t())[None]
+        )[0, index]
 
 
 @njit(cache=True)
-def bearing_load_series(q: np.ndarray, v: np.ndarray, b_int: np.ndarray, b_geo: np.ndarray, b_phi: np.ndarray,
-                        b_box: np.ndarray, b_par: np.ndarray, coef: np.ndarray, nb: int) -> np.ndarray:
+def bearing_load_series(
+    q: np.ndarray,
+    v: np.ndarray,
+    b_int: np.ndarray,
+    b_geo: np.ndarray,
+    b_phi: np.ndarray,
+    b_box: np.ndarray,
+    b_par: np.ndarray,
+    coef: np.ndarray,
+    nb: int,
+) -> np.ndarray:
     """Bearing loads on the housing (global axes), (n, nb, 6), at n states ``q``, ``v`` (n, bank size)."""
     out = np.zeros((q.shape[0], nb, 6))
     u, g = np.empty(24), np.empty(12)

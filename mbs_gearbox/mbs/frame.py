@@ -8,6 +8,7 @@ A model with a worm pair (crossed, perpendicular shafts) is rotated so that the 
 z and the worm shafts along y (``Frame.worm_axis`` = the worm direction in gearbox coordinates); the
 worm bodies of :mod:`mbs_gearbox.mbs.worm` carry a reference rotation that turns their spin axis onto y.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -46,7 +47,7 @@ def rotation_to_z(e: np.ndarray) -> np.ndarray:
         if abs(abs(e[i]) - 1.0) < 1e-12:
             s = np.sign(e[i])
             if i == 2:
-                return np.diag([1.0, s, s])       # z -> z, or -z -> z by a half turn about x
+                return np.diag([1.0, s, s])  # z -> z, or -z -> z by a half turn about x
             # cyclic permutation brings axis i to z; the sign flip of a second row keeps det = +1
             rows = [(i + 1) % 3, (i + 2) % 3, i]
             R = np.eye(3)[rows]
@@ -72,8 +73,10 @@ def model_frame(model: GearboxModel) -> Frame:
     e = np.asarray(model.shafts[0].direction, float)
     for s in model.shafts[1:]:
         if abs(abs(float(np.dot(e, s.direction))) - 1.0) > 1e-9:
-            raise ValueError(f"worm pairs are not supported in the time domain yet: shaft {s.name!r} is not "
-                             f"parallel to shaft {model.shafts[0].name!r} (crossed shafts)")
+            raise ValueError(
+                f"worm pairs are not supported in the time domain yet: shaft {s.name!r} is not "
+                f"parallel to shaft {model.shafts[0].name!r} (crossed shafts)"
+            )
     R = rotation_to_z(e)
     assert np.allclose(R @ e, [0, 0, 1]) and np.isclose(np.linalg.det(R), 1.0)
     return Frame(R, e / np.linalg.norm(e))
@@ -93,13 +96,17 @@ def worm_frame(model: GearboxModel) -> Frame:
     e_wheel = np.asarray(model.shaft(model.gear(pair.driven).shaft).direction, float)
     e_worm, e_wheel = e_worm / np.linalg.norm(e_worm), e_wheel / np.linalg.norm(e_wheel)
     if abs(e_worm @ e_wheel) > 1e-9:
-        raise ValueError(f"gear_pairs: worm pair {pair.name!r}: the worm and wheel shafts must be perpendicular "
-                         f"(cos = {e_worm @ e_wheel:.3g})")
+        raise ValueError(
+            f"gear_pairs: worm pair {pair.name!r}: the worm and wheel shafts must be perpendicular "
+            f"(cos = {e_worm @ e_wheel:.3g})"
+        )
     for s in model.shafts:
         d = np.asarray(s.direction, float) / np.linalg.norm(s.direction)
         if min(abs(abs(d @ e_worm) - 1.0), abs(abs(d @ e_wheel) - 1.0)) > 1e-9:
-            raise ValueError(f"shafts: shaft {s.name!r} is parallel to neither the worm nor the wheel shaft of "
-                             f"worm pair {pair.name!r}")
+            raise ValueError(
+                f"shafts: shaft {s.name!r} is parallel to neither the worm nor the wheel shaft of "
+                f"worm pair {pair.name!r}"
+            )
     R = np.vstack((np.cross(e_worm, e_wheel), e_worm, e_wheel))
     assert np.allclose(R @ e_worm, [0, 1, 0]) and np.isclose(np.linalg.det(R), 1.0)
     return Frame(R, e_wheel, e_worm)

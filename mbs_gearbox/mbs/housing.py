@@ -10,6 +10,7 @@ simulation frame and shifted by ``c`` = the mean of the housing bearing centres 
 ``= R x_gearbox - c``). Its interfaces are named as the box's (``bore_<bearing>``, ``mount_<mount>``),
 so everything downstream treats both kinds alike.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -24,8 +25,13 @@ from mbs_gearbox.flex.geometry import Bore, HousingGeometry, Material, Measureme
 from mbs_gearbox.flex.hcb import Interface
 from mbs_gearbox.flex.mesh import FEModel, import_abaqus_inp, read_abaqus_node_sets, snap_points, transform
 from mbs_gearbox.flex.reduced_body import BodyHandle, ReducedBody, add_to_mbs
-from mbs_gearbox.flex.superelement import (ModalHandle, SuperelementHandle, add_modal_superelement, add_superelement,
-                                           point_force_object)
+from mbs_gearbox.flex.superelement import (
+    ModalHandle,
+    SuperelementHandle,
+    add_modal_superelement,
+    add_superelement,
+    point_force_object,
+)
 from mbs_gearbox.mbs.force_bank import MarkerPoint
 from mbs_gearbox.mbs.frame import Frame
 from mbs_gearbox.model import GearboxModel
@@ -78,7 +84,7 @@ class FlexHousing:
         return self.handle.nodes[interface] if self.linear else self.handle.rigid_node
 
     def mount_names(self) -> list[str]:
-        return list(self.mounts) if not self.modal else [n[len("mount_"):] for n in self.handle.springs]
+        return list(self.mounts) if not self.modal else [n[len("mount_") :] for n in self.handle.springs]
 
     def mount_force(self, mbs: exu.MainSystem, name: str, x: tuple | None = None) -> np.ndarray:
         """Force of the housing on the ground at mount ``name`` (simulation axes) [N]; ``x``: the modal
@@ -97,8 +103,13 @@ class FlexHousing:
                 rn, mn = self.handle.rigid_node, self.handle.modal_node
                 q = np.asarray(mbs.GetNodeOutput(mn, OVT.Coordinates))
                 x = np.concatenate((mbs.GetNodeOutput(rn, OVT.Coordinates), q))
-                x_t = np.concatenate((mbs.GetNodeOutput(rn, OVT.Velocity), mbs.GetNodeOutput(rn, OVT.AngularVelocity),
-                                      mbs.GetNodeOutput(mn, OVT.Coordinates_t)))
+                x_t = np.concatenate(
+                    (
+                        mbs.GetNodeOutput(rn, OVT.Velocity),
+                        mbs.GetNodeOutput(rn, OVT.AngularVelocity),
+                        mbs.GetNodeOutput(mn, OVT.Coordinates_t),
+                    )
+                )
             self._state = (t, x, x_t)
         return self._state[1], self._state[2]
 
@@ -111,7 +122,7 @@ class FlexHousing:
         return self._series[1], self._series[2]
 
     def _state_map(self, mbs: exu.MainSystem) -> tuple[np.ndarray, np.ndarray]:
-        if self._map is None:      # the global indices exist after Assemble()
+        if self._map is None:  # the global indices exist after Assemble()
             self._map = self.handle.state_map(mbs)
         return self._map
 
@@ -123,7 +134,7 @@ class FlexHousing:
     def mount_force_series(self, mbs: exu.MainSystem, name: str, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """:meth:`mount_force` of a modal housing at n samples of the system state; (n, 3)."""
         k, d = self.handle.springs[f"mount_{name}"]
-        cols = self._state_map(mbs)[0]         # a modal housing's state map reads its modal node
+        cols = self._state_map(mbs)[0]  # a modal housing's state map reads its modal node
         B = self.handle.interface_map(f"mount_{name}")[:3]
         return k * (q[:, cols] @ B.T) + d * (v[:, cols] @ B.T)
 
@@ -148,9 +159,16 @@ class FlexHousing:
         """Apply ``force(t) -> (3,)`` [N, simulation axes] at a measurement point."""
         if self.linear:
             return point_force_object(mbs, self.handle, self.body, point, force, name)
-        return int(mbs.AddLoad(ei.LoadForceVector(
-            markerNumber=self.handle.point_markers[point], bodyFixed=False, loadVector=[0, 0, 0],
-            loadVectorUserFunction=lambda mbs_, t, vec: list(force(t)))))
+        return int(
+            mbs.AddLoad(
+                ei.LoadForceVector(
+                    markerNumber=self.handle.point_markers[point],
+                    bodyFixed=False,
+                    loadVector=[0, 0, 0],
+                    loadVectorUserFunction=lambda mbs_, t, vec: list(force(t)),
+                )
+            )
+        )
 
 
 def _box_sim(model: GearboxModel, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
@@ -173,8 +191,10 @@ def housing_geometry(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry
     """
     h = model.housing
     if not frame.axis_aligned:
-        raise ValueError("housing.box: the shaft axis must be a coordinate axis of the gearbox frame for the "
-                         f"built-in box housing, got direction {frame.axis.tolist()}")
+        raise ValueError(
+            "housing.box: the shaft axis must be a coordinate axis of the gearbox frame for the "
+            f"built-in box housing, got direction {frame.axis.tolist()}"
+        )
     centre, size = _box_sim(model, frame)
     t = h.box.wall_thickness
     mat = model.material(h.material)
@@ -190,8 +210,7 @@ def housing_geometry(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry
         # the walls across the axis sit at +-(L_a/2 - t/2) (mid-plane)
         wall = 0.5 * size[a] - 0.5 * t
         gap = min(abs(p[a] - wall), abs(p[a] + wall)) - 0.5 * t
-        inside = np.all(np.abs(p[across]) + 0.5 * b.outer_diameter * h.box.boss_diameter_factor
-                        <= 0.5 * size[across])
+        inside = np.all(np.abs(p[across]) + 0.5 * b.outer_diameter * h.box.boss_diameter_factor <= 0.5 * size[across])
         # the boss is centred on the bearing and as long as its width: it reaches the wall only if the
         # wall face is within half a width (a floating boss leaves zero-stiffness modes in the housing)
         if gap > 0.5 * b.width or not inside:
@@ -200,21 +219,36 @@ def housing_geometry(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry
                 f"bearings: the bore of bearing {b.name!r} (centre {frame.to_gearbox(p + centre).round(5).tolist()} m, "
                 f"boss length {b.width} m) does not lie in a wall of housing.box (origin {lo.tolist()} m, size "
                 f"{list(h.box.size)} m, wall {t} m): its centre must lie within half a boss length of a wall across "
-                "the shaft axis, with the boss inside the box outline")
-        bores.append(Bore(b.name, tuple(p), tuple(np.eye(3)[a]), b.outer_diameter,
-                          h.box.boss_diameter_factor * b.outer_diameter, b.width))
+                "the shaft axis, with the boss inside the box outline"
+            )
+        bores.append(
+            Bore(
+                b.name,
+                tuple(p),
+                tuple(np.eye(3)[a]),
+                b.outer_diameter,
+                h.box.boss_diameter_factor * b.outer_diameter,
+                b.width,
+            )
+        )
     foot = FOOT_FRACTION * float(min(size))
     mounts = tuple(Mount(m.name, tuple(frame.to_sim(m.position) - centre), "foot", foot) for m in h.mounts)
     points = tuple(MeasurementPoint(p.name, tuple(frame.to_sim(p.position) - centre)) for p in h.points)
-    geom = HousingGeometry(tuple(size), t, Material(mat.youngs_modulus, mat.poisson_ratio, mat.density),
-                           tuple(bores), mounts, points=points,
-                           max_element_size=h.box.element_size or None,
-                           f_max=model.solver.max_frequency, mesh_order=h.box.element_order)
+    geom = HousingGeometry(
+        tuple(size),
+        t,
+        Material(mat.youngs_modulus, mat.poisson_ratio, mat.density),
+        tuple(bores),
+        mounts,
+        points=points,
+        max_element_size=h.box.element_size or None,
+        f_max=model.solver.max_frequency,
+        mesh_order=h.box.element_order,
+    )
     return geom, centre
 
 
-def reduced_housing(model: GearboxModel, frame: Frame
-                    ) -> tuple[HousingGeometry | None, np.ndarray, ReducedBody, bool]:
+def reduced_housing(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry | None, np.ndarray, ReducedBody, bool]:
     """Geometry (None for ``kind = 'fe'``), body-frame origin (simulation frame), reduced body (from the
     on-disk cache when there) and whether it was a cache hit, for the model's flexible housing."""
     h = model.housing
@@ -222,13 +256,15 @@ def reduced_housing(model: GearboxModel, frame: Frame
     f_cut = h.cutoff_frequency if h.cutoff_frequency > 0 else None
     if h.kind == "fe":
         imp = FEHousing.of(model, frame)
-        body, hit = reduce_imported(imp.load, list(imp.files.values()), imp.interfaces, n_modes=n_modes,
-                                    f_cutoff=f_cut, settings=imp.settings)
+        body, hit = reduce_imported(
+            imp.load, list(imp.files.values()), imp.interfaces, n_modes=n_modes, f_cutoff=f_cut, settings=imp.settings
+        )
         geom, centre = None, imp.centre
     elif h.kind == "box":
         geom, centre = housing_geometry(model, frame)
-        body, hit = reduce_housing(geom, n_modes=n_modes, f_cutoff=f_cut, kind=h.interface,
-                                   kinds=housing_interface_kinds(model, geom))
+        body, hit = reduce_housing(
+            geom, n_modes=n_modes, f_cutoff=f_cut, kind=h.interface, kinds=housing_interface_kinds(model, geom)
+        )
     else:
         raise ValueError(f"housing.kind = {h.kind!r} is not a flexible housing (use 'box' or 'fe')")
     missing = [n for n in housing_interface_names(model) if n not in body.interfaces]
@@ -241,14 +277,17 @@ def housing_interface_kinds(model: GearboxModel, geom: HousingGeometry) -> dict[
     """Coupling kind (RBE2/RBE3) of every interface of the box housing: ``housing.interfaces`` per
     bearing or mount, else ``housing.interface``."""
     h = model.housing
-    return {**{b.face_name: h.interface_kind(b.name) for b in geom.bores},
-            **{m.face_name: h.interface_kind(m.name) for m in geom.mounts}}
+    return {
+        **{b.face_name: h.interface_kind(b.name) for b in geom.bores},
+        **{m.face_name: h.interface_kind(m.name) for m in geom.mounts},
+    }
 
 
 def housing_interface_names(model: GearboxModel) -> list[str]:
     """Interface names of the flexible housing in reduction order: bores, then mounts."""
-    return ([f"bore_{b.name}" for b in model.bearings if b.in_housing]
-            + [f"mount_{m.name}" for m in model.housing.mounts])
+    return [f"bore_{b.name}" for b in model.bearings if b.in_housing] + [
+        f"mount_{m.name}" for m in model.housing.mounts
+    ]
 
 
 @dataclass(frozen=True)
@@ -303,11 +342,16 @@ class FEHousing:
             prefix = "bore" if kind == "bearing" else "mount"
             nset = given.get(name)
             if nset is None:
-                issues.add("housing.fe.node_sets", f"{kind} {name!r} has no node set; give {name} = \"<set>\", "
-                           f"the node sets of {files['file'].name}: {available}")
+                issues.add(
+                    "housing.fe.node_sets",
+                    f'{kind} {name!r} has no node set; give {name} = "<set>", '
+                    f"the node sets of {files['file'].name}: {available}",
+                )
             elif nset not in in_file:
-                issues.add(f"housing.fe.node_sets.{name}", f"node set {nset!r} is not in {files['file'].name}; "
-                           f"its node sets: {available}")
+                issues.add(
+                    f"housing.fe.node_sets.{name}",
+                    f"node set {nset!r} is not in {files['file'].name}; its node sets: {available}",
+                )
             elif len(in_file[nset]) == 0:
                 issues.add(f"housing.fe.node_sets.{name}", f"node set {nset!r} of {files['file'].name} has no nodes")
             else:
@@ -317,25 +361,44 @@ class FEHousing:
         stations = [frame.to_sim(model.shaft(b.shaft).point(b.axial_position)) for b in bearings]
         mounts = [frame.to_sim(m.position) for m in h.mounts]
         centre = np.mean(stations or mounts, axis=0)
-        itfs = ([Interface(f"bore_{b.name}", h.interface_kind(b.name), tuple(p - centre))
-                 for b, p in zip(bearings, stations)]
-                + [Interface(f"mount_{m.name}", h.interface_kind(m.name), tuple(p - centre))
-                   for m, p in zip(h.mounts, mounts)])
+        itfs = [
+            Interface(f"bore_{b.name}", h.interface_kind(b.name), tuple(p - centre)) for b, p in zip(bearings, stations)
+        ] + [
+            Interface(f"mount_{m.name}", h.interface_kind(m.name), tuple(p - centre)) for m, p in zip(h.mounts, mounts)
+        ]
         points = {p.name: tuple(frame.to_sim(p.position) - centre) for p in h.points}
-        return cls(model.path, files, sets, itfs, centre, np.asarray(frame.rotation, float), fe.length_unit,
-                   fe.position_tolerance, points, owners)
+        return cls(
+            model.path,
+            files,
+            sets,
+            itfs,
+            centre,
+            np.asarray(frame.rotation, float),
+            fe.length_unit,
+            fe.position_tolerance,
+            points,
+            owners,
+        )
 
     @property
     def settings(self) -> dict:
-        return {"sets": self.sets, "centre": self.centre, "rotation": self.rotation, "length_unit": self.length_unit,
-                "tolerance": self.tolerance, "points": self.points, "reader": "abaqus"}
+        return {
+            "sets": self.sets,
+            "centre": self.centre,
+            "rotation": self.rotation,
+            "length_unit": self.length_unit,
+            "tolerance": self.tolerance,
+            "points": self.points,
+            "reader": "abaqus",
+        }
 
     def load(self) -> FEModel:
         """Read, convert to SI, place in the flex frame and check each node set against its interface
         centre (``ModelError`` for a centroid farther than ``position_tolerance``)."""
         f = self.files
-        fe = import_abaqus_inp(f["file"], list(self.sets.values()), f["mass_matrix"], f["stiffness_matrix"],
-                               length_unit=self.length_unit)
+        fe = import_abaqus_inp(
+            f["file"], list(self.sets.values()), f["mass_matrix"], f["stiffness_matrix"], length_unit=self.length_unit
+        )
         fe.node_sets = {k: fe.node_sets[v] for k, v in self.sets.items()}
         transform(fe, self.rotation, -self.centre)
         issues = IssueList(self.model_path or "<model>")
@@ -345,19 +408,23 @@ class FEHousing:
             d = float(np.linalg.norm(c - np.asarray(itf.centre)))
             if d > self.tolerance:
                 where = "bearing centre" if itf.name.startswith("bore_") else "mount position"
-                issues.add(self.owners[itf.name], f"the centroid of node set {self.sets[itf.name]!r} of "
-                           f"{f['file'].name} lies {d:.4g} m from its {where} (allowed: housing.fe."
-                           f"position_tolerance = {self.tolerance:g} m); centroid "
-                           f"{(self.rotation.T @ (c + self.centre)).round(6).tolist()} m, {where} "
-                           f"{(self.rotation.T @ (np.asarray(itf.centre) + self.centre)).round(6).tolist()} m "
-                           "(gearbox frame); check the node set and housing.fe.length_unit")
+                issues.add(
+                    self.owners[itf.name],
+                    f"the centroid of node set {self.sets[itf.name]!r} of "
+                    f"{f['file'].name} lies {d:.4g} m from its {where} (allowed: housing.fe."
+                    f"position_tolerance = {self.tolerance:g} m); centroid "
+                    f"{(self.rotation.T @ (c + self.centre)).round(6).tolist()} m, {where} "
+                    f"{(self.rotation.T @ (np.asarray(itf.centre) + self.centre)).round(6).tolist()} m "
+                    "(gearbox frame); check the node set and housing.fe.length_unit",
+                )
         issues.raise_if_any()
         fe.points = snap_points(fe, self.points)
         return fe
 
 
-def add_housing(mbs: exu.MainSystem, model: GearboxModel, frame: Frame, ground_body: int,
-                modal: bool = False) -> FlexHousing:
+def add_housing(
+    mbs: exu.MainSystem, model: GearboxModel, frame: Frame, ground_body: int, modal: bool = False
+) -> FlexHousing:
     """Reduce (cached) and add the flexible housing (box or imported FE), every mount a spring-damper to ground.
 
     The mount spring is ``ObjectConnectorCartesianSpringDamper`` between a ground marker (marker 0) and
@@ -369,26 +436,41 @@ def add_housing(mbs: exu.MainSystem, model: GearboxModel, frame: Frame, ground_b
     h = model.housing
     geom, centre, body, hit = reduced_housing(model, frame)
     # axis-aligned frame: the mount stiffness axes are permuted
-    springs = {f"mount_{m.name}": (np.abs(frame.rotation) @ np.asarray(m.stiffness, float),
-                                   np.abs(frame.rotation) @ np.asarray(m.damping, float)) for m in h.mounts}
+    springs = {
+        f"mount_{m.name}": (
+            np.abs(frame.rotation) @ np.asarray(m.stiffness, float),
+            np.abs(frame.rotation) @ np.asarray(m.damping, float),
+        )
+        for m in h.mounts
+    }
     if h.formulation == "linear" and modal:
-        handle = add_modal_superelement(mbs, body, position=tuple(centre), modal_damping=h.modal_damping,
-                                        springs=springs, name="housing")
+        handle = add_modal_superelement(
+            mbs, body, position=tuple(centre), modal_damping=h.modal_damping, springs=springs, name="housing"
+        )
         return FlexHousing(geom, body, handle, centre, {}, hit)
     if h.formulation == "linear":
         handle = add_superelement(mbs, body, position=tuple(centre), modal_damping=h.modal_damping, name="housing")
     else:
-        handle = add_to_mbs(mbs, body, position=tuple(centre), modal_damping=h.modal_damping, name="housing",
-                            show=False)
+        handle = add_to_mbs(
+            mbs, body, position=tuple(centre), modal_damping=h.modal_damping, name="housing", show=False
+        )
     mounts = {}
     for m in h.mounts:
         itf = body.interfaces[f"mount_{m.name}"]
         pos = np.asarray(itf.centre) + centre
         mg = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=ground_body, localPosition=pos.tolist()))
         k, d = springs[itf.name]
-        mounts[m.name] = int(mbs.AddObject(ei.CartesianSpringDamper(
-            name=f"mount_{m.name}", markerNumbers=[mg, handle.markers[itf.name]],
-            stiffness=k.tolist(), damping=d.tolist(), visualization=ei.VCartesianSpringDamper(show=False))))
+        mounts[m.name] = int(
+            mbs.AddObject(
+                ei.CartesianSpringDamper(
+                    name=f"mount_{m.name}",
+                    markerNumbers=[mg, handle.markers[itf.name]],
+                    stiffness=k.tolist(),
+                    damping=d.tolist(),
+                    visualization=ei.VCartesianSpringDamper(show=False),
+                )
+            )
+        )
     return FlexHousing(geom, body, handle, centre, mounts, hit)
 
 
@@ -420,6 +502,14 @@ def surface_arrays(housing: FlexHousing, frame: Frame) -> dict[str, np.ndarray]:
         skew = np.array([[0, -rp[2], rp[1]], [rp[2], 0, -rp[0]], [-rp[1], rp[0], 0]])
         pr.append(np.hstack((np.eye(3), -skew)))
     m = body.n_modes
-    return {"nodes": nodes, "faces": faces, "normals": normals, "areas": areas, "face_modes": face_modes,
-            "face_rigid": face_rigid, "point_names": np.array(names, dtype=str),
-            "point_modes": np.array(pm).reshape(len(names), 3, m), "point_rigid": np.array(pr).reshape(len(names), 3, 6)}
+    return {
+        "nodes": nodes,
+        "faces": faces,
+        "normals": normals,
+        "areas": areas,
+        "face_modes": face_modes,
+        "face_rigid": face_rigid,
+        "point_names": np.array(names, dtype=str),
+        "point_modes": np.array(pm).reshape(len(names), 3, m),
+        "point_rigid": np.array(pr).reshape(len(names), 3, 6),
+    }

@@ -14,6 +14,7 @@ Two variants:
   ``f1 = −F_n d1``, ``f2 = +F_n d2``, the exact gradient of the mesh potential in these coordinates,
   so the element is conservative whenever ``normal_force`` is.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -70,14 +71,27 @@ class MeshElement:
 
 
 def _add_generic(mbs: exu.MainSystem, gear1: RigidBody, gear2: RigidBody, uf, name: str) -> int:
-    return int(mbs.AddObject(ei.ObjectGenericODE2(
-        name=name, nodeNumbers=[gear1.node, gear2.node],
-        massMatrix=np.zeros((12, 12)), forceUserFunction=uf,
-        visualization=ei.VObjectGenericODE2(show=False))))
+    return int(
+        mbs.AddObject(
+            ei.ObjectGenericODE2(
+                name=name,
+                nodeNumbers=[gear1.node, gear2.node],
+                massMatrix=np.zeros((12, 12)),
+                forceUserFunction=uf,
+                visualization=ei.VObjectGenericODE2(show=False),
+            )
+        )
+    )
 
 
-def add_mesh(mbs: exu.MainSystem, gear1: RigidBody, gear2: RigidBody, law: FullMeshLaw,
-             observe: MeshObserver | None = None, name: str = "mesh") -> MeshElement:
+def add_mesh(
+    mbs: exu.MainSystem,
+    gear1: RigidBody,
+    gear2: RigidBody,
+    law: FullMeshLaw,
+    observe: MeshObserver | None = None,
+    name: str = "mesh",
+) -> MeshElement:
     """Add a mesh element with a full 12-coordinate force law.
 
     Parameters
@@ -89,6 +103,7 @@ def add_mesh(mbs: exu.MainSystem, gear1: RigidBody, gear2: RigidBody, law: FullM
     observe : MeshObserver, optional
         ``observe(t, q1, q1_t, q2, q2_t) -> (dte, normal_force)`` used by sensors.
     """
+
     def uf(mbs_, t, item, q, q_t):
         q = np.asarray(q)
         q_t = np.asarray(q_t)
@@ -98,8 +113,15 @@ def add_mesh(mbs: exu.MainSystem, gear1: RigidBody, gear2: RigidBody, law: FullM
     return MeshElement(name, _add_generic(mbs, gear1, gear2, uf, name), gear1, gear2, observe)
 
 
-def add_loa_mesh(mbs: exu.MainSystem, gear1: RigidBody, gear2: RigidBody, d1: np.ndarray,
-                 d2: np.ndarray, normal_force: NormalForceLaw, name: str = "mesh") -> MeshElement:
+def add_loa_mesh(
+    mbs: exu.MainSystem,
+    gear1: RigidBody,
+    gear2: RigidBody,
+    d1: np.ndarray,
+    d2: np.ndarray,
+    normal_force: NormalForceLaw,
+    name: str = "mesh",
+) -> MeshElement:
     """Add a mesh element with constant line-of-action vectors (cheap user function).
 
     Parameters
@@ -125,7 +147,7 @@ def add_loa_mesh(mbs: exu.MainSystem, gear1: RigidBody, gear2: RigidBody, d1: np
     d2 = np.asarray(d2, dtype=float)
     if d1.shape != (6,) or d2.shape != (6,):
         raise ValueError(f"d1 and d2 must have 6 entries, got {d1.shape} and {d2.shape}")
-    D = np.concatenate((-d1, d2))   # f = F_n·D and δ = −D·q
+    D = np.concatenate((-d1, d2))  # f = F_n·D and δ = −D·q
 
     def uf(mbs_, t, item, q, q_t):
         q = np.asarray(q)

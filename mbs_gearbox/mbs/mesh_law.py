@@ -7,6 +7,7 @@ driving gear's spin angle, the transmission-error series of the model and the ge
 (``law(t, delta, delta_t, theta1)``, one compiled call) and the force bank's kernel
 (:mod:`mbs_gearbox.mbs.force_bank`), so both paths evaluate one implementation.
 """
+
 from __future__ import annotations
 
 import math
@@ -42,8 +43,17 @@ class FastMeshForce:
         self.m_eq, self.zeta, self.backlash = float(m_eq), float(zeta), float(backlash)
 
     def __call__(self, p: float, delta: float, delta_t: float) -> float:
-        return mesh_normal_force(self.grid, self.rows, self.loads, self.m_eq, self.zeta, self.backlash,
-                                 float(p), float(delta), float(delta_t))
+        return mesh_normal_force(
+            self.grid,
+            self.rows,
+            self.loads,
+            self.m_eq,
+            self.zeta,
+            self.backlash,
+            float(p),
+            float(delta),
+            float(delta_t),
+        )
 
 
 class MeshLaw:
@@ -68,9 +78,20 @@ class MeshLaw:
         Rows (amplitude [m], phase [rad], angle ratio to the driving gear, speed ratio to the input).
     """
 
-    def __init__(self, table: gears.MeshTable, m_eq: float, zeta: float, backlash: float, *, z1: int, sign: int,
-                 profile, ratio1: float, series: np.ndarray | None = None,
-                 eccentricities: np.ndarray | None = None):
+    def __init__(
+        self,
+        table: gears.MeshTable,
+        m_eq: float,
+        zeta: float,
+        backlash: float,
+        *,
+        z1: int,
+        sign: int,
+        profile,
+        ratio1: float,
+        series: np.ndarray | None = None,
+        eccentricities: np.ndarray | None = None,
+    ):
         self.fast = FastMeshForce(table, m_eq, zeta, backlash)
         par = np.zeros(mk.N_PAR)
         par[[mk.M_EQ, mk.ZETA, mk.BACKLASH]] = self.fast.m_eq, self.fast.zeta, self.fast.backlash
@@ -80,13 +101,24 @@ class MeshLaw:
         par[[mk.OMEGA0, mk.ALPHA, mk.HOLD]] = profile.omega0, profile.alpha, profile.hold
         self.par = par
         self.series = np.ascontiguousarray(np.zeros((0, 2)) if series is None else series, dtype=float).reshape(-1, 2)
-        self.ecc = np.ascontiguousarray(np.zeros((0, 4)) if eccentricities is None else eccentricities,
-                                        dtype=float).reshape(-1, 4)
+        self.ecc = np.ascontiguousarray(
+            np.zeros((0, 4)) if eccentricities is None else eccentricities, dtype=float
+        ).reshape(-1, 4)
 
     def __call__(self, t: float, delta: float, delta_t: float, theta1: float) -> float:
         f = self.fast
-        return mk.mesh_force(f.grid, f.rows, f.loads, self.par, self.series, self.ecc, float(t), float(delta),
-                             float(delta_t), float(theta1))
+        return mk.mesh_force(
+            f.grid,
+            f.rows,
+            f.loads,
+            self.par,
+            self.series,
+            self.ecc,
+            float(t),
+            float(delta),
+            float(delta_t),
+            float(theta1),
+        )
 
     def forces(self, t: np.ndarray, delta: np.ndarray, delta_t: np.ndarray, theta1: np.ndarray) -> np.ndarray:
         """The law at many states (arrays of one length), for recorded samples."""

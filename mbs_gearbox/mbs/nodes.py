@@ -8,6 +8,7 @@ shafts run along another axis is rotated as a whole before it reaches this layer
 
 Coordinate order of a node: ``[ux, uy, uz, φx, φy, φz]``; the spin coordinate has local index 5.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -100,16 +101,19 @@ def add_rigid_body(
     0
     """
     J = _check_inertia(mass, inertia)
-    node = mbs.AddNode(ei.NodeRigidBodyRxyz(
-        name=f"{name}node" if name else "",
-        referenceCoordinates=[*map(float, position), 0.0, 0.0, 0.0],
-        # at zero tilt the Rxyz angle rates equal the global angular velocity
-        initialVelocities=[*map(float, velocity), 0.0, 0.0, float(spin_speed)]))
-    body = mbs.AddObject(ei.ObjectRigidBody(
-        name=name,
-        mass=float(mass),
-        inertia=[J[0, 0], J[1, 1], J[2, 2], J[1, 2], J[0, 2], J[0, 1]],
-        nodeNumber=node))
+    node = mbs.AddNode(
+        ei.NodeRigidBodyRxyz(
+            name=f"{name}node" if name else "",
+            referenceCoordinates=[*map(float, position), 0.0, 0.0, 0.0],
+            # at zero tilt the Rxyz angle rates equal the global angular velocity
+            initialVelocities=[*map(float, velocity), 0.0, 0.0, float(spin_speed)],
+        )
+    )
+    body = mbs.AddObject(
+        ei.ObjectRigidBody(
+            name=name, mass=float(mass), inertia=[J[0, 0], J[1, 1], J[2, 2], J[1, 2], J[0, 2], J[0, 1]], nodeNumber=node
+        )
+    )
     marker = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
     spin_marker = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=node, coordinate=SPIN_COORDINATE))
     return RigidBody(int(node), int(body), int(marker), int(spin_marker), tuple(map(float, position)))
@@ -146,8 +150,11 @@ def join_rigid(
         Object number of the joint or connector.
     """
     if stiffness is None:
-        return int(mbs.AddObject(ei.GenericJoint(markerNumbers=[marker_shaft, marker_gear],
-                                                 constrainedAxes=[1, 1, 1, 1, 1, 1])))
+        return int(
+            mbs.AddObject(
+                ei.GenericJoint(markerNumbers=[marker_shaft, marker_gear], constrainedAxes=[1, 1, 1, 1, 1, 1])
+            )
+        )
     kt, kr = map(float, stiffness)
     if kt <= 0 or kr <= 0:
         raise ValueError(f"stiffness must be positive (N/m, N m/rad), got {stiffness}")
@@ -156,12 +163,14 @@ def join_rigid(
     # stiffness on all rotations is valid at any spin angle
     K = np.diag([kt, kt, kt, kr, kr, kr])
     D = np.diag([dt, dt, dt, dr, dr, dr])
-    return int(mbs.AddObject(ei.RigidBodySpringDamper(markerNumbers=[marker_shaft, marker_gear],
-                                                      stiffness=K, damping=D)))
+    return int(
+        mbs.AddObject(ei.RigidBodySpringDamper(markerNumbers=[marker_shaft, marker_gear], stiffness=K, damping=D))
+    )
 
 
-def kinetic_energy(mbs: exu.MainSystem, bodies: list[RigidBody], masses: list[float],
-                   inertias: list[np.ndarray]) -> float:
+def kinetic_energy(
+    mbs: exu.MainSystem, bodies: list[RigidBody], masses: list[float], inertias: list[np.ndarray]
+) -> float:
     """Kinetic energy [J] of rigid bodies from the current state (translation + rotation)."""
     e = 0.0
     for b, m, J in zip(bodies, masses, inertias):

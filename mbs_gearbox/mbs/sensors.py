@@ -11,6 +11,7 @@ the state (:class:`StateGroup`): the bank then copies the system's ODE2 coordina
 per sample time and evaluates all state groups together, vectorised over the buffered samples, when it
 drains (one state copy of ~2 µs against 5-40 µs per live group and sample).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -36,8 +37,7 @@ coordinates and velocities at n sample times."""
 class Sink(Protocol):
     """Where sampled data goes (the MCAP ``Recorder`` satisfies it)."""
 
-    def add_group(self, topic: str, channel_names: Sequence[str], units: Sequence[str],
-                  description: str) -> None: ...
+    def add_group(self, topic: str, channel_names: Sequence[str], units: Sequence[str], description: str) -> None: ...
 
     def append(self, topic: str, t: np.ndarray, values: np.ndarray) -> None: ...
 
@@ -110,7 +110,7 @@ class SensorBank:
         self.sample_period = sample_period
         self.groups: dict[str, SensorGroup | StateGroup] = {}
         self._next = -np.inf
-        self._state: tuple[list, list, list] = ([], [], [])    # t, q, v at the sample times
+        self._state: tuple[list, list, list] = ([], [], [])  # t, q, v at the sample times
 
     def _put(self, group: SensorGroup | StateGroup):
         if group.topic in self.groups:
@@ -120,13 +120,20 @@ class SensorBank:
         self.groups[group.topic] = group
         return group
 
-    def add(self, topic: str, channel_names: Sequence[str], units: Sequence[str], sampler: Sampler,
-            description: str = "") -> SensorGroup:
+    def add(
+        self, topic: str, channel_names: Sequence[str], units: Sequence[str], sampler: Sampler, description: str = ""
+    ) -> SensorGroup:
         """A live group: ``sampler(mbs, t)`` at every sample time."""
         return self._put(SensorGroup(topic, tuple(channel_names), tuple(units), description, sampler))
 
-    def add_state(self, topic: str, channel_names: Sequence[str], units: Sequence[str], evaluate: StateSampler,
-                  description: str = "") -> StateGroup:
+    def add_state(
+        self,
+        topic: str,
+        channel_names: Sequence[str],
+        units: Sequence[str],
+        evaluate: StateSampler,
+        description: str = "",
+    ) -> StateGroup:
         """A group computed from the system state: ``evaluate(t, q, v)`` over the samples of a drain."""
         return self._put(StateGroup(topic, tuple(channel_names), tuple(units), description, evaluate))
 
@@ -191,6 +198,7 @@ class SensorBank:
 def _exudyn_sampler(mbs: exu.MainSystem, sensors: Sequence[int]) -> Sampler:
     def sample(mbs_, t):
         return np.concatenate([np.ravel(mbs_.GetSensorValues(s)) for s in sensors])
+
     return sample
 
 
@@ -198,30 +206,44 @@ def _quiet(**kw) -> dict:
     return dict(writeToFile=False, storeInternal=False, **kw)
 
 
-def add_bearing_sensor(bank: SensorBank, mbs: exu.MainSystem, bearing: BearingElement,
-                       topic: str | None = None) -> SensorGroup:
+def add_bearing_sensor(
+    bank: SensorBank, mbs: exu.MainSystem, bearing: BearingElement, topic: str | None = None
+) -> SensorGroup:
     """Bearing load on the housing in the bearing frame J0: Fx, Fy, Fz [N], Mx, My, Mz [N m]."""
-    s = [mbs.AddSensor(ei.SensorObject(objectNumber=bearing.object_number, outputVariableType=v, **_quiet()))
-         for v in (OVT.ForceLocal, OVT.TorqueLocal)]
-    return bank.add(topic or f"bearing/{bearing.name}", ["Fx", "Fy", "Fz", "Mx", "My", "Mz"],
-                    ["N"] * 3 + ["N m"] * 3, _exudyn_sampler(mbs, s),
-                    f"load of bearing {bearing.name} on the housing, bearing frame")
+    s = [
+        mbs.AddSensor(ei.SensorObject(objectNumber=bearing.object_number, outputVariableType=v, **_quiet()))
+        for v in (OVT.ForceLocal, OVT.TorqueLocal)
+    ]
+    return bank.add(
+        topic or f"bearing/{bearing.name}",
+        ["Fx", "Fy", "Fz", "Mx", "My", "Mz"],
+        ["N"] * 3 + ["N m"] * 3,
+        _exudyn_sampler(mbs, s),
+        f"load of bearing {bearing.name} on the housing, bearing frame",
+    )
 
 
 def add_mesh_sensor(bank: SensorBank, mesh: MeshElement, topic: str | None = None) -> SensorGroup:
     """Mesh DTE (deflection along the line of action) [m] and normal force [N]."""
-    return bank.add(topic or f"mesh/{mesh.name}", ["dte", "normal_force"], ["m", "N"],
-                    lambda mbs, t: mesh.state(mbs, t).copy(),
-                    f"gear mesh {mesh.name}: deflection along the line of action and normal force")
+    return bank.add(
+        topic or f"mesh/{mesh.name}",
+        ["dte", "normal_force"],
+        ["m", "N"],
+        lambda mbs, t: mesh.state(mbs, t).copy(),
+        f"gear mesh {mesh.name}: deflection along the line of action and normal force",
+    )
 
 
-def add_shaft_sensor(bank: SensorBank, mbs: exu.MainSystem, shafts: dict[str, RigidBody],
-                     topic: str = "shafts") -> SensorGroup:
+def add_shaft_sensor(
+    bank: SensorBank, mbs: exu.MainSystem, shafts: dict[str, RigidBody], topic: str = "shafts"
+) -> SensorGroup:
     """Tacho: spin angle [rad] (unwrapped spin coordinate) and speed [rad/s] of each shaft."""
     names, units, sensors = [], [], []
     for key, b in shafts.items():
         sensors.append(mbs.AddSensor(ei.SensorNode(nodeNumber=b.node, outputVariableType=OVT.Coordinates, **_quiet())))
-        sensors.append(mbs.AddSensor(ei.SensorNode(nodeNumber=b.node, outputVariableType=OVT.Coordinates_t, **_quiet())))
+        sensors.append(
+            mbs.AddSensor(ei.SensorNode(nodeNumber=b.node, outputVariableType=OVT.Coordinates_t, **_quiet()))
+        )
         names += [f"{key}.angle", f"{key}.speed"]
         units += ["rad", "rad/s"]
 
@@ -233,27 +255,48 @@ def add_shaft_sensor(bank: SensorBank, mbs: exu.MainSystem, shafts: dict[str, Ri
 
 def add_drive_sensor(bank: SensorBank, drive: Drive, topic: str = "drive") -> SensorGroup:
     """Torque the drive puts into its shaft [N m] (reaction torque of the speed constraint/controller)."""
-    return bank.add(topic, ["torque"], ["N m"], lambda mbs, t: [drive.torque(mbs, t)],
-                    f"input drive torque ({drive.mode})")
+    return bank.add(
+        topic, ["torque"], ["N m"], lambda mbs, t: [drive.torque(mbs, t)], f"input drive torque ({drive.mode})"
+    )
 
 
-def add_point_sensor(bank: SensorBank, mbs: exu.MainSystem, body_number: int,
-                     local_position: Sequence[float], topic: str,
-                     quantities: Sequence[str] = ("Displacement", "Velocity", "Acceleration")) -> SensorGroup:
+def add_point_sensor(
+    bank: SensorBank,
+    mbs: exu.MainSystem,
+    body_number: int,
+    local_position: Sequence[float],
+    topic: str,
+    quantities: Sequence[str] = ("Displacement", "Velocity", "Acceleration"),
+) -> SensorGroup:
     """Global displacement/velocity/acceleration [m, m/s, m/s²] of a body point (``SensorBody``)."""
     unit = {"Displacement": "m", "Velocity": "m/s", "Acceleration": "m/s^2"}
     for q in quantities:
         if q not in unit:
             raise ValueError(f"quantities must be from {tuple(unit)}, got {q!r}")
-    s = [mbs.AddSensor(ei.SensorBody(bodyNumber=body_number, localPosition=list(map(float, local_position)),
-                                     outputVariableType=getattr(OVT, q), **_quiet())) for q in quantities]
+    s = [
+        mbs.AddSensor(
+            ei.SensorBody(
+                bodyNumber=body_number,
+                localPosition=list(map(float, local_position)),
+                outputVariableType=getattr(OVT, q),
+                **_quiet(),
+            )
+        )
+        for q in quantities
+    ]
     names = [f"{q.lower()}.{c}" for q in quantities for c in "xyz"]
-    return bank.add(topic, names, [unit[q] for q in quantities for _ in "xyz"], _exudyn_sampler(mbs, s),
-                    f"point {tuple(local_position)} of body {body_number}, global axes")
+    return bank.add(
+        topic,
+        names,
+        [unit[q] for q in quantities for _ in "xyz"],
+        _exudyn_sampler(mbs, s),
+        f"point {tuple(local_position)} of body {body_number}, global axes",
+    )
 
 
-def add_modal_sensor(bank: SensorBank, mbs: exu.MainSystem, generic_node: int, n_modes: int,
-                     topic: str, velocities: bool = True) -> SensorGroup:
+def add_modal_sensor(
+    bank: SensorBank, mbs: exu.MainSystem, generic_node: int, n_modes: int, topic: str, velocities: bool = True
+) -> SensorGroup:
     """Modal coordinates (or their rates) of an FFRF body's ``NodeGenericODE2`` (``SensorNode``).
 
     Nodal velocities follow afterwards as mode matrix × q_t (cheaper than one sensor per node).
@@ -261,8 +304,13 @@ def add_modal_sensor(bank: SensorBank, mbs: exu.MainSystem, generic_node: int, n
     v = OVT.Coordinates_t if velocities else OVT.Coordinates
     s = mbs.AddSensor(ei.SensorNode(nodeNumber=generic_node, outputVariableType=v, **_quiet()))
     unit = "1/s" if velocities else "1"
-    return bank.add(topic, [f"q{i}" for i in range(n_modes)], [unit] * n_modes, _exudyn_sampler(mbs, [s]),
-                    "modal coordinate " + ("rates" if velocities else "values"))
+    return bank.add(
+        topic,
+        [f"q{i}" for i in range(n_modes)],
+        [unit] * n_modes,
+        _exudyn_sampler(mbs, [s]),
+        "modal coordinate " + ("rates" if velocities else "values"),
+    )
 
 
 def mesh_load_probe(mesh: MeshElement) -> Callable[[exu.MainSystem], float]:

@@ -13,6 +13,7 @@ z as for parallel shafts.
 Worm gearboxes are assembled with their bearings to ground (rigid housing): the box housing of
 :mod:`mbs_gearbox.mbs.housing` seats bores only in walls across the shaft axis.
 """
+
 from __future__ import annotations
 
 import math
@@ -23,7 +24,7 @@ import exudyn.itemInterface as ei
 import numpy as np
 
 from mbs_gearbox import gears
-from mbs_gearbox.mbs import assembly as asm      # shared helpers; build_gearbox imports this module lazily
+from mbs_gearbox.mbs import assembly as asm  # shared helpers; build_gearbox imports this module lazily
 from mbs_gearbox.mbs.frame import Frame
 from mbs_gearbox.mbs.nodes import SPIN_COORDINATE, RigidBody, _check_inertia
 from mbs_gearbox.model import GearboxModel
@@ -47,8 +48,9 @@ def to_node(d: np.ndarray, worm: bool) -> np.ndarray:
     return np.concatenate((d[:3], WORM_ROTATION_MAP.T @ d[3:])) if worm else d
 
 
-def worm_mesh_vectors(model: GearboxModel, parts: GearboxParts, frame: Frame, pair_name: str,
-                      centres: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, int, gears.WormGeometry]:
+def worm_mesh_vectors(
+    model: GearboxModel, parts: GearboxParts, frame: Frame, pair_name: str, centres: dict[str, np.ndarray]
+) -> tuple[np.ndarray, np.ndarray, int, gears.WormGeometry]:
     """``d1, d2`` of a worm pair about the shafts' centres of mass (simulation frame, global small
     rotations), the drive sign and the geometry."""
     pp = parts.pair(pair_name)
@@ -58,16 +60,18 @@ def worm_mesh_vectors(model: GearboxModel, parts: GearboxParts, frame: Frame, pa
     geo = worm_pair_geometry(model, pair_name)
     c1 = frame.to_sim(s1.point(g1.axial_position))
     c2 = frame.to_sim(s2.point(g2.axial_position))
-    di, dj = gears.worm_line_of_action_vectors(geo, c1, frame.to_sim(s1.direction), c2, frame.to_sim(s2.direction),
-                                               hand=g1.hand, drive=sign)
+    di, dj = gears.worm_line_of_action_vectors(
+        geo, c1, frame.to_sim(s1.direction), c2, frame.to_sim(s2.direction), hand=g1.hand, drive=sign
+    )
     f = di[:3]
     d1 = np.concatenate((f, di[3:] + np.cross(c1 - centres[g1.shaft], f)))
     d2 = np.concatenate((f, dj[3:] + np.cross(c2 - centres[g2.shaft], f)))
     return d1, d2, sign, geo
 
 
-def add_worm_body(mbs: exu.MainSystem, position, mass: float, inertia_sim: np.ndarray, spin_speed: float = 0.0,
-                  name: str = "") -> RigidBody:
+def add_worm_body(
+    mbs: exu.MainSystem, position, mass: float, inertia_sim: np.ndarray, spin_speed: float = 0.0, name: str = ""
+) -> RigidBody:
     """Rigid body spinning about global y (reference rotation ``Rx(-90 deg)``).
 
     ``inertia_sim``: 3x3 tensor about the centre of mass in simulation axes [kg m^2].
@@ -80,22 +84,34 @@ def add_worm_body(mbs: exu.MainSystem, position, mass: float, inertia_sim: np.nd
     >>> b.node
     0
     """
-    J = WORM_REFERENCE.T @ _check_inertia(mass, inertia_sim) @ WORM_REFERENCE   # body axes
-    node = mbs.AddNode(ei.NodeRigidBodyRxyz(
-        name=f"{name}node" if name else "",
-        referenceCoordinates=[*map(float, position), -0.5 * math.pi, 0.0, 0.0],
-        # at zero tilt the rate of the last angle is the spin speed about the body's (rotated) z
-        initialVelocities=[0.0, 0.0, 0.0, 0.0, 0.0, float(spin_speed)]))
-    body = mbs.AddObject(ei.ObjectRigidBody(
-        name=name, mass=float(mass), inertia=[J[0, 0], J[1, 1], J[2, 2], J[1, 2], J[0, 2], J[0, 1]],
-        nodeNumber=node))
+    J = WORM_REFERENCE.T @ _check_inertia(mass, inertia_sim) @ WORM_REFERENCE  # body axes
+    node = mbs.AddNode(
+        ei.NodeRigidBodyRxyz(
+            name=f"{name}node" if name else "",
+            referenceCoordinates=[*map(float, position), -0.5 * math.pi, 0.0, 0.0],
+            # at zero tilt the rate of the last angle is the spin speed about the body's (rotated) z
+            initialVelocities=[0.0, 0.0, 0.0, 0.0, 0.0, float(spin_speed)],
+        )
+    )
+    body = mbs.AddObject(
+        ei.ObjectRigidBody(
+            name=name, mass=float(mass), inertia=[J[0, 0], J[1, 1], J[2, 2], J[1, 2], J[0, 2], J[0, 1]], nodeNumber=node
+        )
+    )
     marker = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
     spin_marker = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=node, coordinate=SPIN_COORDINATE))
     return RigidBody(int(node), int(body), int(marker), int(spin_marker), tuple(map(float, position)))
 
 
-def add_worm_bearing(mbs: exu.MainSystem, ground: int, position, shaft_marker: int, stiffness: np.ndarray,
-                     damping: np.ndarray, name: str = "bearing") -> int:
+def add_worm_bearing(
+    mbs: exu.MainSystem,
+    ground: int,
+    position,
+    shaft_marker: int,
+    stiffness: np.ndarray,
+    damping: np.ndarray,
+    name: str = "bearing",
+) -> int:
     """Linear bearing of a worm shaft to ``ground`` at ``position`` (simulation frame) [m].
 
     J0 = a ground marker turned by ``A0`` (z = global y); the worm marker's own frame already has z along
@@ -105,16 +121,35 @@ def add_worm_bearing(mbs: exu.MainSystem, ground: int, position, shaft_marker: i
     K, D = np.diag(stiffness), np.diag(damping)
     if K[5, 5] != 0 or D[5, 5] != 0:
         raise ValueError("stiffness/damping entry 5 (spin about the bearing axis) must be zero")
-    m0 = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=ground, localHT=exu.HT(
-        rotation=WORM_REFERENCE, translation=np.asarray(position, float))))
-    return int(mbs.AddObject(ei.RigidBodySpringDamper(
-        name=name, markerNumbers=[int(m0), shaft_marker], stiffness=K, damping=D,
-        visualization=ei.VRigidBodySpringDamper(show=False))))
+    m0 = mbs.AddMarker(
+        ei.MarkerBodyRigid(
+            bodyNumber=ground, localHT=exu.HT(rotation=WORM_REFERENCE, translation=np.asarray(position, float))
+        )
+    )
+    return int(
+        mbs.AddObject(
+            ei.RigidBodySpringDamper(
+                name=name,
+                markerNumbers=[int(m0), shaft_marker],
+                stiffness=K,
+                damping=D,
+                visualization=ei.VRigidBodySpringDamper(show=False),
+            )
+        )
+    )
 
 
-def build_worm_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housing: bool = False, profile=None,
-                       torque: float | None = None, drive: bool = True, record_period: float | None = None,
-                       load_ramp: float = 0.0):
+def build_worm_gearbox(
+    model: GearboxModel,
+    parts: GearboxParts,
+    *,
+    rigid_housing: bool = False,
+    profile=None,
+    torque: float | None = None,
+    drive: bool = True,
+    record_period: float | None = None,
+    load_ramp: float = 0.0,
+):
     """Assemble a gearbox with worm pairs (see :func:`mbs_gearbox.mbs.assembly.build_gearbox`).
 
     Supported: rigid shafts, 'linear' bearings to ground, worm and parallel-axis pairs, the speed
@@ -136,19 +171,23 @@ def build_worm_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housin
     from mbs_gearbox.mbs.sensors import SensorBank
 
     if model.housing.flexible and not rigid_housing:
-        raise NotImplementedError("housing: a gearbox with worm pairs runs with its bearings to ground in the time "
-                                  "domain (rigid_housing=True); the box housing seats bores only across the z axis")
+        raise NotImplementedError(
+            "housing: a gearbox with worm pairs runs with its bearings to ground in the time "
+            "domain (rigid_housing=True); the box housing seats bores only across the z axis"
+        )
     for s in model.shafts:
         if s.flexible:
             raise NotImplementedError(f"shafts: shaft {s.name!r}: flexible shafts with worm pairs are not supported")
     for p in model.gear_pairs:
         if p.kind != "worm":
-            raise NotImplementedError(f"gear_pairs: pair {p.name!r}: a gearbox with worm pairs supports worm "
-                                      "pairs only in the time domain")
+            raise NotImplementedError(
+                f"gear_pairs: pair {p.name!r}: a gearbox with worm pairs supports worm pairs only in the time domain"
+            )
     for b in model.bearings:
         if b.type != "linear" or b.outer_shaft:
-            raise NotImplementedError(f"bearings: bearing {b.name!r}: worm gearboxes support 'linear' bearings to "
-                                      "the housing only")
+            raise NotImplementedError(
+                f"bearings: bearing {b.name!r}: worm gearboxes support 'linear' bearings to the housing only"
+            )
     frame = model_frame(model)
     torque = model.load.torque if torque is None else float(torque)
     profile = profile or SpeedProfile(model.drive.speed_rpm * np.pi / 30.0)
@@ -191,8 +230,9 @@ def build_worm_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housin
         m_eq = gears.equivalent_mass(s1.polar, s2.polar, abs(d1[5]), abs(d2[5]))
         table, law = asm.mesh_table_and_law(pp, (g1, s1), (g2, s2), ecc, profile, sign, m_eq)
         element = add_loa_mesh(mbs, s1.body, s2.body, d1, d2, law, name=pair.name)
-        meshes[pair.name] = asm.GearMesh(pair.name, element, pp, d1, d2, sign, law, table, m_eq, F0,
-                                         asm.static_ste(table, F0) if F0 > 0 else 0.0)
+        meshes[pair.name] = asm.GearMesh(
+            pair.name, element, pp, d1, d2, sign, law, table, m_eq, F0, asm.static_ste(table, F0) if F0 > 0 else 0.0
+        )
     if not load_ramp > 0:
         asm._initial_angles(mbs, model, shafts, meshes)
 
@@ -202,8 +242,9 @@ def build_worm_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housin
         sh = shafts[b.shaft]
         p = frame.to_sim(model.shaft(b.shaft).point(b.axial_position))
         m_shaft = add_body_marker(mbs, sh.body, tuple(local(b.shaft, p)))
-        K = np.array([b.radial_stiffness, b.radial_stiffness, b.axial_stiffness, b.tilt_stiffness,
-                      b.tilt_stiffness, 0.0])
+        K = np.array(
+            [b.radial_stiffness, b.radial_stiffness, b.axial_stiffness, b.tilt_stiffness, b.tilt_stiffness, 0.0]
+        )
         D = b.damping_factor * np.array([K[0], K[1], K[2], 0.0, 0.0, 0.0])
         if worm[b.shaft]:
             obj = add_worm_bearing(mbs, ground, p, m_shaft, K, D, name=b.name)
@@ -220,8 +261,9 @@ def build_worm_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housin
         inp = shafts[model.drive.shaft]
         if model.drive.control == "controller" or any(r.shaft == model.drive.shaft for r in ripple):
             kd = model.drive.controller_gain
-            drv = add_speed_drive(mbs, inp.body, profile, mode="pd", kd=kd,
-                                  kp=kd * 2 * np.pi * asm.CONTROLLER_CORNER_HZ)
+            drv = add_speed_drive(
+                mbs, inp.body, profile, mode="pd", kd=kd, kp=kd * 2 * np.pi * asm.CONTROLLER_CORNER_HZ
+            )
         else:
             drv = add_speed_drive(mbs, inp.body, profile, mode="constraint")
         ld = model.load
@@ -236,8 +278,13 @@ def build_worm_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housin
     for im in model.excitations.imbalance:
         sh = shafts[im.shaft]
         p = frame.to_sim(model.shaft(im.shaft).point(im.axial_position))
-        add_station_imbalance(mbs, add_body_marker(mbs, sh.body, tuple(local(im.shaft, p))), sh.body.node,
-                              im.mass_radius, math.radians(im.phase_deg))
+        add_station_imbalance(
+            mbs,
+            add_body_marker(mbs, sh.body, tuple(local(im.shaft, p))),
+            sh.body.node,
+            im.mass_radius,
+            math.radians(im.phase_deg),
+        )
     notes: list[str] = ["worm gearbox: bearings to ground (rigid housing)"]
     for hf in model.excitations.harmonic_force:
         if not hf.shaft:
@@ -253,8 +300,24 @@ def build_worm_gearbox(model: GearboxModel, parts: GearboxParts, *, rigid_housin
         marker = add_body_marker(mbs, sh.body, tuple(local(hf.shaft, p)))
         add_harmonic_force(mbs, marker, frame.to_sim(hf.direction), hf.amplitudes, ph, arg)
 
-    gb = WormGearbox(SC, mbs, model, parts, frame, shafts, meshes, bearings, drv, profile, None,
-                     SensorBank(record_period), {}, torque, notes, bearing_axes=axes)
+    gb = WormGearbox(
+        SC,
+        mbs,
+        model,
+        parts,
+        frame,
+        shafts,
+        meshes,
+        bearings,
+        drv,
+        profile,
+        None,
+        SensorBank(record_period),
+        {},
+        torque,
+        notes,
+        bearing_axes=axes,
+    )
     asm._add_sensors(gb)
     mbs.Assemble()
     return gb

@@ -53,14 +53,13 @@ class Channel:
 
     def __post_init__(self) -> None:
         if (self.sample_rate is None) == (self.time_s is None):
-            raise ValueError(f"channel {self.name!r}: give exactly one of sample_rate "
-                             "and time_s")
+            raise ValueError(f"channel {self.name!r}: give exactly one of sample_rate and time_s")
         if self.sample_rate is not None and not self.sample_rate > 0:
-            raise ValueError(f"channel {self.name!r}: sample_rate must be > 0 Hz, got "
-                             f"{self.sample_rate}")
+            raise ValueError(f"channel {self.name!r}: sample_rate must be > 0 Hz, got {self.sample_rate}")
         if self.time_s is not None and self.time_s.shape != self.values.shape:
-            raise ValueError(f"channel {self.name!r}: time_s {self.time_s.shape} and values "
-                             f"{self.values.shape} differ in shape")
+            raise ValueError(
+                f"channel {self.name!r}: time_s {self.time_s.shape} and values {self.values.shape} differ in shape"
+            )
 
     @property
     def time(self) -> np.ndarray:
@@ -70,12 +69,10 @@ class Channel:
         return self.t0 + np.arange(self.values.size) / self.sample_rate
 
     @classmethod
-    def from_file_unit(cls, name: str, values: np.ndarray, unit: str, where: str,
-                       **timing: object) -> "Channel":
+    def from_file_unit(cls, name: str, values: np.ndarray, unit: str, where: str, **timing: object) -> "Channel":
         """Build a channel from values in a file unit, converting them to SI."""
         u, quantity, factor = unit_info(unit, f"{where}, channel {name!r}")
-        return cls(name, np.asarray(values, dtype=float) * factor, SI_UNIT[quantity],
-                   quantity, u, **timing)
+        return cls(name, np.asarray(values, dtype=float) * factor, SI_UNIT[quantity], quantity, u, **timing)
 
 
 @dataclass(frozen=True)
@@ -104,8 +101,9 @@ class MeasuredRun:
         try:
             return self.channels[name]
         except KeyError:
-            raise ValueError(f"{self.source}: no channel {name!r}; channels present: "
-                             f"{', '.join(self.channels) or 'none'}") from None
+            raise ValueError(
+                f"{self.source}: no channel {name!r}; channels present: {', '.join(self.channels) or 'none'}"
+            ) from None
 
 
 BEARING_DIRECTIONS = ("Fx", "Fy", "Fz")
@@ -196,8 +194,7 @@ def parse_channel_map(data: dict, source: str = "<map>") -> ChannelMap:
     known = {"channels", "tacho", "speed", "compare"}
     extra = set(data) - known
     if extra:
-        raise ValueError(f"{source}: unknown top-level keys {sorted(extra)}; allowed: "
-                         f"{sorted(known)}")
+        raise ValueError(f"{source}: unknown top-level keys {sorted(extra)}; allowed: {sorted(known)}")
     chans = data.get("channels", {})
     if not chans:
         raise ValueError(f"{source}: [channels] must map at least one measured channel")
@@ -211,15 +208,13 @@ def parse_channel_map(data: dict, source: str = "<map>") -> ChannelMap:
         direction = _req(t, "direction", where, str)
         allowed = BEARING_DIRECTIONS if has_b else POINT_DIRECTIONS
         if direction not in allowed:
-            raise ValueError(f"{where}: direction must be one of {allowed}, got "
-                             f"{direction!r}")
+            raise ValueError(f"{where}: direction must be one of {allowed}, got {direction!r}")
         sign = float(t.get("sign", 1))
         if sign not in (1.0, -1.0):
             raise ValueError(f"{where}: sign must be +1 or -1, got {sign}")
         cal = float(t.get("calibration", 1.0))
         if not np.isfinite(cal) or cal == 0:
-            raise ValueError(f"{where}: calibration must be a finite non-zero factor, "
-                             f"got {cal}")
+            raise ValueError(f"{where}: calibration must be a finite non-zero factor, got {cal}")
         unit = _req(t, "unit", where, str)
         need = ("force",) if has_b else ("acceleration", "velocity")
         try:
@@ -242,8 +237,7 @@ def parse_channel_map(data: dict, source: str = "<map>") -> ChannelMap:
     else:
         t = data["speed"]
         where = f"{source}, [speed]"
-        tacho = TachoSpec(_req(t, "shaft", where, str),
-                          speed_channel=_req(t, "channel", where, str))
+        tacho = TachoSpec(_req(t, "shaft", where, str), speed_channel=_req(t, "channel", where, str))
     orders = tuple(float(k) for k in data.get("compare", {}).get("orders", ()))
     if any(k <= 0 for k in orders):
         raise ValueError(f"{source}, [compare]: orders must be > 0, got {orders}")

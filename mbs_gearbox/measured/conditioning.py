@@ -36,9 +36,7 @@ from .units import SI_UNIT, UnitError, canonical_unit, unit_info
 
 #: Crosstalk compensation matrix of the strain-gauge bearing-force ring, kN per mV/V
 #: (Wegerer et al., ISMA 2018, eq. (1)).
-EXAMPLE_RING_MATRIX = np.array([[1.3303, 0.0095, -0.0109],
-                                [-0.0054, 1.3087, -0.0079],
-                                [0.0056, 0.0374, 1.6275]])
+EXAMPLE_RING_MATRIX = np.array([[1.3303, 0.0095, -0.0109], [-0.0054, 1.3087, -0.0079], [0.0056, 0.0374, 1.6275]])
 
 #: A pulse interval longer than this times the local median interval is a missing pulse.
 GAP_FACTOR = 1.5
@@ -94,18 +92,21 @@ class CompensationGroup:
         return self.matrix * fo / fi
 
 
-def _group(name: str, inputs: list, outputs: list, matrix: list, input_unit: str,
-           output_unit: str, where: str) -> CompensationGroup:
+def _group(
+    name: str, inputs: list, outputs: list, matrix: list, input_unit: str, output_unit: str, where: str
+) -> CompensationGroup:
     k = np.asarray(matrix, dtype=float)
     if k.ndim != 2 or k.shape != (len(outputs), len(inputs)):
-        raise ValueError(f"{where}: matrix must be {len(outputs)} x {len(inputs)} "
-                         f"(outputs x inputs), got shape {k.shape}")
+        raise ValueError(
+            f"{where}: matrix must be {len(outputs)} x {len(inputs)} (outputs x inputs), got shape {k.shape}"
+        )
     if not np.all(np.isfinite(k)):
         raise ValueError(f"{where}: matrix has non-finite entries")
     for u in (input_unit, output_unit):
         unit_info(u, where)
-    return CompensationGroup(name, tuple(inputs), tuple(outputs), k,
-                             canonical_unit(input_unit), canonical_unit(output_unit))
+    return CompensationGroup(
+        name, tuple(inputs), tuple(outputs), k, canonical_unit(input_unit), canonical_unit(output_unit)
+    )
 
 
 def load_compensation(path: str | os.PathLike) -> tuple[CompensationGroup, ...]:
@@ -129,8 +130,7 @@ def load_compensation(path: str | os.PathLike) -> tuple[CompensationGroup, ...]:
             missing = {"inputs", "outputs", "matrix", "input_unit", "output_unit"} - set(g)
             if missing:
                 raise ValueError(f"{where}: missing keys {sorted(missing)}")
-            out.append(_group(name, g["inputs"], g["outputs"], g["matrix"], g["input_unit"],
-                              g["output_unit"], where))
+            out.append(_group(name, g["inputs"], g["outputs"], g["matrix"], g["input_unit"], g["output_unit"], where))
         return tuple(out)
     if path.lower().endswith(".csv"):
         meta, rows = {}, []
@@ -153,13 +153,21 @@ def load_compensation(path: str | os.PathLike) -> tuple[CompensationGroup, ...]:
             matrix = [[float(v) for v in r[1:]] for r in rows[1:]]
         except ValueError as err:
             raise ValueError(f"{path}: matrix entry is not a number: {err}") from None
-        return (_group(meta.get("group", os.path.basename(path)), inputs, outputs, matrix,
-                       meta["input_unit"], meta["output_unit"], path),)
+        return (
+            _group(
+                meta.get("group", os.path.basename(path)),
+                inputs,
+                outputs,
+                matrix,
+                meta["input_unit"],
+                meta["output_unit"],
+                path,
+            ),
+        )
     raise ValueError(f"{path}: compensation file must be .toml or .csv")
 
 
-def apply_compensation(run: MeasuredRun, groups: tuple[CompensationGroup, ...]
-                       ) -> MeasuredRun:
+def apply_compensation(run: MeasuredRun, groups: tuple[CompensationGroup, ...]) -> MeasuredRun:
     """Add the corrected channels ``outputs = K @ inputs`` of every group to the run."""
     channels = dict(run.channels)
     for g in groups:
@@ -168,8 +176,10 @@ def apply_compensation(run: MeasuredRun, groups: tuple[CompensationGroup, ...]
         _, q_in, _ = unit_info(g.input_unit, where)
         for c in raw:
             if c.quantity != q_in:
-                raise UnitError(f"{where}: input channel {c.name!r} is in {c.source_unit!r} "
-                                f"({c.quantity}), the matrix expects {g.input_unit!r}")
+                raise UnitError(
+                    f"{where}: input channel {c.name!r} is in {c.source_unit!r} "
+                    f"({c.quantity}), the matrix expects {g.input_unit!r}"
+                )
             if c.values.size != raw[0].values.size or c.sample_rate != raw[0].sample_rate:
                 raise ValueError(f"{where}: input channels must share one time base")
         u = np.vstack([c.values for c in raw])
@@ -178,8 +188,9 @@ def apply_compensation(run: MeasuredRun, groups: tuple[CompensationGroup, ...]
         for name, values in zip(g.outputs, f):
             if name in run.channels:
                 raise ValueError(f"{where}: output {name!r} already is a channel of the run")
-            channels[name] = replace(raw[0], name=name, values=values, unit=SI_UNIT[q_out],
-                                     quantity=q_out, source_unit=g.output_unit)
+            channels[name] = replace(
+                raw[0], name=name, values=values, unit=SI_UNIT[q_out], quantity=q_out, source_unit=g.output_unit
+            )
     return replace(run, channels=channels)
 
 
@@ -201,8 +212,9 @@ def find_nans(ch: Channel) -> DataIssue | None:
     if not bad.any():
         return None
     times = _intervals(bad, ch.time)
-    return DataIssue("nan", ch.name, f"channel {ch.name!r}: {int(bad.sum())} NaN/inf samples "
-                     f"at {_fmt(times)}", tuple(times))
+    return DataIssue(
+        "nan", ch.name, f"channel {ch.name!r}: {int(bad.sum())} NaN/inf samples at {_fmt(times)}", tuple(times)
+    )
 
 
 def fill_nans(ch: Channel) -> Channel:
@@ -216,8 +228,7 @@ def fill_nans(ch: Channel) -> Channel:
     return replace(ch, values=v)
 
 
-def find_clipping(ch: Channel, min_fraction: float = 1e-4, min_count: int = 4
-                  ) -> DataIssue | None:
+def find_clipping(ch: Channel, min_fraction: float = 1e-4, min_count: int = 4) -> DataIssue | None:
     """Clipping: many samples sitting exactly at the channel's max or min value.
 
     A continuous signal reaches its extreme value once (noise makes ties improbable); an
@@ -233,8 +244,9 @@ def find_clipping(ch: Channel, min_fraction: float = 1e-4, min_count: int = 4
     lo, hi = float(np.min(x[finite])), float(np.max(x[finite]))
     t = ch.time
     if hi == lo:
-        return DataIssue("clipping", ch.name, f"channel {ch.name!r} is constant ({lo:g} "
-                         f"{ch.unit})", ((float(t[0]), float(t[-1])),))
+        return DataIssue(
+            "clipping", ch.name, f"channel {ch.name!r} is constant ({lo:g} {ch.unit})", ((float(t[0]), float(t[-1])),)
+        )
     at_hi, at_lo = x == hi, x == lo
     need = max(min_count, int(np.ceil(min_fraction * x.size)))
     sides = [(name, m) for name, m in (("max", at_hi), ("min", at_lo)) if m.sum() >= need]
@@ -250,11 +262,13 @@ def find_clipping(ch: Channel, min_fraction: float = 1e-4, min_count: int = 4
     last = np.concatenate((breaks, [idx.size - 1]))
     times = [(float(t[idx[a]]), float(t[idx[b]])) for a, b in zip(first, last)]
     n = int(mask.sum())
-    where = " and ".join(f"{name} {hi if name == 'max' else lo:g} {ch.unit}"
-                         for name, _ in sides)
-    return DataIssue("clipping", ch.name, f"channel {ch.name!r} clipped: {n} samples "
-                     f"({100 * n / x.size:.2f} %) at its {where}, at {_fmt(times)}",
-                     tuple(times))
+    where = " and ".join(f"{name} {hi if name == 'max' else lo:g} {ch.unit}" for name, _ in sides)
+    return DataIssue(
+        "clipping",
+        ch.name,
+        f"channel {ch.name!r} clipped: {n} samples ({100 * n / x.size:.2f} %) at its {where}, at {_fmt(times)}",
+        tuple(times),
+    )
 
 
 def detect_pulses(ch: Channel, hysteresis: float = 0.2) -> np.ndarray:
@@ -278,8 +292,7 @@ def detect_pulses(ch: Channel, hysteresis: float = 0.2) -> np.ndarray:
     return t[cand] + frac * (t[cand + 1] - t[cand])
 
 
-def check_pulses(pulse_times: np.ndarray, pulses_per_rev: int, channel: str
-                 ) -> tuple[np.ndarray, DataIssue | None]:
+def check_pulses(pulse_times: np.ndarray, pulses_per_rev: int, channel: str) -> tuple[np.ndarray, DataIssue | None]:
     """Find and bridge missing tacho pulses.
 
     An interval longer than :data:`GAP_FACTOR` times the median of the intervals within one
@@ -304,16 +317,20 @@ def check_pulses(pulse_times: np.ndarray, pulses_per_rev: int, channel: str
     pieces, last, times, n_missing = [], 0, [], 0
     for i in gaps:
         m = max(int(round(d[i] / med[i])) - 1, 1)
-        pieces.append(p[last:i + 1])
+        pieces.append(p[last : i + 1])
         pieces.append(p[i] + d[i] * np.arange(1, m + 1) / (m + 1))
         last = i + 1
         times.append((float(p[i]), float(p[i + 1])))
         n_missing += m
     pieces.append(p[last:])
-    issue = DataIssue("missing_pulses", channel,
-                      f"tacho {channel!r}: about {n_missing} missing pulses in {len(times)} "
-                      f"gaps (interval > {GAP_FACTOR} x local median) at {_fmt(times)}; "
-                      "bridged by equal spacing", tuple(times))
+    issue = DataIssue(
+        "missing_pulses",
+        channel,
+        f"tacho {channel!r}: about {n_missing} missing pulses in {len(times)} "
+        f"gaps (interval > {GAP_FACTOR} x local median) at {_fmt(times)}; "
+        "bridged by equal spacing",
+        tuple(times),
+    )
     return np.concatenate(pieces), issue
 
 
@@ -358,15 +375,18 @@ class ConditionedRun:
 def _resample(x: np.ndarray, fs: float, target: float) -> np.ndarray:
     r = Fraction(target / fs).limit_denominator(1000)
     if abs(float(r) - target / fs) > 1e-9 * target / fs:
-        raise ValueError(f"resample_to {target} Hz is not a ratio p/q (q <= 1000) of the "
-                         f"sample rate {fs} Hz")
+        raise ValueError(f"resample_to {target} Hz is not a ratio p/q (q <= 1000) of the sample rate {fs} Hz")
     return resample_poly(x, r.numerator, r.denominator)
 
 
-def condition(run: MeasuredRun, cmap: ChannelMap,
-              compensation: tuple[CompensationGroup, ...] = (),
-              fill_nan: str | None = None, remove_offset: bool = False,
-              resample_to: float | None = None) -> ConditionedRun:
+def condition(
+    run: MeasuredRun,
+    cmap: ChannelMap,
+    compensation: tuple[CompensationGroup, ...] = (),
+    fill_nan: str | None = None,
+    remove_offset: bool = False,
+    resample_to: float | None = None,
+) -> ConditionedRun:
     """Apply checks, compensation, map, offset removal, resampling and the tacho.
 
     Parameters
@@ -400,10 +420,8 @@ def condition(run: MeasuredRun, cmap: ChannelMap,
         nan = find_nans(ch)
         if nan is not None:
             if fill_nan is None:
-                raise ValueError(f"{run.source}: {nan.message}; refused (set fill_nan="
-                                 "'interpolate' to fill them)")
-            issues.append(replace(nan, message=nan.message + "; filled by linear "
-                                  "interpolation"))
+                raise ValueError(f"{run.source}: {nan.message}; refused (set fill_nan='interpolate' to fill them)")
+            issues.append(replace(nan, message=nan.message + "; filled by linear interpolation"))
             channels[name] = ch = fill_nans(ch)
         if name != tacho_name:
             clip = find_clipping(ch)
@@ -417,19 +435,18 @@ def condition(run: MeasuredRun, cmap: ChannelMap,
         where = f"{run.source}, channel {e.channel!r}"
         _, q_map, _ = unit_info(e.unit, f"{cmap.source}, [channels.{e.channel}]")
         if ch.quantity != q_map:
-            raise UnitError(f"{where}: unit {ch.source_unit!r} is a {ch.quantity} unit, but "
-                            f"the map ({cmap.source}) maps it to {e.label} as "
-                            f"{e.unit!r} ({q_map})")
+            raise UnitError(
+                f"{where}: unit {ch.source_unit!r} is a {ch.quantity} unit, but "
+                f"the map ({cmap.source}) maps it to {e.label} as "
+                f"{e.unit!r} ({q_map})"
+            )
         if ch.source_unit != canonical_unit(e.unit):
-            raise UnitError(f"{where}: the file gives unit {ch.source_unit!r}, the map "
-                            f"({cmap.source}) says {e.unit!r}")
+            raise UnitError(f"{where}: the file gives unit {ch.source_unit!r}, the map ({cmap.source}) says {e.unit!r}")
         if ch.sample_rate is None:
-            raise ValueError(f"{where}: non-uniform sample times; measured channels must be "
-                             "uniformly sampled")
+            raise ValueError(f"{where}: non-uniform sample times; measured channels must be uniformly sampled")
         if ref is None:
             ref = ch
-        elif ch.sample_rate != ref.sample_rate or ch.values.size != ref.values.size \
-                or ch.t0 != ref.t0:
+        elif ch.sample_rate != ref.sample_rate or ch.values.size != ref.values.size or ch.t0 != ref.t0:
             raise ValueError(f"{where}: time base differs from channel {ref.name!r}")
         x = e.sign * e.calibration * ch.values
         if remove_offset:
@@ -448,8 +465,9 @@ def condition(run: MeasuredRun, cmap: ChannelMap,
     else:
         sp = run.channel(tacho.speed_channel)
         if sp.quantity != "speed":
-            raise UnitError(f"{run.source}, channel {sp.name!r}: unit {sp.source_unit!r} is "
-                            "not a speed unit (rpm, rad/s, Hz)")
+            raise UnitError(
+                f"{run.source}, channel {sp.name!r}: unit {sp.source_unit!r} is not a speed unit (rpm, rad/s, Hz)"
+            )
     if resample_to is not None:
         signals = {k: _resample(v, fs, resample_to) for k, v in signals.items()}
         fs = float(resample_to)
@@ -464,5 +482,4 @@ def condition(run: MeasuredRun, cmap: ChannelMap,
         angle = np.concatenate(([0.0], np.cumsum(0.5 * (w[1:] + w[:-1]) * np.diff(t))))
         if np.any(np.diff(angle) <= 0):
             raise ValueError(f"{run.source}, channel {sp.name!r}: speed must stay > 0")
-    return ConditionedRun(t, fs, signals, entries, quantities, angle, tacho.shaft, issues,
-                          run.source)
+    return ConditionedRun(t, fs, signals, entries, quantities, angle, tacho.shaft, issues, run.source)

@@ -70,31 +70,28 @@ def read_csv(path: str | os.PathLike) -> MeasuredRun:
     except ValueError:
         data = np.genfromtxt(path, delimiter=",", skip_header=n_skip, ndmin=2)
     if data.shape[1] != len(header):
-        raise ValueError(f"{path}: {len(header)} header columns but {data.shape[1]} data "
-                         "columns")
+        raise ValueError(f"{path}: {len(header)} header columns but {data.shape[1]} data columns")
     cols = list(range(len(header)))
     if header[0] == "time_s":
         timing = _timing(data[:, 0])
         cols = cols[1:]
         if "sample_rate_hz" in meta:
-            raise ValueError(f"{path}: give either a 'time_s' column or '# sample_rate_hz', "
-                             "not both")
+            raise ValueError(f"{path}: give either a 'time_s' column or '# sample_rate_hz', not both")
     elif "sample_rate_hz" in meta:
         try:
             fs = float(meta["sample_rate_hz"])
         except ValueError:
-            raise ValueError(f"{path}: '# sample_rate_hz: {meta['sample_rate_hz']}' is not a "
-                             "number") from None
+            raise ValueError(f"{path}: '# sample_rate_hz: {meta['sample_rate_hz']}' is not a number") from None
         timing = {"sample_rate": fs, "t0": float(meta.get("t0_s", 0.0))}
     else:
-        raise ValueError(f"{path}: no time base; add a first column 'time_s' or a header "
-                         "line '# sample_rate_hz: <rate>'")
+        raise ValueError(
+            f"{path}: no time base; add a first column 'time_s' or a header line '# sample_rate_hz: <rate>'"
+        )
     channels = {}
     for j in cols:
         m = _HEADER.match(header[j])
         if m is None:
-            raise ValueError(f"{path}: column {j + 1} header {header[j]!r} must be "
-                             "'name [unit]', e.g. 'B1_Fx [kN]'")
+            raise ValueError(f"{path}: column {j + 1} header {header[j]!r} must be 'name [unit]', e.g. 'B1_Fx [kN]'")
         name = m["name"]
         if name in channels:
             raise ValueError(f"{path}: channel {name!r} appears twice")
@@ -102,9 +99,13 @@ def read_csv(path: str | os.PathLike) -> MeasuredRun:
     return MeasuredRun(channels, path, meta)
 
 
-def write_csv(path: str | os.PathLike, signals: dict[str, tuple[np.ndarray, str]],
-              sample_rate: float | None = None, time: np.ndarray | None = None,
-              metadata: dict[str, str] | None = None) -> None:
+def write_csv(
+    path: str | os.PathLike,
+    signals: dict[str, tuple[np.ndarray, str]],
+    sample_rate: float | None = None,
+    time: np.ndarray | None = None,
+    metadata: dict[str, str] | None = None,
+) -> None:
     """Write channels (values in the given file units) in the CSV format of :func:`read_csv`.
 
     Parameters
@@ -128,8 +129,9 @@ def write_csv(path: str | os.PathLike, signals: dict[str, tuple[np.ndarray, str]
     else:
         lines.append(f"# sample_rate_hz: {sample_rate!r}")
     fmt = (["%.15g"] if time is not None else []) + ["%.10g"] * len(names)
-    np.savetxt(path, np.column_stack(cols), delimiter=",", fmt=fmt,
-               header="\n".join(lines + [",".join(head)]), comments="")
+    np.savetxt(
+        path, np.column_stack(cols), delimiter=",", fmt=fmt, header="\n".join(lines + [",".join(head)]), comments=""
+    )
     # np.savetxt prefixes nothing with comments="", so the '# ' lines are written verbatim
 
 
@@ -146,31 +148,35 @@ def read_uff(path: str | os.PathLike) -> MeasuredRun:
             continue
         name = str(s.get("id1", "")).strip()
         if not name or name.upper() == "NONE":
-            name = f"{str(s.get('rsp_ent_name', 'NONE')).strip()}:{s.get('rsp_node')}:" \
-                   f"{s.get('rsp_dir')}"
+            name = f"{str(s.get('rsp_ent_name', 'NONE')).strip()}:{s.get('rsp_node')}:{s.get('rsp_dir')}"
         if s.get("func_type") != 1:
-            raise ValueError(f"{path}: dataset {i} ({name!r}) has function type "
-                             f"{s.get('func_type')}, only 1 (time response) is read")
+            raise ValueError(
+                f"{path}: dataset {i} ({name!r}) has function type {s.get('func_type')}, only 1 (time response) is read"
+            )
         unit = str(s.get("ordinate_axis_units_lab", "")).strip()
         if not unit or unit.upper() == "NONE":
-            raise ValueError(f"{path}: dataset {i} ({name!r}) has no ordinate units label "
-                             "(record 9 field 6); the unit is required")
+            raise ValueError(
+                f"{path}: dataset {i} ({name!r}) has no ordinate units label (record 9 field 6); the unit is required"
+            )
         x_unit = str(s.get("abscissa_axis_units_lab", "s")).strip() or "s"
         if canonical_unit(x_unit) != "s" and x_unit.upper() != "NONE":
-            raise ValueError(f"{path}: dataset {i} ({name!r}) abscissa unit {x_unit!r}; "
-                             "a time axis in s is needed")
+            raise ValueError(f"{path}: dataset {i} ({name!r}) abscissa unit {x_unit!r}; a time axis in s is needed")
         if name in channels:
             raise ValueError(f"{path}: channel {name!r} appears twice")
         data = np.real(np.asarray(s["data"]))
-        channels[name] = Channel.from_file_unit(name, data, unit, path,
-                                                **_timing(np.asarray(s["x"], dtype=float)))
+        channels[name] = Channel.from_file_unit(name, data, unit, path, **_timing(np.asarray(s["x"], dtype=float)))
     if not channels:
         raise ValueError(f"{path}: no dataset 58 (time response) found")
     return MeasuredRun(channels, path, {})
 
 
-def write_uff(path: str | os.PathLike, signals: dict[str, tuple[np.ndarray, str]],
-              sample_rate: float, binary: bool = True, t0: float = 0.0) -> None:
+def write_uff(
+    path: str | os.PathLike,
+    signals: dict[str, tuple[np.ndarray, str]],
+    sample_rate: float,
+    binary: bool = True,
+    t0: float = 0.0,
+) -> None:
     """Write channels as UFF 58 (``binary=False``) or 58b datasets, one per channel.
 
     The file must not exist yet (pyuff's ``mode='overwrite'`` wrote broken binary files;
@@ -184,18 +190,33 @@ def write_uff(path: str | os.PathLike, signals: dict[str, tuple[np.ndarray, str]
     for node, (name, (values, unit)) in enumerate(signals.items(), start=1):
         values = np.asarray(values, dtype=float)
         x = t0 + np.arange(values.size) / sample_rate
-        uff.write_sets(pyuff.prepare_58(
-            binary=int(binary), func_type=1, id1=name, rsp_ent_name=name[:10] or "NONE",
-            rsp_node=node, rsp_dir=0, ref_node=0, ref_dir=0, ref_ent_name="NONE",
-            data=values, x=x, abscissa_spacing=1, abscissa_spec_data_type=17,
-            abscissa_axis_units_lab="s", ordinate_spec_data_type=1,
-            ordinate_axis_units_lab=unit, orddenom_spec_data_type=0,
-            z_axis_spec_data_type=0), mode="add")
+        uff.write_sets(
+            pyuff.prepare_58(
+                binary=int(binary),
+                func_type=1,
+                id1=name,
+                rsp_ent_name=name[:10] or "NONE",
+                rsp_node=node,
+                rsp_dir=0,
+                ref_node=0,
+                ref_dir=0,
+                ref_ent_name="NONE",
+                data=values,
+                x=x,
+                abscissa_spacing=1,
+                abscissa_spec_data_type=17,
+                abscissa_axis_units_lab="s",
+                ordinate_spec_data_type=1,
+                ordinate_axis_units_lab=unit,
+                orddenom_spec_data_type=0,
+                z_axis_spec_data_type=0,
+            ),
+            mode="add",
+        )
 
 
 #: recorded topics that carry measurable quantities, and the channels read from them
-_MCAP_TOPICS = (("/bearing/", ("Fx", "Fy", "Fz")), ("/housing/point/", ("vx", "vy", "vz")),
-                ("/shaft/", ("speed",)))
+_MCAP_TOPICS = (("/bearing/", ("Fx", "Fy", "Fz")), ("/housing/point/", ("vx", "vy", "vz")), ("/shaft/", ("speed",)))
 
 
 def read_mcap_run(path: str | os.PathLike) -> MeasuredRun:
@@ -213,8 +234,7 @@ def read_mcap_run(path: str | os.PathLike) -> MeasuredRun:
     for topic, g in groups.items():
         if topic.startswith("/preview"):
             continue
-        wanted = next((names for prefix, names in _MCAP_TOPICS if topic.startswith(prefix)),
-                      ())
+        wanted = next((names for prefix, names in _MCAP_TOPICS if topic.startswith(prefix)), ())
         timing = _timing(g.time, rtol=1e-6)  # simulation times: accumulated steps
         for c, u in zip(g.channels, g.units):
             if c in wanted:
@@ -231,6 +251,5 @@ def load_measured(path: str | os.PathLike) -> MeasuredRun:
     suffix = Path(path).suffix.lower()
     readers = {".csv": read_csv, ".uff": read_uff, ".unv": read_uff, ".mcap": read_mcap_run}
     if suffix not in readers:
-        raise ValueError(f"{path}: unknown measured-data suffix {suffix!r}; allowed: "
-                         f"{', '.join(readers)}")
+        raise ValueError(f"{path}: unknown measured-data suffix {suffix!r}; allowed: {', '.join(readers)}")
     return readers[suffix](path)

@@ -14,23 +14,49 @@ G_STANDARD = 9.80665  # m/s^2, standard gravity (CGPM 1901), the meaning of "g" 
 
 #: unit -> (quantity, factor to the SI unit of that quantity)
 UNITS: dict[str, tuple[str, float]] = {
-    "N": ("force", 1.0), "kN": ("force", 1e3), "mN": ("force", 1e-3),
-    "V": ("voltage", 1.0), "mV": ("voltage", 1e-3),
-    "mV/V": ("bridge", 1e-3), "V/V": ("bridge", 1.0),
-    "m/s^2": ("acceleration", 1.0), "g": ("acceleration", G_STANDARD),
-    "m/s": ("velocity", 1.0), "mm/s": ("velocity", 1e-3),
-    "rad/s": ("speed", 1.0), "rpm": ("speed", 2.0 * np.pi / 60.0),
+    "N": ("force", 1.0),
+    "kN": ("force", 1e3),
+    "mN": ("force", 1e-3),
+    "V": ("voltage", 1.0),
+    "mV": ("voltage", 1e-3),
+    "mV/V": ("bridge", 1e-3),
+    "V/V": ("bridge", 1.0),
+    "m/s^2": ("acceleration", 1.0),
+    "g": ("acceleration", G_STANDARD),
+    "m/s": ("velocity", 1.0),
+    "mm/s": ("velocity", 1e-3),
+    "rad/s": ("speed", 1.0),
+    "rpm": ("speed", 2.0 * np.pi / 60.0),
     "Hz": ("speed", 2.0 * np.pi),
-    "s": ("time", 1.0), "rad": ("angle", 1.0),
+    "s": ("time", 1.0),
+    "rad": ("angle", 1.0),
 }
 
 #: spellings seen in files -> the canonical name above
-ALIASES = {"m/s2": "m/s^2", "m/s²": "m/s^2", "m/s**2": "m/s^2", "1/min": "rpm",
-           "rev/min": "rpm", "mv": "mV", "mv/v": "mV/V", "kn": "kN", "n": "N", "v": "V"}
+ALIASES = {
+    "m/s2": "m/s^2",
+    "m/s²": "m/s^2",
+    "m/s**2": "m/s^2",
+    "1/min": "rpm",
+    "rev/min": "rpm",
+    "mv": "mV",
+    "mv/v": "mV/V",
+    "kn": "kN",
+    "n": "N",
+    "v": "V",
+}
 
 #: SI unit of each quantity
-SI_UNIT = {"force": "N", "voltage": "V", "bridge": "V/V", "acceleration": "m/s^2",
-           "velocity": "m/s", "speed": "rad/s", "time": "s", "angle": "rad"}
+SI_UNIT = {
+    "force": "N",
+    "voltage": "V",
+    "bridge": "V/V",
+    "acceleration": "m/s^2",
+    "velocity": "m/s",
+    "speed": "rad/s",
+    "time": "s",
+    "angle": "rad",
+}
 
 
 class UnitError(ValueError):
@@ -57,8 +83,7 @@ def unit_info(unit: str, where: str) -> tuple[str, str, float]:
     """
     u = canonical_unit(unit)
     if u is None:
-        raise UnitError(f"{where}: unknown unit {unit!r}; allowed units: "
-                        f"{', '.join(UNITS)}")
+        raise UnitError(f"{where}: unknown unit {unit!r}; allowed units: {', '.join(UNITS)}")
     quantity, factor = UNITS[u]
     return u, quantity, factor
 
@@ -68,5 +93,4 @@ def require_quantity(unit: str, quantity: str | tuple[str, ...], where: str) -> 
     allowed = (quantity,) if isinstance(quantity, str) else quantity
     _, q, _ = unit_info(unit, where)
     if q not in allowed:
-        raise UnitError(f"{where}: unit {unit!r} is a {q} unit, but a "
-                        f"{' or '.join(allowed)} is needed here")
+        raise UnitError(f"{where}: unit {unit!r} is a {q} unit, but a {' or '.join(allowed)} is needed here")

@@ -67,8 +67,9 @@ def load(path: str | Path) -> gb.GearboxModel:
     return from_dict(data, str(path), issues, text=text, sha256=hashlib.sha256(raw_bytes).hexdigest())
 
 
-def from_dict(data: dict[str, Any], path: str = "<dict>", issues: IssueList | None = None,
-              text: str = "", sha256: str = "") -> gb.GearboxModel:
+def from_dict(
+    data: dict[str, Any], path: str = "<dict>", issues: IssueList | None = None, text: str = "", sha256: str = ""
+) -> gb.GearboxModel:
     """Validate a parsed model (the dict a TOML parser returns) and build the model object."""
     issues = issues or IssueList(path)
     values = _check_table(data, ROOT, "", issues)
@@ -221,15 +222,19 @@ def _check_references(v: dict[str, Any], materials: dict[str, Any], issues: Issu
             issues.add(f"shafts[{i}].segments", "a shaft needs at least one segment")
         for j, seg in enumerate(s["segments"]):
             if seg["bore"] >= seg["diameter"]:
-                issues.add(f"shafts[{i}].segments[{j}].bore", f"must be smaller than the diameter "
-                           f"{seg['diameter']:g} m, got {seg['bore']:g} m")
+                issues.add(
+                    f"shafts[{i}].segments[{j}].bore",
+                    f"must be smaller than the diameter {seg['diameter']:g} m, got {seg['bore']:g} m",
+                )
         length[s["name"]] = sum(seg["length"] for seg in s["segments"])
 
     def station(item: dict, key: str) -> None:
         sh = item["shaft"]
         if sh in length and not 0.0 <= item["axial_position"] <= length[sh]:
-            issues.add(f"{key}.axial_position", f"must lie on shaft {sh!r}: between 0 and "
-                       f"{length[sh]:g} m, got {item['axial_position']:g} m")
+            issues.add(
+                f"{key}.axial_position",
+                f"must lie on shaft {sh!r}: between 0 and {length[sh]:g} m, got {item['axial_position']:g} m",
+            )
 
     for i, g in enumerate(v["gears"]):
         key = f"gears[{i}]"
@@ -261,8 +266,9 @@ def _check_references(v: dict[str, Any], materials: dict[str, Any], issues: Issu
             s1, s2 = v["shafts"][shafts[g1["shaft"]]], v["shafts"][shafts[g2["shaft"]]]
             d1, d2 = _unit(s1["direction"]), _unit(s2["direction"])
             if d1 is not None and d2 is not None and abs(abs(sum(a * b for a, b in zip(d1, d2))) - 1) > 1e-6:
-                issues.add(key, f"shafts {s1['name']!r} and {s2['name']!r} must be parallel for a "
-                           "cylindrical gear pair")
+                issues.add(
+                    key, f"shafts {s1['name']!r} and {s2['name']!r} must be parallel for a cylindrical gear pair"
+                )
     for i, b in enumerate(v["bearings"]):
         key = f"bearings[{i}]"
         if _ref(b["shaft"], shafts, f"{key}.shaft", "shaft", issues):
@@ -270,16 +276,22 @@ def _check_references(v: dict[str, Any], materials: dict[str, Any], issues: Issu
             sh = v["shafts"][shafts[b["shaft"]]]
             seat = _diameter_at(sh, b["axial_position"])
             if seat is not None and abs(seat - b["bore"]) > 1e-6:
-                issues.add(f"{key}.bore", f"the bearing does not fit its shaft: bore {b['bore']:g} m but the "
-                           f"shaft {sh['name']!r} has diameter {seat:g} m at station {b['axial_position']:g} m")
+                issues.add(
+                    f"{key}.bore",
+                    f"the bearing does not fit its shaft: bore {b['bore']:g} m but the "
+                    f"shaft {sh['name']!r} has diameter {seat:g} m at station {b['axial_position']:g} m",
+                )
         if b["outer_shaft"]:
             if b["outer_shaft"] == b["shaft"]:
                 issues.add(f"{key}.outer_shaft", "must differ from the inner-ring shaft")
             elif _ref(b["outer_shaft"], shafts, f"{key}.outer_shaft", "shaft", issues):
                 osh = b["outer_shaft"]
                 if not 0.0 <= b["outer_axial_position"] <= length.get(osh, 0.0):
-                    issues.add(f"{key}.outer_axial_position", f"must lie on shaft {osh!r}: between 0 and "
-                               f"{length.get(osh, 0.0):g} m, got {b['outer_axial_position']:g} m")
+                    issues.add(
+                        f"{key}.outer_axial_position",
+                        f"must lie on shaft {osh!r}: between 0 and "
+                        f"{length.get(osh, 0.0):g} m, got {b['outer_axial_position']:g} m",
+                    )
         if b["type"] == "linear":
             if b["radial_stiffness"] <= 0.0:
                 issues.add(f"{key}.radial_stiffness", "must be > 0 for a 'linear' bearing")
@@ -291,18 +303,29 @@ def _check_references(v: dict[str, Any], materials: dict[str, Any], issues: Issu
             issues.add(f"{key}.element_count", f"must be >= 3 for a rolling bearing, got {b['element_count']}")
             continue
         if not b["bore"] < b["pitch_diameter"] < b["outer_diameter"]:
-            issues.add(f"{key}.pitch_diameter", f"must lie between bore {b['bore']:g} m and outer diameter "
-                       f"{b['outer_diameter']:g} m, got {b['pitch_diameter']:g} m")
+            issues.add(
+                f"{key}.pitch_diameter",
+                f"must lie between bore {b['bore']:g} m and outer diameter "
+                f"{b['outer_diameter']:g} m, got {b['pitch_diameter']:g} m",
+            )
         radial_room = (b["outer_diameter"] - b["bore"]) / 2.0
         if b["element_diameter"] >= radial_room:
-            issues.add(f"{key}.element_diameter", f"must be smaller than the ring section "
-                       f"{radial_room:g} m, got {b['element_diameter']:g} m")
+            issues.add(
+                f"{key}.element_diameter",
+                f"must be smaller than the ring section {radial_room:g} m, got {b['element_diameter']:g} m",
+            )
         if math.pi * b["pitch_diameter"] < b["element_count"] * b["element_diameter"]:
-            issues.add(f"{key}.element_count", f"{b['element_count']} elements of {b['element_diameter']:g} m do "
-                       f"not fit on the pitch circle of {b['pitch_diameter']:g} m")
+            issues.add(
+                f"{key}.element_count",
+                f"{b['element_count']} elements of {b['element_diameter']:g} m do "
+                f"not fit on the pitch circle of {b['pitch_diameter']:g} m",
+            )
         if b["type"] in ("cylindrical_roller", "tapered_roller") and b["element_length"] <= 0.0:
             issues.add(f"{key}.element_length", "must be > 0 for a roller bearing")
-        if b["type"] in ("angular_contact_ball", "angular_contact_pair", "tapered_roller") and b["contact_angle_deg"] <= 0:
+        if (
+            b["type"] in ("angular_contact_ball", "angular_contact_pair", "tapered_roller")
+            and b["contact_angle_deg"] <= 0
+        ):
             issues.add(f"{key}.contact_angle_deg", f"must be > 0 for type {b['type']!r}")
 
     h = v["housing"]
@@ -364,25 +387,35 @@ def _check_fe_import(h: dict[str, Any], bearings: list[dict], issues: IssueList)
     """Keys of ``[housing.fe]`` that need no file: the files are named, the node-set table maps names of
     housing bearings and mounts to distinct set names (whether the sets exist is checked on import)."""
     fe = h["fe"]
-    for k, what in (("file", "the Abaqus input file"), ("mass_matrix", "the mass matrix file"),
-                    ("stiffness_matrix", "the stiffness matrix file")):
+    for k, what in (
+        ("file", "the Abaqus input file"),
+        ("mass_matrix", "the mass matrix file"),
+        ("stiffness_matrix", "the stiffness matrix file"),
+    ):
         if not fe.get(k):
             issues.add(f"housing.fe.{k}", f"kind = 'fe' needs {what}")
     sets = fe.get("node_sets")
     if not isinstance(sets, dict) or not all(isinstance(x, str) and x for x in sets.values()):
-        issues.add("housing.fe.node_sets", f"must be an inline table of bearing or mount name -> node-set name "
-                   f"(non-empty strings), got {sets!r}")
+        issues.add(
+            "housing.fe.node_sets",
+            f"must be an inline table of bearing or mount name -> node-set name (non-empty strings), got {sets!r}",
+        )
         return
     known = [b["name"] for b in bearings if not b["outer_shaft"]] + [m["name"] for m in h["mounts"]]
     for name in sets:
         if name not in known:
-            issues.add(f"housing.fe.node_sets.{name}", f"no bearing in the housing or mount named {name!r}; "
-                       f"defined: {', '.join(repr(k) for k in known) or 'none'}")
+            issues.add(
+                f"housing.fe.node_sets.{name}",
+                f"no bearing in the housing or mount named {name!r}; "
+                f"defined: {', '.join(repr(k) for k in known) or 'none'}",
+            )
     seen: dict[str, str] = {}
     for name, nset in sets.items():
         if nset in seen:
-            issues.add(f"housing.fe.node_sets.{name}", f"node set {nset!r} is also the set of {seen[nset]!r}; "
-                       "each bearing and mount needs its own")
+            issues.add(
+                f"housing.fe.node_sets.{name}",
+                f"node set {nset!r} is also the set of {seen[nset]!r}; each bearing and mount needs its own",
+            )
         seen.setdefault(nset, name)
 
 
@@ -390,18 +423,23 @@ def _check_interface_kinds(h: dict[str, Any], bearings: list[dict], issues: Issu
     """``housing.interfaces``: names of housing bearings or mounts -> 'RBE2' or 'RBE3'."""
     kinds = h["interfaces"]
     if not isinstance(kinds, dict):
-        issues.add("housing.interfaces", f"must be an inline table of bearing or mount name -> 'RBE2' or 'RBE3', "
-                   f"got {kinds!r}")
+        issues.add(
+            "housing.interfaces", f"must be an inline table of bearing or mount name -> 'RBE2' or 'RBE3', got {kinds!r}"
+        )
         return
     known = [b["name"] for b in bearings if not b["outer_shaft"]] + [m["name"] for m in h["mounts"]]
     allowed = ("RBE2", "RBE3")
     for name, kind in kinds.items():
         if name not in known:
-            issues.add(f"housing.interfaces.{name}", f"no bearing in the housing or mount named {name!r}; "
-                       f"defined: {', '.join(repr(k) for k in known) or 'none'}")
+            issues.add(
+                f"housing.interfaces.{name}",
+                f"no bearing in the housing or mount named {name!r}; "
+                f"defined: {', '.join(repr(k) for k in known) or 'none'}",
+            )
         if kind not in allowed:
-            issues.add(f"housing.interfaces.{name}", f"must be one of {', '.join(repr(k) for k in allowed)}, "
-                       f"got {kind!r}")
+            issues.add(
+                f"housing.interfaces.{name}", f"must be one of {', '.join(repr(k) for k in allowed)}, got {kind!r}"
+            )
 
 
 def _unit(d: list[float]) -> tuple[float, ...] | None:
@@ -434,24 +472,38 @@ def _make(cls: type, d: dict[str, Any], **nested: Any) -> Any:
 
 def _build(v: dict[str, Any], materials: dict[str, dict], path: str, text: str, sha: str) -> gb.GearboxModel:
     shafts = tuple(
-        _make(gb.Shaft, s, direction=_unit(s["direction"]),
-              segments=tuple(_make(gb.Segment, seg) for seg in s["segments"]))
+        _make(
+            gb.Shaft,
+            s,
+            direction=_unit(s["direction"]),
+            segments=tuple(_make(gb.Segment, seg) for seg in s["segments"]),
+        )
         for s in v["shafts"]
     )
     gears = tuple(_make(gb.Gear, g, microgeometry=_make(gb.Microgeometry, g["microgeometry"])) for g in v["gears"])
     pairs = tuple(
-        _make(gb.GearPair, p, table=_make(gb.MeshTableSpec, p["table"]),
-              transmission_error=_make(gb.TransmissionErrorSeries, p["transmission_error"]))
+        _make(
+            gb.GearPair,
+            p,
+            table=_make(gb.MeshTableSpec, p["table"]),
+            transmission_error=_make(gb.TransmissionErrorSeries, p["transmission_error"]),
+        )
         for p in v["gear_pairs"]
     )
     h = v["housing"]
     housing = _make(
-        gb.Housing, h,
+        gb.Housing,
+        h,
         interfaces=tuple(sorted(dict(h["interfaces"]).items())),
         box=_make(gb.Box, h["box"]) if h["kind"] == "box" else gb.Box(),
-        fe=gb.FEImport(**{**{k: val for k, val in h["fe"].items() if k != "node_sets"},
-                          "node_sets": tuple(sorted(dict(h["fe"]["node_sets"]).items()))})
-        if h["kind"] == "fe" else gb.FEImport(),
+        fe=gb.FEImport(
+            **{
+                **{k: val for k, val in h["fe"].items() if k != "node_sets"},
+                "node_sets": tuple(sorted(dict(h["fe"]["node_sets"]).items())),
+            }
+        )
+        if h["kind"] == "fe"
+        else gb.FEImport(),
         mounts=tuple(_make(gb.Mount, m) for m in h["mounts"]),
         points=tuple(_make(gb.Point, p) for p in h["points"]),
     )
@@ -471,8 +523,9 @@ def _build(v: dict[str, Any], materials: dict[str, dict], path: str, text: str, 
             torque_ripple=tuple(_make(gb.TorqueRipple, r) for r in ex["torque_ripple"]),
             imbalance=tuple(_make(gb.Imbalance, m) for m in ex["imbalance"]),
             eccentricity=tuple(_make(gb.Eccentricity, e) for e in ex["eccentricity"]),
-            harmonic_force=tuple(_make(gb.HarmonicForce, f, direction=_unit(f["direction"]))
-                                 for f in ex["harmonic_force"]),
+            harmonic_force=tuple(
+                _make(gb.HarmonicForce, f, direction=_unit(f["direction"])) for f in ex["harmonic_force"]
+            ),
         ),
         operating_points=tuple(_make(gb.OperatingPoint, o) for o in v["operating_points"]),
         runups=tuple(_make(gb.Runup, r) for r in v["runups"]),
@@ -481,4 +534,3 @@ def _build(v: dict[str, Any], materials: dict[str, dict], path: str, text: str, 
         sha256=sha,
         text=text,
     )
-

@@ -123,14 +123,28 @@ SHAFT = Table(
         _f("material", "str", "-", "Name of a material in [materials].", "steel"),
         _f("flexible", "bool", "-", "Enter the shaft as a reduced flexible body (else rigid).", False),
         _f("modes", "int", "-", "Fixed-interface normal modes of a flexible shaft.", 12, minimum=0, maximum=500),
-        _f("modal_damping", "float", "-", "Modal damping ratio of a flexible shaft: of each mode of the free "
-           "reduced shaft ('ffrf'), of each Craig-Bampton component mode ('linear').", 0.01, **NONNEG, maximum=1.0),
-        _f("formulation", "str", "-", "Flexible shaft: 'ffrf' (Exudyn's floating-frame body spinning with the "
-           "shaft: exact, incl. the gyroscopic moments of the shaft's own mass) or 'linear' (Craig-Bampton "
-           "superelement in the fixed frame with a rigid node per seat, the rotordynamics description of an "
-           "axisymmetric shaft: same stiffness and mass, no gyroscopic moments of the shaft's own polar "
-           "inertia (the gears keep theirs); several times cheaper per step).", "ffrf",
-           choices=("ffrf", "linear")),
+        _f(
+            "modal_damping",
+            "float",
+            "-",
+            "Modal damping ratio of a flexible shaft: of each mode of the free "
+            "reduced shaft ('ffrf'), of each Craig-Bampton component mode ('linear').",
+            0.01,
+            **NONNEG,
+            maximum=1.0,
+        ),
+        _f(
+            "formulation",
+            "str",
+            "-",
+            "Flexible shaft: 'ffrf' (Exudyn's floating-frame body spinning with the "
+            "shaft: exact, incl. the gyroscopic moments of the shaft's own mass) or 'linear' (Craig-Bampton "
+            "superelement in the fixed frame with a rigid node per seat, the rotordynamics description of an "
+            "axisymmetric shaft: same stiffness and mass, no gyroscopic moments of the shaft's own polar "
+            "inertia (the gears keep theirs); several times cheaper per step).",
+            "ffrf",
+            choices=("ffrf", "linear"),
+        ),
         _f("segments", "tables", "-", "Stepped segments, from the start of the shaft.", table=SEGMENT),
     ),
 )
@@ -140,8 +154,15 @@ MICROGEOMETRY = Table(
     "Flank modifications of a gear.",
     (
         _f("tip_relief", "float", "m", "Linear tip relief amount at the tip.", 0.0, **NONNEG, maximum=1e-3),
-        _f("tip_relief_length", "float", "m", "Profile length (along the line of action) of the tip relief; 0 = "
-           "long relief to the single-contact point.", 0.0, **NONNEG, maximum=0.1),
+        _f(
+            "tip_relief_length",
+            "float",
+            "m",
+            "Profile length (along the line of action) of the tip relief; 0 = long relief to the single-contact point.",
+            0.0,
+            **NONNEG,
+            maximum=0.1,
+        ),
         _f("crowning", "float", "m", "Parabolic lead crowning height at the face ends.", 0.0, **NONNEG, maximum=1e-3),
     ),
 )
@@ -155,14 +176,44 @@ GEAR = Table(
         _f("axial_position", "float", "m", "Station of the face-width centre from the shaft start.", minimum=0.0),
         _f("teeth", "int", "-", "Number of teeth (number of starts for a worm).", minimum=1, maximum=1000),
         _f("normal_module", "float", "m", "Normal module m_n.", minimum=1e-4, maximum=0.1),
-        _f("normal_pressure_angle_deg", "float", "deg", "Normal pressure angle alpha_n.", 20.0, minimum=10.0, maximum=35.0),
-        _f("helix_angle_deg", "float", "deg", "Helix angle beta at the reference circle (0 = spur).", 0.0, minimum=0.0, maximum=45.0),
+        _f(
+            "normal_pressure_angle_deg",
+            "float",
+            "deg",
+            "Normal pressure angle alpha_n.",
+            20.0,
+            minimum=10.0,
+            maximum=35.0,
+        ),
+        _f(
+            "helix_angle_deg",
+            "float",
+            "deg",
+            "Helix angle beta at the reference circle (0 = spur).",
+            0.0,
+            minimum=0.0,
+            maximum=45.0,
+        ),
         _f("hand", "str", "-", "Hand of the helix (ignored for spur gears).", "right", choices=("right", "left")),
         _f("face_width", "float", "m", "Face width b.", **POS, maximum=1.0),
         _f("profile_shift", "float", "-", "Profile shift coefficient x.", 0.0, minimum=-1.5, maximum=1.5),
         _f("bore", "float", "m", "Bore diameter of the gear body (0 = the shaft diameter at the seat).", 0.0, **NONNEG),
-        _f("tip_diameter", "float", "m", "Tip diameter d_a if it differs from the standard (0 = standard).", 0.0, **NONNEG),
-        _f("root_diameter", "float", "m", "Root diameter d_f if it differs from the standard (0 = standard).", 0.0, **NONNEG),
+        _f(
+            "tip_diameter",
+            "float",
+            "m",
+            "Tip diameter d_a if it differs from the standard (0 = standard).",
+            0.0,
+            **NONNEG,
+        ),
+        _f(
+            "root_diameter",
+            "float",
+            "m",
+            "Root diameter d_f if it differs from the standard (0 = standard).",
+            0.0,
+            **NONNEG,
+        ),
         _f("material", "str", "-", "Name of a material in [materials].", "steel"),
         _f("microgeometry", "table", "-", "Flank modifications.", {}, table=MICROGEOMETRY),
     ),
@@ -172,12 +223,34 @@ MESH_TABLE = Table(
     "gear_pairs.table",
     "How the static-transmission-error / mesh-stiffness table is made or where it is read from.",
     (
-        _f("file", "str", "-", "Import the table from this CSV/NPZ file (relative to the model file); empty = "
-           "compute it from the gear geometry.", ""),
-        _f("slices", "int", "-", "Slices across the face width for the loaded-tooth-contact model.", 21, minimum=1, maximum=400),
+        _f(
+            "file",
+            "str",
+            "-",
+            "Import the table from this CSV/NPZ file (relative to the model file); empty = "
+            "compute it from the gear geometry.",
+            "",
+        ),
+        _f(
+            "slices",
+            "int",
+            "-",
+            "Slices across the face width for the loaded-tooth-contact model.",
+            21,
+            minimum=1,
+            maximum=400,
+        ),
         _f("positions", "int", "-", "Mesh positions per mesh cycle.", 48, minimum=8, maximum=4096),
         _f("loads", "int", "-", "Load levels from 0 to max_load_factor x nominal load.", 8, minimum=2, maximum=200),
-        _f("max_load_factor", "float", "-", "Highest tabulated load as a multiple of the nominal mesh load.", 2.5, minimum=1.0, maximum=20.0),
+        _f(
+            "max_load_factor",
+            "float",
+            "-",
+            "Highest tabulated load as a multiple of the nominal mesh load.",
+            2.5,
+            minimum=1.0,
+            maximum=20.0,
+        ),
     ),
 )
 
@@ -189,8 +262,15 @@ TE_EXCITATION = Table(
     (
         _f("sine", "floats", "m", "Sine amplitudes S_k, k = 1, 2, ...", [], minimum=-1e-3, maximum=1e-3),
         _f("cosine", "floats", "m", "Cosine amplitudes C_k, k = 1, 2, ...", [], minimum=-1e-3, maximum=1e-3),
-        _f("mode", "str", "-", "'add' adds the series to the tabulated STE; 'replace' uses the series with the "
-           "mean mesh stiffness of the table.", "add", choices=("add", "replace")),
+        _f(
+            "mode",
+            "str",
+            "-",
+            "'add' adds the series to the tabulated STE; 'replace' uses the series with the "
+            "mean mesh stiffness of the table.",
+            "add",
+            choices=("add", "replace"),
+        ),
     ),
 )
 
@@ -199,19 +279,62 @@ GEAR_PAIR = Table(
     "Two meshing gears on parallel shafts.",
     (
         _f("name", "str", "-", "Unique name of the mesh."),
-        _f("kind", "str", "-", "'cylindrical': involute spur/helical pair on parallel shafts; 'worm': worm and "
-           "wheel on crossed shafts (needs a table file or mesh_stiffness).", "cylindrical",
-           choices=("cylindrical", "worm")),
+        _f(
+            "kind",
+            "str",
+            "-",
+            "'cylindrical': involute spur/helical pair on parallel shafts; 'worm': worm and "
+            "wheel on crossed shafts (needs a table file or mesh_stiffness).",
+            "cylindrical",
+            choices=("cylindrical", "worm"),
+        ),
         _f("driving", "str", "-", "Name of the driving gear."),
         _f("driven", "str", "-", "Name of the driven gear."),
-        _f("backlash", "float", "m", "Circumferential backlash measured on the line of action.", 50e-6, **NONNEG, maximum=5e-3),
-        _f("damping_ratio", "float", "-", "Mesh damping ratio zeta_g (0.03 to 0.17 after Kasuba and Wang).", 0.05, **NONNEG, maximum=1.0),
-        _f("mesh_stiffness", "float", "N/m", "Mean mesh stiffness to use instead of the loaded-tooth-contact "
-           "table (0 = from the table).", 0.0, **NONNEG, maximum=1e12),
-        _f("stiffness_variation", "floats", "-", "Relative mesh-stiffness fluctuation amplitudes per mesh harmonic "
-           "(used with mesh_stiffness).", [], minimum=0.0, maximum=0.99),
-        _f("centre_distance_tolerance", "float", "m", "Allowed difference between the shaft distance and the working "
-           "centre distance from the profile shifts.", 1e-4, **POS, maximum=0.01),
+        _f(
+            "backlash",
+            "float",
+            "m",
+            "Circumferential backlash measured on the line of action.",
+            50e-6,
+            **NONNEG,
+            maximum=5e-3,
+        ),
+        _f(
+            "damping_ratio",
+            "float",
+            "-",
+            "Mesh damping ratio zeta_g (0.03 to 0.17 after Kasuba and Wang).",
+            0.05,
+            **NONNEG,
+            maximum=1.0,
+        ),
+        _f(
+            "mesh_stiffness",
+            "float",
+            "N/m",
+            "Mean mesh stiffness to use instead of the loaded-tooth-contact table (0 = from the table).",
+            0.0,
+            **NONNEG,
+            maximum=1e12,
+        ),
+        _f(
+            "stiffness_variation",
+            "floats",
+            "-",
+            "Relative mesh-stiffness fluctuation amplitudes per mesh harmonic (used with mesh_stiffness).",
+            [],
+            minimum=0.0,
+            maximum=0.99,
+        ),
+        _f(
+            "centre_distance_tolerance",
+            "float",
+            "m",
+            "Allowed difference between the shaft distance and the working centre distance from the profile shifts.",
+            1e-4,
+            **POS,
+            maximum=0.01,
+        ),
         _f("table", "table", "-", "STE / mesh-stiffness table.", {}, table=MESH_TABLE),
         _f("transmission_error", "table", "-", "Kinematic transmission error Fourier series.", {}, table=TE_EXCITATION),
     ),
@@ -233,31 +356,128 @@ BEARING = Table(
         _f("name", "str", "-", "Unique name of the bearing."),
         _f("shaft", "str", "-", "Name of the shaft carried."),
         _f("axial_position", "float", "m", "Station of the bearing centre from the shaft start.", minimum=0.0),
-        _f("outer_shaft", "str", "-", "Shaft that carries the outer ring (pilot/spigot bearing); empty = the housing.", ""),
+        _f(
+            "outer_shaft",
+            "str",
+            "-",
+            "Shaft that carries the outer ring (pilot/spigot bearing); empty = the housing.",
+            "",
+        ),
         _f("outer_axial_position", "float", "m", "Station of the bearing centre on outer_shaft.", 0.0, minimum=0.0),
         _f("type", "str", "-", "Bearing type.", choices=BEARING_TYPES),
-        _f("arrangement", "str", "-", "Arrangement of an angular-contact pair: 'O' (back-to-back) or 'X' "
-           "(face-to-face).", "O", choices=("O", "X")),
-        _f("thrust_direction", "str", "-", "Axial direction (along the shaft axis) in which a single angular-contact "
-           "or tapered bearing carries the shaft's thrust.", "positive", choices=("positive", "negative")),
-        _f("radial_stiffness", "float", "N/m", "Radial stiffness of a 'linear' bearing (journal, bushing).", 0.0, **NONNEG),
+        _f(
+            "arrangement",
+            "str",
+            "-",
+            "Arrangement of an angular-contact pair: 'O' (back-to-back) or 'X' (face-to-face).",
+            "O",
+            choices=("O", "X"),
+        ),
+        _f(
+            "thrust_direction",
+            "str",
+            "-",
+            "Axial direction (along the shaft axis) in which a single angular-contact "
+            "or tapered bearing carries the shaft's thrust.",
+            "positive",
+            choices=("positive", "negative"),
+        ),
+        _f(
+            "radial_stiffness",
+            "float",
+            "N/m",
+            "Radial stiffness of a 'linear' bearing (journal, bushing).",
+            0.0,
+            **NONNEG,
+        ),
         _f("axial_stiffness", "float", "N/m", "Axial stiffness of a 'linear' bearing.", 0.0, **NONNEG),
         _f("tilt_stiffness", "float", "N m/rad", "Tilt stiffness of a 'linear' bearing.", 0.0, **NONNEG),
         _f("bore", "float", "m", "Bore diameter d of the inner ring.", **POS, maximum=2.0),
         _f("outer_diameter", "float", "m", "Outside diameter D of the outer ring.", **POS, maximum=3.0),
         _f("width", "float", "m", "Width of the bearing (of the pair for a pair).", **POS, maximum=1.0),
-        _f("pitch_diameter", "float", "m", "Pitch diameter d_m of the rolling-element set (rolling bearings).", 0.0, **NONNEG, maximum=3.0),
-        _f("element_diameter", "float", "m", "Ball diameter, or mean roller diameter (rolling bearings).", 0.0, **NONNEG, maximum=0.5),
-        _f("element_count", "int", "-", "Number of rolling elements per row (rolling bearings).", 0, minimum=0, maximum=200),
+        _f(
+            "pitch_diameter",
+            "float",
+            "m",
+            "Pitch diameter d_m of the rolling-element set (rolling bearings).",
+            0.0,
+            **NONNEG,
+            maximum=3.0,
+        ),
+        _f(
+            "element_diameter",
+            "float",
+            "m",
+            "Ball diameter, or mean roller diameter (rolling bearings).",
+            0.0,
+            **NONNEG,
+            maximum=0.5,
+        ),
+        _f(
+            "element_count",
+            "int",
+            "-",
+            "Number of rolling elements per row (rolling bearings).",
+            0,
+            minimum=0,
+            maximum=200,
+        ),
         _f("element_length", "float", "m", "Effective roller length (rollers only).", 0.0, **NONNEG, maximum=0.5),
         _f("contact_angle_deg", "float", "deg", "Nominal (free) contact angle.", 0.0, minimum=0.0, maximum=60.0),
-        _f("inner_groove_curvature", "float", "-", "Inner groove radius / ball diameter (balls only).", 0.52, minimum=0.5, exclusive_minimum=True, maximum=0.6),
-        _f("outer_groove_curvature", "float", "-", "Outer groove radius / ball diameter (balls only).", 0.53, minimum=0.5, exclusive_minimum=True, maximum=0.6),
-        _f("clearance", "float", "m", "Diametral operating clearance (negative = interference).", 0.0, minimum=-1e-4, maximum=1e-3),
-        _f("preload", "float", "N", "Axial preload of a pair or a preloaded single bearing.", 0.0, **NONNEG, maximum=1e6),
-        _f("damping_factor", "float", "s", "Stiffness-proportional damping beta_B (B_B = beta_B K_B).", 2e-5, **NONNEG, maximum=1e-2),
-        _f("stiffness_map", "str", "-", "Import a stiffness map (CSV/NPZ, relative to the model file) instead of "
-           "generating it from the geometry.", ""),
+        _f(
+            "inner_groove_curvature",
+            "float",
+            "-",
+            "Inner groove radius / ball diameter (balls only).",
+            0.52,
+            minimum=0.5,
+            exclusive_minimum=True,
+            maximum=0.6,
+        ),
+        _f(
+            "outer_groove_curvature",
+            "float",
+            "-",
+            "Outer groove radius / ball diameter (balls only).",
+            0.53,
+            minimum=0.5,
+            exclusive_minimum=True,
+            maximum=0.6,
+        ),
+        _f(
+            "clearance",
+            "float",
+            "m",
+            "Diametral operating clearance (negative = interference).",
+            0.0,
+            minimum=-1e-4,
+            maximum=1e-3,
+        ),
+        _f(
+            "preload",
+            "float",
+            "N",
+            "Axial preload of a pair or a preloaded single bearing.",
+            0.0,
+            **NONNEG,
+            maximum=1e6,
+        ),
+        _f(
+            "damping_factor",
+            "float",
+            "s",
+            "Stiffness-proportional damping beta_B (B_B = beta_B K_B).",
+            2e-5,
+            **NONNEG,
+            maximum=1e-2,
+        ),
+        _f(
+            "stiffness_map",
+            "str",
+            "-",
+            "Import a stiffness map (CSV/NPZ, relative to the model file) instead of generating it from the geometry.",
+            "",
+        ),
     ),
 )
 
@@ -268,12 +488,35 @@ BOX = Table(
         _f("origin", "vec3", "m", "Minimum corner of the outer box in the gearbox frame."),
         _f("size", "vec3", "m", "Outer size of the box along x, y, z.", minimum=0.01, maximum=10.0),
         _f("wall_thickness", "float", "m", "Wall thickness.", **POS, maximum=0.5),
-        _f("boss_diameter_factor", "float", "-", "Boss outer diameter as a multiple of the bearing outside diameter.", 1.5, minimum=1.05, maximum=4.0),
-        _f("element_size", "float", "m", "Maximum element size of the mesh (0 = from max_frequency: 6 elements per "
-           "bending wavelength, capped for speed).", 0.0, **NONNEG, maximum=1.0),
-        _f("element_order", "int", "-", "Order of the tetrahedral elements: 2 (quadratic, default) or 1 (linear; "
-           "linear tetrahedra lock in the bending of thin walls and overestimate the wall modes by 10-30 %).", 2,
-           minimum=1, maximum=2),
+        _f(
+            "boss_diameter_factor",
+            "float",
+            "-",
+            "Boss outer diameter as a multiple of the bearing outside diameter.",
+            1.5,
+            minimum=1.05,
+            maximum=4.0,
+        ),
+        _f(
+            "element_size",
+            "float",
+            "m",
+            "Maximum element size of the mesh (0 = from max_frequency: 6 elements per "
+            "bending wavelength, capped for speed).",
+            0.0,
+            **NONNEG,
+            maximum=1.0,
+        ),
+        _f(
+            "element_order",
+            "int",
+            "-",
+            "Order of the tetrahedral elements: 2 (quadratic, default) or 1 (linear; "
+            "linear tetrahedra lock in the bending of thin walls and overestimate the wall modes by 10-30 %).",
+            2,
+            minimum=1,
+            maximum=2,
+        ),
         _f("ribs", "bool", "-", "Add stiffening ribs around the bearing bosses.", False),
     ),
 )
@@ -288,21 +531,57 @@ FE_IMPORT = Table(
     "(interfaces: bores, then mounts; the first carries the floating frame). The radiating surface is the outer "
     "skin: boundary faces whose outward normal leaves the part.",
     (
-        _f("file", "str", "-", "Abaqus input file (.inp) with *Node, one *Element block of C3D4 or C3D10 tetrahedra "
-           "and *Nset blocks (relative to the model file)."),
+        _f(
+            "file",
+            "str",
+            "-",
+            "Abaqus input file (.inp) with *Node, one *Element block of C3D4 or C3D10 tetrahedra "
+            "and *Nset blocks (relative to the model file).",
+        ),
         _f("format", "str", "-", "File format.", "abaqus", choices=("abaqus",)),
-        _f("mass_matrix", "str", "-", "Mass matrix file (*MATRIX OUTPUT, FORMAT=COORDINATE: one 'row col value' "
-           "per line, 1-based DOFs, 3 per node; Abaqus names it JOB_MASS1.mtx), relative to the model file."),
-        _f("stiffness_matrix", "str", "-", "Stiffness matrix file in the same format (JOB_STIF1.mtx), relative "
-           "to the model file."),
-        _f("length_unit", "float", "m", "Length of one file unit in metres (0.001 for a model in mm). The file is "
-           "read as one consistent unit system of this length, N and s (mass unit N s^2 per length unit: the "
-           "tonne for mm, as Abaqus models in mm-t-s use): coordinates x L, mass and stiffness matrices / L; the "
-           "natural frequencies in Hz do not change.", 1.0, **POS, maximum=1.0),
-        _f("node_sets", "any", "-", "Inline table: bearing or mount name -> name of its node set (*Nset) in the "
-           "file; every bearing in the housing and every mount needs one.", {}),
-        _f("position_tolerance", "float", "m", "Largest distance between the centroid of a node set and the "
-           "bearing centre (shaft station) or mount position it couples to.", 0.01, **POS, maximum=1.0),
+        _f(
+            "mass_matrix",
+            "str",
+            "-",
+            "Mass matrix file (*MATRIX OUTPUT, FORMAT=COORDINATE: one 'row col value' "
+            "per line, 1-based DOFs, 3 per node; Abaqus names it JOB_MASS1.mtx), relative to the model file.",
+        ),
+        _f(
+            "stiffness_matrix",
+            "str",
+            "-",
+            "Stiffness matrix file in the same format (JOB_STIF1.mtx), relative to the model file.",
+        ),
+        _f(
+            "length_unit",
+            "float",
+            "m",
+            "Length of one file unit in metres (0.001 for a model in mm). The file is "
+            "read as one consistent unit system of this length, N and s (mass unit N s^2 per length unit: the "
+            "tonne for mm, as Abaqus models in mm-t-s use): coordinates x L, mass and stiffness matrices / L; the "
+            "natural frequencies in Hz do not change.",
+            1.0,
+            **POS,
+            maximum=1.0,
+        ),
+        _f(
+            "node_sets",
+            "any",
+            "-",
+            "Inline table: bearing or mount name -> name of its node set (*Nset) in the "
+            "file; every bearing in the housing and every mount needs one.",
+            {},
+        ),
+        _f(
+            "position_tolerance",
+            "float",
+            "m",
+            "Largest distance between the centroid of a node set and the "
+            "bearing centre (shaft station) or mount position it couples to.",
+            0.01,
+            **POS,
+            maximum=1.0,
+        ),
     ),
 )
 
@@ -312,7 +591,9 @@ MOUNT = Table(
     (
         _f("name", "str", "-", "Unique name of the mount."),
         _f("position", "vec3", "m", "Position of the mount point in the gearbox frame."),
-        _f("stiffness", "vec3", "N/m", "Translational stiffness to ground along x, y, z.", [1e9, 1e9, 1e9], minimum=0.0),
+        _f(
+            "stiffness", "vec3", "N/m", "Translational stiffness to ground along x, y, z.", [1e9, 1e9, 1e9], minimum=0.0
+        ),
         _f("damping", "vec3", "N s/m", "Viscous damping to ground along x, y, z.", [1e3, 1e3, 1e3], minimum=0.0),
     ),
 )
@@ -330,23 +611,64 @@ HOUSING = Table(
     "housing",
     "The housing that carries the outer rings of the bearings.",
     (
-        _f("kind", "str", "-", "'rigid' (bearing outer rings fixed to ground), 'box' (built-in parametric mesh) "
-           "or 'fe' (imported FE model).", "rigid", choices=("rigid", "box", "fe")),
+        _f(
+            "kind",
+            "str",
+            "-",
+            "'rigid' (bearing outer rings fixed to ground), 'box' (built-in parametric mesh) "
+            "or 'fe' (imported FE model).",
+            "rigid",
+            choices=("rigid", "box", "fe"),
+        ),
         _f("material", "str", "-", "Name of a material in [materials].", "aluminium"),
         _f("modes", "int", "-", "Fixed-interface normal modes of the reduced housing.", 40, minimum=0, maximum=2000),
-        _f("cutoff_frequency", "float", "Hz", "Keep the normal modes below this frequency (0 = use 'modes').", 0.0, **NONNEG),
-        _f("modal_damping", "float", "-", "Modal damping ratio of every housing mode: of each Craig-Bampton "
-           "component mode (fixed-interface modes, modes of the interface block) for formulation = 'linear', "
-           "of each mode of the free reduced body for 'ffrf'.", 0.02, **NONNEG, maximum=1.0),
-        _f("interface", "str", "-", "Coupling of the bore nodes at a bearing interface: RBE2 (rigid) or RBE3 "
-           "(weighted average).", "RBE2", choices=("RBE2", "RBE3")),
-        _f("interfaces", "any", "-", "Inline table: bearing or mount name -> 'RBE2' or 'RBE3', the coupling of that "
-           "interface (bore of a bearing in the housing, face of a mount) instead of 'interface'; kinds may be "
-           "mixed in one housing, e.g. { foot_1 = \"RBE3\" }.", {}),
-        _f("formulation", "str", "-", "'linear': Craig-Bampton superelement with a rigid node per interface "
-           "(small motion about the reference: a mounted housing moves micrometres); 'ffrf': Exudyn's "
-           "floating-frame body with superelement markers (large rigid motion), 4-10x slower per step "
-           "(scripts/bench/bench_housing_modes.py).", "linear", choices=("linear", "ffrf")),
+        _f(
+            "cutoff_frequency",
+            "float",
+            "Hz",
+            "Keep the normal modes below this frequency (0 = use 'modes').",
+            0.0,
+            **NONNEG,
+        ),
+        _f(
+            "modal_damping",
+            "float",
+            "-",
+            "Modal damping ratio of every housing mode: of each Craig-Bampton "
+            "component mode (fixed-interface modes, modes of the interface block) for formulation = 'linear', "
+            "of each mode of the free reduced body for 'ffrf'.",
+            0.02,
+            **NONNEG,
+            maximum=1.0,
+        ),
+        _f(
+            "interface",
+            "str",
+            "-",
+            "Coupling of the bore nodes at a bearing interface: RBE2 (rigid) or RBE3 (weighted average).",
+            "RBE2",
+            choices=("RBE2", "RBE3"),
+        ),
+        _f(
+            "interfaces",
+            "any",
+            "-",
+            "Inline table: bearing or mount name -> 'RBE2' or 'RBE3', the coupling of that "
+            "interface (bore of a bearing in the housing, face of a mount) instead of 'interface'; kinds may be "
+            'mixed in one housing, e.g. { foot_1 = "RBE3" }.',
+            {},
+        ),
+        _f(
+            "formulation",
+            "str",
+            "-",
+            "'linear': Craig-Bampton superelement with a rigid node per interface "
+            "(small motion about the reference: a mounted housing moves micrometres); 'ffrf': Exudyn's "
+            "floating-frame body with superelement markers (large rigid motion), 4-10x slower per step "
+            "(scripts/bench/bench_housing_modes.py).",
+            "linear",
+            choices=("linear", "ffrf"),
+        ),
         _f("box", "table", "-", "Parametric box geometry (kind = 'box').", {}, table=BOX),
         _f("fe", "table", "-", "Imported FE model (kind = 'fe').", {}, table=FE_IMPORT),
         _f("mounts", "tables", "-", "Supports to ground.", [], table=MOUNT),
@@ -361,8 +683,14 @@ CLUTCH = Table(
         _f("name", "str", "-", "Unique name of the clutch."),
         _f("shaft", "str", "-", "Shaft that carries the clutch (its drive side)."),
         _f("axial_position", "float", "m", "Station of the clutch pack from the shaft start.", minimum=0.0),
-        _f("shaft_b", "str", "-", "Coaxial shaft on the other side of the clutch; empty = the clutch's driven side "
-           "is a pack (gear, drum) that rides on 'shaft'.", ""),
+        _f(
+            "shaft_b",
+            "str",
+            "-",
+            "Coaxial shaft on the other side of the clutch; empty = the clutch's driven side "
+            "is a pack (gear, drum) that rides on 'shaft'.",
+            "",
+        ),
         _f("engaged", "bool", "-", "Locked (rigid torsional coupling) or open (the driven side spins freely).", True),
         _f("torsional_stiffness", "float", "N m/rad", "Torsional stiffness of an engaged clutch.", 1e7, **POS),
         _f("pack_mass", "float", "kg", "Mass of the driven-side pack that rides on 'shaft'.", 0.0, **NONNEG),
@@ -376,8 +704,15 @@ DRIVE = Table(
     (
         _f("shaft", "str", "-", "Input shaft."),
         _f("speed_rpm", "float", "rpm", "Nominal input speed.", **POS, maximum=1e5),
-        _f("control", "str", "-", "'constraint': the spin angle follows the speed profile exactly; 'controller': a "
-           "stiff PI speed controller torque.", "constraint", choices=("constraint", "controller")),
+        _f(
+            "control",
+            "str",
+            "-",
+            "'constraint': the spin angle follows the speed profile exactly; 'controller': a "
+            "stiff PI speed controller torque.",
+            "constraint",
+            choices=("constraint", "controller"),
+        ),
         _f("controller_gain", "float", "N m s/rad", "Proportional gain of the speed controller.", 1e3, **POS),
     ),
 )
@@ -398,7 +733,13 @@ RIPPLE = Table(
     "Engine torque ripple on a shaft: sum_k A_k sin(o_k theta + phi_k), theta the shaft angle.",
     (
         _f("shaft", "str", "-", "Shaft that receives the ripple."),
-        _f("orders", "floats", "-", "Orders o_k of the shaft speed (e.g. 4 for an 8-cylinder four-stroke engine).", minimum=0.0),
+        _f(
+            "orders",
+            "floats",
+            "-",
+            "Orders o_k of the shaft speed (e.g. 4 for an 8-cylinder four-stroke engine).",
+            minimum=0.0,
+        ),
         _f("amplitudes", "floats", "N m", "Amplitudes A_k.", minimum=0.0),
         _f("phases_deg", "floats", "deg", "Phases phi_k (default 0).", []),
     ),
@@ -417,8 +758,7 @@ IMBALANCE = Table(
 
 ECCENTRICITY = Table(
     "excitations.eccentricity",
-    "A gear eccentricity: a once-per-revolution transmission-error component e sin(theta + phi) on the line "
-    "of action.",
+    "A gear eccentricity: a once-per-revolution transmission-error component e sin(theta + phi) on the line of action.",
     (
         _f("gear", "str", "-", "Gear with the eccentricity."),
         _f("amplitude", "float", "m", "Eccentricity e.", **NONNEG, maximum=1e-2),
@@ -476,8 +816,15 @@ RUNUP = Table(
         _f("to_rpm", "float", "rpm", "End speed.", **NONNEG, maximum=1e5),
         _f("time", "float", "s", "Ramp duration.", **POS, maximum=3600.0),
         _f("torque", "float", "N m", "Output load torque.", **NONNEG, maximum=1e7),
-        _f("settle_time", "float", "s", "Unrecorded settling at the start speed before the ramp (the load comes "
-           "on smoothly within it).", 0.02, **NONNEG, maximum=3600.0),
+        _f(
+            "settle_time",
+            "float",
+            "s",
+            "Unrecorded settling at the start speed before the ramp (the load comes on smoothly within it).",
+            0.02,
+            **NONNEG,
+            maximum=3600.0,
+        ),
     ),
 )
 
@@ -485,15 +832,55 @@ SOLVER = Table(
     "solver",
     "Time-integration defaults (the command line can override them).",
     (
-        _f("max_frequency", "float", "Hz", "Highest frequency of interest; sets the step and the mesh size.", 5000.0, minimum=10.0, maximum=1e6),
-        _f("steps_per_period", "float", "-", "Time steps per period of max_frequency.", 20.0, minimum=4.0, maximum=1000.0),
-        _f("time_step", "float", "s", "Fixed time step (0 = from max_frequency and steps_per_period).", 0.0, **NONNEG, maximum=0.1),
-        _f("spectral_radius", "float", "-", "Generalized-alpha spectral radius at infinity (1 = no numerical damping).", 0.9, minimum=0.0, maximum=1.0),
+        _f(
+            "max_frequency",
+            "float",
+            "Hz",
+            "Highest frequency of interest; sets the step and the mesh size.",
+            5000.0,
+            minimum=10.0,
+            maximum=1e6,
+        ),
+        _f(
+            "steps_per_period",
+            "float",
+            "-",
+            "Time steps per period of max_frequency.",
+            20.0,
+            minimum=4.0,
+            maximum=1000.0,
+        ),
+        _f(
+            "time_step",
+            "float",
+            "s",
+            "Fixed time step (0 = from max_frequency and steps_per_period).",
+            0.0,
+            **NONNEG,
+            maximum=0.1,
+        ),
+        _f(
+            "spectral_radius",
+            "float",
+            "-",
+            "Generalized-alpha spectral radius at infinity (1 = no numerical damping).",
+            0.9,
+            minimum=0.0,
+            maximum=1.0,
+        ),
         _f("record_rate", "float", "Hz", "Sample rate of the recorded signals (0 = every step).", 0.0, **NONNEG),
-        _f("newton_tolerance", "float", "-", "Newton relative tolerance per step (residual reduction). Quick "
-           "start, against a tight reference (scripts/bench/bench_newton_tolerance.py): 1e-5 keeps bearing and "
-           "mesh force fluctuations within 1e-4 (2.3 iterations per step); 1e-3: 0.6 %, 1.5 iterations; 1e-2: "
-           "1.2 %, 1.1 iterations, 25 % faster.", 1e-5, minimum=1e-10, maximum=0.1),
+        _f(
+            "newton_tolerance",
+            "float",
+            "-",
+            "Newton relative tolerance per step (residual reduction). Quick "
+            "start, against a tight reference (scripts/bench/bench_newton_tolerance.py): 1e-5 keeps bearing and "
+            "mesh force fluctuations within 1e-4 (2.3 iterations per step); 1e-3: 0.6 %, 1.5 iterations; 1e-2: "
+            "1.2 %, 1.1 iterations, 25 % faster.",
+            1e-5,
+            minimum=1e-10,
+            maximum=0.1,
+        ),
     ),
 )
 
@@ -512,7 +899,13 @@ ROOT = Table(
     "Top level of a model file.",
     (
         _f("meta", "table", "-", "Name and description.", table=META),
-        _f("materials", "any", "-", "Named materials: [materials.<name>] tables (steel and aluminium are predefined).", {}),
+        _f(
+            "materials",
+            "any",
+            "-",
+            "Named materials: [materials.<name>] tables (steel and aluminium are predefined).",
+            {},
+        ),
         _f("shafts", "tables", "-", "Shafts.", table=SHAFT),
         _f("gears", "tables", "-", "Gears.", [], table=GEAR),
         _f("gear_pairs", "tables", "-", "Gear meshes.", [], table=GEAR_PAIR),

@@ -71,8 +71,9 @@ def _stream_records(path: str | os.PathLike) -> Iterator[object]:
             return
 
 
-def _iter_messages(path: str | os.PathLike, topics: list[str] | None,
-                   ending_before: int | None) -> Iterator[tuple[Schema | None, Channel, Message]]:
+def _iter_messages(
+    path: str | os.PathLike, topics: list[str] | None, ending_before: int | None
+) -> Iterator[tuple[Schema | None, Channel, Message]]:
     if _is_complete(path):
         with open(path, "rb") as f:
             reader = make_reader(f)
@@ -94,9 +95,9 @@ def _iter_messages(path: str | os.PathLike, topics: list[str] | None,
             yield schemas.get(ch.schema_id), ch, rec
 
 
-def read_mcap(path: str | os.PathLike, topics: list[str] | None = None,
-              start: float | None = None, end: float | None = None
-              ) -> dict[str, RecordedGroup]:
+def read_mcap(
+    path: str | os.PathLike, topics: list[str] | None = None, start: float | None = None, end: float | None = None
+) -> dict[str, RecordedGroup]:
     """Read signal groups (block topics and preview topics) of a recording.
 
     Parameters
@@ -153,9 +154,14 @@ def read_mcap(path: str | os.PathLike, topics: list[str] | None = None,
     out = {}
     for topic, (channel, ts, vs, names) in parts.items():
         units = json.loads(channel.metadata.get("units", "[]")) or [""] * len(names)
-        out[topic] = RecordedGroup(topic, np.concatenate(ts), np.concatenate(vs),
-                                   tuple(names), tuple(units),
-                                   channel.metadata.get("description", ""))
+        out[topic] = RecordedGroup(
+            topic,
+            np.concatenate(ts),
+            np.concatenate(vs),
+            tuple(names),
+            tuple(units),
+            channel.metadata.get("description", ""),
+        )
     return out
 
 

@@ -18,12 +18,17 @@ from typing import IO
 import numpy as np
 from mcap.writer import CompressionType, Writer
 
-from .schema import (SAMPLE_BLOCK_NAME, SAMPLE_BLOCK_SCHEMA, VALUES_FIELD_NUMBER,
-                     SampleBlock, field_name, preview_message)
+from .schema import (
+    SAMPLE_BLOCK_NAME,
+    SAMPLE_BLOCK_SCHEMA,
+    VALUES_FIELD_NUMBER,
+    SampleBlock,
+    field_name,
+    preview_message,
+)
 
 PREVIEW_PREFIX = "/preview"
-_COMPRESSION = {"none": CompressionType.NONE, "zstd": CompressionType.ZSTD,
-                "lz4": CompressionType.LZ4}
+_COMPRESSION = {"none": CompressionType.NONE, "zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4}
 
 
 def _varint(n: int) -> bytes:
@@ -66,8 +71,7 @@ def encode_block(times: np.ndarray, values: np.ndarray, channels: list[str]) -> 
     uniform = n > 1 and np.array_equal(t0 + dt * np.arange(n), times)
     head = SampleBlock(t0=t0, dt=dt if uniform else 0.0).SerializeToString()
     explicit = b"" if uniform or n <= 1 else _packed_doubles(3, times)
-    tail = SampleBlock(n_channels=len(channels), channel_names=channels,
-                       n_samples=n).SerializeToString()
+    tail = SampleBlock(n_channels=len(channels), channel_names=channels, n_samples=n).SerializeToString()
     return head + explicit + tail + _packed_doubles(VALUES_FIELD_NUMBER, values)
 
 
@@ -93,8 +97,9 @@ class _Group:
     last_time: float = -np.inf
 
 
-def run_metadata(model_hash: str, step_size: float, operating_point: dict[str, object],
-                 **extra: object) -> dict[str, str]:
+def run_metadata(
+    model_hash: str, step_size: float, operating_point: dict[str, object], **extra: object
+) -> dict[str, str]:
     """Run metadata record: model hash, step size, operating point and package versions.
 
     Parameters
@@ -119,8 +124,11 @@ def run_metadata(model_hash: str, step_size: float, operating_point: dict[str, o
     >>> md["step_size_s"], md["operating_point"]
     ('1e-05', '{"speed_rpm": 2000}')
     """
-    md = {"model_hash": model_hash, "step_size_s": repr(float(step_size)),
-          "operating_point": json.dumps(operating_point, sort_keys=True)}
+    md = {
+        "model_hash": model_hash,
+        "step_size_s": repr(float(step_size)),
+        "operating_point": json.dumps(operating_point, sort_keys=True),
+    }
     for pkg in ("mbs_gearbox", "exudyn", "numpy", "scipy", "mcap", "protobuf"):
         try:
             md[f"version.{pkg}"] = _pkg_metadata.version(pkg)
@@ -151,13 +159,11 @@ class Recorder:
     ...     rec.append("/shaft/in/speed", np.arange(250) * 1e-3, np.ones((250, 1)))
     """
 
-    def __init__(self, block_size: int = 5000, compression: str = "none",
-                 chunk_size: int = 4 * 1024 * 1024) -> None:
+    def __init__(self, block_size: int = 5000, compression: str = "none", chunk_size: int = 4 * 1024 * 1024) -> None:
         if not 1 <= block_size <= 1_000_000:
             raise ValueError(f"block_size must be in 1..1_000_000, got {block_size}")
         if compression not in _COMPRESSION:
-            raise ValueError(f"compression must be one of {sorted(_COMPRESSION)}, "
-                             f"got {compression!r}")
+            raise ValueError(f"compression must be one of {sorted(_COMPRESSION)}, got {compression!r}")
         self.block_size = block_size
         self._compression = _COMPRESSION[compression]
         self._chunk_size = chunk_size
@@ -169,8 +175,12 @@ class Recorder:
         self.payload_bytes = 0
 
     # -- file -----------------------------------------------------------------------
-    def open(self, path: str | os.PathLike, metadata: dict[str, str] | None = None,
-             attachments: dict[str, bytes] | None = None) -> "Recorder":
+    def open(
+        self,
+        path: str | os.PathLike,
+        metadata: dict[str, str] | None = None,
+        attachments: dict[str, bytes] | None = None,
+    ) -> "Recorder":
         """Create the file, write the run metadata record ``"run"`` and the attachments.
 
         Attachments go first so that they survive a run that is killed later.
@@ -179,11 +189,9 @@ class Recorder:
         if self._writer is not None:
             raise ValueError("Recorder is already open; close() it first")
         self._stream = open(path, "wb")
-        self._writer = Writer(self._stream, chunk_size=self._chunk_size,
-                              compression=self._compression)
+        self._writer = Writer(self._stream, chunk_size=self._chunk_size, compression=self._compression)
         self._writer.start(profile="", library="mbs_gearbox.record")
-        self._block_schema = self._writer.register_schema(
-            SAMPLE_BLOCK_NAME, "protobuf", SAMPLE_BLOCK_SCHEMA)
+        self._block_schema = self._writer.register_schema(SAMPLE_BLOCK_NAME, "protobuf", SAMPLE_BLOCK_SCHEMA)
         if metadata:
             self.add_metadata("run", metadata)
         for name, data in (attachments or {}).items():
@@ -197,11 +205,11 @@ class Recorder:
             raise ValueError(f"metadata values must be str; keys {bad} are not")
         self._require_open().add_metadata(name, dict(data))
 
-    def add_attachment(self, name: str, data: bytes,
-                       media_type: str = "application/octet-stream") -> None:
+    def add_attachment(self, name: str, data: bytes, media_type: str = "application/octet-stream") -> None:
         """Write an MCAP attachment (model file, solver settings, matrices)."""
-        self._require_open().add_attachment(create_time=0, log_time=0, name=name,
-                                            media_type=media_type, data=bytes(data))
+        self._require_open().add_attachment(
+            create_time=0, log_time=0, name=name, media_type=media_type, data=bytes(data)
+        )
 
     def _require_open(self) -> Writer:
         if self._writer is None:
@@ -209,8 +217,14 @@ class Recorder:
         return self._writer
 
     # -- groups ---------------------------------------------------------------------
-    def add_group(self, topic: str, channel_names: list[str], units: list[str],
-                  description: str = "", preview_rate: float | None = 200.0) -> None:
+    def add_group(
+        self,
+        topic: str,
+        channel_names: list[str],
+        units: list[str],
+        description: str = "",
+        preview_rate: float | None = 200.0,
+    ) -> None:
         """Register a signal group (one topic of ``SampleBlock`` messages).
 
         Parameters
@@ -228,27 +242,35 @@ class Recorder:
         """
         writer = self._require_open()
         if not topic.startswith("/") or topic.startswith(PREVIEW_PREFIX + "/"):
-            raise ValueError(f"topic must start with '/' and not with '{PREVIEW_PREFIX}/', "
-                             f"got {topic!r}")
+            raise ValueError(f"topic must start with '/' and not with '{PREVIEW_PREFIX}/', got {topic!r}")
         if topic in self._groups:
             raise ValueError(f"topic {topic!r} is already registered")
         if len(channel_names) == 0 or len(units) != len(channel_names):
-            raise ValueError(f"units ({len(units)}) must match channel_names "
-                             f"({len(channel_names)}), at least one channel")
-        meta = {"description": description, "channel_names": json.dumps(list(channel_names)),
-                "units": json.dumps(list(units)), "block_size": str(self.block_size)}
+            raise ValueError(
+                f"units ({len(units)}) must match channel_names ({len(channel_names)}), at least one channel"
+            )
+        meta = {
+            "description": description,
+            "channel_names": json.dumps(list(channel_names)),
+            "units": json.dumps(list(units)),
+            "block_size": str(self.block_size),
+        }
         meta.update({f"unit.{c}": u for c, u in zip(channel_names, units)})
         cid = writer.register_channel(topic, "protobuf", self._block_schema, meta)
-        g = _Group(topic, list(channel_names), cid, np.empty(self.block_size),
-                   np.empty((self.block_size, len(channel_names))))
+        g = _Group(
+            topic, list(channel_names), cid, np.empty(self.block_size), np.empty((self.block_size, len(channel_names)))
+        )
         if preview_rate:
             if preview_rate <= 0:
                 raise ValueError(f"preview_rate must be > 0 Hz or None, got {preview_rate}")
             cls, name, schema = preview_message(topic, g.channels)
             sid = writer.register_schema(name, "protobuf", schema)
             g.preview_id = writer.register_channel(
-                PREVIEW_PREFIX + topic, "protobuf", sid,
-                {**meta, "source_topic": topic, "preview_rate_hz": repr(preview_rate)})
+                PREVIEW_PREFIX + topic,
+                "protobuf",
+                sid,
+                {**meta, "source_topic": topic, "preview_rate_hz": repr(preview_rate)},
+            )
             g.preview_cls, g.preview_fields = cls, [field_name(c) for c in g.channels]
             g.preview_step = 1.0 / preview_rate
         self._groups[topic] = g
@@ -265,8 +287,10 @@ class Recorder:
         times = np.asarray(t, dtype=float)
         vals = np.asarray(values, dtype=float)
         if times.ndim != 1 or vals.shape != (times.shape[0], len(g.channels)):
-            raise ValueError(f"values must have shape ({times.shape[0]}, {len(g.channels)}) "
-                             f"for topic {topic!r}, got {np.shape(values)}")
+            raise ValueError(
+                f"values must have shape ({times.shape[0]}, {len(g.channels)}) "
+                f"for topic {topic!r}, got {np.shape(values)}"
+            )
         if times.size and (times[0] < g.last_time or np.any(np.diff(times) < 0)):
             raise ValueError(f"times of topic {topic!r} must be non-decreasing")
         if times.size == 0:
@@ -277,8 +301,8 @@ class Recorder:
         pos = 0
         while pos < times.shape[0]:
             k = min(self.block_size - g.fill, times.shape[0] - pos)
-            g.times[g.fill:g.fill + k] = times[pos:pos + k]
-            g.values[g.fill:g.fill + k] = vals[pos:pos + k]
+            g.times[g.fill : g.fill + k] = times[pos : pos + k]
+            g.values[g.fill : g.fill + k] = vals[pos : pos + k]
             g.fill += k
             pos += k
             if g.fill == self.block_size:
@@ -288,8 +312,7 @@ class Recorder:
         # Per-step path of a solver callback: no temporary arrays beyond `values`.
         v = np.asarray(values, dtype=float).reshape(-1)
         if v.shape != (len(g.channels),):
-            raise ValueError(f"values must have shape ({len(g.channels)},) for topic "
-                             f"{g.topic!r}, got {v.shape}")
+            raise ValueError(f"values must have shape ({len(g.channels)},) for topic {g.topic!r}, got {v.shape}")
         if t < g.last_time:
             raise ValueError(f"times of topic {g.topic!r} must be non-decreasing")
         g.last_time = t
@@ -307,10 +330,9 @@ class Recorder:
     def _emit(self, g: _Group) -> None:
         if g.fill == 0:
             return
-        data = encode_block(g.times[:g.fill], g.values[:g.fill], g.channels)
+        data = encode_block(g.times[: g.fill], g.values[: g.fill], g.channels)
         ns = _ns(float(g.times[0]))
-        self._require_open().add_message(g.channel_id, log_time=ns, data=data,
-                                         publish_time=ns)
+        self._require_open().add_message(g.channel_id, log_time=ns, data=data, publish_time=ns)
         self.payload_bytes += len(data)
         g.fill = 0
 
@@ -326,8 +348,7 @@ class Recorder:
     def _preview_message(self, g: _Group, t: float, v: np.ndarray) -> None:
         msg = g.preview_cls(t=t, **dict(zip(g.preview_fields, v.tolist())))
         ns = _ns(t)
-        self._require_open().add_message(g.preview_id, log_time=ns,
-                                         data=msg.SerializeToString(), publish_time=ns)
+        self._require_open().add_message(g.preview_id, log_time=ns, data=msg.SerializeToString(), publish_time=ns)
 
     # -- durability -----------------------------------------------------------------
     def flush(self, fsync: bool = False) -> None:

@@ -41,15 +41,14 @@ VALUES_FIELD_NUMBER = 7
 _F = descriptor_pb2.FieldDescriptorProto
 
 
-def _add_field(msg: descriptor_pb2.DescriptorProto, name: str, number: int, ftype: int,
-               repeated: bool = False) -> None:
-    msg.field.add(name=name, number=number, type=ftype,
-                  label=_F.LABEL_REPEATED if repeated else _F.LABEL_OPTIONAL)
+def _add_field(msg: descriptor_pb2.DescriptorProto, name: str, number: int, ftype: int, repeated: bool = False) -> None:
+    msg.field.add(name=name, number=number, type=ftype, label=_F.LABEL_REPEATED if repeated else _F.LABEL_OPTIONAL)
 
 
 def _sample_block_file() -> descriptor_pb2.FileDescriptorProto:
     fd = descriptor_pb2.FileDescriptorProto(
-        name="mbs_gearbox/record/sample_block.proto", package=PACKAGE, syntax="proto3")
+        name="mbs_gearbox/record/sample_block.proto", package=PACKAGE, syntax="proto3"
+    )
     msg = fd.message_type.add(name="SampleBlock")
     _add_field(msg, "t0", 1, _F.TYPE_DOUBLE)
     _add_field(msg, "dt", 2, _F.TYPE_DOUBLE)
@@ -108,12 +107,11 @@ def preview_message(topic: str, channels: list[str]) -> tuple[type, str, bytes]:
     """
     fields = [field_name(c) for c in channels]
     if len(set(fields)) != len(fields) or "t" in fields:
-        raise ValueError(f"channel_names {channels!r} must map to distinct protobuf field "
-                         "names other than 't'")
+        raise ValueError(f"channel_names {channels!r} must map to distinct protobuf field names other than 't'")
     name = "P" + "_".join(field_name(p) for p in topic.strip("/").split("/"))
     fd = descriptor_pb2.FileDescriptorProto(
-        name=f"mbs_gearbox/record/preview/{name}.proto", package=f"{PACKAGE}.preview",
-        syntax="proto3")
+        name=f"mbs_gearbox/record/preview/{name}.proto", package=f"{PACKAGE}.preview", syntax="proto3"
+    )
     msg = fd.message_type.add(name=name)
     _add_field(msg, "t", 1, _F.TYPE_DOUBLE)
     for k, f in enumerate(fields):

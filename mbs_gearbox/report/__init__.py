@@ -65,26 +65,28 @@ class _Figures(dict):
         self[_safe(name)] = fig
 
 
-def _operating_point(run: RunData, other: RunData | None, w: _Figures,
-                     erp_frequency: float | None) -> dict:
+def _operating_point(run: RunData, other: RunData | None, w: _Figures, erp_frequency: float | None) -> dict:
     marks = _marks(run)
     erp_spec = None
     for b in run.bearing_names:
         spec, fs = _force_spectrum(run, b)
         f_max = Q.useful_fmax(run, fs)
-        w.figure(F.bearing_spectra_figure({run.label: spec}, _FORCES, b, marks, f_max),
-                 f"bearing_{b}_spectrum")
+        w.figure(F.bearing_spectra_figure({run.label: spec}, _FORCES, b, marks, f_max), f"bearing_{b}_spectrum")
         if other is not None and b in other.bearing_names:
             spec_o, _ = _force_spectrum(other, b)
-            w.figure(F.bearing_spectra_figure({run.label: spec, other.label: spec_o}, _FORCES,
-                                              b, marks, f_max, title_suffix=", comparison"),
-                     f"compare_bearing_{b}_spectrum")
+            w.figure(
+                F.bearing_spectra_figure(
+                    {run.label: spec, other.label: spec_o}, _FORCES, b, marks, f_max, title_suffix=", comparison"
+                ),
+                f"compare_bearing_{b}_spectrum",
+            )
     for p in run.point_names:
         g = run.group(f"/housing/point/{p}/velocity")
         fs = run.sample_rate(g)
-        w.figure(F.point_velocity_figure(Q.fluctuation_spectrum(g.values, fs), g.channels, p,
-                                         marks, Q.useful_fmax(run, fs)),
-                 f"point_{p}_velocity_spectrum")
+        w.figure(
+            F.point_velocity_figure(Q.fluctuation_spectrum(g.values, fs), g.channels, p, marks, Q.useful_fmax(run, fs)),
+            f"point_{p}_velocity_spectrum",
+        )
     t_fs = run.surface_velocity_inputs()
     if t_fs is not None:
         t = t_fs[0]
@@ -100,23 +102,25 @@ def _operating_point(run: RunData, other: RunData | None, w: _Figures,
         pictures = []
         if marks:
             pictures.append(("all mesh harmonics", [f for _, f in marks], "erp_surface_mesh_harmonics"))
-            pictures += [(lab, [f], f"erp_surface_{lab}") for lab, f in marks
-                         if lab.endswith(" 1x")]
+            pictures += [(lab, [f], f"erp_surface_{lab}") for lab, f in marks if lab.endswith(" 1x")]
         if erp_frequency is not None:
             if not 0 < erp_frequency < ss.frequency[-1]:
-                raise ValueError(f"erp_frequency must be in (0, {ss.frequency[-1]:.6g}) Hz, "
-                                 f"got {erp_frequency}")
-            pictures.append((f"{erp_frequency:g} Hz", [erp_frequency],
-                             f"erp_surface_{erp_frequency:g}Hz"))
+                raise ValueError(f"erp_frequency must be in (0, {ss.frequency[-1]:.6g}) Hz, got {erp_frequency}")
+            pictures.append((f"{erp_frequency:g} Hz", [erp_frequency], f"erp_surface_{erp_frequency:g}Hz"))
         for what, freqs, name in pictures:
             dens = Q.erp_density_of_tones(ss, freqs)
             if dens.max() <= 0:
                 continue
             total = float(dens @ run.surface.areas)
-            w.figure(F.surface_erp_figure(
-                run.surface.nodes, run.surface.faces, dens,
-                f"ERP density, {what}, {rpm:.0f} rpm: {power_level(total):.1f} dB re 1 pW"),
-                name)
+            w.figure(
+                F.surface_erp_figure(
+                    run.surface.nodes,
+                    run.surface.faces,
+                    dens,
+                    f"ERP density, {what}, {rpm:.0f} rpm: {power_level(total):.1f} dB re 1 pW",
+                ),
+                name,
+            )
     return build_summary(run, erp_spec)
 
 
@@ -131,19 +135,21 @@ def _runup(run: RunData, other: RunData | None, w: _Figures) -> dict:
     for b in run.bearing_names:
         topic = f"/bearing/{b}/force"
         wf = {c: Q.force_waterfall(run, topic, c) for c in _FORCES}
-        w.figure(F.waterfall_figure(wf, f"Bearing {b} force", order_marks, f_max),
-                 f"waterfall_bearing_{b}")
+        w.figure(F.waterfall_figure(wf, f"Bearing {b} force", order_marks, f_max), f"waterfall_bearing_{b}")
         tracked = Q.tracked_orders(run, b)
         labels[b] = tuple(tracked)
         cuts[b] = Q.force_order_cuts(run, topic, _FORCES, tracked)
-        w.figure(F.order_cuts_figure({run.label: cuts[b]}, labels[b], f"Bearing {b} force"),
-                 f"order_cuts_bearing_{b}")
+        w.figure(F.order_cuts_figure({run.label: cuts[b]}, labels[b], f"Bearing {b} force"), f"order_cuts_bearing_{b}")
         if other is not None and other.is_runup and b in other.bearing_names:
             mesh_only = {h.label: h.order for h in harm if h.multiple == 1}
-            both = {lab: Q.force_order_cuts(r, topic, _FORCES, mesh_only)
-                    for lab, r in ((run.label, run), (other.label, other))}
-            w.figure(F.order_cuts_figure(both, tuple(mesh_only), f"Bearing {b} force, comparison"),
-                     f"compare_order_cuts_bearing_{b}")
+            both = {
+                lab: Q.force_order_cuts(r, topic, _FORCES, mesh_only)
+                for lab, r in ((run.label, run), (other.label, other))
+            }
+            w.figure(
+                F.order_cuts_figure(both, tuple(mesh_only), f"Bearing {b} force, comparison"),
+                f"compare_order_cuts_bearing_{b}",
+            )
     nf = run.kinematics.natural_frequencies_hz
     w.figure(F.campbell_figure(rpm_range, order_marks, nf, f_max), "campbell")
     erp_cuts = Q.erp_order_cuts(run, harm)
@@ -159,16 +165,22 @@ def _runup(run: RunData, other: RunData | None, w: _Figures) -> dict:
         dens, speed = Q.erp_density_at_speed(run, [h.order for h in harm], erp_cuts.speed[k])
         if dens.max() > 0:
             total = float(dens @ run.surface.areas)
-            w.figure(F.surface_erp_figure(
-                run.surface.nodes, run.surface.faces, dens,
-                f"ERP density, all mesh harmonics, {speed * 60 / _TWO_PI:.0f} rpm "
-                f"(maximum of the run-up): {power_level(total):.1f} dB re 1 pW"),
-                "erp_surface_mesh_harmonics")
+            w.figure(
+                F.surface_erp_figure(
+                    run.surface.nodes,
+                    run.surface.faces,
+                    dens,
+                    f"ERP density, all mesh harmonics, {speed * 60 / _TWO_PI:.0f} rpm "
+                    f"(maximum of the run-up): {power_level(total):.1f} dB re 1 pW",
+                ),
+                "erp_surface_mesh_harmonics",
+            )
     return build_summary(run, None, cuts, labels, erp_cuts)
 
 
-def build_report(run: RunData, other: RunData | None = None,
-                 erp_frequency: float | None = None) -> tuple[dict[str, object], dict]:
+def build_report(
+    run: RunData, other: RunData | None = None, erp_frequency: float | None = None
+) -> tuple[dict[str, object], dict]:
     """Figures and summary of a run without writing anything.
 
     Parameters
@@ -185,21 +197,24 @@ def build_report(run: RunData, other: RunData | None = None,
     summary : dict
     """
     if run.kinematics is None:
-        raise ValueError(f"{run.path.name} has no 'gearbox' metadata record; the report "
-                         "needs the kinematics (docs/recording.md)")
+        raise ValueError(
+            f"{run.path.name} has no 'gearbox' metadata record; the report needs the kinematics (docs/recording.md)"
+        )
     figs = _Figures()
-    summary = _runup(run, other, figs) if run.is_runup else \
-        _operating_point(run, other, figs, erp_frequency)
+    summary = _runup(run, other, figs) if run.is_runup else _operating_point(run, other, figs, erp_frequency)
     if other is not None:
-        summary["compare_with"] = build_summary(other) if other.kinematics is not None else \
-            {"file": other.path.name}
+        summary["compare_with"] = build_summary(other) if other.kinematics is not None else {"file": other.path.name}
     return dict(figs), summary
 
 
-def write_report(mcap_path: str | os.PathLike, output_dir: str | os.PathLike,
-                 compare_with: str | os.PathLike | None = None,
-                 erp_frequency: float | None = None, *, start: float | None = None
-                 ) -> ReportResult:
+def write_report(
+    mcap_path: str | os.PathLike,
+    output_dir: str | os.PathLike,
+    compare_with: str | os.PathLike | None = None,
+    erp_frequency: float | None = None,
+    *,
+    start: float | None = None,
+) -> ReportResult:
     """Write the NVH report of one recorded run.
 
     Parameters
@@ -230,8 +245,7 @@ def write_report(mcap_path: str | os.PathLike, output_dir: str | os.PathLike,
     if compare_with is not None:
         other = RunData.from_mcap(compare_with, start=start)
         if other.label == run.label:
-            other = RunData.from_mcap(compare_with, label=f"{other.label} (compare)",
-                                      start=start)
+            other = RunData.from_mcap(compare_with, label=f"{other.label} (compare)", start=start)
     figs, summary = build_report(run, other, erp_frequency)
     files = [F.save(fig, out / f"{name}.png") for name, fig in figs.items()]
     summary["files"] = [p.name for p in files] + ["summary.json", "summary.md"]

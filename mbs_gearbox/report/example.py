@@ -35,28 +35,25 @@ GEARBOX = {
     "input_shaft": "in",
     "shafts": {"in": {"ratio": 1.0}, "mid": {"ratio": 0.5}, "out": {"ratio": 1.0 / 6.0}},
     "meshes": {
-        "stage1": {"driving_shaft": "in", "driven_shaft": "mid", "z_driving": 21,
-                   "z_driven": 42, "order": 21.0},
-        "stage2": {"driving_shaft": "mid", "driven_shaft": "out", "z_driving": 18,
-                   "z_driven": 54, "order": 9.0},
+        "stage1": {"driving_shaft": "in", "driven_shaft": "mid", "z_driving": 21, "z_driven": 42, "order": 21.0},
+        "stage2": {"driving_shaft": "mid", "driven_shaft": "out", "z_driving": 18, "z_driven": 54, "order": 9.0},
     },
 }
 
 
-def plate_surface(nx: int, ny: int, lx: float = 0.4, ly: float = 0.3
-                  ) -> tuple[np.ndarray, np.ndarray]:
+def plate_surface(nx: int, ny: int, lx: float = 0.4, ly: float = 0.3) -> tuple[np.ndarray, np.ndarray]:
     """Flat rectangular plate in z = 0, ``2 nx ny`` triangles counter-clockwise from +z."""
     x, y = np.meshgrid(np.linspace(0, lx, nx + 1), np.linspace(0, ly, ny + 1), indexing="ij")
     nodes = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
     idx = np.arange(nodes.shape[0]).reshape(nx + 1, ny + 1)
     a, b, c, d = idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]
-    faces = np.vstack([np.column_stack([a.ravel(), b.ravel(), c.ravel()]),
-                       np.column_stack([a.ravel(), c.ravel(), d.ravel()])])
+    faces = np.vstack(
+        [np.column_stack([a.ravel(), b.ravel(), c.ravel()]), np.column_stack([a.ravel(), c.ravel(), d.ravel()])]
+    )
     return nodes, faces
 
 
-def box_surface(n: int, size: tuple[float, float, float] = (0.4, 0.3, 0.25)
-                ) -> tuple[np.ndarray, np.ndarray]:
+def box_surface(n: int, size: tuple[float, float, float] = (0.4, 0.3, 0.25)) -> tuple[np.ndarray, np.ndarray]:
     """Closed box centred at the origin, each side ``n x n`` quads split into triangles
     (``12 n^2`` faces), node order giving outward right-hand-rule normals."""
     half = np.asarray(size, dtype=float) / 2.0
@@ -72,8 +69,10 @@ def box_surface(n: int, size: tuple[float, float, float] = (0.4, 0.3, 0.25)
             p[:, j] = b.ravel() * half[j]
             idx = off + np.arange(a.size).reshape(n + 1, n + 1)
             q0, q1, q2, q3 = idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]
-            faces_all += [np.column_stack([q0.ravel(), q1.ravel(), q2.ravel()]),
-                          np.column_stack([q0.ravel(), q2.ravel(), q3.ravel()])]
+            faces_all += [
+                np.column_stack([q0.ravel(), q1.ravel(), q2.ravel()]),
+                np.column_stack([q0.ravel(), q2.ravel(), q3.ravel()]),
+            ]
             nodes_all.append(p)
             off += a.size
     nodes, faces = np.vstack(nodes_all), np.vstack(faces_all)
@@ -142,10 +141,8 @@ class ExampleRun:
     bearings: tuple[str, ...] = ("B1", "B2")
     force_mean: dict = field(default_factory=lambda: {"Fx": 100.0, "Fy": -1500.0, "Fz": 20.0})
     force_amplitudes: dict = field(default_factory=dict)
-    default_amplitudes: dict = field(default_factory=lambda: {21.0: 50.0, 42.0: 20.0,
-                                                              63.0: 5.0, 9.0: 30.0})
-    mesh_dte: dict = field(default_factory=lambda: {"stage1": (10e-6, 1e-6),
-                                                    "stage2": (15e-6, 2e-6)})
+    default_amplitudes: dict = field(default_factory=lambda: {21.0: 50.0, 42.0: 20.0, 63.0: 5.0, 9.0: 30.0})
+    mesh_dte: dict = field(default_factory=lambda: {"stage1": (10e-6, 1e-6), "stage2": (15e-6, 2e-6)})
     mesh_stiffness: float = 3e8
     n_modes: int = 4
     modal_amplitudes: dict = field(default_factory=lambda: {0: {21.0: 2e-3, 42.0: 1e-3}})
@@ -163,13 +160,12 @@ def _angle_speed(spec: ExampleRun, t: np.ndarray) -> tuple[np.ndarray, np.ndarra
     if spec.kind == "runup":
         w0 = spec.from_rpm * _TWO_PI / 60.0
         alpha = (spec.to_rpm - spec.from_rpm) * _TWO_PI / 60.0 / spec.duration
-        return w0 * t + 0.5 * alpha * t ** 2, w0 + alpha * t
+        return w0 * t + 0.5 * alpha * t**2, w0 + alpha * t
     w = spec.speed_rpm * _TWO_PI / 60.0
     return w * t, np.full(t.shape, w)
 
 
-def _tones(angle: np.ndarray, gain: np.ndarray, amplitudes: dict, phase: float = 0.0
-           ) -> np.ndarray:
+def _tones(angle: np.ndarray, gain: np.ndarray, amplitudes: dict, phase: float = 0.0) -> np.ndarray:
     x = np.zeros(angle.shape)
     for i, (k, a) in enumerate(sorted(amplitudes.items())):
         x += a * np.cos(k * angle + phase + 0.7 * i)
@@ -195,13 +191,18 @@ def _surface(spec: ExampleRun, rng: np.random.Generator) -> dict[str, np.ndarray
     else:
         k = rng.normal(size=(m, 3)) * 10.0
         face_modes = np.cos(centres @ k.T + rng.uniform(0, _TWO_PI, m))
-    return {"nodes": nodes, "faces": faces, "normals": normals, "areas": areas,
-            "face_modes": face_modes, "face_rigid": rigid_normal_map(centres, normals),
-            "centres": centres}
+    return {
+        "nodes": nodes,
+        "faces": faces,
+        "normals": normals,
+        "areas": areas,
+        "face_modes": face_modes,
+        "face_rigid": rigid_normal_map(centres, normals),
+        "centres": centres,
+    }
 
 
-def write_example_run(path: str | os.PathLike, spec: ExampleRun = ExampleRun(),
-                      seed: int = 0) -> Path:
+def write_example_run(path: str | os.PathLike, spec: ExampleRun = ExampleRun(), seed: int = 0) -> Path:
     """Write the synthetic run ``spec`` to ``path`` (MCAP) and return the path."""
     if spec.kind not in ("operating_point", "runup"):
         raise ValueError(f"kind must be 'operating_point' or 'runup', got {spec.kind!r}")
@@ -210,36 +211,40 @@ def write_example_run(path: str | os.PathLike, spec: ExampleRun = ExampleRun(),
     t = np.arange(n) / spec.fs
     angle, speed = _angle_speed(spec, t)
     rpm = speed * 60.0 / _TWO_PI
-    gain = np.ones(n) if spec.resonance_rpm is None else \
-        0.1 + np.exp(-((rpm - spec.resonance_rpm) / spec.resonance_width_rpm) ** 2)
+    gain = (
+        np.ones(n)
+        if spec.resonance_rpm is None
+        else 0.1 + np.exp(-(((rpm - spec.resonance_rpm) / spec.resonance_width_rpm) ** 2))
+    )
     if spec.kind == "runup":
-        op = {"kind": "runup", "from_rpm": spec.from_rpm, "to_rpm": spec.to_rpm,
-              "time": spec.duration, "torque": 100.0}
+        op = {"kind": "runup", "from_rpm": spec.from_rpm, "to_rpm": spec.to_rpm, "time": spec.duration, "torque": 100.0}
     else:
-        op = {"kind": "operating_point", "speed_rpm": spec.speed_rpm, "torque": 100.0,
-              "duration": spec.duration}
+        op = {"kind": "operating_point", "speed_rpm": spec.speed_rpm, "torque": 100.0, "duration": spec.duration}
     md = run_metadata("synthetic", 1.0 / spec.fs, op, status="completed")
     gearbox = dict(GEARBOX)
-    gearbox["bearings"] = {b: {"shaft": "in", "orders": {"BPFO": 3.1, "BPFI": 4.9,
-                                                         "BSF": 2.0, "FTF": 0.39}}
-                           for b in spec.bearings}
+    gearbox["bearings"] = {
+        b: {"shaft": "in", "orders": {"BPFO": 3.1, "BPFI": 4.9, "BSF": 2.0, "FTF": 0.39}} for b in spec.bearings
+    }
     att = {"model.toml": b"# synthetic run\n", "solver_settings.json": b"{}"}
     surf = None
     if spec.surface is not None:
         surf = _surface(spec, rng)
-        pts = surf["centres"][np.linspace(0, len(surf["areas"]) - 1,
-                                          max(len(spec.points), 1)).astype(int)]
-        point_modes = np.repeat(surf["face_modes"][:len(pts), None, :], 3, axis=1) \
-            * np.array([0.2, 0.3, 1.0])[None, :, None]
+        pts = surf["centres"][np.linspace(0, len(surf["areas"]) - 1, max(len(spec.points), 1)).astype(int)]
+        point_modes = (
+            np.repeat(surf["face_modes"][: len(pts), None, :], 3, axis=1) * np.array([0.2, 0.3, 1.0])[None, :, None]
+        )
         point_rigid = np.zeros((len(pts), 3, 6))
         for i, r in enumerate(pts):
             point_rigid[i, :, :3] = np.eye(3)
-            point_rigid[i, :, 3:] = -np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]],
-                                               [-r[1], r[0], 0]])  # w x r = -[r]x w
+            point_rigid[i, :, 3:] = -np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])  # w x r = -[r]x w
         buf = io.BytesIO()
-        np.savez(buf, **{k: v for k, v in surf.items() if k != "centres"},
-                 point_names=np.array(spec.points), point_modes=point_modes,
-                 point_rigid=point_rigid)
+        np.savez(
+            buf,
+            **{k: v for k, v in surf.items() if k != "centres"},
+            point_names=np.array(spec.points),
+            point_modes=point_modes,
+            point_rigid=point_rigid,
+        )
         att["housing_surface.npz"] = buf.getvalue()
     with Recorder(block_size=5000).open(path, md, att) as rec:
         gb = {"json": json.dumps(gearbox)}
@@ -261,8 +266,7 @@ def write_example_run(path: str | os.PathLike, spec: ExampleRun = ExampleRun(),
         for b in spec.bearings:
             cols = []
             for c in chans:
-                amps = spec.force_amplitudes.get((b, c), spec.default_amplitudes
-                                                 if c in ("Fx", "Fy", "Fz") else {})
+                amps = spec.force_amplitudes.get((b, c), spec.default_amplitudes if c in ("Fx", "Fy", "Fz") else {})
                 mean = spec.force_mean.get(c, 0.0) if c.startswith("F") else 0.0
                 cols.append(mean + _tones(angle, gain, amps, phase=0.3 * chans.index(c)))
             topic = f"/bearing/{b}/force"
@@ -271,19 +275,31 @@ def write_example_run(path: str | os.PathLike, spec: ExampleRun = ExampleRun(),
         rec.add_group("/drive/torque", ["torque"], ["N m"], "drive torque")
         rec.append("/drive/torque", t, np.full((n, 1), 100.0))
         if surf is not None:
-            qd = np.column_stack([_tones(angle, gain, spec.modal_amplitudes.get(j, {}), 0.1 * j)
-                                  for j in range(spec.n_modes)])
-            fv = np.column_stack([_tones(angle, gain, spec.frame_amplitudes.get(j, {}))
-                                  for j in range(6)])
+            qd = np.column_stack(
+                [_tones(angle, gain, spec.modal_amplitudes.get(j, {}), 0.1 * j) for j in range(spec.n_modes)]
+            )
+            fv = np.column_stack([_tones(angle, gain, spec.frame_amplitudes.get(j, {})) for j in range(6)])
             q = np.cumsum(qd, axis=0) / spec.fs  # displayed only; not used by the report
-            rec.add_group("/housing/modal_coordinates", [f"q{j}" for j in range(spec.n_modes)],
-                          ["-"] * spec.n_modes, "modal coordinates")
+            rec.add_group(
+                "/housing/modal_coordinates",
+                [f"q{j}" for j in range(spec.n_modes)],
+                ["-"] * spec.n_modes,
+                "modal coordinates",
+            )
             rec.append("/housing/modal_coordinates", t, q)
-            rec.add_group("/housing/modal_velocities", [f"qd{j}" for j in range(spec.n_modes)],
-                          ["1/s"] * spec.n_modes, "modal velocities")
+            rec.add_group(
+                "/housing/modal_velocities",
+                [f"qd{j}" for j in range(spec.n_modes)],
+                ["1/s"] * spec.n_modes,
+                "modal velocities",
+            )
             rec.append("/housing/modal_velocities", t, qd)
-            rec.add_group("/housing/frame_velocity", ["vx", "vy", "vz", "wx", "wy", "wz"],
-                          ["m/s"] * 3 + ["rad/s"] * 3, "frame velocity")
+            rec.add_group(
+                "/housing/frame_velocity",
+                ["vx", "vy", "vz", "wx", "wy", "wz"],
+                ["m/s"] * 3 + ["rad/s"] * 3,
+                "frame velocity",
+            )
             rec.append("/housing/frame_velocity", t, fv)
             for i, p in enumerate(spec.points):
                 v = fv @ point_rigid[i].T + qd @ point_modes[i].T

@@ -26,9 +26,18 @@ DB_RANGE = 80.0
 _FORCE_DIRECTIONS = ("Fx", "Fy", "Fz")
 _TWO_PI = 2.0 * np.pi
 #: 20 distinguishable colours (tab10 then the dark/light pairs of tab20).
-_COLOURS = [f"C{i}" for i in range(10)] + ["#393b79", "#637939", "#8c6d31", "#843c39",
-                                           "#7b4173", "#3182bd", "#e6550d", "#31a354",
-                                           "#756bb1", "#636363"]
+_COLOURS = [f"C{i}" for i in range(10)] + [
+    "#393b79",
+    "#637939",
+    "#8c6d31",
+    "#843c39",
+    "#7b4173",
+    "#3182bd",
+    "#e6550d",
+    "#31a354",
+    "#756bb1",
+    "#636363",
+]
 
 
 def save(fig: Figure, path: str | Path) -> Path:
@@ -38,8 +47,9 @@ def save(fig: Figure, path: str | Path) -> Path:
     return path
 
 
-def _figure(nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (10.0, 5.5),
-            sharex: bool = True) -> tuple[Figure, np.ndarray]:
+def _figure(
+    nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (10.0, 5.5), sharex: bool = True
+) -> tuple[Figure, np.ndarray]:
     fig = Figure(figsize=size, layout="constrained")
     axes = np.atleast_1d(fig.subplots(nrows, ncols, sharex=sharex, squeeze=False).ravel())
     return fig, axes
@@ -52,8 +62,7 @@ def _mark(ax, marks: list[tuple[str, float]], x_max: float, labels: bool = True)
         if 0 < x <= x_max:
             ax.axvline(x, color="0.45", ls="--", lw=0.8, zorder=1)
             if labels:
-                ax.text(x, 0.98, f" {label}", transform=tr, rotation=90, va="top",
-                        ha="right", fontsize=7, color="0.25")
+                ax.text(x, 0.98, f" {label}", transform=tr, rotation=90, va="top", ha="right", fontsize=7, color="0.25")
 
 
 def _log_limits(ax, arrays: list[np.ndarray]) -> None:
@@ -77,9 +86,15 @@ def _cut(spec: Spectrum, f_max: float) -> np.ndarray:
     return spec.frequency <= f_max
 
 
-def bearing_spectra_figure(spectra: dict[str, Spectrum], channels: tuple[str, ...],
-                           bearing: str, marks: list[tuple[str, float]], f_max: float,
-                           unit: str = "N", title_suffix: str = "") -> Figure:
+def bearing_spectra_figure(
+    spectra: dict[str, Spectrum],
+    channels: tuple[str, ...],
+    bearing: str,
+    marks: list[tuple[str, float]],
+    f_max: float,
+    unit: str = "N",
+    title_suffix: str = "",
+) -> Figure:
     """Force spectra of one bearing: one panel per direction, one line per run.
 
     Parameters
@@ -106,16 +121,15 @@ def bearing_spectra_figure(spectra: dict[str, Spectrum], channels: tuple[str, ..
         _log_limits(ax, shown)
         _mark(ax, marks, f_max, labels=(j == 0))
         ax.set_title(f"{ch}", loc="left", fontsize=10)
-        _finish(ax, "frequency [Hz]" if j == len(channels) - 1 else None,
-                f"{ch} amplitude [{unit}]", several)
+        _finish(ax, "frequency [Hz]" if j == len(channels) - 1 else None, f"{ch} amplitude [{unit}]", several)
         ax.set_xlim(0, f_max)
-    fig.suptitle(f"Bearing {bearing}: force on the housing, amplitude spectrum "
-                 f"(peak, Hann){title_suffix}")
+    fig.suptitle(f"Bearing {bearing}: force on the housing, amplitude spectrum (peak, Hann){title_suffix}")
     return fig
 
 
-def point_velocity_figure(spec: Spectrum, channels: tuple[str, ...], point: str,
-                          marks: list[tuple[str, float]], f_max: float) -> Figure:
+def point_velocity_figure(
+    spec: Spectrum, channels: tuple[str, ...], point: str, marks: list[tuple[str, float]], f_max: float
+) -> Figure:
     """Velocity spectra of a named housing point (vx, vy, vz in one axes)."""
     fig, (ax,) = _figure(1, 1, (10.0, 5.0))
     keep = _cut(spec, f_max)
@@ -132,8 +146,7 @@ def point_velocity_figure(spec: Spectrum, channels: tuple[str, ...], point: str,
     return fig
 
 
-def erp_spectrum_figure(spectra: dict[str, ErpSpectrum], marks: list[tuple[str, float]],
-                        f_max: float) -> Figure:
+def erp_spectrum_figure(spectra: dict[str, ErpSpectrum], marks: list[tuple[str, float]], f_max: float) -> Figure:
     """ERP per spectral line in dB re 1 pW; totals in the legend and title."""
     fig, (ax,) = _figure(1, 1, (10.0, 5.0))
     tops = []
@@ -141,8 +154,7 @@ def erp_spectrum_figure(spectra: dict[str, ErpSpectrum], marks: list[tuple[str, 
         keep = es.frequency <= f_max
         lw = power_level(np.maximum(es.erp[keep], 1e-300))
         total = float(power_level(es.total))
-        ax.plot(es.frequency[keep], lw, lw=0.9,
-                label=f"{label}: total {total:.1f} dB ({es.total:.3g} W)")
+        ax.plot(es.frequency[keep], lw, lw=0.9, label=f"{label}: total {total:.1f} dB ({es.total:.3g} W)")
         tops.append(lw[1:].max())
     top = max(tops)
     ax.set_ylim(top - DB_RANGE, top + 8.0)
@@ -150,14 +162,16 @@ def erp_spectrum_figure(spectra: dict[str, ErpSpectrum], marks: list[tuple[str, 
     ax.set_xlim(0, f_max)
     _finish(ax, "frequency [Hz]", "ERP per line [dB re 1 pW]", True)
     first = next(iter(spectra.values()))
-    ax.set_title("Equivalent radiated power (sigma = 1, peak amplitudes, Hann), total "
-                 f"{float(power_level(first.total)):.1f} dB re 1 pW"
-                 + (f" ({next(iter(spectra))})" if len(spectra) > 1 else ""))
+    ax.set_title(
+        "Equivalent radiated power (sigma = 1, peak amplitudes, Hann), total "
+        f"{float(power_level(first.total)):.1f} dB re 1 pW" + (f" ({next(iter(spectra))})" if len(spectra) > 1 else "")
+    )
     return fig
 
 
-def surface_erp_figure(nodes: np.ndarray, faces: np.ndarray, density: np.ndarray,
-                       title: str, view: tuple[float, float] = (25.0, -60.0)) -> Figure:
+def surface_erp_figure(
+    nodes: np.ndarray, faces: np.ndarray, density: np.ndarray, title: str, view: tuple[float, float] = (25.0, -60.0)
+) -> Figure:
     """ERP density per face on the housing surface (log colour scale, W/m^2).
 
     As seed paper 000 (Zeman/Hajzman, Figs. 4-6): the acoustic power density of each face.
@@ -189,9 +203,9 @@ def surface_erp_figure(nodes: np.ndarray, faces: np.ndarray, density: np.ndarray
     return fig
 
 
-def waterfall_figure(waterfalls: dict[str, Waterfall], name: str,
-                     orders: list[tuple[str, float]], f_max: float, unit: str = "N"
-                     ) -> Figure:
+def waterfall_figure(
+    waterfalls: dict[str, Waterfall], name: str, orders: list[tuple[str, float]], f_max: float, unit: str = "N"
+) -> Figure:
     """Colour-map waterfalls (frequency vs rpm, dB re 1 ``unit``), one panel per channel,
     with the order lines ``f = order * rpm / 60``."""
     n = len(waterfalls)
@@ -200,29 +214,30 @@ def waterfall_figure(waterfalls: dict[str, Waterfall], name: str,
         keep = wf.axis <= f_max
         db = 20.0 * np.log10(np.maximum(wf.amplitude[:, keep], 1e-300))
         top = db.max()
-        mesh = ax.pcolormesh(wf.axis[keep], wf.rpm, db, shading="nearest", cmap="viridis",
-                             vmin=top - 60.0, vmax=top)
+        mesh = ax.pcolormesh(wf.axis[keep], wf.rpm, db, shading="nearest", cmap="viridis", vmin=top - 60.0, vmax=top)
         fig.colorbar(mesh, ax=ax, label=f"{ch} amplitude [dB re 1 {unit}]")
         rpm = np.array([wf.rpm.min(), wf.rpm.max()])
         for label, k in orders:
             f = k * rpm / 60.0
             ax.plot(f, rpm, color="w", lw=0.8, ls="--")
             if f[1] <= f_max:
-                ax.text(f[1], rpm[1], label, color="w", fontsize=7, rotation=60,
-                        ha="right", va="top")
+                ax.text(f[1], rpm[1], label, color="w", fontsize=7, rotation=60, ha="right", va="top")
         ax.set_xlim(0, f_max)
         ax.set_ylim(rpm[0], rpm[1])
         ax.grid(True, color="w", alpha=0.25, lw=0.5)
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel("input speed [rpm]")
         ax.set_title(ch)
-    fig.suptitle(f"{name}: waterfall of the amplitude spectrum (peak, Hann), "
-                 "dashed: orders")
+    fig.suptitle(f"{name}: waterfall of the amplitude spectrum (peak, Hann), dashed: orders")
     return fig
 
 
-def campbell_figure(rpm_range: tuple[float, float], orders: list[tuple[str, float]],
-                    natural_frequencies: tuple[float, ...], f_max: float) -> Figure:
+def campbell_figure(
+    rpm_range: tuple[float, float],
+    orders: list[tuple[str, float]],
+    natural_frequencies: tuple[float, ...],
+    f_max: float,
+) -> Figure:
     """Campbell diagram: order lines vs input rpm, natural frequencies (if known) as
     horizontal lines, crossings marked."""
     fig, (ax,) = _figure(1, 1, (10.0, 6.0))
@@ -233,15 +248,13 @@ def campbell_figure(rpm_range: tuple[float, float], orders: list[tuple[str, floa
     fn = [f for f in natural_frequencies if f <= f_max]
     tr = blended_transform_factory(ax.transAxes, ax.transData)
     for i, f in enumerate(fn):
-        ax.axhline(f, color="0.3", ls="--", lw=1.0,
-                   label="natural frequencies" if i == 0 else None)
+        ax.axhline(f, color="0.3", ls="--", lw=1.0, label="natural frequencies" if i == 0 else None)
         ax.text(0.005, f, f"{f:.0f} Hz", transform=tr, va="bottom", fontsize=8, color="0.2")
     if fn:
         c = campbell(speed, [k for _, k in orders], np.array(fn))
         if c.crossings:
             w = np.array([x[2] for x in c.crossings]) * 60.0 / _TWO_PI
-            ax.plot(w, [x[3] for x in c.crossings], "ko", ms=4, mfc="none",
-                    label="crossings")
+            ax.plot(w, [x[3] for x in c.crossings], "ko", ms=4, mfc="none", label="crossings")
     ax.set_xlim(rpm[0], rpm[-1])
     ax.set_ylim(0, f_max)
     _finish(ax, "input speed [rpm]", "frequency [Hz]", True)
@@ -249,8 +262,9 @@ def campbell_figure(rpm_range: tuple[float, float], orders: list[tuple[str, floa
     return fig
 
 
-def order_cuts_figure(cuts: dict[str, dict[str, OrderCuts]], labels: tuple[str, ...],
-                      name: str, unit: str = "N") -> Figure:
+def order_cuts_figure(
+    cuts: dict[str, dict[str, OrderCuts]], labels: tuple[str, ...], name: str, unit: str = "N"
+) -> Figure:
     """Order cuts (peak amplitude vs rpm): one panel per channel, one line per order and
     run. ``cuts`` maps run label -> channel -> OrderCuts (orders in ``labels`` order)."""
     first = next(iter(cuts.values()))
@@ -264,16 +278,20 @@ def order_cuts_figure(cuts: dict[str, dict[str, OrderCuts]], labels: tuple[str, 
             for i, lab in enumerate(labels):
                 name_i = lab if len(cuts) == 1 else f"{lab} ({run_label})"
                 # one colour per order; several runs differ by line style
-                ax.semilogy(oc.rpm, oc.amplitude[:, i], ls=styles[r % 4], lw=1.1,
-                            color=_COLOURS[i % len(_COLOURS)], label=name_i)
+                ax.semilogy(
+                    oc.rpm,
+                    oc.amplitude[:, i],
+                    ls=styles[r % 4],
+                    lw=1.1,
+                    color=_COLOURS[i % len(_COLOURS)],
+                    label=name_i,
+                )
                 shown.append(oc.amplitude[:, i])
         _log_limits(ax, shown)
         ax.set_title(ch, loc="left", fontsize=10)
-        _finish(ax, "input speed [rpm]" if j == len(channels) - 1 else None,
-                f"{ch} amplitude [{unit}]", False)
+        _finish(ax, "input speed [rpm]" if j == len(channels) - 1 else None, f"{ch} amplitude [{unit}]", False)
     axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
-    fig.suptitle(f"{name}: order cuts (peak amplitude, {first[channels[0]].orders.size} "
-                 "orders of the input shaft)")
+    fig.suptitle(f"{name}: order cuts (peak amplitude, {first[channels[0]].orders.size} orders of the input shaft)")
     return fig
 
 
@@ -285,13 +303,25 @@ def erp_order_cuts_figure(cuts: dict[str, ErpOrderCuts]) -> Figure:
     tops = []
     for r, (run_label, c) in enumerate(cuts.items()):
         total = power_level(np.maximum(c.erp.sum(axis=1), 1e-300))
-        ax.plot(c.rpm, total, ls=styles[r % 4], color="k", lw=2.0,
-                label="sum of mesh harmonics" + ("" if len(cuts) == 1 else f" ({run_label})"))
+        ax.plot(
+            c.rpm,
+            total,
+            ls=styles[r % 4],
+            color="k",
+            lw=2.0,
+            label="sum of mesh harmonics" + ("" if len(cuts) == 1 else f" ({run_label})"),
+        )
         tops.append(total.max())
         for i, lab in enumerate(c.labels):
             lw = power_level(np.maximum(c.erp[:, i], 1e-300))
-            ax.plot(c.rpm, lw, ls=styles[r % 4], color=f"C{i % 10}", lw=1.2,
-                    label=lab if len(cuts) == 1 else f"{lab} ({run_label})")
+            ax.plot(
+                c.rpm,
+                lw,
+                ls=styles[r % 4],
+                color=f"C{i % 10}",
+                lw=1.2,
+                label=lab if len(cuts) == 1 else f"{lab} ({run_label})",
+            )
             tops.append(lw.max())
     top = max(tops)
     ax.set_ylim(top - DB_RANGE, top + 5.0)

@@ -67,18 +67,22 @@ class Kinematics:
     def from_dict(cls, d: dict, natural_frequencies_hz=()) -> "Kinematics":
         """Build from the parsed ``gearbox`` JSON."""
         try:
-            meshes = {p: MeshInfo(p, m["driving_shaft"], m["driven_shaft"], int(m["z_driving"]),
-                                  int(m["z_driven"]), float(m["order"]))
-                      for p, m in d.get("meshes", {}).items()}
-            bearings = {b: BearingInfo(b, v["shaft"], {k: float(o) for k, o in
-                                                       v.get("orders", {}).items()})
-                        for b, v in d.get("bearings", {}).items()}
+            meshes = {
+                p: MeshInfo(
+                    p, m["driving_shaft"], m["driven_shaft"], int(m["z_driving"]), int(m["z_driven"]), float(m["order"])
+                )
+                for p, m in d.get("meshes", {}).items()
+            }
+            bearings = {
+                b: BearingInfo(b, v["shaft"], {k: float(o) for k, o in v.get("orders", {}).items()})
+                for b, v in d.get("bearings", {}).items()
+            }
             ratios = {s: float(v["ratio"]) for s, v in d.get("shafts", {}).items()}
-            return cls(str(d["input_shaft"]), ratios, meshes, bearings,
-                       tuple(float(f) for f in natural_frequencies_hz))
+            return cls(str(d["input_shaft"]), ratios, meshes, bearings, tuple(float(f) for f in natural_frequencies_hz))
         except (KeyError, TypeError) as exc:
-            raise ValueError(f"gearbox metadata lacks or mistypes {exc}; expected the layout "
-                             "of docs/recording.md") from exc
+            raise ValueError(
+                f"gearbox metadata lacks or mistypes {exc}; expected the layout of docs/recording.md"
+            ) from exc
 
     def bearing_orders(self) -> dict[str, float]:
         """Bearing defect orders converted to orders of the input shaft, e.g. ``"B1 BPFO"``."""
@@ -114,8 +118,7 @@ class Surface:
         n_f = z["faces"].shape[0]
         rigid = z["face_rigid"] if "face_rigid" in z.files else np.zeros((n_f, 6))
         names = tuple(str(s) for s in z["point_names"]) if "point_names" in z.files else ()
-        return cls(z["nodes"], z["faces"].astype(np.intp), z["normals"], z["areas"],
-                   z["face_modes"], rigid, names)
+        return cls(z["nodes"], z["faces"].astype(np.intp), z["normals"], z["areas"], z["face_modes"], rigid, names)
 
     @property
     def face_matrix(self) -> np.ndarray:
@@ -165,8 +168,7 @@ class RunData:
     attachments: tuple[str, ...] = field(default=())
 
     @classmethod
-    def from_mcap(cls, path: str | os.PathLike, label: str | None = None,
-                  start: float | None = None) -> "RunData":
+    def from_mcap(cls, path: str | os.PathLike, label: str | None = None, start: float | None = None) -> "RunData":
         """Read a run.
 
         Parameters
@@ -181,10 +183,8 @@ class RunData:
         path = Path(path)
         if not path.is_file():
             raise ValueError(f"mcap_path {str(path)!r} is not a file")
-        groups = {k: g for k, g in read_mcap(path, start=start).items()
-                  if not k.startswith(_PREVIEW)}
-        meta = {name: {k: _parse(v) for k, v in rec.items()}
-                for name, rec in read_metadata(path).items()}
+        groups = {k: g for k, g in read_mcap(path, start=start).items() if not k.startswith(_PREVIEW)}
+        meta = {name: {k: _parse(v) for k, v in rec.items()} for name, rec in read_metadata(path).items()}
         gb = meta.get("gearbox", {})
         kin_json = gb.get("json")
         kin = None
@@ -192,10 +192,8 @@ class RunData:
             nf = gb.get("natural_frequencies_hz", kin_json.get("natural_frequencies_hz", ()))
             kin = Kinematics.from_dict(kin_json, nf if isinstance(nf, list) else ())
         att = read_attachments(path)
-        surface = Surface.from_npz(att["housing_surface.npz"]) \
-            if "housing_surface.npz" in att else None
-        return cls(path, label or path.stem, groups, meta, kin, surface,
-                   float(start or 0.0), tuple(att))
+        surface = Surface.from_npz(att["housing_surface.npz"]) if "housing_surface.npz" in att else None
+        return cls(path, label or path.stem, groups, meta, kin, surface, float(start or 0.0), tuple(att))
 
     # -- operating point --------------------------------------------------------------
     @property
@@ -210,8 +208,7 @@ class RunData:
         a missing kind counts as an operating point)."""
         kind = self.operating_point.get("kind", "operating_point")
         if kind not in ("runup", "operating_point"):
-            raise ValueError(f"run.operating_point.kind must be 'runup' or "
-                             f"'operating_point', got {kind!r}")
+            raise ValueError(f"run.operating_point.kind must be 'runup' or 'operating_point', got {kind!r}")
         return kind
 
     @property
@@ -221,8 +218,7 @@ class RunData:
     # -- signals ----------------------------------------------------------------------
     def names(self, prefix: str, suffix: str) -> list[str]:
         """Names ``<n>`` of topics ``<prefix><n><suffix>``, sorted."""
-        return sorted(k[len(prefix):-len(suffix)] for k in self.groups
-                      if k.startswith(prefix) and k.endswith(suffix))
+        return sorted(k[len(prefix) : -len(suffix)] for k in self.groups if k.startswith(prefix) and k.endswith(suffix))
 
     @property
     def bearing_names(self) -> list[str]:
@@ -239,8 +235,7 @@ class RunData:
     def group(self, topic: str) -> RecordedGroup:
         """Group of a topic, with a clear error when absent."""
         if topic not in self.groups:
-            raise ValueError(f"topic {topic!r} not in {self.path.name}; recorded topics: "
-                             f"{sorted(self.groups)}")
+            raise ValueError(f"topic {topic!r} not in {self.path.name}; recorded topics: {sorted(self.groups)}")
         return self.groups[topic]
 
     @staticmethod
@@ -254,8 +249,7 @@ class RunData:
     def input_angle(self, t: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Input-shaft angle [rad] (the tacho), at its own times or interpolated to ``t``."""
         if self.kinematics is None:
-            raise ValueError(f"{self.path.name} has no 'gearbox' metadata; order analysis "
-                             "needs the input shaft name")
+            raise ValueError(f"{self.path.name} has no 'gearbox' metadata; order analysis needs the input shaft name")
         g = self.group(f"/shaft/{self.kinematics.input_shaft}/speed")
         ang = g.channel("angle")
         if t is None or (t.shape == g.time.shape and np.array_equal(t, g.time)):
@@ -280,14 +274,14 @@ class RunData:
         qd = self.groups["/housing/modal_velocities"]
         m = self.surface.face_modes.shape[1]
         if qd.values.shape[1] != m:
-            raise ValueError(f"housing_surface.npz has {m} modes but "
-                             f"/housing/modal_velocities {qd.values.shape[1]} channels")
+            raise ValueError(
+                f"housing_surface.npz has {m} modes but /housing/modal_velocities {qd.values.shape[1]} channels"
+            )
         fv = self.groups.get("/housing/frame_velocity")
         if fv is None:
             frame = np.zeros((qd.time.size, 6))
         elif fv.time.shape == qd.time.shape and np.allclose(fv.time, qd.time):
             frame = fv.values
         else:
-            frame = np.column_stack([np.interp(qd.time, fv.time, fv.values[:, j])
-                                     for j in range(6)])
+            frame = np.column_stack([np.interp(qd.time, fv.time, fv.values[:, j]) for j in range(6)])
         return qd.time, np.hstack([frame, qd.values])

@@ -7,9 +7,16 @@ from pathlib import Path
 import numpy as np
 
 
-def plot_mode_shapes(body, path: str | Path, n_modes: int = 6, scale: float | None = None,
-                     title: str = "", shapes: np.ndarray | None = None,
-                     frequencies: np.ndarray | None = None, condition: str = "") -> Path:
+def plot_mode_shapes(
+    body,
+    path: str | Path,
+    n_modes: int = 6,
+    scale: float | None = None,
+    title: str = "",
+    shapes: np.ndarray | None = None,
+    frequencies: np.ndarray | None = None,
+    condition: str = "",
+) -> Path:
     """Trisurf plots of the radiating surface deformed by the first modes.
 
     Parameters
@@ -51,8 +58,7 @@ def plot_mode_shapes(body, path: str | Path, n_modes: int = 6, scale: float | No
         s = scale if scale is not None else 0.1 * size / max(amp.max(), 1e-300)
         p = pos + s * u
         ax = fig.add_subplot(rows, cols, i + 1, projection="3d")
-        surf = ax.plot_trisurf(p[:, 0], p[:, 1], p[:, 2], triangles=tri, cmap="viridis", linewidth=0,
-                               antialiased=False)
+        surf = ax.plot_trisurf(p[:, 0], p[:, 1], p[:, 2], triangles=tri, cmap="viridis", linewidth=0, antialiased=False)
         surf.set_array(amp[tri].mean(axis=1) / amp.max())
         surf.set_clim(0.0, 1.0)
         ax.set_title(f"mode {i + 1}: {hz[i]:.1f} Hz")

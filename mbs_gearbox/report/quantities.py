@@ -22,8 +22,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis import (Spectrum, Waterfall, amplitude_spectrum, erp, erp_density,
-                        harmonic_amplitudes, order_cuts, resample_to_angle, waterfall)
+from ..analysis import (
+    Spectrum,
+    Waterfall,
+    amplitude_spectrum,
+    erp,
+    erp_density,
+    harmonic_amplitudes,
+    order_cuts,
+    resample_to_angle,
+    waterfall,
+)
 from ..analysis.orders import OrderCuts
 from .load import RunData
 
@@ -51,13 +60,11 @@ class Harmonic:
         return f"{self.mesh} {self.multiple}x"
 
 
-def mesh_harmonics(run: RunData, multiples: tuple[int, ...] = MESH_MULTIPLES
-                   ) -> list[Harmonic]:
+def mesh_harmonics(run: RunData, multiples: tuple[int, ...] = MESH_MULTIPLES) -> list[Harmonic]:
     """Mesh harmonics of all gear pairs in input-shaft orders (empty without kinematics)."""
     if run.kinematics is None:
         return []
-    return [Harmonic(m.name, k, k * m.order) for m in run.kinematics.meshes.values()
-            for k in multiples]
+    return [Harmonic(m.name, k, k * m.order) for m in run.kinematics.meshes.values() for k in multiples]
 
 
 def max_speed(run: RunData) -> float:
@@ -85,17 +92,14 @@ def fluctuation_spectrum(values: np.ndarray, fs: float) -> Spectrum:
     return amplitude_spectrum(x - x.mean(axis=0), fs, WINDOW, "peak")
 
 
-def order_amplitudes(values: np.ndarray, fs: float, speed: float, orders: np.ndarray
-                     ) -> np.ndarray:
+def order_amplitudes(values: np.ndarray, fs: float, speed: float, orders: np.ndarray) -> np.ndarray:
     """Peak amplitudes (n_orders, n_channels) at shaft orders of a steady record."""
     x = np.asarray(values, dtype=float)
     x = x - x.mean(axis=0)
-    return np.column_stack([_channel_order_amplitudes(x[:, j], fs, speed, orders)
-                            for j in range(x.shape[1])])
+    return np.column_stack([_channel_order_amplitudes(x[:, j], fs, speed, orders) for j in range(x.shape[1])])
 
 
-def _channel_order_amplitudes(x: np.ndarray, fs: float, speed: float, orders: np.ndarray
-                              ) -> np.ndarray:
+def _channel_order_amplitudes(x: np.ndarray, fs: float, speed: float, orders: np.ndarray) -> np.ndarray:
     try:
         with np.errstate(invalid="ignore", divide="ignore"):
             return harmonic_amplitudes(x, fs, speed, orders, WINDOW, "peak")
@@ -154,8 +158,14 @@ def surface_spectrum(run: RunData, f_max: float | None = None) -> SurfaceSpectru
     fs = (t.size - 1) / (t[-1] - t[0])
     spec = fluctuation_spectrum(z, fs)
     keep = spec.frequency <= (f_max if f_max is not None else fs / 2)
-    return SurfaceSpectrum(spec.frequency[keep], spec.values[keep], run.surface.face_matrix,
-                           run.surface.areas, spec.resolution, spec.enbw_lines)
+    return SurfaceSpectrum(
+        spec.frequency[keep],
+        spec.values[keep],
+        run.surface.face_matrix,
+        run.surface.areas,
+        spec.resolution,
+        spec.enbw_lines,
+    )
 
 
 @dataclass(frozen=True)
@@ -228,13 +238,13 @@ def tracked_orders(run: RunData, bearing: str | None = None) -> dict[str, float]
     to DC, e.g. a cage order) are left out: a block cannot separate them from the mean."""
     out = {h.label: h.order for h in mesh_harmonics(run)}
     if run.kinematics is not None and bearing is not None:
-        out.update({k: o for k, o in run.kinematics.bearing_orders().items()
-                    if k.startswith(f"{bearing} ")})
+        out.update({k: o for k, o in run.kinematics.bearing_orders().items() if k.startswith(f"{bearing} ")})
     return {k: o for k, o in out.items() if o >= 2.0 / BLOCK_REVOLUTIONS}
 
 
-def force_order_cuts(run: RunData, topic: str, channels: tuple[str, ...],
-                     orders: dict[str, float]) -> dict[str, OrderCuts]:
+def force_order_cuts(
+    run: RunData, topic: str, channels: tuple[str, ...], orders: dict[str, float]
+) -> dict[str, OrderCuts]:
     """Order cuts of the fluctuation (mean removed) of channels of one group vs speed."""
     g = run.group(topic)
     _, ang = run.input_angle(g.time)
@@ -242,8 +252,17 @@ def force_order_cuts(run: RunData, topic: str, channels: tuple[str, ...],
     out = {}
     for c in channels:
         x = g.channel(c)
-        out[c] = order_cuts(g.time, x - x.mean(), ang, np.array(list(orders.values())),
-                            BLOCK_REVOLUTIONS, spr, BLOCK_OVERLAP, WINDOW, "peak")
+        out[c] = order_cuts(
+            g.time,
+            x - x.mean(),
+            ang,
+            np.array(list(orders.values())),
+            BLOCK_REVOLUTIONS,
+            spr,
+            BLOCK_OVERLAP,
+            WINDOW,
+            "peak",
+        )
     return out
 
 
@@ -286,7 +305,7 @@ def _surface_blocks(run: RunData, orders: np.ndarray):
     hop = int(round(size * (1.0 - BLOCK_OVERLAP)))
     for s in range(0, sig.values.shape[0] - size + 1, hop):
         speed = (size - 1) * _TWO_PI / spr / (sig.time[s + size - 1] - sig.time[s])
-        yield speed, fluctuation_spectrum(sig.values[s:s + size], float(spr))
+        yield speed, fluctuation_spectrum(sig.values[s : s + size], float(spr))
 
 
 def erp_order_cuts(run: RunData, harmonics: list[Harmonic]) -> ErpOrderCuts | None:
@@ -299,14 +318,19 @@ def erp_order_cuts(run: RunData, harmonics: list[Harmonic]) -> ErpOrderCuts | No
     speeds, rows = [], []
     for speed, spec in _surface_blocks(run, orders):
         speeds.append(speed)
-        rows.append([erp(spec.values[_tone_lines(spec.frequency, spec.resolution, k)] @ psi.T,
-                         areas, "peak").sum() / spec.enbw_lines for k in orders])
-    return ErpOrderCuts(tuple(h.label for h in harmonics), orders, np.array(speeds),
-                        np.array(rows).reshape(len(speeds), orders.size))
+        rows.append(
+            [
+                erp(spec.values[_tone_lines(spec.frequency, spec.resolution, k)] @ psi.T, areas, "peak").sum()
+                / spec.enbw_lines
+                for k in orders
+            ]
+        )
+    return ErpOrderCuts(
+        tuple(h.label for h in harmonics), orders, np.array(speeds), np.array(rows).reshape(len(speeds), orders.size)
+    )
 
 
-def erp_density_at_speed(run: RunData, orders: list[float], speed: float
-                         ) -> tuple[np.ndarray, float]:
+def erp_density_at_speed(run: RunData, orders: list[float], speed: float) -> tuple[np.ndarray, float]:
     """ERP density per face [W/m^2] of the tones at ``orders`` in the run-up block whose
     mean speed is nearest ``speed`` [rad/s]; returns the density and that block's speed."""
     orders_a = np.asarray(orders, dtype=float)
@@ -332,6 +356,13 @@ def force_waterfall(run: RunData, topic: str, channel: str) -> Waterfall:
     g = run.group(topic)
     _, ang = run.input_angle(g.time)
     x = g.channel(channel)
-    return waterfall(g.time, x - x.mean(), ang, "frequency",
-                     block_duration=waterfall_block_duration(run), overlap=BLOCK_OVERLAP,
-                     window=WINDOW, scaling="peak")
+    return waterfall(
+        g.time,
+        x - x.mean(),
+        ang,
+        "frequency",
+        block_duration=waterfall_block_duration(run),
+        overlap=BLOCK_OVERLAP,
+        window=WINDOW,
+        scaling="peak",
+    )

@@ -14,9 +14,17 @@ import numpy as np
 from ..analysis import C_AIR, RHO_AIR, band_table, fractional_octave_bands, power_level
 from ..analysis.orders import OrderCuts
 from .load import RunData
-from .quantities import (BLOCK_OVERLAP, BLOCK_REVOLUTIONS, TONE_HALF_WIDTH, WINDOW,
-                         ErpOrderCuts, ErpSpectrum, mesh_harmonics, order_amplitudes,
-                         useful_fmax)
+from .quantities import (
+    BLOCK_OVERLAP,
+    BLOCK_REVOLUTIONS,
+    TONE_HALF_WIDTH,
+    WINDOW,
+    ErpOrderCuts,
+    ErpSpectrum,
+    mesh_harmonics,
+    order_amplitudes,
+    useful_fmax,
+)
 
 _TWO_PI = 2.0 * np.pi
 _RPM = 60.0 / _TWO_PI
@@ -39,25 +47,37 @@ def _db(p: float) -> float | None:
 
 def _stats(x: np.ndarray, unit: str) -> dict[str, float]:
     u = unit_key(unit)
-    return {f"mean_{u}": float(x.mean()), f"rms_fluctuation_{u}": float(np.std(x)),
-            f"peak_to_peak_{u}": float(np.ptp(x))}
+    return {
+        f"mean_{u}": float(x.mean()),
+        f"rms_fluctuation_{u}": float(np.std(x)),
+        f"peak_to_peak_{u}": float(np.ptp(x)),
+    }
 
 
 def _run_info(run: RunData) -> dict[str, object]:
     rec = run.metadata.get("run", {})
-    info: dict[str, object] = {"file": run.path.name, "label": run.label, "kind": run.kind,
-                               "operating_point": run.operating_point,
-                               "model_hash": rec.get("model_hash"),
-                               "status": rec.get("status"),
-                               "analysed_from_s": run.start, "duration_s": run.duration}
+    info: dict[str, object] = {
+        "file": run.path.name,
+        "label": run.label,
+        "kind": run.kind,
+        "operating_point": run.operating_point,
+        "model_hash": rec.get("model_hash"),
+        "status": rec.get("status"),
+        "analysed_from_s": run.start,
+        "duration_s": run.duration,
+    }
     if run.kinematics is not None:
         g = run.group(f"/shaft/{run.kinematics.input_shaft}/speed")
         w = g.channel("speed")
-        info.update({"input_shaft": run.kinematics.input_shaft,
-                     "sample_rate_Hz": run.sample_rate(g),
-                     "input_speed_mean_rpm": run.input_speed() * _RPM,
-                     "input_speed_min_rpm": float(w.min()) * _RPM,
-                     "input_speed_max_rpm": float(w.max()) * _RPM})
+        info.update(
+            {
+                "input_shaft": run.kinematics.input_shaft,
+                "sample_rate_Hz": run.sample_rate(g),
+                "input_speed_mean_rpm": run.input_speed() * _RPM,
+                "input_speed_min_rpm": float(w.min()) * _RPM,
+                "input_speed_max_rpm": float(w.max()) * _RPM,
+            }
+        )
     return info
 
 
@@ -68,8 +88,7 @@ def _bearings(run: RunData) -> dict[str, dict[str, dict[str, float]]]:
     for b in run.bearing_names:
         g = run.group(f"/bearing/{b}/force")
         fs = run.sample_rate(g)
-        amps = order_amplitudes(g.values, fs, speed, np.array([h.order for h in harm])) \
-            if harm else None
+        amps = order_amplitudes(g.values, fs, speed, np.array([h.order for h in harm])) if harm else None
         out[b] = {}
         for j, (ch, unit) in enumerate(zip(g.channels, g.units)):
             d = _stats(g.values[:, j], unit)
@@ -84,10 +103,14 @@ def _meshes(run: RunData) -> dict[str, dict[str, float]]:
     for p in run.mesh_names:
         g = run.group(f"/mesh/{p}/dte")
         f, dte = g.channel("force"), g.channel("dte")
-        out[p] = {"force_mean_N": float(f.mean()), "force_rms_fluctuation_N": float(np.std(f)),
-                  "force_rms_N": float(np.sqrt(np.mean(f ** 2))),
-                  "force_peak_N": float(np.max(np.abs(f))),
-                  "dte_mean_m": float(dte.mean()), "dte_peak_to_peak_m": float(np.ptp(dte))}
+        out[p] = {
+            "force_mean_N": float(f.mean()),
+            "force_rms_fluctuation_N": float(np.std(f)),
+            "force_rms_N": float(np.sqrt(np.mean(f**2))),
+            "force_peak_N": float(np.max(np.abs(f))),
+            "dte_mean_m": float(dte.mean()),
+            "dte_peak_to_peak_m": float(np.ptp(dte)),
+        }
     return out
 
 
@@ -97,8 +120,9 @@ def _points(run: RunData) -> dict[str, dict[str, dict[str, float]]]:
     out = {}
     for p in run.point_names:
         g = run.group(f"/housing/point/{p}/velocity")
-        amps = order_amplitudes(g.values, run.sample_rate(g), speed,
-                                np.array([h.order for h in harm])) if harm else None
+        amps = (
+            order_amplitudes(g.values, run.sample_rate(g), speed, np.array([h.order for h in harm])) if harm else None
+        )
         out[p] = {}
         for j, (ch, unit) in enumerate(zip(g.channels, g.units)):
             u = unit_key(unit)
@@ -110,9 +134,12 @@ def _points(run: RunData) -> dict[str, dict[str, dict[str, float]]]:
 
 
 def _erp(run: RunData, es: ErpSpectrum) -> dict[str, object]:
-    d: dict[str, object] = {"total_W": es.total, "total_dB_re_1pW": _db(es.total),
-                            "radiating_area_m2": run.surface.total_area,
-                            "faces": int(run.surface.areas.size)}
+    d: dict[str, object] = {
+        "total_W": es.total,
+        "total_dB_re_1pW": _db(es.total),
+        "radiating_area_m2": run.surface.total_area,
+        "faces": int(run.surface.areas.size),
+    }
     if not run.is_runup:
         speed = run.input_speed()
         d["harmonics"] = {}
@@ -123,9 +150,9 @@ def _erp(run: RunData, es: ErpSpectrum) -> dict[str, object]:
     return d
 
 
-def _order_cut_maxima(cuts: dict[str, dict[str, OrderCuts]],
-                      labels: dict[str, tuple[str, ...]], unit: str
-                      ) -> dict[str, dict[str, dict[str, float]]]:
+def _order_cut_maxima(
+    cuts: dict[str, dict[str, OrderCuts]], labels: dict[str, tuple[str, ...]], unit: str
+) -> dict[str, dict[str, dict[str, float]]]:
     out = {}
     u = unit_key(unit)
     for name, per_ch in cuts.items():
@@ -133,8 +160,7 @@ def _order_cut_maxima(cuts: dict[str, dict[str, OrderCuts]],
             row = {}
             for i, lab in enumerate(labels[name]):
                 k = int(np.argmax(oc.amplitude[:, i]))
-                row[lab] = {f"max_{u}": float(oc.amplitude[k, i]),
-                            "rpm_at_max": float(oc.rpm[k])}
+                row[lab] = {f"max_{u}": float(oc.amplitude[k, i]), "rpm_at_max": float(oc.rpm[k])}
             out[f"{name} {ch}"] = row
     return out
 
@@ -143,18 +169,17 @@ def _erp_cut_maxima(c: ErpOrderCuts) -> dict[str, dict[str, float]]:
     out = {}
     for i, lab in enumerate(c.labels):
         k = int(np.argmax(c.erp[:, i]))
-        out[lab] = {"max_W": float(c.erp[k, i]), "max_dB_re_1pW": _db(c.erp[k, i]),
-                    "rpm_at_max": float(c.rpm[k])}
+        out[lab] = {"max_W": float(c.erp[k, i]), "max_dB_re_1pW": _db(c.erp[k, i]), "rpm_at_max": float(c.rpm[k])}
     return out
 
 
 def _band_tables(run: RunData) -> dict[str, object]:
     tables = {}
-    kinds = [("bearing_force", [f"/bearing/{b}/force" for b in run.bearing_names],
-              ("Fx", "Fy", "Fz")),
-             ("mesh", [f"/mesh/{p}/dte" for p in run.mesh_names], ("force", "dte")),
-             ("point_velocity", [f"/housing/point/{p}/velocity" for p in run.point_names],
-              ("vx", "vy", "vz"))]
+    kinds = [
+        ("bearing_force", [f"/bearing/{b}/force" for b in run.bearing_names], ("Fx", "Fy", "Fz")),
+        ("mesh", [f"/mesh/{p}/dte" for p in run.mesh_names], ("force", "dte")),
+        ("point_velocity", [f"/housing/point/{p}/velocity" for p in run.point_names], ("vx", "vy", "vz")),
+    ]
     for kind, topics, channels in kinds:
         signals, units, fs = {}, {}, None
         n = None
@@ -179,18 +204,26 @@ def _band_tables(run: RunData) -> dict[str, object]:
         bands = fractional_octave_bands(f_min, f_max, 3)
         bt = band_table(signals, fs, bands, WINDOW)
         tables[kind] = {
-            "fraction": 3, "weighting": None, "nominal_Hz": bands.nominal.tolist(),
-            "lower_Hz": bands.lower.tolist(), "upper_Hz": bands.upper.tolist(),
-            "signals": {k: {"unit": units[k], "rms_fluctuation": float(bt.rms[i]),
-                            "band_rms": bt.band_rms[:, i].tolist()}
-                        for i, k in enumerate(bt.names)}}
+            "fraction": 3,
+            "weighting": None,
+            "nominal_Hz": bands.nominal.tolist(),
+            "lower_Hz": bands.lower.tolist(),
+            "upper_Hz": bands.upper.tolist(),
+            "signals": {
+                k: {"unit": units[k], "rms_fluctuation": float(bt.rms[i]), "band_rms": bt.band_rms[:, i].tolist()}
+                for i, k in enumerate(bt.names)
+            },
+        }
     return tables
 
 
-def build_summary(run: RunData, erp_spectrum: ErpSpectrum | None = None,
-                  force_cuts: dict[str, dict[str, OrderCuts]] | None = None,
-                  cut_labels: dict[str, tuple[str, ...]] | None = None,
-                  erp_cuts: ErpOrderCuts | None = None) -> dict[str, object]:
+def build_summary(
+    run: RunData,
+    erp_spectrum: ErpSpectrum | None = None,
+    force_cuts: dict[str, dict[str, OrderCuts]] | None = None,
+    cut_labels: dict[str, tuple[str, ...]] | None = None,
+    erp_cuts: ErpOrderCuts | None = None,
+) -> dict[str, object]:
     """Summary of one run (JSON-serialisable).
 
     Parameters
@@ -210,20 +243,25 @@ def build_summary(run: RunData, erp_spectrum: ErpSpectrum | None = None,
         "run": _run_info(run),
         "conventions": {
             "amplitudes": f"peak amplitude of the fluctuation (mean removed), single FFT over "
-                          f"the analysed record, window '{WINDOW}' with coherent-gain "
-                          "correction; tone amplitudes read at the order's line "
-                          "(interpolated with the window response when between lines)",
+            f"the analysed record, window '{WINDOW}' with coherent-gain "
+            "correction; tone amplitudes read at the order's line "
+            "(interpolated with the window response when between lines)",
             "erp": f"ERP = 1/2 rho c sigma sum(A |v_n|^2), sigma = 1, rho = {RHO_AIR} kg/m^3, "
-                   f"c = {C_AIR} m/s; tone ERP = sum of the lines within +-{TONE_HALF_WIDTH} "
-                   "of its frequency / ENBW (1.5 lines for Hann); total = all lines / ENBW",
+            f"c = {C_AIR} m/s; tone ERP = sum of the lines within +-{TONE_HALF_WIDTH} "
+            "of its frequency / ENBW (1.5 lines for Hann); total = all lines / ENBW",
             "order_cuts": f"angle-domain blocks of {BLOCK_REVOLUTIONS} input revolutions, "
-                          f"{int(BLOCK_OVERLAP * 100)} % overlap, window '{WINDOW}', peak",
+            f"{int(BLOCK_OVERLAP * 100)} % overlap, window '{WINDOW}', peak",
             "bands": "one-third-octave bands IEC 61260-1 from the FFT lines (spectral "
-                     "synthesis), unweighted RMS of the fluctuation",
+            "synthesis), unweighted RMS of the fluctuation",
         },
-        "mesh_harmonics": [{"label": h.label, "order": h.order,
-                            **({} if run.is_runup else
-                               {"frequency_Hz": h.order * speed / _TWO_PI})} for h in harm],
+        "mesh_harmonics": [
+            {
+                "label": h.label,
+                "order": h.order,
+                **({} if run.is_runup else {"frequency_Hz": h.order * speed / _TWO_PI}),
+            }
+            for h in harm
+        ],
         "bearings": _bearings(run),
         "meshes": _meshes(run),
         "points": _points(run),
@@ -251,22 +289,28 @@ def _table(header: list[str], rows: list[list[object]]) -> list[str]:
 def summary_markdown(s: dict[str, object]) -> str:
     """Markdown rendering of :func:`build_summary`'s dict."""
     run = s["run"]
-    lines = [f"# NVH report: {run['label']}", "",
-             f"- file: `{run['file']}`, kind: **{run['kind']}**, status: {run.get('status')}",
-             f"- operating point: `{run['operating_point']}`",
-             f"- analysed from {run['analysed_from_s']:.4g} s, duration {run['duration_s']:.4g} s"]
+    lines = [
+        f"# NVH report: {run['label']}",
+        "",
+        f"- file: `{run['file']}`, kind: **{run['kind']}**, status: {run.get('status')}",
+        f"- operating point: `{run['operating_point']}`",
+        f"- analysed from {run['analysed_from_s']:.4g} s, duration {run['duration_s']:.4g} s",
+    ]
     if "input_speed_mean_rpm" in run:
-        lines.append(f"- input shaft `{run['input_shaft']}`: mean "
-                     f"{run['input_speed_mean_rpm']:.1f} rpm (min "
-                     f"{run['input_speed_min_rpm']:.1f}, max {run['input_speed_max_rpm']:.1f}),"
-                     f" sample rate {run['sample_rate_Hz']:.6g} Hz")
+        lines.append(
+            f"- input shaft `{run['input_shaft']}`: mean "
+            f"{run['input_speed_mean_rpm']:.1f} rpm (min "
+            f"{run['input_speed_min_rpm']:.1f}, max {run['input_speed_max_rpm']:.1f}),"
+            f" sample rate {run['sample_rate_Hz']:.6g} Hz"
+        )
     lines += [""] + [f"- {k}: {v}" for k, v in s["conventions"].items()] + [""]
     if s["mesh_harmonics"]:
         lines += ["## Mesh harmonics", ""]
-        keys = ["label", "order"] + (["frequency_Hz"] if "frequency_Hz" in
-                                     s["mesh_harmonics"][0] else [])
-        lines += _table(["harmonic", "order [-]", "frequency [Hz]"][:len(keys)],
-                        [[h[k] for k in keys] for h in s["mesh_harmonics"]])
+        keys = ["label", "order"] + (["frequency_Hz"] if "frequency_Hz" in s["mesh_harmonics"][0] else [])
+        lines += _table(
+            ["harmonic", "order [-]", "frequency [Hz]"][: len(keys)],
+            [[h[k] for k in keys] for h in s["mesh_harmonics"]],
+        )
     if s["bearings"]:
         lines += ["## Bearing forces and moments (on the housing)", ""]
         first = next(iter(next(iter(s["bearings"].values())).values()))
@@ -276,8 +320,7 @@ def summary_markdown(s: dict[str, object]) -> str:
             for ch, d in per.items():
                 unit = next(iter(d)).rsplit("_", 1)[1]
                 rows.append([b, ch, unit] + list(d.values()))
-        lines += _table(["bearing", "channel", "unit"] + [c.replace("_", " ") for c in cols],
-                        rows)
+        lines += _table(["bearing", "channel", "unit"] + [c.replace("_", " ") for c in cols], rows)
     if s["meshes"]:
         lines += ["## Gear meshes", ""]
         keys = list(next(iter(s["meshes"].values())))
@@ -286,18 +329,22 @@ def summary_markdown(s: dict[str, object]) -> str:
         lines += ["## Housing point velocities", ""]
         first = next(iter(next(iter(s["points"].values())).values()))
         keys = list(first)
-        rows = [[p, ch] + list(d.values()) for p, per in s["points"].items()
-                for ch, d in per.items()]
+        rows = [[p, ch] + list(d.values()) for p, per in s["points"].items() for ch, d in per.items()]
         lines += _table(["point", "channel"] + keys, rows)
     if "erp" in s:
         e = s["erp"]
-        lines += ["## Equivalent radiated power", "",
-                  f"- total: {_g(e['total_W'])} W = {_g(e['total_dB_re_1pW'])} dB re 1 pW "
-                  f"({e['faces']} faces, {_g(e['radiating_area_m2'])} m²)", ""]
+        lines += [
+            "## Equivalent radiated power",
+            "",
+            f"- total: {_g(e['total_W'])} W = {_g(e['total_dB_re_1pW'])} dB re 1 pW "
+            f"({e['faces']} faces, {_g(e['radiating_area_m2'])} m²)",
+            "",
+        ]
         if e.get("harmonics"):
-            lines += _table(["harmonic", "frequency [Hz]", "ERP [W]", "ERP [dB re 1 pW]"],
-                            [[k, d["frequency_Hz"], d["erp_W"], d["erp_dB_re_1pW"]]
-                             for k, d in e["harmonics"].items()])
+            lines += _table(
+                ["harmonic", "frequency [Hz]", "ERP [W]", "ERP [dB re 1 pW]"],
+                [[k, d["frequency_Hz"], d["erp_W"], d["erp_dB_re_1pW"]] for k, d in e["harmonics"].items()],
+            )
     if "order_cuts" in s:
         lines += ["## Order cut maxima (bearing forces)", ""]
         rows = []
@@ -308,14 +355,14 @@ def summary_markdown(s: dict[str, object]) -> str:
         lines += _table(["signal", "order", "max amplitude [N]", "at [rpm]"], rows)
     if "erp_order_cuts" in s:
         lines += ["## ERP order cut maxima", ""]
-        lines += _table(["harmonic", "max ERP [W]", "max ERP [dB re 1 pW]", "at [rpm]"],
-                        [[k, d["max_W"], d["max_dB_re_1pW"], d["rpm_at_max"]]
-                         for k, d in s["erp_order_cuts"].items()])
+        lines += _table(
+            ["harmonic", "max ERP [W]", "max ERP [dB re 1 pW]", "at [rpm]"],
+            [[k, d["max_W"], d["max_dB_re_1pW"], d["rpm_at_max"]] for k, d in s["erp_order_cuts"].items()],
+        )
     for kind, t in s["bands"].items():
         lines += [f"## One-third-octave band RMS: {kind.replace('_', ' ')}", ""]
         names = list(t["signals"])
-        rows = [[nom] + [t["signals"][k]["band_rms"][i] for k in names]
-                for i, nom in enumerate(t["nominal_Hz"])]
+        rows = [[nom] + [t["signals"][k]["band_rms"][i] for k in names] for i, nom in enumerate(t["nominal_Hz"])]
         rows.append(["overall"] + [t["signals"][k]["rms_fluctuation"] for k in names])
         lines += _table(["band [Hz]"] + names, rows)
     return "\n".join(lines) + "\n"

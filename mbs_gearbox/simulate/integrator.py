@@ -15,6 +15,7 @@ the start of the step, i.e. the last converged state at ``t − h``) samples the
 for non-finite or exploding velocities. Because Exudyn's time is already ``t`` there, samplers get the
 sample time as an argument and must not rely on time-dependent Exudyn outputs (see ``Drive.torque``).
 """
+
 from __future__ import annotations
 
 import sys
@@ -111,7 +112,7 @@ class IntegratorSettings:
         ti.newton.maxModifiedNewtonIterations = self.max_modified_newton_iterations
         ti.newton.maxIterations = self.max_iterations
         ss.solution.file.write = False
-        ss.solution.sensors.writePeriod = 1e30     # sensors are read by the bank, never written
+        ss.solution.sensors.writePeriod = 1e30  # sensors are read by the bank, never written
         return ss
 
 
@@ -143,8 +144,19 @@ class RunSummary:
         return 1e6 * self.wall_time / self.steps if self.steps else float("nan")
 
     def as_dict(self) -> dict:
-        d = {k: getattr(self, k) for k in ("steps", "newton_iterations", "jacobian_updates", "simulated_time",
-                                           "wall_time", "samples", "chunks", "settling")}
+        d = {
+            k: getattr(self, k)
+            for k in (
+                "steps",
+                "newton_iterations",
+                "jacobian_updates",
+                "simulated_time",
+                "wall_time",
+                "samples",
+                "chunks",
+                "settling",
+            )
+        }
         d["us_per_step"] = self.us_per_step
         d["newton_iterations_per_step"] = self.newton_iterations / self.steps if self.steps else float("nan")
         return d
@@ -171,8 +183,14 @@ class Simulation:
     >>> sim.run(0.5); sim.summary.as_dict()                                  # doctest: +SKIP
     """
 
-    def __init__(self, mbs: exu.MainSystem, settings: IntegratorSettings, bank: SensorBank, sink: Sink,
-                 load_probes: dict[str, LoadProbe] | None = None):
+    def __init__(
+        self,
+        mbs: exu.MainSystem,
+        settings: IntegratorSettings,
+        bank: SensorBank,
+        sink: Sink,
+        load_probes: dict[str, LoadProbe] | None = None,
+    ):
         self.mbs = mbs
         self.settings = settings
         self.bank = bank
@@ -193,22 +211,24 @@ class Simulation:
         mbs.SetPreStepUserFunction(self._hook)
         self._solver = exu.MainSolverImplicitSecondOrder()
         if not self._solver.InitializeSolver(mbs, self._ss):
-            raise SimulationFailure(f"solver initialisation failed: {self._solver.GetErrorString()}",
-                                    0.0, settings.step, None)
+            raise SimulationFailure(
+                f"solver initialisation failed: {self._solver.GetErrorString()}", 0.0, settings.step, None
+            )
         bank.register(sink)
         self.bank.maybe_sample(mbs, 0.0, settings.step)
 
     def _hook(self, mbs: exu.MainSystem, t: float) -> bool:
         h = self.settings.step
-        t0 = t - h                              # the state is still the start of this step
+        t0 = t - h  # the state is still the start of this step
         v = mbs.systemData.GetODE2Coordinates_t()
         vmax = float(np.max(np.abs(v))) if len(v) else 0.0
         if not np.isfinite(vmax):
             self._failure, self._failure_time = "non-finite state (NaN/inf velocities)", t0
             return False
         if vmax > self.settings.max_velocity:
-            self._failure = (f"exploding state: max |velocity| = {vmax:.3g} > max_velocity = "
-                             f"{self.settings.max_velocity:.3g}")
+            self._failure = (
+                f"exploding state: max |velocity| = {vmax:.3g} > max_velocity = {self.settings.max_velocity:.3g}"
+            )
             self._failure_time = t0
             return False
         if self._recording:
@@ -222,7 +242,7 @@ class Simulation:
         for name, probe in self.load_probes.items():
             try:
                 f = abs(float(probe(self.mbs)))
-            except Exception:                     # a broken state must not hide the original failure
+            except Exception:  # a broken state must not hide the original failure
                 continue
             if not np.isfinite(f):
                 return name, f
@@ -236,12 +256,14 @@ class Simulation:
         name, val = self._most_loaded()
         t = self._failure_time if self._failure_time is not None else float(self._solver.it.currentTime)
         loaded = f"most loaded element: {name} (|load| = {val:.4g})" if name else "no load probes registered"
-        msg = (f"simulation failed at t = {t:.9g} s (last step size {self.settings.step:.3g} s): "
-               f"{reason}; {loaded}; data up to the failure was flushed to the sink")
+        msg = (
+            f"simulation failed at t = {t:.9g} s (last step size {self.settings.step:.3g} s): "
+            f"{reason}; {loaded}; data up to the failure was flushed to the sink"
+        )
         raise SimulationFailure(msg, t, self.settings.step, name)
 
     def _advance(self, t_end: float, bar: tqdm | None) -> None:
-        with one_blas_thread():        # the drains' small products (see mbs_gearbox.threads)
+        with one_blas_thread():  # the drains' small products (see mbs_gearbox.threads)
             self._chunks(t_end, bar)
 
     def _chunks(self, t_end: float, bar: tqdm | None) -> None:
@@ -257,7 +279,7 @@ class Simulation:
             wall = time.perf_counter()
             try:
                 ok = self._solver.SolveSteps(self.mbs, self._ss)
-            except Exception as e:                # Exudyn raises for some failures, returns False for others
+            except Exception as e:  # Exudyn raises for some failures, returns False for others
                 ok, self._failure = False, self._failure or f"solver exception: {e}"
             self.summary.wall_time += time.perf_counter() - wall
             done = int(round((it.currentTime - self.time) / h))
@@ -272,7 +294,7 @@ class Simulation:
             self.summary.simulated_time = self.time
             self.summary.chunks += 1
             if self._recording:
-                self.bank.maybe_sample(self.mbs, self.time, h)    # end state of the chunk
+                self.bank.maybe_sample(self.mbs, self.time, h)  # end state of the chunk
                 self.summary.samples += self.bank.drain_to(self.sink)
                 self.sink.flush()
             if bar is not None:
@@ -282,8 +304,14 @@ class Simulation:
     def _bar(self, duration: float, desc: str) -> tqdm | None:
         if not self.settings.progress:
             return None
-        return tqdm(total=duration, desc=desc, unit="s", file=sys.stderr, leave=False,
-                    bar_format="{desc}: {n:.4f}/{total:.4f} s sim |{bar}| {elapsed}<{remaining} {postfix}")
+        return tqdm(
+            total=duration,
+            desc=desc,
+            unit="s",
+            file=sys.stderr,
+            leave=False,
+            bar_format="{desc}: {n:.4f}/{total:.4f} s sim |{bar}| {elapsed}<{remaining} {postfix}",
+        )
 
     def run(self, duration: float) -> RunSummary:
         """Integrate ``duration`` seconds further, recording the sensor bank; returns the summary."""
@@ -297,8 +325,9 @@ class Simulation:
                 bar.close()
         return self.summary
 
-    def settle(self, signal: Callable[[exu.MainSystem], float], window: float, rel_tol: float = 0.01,
-               max_time: float = 1.0) -> bool:
+    def settle(
+        self, signal: Callable[[exu.MainSystem], float], window: float, rel_tol: float = 0.01, max_time: float = 1.0
+    ) -> bool:
         """Run unrecorded windows until the RMS of ``signal`` changes by < ``rel_tol`` between windows.
 
         Parameters

@@ -6,6 +6,7 @@ the mesh force changes by < 1 % between windows of a few mesh periods, at most t
 records throughout. On a solver failure the recording keeps everything flushed so far and its ``run``
 metadata says ``failed: <message>``; the :class:`SimulationFailure` is re-raised.
 """
+
 from __future__ import annotations
 
 import io
@@ -55,11 +56,13 @@ class RunResult:
 
     def describe(self) -> str:
         s = self.summary
-        parts = [f"wrote {self.output} ({self.kind}, {s.get('housing', '?')} housing): "
-                 f"{s.get('simulated_time', 0.0):.4g} s simulated ({s.get('recorded_time', 0.0):.4g} s recorded) "
-                 f"in {s.get('steps', 0)} steps of {s.get('step_size', 0.0):.3g} s, wall {s.get('wall_time', 0.0):.1f} s "
-                 f"({s.get('us_per_step', float('nan')):.0f} us/step, "
-                 f"{s.get('newton_iterations_per_step', float('nan')):.2f} Newton it./step)"]
+        parts = [
+            f"wrote {self.output} ({self.kind}, {s.get('housing', '?')} housing): "
+            f"{s.get('simulated_time', 0.0):.4g} s simulated ({s.get('recorded_time', 0.0):.4g} s recorded) "
+            f"in {s.get('steps', 0)} steps of {s.get('step_size', 0.0):.3g} s, wall {s.get('wall_time', 0.0):.1f} s "
+            f"({s.get('us_per_step', float('nan')):.0f} us/step, "
+            f"{s.get('newton_iterations_per_step', float('nan')):.2f} Newton it./step)"
+        ]
         for name, v in s.get("mesh_force", {}).items():
             parts.append(f"mesh {name}: mean {v['mean']:.1f} N, peak {v['max']:.1f} N")
         if "drive_torque_mean" in s:
@@ -74,9 +77,16 @@ class RunResult:
 def gearbox_kinematics(model: GearboxModel, gb: Gearbox) -> dict:
     """The ``gearbox`` metadata record (docs/recording.md): ratios, mesh orders, bearing pass orders."""
     parts = gb.parts
-    meshes = {p.name: {"driving_shaft": p.driving_shaft, "driven_shaft": p.driven_shaft,
-                       "z_driving": p.z_driving, "z_driven": p.z_driven, "order": parts.mesh_order(p.name)}
-              for p in parts.pairs}
+    meshes = {
+        p.name: {
+            "driving_shaft": p.driving_shaft,
+            "driven_shaft": p.driven_shaft,
+            "z_driving": p.z_driving,
+            "z_driven": p.z_driven,
+            "order": parts.mesh_order(p.name),
+        }
+        for p in parts.pairs
+    }
     bearings = {}
     for b in model.bearings:
         orders = {}
@@ -84,17 +94,32 @@ def gearbox_kinematics(model: GearboxModel, gb: Gearbox) -> dict:
             g = bearing_geometry(model, b)
             orders = pass_frequencies(g.Z, g.D, g.d_m, g.alpha0, 1.0)
         bearings[b.name] = {"shaft": b.shaft, "orders": orders}
-    return {"input_shaft": model.drive.shaft,
-            "shafts": {s: {"ratio": r} for s, r in parts.ratios.items()},
-            "meshes": meshes, "bearings": bearings}
+    return {
+        "input_shaft": model.drive.shaft,
+        "shafts": {s: {"ratio": r} for s, r in parts.ratios.items()},
+        "meshes": meshes,
+        "bearings": bearings,
+    }
 
 
 def _solver_settings(settings: IntegratorSettings, record_period: float | None) -> dict:
-    d = {k: getattr(settings, k) for k in ("step", "spectral_radius", "chunk", "relative_tolerance",
-                                            "absolute_tolerance", "modified_newton",
-                                            "max_modified_newton_iterations", "max_iterations", "max_velocity")}
-    d.update(integrator="generalized-alpha (Exudyn MainSolverImplicitSecondOrder), fixed step",
-             record_period=record_period)
+    d = {
+        k: getattr(settings, k)
+        for k in (
+            "step",
+            "spectral_radius",
+            "chunk",
+            "relative_tolerance",
+            "absolute_tolerance",
+            "modified_newton",
+            "max_modified_newton_iterations",
+            "max_iterations",
+            "max_velocity",
+        )
+    }
+    d.update(
+        integrator="generalized-alpha (Exudyn MainSolverImplicitSecondOrder), fixed step", record_period=record_period
+    )
     return d
 
 
@@ -134,9 +159,19 @@ class _Stats:
             self.max[topic] = np.maximum(self.max.get(topic, m), m)
 
 
-def _run(model: GearboxModel, output: Path, kind: str, op: dict, profile: SpeedProfile, torque: float,
-         rigid_housing: bool, time_step: float | None, progress: bool, record_time: float,
-         settle_time: float) -> RunResult:
+def _run(
+    model: GearboxModel,
+    output: Path,
+    kind: str,
+    op: dict,
+    profile: SpeedProfile,
+    torque: float,
+    rigid_housing: bool,
+    time_step: float | None,
+    progress: bool,
+    record_time: float,
+    settle_time: float,
+) -> RunResult:
     wall0 = time.perf_counter()
     parts = derive(model, torque=torque)
     ramp = 0.0
@@ -147,29 +182,39 @@ def _run(model: GearboxModel, output: Path, kind: str, op: dict, profile: SpeedP
         if f_mesh > 0:
             ramp = min(ramp, LOAD_RAMP_MESH_PERIODS / f_mesh)
     if kind == "run-up" and settle_time > 0:
-        profile = replace(profile, hold=settle_time)   # hold the start speed while the load comes on
+        profile = replace(profile, hold=settle_time)  # hold the start speed while the load comes on
     gb = build_gearbox(model, parts, rigid_housing=rigid_housing, profile=profile, torque=torque, load_ramp=ramp)
     step = float(time_step or model.solver.step)
     rho = model.solver.spectral_radius
     if gb.has_constraints and rho >= 1.0:
-        rho = 0.9   # the index-3 speed constraint needs numerical damping
-    settings = IntegratorSettings(step=step, spectral_radius=rho, progress=progress,
-                                  relative_tolerance=model.solver.newton_tolerance,
-                                  max_modified_newton_iterations=MAX_MODIFIED_NEWTON)
+        rho = 0.9  # the index-3 speed constraint needs numerical damping
+    settings = IntegratorSettings(
+        step=step,
+        spectral_radius=rho,
+        progress=progress,
+        relative_tolerance=model.solver.newton_tolerance,
+        max_modified_newton_iterations=MAX_MODIFIED_NEWTON,
+    )
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
-    attachments = {"model.toml": (model.text or "").encode(),
-                   "solver_settings.json": json.dumps(_solver_settings(settings, gb.bank.sample_period),
-                                                      indent=1).encode()}
+    attachments = {
+        "model.toml": (model.text or "").encode(),
+        "solver_settings.json": json.dumps(_solver_settings(settings, gb.bank.sample_period), indent=1).encode(),
+    }
     if gb.housing is not None:
         attachments["housing_surface.npz"] = _npz_bytes(surface_arrays(gb.housing, gb.frame))
-    base_md = run_metadata(model.sha256, step, op, status="running",
-                           housing="flexible" if gb.housing is not None else "rigid")
+    base_md = run_metadata(
+        model.sha256, step, op, status="running", housing="flexible" if gb.housing is not None else "rigid"
+    )
     rec = Recorder().open(output, base_md, attachments)
     rec.add_metadata("gearbox", {"json": json.dumps(gearbox_kinematics(model, gb))})
     sink = _Stats(rec)
-    summary: dict = {"housing": "flexible" if gb.housing is not None else "rigid", "step_size": step,
-                     "build_time": time.perf_counter() - wall0, "notes": gb.notes}
+    summary: dict = {
+        "housing": "flexible" if gb.housing is not None else "rigid",
+        "step_size": step,
+        "build_time": time.perf_counter() - wall0,
+        "notes": gb.notes,
+    }
     status = "completed"
     sim = None
     try:
@@ -182,11 +227,12 @@ def _run(model: GearboxModel, output: Path, kind: str, op: dict, profile: SpeedP
             window = max(SETTLE_MESH_PERIODS / f_mesh, 10 * step) if f_mesh > 0 else settle_time
             window = min(window, settle_time)
             first = next(iter(gb.meshes.values()))
-            if ramp > 0:    # the load ramp is part of the settling phase, not of the convergence check
+            if ramp > 0:  # the load ramp is part of the settling phase, not of the convergence check
                 sim.settle(lambda m: 0.0, ramp, rel_tol=1.0, max_time=ramp)
             summary["load_ramp"] = ramp
-            summary["settled"] = sim.settle(lambda m: first.evaluate(m, m.systemData.GetTime())[1], window,
-                                            rel_tol=0.01, max_time=settle_time)
+            summary["settled"] = sim.settle(
+                lambda m: first.evaluate(m, m.systemData.GetTime())[1], window, rel_tol=0.01, max_time=settle_time
+            )
         t_rec0 = sim.time
         sim.run(record_time)
         summary["recorded_time"] = sim.time - t_rec0
@@ -203,20 +249,40 @@ def _run(model: GearboxModel, output: Path, kind: str, op: dict, profile: SpeedP
         for b in gb.bearings.values():
             law = b.law
             if getattr(law, "calls", 0) and law.outside:
-                gb.notes.append(f"bearing {b.name}: {100.0 * law.outside / law.calls:.1f} % of the force evaluations "
-                                "lay outside its stiffness map (linear extrapolation)")
+                gb.notes.append(
+                    f"bearing {b.name}: {100.0 * law.outside / law.calls:.1f} % of the force evaluations "
+                    "lay outside its stiffness map (linear extrapolation)"
+                )
         for topic, s in sink.sum.items():
             mean = s / sink.n[topic]
             if topic == "/drive/torque":
                 summary["drive_torque_mean"] = float(mean[0])
             else:
                 summary.setdefault("mesh_force", {})[topic.split("/")[2]] = {
-                    "mean": float(mean[1]), "max": float(sink.max[topic][1])}
+                    "mean": float(mean[1]),
+                    "max": float(sink.max[topic][1]),
+                }
         md = dict(base_md)
-        md.update(status=status, **{f"solver.{k}": json.dumps(v) for k, v in summary.items()
-                                    if k in ("steps", "newton_iterations", "jacobian_updates", "wall_time",
-                                             "simulated_time", "us_per_step", "newton_iterations_per_step",
-                                             "settled", "recorded_time", "samples")})
+        md.update(
+            status=status,
+            **{
+                f"solver.{k}": json.dumps(v)
+                for k, v in summary.items()
+                if k
+                in (
+                    "steps",
+                    "newton_iterations",
+                    "jacobian_updates",
+                    "wall_time",
+                    "simulated_time",
+                    "us_per_step",
+                    "newton_iterations_per_step",
+                    "settled",
+                    "recorded_time",
+                    "samples",
+                )
+            },
+        )
         rec.add_metadata("run", md)
         rec.close()
         summary["total_wall_time"] = time.perf_counter() - wall0
@@ -227,10 +293,16 @@ def _default_op(model: GearboxModel):
     return model.operating_points[0] if model.operating_points else None
 
 
-def run_operating_point(model: GearboxModel, speed_rpm: float | None = None, torque: float | None = None,
-                        duration: float | None = None, output: Path = Path("run.mcap"),
-                        rigid_housing: bool = False, time_step: float | None = None,
-                        progress: bool = True) -> RunResult:
+def run_operating_point(
+    model: GearboxModel,
+    speed_rpm: float | None = None,
+    torque: float | None = None,
+    duration: float | None = None,
+    output: Path = Path("run.mcap"),
+    rigid_housing: bool = False,
+    time_step: float | None = None,
+    progress: bool = True,
+) -> RunResult:
     """Settle and record one steady operating point.
 
     Parameters
@@ -254,16 +326,27 @@ def run_operating_point(model: GearboxModel, speed_rpm: float | None = None, tor
     duration = duration if duration is not None else (op.duration if op else 0.1)
     settle = op.settle_time if op else 0.05
     if not (speed_rpm > 0 and duration > 0 and torque >= 0):
-        raise ValueError(f"need speed_rpm > 0, duration > 0 s and torque >= 0 N m, got {speed_rpm}, {duration}, {torque}")
+        raise ValueError(
+            f"need speed_rpm > 0, duration > 0 s and torque >= 0 N m, got {speed_rpm}, {duration}, {torque}"
+        )
     profile = SpeedProfile(speed_rpm * math.pi / 30.0)
     opd = {"kind": "operating_point", "speed_rpm": speed_rpm, "torque": torque, "duration": duration}
-    return _run(model, output, "operating point", opd, profile, torque, rigid_housing, time_step, progress,
-                duration, settle)
+    return _run(
+        model, output, "operating point", opd, profile, torque, rigid_housing, time_step, progress, duration, settle
+    )
 
 
-def run_runup(model: GearboxModel, from_rpm: float | None = None, to_rpm: float | None = None,
-              ramp_time: float | None = None, torque: float | None = None, output: Path = Path("runup.mcap"),
-              rigid_housing: bool = False, time_step: float | None = None, progress: bool = True) -> RunResult:
+def run_runup(
+    model: GearboxModel,
+    from_rpm: float | None = None,
+    to_rpm: float | None = None,
+    ramp_time: float | None = None,
+    torque: float | None = None,
+    output: Path = Path("runup.mcap"),
+    rigid_housing: bool = False,
+    time_step: float | None = None,
+    progress: bool = True,
+) -> RunResult:
     """Ramp the input speed linearly from ``from_rpm`` to ``to_rpm`` over ``ramp_time`` [s], recording all of it.
 
     None = the model's first run-up (``runups[0]``).
@@ -280,7 +363,12 @@ def run_runup(model: GearboxModel, from_rpm: float | None = None, to_rpm: float 
     w0, w1 = from_rpm * math.pi / 30.0, to_rpm * math.pi / 30.0
     profile = SpeedProfile(w0, alpha=(w1 - w0) / ramp_time)
     settle = ru.settle_time if ru is not None else RUNUP_SETTLE_TIME
-    opd = {"kind": "runup", "from_rpm": from_rpm, "to_rpm": to_rpm, "time": ramp_time, "torque": torque,
-           "settle_time": settle}
-    return _run(model, output, "run-up", opd, profile, torque, rigid_housing, time_step, progress, ramp_time,
-                settle)
+    opd = {
+        "kind": "runup",
+        "from_rpm": from_rpm,
+        "to_rpm": to_rpm,
+        "time": ramp_time,
+        "torque": torque,
+        "settle_time": settle,
+    }
+    return _run(model, output, "run-up", opd, profile, torque, rigid_housing, time_step, progress, ramp_time, settle)

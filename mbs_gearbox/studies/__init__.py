@@ -22,6 +22,20 @@ def study_figures(study_dir, keys=None, max_variants: int = 4):
     return _figures(study_dir, keys, max_variants)
 
 
-__all__ = ["StudyResult", "StudySpec", "StudyPoint", "Runup", "run_study", "simulate_point", "warm_caches",
-           "read_index", "load_study", "spec_from_args", "parse_values", "set_value", "get_value",
-           "variant_model", "study_figures"]
+__all__ = [
+    "StudyResult",
+    "StudySpec",
+    "StudyPoint",
+    "Runup",
+    "run_study",
+    "simulate_point",
+    "warm_caches",
+    "read_index",
+    "load_study",
+    "spec_from_args",
+    "parse_values",
+    "set_value",
+    "get_value",
+    "variant_model",
+    "study_figures",
+]

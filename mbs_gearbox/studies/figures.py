@@ -76,8 +76,9 @@ def map_figure(rows: list[dict[str, Any]], key: str, variant: str | None = None,
     fig.colorbar(mesh, ax=ax, label=f"{key} [{unit}]")
     for (s, t), v in zip([(s, t) for t in torques for s in speeds], z.ravel()):
         if np.isfinite(v):
-            ax.annotate(f"{v:.3g}", (s, t), ha="center", va="center", fontsize=8,
-                        color="k" if mesh.norm(v) > 0.6 else "w")
+            ax.annotate(
+                f"{v:.3g}", (s, t), ha="center", va="center", fontsize=8, color="k" if mesh.norm(v) > 0.6 else "w"
+            )
     if failed:
         ax.plot(*zip(*failed), "rx", ms=12, mew=2, label="failed")
         ax.legend(loc="upper right")
@@ -125,8 +126,9 @@ def sensitivity_figure(rows: list[dict[str, Any]], key: str, baseline: dict[str,
         raise ValueError("sensitivity_figure: the study varies no parameter")
     ok = [r for r in rows if r["status"] == "ok" and key in r["results"]]
     unit = unit_of(key)
-    fig, axes = plt.subplots(1, len(params), figsize=(4.8 * len(params) + 1.0, 4.5), squeeze=False,
-                             layout="constrained")
+    fig, axes = plt.subplots(
+        1, len(params), figsize=(4.8 * len(params) + 1.0, 4.5), squeeze=False, layout="constrained"
+    )
     for ax, p in zip(axes[0], params):
         groups: dict[tuple, dict[Any, float]] = {}
         refs: dict[tuple, float] = {}
@@ -153,8 +155,14 @@ def sensitivity_figure(rows: list[dict[str, Any]], key: str, baseline: dict[str,
             curves.append(curve)
             ax.plot([pos[x] for x in xs], curve, "-", color="0.7", lw=0.8)
         if curves:
-            ax.plot([pos[x] for x in xs], np.nanmean(curves, axis=0), "o-", color="C0", lw=2.5,
-                    label=f"mean over {len(curves)} operating points / run-ups")
+            ax.plot(
+                [pos[x] for x in xs],
+                np.nanmean(curves, axis=0),
+                "o-",
+                color="C0",
+                lw=2.5,
+                label=f"mean over {len(curves)} operating points / run-ups",
+            )
         if baseline and p in baseline and numeric and isinstance(baseline[p], (int, float)):
             ax.axvline(float(baseline[p]), color="k", ls=":", lw=1, label="model's value")
         ax.axhline(0.0, color="k", lw=0.5)
@@ -174,9 +182,11 @@ def default_keys(rows: list[dict[str, Any]]) -> list[str]:
     largest value along run-ups), the largest bearing-force RMS, and the ERP level at the mesh
     order if present."""
     keys = sorted({k for r in rows for k in r.get("results", {})})
-    return ([k for k in keys if k.startswith("mesh.") and k.endswith((".force.h1", ".force.h1_max"))]
-            + [k for k in keys if k == "bearing_force_rms_max"]
-            + [k for k in keys if k.startswith("erp.") and k.endswith("h1_level")])
+    return (
+        [k for k in keys if k.startswith("mesh.") and k.endswith((".force.h1", ".force.h1_max"))]
+        + [k for k in keys if k == "bearing_force_rms_max"]
+        + [k for k in keys if k.startswith("erp.") and k.endswith("h1_level")]
+    )
 
 
 def study_figures(study_dir: str | Path, keys: list[str] | None = None, max_variants: int = 4) -> list[Path]:

@@ -147,7 +147,7 @@ def key_results(path: str | Path) -> dict[str, float]:
             out.update(_runup_peak(pair, info["order"], t, force, tacho))
     rms = []
     for topic in sorted(k for k in groups if k.startswith("/bearing/") and k.endswith("/force")):
-        name = topic[len("/bearing/"):-len("/force")]
+        name = topic[len("/bearing/") : -len("/force")]
         t, v = window(topic)
         f = _fluct(v[:, :3])
         out[f"bearing.{name}.force_rms"] = float(np.sqrt(np.mean(np.sum(f**2, axis=1))))
@@ -155,8 +155,10 @@ def key_results(path: str | Path) -> dict[str, float]:
         if steady and first_order is not None:
             fs = (t.size - 1) / (t[-1] - t[0])
             # a component without fluctuation (e.g. no axial load) has no tone to look for
-            a = [harmonic_amplitudes(f[:, j], fs, speed, [first_order])[0] if np.ptp(f[:, j]) > 0 else 0.0
-                 for j in range(3)]
+            a = [
+                harmonic_amplitudes(f[:, j], fs, speed, [first_order])[0] if np.ptp(f[:, j]) > 0 else 0.0
+                for j in range(3)
+            ]
             out[f"bearing.{name}.force.h1"] = float(np.sqrt(np.sum(np.square(a))))
     if rms:
         out["bearing_force_rms_max"] = float(max(rms))
@@ -177,8 +179,10 @@ def _runup_peak(pair: str, order: float, t: np.ndarray, force: np.ndarray, tacho
     spr = int(max(256, 2 ** np.ceil(np.log2(4.0 * order))))
     cuts = order_cuts(t, force - force.mean(), angle, [order], block_revolutions=blocks, samples_per_rev=spr)
     k = int(np.argmax(cuts.amplitude[:, 0]))
-    return {f"mesh.{pair}.force.h1_max": float(cuts.amplitude[k, 0]),
-            f"mesh.{pair}.force.h1_max_rpm": float(cuts.rpm[k])}
+    return {
+        f"mesh.{pair}.force.h1_max": float(cuts.amplitude[k, 0]),
+        f"mesh.{pair}.force.h1_max_rpm": float(cuts.rpm[k]),
+    }
 
 
 def _erp_at_mesh_orders(path: Path, window, groups: dict, speed: float, meshes: dict) -> dict[str, float]:
@@ -189,8 +193,11 @@ def _erp_at_mesh_orders(path: Path, window, groups: dict, speed: float, meshes: 
         face_modes, face_rigid, areas = s["face_modes"], s["face_rigid"], s["areas"]
     t, qd = window("/housing/modal_velocities")
     fv = groups.get("/housing/frame_velocity")
-    frame = (np.zeros((t.size, 6)) if fv is None else
-             np.column_stack([np.interp(t, fv.time, fv.values[:, j]) for j in range(6)]))
+    frame = (
+        np.zeros((t.size, 6))
+        if fv is None
+        else np.column_stack([np.interp(t, fv.time, fv.values[:, j]) for j in range(6)])
+    )
     out = {}
     for pair, info in meshes.items():
         f = info["order"] * speed / (2.0 * np.pi)

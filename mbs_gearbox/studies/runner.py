@@ -48,24 +48,49 @@ PointFunction = Callable[..., Any]
 """``f(model, point, output, *, duration, rigid_housing, time_step) -> result`` writing ``output``."""
 
 
-def simulate_point(model: GearboxModel, point: StudyPoint, output: Path, *, duration: float | None = None,
-                   rigid_housing: bool = False, time_step: float | None = None) -> Any:
+def simulate_point(
+    model: GearboxModel,
+    point: StudyPoint,
+    output: Path,
+    *,
+    duration: float | None = None,
+    rigid_housing: bool = False,
+    time_step: float | None = None,
+) -> Any:
     """Default point function: the Exudyn simulator of :mod:`mbs_gearbox.simulate.operating_point`."""
     from ..simulate.operating_point import run_operating_point, run_runup
 
     if point.kind == "runup":
         r = point.runup
-        return run_runup(model, from_rpm=r.from_rpm, to_rpm=r.to_rpm, ramp_time=r.ramp_time, torque=r.torque,
-                         output=output, rigid_housing=rigid_housing, time_step=time_step, progress=False)
-    return run_operating_point(model, speed_rpm=point.speed_rpm, torque=point.torque, duration=duration,
-                               output=output, rigid_housing=rigid_housing, time_step=time_step, progress=False)
+        return run_runup(
+            model,
+            from_rpm=r.from_rpm,
+            to_rpm=r.to_rpm,
+            ramp_time=r.ramp_time,
+            torque=r.torque,
+            output=output,
+            rigid_housing=rigid_housing,
+            time_step=time_step,
+            progress=False,
+        )
+    return run_operating_point(
+        model,
+        speed_rpm=point.speed_rpm,
+        torque=point.torque,
+        duration=duration,
+        output=output,
+        rigid_housing=rigid_housing,
+        time_step=time_step,
+        progress=False,
+    )
 
 
 def warm_caches(model: GearboxModel, rigid_housing: bool) -> dict[str, Any]:
     """Default prepare function, once per model variant before its points.
 
     Derives the parts (mesh tables; a geometric inconsistency fails here once for the variant) and,
-    for a flexible housing (box or imported FE), meshes or imports and reduces it into the shared on-disk cache exactly as
+    for a flexible housing (box or imported FE), meshes or imports and reduces it into the shared on-disk cache
+    exactly as
     :func:`mbs_gearbox.mbs.housing.add_housing` asks for it, so the points load the reduced body
     instead of rebuilding it. Bearing stiffness maps are cached in memory per worker process
     (``mbs.assembly``), so each worker builds them on its first point.
@@ -84,8 +109,9 @@ def warm_caches(model: GearboxModel, rigid_housing: bool) -> dict[str, Any]:
     return info
 
 
-def _prepare_task(model: GearboxModel, rigid_housing: bool, cache_dir: str,
-                  prepare_function: Callable[[GearboxModel, bool], Any]) -> dict[str, Any]:
+def _prepare_task(
+    model: GearboxModel, rigid_housing: bool, cache_dir: str, prepare_function: Callable[[GearboxModel, bool], Any]
+) -> dict[str, Any]:
     """Prepare one variant on a worker; a failure is returned (not raised) so that Dask does not
     retry a deterministic error, and the variant's points report it."""
     os.environ[_CACHE_ENV] = cache_dir
@@ -105,8 +131,16 @@ def _started(out_dir: Path, point_id: str, token: str) -> Path:
     return out_dir / f".{point_id}.{token}.started"
 
 
-def _point_task(point: StudyPoint, model: GearboxModel, output_dir: str, options: dict[str, Any], cache_dir: str,
-                point_function: PointFunction, prepared: Any = None, token: str = "") -> dict[str, Any]:
+def _point_task(
+    point: StudyPoint,
+    model: GearboxModel,
+    output_dir: str,
+    options: dict[str, Any],
+    cache_dir: str,
+    point_function: PointFunction,
+    prepared: Any = None,
+    token: str = "",
+) -> dict[str, Any]:
     """Run one point on a worker; never raises for a failure of the point itself.
 
     The row is also written next to the MCAP (``.<id>.<token>.row.json``): a worker that dies after
@@ -123,11 +157,23 @@ def _point_task(point: StudyPoint, model: GearboxModel, output_dir: str, options
     return row
 
 
-def _run_point(point: StudyPoint, model: GearboxModel, out_dir: Path, options: dict[str, Any], cache_dir: str,
-               point_function: PointFunction, prepared: Any) -> dict[str, Any]:
+def _run_point(
+    point: StudyPoint,
+    model: GearboxModel,
+    out_dir: Path,
+    options: dict[str, Any],
+    cache_dir: str,
+    point_function: PointFunction,
+    prepared: Any,
+) -> dict[str, Any]:
     if prepared and prepared.get("error"):
-        return {"status": "failed", "error": f"preparing the model variant failed: {prepared['error']}",
-                "results": {}, "wall_time_s": 0.0, "cpu_time_s": 0.0}
+        return {
+            "status": "failed",
+            "error": f"preparing the model variant failed: {prepared['error']}",
+            "results": {},
+            "wall_time_s": 0.0,
+            "cpu_time_s": 0.0,
+        }
     os.environ[_CACHE_ENV] = cache_dir
     final = out_dir / f"{point.id}.mcap"
     # A unique temporary name per attempt: an orphaned attempt of an interrupted study and the
@@ -146,8 +192,9 @@ def _run_point(point: StudyPoint, model: GearboxModel, out_dir: Path, options: d
             row["results"], row["status"] = {}, "failed"
             row["error"] = f"key results of {final.name}: {type(exc).__name__}: {exc}"
     except Exception as exc:  # noqa: BLE001 - any simulation failure is reported in the index
-        row.update(status="failed", error=f"{type(exc).__name__}: {exc}", results={},
-                   traceback=traceback.format_exc(limit=8))
+        row.update(
+            status="failed", error=f"{type(exc).__name__}: {exc}", results={}, traceback=traceback.format_exc(limit=8)
+        )
         if tmp.exists():
             # what the simulator flushed before failing, kept for diagnosis (never counted complete)
             failed = out_dir / f"{point.id}.failed.mcap"
@@ -193,8 +240,10 @@ class StudyResult:
         return [r for r in self.rows if r["status"] == "failed"]
 
     def describe(self) -> str:
-        lines = [f"study {self.output}: {len(self.ok)} ok, {len(self.failed)} failed, "
-                 f"{len(self.skipped)} skipped as already complete, {self.wall_time:.1f} s"]
+        lines = [
+            f"study {self.output}: {len(self.ok)} ok, {len(self.failed)} failed, "
+            f"{len(self.skipped)} skipped as already complete, {self.wall_time:.1f} s"
+        ]
         lines += [f"  failed {r['id']}: {r['error'].splitlines()[0] if r['error'] else ''}" for r in self.failed]
         lines.append(f"  index: {self.output / INDEX_CSV}")
         return "\n".join(lines)
@@ -219,28 +268,49 @@ def _variation_text(variation: tuple[tuple[str, Any], ...]) -> str:
 
 
 def _row(point: StudyPoint) -> dict[str, Any]:
-    return {"id": point.id, "kind": point.kind, "variant": point.variant_id, "parameters": point.parameters,
-            "mcap": f"{point.id}.mcap", "status": "pending", "error": "", "wall_time_s": None, "results": {}}
+    return {
+        "id": point.id,
+        "kind": point.kind,
+        "variant": point.variant_id,
+        "parameters": point.parameters,
+        "mcap": f"{point.id}.mcap",
+        "status": "pending",
+        "error": "",
+        "wall_time_s": None,
+        "results": {},
+    }
 
 
 def write_index(out_dir: Path, spec: StudySpec, rows: list[dict[str, Any]]) -> None:
     """Write ``index.json`` and ``index.csv`` atomically (each to a temporary file, then renamed)."""
     result_keys = sorted({k for r in rows for k in r.get("results", {})})
     param_keys = list(dict.fromkeys(k for r in rows for k in r["parameters"]))
-    doc = {"study": spec.as_dict(), "units": {"speed_rpm": "rpm", "torque": "N m", "from_rpm": "rpm",
-                                              "to_rpm": "rpm", "ramp_time": "s", "wall_time_s": "s",
-                                              **{k: unit_of(k) for k in result_keys}},
-           "points": rows}
+    doc = {
+        "study": spec.as_dict(),
+        "units": {
+            "speed_rpm": "rpm",
+            "torque": "N m",
+            "from_rpm": "rpm",
+            "to_rpm": "rpm",
+            "ramp_time": "s",
+            "wall_time_s": "s",
+            **{k: unit_of(k) for k in result_keys},
+        },
+        "points": rows,
+    }
     _atomic_write(out_dir / INDEX_JSON, json.dumps(doc, indent=1, default=str))
     buf = io.StringIO()
     w = csv.writer(buf)
-    w.writerow(["id", "status", "error", "wall_time_s", "mcap"] + param_keys
-               + [f"{k} [{unit_of(k)}]" for k in result_keys])
+    w.writerow(
+        ["id", "status", "error", "wall_time_s", "mcap"] + param_keys + [f"{k} [{unit_of(k)}]" for k in result_keys]
+    )
     for r in rows:
         err = r["error"].replace("\n", " | ") if r["error"] else ""
-        w.writerow([r["id"], r["status"], err, "" if r["wall_time_s"] is None else f"{r['wall_time_s']:.3f}",
-                    r["mcap"]] + [r["parameters"].get(k, "") for k in param_keys]
-                   + [repr(r["results"][k]) if k in r["results"] else "" for k in result_keys])
+        w.writerow(
+            [r["id"], r["status"], err, "" if r["wall_time_s"] is None else f"{r['wall_time_s']:.3f}", r["mcap"]]
+            + [r["parameters"].get(k, "") for k in param_keys]
+            + [repr(r["results"][k]) if k in r["results"] else "" for k in result_keys]
+        )
     _atomic_write(out_dir / INDEX_CSV, buf.getvalue())
 
 
@@ -263,10 +333,15 @@ def _shared_cache_dir() -> str:
     return str(cache_dir().expanduser().resolve())
 
 
-def run_study(spec: StudySpec, scheduler: str | None = None, n_workers: int | None = None,
-              point_function: PointFunction | None = None,
-              prepare_function: Callable[[GearboxModel, bool], Any] | None = None,
-              retries: int = RETRIES, progress: bool = True) -> StudyResult:
+def run_study(
+    spec: StudySpec,
+    scheduler: str | None = None,
+    n_workers: int | None = None,
+    point_function: PointFunction | None = None,
+    prepare_function: Callable[[GearboxModel, bool], Any] | None = None,
+    retries: int = RETRIES,
+    progress: bool = True,
+) -> StudyResult:
     """Run every point of ``spec`` that is not complete yet.
 
     Parameters
@@ -327,8 +402,11 @@ def run_study(spec: StudySpec, scheduler: str | None = None, n_workers: int | No
         except (ModelError, ValueError, OSError) as exc:
             for q in todo:
                 if q.variant_id == p.variant_id:
-                    rows[q.id].update(status="failed", wall_time_s=0.0,
-                                      error=f"variant {_variation_text(p.variation)}: {type(exc).__name__}: {exc}")
+                    rows[q.id].update(
+                        status="failed",
+                        wall_time_s=0.0,
+                        error=f"variant {_variation_text(p.variation)}: {type(exc).__name__}: {exc}",
+                    )
     todo = [p for p in todo if p.variant_id in models]
     flush()
     if not todo:
@@ -343,24 +421,44 @@ def run_study(spec: StudySpec, scheduler: str | None = None, n_workers: int | No
         if n_workers:
             client.wait_for_workers(n_workers, timeout=120)
     else:
-        cluster = LocalCluster(n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1,
-                               processes=True, dashboard_address=None)
+        cluster = LocalCluster(
+            n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1, processes=True, dashboard_address=None
+        )
         client = Client(cluster)
     timings = {"cluster_start_s": time.perf_counter() - t_cluster}
     t_points = time.perf_counter()
     try:
-        prepared = {vid: client.submit(_prepare_task, m, spec.rigid_housing, cache_dir, prepare_function,
-                                       key=f"prepare-{vid}-{uuid.uuid4().hex[:8]}", retries=retries,
-                                       priority=10)
-                    for vid, m in models.items()}
+        prepared = {
+            vid: client.submit(
+                _prepare_task,
+                m,
+                spec.rigid_housing,
+                cache_dir,
+                prepare_function,
+                key=f"prepare-{vid}-{uuid.uuid4().hex[:8]}",
+                retries=retries,
+                priority=10,
+            )
+            for vid, m in models.items()
+        }
         tokens: dict[str, str] = {}
         resubmitted: dict[str, int] = {}
 
         def submit(p: StudyPoint):
             tokens[p.id] = uuid.uuid4().hex[:8]
-            return client.submit(_point_task, p, models[p.variant_id], str(out_dir), options, cache_dir,
-                                 point_function, prepared[p.variant_id], tokens[p.id],
-                                 key=f"point-{p.id}-{tokens[p.id]}", retries=retries)
+            return client.submit(
+                _point_task,
+                p,
+                models[p.variant_id],
+                str(out_dir),
+                options,
+                cache_dir,
+                point_function,
+                prepared[p.variant_id],
+                tokens[p.id],
+                key=f"point-{p.id}-{tokens[p.id]}",
+                retries=retries,
+            )
 
         futures = {submit(p): p for p in todo}
         pending = as_completed(list(futures))
@@ -385,17 +483,22 @@ def run_study(spec: StudySpec, scheduler: str | None = None, n_workers: int | No
                 # The tasks never raise: this point was running each time a worker died (KilledWorker).
                 exc = fut.exception()
                 n = len(started.read_text().split()) if started.exists() else 0
-                rows[p.id].update(status="failed", wall_time_s=0.0,
-                                  error=f"{type(exc).__name__}: {exc} (the point had started {n} times)")
+                rows[p.id].update(
+                    status="failed",
+                    wall_time_s=0.0,
+                    error=f"{type(exc).__name__}: {exc} (the point had started {n} times)",
+                )
             fut.release()  # forget the result: a later worker loss must not recompute the point
             flush()
             side.unlink(missing_ok=True)
             started.unlink(missing_ok=True)
             if progress:
                 r = rows[p.id]
-                print(f"[{sum(rows[i]['status'] != 'pending' for i in order)}/{len(order)}] {p.id}: {r['status']}"
-                      f" ({r['wall_time_s']:.1f} s){' ' + r['error'].splitlines()[0] if r['error'] else ''}",
-                      file=sys.stderr)
+                print(
+                    f"[{sum(rows[i]['status'] != 'pending' for i in order)}/{len(order)}] {p.id}: {r['status']}"
+                    f" ({r['wall_time_s']:.1f} s){' ' + r['error'].splitlines()[0] if r['error'] else ''}",
+                    file=sys.stderr,
+                )
         timings["points_s"] = time.perf_counter() - t_points
     finally:
         client.close()

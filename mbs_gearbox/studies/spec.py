@@ -26,8 +26,18 @@ from pathlib import Path
 from typing import Any, Sequence
 
 DESIGNS = ("factorial", "one_at_a_time")
-_STUDY_KEYS = ("model", "output", "speeds", "torques", "duration", "rigid_housing", "time_step", "design",
-               "variations", "runups")
+_STUDY_KEYS = (
+    "model",
+    "output",
+    "speeds",
+    "torques",
+    "duration",
+    "rigid_housing",
+    "time_step",
+    "design",
+    "variations",
+    "runups",
+)
 _RUNUP_KEYS = ("from_rpm", "to_rpm", "ramp_time", "torque")
 _UNSAFE = re.compile(r"[^A-Za-z0-9._=+-]+")
 
@@ -114,8 +124,9 @@ class Runup:
 
     def __post_init__(self) -> None:
         if self.from_rpm == self.to_rpm or min(self.from_rpm, self.to_rpm) < 0:
-            raise ValueError(f"runup: from_rpm and to_rpm must differ and be >= 0 rpm, got "
-                             f"{self.from_rpm} and {self.to_rpm}")
+            raise ValueError(
+                f"runup: from_rpm and to_rpm must differ and be >= 0 rpm, got {self.from_rpm} and {self.to_rpm}"
+            )
         if not self.ramp_time > 0:
             raise ValueError(f"runup: ramp_time must be > 0 s, got {self.ramp_time}")
 
@@ -171,8 +182,11 @@ class StudyPoint:
             m = re.match(r"^.*?(?:\[([^\]]+)\])?\.?([A-Za-z0-9_]+)$", path)
             label = ".".join(x for x in (m.group(1), m.group(2)) if x) if m else path
             parts.append(f"{_slug(label)}={_slug(value)}")
-        digest = hashlib.sha256(json.dumps([self.parameters[k] for k in ("kind", "speed_rpm", "torque")]
-                                           + [list(v) for v in self.variation]).encode()).hexdigest()[:8]
+        digest = hashlib.sha256(
+            json.dumps(
+                [self.parameters[k] for k in ("kind", "speed_rpm", "torque")] + [list(v) for v in self.variation]
+            ).encode()
+        ).hexdigest()[:8]
         return f"{head}__{'__'.join(parts)}"[:150] + f"_{digest}"
 
 
@@ -240,8 +254,9 @@ class StudySpec:
         """Every point: each variant x (speed x torque grid, then the run-ups)."""
         out = []
         for var in self.variants():
-            out += [StudyPoint("operating_point", t, speed_rpm=s, variation=var)
-                    for s in self.speeds for t in self.torques]
+            out += [
+                StudyPoint("operating_point", t, speed_rpm=s, variation=var) for s in self.speeds for t in self.torques
+            ]
             out += [StudyPoint("runup", r.torque, runup=r, variation=var) for r in self.runups]
         ids = [p.id for p in out]
         if len(set(ids)) != len(ids):
@@ -251,11 +266,18 @@ class StudySpec:
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready description (written to ``study.json`` in the output folder)."""
-        return {"model": str(self.model), "output": str(self.output), "speeds_rpm": list(self.speeds),
-                "torques_Nm": list(self.torques), "design": self.design, "duration_s": self.duration,
-                "rigid_housing": self.rigid_housing, "time_step_s": self.time_step,
-                "runups": [vars(r) for r in self.runups],
-                "variations": {k: list(v) for k, v in self.variations}}
+        return {
+            "model": str(self.model),
+            "output": str(self.output),
+            "speeds_rpm": list(self.speeds),
+            "torques_Nm": list(self.torques),
+            "design": self.design,
+            "duration_s": self.duration,
+            "rigid_housing": self.rigid_housing,
+            "time_step_s": self.time_step,
+            "runups": [vars(r) for r in self.runups],
+            "variations": {k: list(v) for k, v in self.variations},
+        }
 
 
 def _runups(items: Any) -> tuple[Runup, ...]:
@@ -266,8 +288,10 @@ def _runups(items: Any) -> tuple[Runup, ...]:
         unknown = sorted(set(r) - set(_RUNUP_KEYS) - {"torques"})
         missing = [k for k in ("from_rpm", "to_rpm", "ramp_time") if k not in r]
         if unknown or missing or ("torque" in r) == ("torques" in r):
-            raise ValueError(f"runups[{i}]: keys are from_rpm, to_rpm, ramp_time and torque (or a list torques); "
-                             f"unknown {unknown}, missing {missing}")
+            raise ValueError(
+                f"runups[{i}]: keys are from_rpm, to_rpm, ramp_time and torque (or a list torques); "
+                f"unknown {unknown}, missing {missing}"
+            )
         for t in parse_values(r["torques"], f"runups[{i}].torques") if "torques" in r else (float(r["torque"]),):
             out.append(Runup(float(r["from_rpm"]), float(r["to_rpm"]), float(r["ramp_time"]), t))
     return tuple(out)
@@ -300,25 +324,38 @@ def load_study(path: str | Path) -> StudySpec:
     base = path.parent
     variations = data.get("variations", {})
     if not isinstance(variations, dict) or not all(isinstance(v, list) for v in variations.values()):
-        raise ValueError(f"study file {str(path)!r}: [variations] maps key paths to lists of values, "
-                         '"gear_pairs[0].damping_ratio" = [0.03, 0.05]')
+        raise ValueError(
+            f"study file {str(path)!r}: [variations] maps key paths to lists of values, "
+            '"gear_pairs[0].damping_ratio" = [0.03, 0.05]'
+        )
     try:
         return StudySpec(
-            model=base / data["model"], output=base / data["output"],
+            model=base / data["model"],
+            output=base / data["output"],
             speeds=parse_values(data["speeds"], "speeds") if "speeds" in data else (),
             torques=parse_values(data["torques"], "torques") if "torques" in data else (),
             runups=_runups(data.get("runups", [])),
             variations=tuple((k, tuple(v)) for k, v in variations.items()),
-            design=data.get("design", "factorial"), duration=data.get("duration"),
-            rigid_housing=data.get("rigid_housing", False), time_step=data.get("time_step"))
+            design=data.get("design", "factorial"),
+            duration=data.get("duration"),
+            rigid_housing=data.get("rigid_housing", False),
+            time_step=data.get("time_step"),
+        )
     except ValueError as exc:
         raise ValueError(f"study file {str(path)!r}: {exc}") from None
 
 
-def spec_from_args(model: str | Path, speeds: str | Sequence[float] | None = None,
-                   torques: str | Sequence[float] | None = None, vary: Sequence[str] = (),
-                   output: str | Path = "study", duration: float | None = None, rigid_housing: bool = False,
-                   time_step: float | None = None, design: str = "factorial") -> StudySpec:
+def spec_from_args(
+    model: str | Path,
+    speeds: str | Sequence[float] | None = None,
+    torques: str | Sequence[float] | None = None,
+    vary: Sequence[str] = (),
+    output: str | Path = "study",
+    duration: float | None = None,
+    rigid_housing: bool = False,
+    time_step: float | None = None,
+    design: str = "factorial",
+) -> StudySpec:
     """A study from the ``mbs-gearbox sweep`` arguments.
 
     Parameters
@@ -333,8 +370,13 @@ def spec_from_args(model: str | Path, speeds: str | Sequence[float] | None = Non
         As in :class:`StudySpec`.
     """
     return StudySpec(
-        model=Path(model), output=Path(output),
+        model=Path(model),
+        output=Path(output),
         speeds=parse_values(speeds, "speeds") if speeds is not None else (),
         torques=parse_values(torques, "torques") if torques is not None else (),
-        variations=tuple(parse_vary(v) for v in vary), design=design, duration=duration,
-        rigid_housing=rigid_housing, time_step=time_step)
+        variations=tuple(parse_vary(v) for v in vary),
+        design=design,
+        duration=duration,
+        rigid_housing=rigid_housing,
+        time_step=time_step,
+    )

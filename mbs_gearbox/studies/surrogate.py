@@ -55,8 +55,15 @@ def _lever(shaft_bearings: list, station: float) -> dict[str, float]:
     return {a.name: 1.0 - wb, b.name: wb}
 
 
-def surrogate_point(model: GearboxModel, point: StudyPoint, output: Path, *, duration: float | None = None,
-                    rigid_housing: bool = True, time_step: float | None = None) -> SurrogateResult:
+def surrogate_point(
+    model: GearboxModel,
+    point: StudyPoint,
+    output: Path,
+    *,
+    duration: float | None = None,
+    rigid_housing: bool = True,
+    time_step: float | None = None,
+) -> SurrogateResult:
     """Integrate the torsional mesh model at one study point and write ``output`` (MCAP).
 
     Same calling convention as :func:`mbs_gearbox.studies.runner.simulate_point`.
@@ -105,8 +112,7 @@ def surrogate_point(model: GearboxModel, point: StudyPoint, output: Path, *, dur
     f_mesh_max = z1 * ratio_1 * max(w0, w1) / (2.0 * math.pi)
     dt = time_step or min(1.0 / 10_000.0, 1.0 / (16.0 * f_mesh_max))
     t = np.arange(0.0, t_end + 0.5 * dt, dt)
-    sol = solve_ivp(rhs, (0.0, t[-1]), [f_static / k_mean, 0.0], t_eval=t, rtol=1e-7,
-                    atol=[1e-12, 1e-8], max_step=dt)
+    sol = solve_ivp(rhs, (0.0, t[-1]), [f_static / k_mean, 0.0], t_eval=t, rtol=1e-7, atol=[1e-12, 1e-8], max_step=dt)
     if not sol.success:
         raise RuntimeError(f"surrogate integration failed: {sol.message}")
     keep = t >= settle - 1e-12
@@ -115,7 +121,9 @@ def surrogate_point(model: GearboxModel, point: StudyPoint, output: Path, *, dur
     force = np.interp(s, pos_tab, k_tab) * (x - np.interp(s, pos_tab, e_tab)) + c * v
 
     g1, g2 = model.gear(pp.pair.driving), model.gear(pp.pair.driven)
-    alpha_t = math.atan(math.tan(math.radians(g1.normal_pressure_angle_deg)) / math.cos(math.radians(g1.helix_angle_deg)))
+    alpha_t = math.atan(
+        math.tan(math.radians(g1.normal_pressure_angle_deg)) / math.cos(math.radians(g1.helix_angle_deg))
+    )
     direction = np.array([math.sin(alpha_t), math.cos(alpha_t), math.tan(math.radians(g1.helix_angle_deg))])
     shares: dict[str, tuple[float, float]] = {}
     for gear, sign in ((g1, 1.0), (g2, -1.0)):
@@ -123,14 +131,27 @@ def surrogate_point(model: GearboxModel, point: StudyPoint, output: Path, *, dur
             shares[name] = (sign, w)
 
     speed_of = {pp.driving_shaft: ratio_1, pp.driven_shaft: abs(parts.ratios[pp.driven_shaft])}
-    md = run_metadata(model.sha256, dt, point_metadata(point, t_end - settle), status="completed",
-                      model="surrogate: torsional single-mesh model (mbs_gearbox.studies.surrogate)")
-    gearbox = {"input_shaft": model.drive.shaft,
-               "shafts": {k: {"ratio": val} for k, val in parts.ratios.items()},
-               "meshes": {pp.name: {"driving_shaft": pp.driving_shaft, "driven_shaft": pp.driven_shaft,
-                                    "z_driving": pp.z_driving, "z_driven": pp.z_driven,
-                                    "order": parts.mesh_order(pp.name)}},
-               "bearings": {b.name: {"shaft": b.shaft, "orders": {}} for b in model.bearings}}
+    md = run_metadata(
+        model.sha256,
+        dt,
+        point_metadata(point, t_end - settle),
+        status="completed",
+        model="surrogate: torsional single-mesh model (mbs_gearbox.studies.surrogate)",
+    )
+    gearbox = {
+        "input_shaft": model.drive.shaft,
+        "shafts": {k: {"ratio": val} for k, val in parts.ratios.items()},
+        "meshes": {
+            pp.name: {
+                "driving_shaft": pp.driving_shaft,
+                "driven_shaft": pp.driven_shaft,
+                "z_driving": pp.z_driving,
+                "z_driven": pp.z_driven,
+                "order": parts.mesh_order(pp.name),
+            }
+        },
+        "bearings": {b.name: {"shaft": b.shaft, "orders": {}} for b in model.bearings},
+    }
     output = Path(output)
     with Recorder(block_size=5000).open(output, attachments={"model.toml": model.text.encode()}) as rec:
         for name, ratio in speed_of.items():
@@ -141,23 +162,32 @@ def surrogate_point(model: GearboxModel, point: StudyPoint, output: Path, *, dur
         rec.append(topic, t, np.column_stack([x, force, s]))
         for name, (sign, w) in shares.items():
             topic = f"/bearing/{name}/force"
-            rec.add_group(topic, ["Fx", "Fy", "Fz", "Mx", "My", "Mz"], ["N", "N", "N", "N m", "N m", "N m"],
-                          "force of the shaft on the outer ring")
+            rec.add_group(
+                topic,
+                ["Fx", "Fy", "Fz", "Mx", "My", "Mz"],
+                ["N", "N", "N", "N m", "N m", "N m"],
+                "force of the shaft on the outer ring",
+            )
             f = sign * w * force[:, None] * direction[None, :]
             rec.append(topic, t, np.hstack([f, np.zeros_like(f)]))
         rec.add_group("/drive/torque", ["torque"], ["N m"], "drive torque")
         rec.append("/drive/torque", t, (force * rb1)[:, None])
         rec.add_metadata("gearbox", {"json": json.dumps(gearbox)})
         rec.add_metadata("run", md)
-    return SurrogateResult(output, {"samples": int(t.size), "mesh_force_mean_N": float(force.mean()),
-                                    "rhs_evaluations": int(sol.nfev)})
+    return SurrogateResult(
+        output, {"samples": int(t.size), "mesh_force_mean_N": float(force.mean()), "rhs_evaluations": int(sol.nfev)}
+    )
 
 
 def point_metadata(point: StudyPoint, duration: float | None) -> dict[str, Any]:
     """The ``operating_point`` JSON of ``docs/recording.md`` for a study point."""
     if point.kind == "runup":
         r = point.runup
-        return {"kind": "runup", "from_rpm": r.from_rpm, "to_rpm": r.to_rpm, "time": r.ramp_time,
-                "torque": point.torque}
-    return {"kind": "operating_point", "speed_rpm": point.speed_rpm, "torque": point.torque,
-            "duration": duration}
+        return {
+            "kind": "runup",
+            "from_rpm": r.from_rpm,
+            "to_rpm": r.to_rpm,
+            "time": r.ramp_time,
+            "torque": point.torque,
+        }
+    return {"kind": "operating_point", "speed_rpm": point.speed_rpm, "torque": point.torque, "duration": duration}

@@ -51,8 +51,10 @@ def parse_key_path(path: str) -> tuple[PathStep, ...]:
     for part in path.strip().split("."):
         m = _SEGMENT.match(part)
         if m is None:
-            raise ValueError(f"key path {path!r}: cannot read segment {part!r}; write keys separated by '.', "
-                             "array entries as key[index] or key[name]")
+            raise ValueError(
+                f"key path {path!r}: cannot read segment {part!r}; write keys separated by '.', "
+                "array entries as key[index] or key[name]"
+            )
         entry: int | str | None = m.group(2)
         if entry is not None:
             entry = entry.strip().strip("'\"")
@@ -74,12 +76,16 @@ def _entry_index(items: list, entry: int | str, done: str, path: str) -> int:
     names = [it.get("name") for it in items]
     if isinstance(entry, int):
         if not -len(items) <= entry < len(items):
-            raise ValueError(f"key path {path!r}: {done} has {len(items)} entries (indices 0..{len(items) - 1}, "
-                             f"names {names}), got index {entry}")
+            raise ValueError(
+                f"key path {path!r}: {done} has {len(items)} entries (indices 0..{len(items) - 1}, "
+                f"names {names}), got index {entry}"
+            )
         return entry % len(items)
     if entry not in names:
-        raise ValueError(f"key path {path!r}: no entry named {entry!r} in {done}; defined: "
-                         f"{', '.join(repr(n) for n in names) or 'none'}")
+        raise ValueError(
+            f"key path {path!r}: no entry named {entry!r} in {done}; defined: "
+            f"{', '.join(repr(n) for n in names) or 'none'}"
+        )
     return names.index(entry)
 
 
@@ -161,21 +167,27 @@ def set_value(data: dict[str, Any], path: str, value: Any) -> dict[str, Any]:
         last = i == len(steps) - 1
         if f.kind == "tables":
             if step.entry is None:
-                raise ValueError(f"key path {path!r}: {done} is an array of tables; name the entry as "
-                                 f"{step.key}[index] or {step.key}[name]")
+                raise ValueError(
+                    f"key path {path!r}: {done} is an array of tables; name the entry as "
+                    f"{step.key}[index] or {step.key}[name]"
+                )
             items = node.get(step.key, [])
             k = _entry_index(items, step.entry, done, path)
             done = f"{done}[{step.entry}]"
             if last:
-                raise ValueError(f"key path {path!r} ends at the table {done}; name a key inside it "
-                                 f"(one of {', '.join(sorted(g.name for g in f.table.fields))})")
+                raise ValueError(
+                    f"key path {path!r} ends at the table {done}; name a key inside it "
+                    f"(one of {', '.join(sorted(g.name for g in f.table.fields))})"
+                )
             node, table = items[k], f.table
         elif step.entry is not None:
             raise ValueError(f"key path {path!r}: {done} is not an array of tables, it cannot take [{step.entry}]")
         elif f.kind == "table":
             if last:
-                raise ValueError(f"key path {path!r} ends at the table {done}; name a key inside it "
-                                 f"(one of {', '.join(sorted(g.name for g in f.table.fields))})")
+                raise ValueError(
+                    f"key path {path!r} ends at the table {done}; name a key inside it "
+                    f"(one of {', '.join(sorted(g.name for g in f.table.fields))})"
+                )
             node = node.setdefault(step.key, {})
             table = f.table
         elif not last:
@@ -214,7 +226,8 @@ def variant_model(model_path: str | Path, variation: tuple[tuple[str, Any], ...]
     data = tomllib.loads(path.read_text())
     varied = variant_dict(data, variation)
     header = "# Variant of {} by the study: {}\n".format(
-        path.name, ", ".join(f"{k} = {json.dumps(v)}" for k, v in variation))
+        path.name, ", ".join(f"{k} = {json.dumps(v)}" for k, v in variation)
+    )
     text = header + dumps_toml(varied)
     # The path stays the file's: relative paths inside the model (mesh-table files) resolve from it.
     return from_dict(varied, str(path), text=text, sha256=hashlib.sha256(text.encode()).hexdigest())

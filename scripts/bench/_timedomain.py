@@ -7,6 +7,7 @@ untimed warm-up (ramp + a few mesh periods, so the bearings are loaded and Newto
 regime), then times ``duration`` seconds of simulated time. Figures are per step; longer runs are
 extrapolated from them (the step cost is stationary once loaded, see ``bench_memory.py``).
 """
+
 from __future__ import annotations
 
 import copy
@@ -35,6 +36,7 @@ def model_data(name: str) -> dict:
 
 def make_model(data: dict, name: str = "bench"):
     from mbs_gearbox.model import from_dict
+
     return from_dict(copy.deepcopy(data), path=f"<{name}>")
 
 
@@ -42,14 +44,21 @@ def machine() -> dict:
     load = os.getloadavg()
     cpu = "?"
     try:
-        cpu = next(l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name"))
+        cpu = next(ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name"))
     except (OSError, StopIteration):
         pass
     import exudyn
-    return {"cpu": cpu, "cores": os.cpu_count(), "load_average_1_5_15": [round(x, 2) for x in load],
-            "python": platform.python_version(), "exudyn": exudyn.__version__,
-            "exudyn_module": "exudynCPPfast" if (getattr(sys, "exudynFast", False)
-                                                 or os.environ.get("EXUDYN_MODULE") == "fast") else "exudynCPP"}
+
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "load_average_1_5_15": [round(x, 2) for x in load],
+        "python": platform.python_version(),
+        "exudyn": exudyn.__version__,
+        "exudyn_module": "exudynCPPfast"
+        if (getattr(sys, "exudynFast", False) or os.environ.get("EXUDYN_MODULE") == "fast")
+        else "exudynCPP",
+    }
 
 
 def legacy_map_call(self, q, v):
@@ -62,12 +71,28 @@ def legacy_map_call(self, q, v):
     return S * F if S is not None else F
 
 
-def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | None = None,
-              sensors: bool = True, law: str = "fast", mesh_stub: bool = False,
-              modified_newton: bool = True, max_modified: int | None = None, step: float | None = None,
-              timers: bool = False, profile: bool = False, speed_rpm: float | None = None,
-              record_period: float | None = None, jacobian_every_step: bool = False, fuse: bool = True,
-              modal_housing: bool = True, windows: int = 1, bank_timer: bool = False) -> dict:
+def timed_run(
+    model,
+    *,
+    rigid_housing: bool,
+    duration: float,
+    warmup: float | None = None,
+    sensors: bool = True,
+    law: str = "fast",
+    mesh_stub: bool = False,
+    modified_newton: bool = True,
+    max_modified: int | None = None,
+    step: float | None = None,
+    timers: bool = False,
+    profile: bool = False,
+    speed_rpm: float | None = None,
+    record_period: float | None = None,
+    jacobian_every_step: bool = False,
+    fuse: bool = True,
+    modal_housing: bool = True,
+    windows: int = 1,
+    bank_timer: bool = False,
+) -> dict:
     """Build, warm up and time one run; returns per-step figures and Newton statistics.
 
     law : 'fast' (current), 'legacy' (full tangent stiffness per call, no cache), 'stub' (each map law
@@ -112,7 +137,8 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
         assembly.inner_ring_law = lambda force: force
         assembly.add_bearing = _builtin_bearing
         assembly.add_state_bearing = lambda mbs, mh, ms, load, name="bearing": _builtin_bearing(
-            mbs, mh, ms, load.__self__, name=name)
+            mbs, mh, ms, load.__self__, name=name
+        )
         assembly.add_loa_mesh = _builtin_mesh
     try:
         t_build = time.perf_counter()
@@ -121,16 +147,27 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
         parts = derive(model, torque=torque)
         f_mesh = min(parts.mesh_frequency(p.name, rpm) for p in parts.pairs)
         ramp = 10.0 / f_mesh
-        gb = assembly.build_gearbox(model, parts, rigid_housing=rigid_housing,
-                                    profile=SpeedProfile(rpm * math.pi / 30.0), torque=torque, load_ramp=ramp,
-                                    record_period=record_period, fuse_elements=fuse and law == "fast",
-                                    modal_housing=modal_housing)
+        gb = assembly.build_gearbox(
+            model,
+            parts,
+            rigid_housing=rigid_housing,
+            profile=SpeedProfile(rpm * math.pi / 30.0),
+            torque=torque,
+            load_ramp=ramp,
+            record_period=record_period,
+            fuse_elements=fuse and law == "fast",
+            modal_housing=modal_housing,
+        )
         t_build = time.perf_counter() - t_build
         h = float(step or model.solver.step)
         kind = "flexible" if gb.housing is not None else "rigid"
-        st = IntegratorSettings(step=h, spectral_radius=0.9, progress=False,
-                                relative_tolerance=model.solver.newton_tolerance,
-                                max_modified_newton_iterations=MAX_MODIFIED_NEWTON)
+        st = IntegratorSettings(
+            step=h,
+            spectral_radius=0.9,
+            progress=False,
+            relative_tolerance=model.solver.newton_tolerance,
+            max_modified_newton_iterations=MAX_MODIFIED_NEWTON,
+        )
         if not sensors:
             gb.bank.groups.clear()
         sim = Simulation(gb.mbs, st, gb.bank, NullSink(), gb.load_probes)
@@ -150,10 +187,22 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
                     _linearise(b.law)
         if mesh_stub:
             assembly.MeshLaw.__call__ = _linear_mesh_call
+
         def measure() -> dict:
             timer = sim._solver.timer
-            keys = ("factorization", "newtonIncrement", "integrationFormula", "ODE2RHS", "AERHS", "totalJacobian",
-                    "massMatrix", "reactionForces", "postNewton", "python", "overhead")
+            keys = (
+                "factorization",
+                "newtonIncrement",
+                "integrationFormula",
+                "ODE2RHS",
+                "AERHS",
+                "totalJacobian",
+                "massMatrix",
+                "reactionForces",
+                "postNewton",
+                "python",
+                "overhead",
+            )
             t0 = {k: getattr(timer, k) for k in keys}
             b0 = dict(bank_cpu)
             s0 = dict(sim.summary.as_dict())
@@ -168,20 +217,31 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
             wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
             s1 = sim.summary.as_dict()
             n = s1["steps"] - s0["steps"]
-            out = {"housing": kind, "modes": gb.housing.body.n_modes if gb.housing is not None else 0,
-                   "step": h, "duration": duration, "steps": n, "build_time_s": t_build,
-                   # CPU time of this (single-threaded) process: robust against the other jobs on the machine
-                   "us_per_step": 1e6 * cpu / n, "wall_us_per_step": 1e6 * wall / n,
-                   "sim_s_per_cpu_s": duration / cpu, "sim_s_per_wall_s": duration / wall,
-                   "newton_iterations_per_step": (s1["newton_iterations"] - s0["newton_iterations"]) / n,
-                   "jacobian_updates": s1["jacobian_updates"] - s0["jacobian_updates"],
-                   "jacobians_per_step": (s1["jacobian_updates"] - s0["jacobian_updates"]) / n,
-                   "bearing_law_evaluations_per_step": (sum(getattr(b.law, "calls", 0) for b in gb.bearings.values())
-                                                        - calls0) / n,
-                   "map_bearings": sum(1 for b in gb.bearings.values() if b.law is not None),
-                   "sensor_groups": len(gb.bank.groups), "record_period": gb.bank.sample_period,
-                   "ode2_coordinates": len(gb.mbs.systemData.GetODE2Coordinates())}
-            if bank_timer:      # time inside the force bank's user functions (Python side: call, kernels)
+            out = {
+                "housing": kind,
+                "modes": gb.housing.body.n_modes if gb.housing is not None else 0,
+                "step": h,
+                "duration": duration,
+                "steps": n,
+                "build_time_s": t_build,
+                # CPU time of this (single-threaded) process: robust against the other jobs on the machine
+                "us_per_step": 1e6 * cpu / n,
+                "wall_us_per_step": 1e6 * wall / n,
+                "sim_s_per_cpu_s": duration / cpu,
+                "sim_s_per_wall_s": duration / wall,
+                "newton_iterations_per_step": (s1["newton_iterations"] - s0["newton_iterations"]) / n,
+                "jacobian_updates": s1["jacobian_updates"] - s0["jacobian_updates"],
+                "jacobians_per_step": (s1["jacobian_updates"] - s0["jacobian_updates"]) / n,
+                "bearing_law_evaluations_per_step": (
+                    sum(getattr(b.law, "calls", 0) for b in gb.bearings.values()) - calls0
+                )
+                / n,
+                "map_bearings": sum(1 for b in gb.bearings.values() if b.law is not None),
+                "sensor_groups": len(gb.bank.groups),
+                "record_period": gb.bank.sample_period,
+                "ode2_coordinates": len(gb.mbs.systemData.GetODE2Coordinates()),
+            }
+            if bank_timer:  # time inside the force bank's user functions (Python side: call, kernels)
                 out["bank_forces_us_per_step"] = 1e6 * (bank_cpu["forces"] - b0["forces"]) / n
                 out["bank_jacobian_us_per_step"] = 1e6 * (bank_cpu["jacobian"] - b0["jacobian"]) / n
             # Exudyn's own solver timers (CSolverTimer, on by default): ODE2RHS includes the Python connector and
@@ -200,7 +260,8 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
             out["jacobian_ms"] = 1e-3 * jac_us
             out["us_per_step_without_jacobians"] = out["us_per_step"] - jac_window
             out["us_per_step_production"] = out["us_per_step_without_jacobians"] + (
-                jac_us / per_chunk if modified_newton and not jacobian_every_step else jac_window)
+                jac_us / per_chunk if modified_newton and not jacobian_every_step else jac_window
+            )
             if pr:
                 out["profile"] = _profile_split(pr, n)
             return out
@@ -217,24 +278,28 @@ def timed_run(model, *, rigid_housing: bool, duration: float, warmup: float | No
         assembly.MapLaw.__call__ = saved_call
         assembly.MeshLaw.__call__ = saved_mesh
         ForceBank._uf, ForceBank._jac = saved_bank
-        (assembly.add_bearing, assembly.add_state_bearing, assembly.inner_ring_law,
-         assembly.add_loa_mesh) = saved_builders
+        (assembly.add_bearing, assembly.add_state_bearing, assembly.inner_ring_law, assembly.add_loa_mesh) = (
+            saved_builders
+        )
 
 
 def _cpu_timed(method, acc: dict, key: str):
     """``method`` that adds its CPU time to ``acc[key]``."""
+
     def timed(self, *args):
         t = time.process_time()
         try:
             return method(self, *args)
         finally:
             acc[key] += time.process_time() - t
+
     return timed
 
 
 def _python_housing_load(self, state):
     """The element's state law through the Python chain (``tilt_rates`` + ``MapLaw.__call__``)."""
     from mbs_gearbox.mbs.bearing_element import tilt_rates
+
     rx_t, ry_t = tilt_rates(state[3:6], state[9:12])
     q = np.array([state[0], state[1], state[2], state[3], state[4], 0.0])
     v = np.array([state[6], state[7], state[8], rx_t, ry_t, 0.0])
@@ -244,6 +309,7 @@ def _python_housing_load(self, state):
 def _builtin_bearing(mbs, marker_housing, marker_shaft, maplaw, axis_rotation=None, name="bearing"):
     """Built-in linear bearing with the map's tangent stiffness at its static state (floor variant)."""
     from mbs_gearbox.mbs.bearing_element import add_linear_bearing
+
     # the map is sized around the static state (statics.time_domain_map): linearise at its centre
     # (its grid: radial and axial displacement, two tilts): radial along x, isotropic stiffness
     m = maplaw.law.stiffness_map
@@ -256,7 +322,7 @@ def _builtin_bearing(mbs, marker_housing, marker_shaft, maplaw, axis_rotation=No
     K = np.diag(k)
     K[5, 5] = 0.0
     D = np.diag(np.abs(np.diag(C)))
-    D[3:, 3:] = 0.0          # no tilt/spin damping on the built-in damper (it acts on omega)
+    D[3:, 3:] = 0.0  # no tilt/spin damping on the built-in damper (it acts on omega)
     return add_linear_bearing(mbs, marker_housing, marker_shaft, K, D, axis_rotation, name=name)
 
 
@@ -264,16 +330,26 @@ def _builtin_mesh(mbs, gear1, gear2, d1, d2, law, name="mesh"):
     """Linear mesh ``k d dᵀ`` with the secant stiffness of ``law`` at 1 kN (floor variant); the
     observer evaluates the same linear law (sensors stay in place)."""
     import exudyn.itemInterface as ei
+
     from mbs_gearbox.mbs.mesh_element import MeshElement
+
     delta = 1e-6
     while law(0.0, delta, 0.0, 0.0) < 1e3 and delta < 1e-3:
         delta *= 1.2
     k = law(0.0, delta, 0.0, 0.0) / delta
     c = 1e-5 * k
     D = np.concatenate((-np.asarray(d1), np.asarray(d2)))
-    obj = int(mbs.AddObject(ei.ObjectGenericODE2(nodeNumbers=[gear1.node, gear2.node], massMatrix=np.zeros((12, 12)),
-                                                 stiffnessMatrix=k * np.outer(D, D), dampingMatrix=c * np.outer(D, D),
-                                                 visualization=ei.VObjectGenericODE2(show=False))))
+    obj = int(
+        mbs.AddObject(
+            ei.ObjectGenericODE2(
+                nodeNumbers=[gear1.node, gear2.node],
+                massMatrix=np.zeros((12, 12)),
+                stiffnessMatrix=k * np.outer(D, D),
+                dampingMatrix=c * np.outer(D, D),
+                visualization=ei.VObjectGenericODE2(show=False),
+            )
+        )
+    )
 
     def observe(t, q1, q1_t, q2, q2_t):
         dl = d1 @ q1 - d2 @ q2
@@ -310,6 +386,7 @@ def _linear_mesh_call(self, t, delta, delta_t, theta1):
 def _profile_split(pr, steps: int) -> dict:
     """Own time of the Python side per step, grouped by module [us/step]."""
     import pstats
+
     st = pstats.Stats(pr)
     groups: dict[str, float] = {}
     for (fname, _, func), (_, _, tt, _, _) in st.stats.items():
@@ -323,8 +400,13 @@ def _profile_split(pr, steps: int) -> dict:
             g = "sensors + step hook"
         elif "SolveSteps" in func:
             g = "Exudyn C++ (SolveSteps own time)"
-        elif "GetObjectOutput" in func or "GetNodeOutput" in func or "GetMarkerOutput" in func or \
-                "GetSensorValues" in func or "GetODE2Coordinates" in func:
+        elif (
+            "GetObjectOutput" in func
+            or "GetNodeOutput" in func
+            or "GetMarkerOutput" in func
+            or "GetSensorValues" in func
+            or "GetODE2Coordinates" in func
+        ):
             g = "Exudyn output calls (sensors)"
         else:
             g = "other Python (numpy, builtins)"
@@ -336,8 +418,7 @@ def in_subprocess(code: str, env: dict | None = None, timeout: float = 1800) -> 
     """Run ``code`` (which prints one JSON line last) in a fresh interpreter; returns that JSON."""
     e = dict(os.environ)
     e.update(env or {})
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=e, cwd=ROOT,
-                       timeout=timeout)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=e, cwd=ROOT, timeout=timeout)
     if r.returncode != 0:
         raise RuntimeError(f"subprocess failed:\n{r.stderr[-3000:]}")
     return json.loads(r.stdout.strip().splitlines()[-1])

@@ -9,14 +9,14 @@ Minimum over ``--repeat`` rounds of ``--number`` calls (CPU time). Usage::
 
     python3 scripts/bench/bench_bearing_law.py [--number 3000] [--repeat 5]
 """
+
 from __future__ import annotations
 
 import argparse
 import time
 
-import numpy as np
-
 import _timedomain as T
+import numpy as np
 
 
 def per_call(fn, args_list, repeat: int) -> float:
@@ -38,6 +38,7 @@ def main() -> None:
     from mbs_gearbox.mbs.bearing_element import inner_ring_law, tilt_rates
     from mbs_gearbox.parts import derive
     from mbs_gearbox.statics import solve_statics
+
     model = T.make_model(T.model_data("quickstart"))
     parts = derive(model, torque=model.load.torque)
     statics = solve_statics(parts, model.load.torque)
@@ -62,6 +63,7 @@ def main() -> None:
         def uf(disp, rot, vel, angvel):
             rx_t, ry_t = tilt_rates(rot, angvel)
             return ring(disp, np.array([rot[0], rot[1], 0.0]), vel, np.array([rx_t, ry_t, 0.0]))
+
         return uf
 
     args = [(q[:3].copy(), q[3:].copy(), v[:3].copy(), v[3:].copy()) for q, v in zip(Q, V)]
@@ -73,12 +75,25 @@ def main() -> None:
     t_hit = per_call(chain(law), same, a.repeat)
     outs = [(chain(legacy)(*x), chain(law)(*x)) for x in args[:200]]
     diff = max(float(np.abs(o1 - o2).max() / max(np.abs(o1).max(), 1e-30)) for o1, o2 in outs)
-    res = {"bearing": b.name, "max_relative_difference_legacy_vs_current": diff, "beta": beta, "calls": n, "repeat": a.repeat,
-           "us_per_call": {"map_evaluate_with_K": maps_K, "map_force_and_rate": maps_rate,
-                           "chain_legacy": t_legacy, "chain_current_cache_miss": t_miss,
-                           "chain_current_cache_hit": t_hit},
-           "ratios": {"map_K_over_rate": maps_K / maps_rate, "chain_legacy_over_current": t_legacy / t_miss,
-                      "chain_legacy_over_cache_hit": t_legacy / t_hit}}
+    res = {
+        "bearing": b.name,
+        "max_relative_difference_legacy_vs_current": diff,
+        "beta": beta,
+        "calls": n,
+        "repeat": a.repeat,
+        "us_per_call": {
+            "map_evaluate_with_K": maps_K,
+            "map_force_and_rate": maps_rate,
+            "chain_legacy": t_legacy,
+            "chain_current_cache_miss": t_miss,
+            "chain_current_cache_hit": t_hit,
+        },
+        "ratios": {
+            "map_K_over_rate": maps_K / maps_rate,
+            "chain_legacy_over_current": t_legacy / t_miss,
+            "chain_legacy_over_cache_hit": t_legacy / t_hit,
+        },
+    }
     for k, v in res["us_per_call"].items():
         print(f"{k:28s} {v:7.1f} us/call")
     for k, v in res["ratios"].items():

@@ -5,6 +5,7 @@ drive and load, one run each, side by side. Usage::
 
     python3 scripts/bench/bench_force_elements.py [--duration 0.1] [--step 2e-5] [--out bench.json]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -26,9 +27,14 @@ D_BRG = np.array([1e3, 1e3, 1e3, 0.0, 0.0, 0.0])
 
 
 def fast_laws():
-    mesh = lambda t, d, d_t, th: K_MESH * d + C_MESH * d_t
     Kt, Kr, Dt, Dr = K_BRG[:3], K_BRG[3:], D_BRG[:3], D_BRG[3:]
-    bearing = lambda d, r, v, w: np.concatenate((Kt * d + Dt * v, Kr * r + Dr * w))
+
+    def mesh(t, d, d_t, th):
+        return K_MESH * d + C_MESH * d_t
+
+    def bearing(d, r, v, w):
+        return np.concatenate((Kt * d + Dt * v, Kr * r + Dr * w))
+
     return mesh, bearing
 
 
@@ -93,8 +99,14 @@ def main() -> None:
     p.add_argument("--step", type=float, default=2e-5)
     p.add_argument("--out", default="bench_force_elements.json")
     a = p.parse_args()
-    res = {"exudyn": exu.__version__, "python": platform.python_version(), "step": a.step,
-           "duration": a.duration, "topology": "2 rigid shafts, 1 mesh, 4 bearings, rigid housing", "runs": {}}
+    res = {
+        "exudyn": exu.__version__,
+        "python": platform.python_version(),
+        "step": a.step,
+        "duration": a.duration,
+        "topology": "2 rigid shafts, 1 mesh, 4 bearings, rigid housing",
+        "runs": {},
+    }
     for sensors in (False, True):
         for v in ("builtin", "python", "naive"):
             key = f"{v}{'+sensors_every_step' if sensors else ''}"
@@ -103,8 +115,10 @@ def main() -> None:
     print(f"{'variant':32s} {'us/step':>9s} {'ratio':>7s} {'Newton/step':>12s} {'Jac':>5s}")
     for k, r in res["runs"].items():
         r["ratio_to_builtin"] = r["us_per_step"] / base
-        print(f"{k:32s} {r['us_per_step']:9.1f} {r['ratio_to_builtin']:7.2f} "
-              f"{r['newton_iterations_per_step']:12.3f} {r['jacobian_updates']:5d}")
+        print(
+            f"{k:32s} {r['us_per_step']:9.1f} {r['ratio_to_builtin']:7.2f} "
+            f"{r['newton_iterations_per_step']:12.3f} {r['jacobian_updates']:5d}"
+        )
     with open(a.out, "w") as f:
         json.dump(res, f, indent=1)
     print(f"wrote {a.out}")

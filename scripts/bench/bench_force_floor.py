@@ -13,6 +13,7 @@ cheapest (other jobs on a shared machine only add time). Usage::
 
     python3 scripts/bench/bench_force_floor.py [--duration 0.002]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -31,33 +32,54 @@ def main() -> None:
     for name, rigid in CASES:
         key = f"{name}_{'rigid' if rigid else 'flexible'}"
         runs = {}
-        for run, law, fuse, modal in (("fast", "fast", True, True), ("bank_node_housing", "fast", True, False),
-                                      ("separate", "fast", False, False), ("builtin", "builtin", True, False),
-                                      ("legacy", "legacy", True, False)):
+        for run, law, fuse, modal in (
+            ("fast", "fast", True, True),
+            ("bank_node_housing", "fast", True, False),
+            ("separate", "fast", False, False),
+            ("builtin", "builtin", True, False),
+            ("legacy", "legacy", True, False),
+        ):
             if rigid and run == "bank_node_housing":
                 continue
-            runs[run] = T.timed_run(T.make_model(T.model_data(name)), rigid_housing=rigid, duration=a.duration,
-                                    sensors=False, law=law, timers=True, fuse=fuse, modal_housing=modal,
-                                    windows=a.windows)
+            runs[run] = T.timed_run(
+                T.make_model(T.model_data(name)),
+                rigid_housing=rigid,
+                duration=a.duration,
+                sensors=False,
+                law=law,
+                timers=True,
+                fuse=fuse,
+                modal_housing=modal,
+                windows=a.windows,
+            )
         us = {k: r["us_per_step_production"] for k, r in runs.items()}
         ratio = us["fast"] / us["builtin"]
         naive = us["legacy"] / us["fast"]
         # one residual evaluation (Exudyn's ODE2RHS timer over initial residual + Newton iterations): what
         # the force elements cost per evaluation, apart from how many evaluations their laws need
-        rhs = {k: r["exudyn_timer_us_per_step"]["ODE2RHS"] / (r["newton_iterations_per_step"] + 1)
-               for k, r in runs.items()}
-        res["cases"][key] = {"runs": runs, "ours_over_builtin": ratio, "python_over_ours": naive,
-                             "separate_over_bank": us["separate"] / us["fast"],
-                             "rhs_us_per_residual": rhs, "ours_over_builtin_per_residual": rhs["fast"] / rhs["builtin"]}
-        if "bank_node_housing" in us:   # the force elements alone, on the floor's housing coordinates
+        rhs = {
+            k: r["exudyn_timer_us_per_step"]["ODE2RHS"] / (r["newton_iterations_per_step"] + 1) for k, r in runs.items()
+        }
+        res["cases"][key] = {
+            "runs": runs,
+            "ours_over_builtin": ratio,
+            "python_over_ours": naive,
+            "separate_over_bank": us["separate"] / us["fast"],
+            "rhs_us_per_residual": rhs,
+            "ours_over_builtin_per_residual": rhs["fast"] / rhs["builtin"],
+        }
+        if "bank_node_housing" in us:  # the force elements alone, on the floor's housing coordinates
             res["cases"][key]["bank_on_node_housing_over_builtin"] = us["bank_node_housing"] / us["builtin"]
         extra = f", bank on the node housing {us['bank_node_housing']:6.0f}" if "bank_node_housing" in us else ""
-        print(f"{key:32s} ours {us['fast']:6.0f} us/step (one item per element: {us['separate']:6.0f}{extra})  built-in "
-              f"{us['builtin']:6.0f} us/step  ratio {ratio:.2f}  "
-              f"(Newton/step {runs['fast']['newton_iterations_per_step']:.2f} vs "
-              f"{runs['builtin']['newton_iterations_per_step']:.2f}); plain Python "
-              f"{us['legacy']:6.0f} us/step = {naive:.2f}x ours; per residual {rhs['fast']:.0f} vs "
-              f"{rhs['builtin']:.0f} us = {rhs['fast'] / rhs['builtin']:.2f}", flush=True)
+        print(
+            f"{key:32s} ours {us['fast']:6.0f} us/step (one item per element: {us['separate']:6.0f}{extra})  built-in "
+            f"{us['builtin']:6.0f} us/step  ratio {ratio:.2f}  "
+            f"(Newton/step {runs['fast']['newton_iterations_per_step']:.2f} vs "
+            f"{runs['builtin']['newton_iterations_per_step']:.2f}); plain Python "
+            f"{us['legacy']:6.0f} us/step = {naive:.2f}x ours; per residual {rhs['fast']:.0f} vs "
+            f"{rhs['builtin']:.0f} us = {rhs['fast'] / rhs['builtin']:.2f}",
+            flush=True,
+        )
     T.write_result("bench_force_floor", res)
 
 

@@ -11,6 +11,7 @@ operating point: settling window and recorded duration); the short run measures 
 the settling phase's Newton iterations. BLAS is limited to one thread (set before numpy is imported):
 the sweep's many small solves ran 27x slower with threaded BLAS on a loaded 2-core machine.
 """
+
 from __future__ import annotations
 
 import os
@@ -58,26 +59,44 @@ def main() -> None:
         step = model.solver.step
         steps_per_op = (settle + duration) / step
         short = dataclasses.replace(model, operating_points=(dataclasses.replace(op, settle_time=0.0),) if op else ())
-        td = run_operating_point(short, speed_rpm=float(np.median(rpm)), duration=a.td_time,
-                                 output=Path(tmp) / "td.mcap", rigid_housing=a.rigid_housing, progress=False)
+        td = run_operating_point(
+            short,
+            speed_rpm=float(np.median(rpm)),
+            duration=a.td_time,
+            output=Path(tmp) / "td.mcap",
+            rigid_housing=a.rigid_housing,
+            progress=False,
+        )
     us = td.summary["us_per_step"]
     td_per_speed = us * 1e-6 * steps_per_op
     out = {
-        "model": a.model, "housing": "rigid" if a.rigid_housing else model.housing.kind,
-        "speeds": a.speeds, "lines": res.lines, "harmonic_wall_s": wall_h,
-        "harmonic_per_speed_s": wall_h / a.speeds, "harmonic_timing": res.timing,
-        "time_domain_us_per_step": us, "time_domain_step_s": step,
+        "model": a.model,
+        "housing": "rigid" if a.rigid_housing else model.housing.kind,
+        "speeds": a.speeds,
+        "lines": res.lines,
+        "harmonic_wall_s": wall_h,
+        "harmonic_per_speed_s": wall_h / a.speeds,
+        "harmonic_timing": res.timing,
+        "time_domain_us_per_step": us,
+        "time_domain_step_s": step,
         "time_domain_steps_per_operating_point": steps_per_op,
-        "time_domain_per_speed_s": td_per_speed, "time_domain_sweep_s": td_per_speed * a.speeds,
+        "time_domain_per_speed_s": td_per_speed,
+        "time_domain_sweep_s": td_per_speed * a.speeds,
         "ratio_time_domain_to_harmonic": td_per_speed * a.speeds / wall_h,
-        "time_domain_short_run": {k: td.summary.get(k) for k in ("steps", "wall_time", "newton_iterations_per_step",
-                                                                  "build_time")},
-        "machine": platform.platform(), "python": platform.python_version(),
+        "time_domain_short_run": {
+            k: td.summary.get(k) for k in ("steps", "wall_time", "newton_iterations_per_step", "build_time")
+        },
+        "machine": platform.platform(),
+        "python": platform.python_version(),
     }
-    print(f"harmonic sweep: {a.speeds} speeds x {len(res.lines)} lines in {wall_h:.2f} s "
-          f"({1e3 * wall_h / a.speeds:.1f} ms per speed)")
-    print(f"time domain:    {us:.0f} us/step x {steps_per_op:.0f} steps per operating point = "
-          f"{td_per_speed:.1f} s per speed, {td_per_speed * a.speeds / 3600:.2f} h for the sweep")
+    print(
+        f"harmonic sweep: {a.speeds} speeds x {len(res.lines)} lines in {wall_h:.2f} s "
+        f"({1e3 * wall_h / a.speeds:.1f} ms per speed)"
+    )
+    print(
+        f"time domain:    {us:.0f} us/step x {steps_per_op:.0f} steps per operating point = "
+        f"{td_per_speed:.1f} s per speed, {td_per_speed * a.speeds / 3600:.2f} h for the sweep"
+    )
     print(f"ratio time domain / harmonic: {out['ratio_time_domain_to_harmonic']:.0f}")
     Path(a.out).write_text(json.dumps(out, indent=1))
     print(f"wrote {a.out}")

@@ -9,6 +9,7 @@ Usage::
 
     python3 scripts/bench/bench_mcap.py [--slice 0.2] [--modes N]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -17,9 +18,8 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 import _timedomain as T
+import numpy as np
 
 
 def topic_layout(model, n_modes: int) -> dict[str, int]:
@@ -27,8 +27,9 @@ def topic_layout(model, n_modes: int) -> dict[str, int]:
     t.update({f"/mesh/{p.name}/dte": 3 for p in model.gear_pairs})
     t.update({f"/bearing/{b.name}/force": 6 for b in model.bearings})
     t.update({f"/mount/{m.name}/force": 3 for m in model.housing.mounts})
-    t.update({"/housing/modal_coordinates": n_modes, "/housing/modal_velocities": n_modes,
-              "/housing/frame_velocity": 6})
+    t.update(
+        {"/housing/modal_coordinates": n_modes, "/housing/modal_velocities": n_modes, "/housing/frame_velocity": 6}
+    )
     t.update({f"/housing/point/{p.name}/velocity": 3 for p in model.housing.points})
     t["/drive/torque"] = 1
     return t
@@ -40,11 +41,13 @@ def main() -> None:
     p.add_argument("--modes", type=int, default=None, help="total housing modes (default: the cached model's)")
     a = p.parse_args()
     from mbs_gearbox.record import Recorder, read_mcap
+
     model = T.make_model(T.model_data("two_stage_helical"))
     n_modes = a.modes
     if n_modes is None:
         from mbs_gearbox.mbs.frame import model_frame
         from mbs_gearbox.mbs.housing import reduced_housing
+
         n_modes = reduced_housing(model, model_frame(model))[2].n_modes
     layout = topic_layout(model, n_modes)
     h = model.solver.step
@@ -73,18 +76,37 @@ def main() -> None:
         back = read_mcap(path)
         t_read = time.perf_counter() - w
         n_read = int(sum(g.values.size for g in back.values()))
-    payload = n_slice * (channels + 1) * 8          # values + time stamps, float64
+    payload = n_slice * (channels + 1) * 8  # values + time stamps, float64
     full = payload * runup / a.slice
-    res = {"model": "two_stage_helical", "housing_modes_total": n_modes, "channels": channels,
-           "topics": len(layout), "sample_rate_hz": rate, "slice_s": a.slice, "slice_samples": n_slice,
-           "file_bytes_slice": size, "write_s": t_write, "read_s": t_read,
-           "write_MB_per_s": payload / t_write / 1e6, "read_MB_per_s": payload / t_read / 1e6,
-           "runup_s": runup, "runup_payload_GB": full / 1e9,
-           "runup_projected_write_s": t_write * runup / a.slice, "runup_projected_read_s": t_read * runup / a.slice,
-           "values_read_back": n_read,
-           "note": "projection linear in the data volume (block-wise writer, one chunk per 0.01 s simulated)"}
-    for k in ("channels", "sample_rate_hz", "write_MB_per_s", "read_MB_per_s", "runup_payload_GB",
-              "runup_projected_write_s", "runup_projected_read_s"):
+    res = {
+        "model": "two_stage_helical",
+        "housing_modes_total": n_modes,
+        "channels": channels,
+        "topics": len(layout),
+        "sample_rate_hz": rate,
+        "slice_s": a.slice,
+        "slice_samples": n_slice,
+        "file_bytes_slice": size,
+        "write_s": t_write,
+        "read_s": t_read,
+        "write_MB_per_s": payload / t_write / 1e6,
+        "read_MB_per_s": payload / t_read / 1e6,
+        "runup_s": runup,
+        "runup_payload_GB": full / 1e9,
+        "runup_projected_write_s": t_write * runup / a.slice,
+        "runup_projected_read_s": t_read * runup / a.slice,
+        "values_read_back": n_read,
+        "note": "projection linear in the data volume (block-wise writer, one chunk per 0.01 s simulated)",
+    }
+    for k in (
+        "channels",
+        "sample_rate_hz",
+        "write_MB_per_s",
+        "read_MB_per_s",
+        "runup_payload_GB",
+        "runup_projected_write_s",
+        "runup_projected_read_s",
+    ):
         print(f"{k:28s} {res[k]:.4g}")
     T.write_result("bench_mcap", res)
 

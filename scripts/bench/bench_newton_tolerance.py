@@ -8,6 +8,7 @@ bearing-force and mesh channel as RMS(difference) / RMS(fluctuation about its me
 
     python3 scripts/bench/bench_newton_tolerance.py [--duration 0.03]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -15,15 +16,20 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 import _timedomain as T
+import numpy as np
 
 # (name, solver.newton_tolerance = newton.relativeTolerance, newton.absoluteTolerance [N]): a tight
 # reference, the model default, looser ones (None: the default)
-CASES = (("reference", 1e-8, 1e-7), ("production", None, None), ("absolute_1e-2", None, 1e-2),
-         ("absolute_1", None, 1.0), ("relative_1e-4", 1e-4, None), ("relative_1e-3", 1e-3, None),
-         ("relative_1e-2", 1e-2, None))
+CASES = (
+    ("reference", 1e-8, 1e-7),
+    ("production", None, None),
+    ("absolute_1e-2", None, 1e-2),
+    ("absolute_1", None, 1.0),
+    ("relative_1e-4", 1e-4, None),
+    ("relative_1e-3", 1e-3, None),
+    ("relative_1e-2", 1e-2, None),
+)
 
 
 def _run(rel: float | None, abs_: float | None, duration: float, out: Path) -> tuple[dict, float]:
@@ -35,7 +41,7 @@ def _run(rel: float | None, abs_: float | None, duration: float, out: Path) -> t
         data.setdefault("solver", {})["newton_tolerance"] = rel
     model = T.make_model(data)
     saved = op.IntegratorSettings
-    if abs_ is not None:     # not a model key (a force floor of 1e-6 N is far below any signal)
+    if abs_ is not None:  # not a model key (a force floor of 1e-6 N is far below any signal)
         op.IntegratorSettings = lambda **k: IntegratorSettings(**{**k, "absolute_tolerance": abs_})
     try:
         cpu = time.process_time()
@@ -55,7 +61,7 @@ def _errors(ref: dict, run: dict) -> dict:
         n = min(len(a), len(b))
         a, b = a[:n], b[:n]
         fluct = np.sqrt(((a - a.mean(axis=0)) ** 2).mean(axis=0))
-        keep = fluct > 1e-6 * np.abs(a).max(axis=0)          # skip channels that do not fluctuate
+        keep = fluct > 1e-6 * np.abs(a).max(axis=0)  # skip channels that do not fluctuate
         if keep.any():
             e = np.sqrt(((a - b) ** 2).mean(axis=0))[keep] / fluct[keep]
             worst[topic] = float(e.max())
@@ -75,15 +81,22 @@ def main() -> None:
             path = Path(tmp) / f"{name}.mcap"
             summary, cpu = _run(rel, abs_, a.duration, path)
             data[name] = read_mcap(path)
-            res["cases"][name] = {"relative_tolerance": rel, "absolute_tolerance": abs_,
-                                  "newton_iterations_per_step": summary["newton_iterations_per_step"],
-                                  "us_per_step": summary["us_per_step"], "cpu_s": cpu}
+            res["cases"][name] = {
+                "relative_tolerance": rel,
+                "absolute_tolerance": abs_,
+                "newton_iterations_per_step": summary["newton_iterations_per_step"],
+                "us_per_step": summary["us_per_step"],
+                "cpu_s": cpu,
+            }
         for name, c in res["cases"].items():
             err = _errors(data["reference"], data[name])
             c["worst_error_by_topic"] = err
             c["worst_error"] = max(err.values()) if err else 0.0
-            print(f"{name:16s} Newton it./step {c['newton_iterations_per_step']:.2f}  {c['us_per_step']:6.0f} us/step  "
-                  f"worst force error {100 * c['worst_error']:.3g} % of the fluctuation RMS", flush=True)
+            print(
+                f"{name:16s} Newton it./step {c['newton_iterations_per_step']:.2f}  {c['us_per_step']:6.0f} us/step  "
+                f"worst force error {100 * c['worst_error']:.3g} % of the fluctuation RMS",
+                flush=True,
+            )
     T.write_result("bench_newton_tolerance", res)
 
 

@@ -9,6 +9,7 @@ Usage::
 
     python3 scripts/bench/run_all.py [--quick]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -34,10 +35,12 @@ SUITE = [
     ("bench_mcap", ["--slice", "0.2"]),
     ("bench_memory", ["--duration", "0.1"]),
 ]
-QUICK = {"bench_quickstart": ["--duration", "0.002", "--repeat", "1"],
-         "bench_housing_modes": ["--duration", "0.001", "--modes", "50", "100", "--ffrf-modes", "50"],
-         "bench_memory": ["--duration", "0.05"], "bench_force_elements": ["--duration", "0.01", "--out",
-                                                                          str(HERE / "bench_force_elements.json")]}
+QUICK = {
+    "bench_quickstart": ["--duration", "0.002", "--repeat", "1"],
+    "bench_housing_modes": ["--duration", "0.001", "--modes", "50", "100", "--ffrf-modes", "50"],
+    "bench_memory": ["--duration", "0.05"],
+    "bench_force_elements": ["--duration", "0.01", "--out", str(HERE / "bench_force_elements.json")],
+}
 
 
 def _load(name: str) -> dict | None:
@@ -55,10 +58,12 @@ def goals(r: dict) -> dict:
         runs = fe["runs"]
         # the generic per-element Python user-function elements of mbs/examples.py (linear laws), not the
         # production force bank, whose goals are the bench_force_floor lines below
-        g["python_user_function_elements_over_builtin (example gear pair, linear laws)"] = \
-            runs["python"]["ratio_to_builtin"]
+        g["python_user_function_elements_over_builtin (example gear pair, linear laws)"] = runs["python"][
+            "ratio_to_builtin"
+        ]
         g["naive_python_over_python_user_function_elements (example gear pair, linear laws)"] = (
-            runs["naive"]["us_per_step"] / runs["python"]["us_per_step"])
+            runs["naive"]["us_per_step"] / runs["python"]["us_per_step"]
+        )
     ff = r.get("bench_force_floor")
     if ff:
         for case, c in ff["cases"].items():
@@ -69,32 +74,39 @@ def goals(r: dict) -> dict:
             if "separate_over_bank" in c:
                 g[f"one_item_per_element_over_force_bank ({case})"] = c["separate_over_bank"]
             if "bank_on_node_housing_over_builtin" in c:
-                g[f"force_bank_on_the_floor's_node_housing_over_builtin ({case}; goal <= 1.25)"] = \
-                    c["bank_on_node_housing_over_builtin"]
+                g[f"force_bank_on_the_floor's_node_housing_over_builtin ({case}; goal <= 1.25)"] = c[
+                    "bank_on_node_housing_over_builtin"
+                ]
     nt = r.get("bench_newton_tolerance")
     if nt:
         for name, c in nt["cases"].items():
             g[f"newton_{name}: iterations per step / worst force error of the fluctuation"] = [
-                c["newton_iterations_per_step"], c["worst_error"]]
+                c["newton_iterations_per_step"],
+                c["worst_error"],
+            ]
     if b:
         for housing, runs in b["runs"].items():
             if "4" in runs:
-                g[f"4_map_bearings_over_builtin_linear ({housing} housing; goal <= 1.25)"] = runs["4"]["ratio_to_builtin"]
+                g[f"4_map_bearings_over_builtin_linear ({housing} housing; goal <= 1.25)"] = runs["4"][
+                    "ratio_to_builtin"
+                ]
     if q:
         for housing in ("rigid", "flexible"):
             if f"{housing}_ratios" in q:
                 g[f"legacy_law_over_current ({housing} housing)"] = q[f"{housing}_ratios"]["legacy_over_current"]
                 op = q[f"{housing}_operating_point"]
-                g[f"quickstart_default_operating_point_wall_s ({housing} housing; goal < 180)"] = \
-                    op["projected_wall_s_current"]
+                g[f"quickstart_default_operating_point_wall_s ({housing} housing; goal < 180)"] = op[
+                    "projected_wall_s_current"
+                ]
     bl = r.get("bench_bearing_law")
     if bl:
         g["bearing_law_chain_legacy_over_current (per call)"] = bl["ratios"]["chain_legacy_over_current"]
     h = r.get("bench_housing_modes")
     if h:
         if "scaling" in h:
-            g["housing_modes_fitted_exponent (flexible part = step - rigid-housing step; goal <= 1)"] = \
-                h["scaling"]["fitted_exponent_flexible_part"]
+            g["housing_modes_fitted_exponent (flexible part = step - rigid-housing step; goal <= 1)"] = h["scaling"][
+                "fitted_exponent_flexible_part"
+            ]
             g["housing_modes_fitted_exponent (whole step; goal <= 1)"] = h["scaling"]["fitted_exponent_total"]
         g["two_stage_20s_runup_projected_min (goal < 45)"] = h["runup_projection"]["projected_wall_min"]
     sh = r.get("bench_shafts")
@@ -102,8 +114,9 @@ def goals(r: dict) -> dict:
         for key in ("two_stage_flexible_shafts_linear", "two_stage_flexible_shafts_ffrf_step_5e-06"):
             run = sh["runs"].get(key)
             if run:
-                g[f"{key}_20s_runup_projected_min (flexible housing and shafts; goal < 45)"] = \
-                    run["runup_20s_projected_min"]
+                g[f"{key}_20s_runup_projected_min (flexible housing and shafts; goal < 45)"] = run[
+                    "runup_20s_projected_min"
+                ]
         for key, why in sh.get("failures", {}).items():
             g[f"{key} (failed)"] = why
     m = r.get("bench_memory")
@@ -129,10 +142,15 @@ def main() -> None:
         rc = subprocess.run([sys.executable, str(HERE / f"{name}.py"), *args], cwd=HERE).returncode
         log[name] = {"returncode": rc, "wall_s": time.perf_counter() - t}
     results = {name: _load(name) for name, _ in SUITE}
-    out = {"machine": T.machine(), "suite_wall_s": time.perf_counter() - wall0, "runs": log,
-           "goals": goals(results), "results": results,
-           "note": "per-step costs from short windows after a warm-up, extrapolated linearly; shared 2-core "
-                   "machine, so absolute figures are noisy and ratios within one benchmark are the robust numbers"}
+    out = {
+        "machine": T.machine(),
+        "suite_wall_s": time.perf_counter() - wall0,
+        "runs": log,
+        "goals": goals(results),
+        "results": results,
+        "note": "per-step costs from short windows after a warm-up, extrapolated linearly; shared 2-core "
+        "machine, so absolute figures are noisy and ratios within one benchmark are the robust numbers",
+    }
     (HERE / "bench-results.json").write_text(json.dumps(out, indent=1, default=float))
     print(json.dumps(out["goals"], indent=1, default=float))
     print(f"wrote {HERE / 'bench-results.json'} in {out['suite_wall_s'] / 60:.1f} min")
