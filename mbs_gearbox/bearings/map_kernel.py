@@ -81,6 +81,40 @@ def _spline(
                 g[3, o] += w01 * s3[o]
 
 
+def map_point(q: np.ndarray, p: np.ndarray) -> None:
+    """Map coordinates of ``q = (dx, dy, dz, rx, ry)`` into ``p[:4] = (u_r, u_z, t1, t2)``, and the polar
+    frame of the radial displacement into ``p[4:6] = (cos, sin)`` (``(1, 0)`` on the axis).
+
+    The map of an axisymmetric bearing is tabulated in the frame that turns with the radial displacement:
+    ``u_r`` its length, ``t1``/``t2`` the tilts about the axes along and across it. Both the compiled
+    kernel and :meth:`StiffnessMap.evaluate` take their coordinates from here.
+
+    Examples
+    --------
+    >>> p = np.empty(6)
+    >>> map_point(np.array([3e-6, 4e-6, 1e-6, 1e-4, 0.0]), p)
+    >>> [round(float(x), 12) for x in p]
+    [5e-06, 1e-06, 6e-05, -8e-05, 0.6, 0.8]
+    """
+    dx, dy = q[0], q[1]
+    ur = math.hypot(dx, dy)
+    if ur > 0.0:
+        c, s = dx / ur, dy / ur
+    else:
+        c, s = 1.0, 0.0
+    p[0], p[1] = ur, q[2]
+    p[2] = c * q[3] + s * q[4]
+    p[3] = -s * q[3] + c * q[4]
+    p[4], p[5] = c, s
+
+
+#: the compiled twin of :func:`map_point`, for the kernels only: one source, and the Python path calls the
+#: plain function. (numba 0.68.1: once a callee of ``force_and_rate`` had been called from Python in a
+#: process, ``force_and_rate`` returned NaN there; calling it only from compiled code avoids that.)
+_map_point = njit(cache=True)(map_point)
+_map_point.__doc__ = None  # not a doctest: see above
+
+
 @njit(cache=True)
 def force_and_rate(coef: np.ndarray, box: np.ndarray, q: np.ndarray, dq: np.ndarray, out: np.ndarray) -> bool:
     """Force (5) into ``out[:5]``, its derivative along ``dq`` (``-K dq``) into ``out[5:]``.
@@ -102,16 +136,9 @@ def force_and_rate(coef: np.ndarray, box: np.ndarray, q: np.ndarray, dq: np.ndar
         True when q lies outside the box (the force is extrapolated).
     """
     lo, up, hl, ih = box[0], box[1], box[2], box[3]
-    dx, dy, dz, rx, ry = q[0], q[1], q[2], q[3], q[4]
-    ur = math.hypot(dx, dy)
-    if ur > 0.0:
-        c, s = dx / ur, dy / ur
-    else:
-        c, s = 1.0, 0.0
-    t1 = c * rx + s * ry
-    t2 = -s * rx + c * ry
-    p = np.empty(4)
-    p[0], p[1], p[2], p[3] = ur, dz, t1, t2
+    p = np.empty(6)
+    _map_point(q, p)
+    ur, t1, t2, c, s = p[0], p[2], p[3], p[4], p[5]
     pc = np.empty(4)
     outside = False
     for a in range(4):

@@ -105,7 +105,7 @@ class StiffnessMap:
         set_(self, "values", vals)
         set_(self, "lower", lo)
         set_(self, "upper", up)
-        set_(self, "_coef", np.ascontiguousarray(coef))
+        set_(self, "coef", np.ascontiguousarray(coef))
         set_(self, "_n", n)
         set_(self, "_lo", lo.tolist())
         set_(self, "_up", up.tolist())
@@ -113,7 +113,7 @@ class StiffnessMap:
         set_(self, "_ih", ((n - 1) / (up - lo)).tolist())
         set_(self, "_nl", [int(k) for k in n])
         # the same box data as arrays for the compiled kernel
-        set_(self, "_box", np.ascontiguousarray(np.stack((lo, up, (up - lo) / (n - 1), (n - 1) / (up - lo)))))
+        set_(self, "box", np.ascontiguousarray(np.stack((lo, up, (up - lo) / (n - 1), (n - 1) / (up - lo)))))
 
     # ---------------------------------------------------------------- construction
     @classmethod
@@ -173,7 +173,7 @@ class StiffnessMap:
             W += w
             W += [x * hi for x in dw]
         i0, i1, i2, i3 = idx
-        blk = self._coef[i0 : i0 + 4, i1 : i1 + 4, i2 : i2 + 4, i3 : i3 + 4].reshape(4, 64 * N_DOF)
+        blk = self.coef[i0 : i0 + 4, i1 : i1 + 4, i2 : i2 + 4, i3 : i3 + 4].reshape(4, 64 * N_DOF)
         W = np.array(W).reshape(4, 2, 4)  # (axis, value/derivative, 4)
         # successive contraction; each step keeps (value, derivative) of the contracted axis
         E = W[0] @ blk
@@ -197,15 +197,10 @@ class StiffnessMap:
         ``0.1 h_r`` of the bearing axis, where the terms ``(.)/u_r`` of the polar chain
         rule are evaluated at ``u_r = 0.1 h_r`` (their limit for an axisymmetric map).
         """
-        dx, dy, dz, rx, ry = (float(v) for v in q)
-        ur = math.hypot(dx, dy)
-        if ur > 0.0:
-            c, s = dx / ur, dy / ur
-        else:
-            c, s = 1.0, 0.0
-        t1 = c * rx + s * ry
-        t2 = -s * rx + c * ry
-        p = [ur, dz, t1, t2]
+        pa = np.empty(6)
+        map_kernel.map_point(np.asarray(q, dtype=float), pa)
+        p = pa[:4].tolist()
+        ur, t1, t2, c, s = p[0], p[2], p[3], float(pa[4]), float(pa[5])
         pc = [min(max(p[a], self._lo[a]), self._up[a]) for a in range(4)]
         outside = pc != p
         f, g = self._spline(pc)
@@ -260,7 +255,7 @@ class StiffnessMap:
         if qa.shape != (5,) or da.shape != (5,):
             raise ValueError(f"q and dq must have 5 entries (dx, dy, dz, rx, ry), got {qa.shape} and {da.shape}")
         buf = np.empty(10)
-        out = map_kernel.force_and_rate(self._coef, self._box, qa, da, buf)
+        out = map_kernel.force_and_rate(self.coef, self.box, qa, da, buf)
         return buf[:5].tolist(), buf[5:].tolist(), bool(out)
 
     def evaluate_batch(self, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -318,7 +313,7 @@ class StiffnessMap:
         )  # (N, 4, 4)
         dw = np.stack([-0.5 * v**2, 1.5 * u**2 - 2 * u, -1.5 * u**2 + u + 0.5, 0.5 * u**2], -1) / h[None, :, None]
         r = np.arange(4)
-        blk = self._coef[
+        blk = self.coef[
             (i[:, 0, None] + r)[:, :, None, None, None],
             (i[:, 1, None] + r)[:, None, :, None, None],
             (i[:, 2, None] + r)[:, None, None, :, None],
