@@ -19,11 +19,11 @@ from pathlib import Path
 import numpy as np
 
 from .flex import build, checks, mesh
-from .flex.geometry import Material, Seat, ShaftGeometry, ShaftSegment
 from .flex.reduced_body import ReducedBody
-from .mbs.frame import model_frame
-from .mbs.housing import FEHousing, housing_geometry, housing_interface_kinds, reduced_housing
 from .model import GearboxModel
+from .parts.frame import model_frame
+from .parts.housing import FEHousing, housing_geometry, housing_interface_kinds, reduced_housing
+from .parts.shaft import shaft_geometry
 
 
 @dataclass
@@ -90,32 +90,6 @@ class PartModes:
         lines += ["", "timings: " + ", ".join(f"{k} {v:.1f} s" for k, v in self.timings_s.items())]
         lines += [f"wrote {f}" for f in self.files]
         return "\n".join(lines)
-
-
-def shaft_geometry(model: GearboxModel, name: str) -> ShaftGeometry:
-    """Solid geometry of a model shaft (along +x from 0) with a seat per gear, bearing and clutch on it."""
-    s = model.shaft(name)
-    mat = model.material(s.material)
-    seats = []
-    for g in model.gears_on(name):
-        seats.append(Seat(g.name, max(g.axial_position - g.face_width / 2, 0.0), g.face_width))
-    for b in model.bearings:
-        if b.shaft == name:
-            seats.append(Seat(b.name, max(b.axial_position - b.width / 2, 0.0), b.width))
-    edges = np.concatenate([[0.0], np.cumsum([seg.length for seg in s.segments])])
-    clipped = []
-    for seat in seats:
-        # a seat must lie on one cylinder: clip it to the segment that holds its centre
-        c = seat.start + seat.width / 2
-        i = int(np.clip(np.searchsorted(edges, c) - 1, 0, len(s.segments) - 1))
-        lo, hi = max(seat.start, edges[i]), min(seat.start + seat.width, edges[i + 1])
-        clipped.append(Seat(seat.name, lo, hi - lo))
-    return ShaftGeometry(
-        tuple(ShaftSegment(seg.length, seg.diameter, seg.bore) for seg in s.segments),
-        Material(mat.youngs_modulus, mat.poisson_ratio, mat.density),
-        tuple(clipped),
-        f_max=model.solver.max_frequency,
-    )
 
 
 def part_modes_report(

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import math
 
-from .parts import GearboxParts
-from .statics import solve_statics
+from .parts import GearboxParts, solve_statics
 
 
 def info_table(parts: GearboxParts) -> dict:

@@ -42,7 +42,7 @@ def run(quick: bool, out: Path) -> dict:
     flexible = [s.name for s in model.shafts if s.flexible]
     # Table 1 at standstill without damping: eigenfrequencies of paper 000, eq. (11)
     rigid = linear_model(model, rigid_housing=True)
-    lm = linear_model(model, parts=rigid.parts, statics=rigid.statics)
+    lm = linear_model(model, prepared=rigid.prepared)
     timings["linear models"] = time.perf_counter() - t0
 
     M, D, K = lm.housing_mounted()

@@ -105,7 +105,7 @@ def install_gear_probe() -> None:
     from mbs_gearbox.mbs import assembly
     from mbs_gearbox.mbs.sensors import add_point_sensor
 
-    original = assembly._add_sensors
+    original = assembly.add_sensors
     if getattr(original, "seed_probe", False):
         return
 
@@ -116,11 +116,11 @@ def install_gear_probe() -> None:
         p = gb.frame.to_sim(gb.model.shaft(gear.shaft).point(gear.axial_position))
         # the gear centre lies on the spin axis, so its offset in the (spinning) body frame is fixed
         add_point_sensor(
-            gb.bank, gb.mbs, body.body, tuple(p - centre), PROBE, quantities=("Displacement", "Acceleration")
+            gb.sensors, gb.mbs, body.body, tuple(p - centre), PROBE, quantities=("Displacement", "Acceleration")
         )
 
     with_probe.seed_probe = True
-    assembly._add_sensors = with_probe
+    assembly.add_sensors = with_probe
 
 
 def band_rms(x: np.ndarray, fs: float, band: tuple[float, float]) -> float:
@@ -154,10 +154,10 @@ def main() -> None:
     import matplotlib.pyplot as plt
 
     from mbs_gearbox.analysis import amplitude_spectrum
-    from mbs_gearbox.mbs.frame import model_frame
-    from mbs_gearbox.mbs.housing import reduced_housing
     from mbs_gearbox.model import load
     from mbs_gearbox.parts import derive
+    from mbs_gearbox.parts.frame import model_frame
+    from mbs_gearbox.parts.housing import reduced_housing
     from mbs_gearbox.record import read_mcap
     from mbs_gearbox.simulate.operating_point import run_operating_point
 

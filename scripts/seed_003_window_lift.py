@@ -109,10 +109,10 @@ def _output_damping(model) -> float:
 def restrain_output_td(gb) -> None:
     """Torsional spring-damper from the wheel spin to its kinematic angle, unloaded at the static state:
     its zero is the static wheel angle that compresses the mesh by the static STE with the bearing
-    deflections of :func:`mbs_gearbox.statics.solve_statics` (worm angle 0)."""
+    deflections of :func:`mbs_gearbox.parts.solve_statics` (worm angle 0)."""
     from mbs_gearbox.mbs.drive import SpeedProfile, add_speed_drive
     from mbs_gearbox.mbs.worm import to_node
-    from mbs_gearbox.statics import solve_statics
+    from mbs_gearbox.parts import solve_statics
 
     st = solve_statics(gb.parts, gb.torque)
     R = gb.frame.rotation
@@ -151,7 +151,7 @@ def frequency_domain(model, speeds: np.ndarray) -> dict:
     t0 = time.perf_counter()
     omega = RPM * math.pi / 30
     rigid = linear_model(model, rigid_housing=True)
-    lm = linear_model(model, parts=rigid.parts, statics=rigid.statics)
+    lm = linear_model(model, prepared=rigid.prepared)
     for x in (rigid, lm):
         restrain_output_fd(x)
     M, D, K = lm.housing_mounted()
@@ -214,18 +214,18 @@ class _Memory:
 def time_domain(model, revolutions: int, settle: float, samples_per_rev: int = 6740) -> dict:
     """Steady state at 6500 rpm: exactly ``revolutions`` wheel revolutions recorded, so every excitation
     line (all multiples of the wheel frequency) falls on a DFT bin (rectangular window, no leakage)."""
-    from mbs_gearbox.mbs.assembly import build_gearbox
-    from mbs_gearbox.parts import derive
+    from mbs_gearbox.mbs import build_gearbox
+    from mbs_gearbox.parts import prepare
     from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
 
     t0 = time.perf_counter()
     T_wheel = 60.0 * Z2 / RPM
     dt_rec = T_wheel / samples_per_rev
     step = dt_rec / 2
-    gb = build_gearbox(model, derive(model), rigid_housing=True, record_period=dt_rec)
+    gb = build_gearbox(prepare(model), rigid_housing=True, record_period=dt_rec)
     restrain_output_td(gb)
     sink = _Memory()
-    sim = Simulation(gb.mbs, IntegratorSettings(step=step, spectral_radius=0.8, progress=False), gb.bank, sink)
+    sim = Simulation(gb.mbs, IntegratorSettings(step=step, spectral_radius=0.8, progress=False), gb.sensors, sink)
     n_settle = int(math.ceil(settle / T_wheel * samples_per_rev))
     n = revolutions * samples_per_rev
     sim.run((n_settle + n) * dt_rec)

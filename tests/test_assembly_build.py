@@ -10,11 +10,11 @@ import pytest
 
 from mbs_gearbox import gears
 from mbs_gearbox.bearings import BearingGeometry, axial_play
-from mbs_gearbox.mbs.assembly import build_gearbox
-from mbs_gearbox.mbs.frame import rotation_to_z
+from mbs_gearbox.mbs import build_gearbox
 from mbs_gearbox.mbs.mesh_law import FastMeshForce
 from mbs_gearbox.model import from_dict, load
-from mbs_gearbox.parts import derive
+from mbs_gearbox.parts import derive, prepare
+from mbs_gearbox.parts.frame import rotation_to_z
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -46,19 +46,12 @@ def test_axial_play_of_deep_groove_ball_bearing():
     assert axial_play(g) == pytest.approx(148.7e-6, rel=2e-3)
 
 
-def test_worm_model_with_flexible_housing_is_rejected_clearly():
-    """Worm gearboxes run in the time domain with their bearings to ground only (for now)."""
-    m = load(ROOT / "models" / "window_lift_worm.toml")
-    with pytest.raises(NotImplementedError, match="rigid_housing=True"):
-        build_gearbox(m, derive(m))
-
-
 def test_bore_outside_the_walls_is_named(tmp_path):
     data = tomllib.loads((ROOT / "models" / "quickstart.toml").read_text())
     data["housing"]["box"]["size"] = [0.225, 0.130, 0.300]  # far wall 0.3 m away from the rear bearings
     m = from_dict(data)
     with pytest.raises(ValueError, match="in_rear"):
-        build_gearbox(m, derive(m))
+        build_gearbox(prepare(m))
 
 
 def test_rotated_model_records_rotated_vectors(tmp_path):
@@ -93,14 +86,15 @@ def test_compiled_bearing_state_law_equals_the_python_chain():
     Python chain it replaces: ``tilt_rates`` + ``MapLaw.__call__`` (BearingForceLaw.force_and_flag with
     the map's ``evaluate``-based tangent) + ``inner_ring_law`` sign, for ball, roller and mirrored
     (negative-thrust) bearings of the two-stage and tracked-vehicle models."""
-    from mbs_gearbox.mbs.assembly import MapLaw
-    from mbs_gearbox.mbs.bearing_element import tilt_rates
+    from mbs_gearbox.mbs.bearing_element import MapLaw, tilt_rates
+    from mbs_gearbox.parts.bearings import map_mirror, mirrored, time_domain_map
 
     two = load(ROOT / "models" / "two_stage_helical.toml")
-    laws = [MapLaw(two, b) for b in two.bearings[:2]]  # a ball pair and a roller bearing
     tv = load(ROOT / "models" / "tracked_vehicle_6th.toml")
-    laws += [MapLaw(tv, b) for b in tv.bearings if b.thrust_direction == "negative"][:1]
-    assert any(law.S is not None for law in laws) and any(law.S is None for law in laws)
+    chosen = [(two, b) for b in two.bearings[:2]]  # a ball pair and a roller bearing
+    chosen += [(tv, b) for b in tv.bearings if b.thrust_direction == "negative"][:1]
+    assert any(mirrored(b) for _, b in chosen) and not all(mirrored(b) for _, b in chosen)
+    laws = [MapLaw(time_domain_map(m, b), b.damping_factor, map_mirror(b)) for m, b in chosen]
     rng = np.random.default_rng(7)
     for law in laws:
         m = law.law.stiffness_map

@@ -377,8 +377,8 @@ def test_housing_interfaces_unknown_name_and_cache_key(housing):
 
 def test_model_kinds_reach_the_reduced_housing(tmp_path, monkeypatch):
     """housing.interfaces of the quick-start model ends up in the reduced body's interfaces."""
-    from mbs_gearbox.mbs.frame import model_frame
-    from mbs_gearbox.mbs.housing import reduced_housing
+    from mbs_gearbox.parts.frame import model_frame
+    from mbs_gearbox.parts.housing import reduced_housing
 
     monkeypatch.setenv("MBS_GEARBOX_CACHE", str(tmp_path))
     d = tomllib.loads(QUICK.read_text())

@@ -78,7 +78,7 @@ def test_rotated_body_matches_exudyn_integrals_of_the_rotated_mesh():
     from exudyn.FEM import FEMinterface, ObjectFFRFreducedOrderInterface
 
     from mbs_gearbox.flex.reduced_body import FFRF_TERMS
-    from mbs_gearbox.mbs.flex_shaft import flex_to_sim_rotation
+    from mbs_gearbox.parts.shaft import flex_to_sim_rotation
 
     geom = ShaftGeometry(
         (ShaftSegment(0.12, 0.03),), STEEL, (Seat("a", 0.0, 0.02), Seat("b", 0.1, 0.02)), max_element_size=0.015

@@ -27,9 +27,9 @@ from scipy.linalg import eigh
 from mbs_gearbox.flex.checks import reduced_system
 from mbs_gearbox.flex.reduced_body import add_to_mbs
 from mbs_gearbox.flex.superelement import add_superelement, superelement
-from mbs_gearbox.mbs.frame import model_frame
-from mbs_gearbox.mbs.housing import reduced_housing
 from mbs_gearbox.model import from_dict, load
+from mbs_gearbox.parts.frame import model_frame
+from mbs_gearbox.parts.housing import reduced_housing
 from mbs_gearbox.record import read_mcap
 from mbs_gearbox.simulate.operating_point import run_operating_point
 

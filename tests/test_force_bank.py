@@ -17,12 +17,12 @@ from mbs_gearbox.mbs import assembly
 from mbs_gearbox.mbs.force_bank import marker_point
 from mbs_gearbox.mbs.sensors import NullSink
 from mbs_gearbox.model import load
-from mbs_gearbox.parts import derive
+from mbs_gearbox.parts import prepare
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
 
 
 def _run(model, rigid: bool, fuse: bool, duration: float):
-    gb = assembly.build_gearbox(model, derive(model), rigid_housing=rigid, load_ramp=0.004, fuse_elements=fuse)
+    gb = assembly.build_gearbox(prepare(model), rigid_housing=rigid, load_ramp=0.004, fuse_elements=fuse)
     # tight Newton tolerances: the flexible housing has other coordinates in the bank (mounted
     # eigen-coordinates), where the production tolerance stops Newton at other iterates (1e-6 apart)
     sim = Simulation(
@@ -34,7 +34,7 @@ def _run(model, rigid: bool, fuse: bool, duration: float):
             relative_tolerance=1e-8,
             absolute_tolerance=1e-7,
         ),
-        gb.bank,
+        gb.sensors,
         NullSink(),
         gb.load_probes,
     )
@@ -138,7 +138,7 @@ def test_ffrf_shafts_keep_their_bearing_connectors_and_the_node_housing():
     for s in data["shafts"]:
         s.update(flexible=True, formulation="ffrf", modes=4)
     model = from_dict(data, path=str(path))
-    gb = assembly.build_gearbox(model, derive(model), load_ramp=0.004)
+    gb = assembly.build_gearbox(prepare(model), load_ramp=0.004)
     assert gb.housing is not None and not gb.housing.modal
     assert all(b.bank_index is None for b in gb.bearings.values())
     assert len(gb.force_bank.meshes) == len(gb.meshes)

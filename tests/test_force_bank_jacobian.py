@@ -16,7 +16,7 @@ from mbs_gearbox.mbs import assembly
 from mbs_gearbox.mbs.force_bank import bank_forces, bank_jacobian
 from mbs_gearbox.mbs.sensors import NullSink
 from mbs_gearbox.model import load
-from mbs_gearbox.parts import derive
+from mbs_gearbox.parts import prepare
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
 
 
@@ -24,11 +24,11 @@ from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
 def loaded():
     """The quick-start gearbox with its modal housing, loaded (after the 4 ms load ramp)."""
     model = load("models/quickstart.toml")
-    gb = assembly.build_gearbox(model, derive(model), load_ramp=0.004)
+    gb = assembly.build_gearbox(prepare(model), load_ramp=0.004)
     sim = Simulation(
         gb.mbs,
         IntegratorSettings(step=model.solver.step, spectral_radius=0.9, progress=False),
-        gb.bank,
+        gb.sensors,
         NullSink(),
         gb.load_probes,
     )

@@ -44,16 +44,16 @@ def _linearisable_flexible_quickstart(formulation: str = "ffrf"):
 def test_flexible_shaft_frequencies_match_exudyn_eigenvalues(rigid_housing, formulation):
     """Both shaft formulations (FFRF body; fixed-frame superelement with the gears on the seat nodes)
     at zero speed, where they describe the same linear system."""
-    from mbs_gearbox.mbs.assembly import build_gearbox
+    from mbs_gearbox.mbs import build_gearbox
     from mbs_gearbox.mbs.drive import SpeedProfile
-    from mbs_gearbox.parts import derive
+    from mbs_gearbox.parts import prepare
 
     model = _linearisable_flexible_quickstart(formulation)
-    parts = derive(model)
-    gb = build_gearbox(model, parts, rigid_housing=rigid_housing, profile=SpeedProfile(0.0))
+    prepared = prepare(model)
+    gb = build_gearbox(prepared, rigid_housing=rigid_housing, profile=SpeedProfile(0.0))
     ev, _ = gb.mbs.ComputeODE2Eigenvalues()
     f_exu = np.sort(np.sqrt(np.abs(ev))) / (2 * np.pi)
-    lm = linear_model(model, rigid_housing=rigid_housing, parts=parts)
+    lm = linear_model(model, rigid_housing=rigid_housing, prepared=prepared)
     f = np.sqrt(np.abs(eigh(lm.K, lm.M, eigvals_only=True))) / (2 * np.pi)
     # per shaft 6 frame DOF + 6 static modes per seat beyond the first (1 gear + 2 bearings) + its modes;
     # minus the input spin held by the drive (the gear bodies' 6 DOF each are taken by their joints, or

@@ -112,16 +112,16 @@ def _linearisable_quickstart():
 
 @pytest.mark.parametrize("rigid_housing", [True, False])
 def test_coupled_frequencies_match_exudyn_eigenvalues(rigid_housing):
-    from mbs_gearbox.mbs.assembly import build_gearbox
+    from mbs_gearbox.mbs import build_gearbox
     from mbs_gearbox.mbs.drive import SpeedProfile
-    from mbs_gearbox.parts import derive
+    from mbs_gearbox.parts import prepare
 
     model = _linearisable_quickstart()
-    parts = derive(model)
-    gb = build_gearbox(model, parts, rigid_housing=rigid_housing, profile=SpeedProfile(0.0))
+    prepared = prepare(model)
+    gb = build_gearbox(prepared, rigid_housing=rigid_housing, profile=SpeedProfile(0.0))
     ev, _ = gb.mbs.ComputeODE2Eigenvalues()
     f_exu = np.sort(np.sqrt(np.abs(ev))) / (2 * np.pi)
-    lm = linear_model(model, rigid_housing=rigid_housing, parts=parts)
+    lm = linear_model(model, rigid_housing=rigid_housing, prepared=prepared)
     f = np.sqrt(np.abs(eigh(lm.K, lm.M, eigvals_only=True))) / (2 * np.pi)
     # 2 rigid shafts x 6 DOF minus the input spin held by the drive; the housing adds its 6 frame
     # DOF, 6 static modes per interface beyond the first (4 bores + 4 feet) and its normal modes

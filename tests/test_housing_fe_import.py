@@ -21,9 +21,9 @@ import pytest
 from mbs_gearbox.flex.abaqus import write_abaqus
 from mbs_gearbox.flex.checks import compare_frequencies
 from mbs_gearbox.flex.mesh import mesh_housing, transform
-from mbs_gearbox.mbs.frame import model_frame
-from mbs_gearbox.mbs.housing import FEHousing, housing_geometry, reduced_housing
 from mbs_gearbox.model import ModelError, load
+from mbs_gearbox.parts.frame import model_frame
+from mbs_gearbox.parts.housing import FEHousing, housing_geometry, reduced_housing
 
 ROOT = Path(__file__).resolve().parents[1]
 BEARINGS = ("in_front", "in_rear", "out_front", "out_rear")
@@ -309,7 +309,7 @@ def test_transform_turns_nodes_and_matrices(case, tmp_path):
     from scipy.sparse.linalg import eigsh
 
     from mbs_gearbox.flex.mesh import import_abaqus_inp
-    from mbs_gearbox.mbs.frame import rotation_to_z
+    from mbs_gearbox.parts.frame import rotation_to_z
 
     d = case["dir"] / "si"
     args = (d / "housing.inp", ["BORE_IN_FRONT"], d / "housing_MASS1.mtx", d / "housing_STIF1.mtx")

@@ -13,12 +13,13 @@ from mbs_gearbox.mbs.drive import (
     SpeedProfile,
     add_imbalance,
     add_load_torque,
+    add_road_load,
     add_speed_drive,
     add_torque_ripple,
 )
 from mbs_gearbox.mbs.nodes import add_rigid_body, join_rigid
 from mbs_gearbox.mbs.sensors import (
-    SensorBank,
+    SensorSet,
     add_bearing_sensor,
     add_drive_sensor,
     add_modal_sensor,
@@ -96,7 +97,7 @@ def test_bearing_force_sign_is_load_on_housing_and_restores_shaft():
     mbs, s, b = shaft_on_bearings(D=np.array([2e3, 2e3, 2e3, 0, 0, 0]))  # ζ ≈ 0.18
     add_load_torque(mbs, s, 0.0)
     mbs.AddLoad(ei.LoadForceVector(markerNumber=s.marker, loadVector=[100.0, -50.0, 0.0]))
-    bank = SensorBank()
+    bank = SensorSet()
     add_bearing_sensor(bank, mbs, b)
     sink = run(mbs, bank, 0.05, step=1e-4)  # step response decayed by e^{-16}
     t, f = sink.get(f"bearing/{b.name}")
@@ -113,7 +114,7 @@ def test_inner_ring_adapter_matches_builtin_bearing():
         mbs, s, b = shaft_on_bearings(law, spin=80.0, D=Dd)
         mbs.AddLoad(ei.LoadForceVector(markerNumber=s.marker, loadVector=[30.0, 70.0, -20.0]))
         mbs.AddLoad(ei.LoadTorqueVector(markerNumber=s.marker, loadVector=[0.5, -0.2, 0.0]))
-        bank = SensorBank()
+        bank = SensorSet()
         add_bearing_sensor(bank, mbs, b)
         res.append(run(mbs, bank, 0.05).get(f"bearing/{b.name}")[1])
     # same physics; the built-in damper sees ω (with spin × tilt), the adapter the tilt rates, but
@@ -130,8 +131,8 @@ def test_road_load_linear_and_quadratic_decay():
         (RoadLoad(0.0, k2=5e-5), lambda t: w0 / (1 + 5e-5 * w0 * t / J[2])),
     ):
         mbs, s, b = shaft_on_bearings(spin=w0)
-        add_load_torque(mbs, s, load)
-        bank = SensorBank()
+        add_road_load(mbs, s, load)
+        bank = SensorSet()
         add_shaft_sensor(bank, mbs, {"s": s})
         sink = run(mbs, bank, T, step=1e-4)
         t, v = sink.get("shafts")
@@ -146,7 +147,7 @@ def test_speed_ramp_constraint_tracks_exactly_and_pd_closely():
     for mode, tol in (("constraint", 1e-9), ("pd", 2e-3)):
         mbs, s, b = shaft_on_bearings(spin=prof.omega0)
         drive = add_speed_drive(mbs, s, prof, mode=mode, kp=1e5, kd=1e3)
-        bank = SensorBank()
+        bank = SensorSet()
         add_shaft_sensor(bank, mbs, {"s": s})
         add_drive_sensor(bank, drive)
         sink = run(mbs, bank, 0.2, step=1e-4)
@@ -164,7 +165,7 @@ def test_ripple_is_absorbed_by_constraint_drive():
     mbs, s, b = shaft_on_bearings(spin=w)
     drive = add_speed_drive(mbs, s, SpeedProfile(w))
     add_torque_ripple(mbs, s, orders=[2.0, 4.0], amplitudes=[5.0, 1.0], phases=[0.0, 0.5])
-    bank = SensorBank()
+    bank = SensorSet()
     add_drive_sensor(bank, drive)
     sink = run(mbs, bank, 0.1, step=1e-4)
     t, T = sink.get("drive")
@@ -180,7 +181,7 @@ def test_imbalance_orbit_radius_and_centripetal_point_acceleration():
     mbs, s, b = shaft_on_bearings(spin=w, D=D)
     add_speed_drive(mbs, s, SpeedProfile(w))
     add_imbalance(mbs, s, me)
-    bank = SensorBank()
+    bank = SensorSet()
     add_point_sensor(bank, mbs, s.body, (0.0, 0.0, 0.0), "centre", ("Displacement",))
     add_point_sensor(bank, mbs, s.body, (0.05, 0.0, 0.0), "rim", ("Velocity", "Acceleration"))
     sink = run(mbs, bank, 0.3, step=1e-4)
@@ -201,7 +202,7 @@ def test_gear_joined_rigidly_and_elastically_turns_with_shaft():
         # elastic variant: rotational ζ = 20 / (2 sqrt(1e7 · 2e-3)) ≈ 0.07 so the joint mode decays
         join_rigid(mbs, s.marker, g.marker, stiffness=stiffness, damping=(1e3, 20.0))
         drive = add_speed_drive(mbs, s, SpeedProfile(100.0, alpha=100.0))
-        bank = SensorBank()
+        bank = SensorSet()
         add_shaft_sensor(bank, mbs, {"s": s, "g": g})
         add_drive_sensor(bank, drive)
         sink = run(mbs, bank, 0.1, step=1e-4)
@@ -223,7 +224,7 @@ def test_modal_sensor_reads_generic_node_rates():
         )
     )
     mbs.AddObject(ei.ObjectGenericODE2(nodeNumbers=[n], massMatrix=[[1.0]], stiffnessMatrix=[[100.0]]))
-    bank = SensorBank()
+    bank = SensorSet()
     add_modal_sensor(bank, mbs, n, 1, "modal")
     sink = run(mbs, bank, 0.5, step=1e-4, rho=1.0)
     t, q = sink.get("modal")

@@ -12,7 +12,7 @@ import pytest
 from mbs_gearbox.mbs.drive import SpeedProfile, add_load_torque, add_speed_drive
 from mbs_gearbox.mbs.examples import SpurPairGeometry, gear_pair_example
 from mbs_gearbox.mbs.nodes import kinetic_energy
-from mbs_gearbox.mbs.sensors import SensorBank, add_bearing_sensor, add_drive_sensor, add_mesh_sensor, add_shaft_sensor
+from mbs_gearbox.mbs.sensors import SensorSet, add_bearing_sensor, add_drive_sensor, add_mesh_sensor, add_shaft_sensor
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
 
 K_MESH, C_MESH = 2e8, 2000.0  # fixture: typical spur mesh stiffness, ζ ≈ 6 %
@@ -58,7 +58,7 @@ def loaded_pair(variant, step=2e-5, duration=0.08, mesh_law=None, sample_period=
         m = gear_pair_example((K_MESH, C_MESH), (K_BRG, D_BRG), speed1=OMEGA1, mesh_variant="builtin")
     drive = add_speed_drive(m.mbs, m.gear1, SpeedProfile(OMEGA1))
     add_load_torque(m.mbs, m.gear2, T_LOAD)  # gear 2 turns −z: +T_LOAD resists it
-    bank = SensorBank(sample_period=sample_period)
+    bank = SensorSet(sample_period=sample_period)
     add_shaft_sensor(bank, m.mbs, {"g1": m.gear1, "g2": m.gear2})
     if variant == "python":
         add_mesh_sensor(bank, m.mesh)
@@ -132,7 +132,7 @@ def test_energy_conserved_without_damping_and_drive():
             0.5 * K_MESH * delta**2 + bearing_potential(mbs, m.bearings),
         ]
 
-    bank = SensorBank(sample_period=5e-4)
+    bank = SensorSet(sample_period=5e-4)
     bank.add("energy", ["kinetic", "elastic"], ["J", "J"], lambda mbs_, t: energy_parts())
     sink = MemorySink()
     sim = Simulation(mbs, IntegratorSettings(step=1e-5, spectral_radius=1.0, chunk=0.01, progress=False), bank, sink)

@@ -14,8 +14,7 @@ import numpy as np
 import pytest
 
 from mbs_gearbox.model import ModelError, from_dict, load
-from mbs_gearbox.parts import derive, shaft_speed_ratios
-from mbs_gearbox.statics import solve_statics
+from mbs_gearbox.parts import derive, shaft_speed_ratios, solve_statics
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ROOT / "models"

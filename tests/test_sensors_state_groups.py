@@ -9,6 +9,7 @@ The last recorded sample is the end state of the last chunk, i.e. the final stat
 
 from __future__ import annotations
 
+import exudyn as exu
 import numpy as np
 import pytest
 from test_mbs_gear_pair import MemorySink
@@ -16,26 +17,26 @@ from test_mbs_gear_pair import MemorySink
 from mbs_gearbox.mbs import assembly
 from mbs_gearbox.mbs.sensors import StateGroup
 from mbs_gearbox.model import load
-from mbs_gearbox.parts import derive
+from mbs_gearbox.parts import prepare
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
 
 
 @pytest.mark.parametrize("fuse", [True, False], ids=["bank_modal_housing", "connectors_node_housing"])
 def test_state_groups_record_what_the_live_reads_give(fuse):
     model = load("models/quickstart.toml")
-    gb = assembly.build_gearbox(model, derive(model), load_ramp=0.004, fuse_elements=fuse)
+    gb = assembly.build_gearbox(prepare(model), load_ramp=0.004, fuse_elements=fuse)
     assert gb.housing.linear and gb.housing.modal == fuse
     sink = MemorySink()
     sim = Simulation(
         gb.mbs,
         IntegratorSettings(step=model.solver.step, spectral_radius=0.9, progress=False, chunk=0.002),
-        gb.bank,
+        gb.sensors,
         sink,
         gb.load_probes,
     )
     sim.run(0.006)
     mbs, fr, h = gb.mbs, gb.frame, gb.housing
-    state = [k for k, g in gb.bank.groups.items() if isinstance(g, StateGroup)]
+    state = [k for k, g in gb.sensors.groups.items() if isinstance(g, StateGroup)]
     assert "/housing/modal_velocities" in state and any(k.startswith("/mesh/") for k in state)
     assert any(k.startswith("/bearing/") for k in state) == fuse
 
@@ -57,8 +58,8 @@ def test_state_groups_record_what_the_live_reads_give(fuse):
     expected |= {f"/mesh/{n}/dte": np.array(m.evaluate(mbs, sim.time)) for n, m in gb.meshes.items()}
     expected |= {f"/bearing/{n}/force": gb.bearing_load(n) for n in gb.bearings}
     for name, s in gb.shafts.items():
-        q = mbs.GetNodeOutput(s.body.node, assembly.OVT.Coordinates)
-        v = mbs.GetNodeOutput(s.body.node, assembly.OVT.Coordinates_t)
+        q = mbs.GetNodeOutput(s.body.node, exu.OutputVariableType.Coordinates)
+        v = mbs.GetNodeOutput(s.body.node, exu.OutputVariableType.Coordinates_t)
         expected[f"/shaft/{name}/speed"] = np.array([q[5], v[5]])
     assert set(state) <= set(expected)
     for topic, ref in expected.items():

@@ -13,7 +13,7 @@ from test_mbs_gear_pair import D_BRG, K_BRG, MemorySink, linear_bearing, linear_
 from mbs_gearbox.mbs.drive import SpeedProfile, add_load_torque, add_speed_drive
 from mbs_gearbox.mbs.examples import gear_pair_example
 from mbs_gearbox.mbs.sensors import (
-    SensorBank,
+    SensorSet,
     add_bearing_sensor,
     add_mesh_sensor,
     add_shaft_sensor,
@@ -30,7 +30,7 @@ def pair(variant, mesh_law=None):
         m = gear_pair_example(mesh_law or linear_mesh(), linear_bearing())
     add_speed_drive(m.mbs, m.gear1, SpeedProfile(100.0, alpha=200.0))
     add_load_torque(m.mbs, m.gear2, 50.0)
-    bank = SensorBank(sample_period=None)  # every step
+    bank = SensorSet(sample_period=None)  # every step
     add_shaft_sensor(bank, m.mbs, {"g1": m.gear1, "g2": m.gear2})
     for b in m.bearings:
         add_bearing_sensor(bank, m.mbs, b)
@@ -72,7 +72,7 @@ def sdof(step, rho, duration=0.5):
         )
     )
     mbs.AddObject(ei.ObjectGenericODE2(nodeNumbers=[n], massMatrix=[[1.0]], stiffnessMatrix=[[400.0]]))
-    bank = SensorBank()
+    bank = SensorSet()
     bank.add("q", ["q"], ["m"], lambda mbs_, t: np.ravel(mbs_.GetNodeOutput(n, exu.OutputVariableType.Coordinates)))
     mbs.Assemble()
     sink = MemorySink()
@@ -170,7 +170,7 @@ def test_newton_failure_is_reported_with_time_and_element():
     )
     join_rigid(mbs, s.marker, g.marker, stiffness=(1e9, 1e7))
     add_speed_drive(mbs, s, SpeedProfile(100.0, alpha=100.0))
-    bank = SensorBank()
+    bank = SensorSet()
     add_shaft_sensor(bank, mbs, {"s": s})
     mbs.Assemble()
     sink = MemorySink()

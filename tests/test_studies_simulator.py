@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from mbs_gearbox.model import load
-from mbs_gearbox.parts import derive
+from mbs_gearbox.parts import derive, prepare
 from mbs_gearbox.record import read_mcap
 from mbs_gearbox.studies.results import is_complete
 from mbs_gearbox.studies.runner import run_study, warm_caches
@@ -20,7 +20,7 @@ MODEL = ROOT / "models" / "quickstart.toml"
 
 
 def test_prepare_builds_the_housing_body_the_simulator_then_loads(tmp_path, monkeypatch):
-    from mbs_gearbox.mbs.assembly import build_gearbox
+    from mbs_gearbox.mbs import build_gearbox
     from mbs_gearbox.mbs.drive import SpeedProfile
 
     monkeypatch.setenv("MBS_GEARBOX_CACHE", str(tmp_path / "cache"))
@@ -29,10 +29,8 @@ def test_prepare_builds_the_housing_body_the_simulator_then_loads(tmp_path, monk
     assert info["housing_cache_hit"] is False
     entries = sorted((tmp_path / "cache").iterdir())
     assert len(entries) == 2  # <key>.npz + <key>.json
-    gb = build_gearbox(
-        model, derive(model, torque=100.0), rigid_housing=False, profile=SpeedProfile(2000 * math.pi / 30), torque=100.0
-    )
-    assert gb.housing.cache_hit, "the simulator must load the body the prepare task built"
+    gb = build_gearbox(prepare(model, 100.0, 2000.0), rigid_housing=False, profile=SpeedProfile(2000 * math.pi / 30))
+    assert gb.housing.part.cache_hit, "the simulator must load the body the prepare task built"
     assert sorted((tmp_path / "cache").iterdir()) == entries  # nothing rebuilt
 
 

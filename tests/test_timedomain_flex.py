@@ -111,16 +111,12 @@ def test_cli_main_command(tmp_path):
 
 
 def test_report_of_a_real_run_with_comparison(runs, tmp_path):
-    """Issue 5: on a real recorded run of the default model the report writes every figure and the
-    summary in under a minute (flexible vs rigid housing overlaid)."""
+    """On a real recorded run of the default model the report writes every figure and the summary
+    (flexible vs rigid housing overlaid). Its run time is measured by scripts/bench, not here."""
     from mbs_gearbox.report import write_report
 
     (flex, _), (rigid, _) = runs["flex"], runs["rigid"]
-    t0 = time.perf_counter()
     res = write_report(flex.output, tmp_path, compare_with=rigid.output)
-    elapsed = time.perf_counter() - t0
-    print(f"report of a real run: {elapsed:.1f} s, {len(res.files)} files")
-    assert elapsed < 60.0
     names = {Path(f).name for f in res.files}
     for b in BEARINGS:
         assert f"bearing_{b}_spectrum.png" in names and f"compare_bearing_{b}_spectrum.png" in names

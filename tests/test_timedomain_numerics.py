@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mbs_gearbox.mbs.assembly import build_gearbox
+from mbs_gearbox.mbs import build_gearbox
 from mbs_gearbox.mbs.nodes import kinetic_energy
 from mbs_gearbox.mbs.sensors import NullSink
 from mbs_gearbox.model import from_dict
-from mbs_gearbox.parts import derive
+from mbs_gearbox.parts import derive, prepare
 from mbs_gearbox.record import read_mcap
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
 from mbs_gearbox.simulate.operating_point import run_operating_point
@@ -73,7 +73,7 @@ def test_free_spinning_undamped_gearbox_conserves_energy():
     data["housing"] = {"kind": "rigid"}
     model = from_dict(data, text="")
     parts = derive(model)
-    gb = build_gearbox(model, parts, drive=False)
+    gb = build_gearbox(prepare(model, parts=parts), drive=False)
     me = gb.meshes["mesh"]
     k_m = 3e8
     mbs = gb.mbs
@@ -85,12 +85,13 @@ def test_free_spinning_undamped_gearbox_conserves_energy():
         V = 0.5 * k_m * d**2
         for b in gb.bearings.values():
             L = np.asarray(mbs.GetObjectOutput(b.element.object_number, exu_ovt().ForceLocal))
-            V += 0.5 * float(L @ (L / b.linear_stiffness[:3]))
+            mb = model.bearing(b.name)
+            V += 0.5 * float(L @ (L / np.array([mb.radial_stiffness, mb.radial_stiffness, mb.axial_stiffness])))
         return T, V
 
     T0, V0 = energy()
     sim = Simulation(
-        mbs, IntegratorSettings(step=model.solver.step, spectral_radius=1.0, progress=False), gb.bank, NullSink()
+        mbs, IntegratorSettings(step=model.solver.step, spectral_radius=1.0, progress=False), gb.sensors, NullSink()
     )
     E = []
     for _ in range(20):

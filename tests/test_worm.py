@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from mbs_gearbox.gears.worm import worm_geometry, worm_line_of_action_vectors, worm_speed_sign
-from mbs_gearbox.mbs.sensors import SensorBank
+from mbs_gearbox.mbs.sensors import SensorSet
 from mbs_gearbox.mbs.worm import WORM_REFERENCE, add_worm_bearing, add_worm_body
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
 
@@ -148,7 +148,7 @@ def test_worm_node_spins_about_global_y_with_one_newton_iteration():
         )
     # a constant radial (global x) and axial (global y) load checks the bearing frame J0 = A0
     mbs.AddLoad(ei.LoadForceVector(markerNumber=b.marker, loadVector=[10.0, 10.0, 0.0]))
-    bank = SensorBank(None)
+    bank = SensorSet(None)
     mbs.Assemble()
     sim = Simulation(mbs, IntegratorSettings(step=2e-5, spectral_radius=0.9, progress=False), bank, _Sink())
     T = 0.03
@@ -171,9 +171,9 @@ def test_worm_node_spins_about_global_y_with_one_newton_iteration():
 def test_window_lift_worm_runs_with_the_worm_ratio():
     """Seed paper 003 model (rigid housing): the wheel turns at z1/z2 of the rotor speed and the mean
     mesh normal force carries the 3 N m output torque: F_n = T / (r2 cos(a_n) cos(gamma))."""
-    from mbs_gearbox.mbs.assembly import build_gearbox
+    from mbs_gearbox.mbs import build_gearbox
     from mbs_gearbox.model import load
-    from mbs_gearbox.parts import derive
+    from mbs_gearbox.parts import prepare
 
     class Mem(_Sink):
         def __init__(self):
@@ -183,9 +183,9 @@ def test_window_lift_worm_runs_with_the_worm_ratio():
             self.d.setdefault(topic, []).append(np.atleast_2d(v))
 
     m = load(MODELS / "window_lift_worm.toml")
-    gb = build_gearbox(m, derive(m), rigid_housing=True, record_period=1e-4)
+    gb = build_gearbox(prepare(m), rigid_housing=True, record_period=1e-4)
     sink = Mem()
-    sim = Simulation(gb.mbs, IntegratorSettings(step=5e-5, spectral_radius=0.8, progress=False), gb.bank, sink)
+    sim = Simulation(gb.mbs, IntegratorSettings(step=5e-5, spectral_radius=0.8, progress=False), gb.sensors, sink)
     sim.run(0.15)
     w1 = 6500 * math.pi / 30
     wheel = np.vstack(sink.d["/shaft/wheel_shaft/speed"])[-1000:, 1]
@@ -211,8 +211,7 @@ def _window_lift(stiffness_variation: bool = True):
 def test_statics_wheel_bearing_carries_the_worm_force_components():
     """Equilibrium of the wheel shaft (one bearing): its bearing carries the tooth force of Shigley eq.
     (13-43): tangential T / r2, separating F_t2 tan(a_n) / cos(gamma), axial F_t2 tan(gamma)."""
-    from mbs_gearbox.parts import derive
-    from mbs_gearbox.statics import solve_statics
+    from mbs_gearbox.parts import derive, solve_statics
 
     m = _window_lift()
     st = solve_statics(derive(m))
@@ -236,8 +235,8 @@ def test_time_domain_matches_the_harmonic_sweep_on_the_worm_model():
     1 % covers the generalized-alpha amplitude error (92 steps per H2 period, rho_inf 0.8: < 0.1 %) and
     the decayed start transient; measured agreement 0.1 %."""
     from mbs_gearbox.frequency.harmonic import harmonic_sweep
-    from mbs_gearbox.mbs.assembly import build_gearbox
-    from mbs_gearbox.parts import derive
+    from mbs_gearbox.mbs import build_gearbox
+    from mbs_gearbox.parts import prepare
 
     class Mem(_Sink):
         def __init__(self):
@@ -250,9 +249,9 @@ def test_time_domain_matches_the_harmonic_sweep_on_the_worm_model():
     T_w = 60 * 73 / 6500
     per_rev = 6740
     dt = T_w / per_rev
-    gb = build_gearbox(m, derive(m), rigid_housing=True, record_period=dt)
+    gb = build_gearbox(prepare(m), rigid_housing=True, record_period=dt)
     sink = Mem()
-    sim = Simulation(gb.mbs, IntegratorSettings(step=dt / 2, spectral_radius=0.8, progress=False), gb.bank, sink)
+    sim = Simulation(gb.mbs, IntegratorSettings(step=dt / 2, spectral_radius=0.8, progress=False), gb.sensors, sink)
     n = 2 * per_rev
     sim.run((n + int(0.3 / dt)) * dt)
     res = harmonic_sweep(m, [6500.0], rigid_housing=True)
@@ -267,3 +266,72 @@ def test_time_domain_matches_the_harmonic_sweep_on_the_worm_model():
             assert np.allclose(X[2 * 73 * k][big], ref[big], rtol=0.01)
             checked += int(big.sum())
     assert checked >= 10
+
+
+def _window_lift_in_a_box(housing: str):
+    """The window-lift gear motor with the rotor on two journals in the end walls of a closed box and the
+    wheel shaft's bearing in the box's bottom wall (the seed model's three journals do not all sit in
+    walls of a plain box), ``housing`` = 'rigid' or 'box'."""
+    import tomllib
+
+    from mbs_gearbox.model import from_dict
+
+    d = tomllib.loads((MODELS / "window_lift_worm.toml").read_text())
+    rear, centre, front, wheel = d["bearings"]
+    front["axial_stiffness"] = centre["axial_stiffness"]
+    wheel["axial_position"] = 0.0
+    d["bearings"] = [rear, front, wheel]
+    d["excitations"] = {}
+    box = {"origin": [0.001, -0.02, -0.0105], "size": [0.085, 0.11, 0.04], "wall_thickness": 0.0015}
+    d["housing"] = {
+        "kind": housing,
+        "material": "steel",
+        "modes": 12,
+        "modal_damping": 0.05,
+        "box": box | {"element_size": 0.012},
+        "mounts": [
+            {"name": "f1", "position": [0.001, -0.02, -0.0105]},
+            {"name": "f2", "position": [0.086, -0.02, -0.0105]},
+            {"name": "f3", "position": [0.001, -0.02, 0.0295]},
+            {"name": "f4", "position": [0.086, -0.02, 0.0295]},
+        ],
+    }
+    return from_dict(d, str(MODELS / "window_lift_worm.toml"))
+
+
+def test_worm_gearbox_in_a_flexible_housing_carries_the_static_loads():
+    """A worm gearbox with its bearings in a flexible box: the worm shaft's bearings act in a frame J0 turned
+    onto global y at the housing's interface nodes. The mean bearing loads must equal the static equilibrium
+    of the shafts (statically determinate supports, so the housing's compliance does not change them) and
+    those of the same gearbox on a rigid housing. A J0 turned the wrong way (or not at all) puts the worm's
+    axial journal stiffness across the shaft and changes the loads by its whole axial component; a bearing
+    load read back without the turn swaps its axes."""
+    from mbs_gearbox.mbs import build_gearbox
+    from mbs_gearbox.parts import prepare
+
+    class Mem(_Sink):
+        def __init__(self):
+            self.d = {}
+
+        def append(self, topic, t, v):
+            self.d.setdefault(topic, []).append(np.atleast_2d(v))
+
+    means = {}
+    for housing in ("rigid", "box"):
+        m = _window_lift_in_a_box(housing)
+        prepared = prepare(m)
+        gb = build_gearbox(prepared, record_period=1e-4, load_ramp=0.02)
+        assert all(b.outer == ("housing" if housing == "box" else "ground") for b in gb.bearings.values())
+        sink = Mem()
+        sim = Simulation(gb.mbs, IntegratorSettings(step=5e-5, spectral_radius=0.8, progress=False), gb.sensors, sink)
+        sim.run(0.08)
+        means[housing] = {
+            n: np.vstack(sink.d[f"/bearing/{n}/force"])[-400:, :3].mean(0) for n in ("rear_journal", "front_journal")
+        }
+        for n, f in means[housing].items():
+            static = prepared.statics.bearings[n].force
+            scale = np.abs(static).max()
+            # 2 % covers the worm's TE ripple averaged over 4.3 worm revolutions and the decaying ramp transient
+            np.testing.assert_allclose(f, static, atol=0.02 * scale)
+    for n in means["box"]:
+        np.testing.assert_allclose(means["box"][n], means["rigid"][n], atol=0.02 * np.abs(means["rigid"][n]).max())

@@ -36,7 +36,7 @@ rpm read as seconds** (1 s = 1 rpm; speeds must be > 0 and are sorted ascending)
 
 Metadata ``run`` (model hash, torque, lines with their orders) and ``harmonic`` (``speed_axis =
 "log time [s] = input speed [rpm]"``); attachments ``model.toml`` and, with a flexible housing,
-``housing_surface.npz`` (``mbs.housing.surface_arrays``).
+``housing_surface.npz`` (``parts.housing.surface_arrays``).
 """
 
 from __future__ import annotations
@@ -418,7 +418,7 @@ def face_velocity(lm: LinearModel, x: np.ndarray, omega: np.ndarray) -> np.ndarr
     """Complex normal-velocity amplitudes ``i w S x`` of the housing faces [m/s].
 
     ``x`` (..., n) coordinate amplitudes at the angular frequencies ``omega`` (...,) [rad/s]; returns
-    (..., faces). Positive = outward (the normals of ``mbs.housing.surface_arrays``).
+    (..., faces). Positive = outward (the normals of ``parts.housing.surface_arrays``).
     """
     if lm.surface is None:
         raise ValueError("the linear model has no flexible housing surface (rigid housing)")

@@ -1,6 +1,6 @@
 """The gearbox linearised about its static state: ``M q'' + (D + Omega G1) q' + K q = f`` (seed paper 000).
 
-Coordinates (all in the simulation frame of :mod:`mbs_gearbox.mbs.frame`, shafts along z, the same
+Coordinates (all in the simulation frame of :mod:`mbs_gearbox.parts.frame`, shafts along z, the same
 frame and reference points as the Exudyn assembly of :mod:`mbs_gearbox.mbs.assembly`):
 
 * 6 per rigid shaft ``[ux, uy, uz, phi_x, phi_y, phi_z]``: translation of the centre of mass and small
@@ -20,7 +20,7 @@ frame and reference points as the Exudyn assembly of :mod:`mbs_gearbox.mbs.assem
   motion of its interface marker (:func:`marker_motion_map`, the linear form of Exudyn's
   ``MarkerSuperElementRigid``); mounts are springs to ground on the translation.
 
-Force laws, linearised at the static state of :func:`mbs_gearbox.statics.solve_statics`:
+Force laws, linearised at the static state of :func:`mbs_gearbox.parts.solve_statics`:
 
 * bearings: the 6x6 tangent stiffness from statics (bearing frame -> simulation frame; the quasi-static
   rolling-bearing model itself, while the time domain integrates its stiffness map), ``B_B = beta_B K_B``
@@ -36,7 +36,7 @@ Force laws, linearised at the static state of :func:`mbs_gearbox.statics.solve_s
   both grow with speed and are zero in the eigenvalues at rest;
 * housing modal damping per mode (the model's ``housing.modal_damping``) as in the time domain;
 * engaged clutches: torsional springs between the spin coordinates with the time domain's damping
-  ratio ``mbs.assembly.CLUTCH_DAMPING_RATIO``.
+  ratio ``parts.drivetrain.CLUTCH_DAMPING_RATIO``.
 
 Example
 -------
@@ -53,17 +53,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from mbs_gearbox import gears
-from mbs_gearbox.flex.checks import reduced_system
-from mbs_gearbox.flex.reduced_body import ReducedBody
-from mbs_gearbox.flex.superelement import interface_motion_map as marker_motion_map
-from mbs_gearbox.mbs.assembly import CLUTCH_DAMPING_RATIO
-from mbs_gearbox.mbs.flex_shaft import gear_disc, reduced_shaft
-from mbs_gearbox.mbs.frame import Frame, model_frame
-from mbs_gearbox.mbs.housing import FlexHousing, reduced_housing, surface_arrays
-from mbs_gearbox.model import GearboxModel
-from mbs_gearbox.parts import GearboxParts, bearing_frame, derive
-from mbs_gearbox.statics import StaticSolution, solve_statics
+from .. import gears
+from ..flex.checks import reduced_system
+from ..flex.reduced_body import ReducedBody
+from ..flex.superelement import interface_motion_map as marker_motion_map
+from ..model import GearboxModel
+from ..parts import GearboxParts, PreparedGearbox, bearing_frame, mesh_vectors, prepare
+from ..parts.drivetrain import CLUTCH_DAMPING_RATIO
+from ..parts.frame import Frame
+from ..parts.housing import housing_part, surface_arrays
+from ..parts.mass import gear_disc
+from ..parts.shaft import reduced_shaft
+from ..parts.statics import StaticSolution
 
 Z_AXIS = np.array([0.0, 0.0, 1.0])
 DOF_NAMES = ("ux", "uy", "uz", "phx", "phy", "phz")
@@ -144,7 +145,7 @@ class MountLink:
 @dataclass(frozen=True)
 class HousingSurface:
     """Radiating surface of the housing: face normal displacement ``S @ q`` (faces x n), areas [m^2],
-    plus the arrays of ``mbs.housing.surface_arrays`` (gearbox coordinates) for plots."""
+    plus the arrays of ``parts.housing.surface_arrays`` (gearbox coordinates) for plots."""
 
     S: np.ndarray
     areas: np.ndarray
@@ -166,10 +167,7 @@ class LinearModel:
         Subsystem name -> index array of its coordinates (shafts, and ``"housing"``).
     """
 
-    model: GearboxModel
-    parts: GearboxParts
-    statics: StaticSolution
-    frame: Frame
+    prepared: PreparedGearbox
     M: np.ndarray
     D: np.ndarray
     K: np.ndarray
@@ -184,6 +182,22 @@ class LinearModel:
     shaft_maps: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     seat_maps: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]] = field(default_factory=dict)
     shaft_bodies: dict[str, ReducedBody] = field(default_factory=dict)
+
+    @property
+    def model(self) -> GearboxModel:
+        return self.prepared.model
+
+    @property
+    def parts(self) -> GearboxParts:
+        return self.prepared.parts
+
+    @property
+    def statics(self) -> StaticSolution:
+        return self.prepared.statics
+
+    @property
+    def frame(self) -> Frame:
+        return self.prepared.frame
 
     @property
     def n(self) -> int:
@@ -231,44 +245,17 @@ def spin_axis(model: GearboxModel, frame: Frame, shaft: str) -> np.ndarray:
     return frame.to_sim(e / np.linalg.norm(e))
 
 
-def mesh_vectors(
-    model: GearboxModel, parts: GearboxParts, frame: Frame, pair: str, centres: dict[str, np.ndarray]
-) -> tuple[np.ndarray, np.ndarray, int]:
-    """``d1, d2`` (6 each, about the shafts' centres of mass, simulation frame) and the drive sign,
-    exactly as the Exudyn assembly builds its line-of-action mesh."""
-    pp = parts.pair(pair)
-    g1, g2 = model.gear(pp.pair.driving), model.gear(pp.pair.driven)
-    sign = 1 if parts.ratios[g1.shaft] > 0 else -1
-    c1 = frame.to_sim(model.shaft(g1.shaft).point(g1.axial_position))
-    c2 = frame.to_sim(model.shaft(g2.shaft).point(g2.axial_position))
-    di, dj = gears.line_of_action_vectors(
-        pp.geometry, gears.GearPose(c1, Z_AXIS), gears.GearPose(c2, Z_AXIS), hand=g1.hand, drive=sign
-    )
-    f = di[:3]
-    d1 = np.concatenate((f, di[3:] + np.cross(c1 - centres[g1.shaft], f)))
-    d2 = np.concatenate((f, dj[3:] + np.cross(c2 - centres[g2.shaft], f)))
-    return d1, d2, sign
-
-
 def damping_basis(model: GearboxModel) -> str:
     """The housing's modal-damping basis of the time domain: component modes for the linear
     superelement, free modes for the FFRF body (``ReducedBody.damping_matrix``)."""
     return "component" if model.housing.formulation == "linear" else "free"
 
 
-def load_housing(model: GearboxModel, frame: Frame) -> tuple[ReducedBody, np.ndarray, FlexHousing]:
-    """The model's reduced box housing (on-disk cache), its box centre (simulation frame) and a
-    :class:`FlexHousing` without Exudyn handles (for :func:`surface_arrays`)."""
-    geom, centre, body, hit = reduced_housing(model, frame)
-    return body, centre, FlexHousing(geom, body, None, centre, {}, hit)
-
-
 def linear_model(
     model: GearboxModel,
     torque: float | None = None,
     rigid_housing: bool = False,
-    parts: GearboxParts | None = None,
-    statics: StaticSolution | None = None,
+    prepared: PreparedGearbox | None = None,
 ) -> LinearModel:
     """Assemble the linearised gearbox at the static state under the output torque.
 
@@ -279,8 +266,8 @@ def linear_model(
         Output torque [N m]; default the model's load torque.
     rigid_housing : bool
         Bearings seated in the housing go to ground even if the housing is flexible.
-    parts, statics : optional
-        Reuse :func:`derive` / :func:`solve_statics` results (must match ``torque``).
+    prepared : PreparedGearbox, optional
+        Reuse a :func:`~mbs_gearbox.parts.prepare` result (must match ``torque``).
 
     Raises
     ------
@@ -289,16 +276,14 @@ def linear_model(
     NotImplementedError
         An imported FE housing; on a flexible shaft: clutch packs, a pilot bearing's outer ring.
     """
-    frame = model_frame(model)
     flexible = {s.name for s in model.shafts if s.flexible}
     for c in model.clutches:
         if c.shaft in flexible and c.pack_mass > 0:
             raise NotImplementedError(
                 f"clutches: clutch {c.name!r} has a pack mass on flexible shaft {c.shaft!r}; not supported yet"
             )
-    torque = model.load.torque if torque is None else float(torque)
-    parts = parts or derive(model, torque=torque)
-    statics = statics or solve_statics(parts, torque)
+    prepared = prepared or prepare(model, torque)
+    parts, statics, frame = prepared.parts, prepared.statics, prepared.frame
     R = frame.rotation
     for name, r in parts.ratios.items():
         if not np.isfinite(r):
@@ -320,7 +305,8 @@ def linear_model(
         labels += [f"{s.name}.{d}" for d in DOF_NAMES] + [f"{s.name}.q{i}" for i in range(nm)]
     body = surf = None
     if model.housing.flexible and not rigid_housing:
-        body, h_centre, flex = load_housing(model, frame)
+        housing = housing_part(model, frame)
+        body = housing.body
         nh = 6 + body.n_modes
         index["housing"] = np.arange(len(labels), len(labels) + nh)
         labels += [f"housing.frame.{d}" for d in DOF_NAMES] + [f"housing.q{i}" for i in range(body.n_modes)]
@@ -382,7 +368,7 @@ def linear_model(
         D[np.ix_(i, i)] = Dh
         Ph = sel("housing")
         itf_map = {k: marker_motion_map(body, k) @ Ph for k in body.interfaces}
-        arrays = surface_arrays(flex, frame)
+        arrays = surface_arrays(housing, frame)
         rigid_sim = arrays["face_rigid"] @ np.kron(np.eye(2), R.T)
         S = np.hstack((rigid_sim, arrays["face_modes"])) @ Ph
         surf = HousingSurface(S, np.asarray(arrays["areas"], float), arrays)
@@ -429,15 +415,12 @@ def linear_model(
     # --- meshes -------------------------------------------------------------------------------
     meshes: dict[str, MeshLink] = {}
     for pp in parts.pairs:
+        d1, d2, _ = mesh_vectors(model, parts.ratios, frame, pp, centres[pp.driving_shaft], centres[pp.driven_shaft])
         if pp.geometry is None:
             # worm pair (mean mesh stiffness only: the parametric k(t) terms need the time domain)
-            from mbs_gearbox.mbs.worm import worm_mesh_vectors
-
-            d1, d2, _, _ = worm_mesh_vectors(model, parts, frame, pp.name, centres)
             rb1 = abs(d1[3:] @ spin_axis(model, frame, pp.driving_shaft))
             rb2 = abs(d2[3:] @ spin_axis(model, frame, pp.driven_shaft))
         else:
-            d1, d2, _ = mesh_vectors(model, parts, frame, pp.name, centres)
             rb1, rb2 = pp.r_b_driving, pp.r_b_driven
         g1, g2 = model.gear(pp.pair.driving), model.gear(pp.pair.driven)
         # d1, d2 are about centres[shaft]: on a flexible shaft that point moves rigidly with the gear seat
@@ -467,10 +450,7 @@ def linear_model(
     new[keep] = np.arange(keep.sum())
     cut = np.ix_(keep, keep)
     lm = LinearModel(
-        model,
-        parts,
-        statics,
-        frame,
+        prepared,
         M[cut],
         D[cut],
         K[cut],

@@ -190,7 +190,7 @@ def modal_table(
     coupled = shafts
     notes = []
     if model.housing.flexible:
-        lm = linear_model(model, torque=torque, parts=rigid.parts, statics=rigid.statics)
+        lm = linear_model(model, torque=torque, prepared=rigid.prepared)
         M, D, K = lm.housing_mounted()
         housing = complex_modes(M, D, K, {"housing": np.arange(M.shape[0])}, n)
         coupled = gearbox_modes(lm, omega, n)

@@ -109,7 +109,7 @@ def worm_geometry(z1: int, z2: int, m_x: float, a: float, alpha_n: float) -> Wor
     Examples
     --------
     >>> g = worm_geometry(1, 73, 1e-3, 0.0415, np.radians(20))
-    >>> round(g.d1 * 1e3, 3), round(np.degrees(g.lead_angle), 3)
+    >>> round(g.d1 * 1e3, 3), round(float(np.degrees(g.lead_angle)), 3)
     (10.0, 5.711)
     """
     if int(z1) != z1 or z1 < 1:

@@ -23,6 +23,8 @@ import exudyn as exu
 import exudyn.itemInterface as ei
 import numpy as np
 
+from ..bearings import BearingForceLaw, StiffnessMap, map_kernel
+
 BearingLaw = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 """``law(disp, rot, vel, angvel) -> [Fx, Fy, Fz, Mx, My, Mz]`` in the bearing frame J0.
 
@@ -62,16 +64,29 @@ def _frame(axis_rotation: np.ndarray | None) -> list:
     return R.tolist()
 
 
+def _rotations(axis_rotation: np.ndarray | None, shaft_rotation: np.ndarray | None) -> tuple[list, list]:
+    """``rotationMarker0/1``: the bearing axes in the housing marker's and in the shaft marker's axes (the
+    shaft marker's default to the housing marker's)."""
+    R0 = _frame(axis_rotation)
+    return R0, (R0 if shaft_rotation is None else _frame(shaft_rotation))
+
+
 def _add_user_bearing(
-    mbs: exu.MainSystem, marker_housing: int, marker_shaft: int, uf, axis_rotation: np.ndarray | None, name: str
+    mbs: exu.MainSystem,
+    marker_housing: int,
+    marker_shaft: int,
+    uf,
+    axis_rotation: np.ndarray | None,
+    name: str,
+    shaft_rotation: np.ndarray | None = None,
 ) -> BearingElement:
-    R = _frame(axis_rotation)
+    R0, R1 = _rotations(axis_rotation, shaft_rotation)
     obj = mbs.AddObject(
         ei.RigidBodySpringDamper(
             name=name,
             markerNumbers=[marker_housing, marker_shaft],
-            rotationMarker0=R,
-            rotationMarker1=R,
+            rotationMarker0=R0,
+            rotationMarker1=R1,
             stiffness=np.zeros((6, 6)),
             damping=np.zeros((6, 6)),
             springForceTorqueUserFunction=uf,
@@ -122,6 +137,7 @@ def add_state_bearing(
     law: StateLaw,
     axis_rotation: np.ndarray | None = None,
     name: str = "bearing",
+    shaft_rotation: np.ndarray | None = None,
 ) -> BearingElement:
     """Bearing whose law takes the raw connector state in one array (one call, no per-call adapters).
 
@@ -132,7 +148,7 @@ def add_state_bearing(
     def uf(mbs_, t, item, disp, rot, vel, angvel, stiffness, damping, rotJ0, rotJ1, offset):
         return law(np.concatenate((disp, rot, vel, angvel)))
 
-    return _add_user_bearing(mbs, marker_housing, marker_shaft, uf, axis_rotation, name)
+    return _add_user_bearing(mbs, marker_housing, marker_shaft, uf, axis_rotation, name, shaft_rotation)
 
 
 def add_linear_bearing(
@@ -143,8 +159,9 @@ def add_linear_bearing(
     damping: np.ndarray | None = None,
     axis_rotation: np.ndarray | None = None,
     name: str = "bearing",
+    shaft_rotation: np.ndarray | None = None,
 ) -> BearingElement:
-    """Constant-stiffness bearing without user function (benchmarks, rigid-support checks).
+    """Constant-stiffness bearing without user function.
 
     Parameters
     ----------
@@ -163,13 +180,13 @@ def add_linear_bearing(
         raise ValueError("stiffness and damping must be 6x6 or 6 diagonal values")
     if np.any(K[5, :] != 0) or np.any(K[:, 5] != 0) or np.any(D[5, :] != 0) or np.any(D[:, 5] != 0):
         raise ValueError("stiffness/damping row and column 5 (spin about the bearing axis) must be zero")
-    R = _frame(axis_rotation)
+    R0, R1 = _rotations(axis_rotation, shaft_rotation)
     obj = mbs.AddObject(
         ei.RigidBodySpringDamper(
             name=name,
             markerNumbers=[marker_housing, marker_shaft],
-            rotationMarker0=R,
-            rotationMarker1=R,
+            rotationMarker0=R0,
+            rotationMarker1=R1,
             stiffness=K,
             damping=D,
             visualization=ei.VRigidBodySpringDamper(show=False),
@@ -193,3 +210,77 @@ def inner_ring_law(force: Callable[[np.ndarray, np.ndarray], np.ndarray]) -> Bea
         return -np.asarray(force(np.concatenate((disp, rot)), np.concatenate((vel, angvel))))
 
     return law
+
+
+class MapLaw:
+    """Stiffness-map force law of one bearing (on the inner ring, bearing frame), counting the evaluations
+    outside the map (``outside / calls``: the extrapolated share, reported after a run).
+
+    Parameters
+    ----------
+    stiffness_map : StiffnessMap
+        The map of the bearing as if it carried +z thrust.
+    beta : float
+        Stiffness-proportional damping factor [s].
+    mirror : (6,) array
+        Sign vector that turns the +z map into the bearing (``parts.bearings.map_mirror``).
+
+    Attributes
+    ----------
+    law : BearingForceLaw
+    mirror : (6,) array
+    counts : (2,) int64 array
+        Evaluations, out-of-map evaluations (the force bank makes it a row of its own counter array).
+    """
+
+    def __init__(self, stiffness_map: StiffnessMap, beta: float, mirror: np.ndarray):
+        self.law = BearingForceLaw(stiffness_map, beta=beta)
+        self.mirror = np.ascontiguousarray(mirror, dtype=float)
+        self.counts = np.zeros(2, np.int64)
+        self._key = None
+        self._last = None
+        self._state_key = None
+        self._state_last = None
+
+    @property
+    def stiffness_map(self) -> StiffnessMap:
+        return self.law.stiffness_map
+
+    @property
+    def beta(self) -> float:
+        return self.law.beta
+
+    @property
+    def calls(self) -> int:
+        return int(self.counts[0])
+
+    @property
+    def outside(self) -> int:
+        return int(self.counts[1])
+
+    def housing_load(self, state: np.ndarray) -> list[float]:
+        """The law as a :data:`StateLaw` (compiled: ``map_kernel.housing_load``), with the same one-entry
+        cache as :meth:`__call__` (the sensors read ForceLocal and TorqueLocal)."""
+        key = state.tobytes()
+        if key == self._state_key:
+            return self._state_last
+        m = self.stiffness_map
+        out = np.empty(6)
+        outside = map_kernel.housing_load(m.coef, m.box, self.mirror, self.beta, state, out)
+        self.counts += (1, bool(outside))
+        self._state_key, self._state_last = key, out.tolist()
+        return self._state_last
+
+    def __call__(self, q, v) -> np.ndarray:
+        """Load on the inner ring ``(6,)`` at the relative motion ``q``, ``v`` (bearing frame)."""
+        # one-entry cache: the sensors read ForceLocal and then TorqueLocal of the converged state and each
+        # read calls the user function; the second one (about a third of all calls in the quick start) is served here
+        key = (np.asarray(q, float).tobytes(), np.asarray(v, float).tobytes())
+        if key == self._key:
+            return self._last.copy()
+        S = self.mirror
+        F, out = self.law.force_and_flag(S * q, S * v)
+        F = np.array(F) * S
+        self.counts += (1, bool(out))
+        self._key, self._last = key, F
+        return F.copy()

@@ -160,27 +160,34 @@ def _spin_angle(mbs: exu.MainSystem, node: int) -> float:
     return float(mbs.GetNodeOutput(node, exu.OutputVariableType.Coordinates)[5])
 
 
-def add_load_torque(mbs: exu.MainSystem, shaft: RigidBody, load: RoadLoad | float) -> int:
-    """Output load on ``shaft``: a constant torque (float, about +z, N m) or a :class:`RoadLoad`.
+def add_load_torque(mbs: exu.MainSystem, shaft: RigidBody, torque: float) -> int:
+    """A constant torque about the body z axis of ``shaft`` [N m] (``LoadTorqueVector`` in the body frame); a
+    speed-dependent road load is :func:`add_road_load`."""
+    return int(
+        mbs.AddLoad(
+            ei.LoadTorqueVector(markerNumber=shaft.marker, bodyFixed=True, loadVector=[0.0, 0.0, float(torque)])
+        )
+    )
 
-    Applied as ``LoadTorqueVector`` in the body frame. The speed in ``RoadLoad`` is read from the
-    state when the load is evaluated; loads are not part of the Newton Jacobian (Exudyn default),
-    which is harmless while k1, k2 are small against the mesh stiffness.
+
+def add_road_load(mbs: exu.MainSystem, shaft: RigidBody, road: RoadLoad, ramp: float = 0.0) -> int:
+    """The road load ``road`` ramped in over ``ramp`` [s] (:func:`ramped_road_torque`; 0: no ramp) as a
+    body-fixed ``LoadTorqueVector`` on ``shaft`` (the path without the force bank).
+
+    The speed is read from the state when the load is evaluated; loads are not part of the Newton Jacobian
+    (Exudyn default), which is harmless while k1, k2 are small against the mesh stiffness.
     """
-    if isinstance(load, RoadLoad):
+    node = shaft.node
 
-        def uf(mbs_, t, vec):
-            return [0.0, 0.0, load.torque(_spin_speed(mbs_, shaft.node))]
+    def uf(mbs_, t, vec):
+        return [0.0, 0.0, ramped_road_torque(road.T0, road.k1, road.k2, ramp, t, _spin_speed(mbs_, node))]
 
-        return int(
-            mbs.AddLoad(
-                ei.LoadTorqueVector(
-                    markerNumber=shaft.marker, bodyFixed=True, loadVector=[0, 0, 0], loadVectorUserFunction=uf
-                )
+    return int(
+        mbs.AddLoad(
+            ei.LoadTorqueVector(
+                markerNumber=shaft.marker, bodyFixed=True, loadVector=[0, 0, 0], loadVectorUserFunction=uf
             )
         )
-    return int(
-        mbs.AddLoad(ei.LoadTorqueVector(markerNumber=shaft.marker, bodyFixed=True, loadVector=[0.0, 0.0, float(load)]))
     )
 
 

@@ -6,12 +6,12 @@ only if the body's own z axis is the shaft axis: a node reference rotation that 
 make φz a spin about the body x axis. The reduced body is therefore re-expressed in axes with the
 shaft along z (:meth:`ReducedBody.rotated`, ``C`` with ``C e_x = ±z``) and its frame node placed at the
 shaft start with zero reference angles. The first interface (the first gear seat, see
-:func:`mbs_gearbox.part_modes.shaft_geometry`) carries the floating frame: every HCB mode vanishes
+:func:`mbs_gearbox.parts.shaft.shaft_geometry`) carries the floating frame: every HCB mode vanishes
 there, so the frame node's spin coordinate is the rotation of that seat, on which the speed drive and
 the load act (no shaft torsion between the first gear and the drive or load point).
 
 Each gear is its own rigid body (annular disc from the seat to the reference diameter over the face
-width, as :func:`mbs_gearbox.parts.shaft_mass_properties` counts it) on an ``Rxyz`` node, joined by a
+width, as :func:`mbs_gearbox.parts.mass.shaft_mass_properties` counts it) on an ``Rxyz`` node, joined by a
 rigid ``GenericJoint`` to its seat's marker; the mesh element acts on the gear nodes. Bearings attach
 to the bearing seat markers.
 
@@ -26,20 +26,20 @@ dynamics. The spin coordinate of the first gear seat carries the drive and the l
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import exudyn as exu
 import exudyn.itemInterface as ei
 import numpy as np
 
-from mbs_gearbox.flex.build import reduce_shaft
-from mbs_gearbox.flex.geometry import ShaftGeometry
-from mbs_gearbox.flex.reduced_body import BodyHandle, ReducedBody, add_to_mbs
-from mbs_gearbox.flex.superelement import SuperelementHandle, add_superelement
-from mbs_gearbox.mbs.frame import Frame
-from mbs_gearbox.mbs.nodes import SPIN_COORDINATE, RigidBody, add_rigid_body
-from mbs_gearbox.model import GearboxModel
+from ..flex.geometry import ShaftGeometry
+from ..flex.reduced_body import BodyHandle, ReducedBody, add_to_mbs
+from ..flex.superelement import SuperelementHandle, add_superelement
+from ..model import GearboxModel
+from ..parts.frame import Frame
+from ..parts.mass import gear_disc
+from ..parts.shaft import reduced_shaft
+from .nodes import SPIN_COORDINATE, RigidBody, add_rigid_body
 
 
 @dataclass
@@ -78,50 +78,6 @@ class FlexShaft:
     def seat_marker(self, name: str) -> int:
         """``MarkerSuperElementRigid`` of the seat of gear or bearing ``name``."""
         return self.handle.markers[f"seat_{name}"]
-
-
-def flex_to_sim_rotation(axis_sim: np.ndarray) -> np.ndarray:
-    """Proper rotation C with C e_x = ``axis_sim`` (= +z or -z): flex (x, y, z) -> sim (±z, x, ±y)."""
-    a = np.asarray(axis_sim, float)
-    if not np.allclose(np.abs(a), [0.0, 0.0, 1.0], atol=1e-9):
-        raise ValueError(f"axis_sim must be +z or -z (shaft axis in the simulation frame), got {a.tolist()}")
-    s = 1.0 if a[2] > 0 else -1.0
-    # cyclic x->z, y->x, z->y; for -z a half turn about x turns z -> -z and y -> -y
-    return np.diag([1.0, s, s]) @ np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
-
-
-def gear_disc(model: GearboxModel, gear) -> tuple[float, float, float]:
-    """Mass [kg], polar and transverse inertia about the gear centre [kg m^2] of a gear as an annular
-    disc from its bore (or the shaft's seat diameter) to the reference diameter over the face width."""
-    shaft = model.shaft(gear.shaft)
-    r_out = gear.reference_diameter / 2
-    r_in = (gear.bore or shaft.diameter_at(gear.axial_position)) / 2
-    if not r_out > r_in:
-        raise ValueError(
-            f"gears: gear {gear.name!r} on flexible shaft {shaft.name!r} has a reference diameter "
-            f"({2 * r_out} m) not larger than its bore ({2 * r_in} m): no disc to model"
-        )
-    b = gear.face_width
-    m = model.material(gear.material).density * math.pi * (r_out**2 - r_in**2) * b
-    return m, 0.5 * m * (r_out**2 + r_in**2), m * (3 * (r_out**2 + r_in**2) + b**2) / 12
-
-
-def reduced_shaft(
-    model: GearboxModel, frame: Frame, name: str
-) -> tuple[ShaftGeometry, ReducedBody, np.ndarray, np.ndarray, bool]:
-    """Geometry (flex frame), reduced body in simulation axes (spin axis z, origin at the shaft start),
-    the shaft start in the simulation frame, the rotation C (flex -> simulation axes) and whether the
-    body came from the on-disk cache, for the flexible model shaft ``name``."""
-    from mbs_gearbox.part_modes import shaft_geometry
-
-    s = model.shaft(name)
-    geom = shaft_geometry(model, name)
-    body_flex, hit = reduce_shaft(geom, n_modes=s.modes, kind="RBE2")
-    missing = [n for n in geom.interface_names if n not in body_flex.interfaces]
-    if missing:
-        raise ValueError(f"shaft {name!r}: the reduction lost the interfaces {missing} (a seat without mesh nodes)")
-    C = flex_to_sim_rotation(frame.to_sim(s.direction))
-    return geom, body_flex.rotated(C), frame.to_sim(s.position), C, hit
 
 
 def add_flexible_shaft(

@@ -33,10 +33,63 @@ import exudyn.itemInterface as ei
 import numpy as np
 from numba import njit
 
-from mbs_gearbox.bearings import map_kernel
-from mbs_gearbox.gears import mesh_kernel
-from mbs_gearbox.mbs.drive import RoadLoad, ramped_road_torque
-from mbs_gearbox.mbs.mesh_law import MeshLaw
+from ..bearings import map_kernel
+from ..gears import mesh_kernel
+from .bearing_element import MapLaw
+from .drive import RoadLoad, ramped_road_torque
+from .mesh_law import MeshLaw
+
+#: one record per map bearing. Slots are the first bank coordinate of a side's node (-1: the ground); a
+#: housing side with ``n_phi`` > 0 is a modal interface (its motion ``phi[:, :n_phi] x``); the spline
+#: coefficients of all maps lie in one flat array, this bearing's at ``coef_offset`` with ``coef_shape``
+#: (n0, n1, n2, n3; 5 values each); ``geo`` per side the node reference (6) and marker offset (3).
+BEARING = np.dtype(
+    [
+        ("housing_slot", np.int64),
+        ("shaft_slot", np.int64),
+        ("n_phi", np.int64),
+        ("coef_offset", np.int64),
+        ("coef_shape", np.int64, (4,)),
+        ("geo", np.float64, (2, 9)),
+        ("box", np.float64, (4, 4)),
+        ("mirror", np.float64, (6,)),
+        ("beta", np.float64),
+    ]
+)
+#: one record per mesh: the bank coordinates of its two nodes (6 each) and their line-of-action vector
+#: ``D = [-d1, d2]``, the law's parameters (``mesh_kernel`` indices) and where its arrays lie in the flat
+#: mesh store (grid, STE rows, loads, transmission-error series, eccentricities).
+MESH = np.dtype(
+    [
+        ("coords", np.int64, (12,)),
+        ("D", np.float64, (12,)),
+        ("par", np.float64, (mesh_kernel.N_PAR,)),
+        ("grid_offset", np.int64),
+        ("n_grid", np.int64),
+        ("rows_offset", np.int64),
+        ("n_loads", np.int64),
+        ("loads_offset", np.int64),
+        ("series_offset", np.int64),
+        ("n_series", np.int64),
+        ("ecc_offset", np.int64),
+        ("n_ecc", np.int64),
+    ]
+)
+#: one record per dense damper ``-D v`` on ``size`` coordinates from ``slot`` (its matrix at ``offset`` in
+#: the flat damper store)
+DAMPER = np.dtype([("slot", np.int64), ("size", np.int64), ("offset", np.int64)])
+#: one record per road-load torque on the spin of the Rxyz node at ``slot`` (its reference angle phi_y:
+#: a body-fixed torque acts on the angles as ``T (sin phi_y, 0, 1)``)
+TORQUE = np.dtype(
+    [
+        ("slot", np.int64),
+        ("phi_y", np.float64),
+        ("T0", np.float64),
+        ("k1", np.float64),
+        ("k2", np.float64),
+        ("ramp", np.float64),
+    ]
+)
 
 
 @dataclass(frozen=True)
@@ -136,14 +189,21 @@ def _relative(A: np.ndarray, a: np.ndarray, b: np.ndarray, out: np.ndarray) -> N
 
 @njit(cache=True)
 def _bearing(
-    coef: np.ndarray, box: np.ndarray, par: np.ndarray, geo: np.ndarray, u: np.ndarray, g: np.ndarray, load: np.ndarray
+    coef: np.ndarray,
+    box: np.ndarray,
+    mirror: np.ndarray,
+    beta: float,
+    geo: np.ndarray,
+    u: np.ndarray,
+    g: np.ndarray,
+    load: np.ndarray,
 ) -> bool:
     """One map bearing from the motion of its two sides; returns the out-of-map flag.
 
     ``u`` (24): housing-side node motion (6), shaft side (6), their rates (6, 6); ``geo`` (2, 9): node
-    reference (6) and marker offset (3) per side; ``par`` (7): mirror (6), damping factor beta. Writes
-    the generalized forces on the two nodes' coordinates into ``g`` (12) and the load on the housing
-    (global axes) into ``load`` (6).
+    reference (6) and marker offset (3) per side; ``mirror`` (6) and the damping factor ``beta`` of the
+    map law. Writes the generalized forces on the two nodes' coordinates into ``g`` (12) and the load on
+    the housing (global axes) into ``load`` (6).
     """
     # a few blocks instead of one array per quantity: each allocation costs ~20 ns, the whole bearing ~3 µs
     m33 = np.empty((5, 3, 3))
@@ -164,7 +224,7 @@ def _bearing(
     state[3] = math.atan2(-R[1, 2], R[2, 2])
     state[4] = math.atan2(R[0, 2], math.sqrt(abs(1.0 - R[0, 2] * R[0, 2])))
     state[5] = math.atan2(-R[0, 1], R[0, 0])
-    outside = map_kernel.housing_load(coef, box, par[:6], par[6], state, out)
+    outside = map_kernel.housing_load(coef, box, mirror, beta, state, out)
     F, M = load[:3], load[3:]
     for i in range(3):
         F[i] = A0[i, 0] * out[0] + A0[i, 1] * out[1] + A0[i, 2] * out[2]
@@ -210,56 +270,36 @@ def _scatter(slot: int, nphi: int, phi: np.ndarray, g: np.ndarray, f: np.ndarray
 
 
 @njit(cache=True)
-def _coef(coef: np.ndarray, b_int: np.ndarray, b: int) -> np.ndarray:
-    """Bearing ``b``'s spline coefficients (n0, n1, n2, n3, 5) in the flat array of all maps."""
-    o = b_int[b, 3]
-    n0, n1, n2, n3 = b_int[b, 4], b_int[b, 5], b_int[b, 6], b_int[b, 7]
+def _coef(coef: np.ndarray, rec) -> np.ndarray:
+    """A bearing's spline coefficients (n0, n1, n2, n3, 5) in the flat array of all maps."""
+    o = rec.coef_offset
+    n0, n1, n2, n3 = rec.coef_shape[0], rec.coef_shape[1], rec.coef_shape[2], rec.coef_shape[3]
     return coef[o : o + n0 * n1 * n2 * n3 * 5].reshape((n0, n1, n2, n3, 5))
 
 
 @njit(cache=True)
 def _bearing_at(
-    b: int,
-    b_int: np.ndarray,
-    b_geo: np.ndarray,
-    b_phi: np.ndarray,
-    b_box: np.ndarray,
-    b_par: np.ndarray,
-    coef: np.ndarray,
-    q: np.ndarray,
-    v: np.ndarray,
-    u: np.ndarray,
-    g: np.ndarray,
-    load: np.ndarray,
+    rec, phi: np.ndarray, coef: np.ndarray, q: np.ndarray, v: np.ndarray, u: np.ndarray, g: np.ndarray, load: np.ndarray
 ) -> bool:
-    """Bearing ``b`` of the layout at the bank state ``q``, ``v``: its side motions into ``u``, then
-    :func:`_bearing` (generalized forces ``g``, ``load``); returns the out-of-map flag."""
-    _gather(b_int[b, 0], b_int[b, 2], b_phi[b], q, v, u, 0)
-    _gather(b_int[b, 1], 0, b_phi[b], q, v, u, 1)
-    return _bearing(_coef(coef, b_int, b), b_box[b], b_par[b], b_geo[b], u, g, load)
+    """A bearing (its :data:`BEARING` record, interface map ``phi``) at the bank state ``q``, ``v``: its side
+    motions into ``u``, then :func:`_bearing` (generalized forces ``g``, ``load``); returns the out-of-map flag."""
+    _gather(rec.housing_slot, rec.n_phi, phi, q, v, u, 0)
+    _gather(rec.shaft_slot, 0, phi, q, v, u, 1)
+    return _bearing(_coef(coef, rec), rec.box, rec.mirror, rec.beta, rec.geo, u, g, load)
 
 
 @njit(cache=True)
-def _mesh_force(
-    m: int,
-    m_int: np.ndarray,
-    m_real: np.ndarray,
-    m_flat: np.ndarray,
-    t: float,
-    delta: float,
-    delta_t: float,
-    theta1: float,
-) -> float:
-    """Normal force of mesh ``m`` (:func:`mesh_kernel.mesh_force` on its arrays in the flat store)."""
-    go, ng, ro, nl, lo = m_int[m, 12], m_int[m, 13], m_int[m, 14], m_int[m, 15], m_int[m, 16]
-    so, ns, eo, ne = m_int[m, 17], m_int[m, 18], m_int[m, 19], m_int[m, 20]
+def _mesh_force(rec, flat: np.ndarray, t: float, delta: float, delta_t: float, theta1: float) -> float:
+    """Normal force of a mesh (:func:`mesh_kernel.mesh_force` on its :data:`MESH` record's arrays)."""
+    go, ng, ro, nl, lo = rec.grid_offset, rec.n_grid, rec.rows_offset, rec.n_loads, rec.loads_offset
+    so, ns, eo, ne = rec.series_offset, rec.n_series, rec.ecc_offset, rec.n_ecc
     return mesh_kernel.mesh_force(
-        m_flat[go : go + ng],
-        m_flat[ro : ro + ng * nl].reshape((ng, nl)),
-        m_flat[lo : lo + nl],
-        m_real[m, 12:],
-        m_flat[so : so + 2 * ns].reshape((ns, 2)),
-        m_flat[eo : eo + 4 * ne].reshape((ne, 4)),
+        flat[go : go + ng],
+        flat[ro : ro + ng * nl].reshape((ng, nl)),
+        flat[lo : lo + nl],
+        rec.par,
+        flat[so : so + 2 * ns].reshape((ns, 2)),
+        flat[eo : eo + 4 * ne].reshape((ne, 4)),
         t,
         delta,
         delta_t,
@@ -268,13 +308,13 @@ def _mesh_force(
 
 
 @njit(cache=True)
-def _mesh_state(m: int, m_int: np.ndarray, m_real: np.ndarray, q: np.ndarray, v: np.ndarray):
-    """Compression ``-D·q``, its rate and the driving gear's spin angle of mesh ``m``."""
+def _mesh_state(rec, q: np.ndarray, v: np.ndarray):
+    """Compression ``-D·q``, its rate and the driving gear's spin angle of a mesh."""
     d, d_t = 0.0, 0.0
     for i in range(12):
-        d -= m_real[m, i] * q[m_int[m, i]]
-        d_t -= m_real[m, i] * v[m_int[m, i]]
-    return d, d_t, q[m_int[m, 5]]
+        d -= rec.D[i] * q[rec.coords[i]]
+        d_t -= rec.D[i] * v[rec.coords[i]]
+    return d, d_t, q[rec.coords[5]]
 
 
 @njit(cache=True)
@@ -282,45 +322,44 @@ def bank_forces(
     t: float,
     q: np.ndarray,
     v: np.ndarray,
-    b_int: np.ndarray,
-    b_geo: np.ndarray,
+    bearings: np.ndarray,
     b_phi: np.ndarray,
-    b_box: np.ndarray,
-    b_par: np.ndarray,
     coef: np.ndarray,
-    m_int: np.ndarray,
-    m_real: np.ndarray,
+    meshes: np.ndarray,
     m_flat: np.ndarray,
-    d_int: np.ndarray,
+    dampers: np.ndarray,
     d_flat: np.ndarray,
-    s_int: np.ndarray,
-    s_real: np.ndarray,
+    torques: np.ndarray,
     f: np.ndarray,
     loads: np.ndarray,
     counts: np.ndarray,
 ) -> None:
     """Add the generalized forces of every bank element at ``(t, q, v)`` to ``f``; bearing loads on the
     housing (global axes) into ``loads`` (nb, 6); counts (nb, 2): evaluations and out-of-map
-    evaluations, incremented. The layout arrays are those of :meth:`ForceBank.build`."""
+    evaluations, incremented. The layout is that of :meth:`ForceBank.build` (records :data:`BEARING`,
+    :data:`MESH`, :data:`DAMPER`, :data:`TORQUE` and their flat stores)."""
     u, g = np.empty(24), np.empty(12)
-    for b in range(b_int.shape[0]):
-        outside = _bearing_at(b, b_int, b_geo, b_phi, b_box, b_par, coef, q, v, u, g, loads[b])
+    for b in range(bearings.shape[0]):
+        rec = bearings[b]
+        outside = _bearing_at(rec, b_phi[b], coef, q, v, u, g, loads[b])
         counts[b, 0] += 1
         counts[b, 1] += outside
-        _scatter(b_int[b, 0], b_int[b, 2], b_phi[b], g[0:6], f)
-        _scatter(b_int[b, 1], 0, b_phi[b], g[6:12], f)
-    for m in range(m_int.shape[0]):
-        d, d_t, th = _mesh_state(m, m_int, m_real, q, v)
-        F = _mesh_force(m, m_int, m_real, m_flat, t, d, d_t, th)
+        _scatter(rec.housing_slot, rec.n_phi, b_phi[b], g[0:6], f)
+        _scatter(rec.shaft_slot, 0, b_phi[b], g[6:12], f)
+    for m in range(meshes.shape[0]):
+        rec = meshes[m]
+        d, d_t, th = _mesh_state(rec, q, v)
+        F = _mesh_force(rec, m_flat, t, d, d_t, th)
         for i in range(12):
-            f[m_int[m, i]] += F * m_real[m, i]
-    for k in range(d_int.shape[0]):
-        i0, n, o = d_int[k, 0], d_int[k, 1], d_int[k, 2]
+            f[rec.coords[i]] += F * rec.D[i]
+    for k in range(dampers.shape[0]):
+        i0, n, o = dampers[k].slot, dampers[k].size, dampers[k].offset
         f[i0 : i0 + n] -= d_flat[o : o + n * n].reshape((n, n)) @ v[i0 : i0 + n]
-    for k in range(s_int.shape[0]):
-        i = s_int[k]
-        tq = ramped_road_torque(s_real[k, 1], s_real[k, 2], s_real[k, 3], s_real[k, 4], t, v[i + 5])
-        f[i + 3] += tq * math.sin(s_real[k, 0] + q[i + 4])
+    for k in range(torques.shape[0]):
+        tr = torques[k]
+        i = tr.slot
+        tq = ramped_road_torque(tr.T0, tr.k1, tr.k2, tr.ramp, t, v[i + 5])
+        f[i + 3] += tq * math.sin(tr.phi_y + q[i + 4])
         f[i + 5] += tq
 
 
@@ -337,19 +376,14 @@ def bank_jacobian(
     v: np.ndarray,
     fq: float,
     fv: float,
-    b_int: np.ndarray,
-    b_geo: np.ndarray,
+    bearings: np.ndarray,
     b_phi: np.ndarray,
-    b_box: np.ndarray,
-    b_par: np.ndarray,
     coef: np.ndarray,
-    m_int: np.ndarray,
-    m_real: np.ndarray,
+    meshes: np.ndarray,
     m_flat: np.ndarray,
-    d_int: np.ndarray,
+    dampers: np.ndarray,
     d_flat: np.ndarray,
-    s_int: np.ndarray,
-    s_real: np.ndarray,
+    torques: np.ndarray,
     J: np.ndarray,
 ) -> None:
     """``J`` (n, n) += ``-(fq ∂f/∂q + fv ∂f/∂v)`` of :func:`bank_forces` (Exudyn's left-hand-side
@@ -365,77 +399,75 @@ def bank_jacobian(
     u, up, g0, gp, gm, load = np.empty(24), np.empty(24), np.empty(12), np.empty(12), np.empty(12), np.empty(6)
     K = np.zeros((12, 24))
     W = np.empty((12, 12))
-    for b in range(b_int.shape[0]):
-        c = _coef(coef, b_int, b)
-        _bearing_at(b, b_int, b_geo, b_phi, b_box, b_par, coef, q, v, u, g0, load)
+    slots = np.empty(2, np.int64)
+    sizes = np.empty(2, np.int64)
+    for b in range(bearings.shape[0]):
+        rec = bearings[b]
+        c = _coef(coef, rec)
+        _bearing_at(rec, b_phi[b], coef, q, v, u, g0, load)
+        slots[0], slots[1] = rec.housing_slot, rec.shaft_slot
+        sizes[0], sizes[1] = rec.n_phi, 0
         K[:, :] = 0.0
         for j in range(24):
             side = (j % 12) // 6
-            if b_int[b, side] < 0:  # the ground has no coordinates
+            if slots[side] < 0:  # the ground has no coordinates
                 continue
             up[:] = u
             if j < 12:  # positions: central differences
                 h = _step(u[j], 1e-9 if j % 6 < 3 else 1e-8)
                 up[j] = u[j] + h
-                _bearing(c, b_box[b], b_par[b], b_geo[b], up, gp, load)
+                _bearing(c, rec.box, rec.mirror, rec.beta, rec.geo, up, gp, load)
                 up[j] = u[j] - h
-                _bearing(c, b_box[b], b_par[b], b_geo[b], up, gm, load)
+                _bearing(c, rec.box, rec.mirror, rec.beta, rec.geo, up, gm, load)
                 for i in range(12):
                     K[i, j] = (gp[i] - gm[i]) / (2.0 * h)
             else:  # rates: the damping load is linear in them
                 h = _step(u[j], 1e-6)
                 up[j] = u[j] + h
-                _bearing(c, b_box[b], b_par[b], b_geo[b], up, gp, load)
+                _bearing(c, rec.box, rec.mirror, rec.beta, rec.geo, up, gp, load)
                 for i in range(12):
                     K[i, j] = (gp[i] - g0[i]) / h
         for i in range(12):
             for j in range(12):
                 W[i, j] = -(fq * K[i, j] + fv * K[i, 12 + j])
         for a in range(2):
-            sa, na = b_int[b, a], (b_int[b, 2] if a == 0 else 0)
-            if sa < 0:
+            if slots[a] < 0:
                 continue
             for cc in range(2):
-                sc, nc = b_int[b, cc], (b_int[b, 2] if cc == 0 else 0)
-                if sc < 0:
+                if slots[cc] < 0:
                     continue
-                _add_block(J, W[6 * a : 6 * a + 6, 6 * cc : 6 * cc + 6], sa, na, sc, nc, b_phi[b])
-    for m in range(m_int.shape[0]):
-        d, d_t, th = _mesh_state(m, m_int, m_real, q, v)
+                _add_block(
+                    J, W[6 * a : 6 * a + 6, 6 * cc : 6 * cc + 6], slots[a], sizes[a], slots[cc], sizes[cc], b_phi[b]
+                )
+    for m in range(meshes.shape[0]):
+        rec = meshes[m]
+        d, d_t, th = _mesh_state(rec, q, v)
         hd, hv, ht = _step(d, 1e-9), _step(d_t, 1e-6), _step(th, 1e-8)
-        F_d = (
-            _mesh_force(m, m_int, m_real, m_flat, t, d + hd, d_t, th)
-            - _mesh_force(m, m_int, m_real, m_flat, t, d - hd, d_t, th)
-        ) / (2.0 * hd)
-        F_v = (
-            _mesh_force(m, m_int, m_real, m_flat, t, d, d_t + hv, th)
-            - _mesh_force(m, m_int, m_real, m_flat, t, d, d_t - hv, th)
-        ) / (2.0 * hv)
-        F_t = (
-            _mesh_force(m, m_int, m_real, m_flat, t, d, d_t, th + ht)
-            - _mesh_force(m, m_int, m_real, m_flat, t, d, d_t, th - ht)
-        ) / (2.0 * ht)
-        i5 = m_int[m, 5]
+        F_d = (_mesh_force(rec, m_flat, t, d + hd, d_t, th) - _mesh_force(rec, m_flat, t, d - hd, d_t, th)) / (2.0 * hd)
+        F_v = (_mesh_force(rec, m_flat, t, d, d_t + hv, th) - _mesh_force(rec, m_flat, t, d, d_t - hv, th)) / (2.0 * hv)
+        F_t = (_mesh_force(rec, m_flat, t, d, d_t, th + ht) - _mesh_force(rec, m_flat, t, d, d_t, th - ht)) / (2.0 * ht)
+        i5 = rec.coords[5]
         for i in range(12):
-            Di = m_real[m, i]
+            Di = rec.D[i]
             for j in range(12):  # f_i = F D_i with dδ/dq_j = dδ_t/dv_j = -D_j
-                J[m_int[m, i], m_int[m, j]] += Di * (fq * F_d + fv * F_v) * m_real[m, j]
-            J[m_int[m, i], i5] -= fq * Di * F_t
-    for k in range(d_int.shape[0]):
-        i0, n, o = d_int[k, 0], d_int[k, 1], d_int[k, 2]
+                J[rec.coords[i], rec.coords[j]] += Di * (fq * F_d + fv * F_v) * rec.D[j]
+            J[rec.coords[i], i5] -= fq * Di * F_t
+    for k in range(dampers.shape[0]):
+        i0, n, o = dampers[k].slot, dampers[k].size, dampers[k].offset
         for i in range(n):
             for j in range(n):
                 J[i0 + i, i0 + j] += fv * d_flat[o + i * n + j]
-    for k in range(s_int.shape[0]):
-        i = s_int[k]
-        T0, k1, k2, ramp = s_real[k, 1], s_real[k, 2], s_real[k, 3], s_real[k, 4]
+    for k in range(torques.shape[0]):
+        tr = torques[k]
+        i = tr.slot
         w = v[i + 5]
         h = _step(w, 1e-6)
-        tq = ramped_road_torque(T0, k1, k2, ramp, t, w)
-        dtq = (ramped_road_torque(T0, k1, k2, ramp, t, w + h) - ramped_road_torque(T0, k1, k2, ramp, t, w - h)) / (
-            2 * h
-        )
-        a = s_real[k, 0] + q[i + 4]
+        tq = ramped_road_torque(tr.T0, tr.k1, tr.k2, tr.ramp, t, w)
+        dtq = (
+            ramped_road_torque(tr.T0, tr.k1, tr.k2, tr.ramp, t, w + h)
+            - ramped_road_torque(tr.T0, tr.k1, tr.k2, tr.ramp, t, w - h)
+        ) / (2 * h)
+        a = tr.phi_y + q[i + 4]
         J[i + 3, i + 4] -= fq * tq * math.cos(a)
         J[i + 3, i + 5] -= fv * dtq * math.sin(a)
         J[i + 5, i + 5] -= fv * dtq
@@ -472,19 +504,23 @@ class ForceBank:
     ``ObjectGenericODE2`` with compiled forces (:func:`bank_forces`) and Jacobian (:func:`bank_jacobian`).
 
     Add elements with the ``add_*`` methods, then :meth:`build` once all nodes exist.
-    ``law`` objects of bearings need the compiled map (``law.law.stiffness_map._coef`` / ``._box``,
-    ``law._mirror``, ``law.law.beta``: :class:`mbs_gearbox.mbs.assembly.MapLaw`); their ``counts`` become
-    rows of the bank's counter array.
+    Bearing laws are :class:`~mbs_gearbox.mbs.bearing_element.MapLaw` (their map's compiled arrays
+    ``coef`` and ``box``, ``mirror``, ``beta``); their ``counts`` become rows of the bank's counter array.
     """
 
     def __init__(self) -> None:
-        self.bearings: list[tuple[str, MarkerPoint, MarkerPoint, object]] = []
+        self.bearings: list[tuple[str, MarkerPoint, MarkerPoint, MapLaw]] = []
         self.meshes: list[tuple[str, int, int, np.ndarray, MeshLaw]] = []
         self.dampers: list[tuple[int, np.ndarray]] = []
         self.torques: list[tuple[int, RoadLoad, float]] = []
         self.object_number: int | None = None
 
-    def add_bearing(self, name: str, housing: MarkerPoint, shaft: MarkerPoint, law) -> int:
+    @property
+    def empty(self) -> bool:
+        """No element queued."""
+        return not (self.bearings or self.meshes or self.dampers or self.torques)
+
+    def add_bearing(self, name: str, housing: MarkerPoint, shaft: MarkerPoint, law: MapLaw) -> int:
         """Queue a bearing; returns its index (for :meth:`bearing_load`)."""
         if shaft.phi is not None:
             raise ValueError(f"bearing {name!r}: a modal interface must be the housing side")
@@ -507,10 +543,10 @@ class ForceBank:
         self.torques.append((int(node), road, float(ramp)))
 
     def build(self, mbs: exu.MainSystem) -> int:
-        """Pack the elements into the kernels' arrays and add the ``ObjectGenericODE2``; returns its number."""
+        """Pack the elements into the kernels' layout and add the ``ObjectGenericODE2``; returns its number."""
         size: dict[int, int] = {}
-        for _, h, s, _ in self.bearings:
-            size.update({p.node: p.size for p in (h, s) if p.node is not None})
+        for _, h, sh, _ in self.bearings:
+            size.update({p.node: p.size for p in (h, sh) if p.node is not None})
         for _, n1, n2, _, _ in self.meshes:
             size.update({n1: 6, n2: 6})
         size.update({n: len(D) for n, D in self.dampers})
@@ -518,21 +554,10 @@ class ForceBank:
         nodes = list(size)
         slot = dict(zip(nodes, np.cumsum([0] + [size[n] for n in nodes[:-1]]).tolist()))
         self._n = int(sum(size.values()))
-        self._layout = (
-            self._bearing_arrays(slot)
-            + self._mesh_arrays(slot)
-            + self._damper_arrays(slot)
-            + (
-                np.array([slot[n] for n, _, _ in self.torques], np.int64),
-                np.array(
-                    [
-                        [float(mbs.GetNode(n)["referenceCoordinates"][4]), r.T0, r.k1, r.k2, ramp]
-                        for n, r, ramp in self.torques
-                    ],
-                    float,
-                ).reshape(-1, 5),
-            )
-        )
+        torques = np.zeros(len(self.torques), TORQUE)
+        for k, (n, r, ramp) in enumerate(self.torques):
+            torques[k] = (slot[n], float(mbs.GetNode(n)["referenceCoordinates"][4]), r.T0, r.k1, r.k2, ramp)
+        self._layout = self._bearing_layout(slot) + self._mesh_layout(slot) + self._damper_layout(slot) + (torques,)
         self._loads = np.zeros((len(self.bearings), 6))
         self._ltg = None  # global coordinate indices, after Assemble(): see :meth:`assembled`
         self.object_number = int(
@@ -548,74 +573,66 @@ class ForceBank:
         )
         return self.object_number
 
-    def _bearing_arrays(self, slot: dict[int, int]) -> tuple:
+    def _bearing_layout(self, slot: dict[int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:data:`BEARING` records, the interface maps (nb, 6, n_phi) and the flat spline coefficients."""
         nb = len(self.bearings)
         n_phi = max([h.size for _, h, _, _ in self.bearings if h.phi is not None], default=1)
-        b_int = np.zeros((nb, 8), np.int64)
-        b_geo = np.zeros((nb, 2, 9))
-        b_phi = np.zeros((nb, 6, n_phi))
-        b_box = np.zeros((nb, 4, 4))
-        b_par = np.zeros((nb, 7))
+        recs = np.zeros(nb, BEARING)
+        phi = np.zeros((nb, 6, n_phi))
         coefs = []
         self._counts = np.zeros((nb, 2), np.int64)
         offset = 0
-        for b, (_, h, s, law) in enumerate(self.bearings):
-            for k, p in enumerate((h, s)):
-                b_int[b, k] = -1 if p.node is None else slot[p.node]
-                b_geo[b, k, : len(p.reference)] = p.reference
-                b_geo[b, k, 6:] = p.offset
+        for b, (_, h, sh, law) in enumerate(self.bearings):
+            r = recs[b]
+            r["housing_slot"] = -1 if h.node is None else slot[h.node]
+            r["shaft_slot"] = -1 if sh.node is None else slot[sh.node]
+            for k, point in enumerate((h, sh)):
+                r["geo"][k, : len(point.reference)] = point.reference
+                r["geo"][k, 6:] = point.offset
             if h.phi is not None:
-                b_phi[b, :, : h.size] = h.phi
-                b_int[b, 2] = h.size
-            m = law.law.stiffness_map
-            c = np.ascontiguousarray(m._coef, dtype=float)
-            b_int[b, 3] = offset
-            b_int[b, 4:8] = c.shape[:4]
+                phi[b, :, : h.size] = h.phi
+                r["n_phi"] = h.size
+            c = np.ascontiguousarray(law.stiffness_map.coef, dtype=float)
+            r["coef_offset"] = offset
+            r["coef_shape"] = c.shape[:4]
             offset += c.size
             coefs.append(c.ravel())
-            b_box[b] = m._box
-            b_par[b, :6] = law._mirror
-            b_par[b, 6] = law.law.beta
+            r["box"] = law.stiffness_map.box
+            r["mirror"] = law.mirror
+            r["beta"] = law.beta
             self._counts[b] = law.counts
             law.counts = self._counts[b]  # the law's counters now count the bank's evaluations
-        coef = np.concatenate(coefs) if coefs else np.zeros(0)
-        return b_int, b_geo, b_phi, b_box, b_par, coef
+        return recs, phi, np.concatenate(coefs) if coefs else np.zeros(0)
 
-    def _mesh_arrays(self, slot: dict[int, int]) -> tuple:
-        nm = len(self.meshes)
-        m_int = np.zeros((nm, 21), np.int64)
-        m_real = np.zeros((nm, 12 + mesh_kernel.N_PAR))
+    def _mesh_layout(self, slot: dict[int, int]) -> tuple[np.ndarray, np.ndarray]:
+        """:data:`MESH` records and the flat store of their tables, series and eccentricities."""
+        recs = np.zeros(len(self.meshes), MESH)
         flat: list[np.ndarray] = []
         offset = 0
         for m, (_, n1, n2, D, law) in enumerate(self.meshes):
-            m_int[m, :12] = np.r_[slot[n1] : slot[n1] + 6, slot[n2] : slot[n2] + 6]
-            m_real[m, :12] = D
-            m_real[m, 12:] = law.par
+            r = recs[m]
+            r["coords"] = np.r_[slot[n1] : slot[n1] + 6, slot[n2] : slot[n2] + 6]
+            r["D"] = D
+            r["par"] = law.par
             f = law.fast
-            parts = (f.grid, f.rows, f.loads, law.series, law.ecc)
-            starts = offset + np.cumsum([0] + [a.size for a in parts[:-1]])
-            m_int[m, 12:] = (
-                starts[0],
-                len(f.grid),
-                starts[1],
-                len(f.loads),
-                starts[2],
-                starts[3],
-                len(law.series),
-                starts[4],
-                len(law.ecc),
-            )
-            offset += sum(a.size for a in parts)
-            flat += [a.ravel() for a in parts]
-        return m_int, m_real, np.concatenate(flat) if flat else np.zeros(0)
+            arrays = (f.grid, f.rows, f.loads, law.series, law.ecc)
+            starts = offset + np.cumsum([0] + [a.size for a in arrays[:-1]])
+            r["grid_offset"], r["n_grid"] = starts[0], len(f.grid)
+            r["rows_offset"], r["n_loads"], r["loads_offset"] = starts[1], len(f.loads), starts[2]
+            r["series_offset"], r["n_series"] = starts[3], len(law.series)
+            r["ecc_offset"], r["n_ecc"] = starts[4], len(law.ecc)
+            offset += sum(a.size for a in arrays)
+            flat += [a.ravel() for a in arrays]
+        return recs, np.concatenate(flat) if flat else np.zeros(0)
 
-    def _damper_arrays(self, slot: dict[int, int]) -> tuple:
-        d_int = np.zeros((len(self.dampers), 3), np.int64)
+    def _damper_layout(self, slot: dict[int, int]) -> tuple[np.ndarray, np.ndarray]:
+        """:data:`DAMPER` records and the flat store of their matrices."""
+        recs = np.zeros(len(self.dampers), DAMPER)
         offset = 0
         for k, (n, D) in enumerate(self.dampers):
-            d_int[k] = slot[n], len(D), offset
+            recs[k] = slot[n], len(D), offset
             offset += D.size
-        return d_int, np.concatenate([D.ravel() for _, D in self.dampers]) if self.dampers else np.zeros(0)
+        return recs, np.concatenate([D.ravel() for _, D in self.dampers]) if self.dampers else np.zeros(0)
 
     def assembled(self, mbs: exu.MainSystem) -> None:
         """Read the bank's global coordinate indices (call after ``mbs.Assemble()``)."""
@@ -645,8 +662,7 @@ class ForceBank:
         return bearing_load_series(
             np.ascontiguousarray(q[:, self._ltg]),
             np.ascontiguousarray(v[:, self._ltg]),
-            *self._layout[:6],
-            len(self.bearings),
+            *self._layout[:3],
         )
 
     def bearing_load(self, mbs: exu.MainSystem, index: int) -> np.ndarray:
@@ -660,20 +676,13 @@ class ForceBank:
 
 @njit(cache=True)
 def bearing_load_series(
-    q: np.ndarray,
-    v: np.ndarray,
-    b_int: np.ndarray,
-    b_geo: np.ndarray,
-    b_phi: np.ndarray,
-    b_box: np.ndarray,
-    b_par: np.ndarray,
-    coef: np.ndarray,
-    nb: int,
+    q: np.ndarray, v: np.ndarray, bearings: np.ndarray, b_phi: np.ndarray, coef: np.ndarray
 ) -> np.ndarray:
     """Bearing loads on the housing (global axes), (n, nb, 6), at n states ``q``, ``v`` (n, bank size)."""
+    nb = bearings.shape[0]
     out = np.zeros((q.shape[0], nb, 6))
     u, g = np.empty(24), np.empty(12)
     for k in range(q.shape[0]):
         for b in range(nb):
-            _bearing_at(b, b_int, b_geo, b_phi, b_box, b_par, coef, q[k], v[k], u, g, out[k, b])
+            _bearing_at(bearings[b], b_phi[b], coef, q[k], v[k], u, g, out[k, b])
     return out

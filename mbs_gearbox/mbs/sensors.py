@@ -5,9 +5,9 @@ Exudyn's own ``storeInternal`` sensor storage cannot be cleared during a run (1.
 ``storeInternal=False, writeToFile=False`` read by ``mbs.GetSensorValues`` (or plain Python
 samplers), sampled from the step hook of :mod:`mbs_gearbox.simulate.integrator` into numpy buffers.
 
-A :class:`SensorBank` holds groups; a group becomes one topic of the :class:`Sink`. A group either
+A :class:`SensorSet` holds groups; a group becomes one topic of the :class:`Sink`. A group either
 samples live (:class:`SensorGroup`: a Python sampler called at every sample time) or is a function of
-the state (:class:`StateGroup`): the bank then copies the system's ODE2 coordinates and velocities once
+the state (:class:`StateGroup`): the set then copies the system's ODE2 coordinates and velocities once
 per sample time and evaluates all state groups together, vectorised over the buffered samples, when it
 drains (one state copy of ~2 µs against 5-40 µs per live group and sample).
 """
@@ -95,7 +95,7 @@ class StateGroup(Topic):
     evaluate: StateSampler
 
 
-class SensorBank:
+class SensorSet:
     """Groups of sensors sampled together every ``sample_period`` seconds of simulated time.
 
     Parameters
@@ -195,9 +195,9 @@ class SensorBank:
         return n
 
 
-def _exudyn_sampler(mbs: exu.MainSystem, sensors: Sequence[int]) -> Sampler:
+def _exudyn_sampler(mbs: exu.MainSystem, items: Sequence[int]) -> Sampler:
     def sample(mbs_, t):
-        return np.concatenate([np.ravel(mbs_.GetSensorValues(s)) for s in sensors])
+        return np.concatenate([np.ravel(mbs_.GetSensorValues(s)) for s in items])
 
     return sample
 
@@ -207,14 +207,14 @@ def _quiet(**kw) -> dict:
 
 
 def add_bearing_sensor(
-    bank: SensorBank, mbs: exu.MainSystem, bearing: BearingElement, topic: str | None = None
+    sensors: SensorSet, mbs: exu.MainSystem, bearing: BearingElement, topic: str | None = None
 ) -> SensorGroup:
     """Bearing load on the housing in the bearing frame J0: Fx, Fy, Fz [N], Mx, My, Mz [N m]."""
     s = [
         mbs.AddSensor(ei.SensorObject(objectNumber=bearing.object_number, outputVariableType=v, **_quiet()))
         for v in (OVT.ForceLocal, OVT.TorqueLocal)
     ]
-    return bank.add(
+    return sensors.add(
         topic or f"bearing/{bearing.name}",
         ["Fx", "Fy", "Fz", "Mx", "My", "Mz"],
         ["N"] * 3 + ["N m"] * 3,
@@ -223,9 +223,9 @@ def add_bearing_sensor(
     )
 
 
-def add_mesh_sensor(bank: SensorBank, mesh: MeshElement, topic: str | None = None) -> SensorGroup:
+def add_mesh_sensor(sensors: SensorSet, mesh: MeshElement, topic: str | None = None) -> SensorGroup:
     """Mesh DTE (deflection along the line of action) [m] and normal force [N]."""
-    return bank.add(
+    return sensors.add(
         topic or f"mesh/{mesh.name}",
         ["dte", "normal_force"],
         ["m", "N"],
@@ -235,33 +235,31 @@ def add_mesh_sensor(bank: SensorBank, mesh: MeshElement, topic: str | None = Non
 
 
 def add_shaft_sensor(
-    bank: SensorBank, mbs: exu.MainSystem, shafts: dict[str, RigidBody], topic: str = "shafts"
+    sensors: SensorSet, mbs: exu.MainSystem, shafts: dict[str, RigidBody], topic: str = "shafts"
 ) -> SensorGroup:
     """Tacho: spin angle [rad] (unwrapped spin coordinate) and speed [rad/s] of each shaft."""
-    names, units, sensors = [], [], []
+    names, units, items = [], [], []
     for key, b in shafts.items():
-        sensors.append(mbs.AddSensor(ei.SensorNode(nodeNumber=b.node, outputVariableType=OVT.Coordinates, **_quiet())))
-        sensors.append(
-            mbs.AddSensor(ei.SensorNode(nodeNumber=b.node, outputVariableType=OVT.Coordinates_t, **_quiet()))
-        )
+        items.append(mbs.AddSensor(ei.SensorNode(nodeNumber=b.node, outputVariableType=OVT.Coordinates, **_quiet())))
+        items.append(mbs.AddSensor(ei.SensorNode(nodeNumber=b.node, outputVariableType=OVT.Coordinates_t, **_quiet())))
         names += [f"{key}.angle", f"{key}.speed"]
         units += ["rad", "rad/s"]
 
     def sample(mbs_, t):
-        return np.array([mbs_.GetSensorValues(s)[5] for s in sensors])
+        return np.array([mbs_.GetSensorValues(s)[5] for s in items])
 
-    return bank.add(topic, names, units, sample, "spin angle and speed of the shafts")
+    return sensors.add(topic, names, units, sample, "spin angle and speed of the shafts")
 
 
-def add_drive_sensor(bank: SensorBank, drive: Drive, topic: str = "drive") -> SensorGroup:
+def add_drive_sensor(sensors: SensorSet, drive: Drive, topic: str = "drive") -> SensorGroup:
     """Torque the drive puts into its shaft [N m] (reaction torque of the speed constraint/controller)."""
-    return bank.add(
+    return sensors.add(
         topic, ["torque"], ["N m"], lambda mbs, t: [drive.torque(mbs, t)], f"input drive torque ({drive.mode})"
     )
 
 
 def add_point_sensor(
-    bank: SensorBank,
+    sensors: SensorSet,
     mbs: exu.MainSystem,
     body_number: int,
     local_position: Sequence[float],
@@ -285,7 +283,7 @@ def add_point_sensor(
         for q in quantities
     ]
     names = [f"{q.lower()}.{c}" for q in quantities for c in "xyz"]
-    return bank.add(
+    return sensors.add(
         topic,
         names,
         [unit[q] for q in quantities for _ in "xyz"],
@@ -295,7 +293,7 @@ def add_point_sensor(
 
 
 def add_modal_sensor(
-    bank: SensorBank, mbs: exu.MainSystem, generic_node: int, n_modes: int, topic: str, velocities: bool = True
+    sensors: SensorSet, mbs: exu.MainSystem, generic_node: int, n_modes: int, topic: str, velocities: bool = True
 ) -> SensorGroup:
     """Modal coordinates (or their rates) of an FFRF body's ``NodeGenericODE2`` (``SensorNode``).
 
@@ -304,7 +302,7 @@ def add_modal_sensor(
     v = OVT.Coordinates_t if velocities else OVT.Coordinates
     s = mbs.AddSensor(ei.SensorNode(nodeNumber=generic_node, outputVariableType=v, **_quiet()))
     unit = "1/s" if velocities else "1"
-    return bank.add(
+    return sensors.add(
         topic,
         [f"q{i}" for i in range(n_modes)],
         [unit] * n_modes,

@@ -11,7 +11,7 @@ the Jacobian refresh is not the main part; speeds of an index-3 drive are angles
 amplifies 1-ulp angle differences by ~1e5).
 
 The step hook (``mbs.SetPreStepUserFunction``; it receives the step's end time while the state is still
-the start of the step, i.e. the last converged state at ``t − h``) samples the sensor bank and checks
+the start of the step, i.e. the last converged state at ``t − h``) samples the sensor set and checks
 for non-finite or exploding velocities. Because Exudyn's time is already ``t`` there, samplers get the
 sample time as an argument and must not rely on time-dependent Exudyn outputs (see ``Drive.torque``).
 """
@@ -27,7 +27,7 @@ import exudyn as exu
 import numpy as np
 from tqdm import tqdm
 
-from mbs_gearbox.mbs.sensors import SensorBank, Sink
+from mbs_gearbox.mbs.sensors import SensorSet, Sink
 from mbs_gearbox.threads import one_blas_thread
 
 LoadProbe = Callable[[exu.MainSystem], float]
@@ -112,7 +112,7 @@ class IntegratorSettings:
         ti.newton.maxModifiedNewtonIterations = self.max_modified_newton_iterations
         ti.newton.maxIterations = self.max_iterations
         ss.solution.file.write = False
-        ss.solution.sensors.writePeriod = 1e30  # sensors are read by the bank, never written
+        ss.solution.sensors.writePeriod = 1e30  # sensors are read by the SensorSet, never written
         return ss
 
 
@@ -168,9 +168,9 @@ class Simulation:
     Parameters
     ----------
     mbs : exudyn.MainSystem
-        Assembled system (sensors of ``bank`` already added).
+        Assembled system (the sensors of ``sensors`` already added).
     settings : IntegratorSettings
-    bank : SensorBank
+    sensors : SensorSet
         Sensors to sample; drained into ``sink`` after every chunk.
     sink : Sink
         Receives the data (``add_group`` is called here for every group).
@@ -179,7 +179,7 @@ class Simulation:
 
     Examples
     --------
-    >>> sim = Simulation(mbs, IntegratorSettings(step=1e-5), bank, sink)   # doctest: +SKIP
+    >>> sim = Simulation(mbs, IntegratorSettings(step=1e-5), sensors, sink)   # doctest: +SKIP
     >>> sim.run(0.5); sim.summary.as_dict()                                  # doctest: +SKIP
     """
 
@@ -187,13 +187,13 @@ class Simulation:
         self,
         mbs: exu.MainSystem,
         settings: IntegratorSettings,
-        bank: SensorBank,
+        sensors: SensorSet,
         sink: Sink,
         load_probes: dict[str, LoadProbe] | None = None,
     ):
         self.mbs = mbs
         self.settings = settings
-        self.bank = bank
+        self.sensors = sensors
         self.sink = sink
         self.load_probes = dict(load_probes or {})
         self.summary = RunSummary()
@@ -214,8 +214,8 @@ class Simulation:
             raise SimulationFailure(
                 f"solver initialisation failed: {self._solver.GetErrorString()}", 0.0, settings.step, None
             )
-        bank.register(sink)
-        self.bank.maybe_sample(mbs, 0.0, settings.step)
+        sensors.register(sink)
+        self.sensors.maybe_sample(mbs, 0.0, settings.step)
 
     def _hook(self, mbs: exu.MainSystem, t: float) -> bool:
         h = self.settings.step
@@ -232,7 +232,7 @@ class Simulation:
             self._failure_time = t0
             return False
         if self._recording:
-            self.bank.maybe_sample(mbs, t0, h)
+            self.sensors.maybe_sample(mbs, t0, h)
         if self._monitor is not None:
             self._monitor_values.append(self._monitor(mbs))
         return True
@@ -251,7 +251,7 @@ class Simulation:
         return best, val
 
     def _fail(self, reason: str):
-        self.summary.samples += self.bank.drain_to(self.sink)
+        self.summary.samples += self.sensors.drain_to(self.sink)
         self.sink.flush()
         name, val = self._most_loaded()
         t = self._failure_time if self._failure_time is not None else float(self._solver.it.currentTime)
@@ -294,8 +294,8 @@ class Simulation:
             self.summary.simulated_time = self.time
             self.summary.chunks += 1
             if self._recording:
-                self.bank.maybe_sample(self.mbs, self.time, h)  # end state of the chunk
-                self.summary.samples += self.bank.drain_to(self.sink)
+                self.sensors.maybe_sample(self.mbs, self.time, h)  # end state of the chunk
+                self.summary.samples += self.sensors.drain_to(self.sink)
                 self.sink.flush()
             if bar is not None:
                 bar.update(n * h)
@@ -314,7 +314,7 @@ class Simulation:
         )
 
     def run(self, duration: float) -> RunSummary:
-        """Integrate ``duration`` seconds further, recording the sensor bank; returns the summary."""
+        """Integrate ``duration`` seconds further, recording the sensors; returns the summary."""
         if not duration > 0:
             raise ValueError(f"duration must be > 0 s, got {duration}")
         bar = self._bar(duration, "run")
@@ -363,7 +363,7 @@ class Simulation:
                 prev = rms
         finally:
             self._recording, self._monitor = True, None
-            self.bank.reset_clock()
+            self.sensors.reset_clock()
             if bar is not None:
                 bar.close()
         return settled

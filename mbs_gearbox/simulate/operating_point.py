@@ -19,11 +19,11 @@ from pathlib import Path
 import numpy as np
 
 from mbs_gearbox.bearings import pass_frequencies
-from mbs_gearbox.mbs.assembly import Gearbox, build_gearbox
+from mbs_gearbox.mbs import Gearbox, build_gearbox
 from mbs_gearbox.mbs.drive import SpeedProfile
-from mbs_gearbox.mbs.housing import surface_arrays
 from mbs_gearbox.model import GearboxModel
-from mbs_gearbox.parts import bearing_geometry, derive
+from mbs_gearbox.parts import bearing_geometry, derive, prepare
+from mbs_gearbox.parts.housing import surface_arrays
 from mbs_gearbox.record import Recorder, run_metadata
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation, SimulationFailure
 
@@ -183,7 +183,8 @@ def _run(
             ramp = min(ramp, LOAD_RAMP_MESH_PERIODS / f_mesh)
     if kind == "run-up" and settle_time > 0:
         profile = replace(profile, hold=settle_time)  # hold the start speed while the load comes on
-    gb = build_gearbox(model, parts, rigid_housing=rigid_housing, profile=profile, torque=torque, load_ramp=ramp)
+    prepared = prepare(model, torque, abs(profile.omega0) * 30 / math.pi, parts=parts, strict=False)
+    gb = build_gearbox(prepared, rigid_housing=rigid_housing, profile=profile, load_ramp=ramp)
     step = float(time_step or model.solver.step)
     rho = model.solver.spectral_radius
     if gb.has_constraints and rho >= 1.0:
@@ -199,10 +200,10 @@ def _run(
     output.parent.mkdir(parents=True, exist_ok=True)
     attachments = {
         "model.toml": (model.text or "").encode(),
-        "solver_settings.json": json.dumps(_solver_settings(settings, gb.bank.sample_period), indent=1).encode(),
+        "solver_settings.json": json.dumps(_solver_settings(settings, gb.sensors.sample_period), indent=1).encode(),
     }
     if gb.housing is not None:
-        attachments["housing_surface.npz"] = _npz_bytes(surface_arrays(gb.housing, gb.frame))
+        attachments["housing_surface.npz"] = _npz_bytes(surface_arrays(gb.housing.part, gb.frame))
     base_md = run_metadata(
         model.sha256, step, op, status="running", housing="flexible" if gb.housing is not None else "rigid"
     )
@@ -218,7 +219,7 @@ def _run(
     status = "completed"
     sim = None
     try:
-        sim = Simulation(gb.mbs, settings, gb.bank, sink, gb.load_probes)
+        sim = Simulation(gb.mbs, settings, gb.sensors, sink, gb.load_probes)
         if kind == "run-up" and settle_time > 0:
             # unrecorded: the load ramp and the rest of the hold at the start speed, then the ramp
             sim.settle(lambda m: 0.0, settle_time, rel_tol=1.0, max_time=settle_time)

@@ -91,7 +91,7 @@ def warm_caches(model: GearboxModel, rigid_housing: bool) -> dict[str, Any]:
     Derives the parts (mesh tables; a geometric inconsistency fails here once for the variant) and,
     for a flexible housing (box or imported FE), meshes or imports and reduces it into the shared on-disk cache
     exactly as
-    :func:`mbs_gearbox.mbs.housing.add_housing` asks for it, so the points load the reduced body
+    :func:`mbs_gearbox.mbs.housing.add_flexible_housing` asks for it, so the points load the reduced body
     instead of rebuilding it. Bearing stiffness maps are cached in memory per worker process
     (``mbs.assembly``), so each worker builds them on its first point.
     """
@@ -101,8 +101,8 @@ def warm_caches(model: GearboxModel, rigid_housing: bool) -> dict[str, Any]:
     info: dict[str, Any] = {"pairs": [p.name for p in parts.pairs], "warnings": list(parts.warnings)}
     h = model.housing
     if not rigid_housing and h.kind in ("box", "fe"):
-        from ..mbs.frame import model_frame
-        from ..mbs.housing import reduced_housing
+        from ..parts.frame import model_frame
+        from ..parts.housing import reduced_housing
 
         _, _, body, hit = reduced_housing(model, model_frame(model))
         info.update(housing_cache_hit=hit, housing_modes=int(body.n_modes))

@@ -115,7 +115,7 @@ def timed_run(
     from mbs_gearbox.mbs import assembly
     from mbs_gearbox.mbs.drive import SpeedProfile
     from mbs_gearbox.mbs.force_bank import ForceBank
-    from mbs_gearbox.parts import derive
+    from mbs_gearbox.parts import derive, prepare
     from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
     from mbs_gearbox.simulate.operating_point import MAX_MODIFIED_NEWTON
 
@@ -125,7 +125,7 @@ def timed_run(
         assembly.MapLaw.housing_load = _python_housing_load
     saved_call = assembly.MapLaw.__call__
     saved_mesh = assembly.MeshLaw.__call__
-    saved_builders = (assembly.add_bearing, assembly.add_state_bearing, assembly.inner_ring_law, assembly.add_loa_mesh)
+    saved_builders = (assembly.add_state_bearing, assembly.add_loa_mesh)
     saved_bank = (ForceBank._uf, ForceBank._jac)
     bank_cpu = {"forces": 0.0, "jacobian": 0.0}
     if bank_timer:
@@ -134,9 +134,7 @@ def timed_run(
     if law == "legacy":
         assembly.MapLaw.__call__ = legacy_map_call
     if law == "builtin":
-        assembly.inner_ring_law = lambda force: force
-        assembly.add_bearing = _builtin_bearing
-        assembly.add_state_bearing = lambda mbs, mh, ms, load, name="bearing": _builtin_bearing(
+        assembly.add_state_bearing = lambda mbs, mh, ms, load, name="bearing", **kw: _builtin_bearing(
             mbs, mh, ms, load.__self__, name=name
         )
         assembly.add_loa_mesh = _builtin_mesh
@@ -148,11 +146,9 @@ def timed_run(
         f_mesh = min(parts.mesh_frequency(p.name, rpm) for p in parts.pairs)
         ramp = 10.0 / f_mesh
         gb = assembly.build_gearbox(
-            model,
-            parts,
+            prepare(model, torque, rpm, parts=parts),
             rigid_housing=rigid_housing,
             profile=SpeedProfile(rpm * math.pi / 30.0),
-            torque=torque,
             load_ramp=ramp,
             record_period=record_period,
             fuse_elements=fuse and law == "fast",
@@ -169,8 +165,8 @@ def timed_run(
             max_modified_newton_iterations=MAX_MODIFIED_NEWTON,
         )
         if not sensors:
-            gb.bank.groups.clear()
-        sim = Simulation(gb.mbs, st, gb.bank, NullSink(), gb.load_probes)
+            gb.sensors.groups.clear()
+        sim = Simulation(gb.mbs, st, gb.sensors, NullSink(), gb.load_probes)
         warm = warmup if warmup is not None else ramp + 5.0 / f_mesh
         sim.run(warm)
         # the warm-up always runs with the production Newton settings; the variant applies to the timed part
@@ -237,8 +233,8 @@ def timed_run(
                 )
                 / n,
                 "map_bearings": sum(1 for b in gb.bearings.values() if b.law is not None),
-                "sensor_groups": len(gb.bank.groups),
-                "record_period": gb.bank.sample_period,
+                "sensor_groups": len(gb.sensors.groups),
+                "record_period": gb.sensors.sample_period,
                 "ode2_coordinates": len(gb.mbs.systemData.GetODE2Coordinates()),
             }
             if bank_timer:  # time inside the force bank's user functions (Python side: call, kernels)
@@ -278,9 +274,7 @@ def timed_run(
         assembly.MapLaw.__call__ = saved_call
         assembly.MeshLaw.__call__ = saved_mesh
         ForceBank._uf, ForceBank._jac = saved_bank
-        (assembly.add_bearing, assembly.add_state_bearing, assembly.inner_ring_law, assembly.add_loa_mesh) = (
-            saved_builders
-        )
+        assembly.add_state_bearing, assembly.add_loa_mesh = saved_builders
 
 
 def _cpu_timed(method, acc: dict, key: str):

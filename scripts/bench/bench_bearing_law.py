@@ -34,10 +34,8 @@ def main() -> None:
     p.add_argument("--number", type=int, default=3000)
     p.add_argument("--repeat", type=int, default=5)
     a = p.parse_args()
-    from mbs_gearbox.mbs.assembly import MapLaw
-    from mbs_gearbox.mbs.bearing_element import inner_ring_law, tilt_rates
-    from mbs_gearbox.parts import derive
-    from mbs_gearbox.statics import solve_statics
+    from mbs_gearbox.mbs.bearing_element import MapLaw, inner_ring_law, tilt_rates
+    from mbs_gearbox.parts import derive, solve_statics
 
     model = T.make_model(T.model_data("quickstart"))
     parts = derive(model, torque=model.load.torque)

@@ -18,7 +18,7 @@ import numpy as np
 
 from mbs_gearbox.mbs.drive import SpeedProfile, add_load_torque, add_speed_drive
 from mbs_gearbox.mbs.examples import SpurPairGeometry, gear_pair_example
-from mbs_gearbox.mbs.sensors import NullSink, SensorBank, add_bearing_sensor, add_mesh_sensor, add_shaft_sensor
+from mbs_gearbox.mbs.sensors import NullSink, SensorSet, add_bearing_sensor, add_mesh_sensor, add_shaft_sensor
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
 
 K_MESH, C_MESH = 2e8, 2000.0
@@ -72,7 +72,7 @@ def build(variant: str):
 
 def run(variant: str, duration: float, step: float, sensors: bool) -> dict:
     m = build(variant)
-    bank = SensorBank(sample_period=None)
+    bank = SensorSet(sample_period=None)
     if sensors:
         add_shaft_sensor(bank, m.mbs, {"g1": m.gear1, "g2": m.gear2})
         for b in m.bearings:

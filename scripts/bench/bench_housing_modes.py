@@ -90,8 +90,8 @@ def main() -> None:
     own = T.make_model(base)
     runup = own.runups[0]
     n_model = base["housing"]["modes"]
-    from mbs_gearbox.mbs.frame import model_frame
-    from mbs_gearbox.mbs.housing import reduced_housing
+    from mbs_gearbox.parts.frame import model_frame
+    from mbs_gearbox.parts.housing import reduced_housing
 
     n_total = reduced_housing(own, model_frame(own))[2].n_modes
     us = float(np.interp(n_total, modes, cost))

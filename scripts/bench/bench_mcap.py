@@ -45,8 +45,8 @@ def main() -> None:
     model = T.make_model(T.model_data("two_stage_helical"))
     n_modes = a.modes
     if n_modes is None:
-        from mbs_gearbox.mbs.frame import model_frame
-        from mbs_gearbox.mbs.housing import reduced_housing
+        from mbs_gearbox.parts.frame import model_frame
+        from mbs_gearbox.parts.housing import reduced_housing
 
         n_modes = reduced_housing(model, model_frame(model))[2].n_modes
     layout = topic_layout(model, n_modes)

@@ -34,20 +34,18 @@ def main() -> None:
         help="also trace the Python heap (slows the Python callbacks several times)",
     )
     a = p.parse_args()
-    from mbs_gearbox.mbs.assembly import build_gearbox
+    from mbs_gearbox.mbs import build_gearbox
     from mbs_gearbox.mbs.drive import SpeedProfile
-    from mbs_gearbox.parts import derive
+    from mbs_gearbox.parts import derive, prepare
     from mbs_gearbox.record import Recorder
     from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
 
     model = T.make_model(T.model_data("quickstart"))
     parts = derive(model, torque=model.load.torque)
     gb = build_gearbox(
-        model,
-        parts,
+        prepare(model, model.load.torque, model.drive.speed_rpm, parts=parts),
         rigid_housing=not a.flexible,
         profile=SpeedProfile(model.drive.speed_rpm * math.pi / 30),
-        torque=model.load.torque,
         load_ramp=0.005,
     )
     proc = psutil.Process()
@@ -65,7 +63,7 @@ def main() -> None:
             relative_tolerance=model.solver.newton_tolerance,
             max_modified_newton_iterations=MAX_MODIFIED_NEWTON,
         )
-        sim = Simulation(gb.mbs, st, gb.bank, rec, gb.load_probes)
+        sim = Simulation(gb.mbs, st, gb.sensors, rec, gb.load_probes)
         wall = time.perf_counter()
         while sim.time < a.duration - 1e-12:
             sim.run(a.every)

@@ -14,70 +14,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import bearings, gears
-from .model import Bearing, GearboxModel
-from .parts import (
-    GearboxParts,
-    bearing_frame,
-    bearing_geometry,
-    mesh_forces,
-    output_torque,
-    worm_normal_force,
-    worm_pair_geometry,
-)
-
-
-@dataclass(frozen=True)
-class BearingState:
-    """Static state of one bearing.
-
-    Attributes
-    ----------
-    force, moment : ndarray (3,)
-        Load that the shaft puts on the outer ring (housing side), gearbox coordinates, about the
-        bearing centre [N, N m].
-    displacement : ndarray (6,)
-        Inner ring relative to outer ring in the bearing frame (dx, dy, dz, rx, ry, 0) [m, rad].
-    stiffness : ndarray (6, 6)
-        Tangent stiffness in the bearing frame [N/m, N/rad, N m/rad].
-    frame : ndarray (3, 3)
-        Bearing frame axes (columns) in gearbox coordinates.
-    """
-
-    name: str
-    force: np.ndarray
-    moment: np.ndarray
-    displacement: np.ndarray
-    stiffness: np.ndarray
-    frame: np.ndarray
-
-    @property
-    def axial_load(self) -> float:
-        """Axial load along the bearing's z axis [N]."""
-        return float(self.force @ self.frame[:, 2])
-
-    @property
-    def radial_load(self) -> float:
-        """Magnitude of the radial load [N]."""
-        return float(np.linalg.norm(self.force - self.axial_load * self.frame[:, 2]))
-
-    @property
-    def radial_stiffness(self) -> float:
-        """Tangent stiffness along the radial load direction (mean of x and y when unloaded) [N/m]."""
-        f_local = self.frame.T @ self.force
-        n = f_local[:2]
-        if np.linalg.norm(n) < 1e-9:
-            return float(0.5 * (self.stiffness[0, 0] + self.stiffness[1, 1]))
-        n = n / np.linalg.norm(n)
-        return float(n @ self.stiffness[:2, :2] @ n)
-
-    @property
-    def axial_stiffness(self) -> float:
-        return float(self.stiffness[2, 2])
-
-    @property
-    def tilt_stiffness(self) -> float:
-        return float(0.5 * (self.stiffness[3, 3] + self.stiffness[4, 4]))
+from .. import gears
+from .bearings import BearingLaws, BearingState, bearing_frame
+from .drivetrain import mesh_forces, output_torque
+from .gearbox_parts import GearboxParts
+from .gearing import worm_normal_force, worm_pair_geometry
 
 
 @dataclass(frozen=True)
@@ -90,87 +31,6 @@ class StaticSolution:
     mesh_forces: dict[str, float]
     torque: float
     residual: float
-
-
-class BearingLaws:
-    """Static force laws of a model's bearings: the quasi-static rolling-bearing model itself,
-    averaged over the cage positions of one ball pass (exact, no map range), or the 6x6 matrix of
-    a 'linear' bearing. Built once and reused."""
-
-    def __init__(self, model: GearboxModel, n_cage: int = 4):
-        self.model = model
-        self.n_cage = n_cage
-        self._laws: dict[str, object] = {}
-
-    def law(self, b: Bearing):
-        if b.name not in self._laws:
-            if b.type == "linear":
-                self._laws[b.name] = linear_stiffness(b)
-            elif b.stiffness_map:
-                self._laws[b.name] = bearings.BearingForceLaw(imported_map(self.model, b))
-            else:
-                self._laws[b.name] = bearings.RollingBearing(bearing_geometry(self.model, b))
-        return self._laws[b.name]
-
-    def evaluate(self, b: Bearing, disp6: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Force on the inner ring (6,) and tangent stiffness K = -dF/dq (6, 6), bearing frame."""
-        law = self.law(b)
-        F, K = np.zeros(6), np.zeros((6, 6))
-        if isinstance(law, np.ndarray):
-            return -law @ disp6, law
-        if isinstance(law, bearings.BearingForceLaw):
-            F, K, _, _ = law.force_and_jacobians(disp6, np.zeros(6))
-            return F, K
-        Z = law.geometry.Z
-        for k in range(self.n_cage):
-            f5, k5 = law.forces_and_stiffness(disp6[:5], 2 * np.pi / Z * k / self.n_cage)
-            F[:5] += f5 / self.n_cage
-            K[:5, :5] += k5 / self.n_cage
-        return F, K
-
-
-#: minimum half-range of a time-domain stiffness map, radial and axial, as a multiple of the element
-#: diameter. The map default (2.5e-3 D) is ~45 um for the 20 mm balls of the tracked-vehicle model,
-#: whose bearings deflect more under 10-20 kN; outside the map the force is extrapolated linearly per
-#: axis, which is not conservative, and that run blew up. On the quick-start model 2.5e-3 -> 7.5e-3
-#: changed the mean radial bearing forces by < 0.3 % and the mesh line by 0.8 % (coarser grid).
-MAP_RANGE = 7.5e-3
-
-
-def time_domain_map(model: GearboxModel, b: Bearing, state: "BearingState | None" = None) -> bearings.StiffnessMap:
-    """Stiffness map of a rolling bearing whose grid covers the way from the unloaded state to the
-    static state and a dynamic margin around it.
-
-    Radial half-range: the static radial displacement plus ``MAP_RANGE`` element diameters; axial range:
-    from 0 to the static axial displacement, widened by the same margin plus half the axial play of a
-    ball bearing with clearance (without it a deep-groove bearing's shaft drifts along its play);
-    tilt half-range: the map default or twice the static tilt, whichever is larger.
-    """
-    if b.stiffness_map:
-        return imported_map(model, b)
-    g = bearing_geometry(model, b)
-    margin = MAP_RANGE * g.D
-    d = np.zeros(6) if state is None else state.displacement
-    u_max = float(np.hypot(d[0], d[1])) + margin
-    axial = margin + 0.5 * bearings.axial_play(g)
-    uz = (min(0.0, d[2]) - axial, max(0.0, d[2]) + axial)
-    t_max = max(u_max / (0.5 * g.d_m), 2.0 * float(np.hypot(d[3], d[4])))
-    return bearings.StiffnessMap.from_bearing(g, u_max=u_max, uz_range=uz, t_max=t_max)
-
-
-def linear_stiffness(b: Bearing) -> np.ndarray:
-    """6x6 stiffness of a 'linear' bearing in its frame (no stiffness about the axis)."""
-    return np.diag([b.radial_stiffness, b.radial_stiffness, b.axial_stiffness, b.tilt_stiffness, b.tilt_stiffness, 0.0])
-
-
-def imported_map(model: GearboxModel, b: Bearing) -> bearings.StiffnessMap:
-    """The stiffness map file named by a bearing, relative to the model file."""
-    from pathlib import Path
-
-    path = Path(b.stiffness_map)
-    if not path.is_absolute() and model.path:
-        path = Path(model.path).parent / path
-    return bearings.load_npz(path) if path.suffix == ".npz" else bearings.load_csv(path)
 
 
 def _basis(direction) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mbs_gearbox.model import GearboxModel
+from ..model import GearboxModel
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,266 @@
+"""Gear pairs as their force elements need them: geometry, stiffness tables, static STE, mesh vectors.
+
+Per cylindrical pair the ISO 21771 geometry (checked against the shaft positions), the ISO 6336-1
+stiffness and the loaded-tooth-contact STE / mesh-stiffness table (or an imported or constant-stiffness
+table); per worm pair its geometry from the shaft axes. :func:`mesh_vectors` gives the line-of-action
+vectors ``d1, d2`` of a pair in the simulation frame, exactly as both the Exudyn assembly and the
+linearised model use them.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import gears
+from ..model import GearboxModel, GearPair, Shaft
+from ..model.errors import IssueList
+from .frame import Frame
+
+Z_AXIS = np.array([0.0, 0.0, 1.0])
+
+
+@dataclass(frozen=True)
+class PairPart:
+    """A gear pair with everything its force element needs.
+
+    Attributes
+    ----------
+    pair : GearPair
+        The model entry.
+    index : int
+        Position in ``model.gear_pairs`` (for key paths).
+    geometry : gears.PairGeometry or None
+        Involute geometry (None for a worm pair).
+    table : gears.MeshTable
+        STE / mesh-stiffness table over mesh position and load.
+    iso : gears.Iso6336Stiffness or None
+        ISO 6336-1 stiffness at the nominal load.
+    nominal_force : float
+        Force along the transverse line of action at the model's load torque [N].
+    driving_shaft, driven_shaft : str
+        Shafts of the two gears.
+    """
+
+    pair: GearPair
+    index: int
+    geometry: gears.PairGeometry | None
+    table: gears.MeshTable
+    iso: gears.Iso6336Stiffness | None
+    nominal_force: float
+    driving_shaft: str
+    driven_shaft: str
+    z_driving: int
+    z_driven: int
+    r_b_driving: float
+    r_b_driven: float
+
+    @property
+    def name(self) -> str:
+        return self.pair.name
+
+    def mesh_stiffness(self, load: float | None = None) -> float:
+        """Mean mesh stiffness at ``load`` (default: nominal) [N/m]."""
+        load = self.nominal_force if load is None else load
+        return self.table.mean_stiffness(float(np.clip(load, self.table.load[0], self.table.load[-1])))
+
+    def ste_peak_to_peak(self, load: float | None = None) -> float:
+        load = self.nominal_force if load is None else load
+        return self.table.ste_peak_to_peak(float(np.clip(load, self.table.load[0], self.table.load[-1])))
+
+
+def _pair_geometry(
+    model: GearboxModel, p: GearPair, i: int, issues: IssueList, notes: list[str]
+) -> gears.PairGeometry | None:
+    if p.kind == "worm":
+        return None
+    g1, g2 = model.gear(p.driving), model.gear(p.driven)
+    key = f"gear_pairs[{i}]"
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            geo = gears.pair_geometry(
+                g1.teeth,
+                g2.teeth,
+                g1.normal_module,
+                g1.normal_pressure_angle,
+                g1.helix_angle,
+                x1=g1.profile_shift,
+                x2=g2.profile_shift,
+                b1=g1.face_width,
+                b2=g2.face_width,
+                d_a1=g1.tip_diameter or None,
+                d_a2=g2.tip_diameter or None,
+                d_f1=g1.root_diameter or None,
+                d_f2=g2.root_diameter or None,
+            )
+        notes.extend(f"{key} ({p.name}): {w.message}" for w in caught)
+    except ValueError as exc:
+        issues.add(key, f"gears {g1.name!r}/{g2.name!r}: {exc}")
+        return None
+    s1, s2 = model.shaft(g1.shaft), model.shaft(g2.shaft)
+    distance = axis_distance(s1, s2)
+    if abs(distance - geo.a_w) > p.centre_distance_tolerance:
+        issues.add(
+            key,
+            f"the shafts {s1.name!r} and {s2.name!r} are {distance * 1e3:.4f} mm apart but the "
+            f"working centre distance from the profile shifts (x = {g1.profile_shift:g}, "
+            f"{g2.profile_shift:g}) is {geo.a_w * 1e3:.4f} mm; allowed difference "
+            f"{p.centre_distance_tolerance * 1e3:g} mm (centre_distance_tolerance)",
+        )
+    c1 = s1.point(g1.axial_position)
+    c2 = s2.point(g2.axial_position)
+    axial = abs(float(np.dot(c2 - c1, s1.direction)))
+    if axial > 0.5 * max(g1.face_width, g2.face_width):
+        issues.add(
+            key,
+            f"the gears {g1.name!r} and {g2.name!r} are {axial * 1e3:.2f} mm apart along the axis; "
+            "their face-width centres must lie within half a face width",
+        )
+    return geo
+
+
+def worm_pair_geometry(model: GearboxModel, pair_name: str) -> gears.WormGeometry:
+    """:class:`~mbs_gearbox.gears.worm.WormGeometry` of a model worm pair.
+
+    Worm starts = teeth of the driving gear, wheel teeth = teeth of the driven gear, axial module =
+    the wheel's ``normal_module`` (read as the transverse module of the wheel = axial module of the
+    worm), normal pressure angle of the worm gear, centre distance from the shaft axes.
+    """
+    pair = next(p for p in model.gear_pairs if p.name == pair_name)
+    g1, g2 = model.gear(pair.driving), model.gear(pair.driven)
+    s1, s2 = model.shaft(g1.shaft), model.shaft(g2.shaft)
+    e1 = np.asarray(s1.direction, float) / np.linalg.norm(s1.direction)
+    e2 = np.asarray(s2.direction, float) / np.linalg.norm(s2.direction)
+    ec = np.cross(e1, e2)
+    a = abs(float((s2.point(g2.axial_position) - s1.point(g1.axial_position)) @ ec))
+    return gears.worm_geometry(g1.teeth, g2.teeth, g2.normal_module, a, g1.normal_pressure_angle)
+
+
+def worm_normal_force(model: GearboxModel, pair_name: str, tangential_force: float) -> float:
+    """Normal tooth force [N] from the wheel tangential force of :func:`mbs_gearbox.parts.mesh_forces`."""
+    geo = worm_pair_geometry(model, pair_name)
+    return float(tangential_force) / (math.cos(geo.alpha_n) * math.cos(geo.lead_angle))
+
+
+def axis_distance(a: Shaft, b: Shaft) -> float:
+    """Distance between two parallel shaft axes [m]."""
+    d = np.asarray(b.position) - np.asarray(a.position)
+    e = np.asarray(a.direction)
+    return float(np.linalg.norm(d - np.dot(d, e) * e))
+
+
+def _modifications(model: GearboxModel, p: GearPair, geo: gears.PairGeometry) -> gears.Modifications:
+    m1 = model.gear(p.driving).microgeometry
+    m2 = model.gear(p.driven).microgeometry
+    long_relief = max(geo.g_alpha - geo.p_bt, 0.1 * geo.g_alpha)  # tip to the single-contact point
+
+    def length(m) -> float:
+        return m.tip_relief_length or long_relief if m.tip_relief > 0 else 0.0
+
+    return gears.Modifications(
+        tip_relief1=m1.tip_relief,
+        tip_length1=length(m1),
+        tip_relief2=m2.tip_relief,
+        tip_length2=length(m2),
+        crowning=m1.crowning + m2.crowning,
+    )
+
+
+def _mesh_table(model: GearboxModel, p: GearPair, geo: gears.PairGeometry | None, f_max: float) -> gears.MeshTable:
+    spec = p.table
+    if spec.file:
+        path = Path(spec.file)
+        if not path.is_absolute() and model.path:
+            path = Path(model.path).parent / path
+        return gears.load_npz(path) if path.suffix == ".npz" else gears.load_csv(path)
+    loads = np.linspace(0.0, spec.max_load_factor * f_max, spec.loads)
+    if geo is None:  # worm pair: constant-stiffness table from mesh_stiffness and its variation
+        return constant_stiffness_table(p.mesh_stiffness, p.stiffness_variation, loads, spec.positions)
+    if p.mesh_stiffness > 0:
+        return constant_stiffness_table(p.mesh_stiffness, p.stiffness_variation, loads, spec.positions)
+    g1, g2 = model.gear(p.driving), model.gear(p.driven)
+    m1, m2 = model.material(g1.material), model.material(g2.material)
+    bores = tuple(g.bore or model.shaft(g.shaft).diameter_at(g.axial_position) for g in (g1, g2))
+    return gears.build_mesh_table(
+        geo,
+        loads,
+        n_positions=spec.positions,
+        n_slices=spec.slices,
+        modifications=_modifications(model, p, geo),
+        E=(m1.youngs_modulus, m2.youngs_modulus),
+        nu=(m1.poisson_ratio, m2.poisson_ratio),
+        bore_diameters=bores,
+    )
+
+
+def constant_stiffness_table(
+    k_mean: float, variation: tuple[float, ...], loads: np.ndarray, n_positions: int
+) -> gears.MeshTable:
+    """A table of a linear mesh whose stiffness varies over the mesh cycle.
+
+    ``k(p) = k_mean (1 + sum_h v_h cos(2 pi h p))``, ``STE(p, F) = F / k(p)``: the form used for the
+    worm mesh of seed paper 003 (H1-H5 stiffness fluctuation) and for linearised checks.
+    """
+    pos = np.arange(n_positions) / n_positions
+    k = np.full(n_positions, float(k_mean))
+    for h, v in enumerate(variation, start=1):
+        k = k + k_mean * v * np.cos(2 * np.pi * h * pos)
+    loads = np.asarray(loads, float)
+    ste = loads[None, :] / k[:, None]
+    return gears.MeshTable(
+        position=pos,
+        load=loads,
+        ste=ste,
+        stiffness=np.repeat(k[:, None], loads.size, axis=1),
+        provenance={
+            "method": "linear mesh k(p) = k_mean (1 + sum v_h cos(2 pi h p))",
+            "k_mean_N_per_m": k_mean,
+            "variation": list(variation),
+        },
+    )
+
+
+def static_ste(table: gears.MeshTable, force: float) -> float:
+    """Mean STE over the mesh cycle at the mesh force ``force`` [m] (load interpolation)."""
+    f = float(np.clip(force, table.load[0], table.load[-1]))
+    return float(np.mean([np.interp(f, table.load, row) for row in table.ste]))
+
+
+def mesh_vectors(
+    model: GearboxModel, ratios: dict[str, float], frame: Frame, pair: PairPart, r1: np.ndarray, r2: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Line-of-action vectors of a pair about the reference points ``r1``, ``r2`` of its two gears' bodies.
+
+    ``d1, d2`` (6 each, simulation frame, force direction and moment arm for global small rotations) give
+    the compression ``delta = d1 . q1 - d2 . q2`` of the driving and the driven body's ``[u, phi]`` at
+    ``r1``, ``r2`` (a rigid shaft's centre of mass, or a gear centre); the drive sign is +1 when the
+    driving gear turns positively about its axis.
+    """
+    g1, g2 = model.gear(pair.pair.driving), model.gear(pair.pair.driven)
+    s1, s2 = model.shaft(g1.shaft), model.shaft(g2.shaft)
+    sign = 1 if ratios[g1.shaft] > 0 else -1
+    c1 = frame.to_sim(s1.point(g1.axial_position))
+    c2 = frame.to_sim(s2.point(g2.axial_position))
+    if pair.geometry is None:
+        di, dj = gears.worm_line_of_action_vectors(
+            worm_pair_geometry(model, pair.name),
+            c1,
+            frame.to_sim(s1.direction),
+            c2,
+            frame.to_sim(s2.direction),
+            hand=g1.hand,
+            drive=sign,
+        )
+    else:
+        di, dj = gears.line_of_action_vectors(
+            pair.geometry, gears.GearPose(c1, Z_AXIS), gears.GearPose(c2, Z_AXIS), hand=g1.hand, drive=sign
+        )
+    f = di[:3]
+    d1 = np.concatenate((f, di[3:] + np.cross(c1 - r1, f)))
+    d2 = np.concatenate((f, dj[3:] + np.cross(c2 - r2, f)))
+    return d1, d2, sign
