@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import copy
 import tomllib
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 
 from mbs_gearbox.model import ModelError, from_dict, load
 from mbs_gearbox.model.docs import render
+from mbs_gearbox.model.keys import key as model_key
+from mbs_gearbox.model.schema import table_of
 
 MODELS = sorted(Path(__file__).resolve().parents[1].joinpath("models").glob("*.toml"))
 QUICK = Path(__file__).resolve().parents[1] / "models" / "quickstart.toml"
@@ -161,3 +164,101 @@ def test_defaults_and_units() -> None:
     d = copy.deepcopy(quick())
     d["materials"] = {"steel": {"youngs_modulus": 200e9, "poisson_ratio": 0.29, "density": 7800.0}}
     assert from_dict(d).material("steel").youngs_modulus == 200e9
+
+
+def test_left_out_housing_table_is_reported_with_the_reference_errors() -> None:
+    """kind = 'box' without [housing.box] names the table and its required keys, in the same report as a
+    reference error elsewhere (a schema-pass error would hide the reference errors)."""
+    d = quick()
+    del d["housing"]["box"]
+    d["gears"][0]["shaft"] = "nowhere"
+    text = errors_of(d)
+    assert "2 errors" in text
+    assert "housing.box: kind = 'box' needs [housing.box] with origin, size and wall_thickness" in text
+    assert "gears[0].shaft: no shaft named 'nowhere'" in text
+    d["housing"]["kind"] = "rigid"
+    d["gears"][0]["shaft"] = "input"
+    assert from_dict(d).housing.box.wall_thickness == 0.0  # an unused table holds its placeholder
+
+
+def test_zero_direction_is_refused() -> None:
+    d = quick()
+    d["shafts"][0]["direction"] = [0.0, 0.0, 0.0]
+    assert "shafts[0].direction: must not be the zero vector" in errors_of(d)
+
+
+def test_model_round_trips_through_its_keys() -> None:
+    """Writing every key of a loaded model back into a dict (by walking the dataclasses, not the loader)
+    and loading that gives the same model: a key the build dropped, renamed or converted (e.g. degrees)
+    would break the equality."""
+    import dataclasses
+
+    from mbs_gearbox.model.keys import METADATA
+
+    def dump(obj):
+        out = {}
+        for f in dataclasses.fields(obj):
+            spec = f.metadata.get(METADATA)
+            if spec is None or (spec.used_when and getattr(obj, spec.used_when[0]) != spec.used_when[1]):
+                continue
+            v = getattr(obj, f.name)
+            if dataclasses.is_dataclass(v):
+                out[f.name] = dump(v)
+            elif spec.keyed_by:
+                out[f.name] = {getattr(x, spec.keyed_by): dump(x) for x in v}
+            elif f.name in ("interfaces", "node_sets"):
+                out[f.name] = dict(v)
+            elif isinstance(v, tuple):
+                out[f.name] = [dump(x) if dataclasses.is_dataclass(x) else x for x in v]
+            else:
+                out[f.name] = v
+        return out
+
+    for path in MODELS:
+        m = load(path)
+        assert from_dict(dump(m), m.path, text=m.text, sha256=m.sha256) == m, path.name
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Good:
+    """A table."""
+
+    rate: float = model_key(1.0, "Hz", "A rate.", greater_than=0.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class _IntDefault:
+    """A float key with an int default would load as an int."""
+
+    rate: float = model_key(1, "Hz", "A rate.")
+
+
+@dataclass(frozen=True, kw_only=True)
+class _NoForm:
+    """A dict has no file form."""
+
+    table: dict = model_key(doc="Free table.")
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Inner:
+    """A sub-table with a required key."""
+
+    x: float = model_key(doc="x.")
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Outer:
+    """An optional sub-table that cannot be absent."""
+
+    inner: _Inner = model_key(_Inner(x=0.0), doc="Inner.")
+
+
+def test_key_declarations_that_the_file_cannot_express_are_refused() -> None:
+    """A declaration error is a TypeError when the schema view is made, not a loader that misreads files."""
+    assert table_of(_Good, "good").field("rate").range_text() == "> 0"
+    for cls, match in ((_IntDefault, "must be a float"), (_NoForm, "no model-file form"), (_Outer, "required keys")):
+        with pytest.raises(TypeError, match=match):
+            table_of(cls)
+    with pytest.raises(TypeError, match="needs a doc"):
+        model_key(1.0)

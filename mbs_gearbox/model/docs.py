@@ -1,8 +1,9 @@
-"""Render the key-by-key model-format reference from the schema (``docs/model-format.md``)."""
+"""Render the key-by-key model-format reference (``docs/model-format.md``) from the key declarations of
+:mod:`mbs_gearbox.model.gearbox`, through their :mod:`~mbs_gearbox.model.schema` view."""
 
 from __future__ import annotations
 
-from .schema import PREDEFINED_MATERIALS, ROOT, Field, Table
+from .schema import ROOT, Field, Table
 
 _INTRO = """# Model file format
 
@@ -13,8 +14,14 @@ each with its key path (for example `gears[1].teeth`) and the allowed range. Geo
 (centre distance from the profile shifts against the shaft positions, contact ratio, undercut and
 interference, bearings that fit their seats) is checked when the model is loaded.
 
-This page is generated from the loader's schema (`python -m mbs_gearbox.model.docs`), so it lists
-exactly what the loader accepts. Example models: `models/*.toml`.
+This page is generated from the key declarations the loader validates against
+(`python -m mbs_gearbox.model.docs`), so it lists exactly what the loader accepts.
+Example models: `models/*.toml`.
+
+Types: `float`, `int`, `bool`, `str`; `vec3` (a list of three numbers), `floats` and `strs` (lists);
+`table` (a sub-table `[...]`), `tables` (an array of tables `[[...]]`), `named_tables` (tables
+`[key.<name>]`, one per name) and `map` (an inline table of names to strings, `{{ a = "x", b = "y" }}`).
+For a list or a map, "allowed" applies to every entry.
 
 Predefined materials (override or add with `[materials.<name>]`): {materials}.
 """
@@ -23,36 +30,47 @@ Predefined materials (override or add with `[materials.<name>]`): {materials}.
 def _default(f: Field) -> str:
     if f.required:
         return "**required**"
-    if f.kind in ("table", "tables"):
+    if f.kind in ("table", "tables", "named_tables"):
         return "-"
     return f"`{f.default!r}`".replace("'", '"')
 
 
-def _section(table: Table, prefix: str, out: list[str]) -> None:
-    array = prefix.endswith("[]")
-    title = prefix or "top level"
-    out.append(f"\n## `{'[[' + prefix[:-2] + ']]' if array else ('[' + prefix + ']' if prefix else title)}`\n")
+def _meaning(f: Field) -> str:
+    if f.used_when is None:
+        return f.doc
+    return f"{f.doc} Read only when {f.used_when[0]} = {f.used_when[1]!r}."
+
+
+def _title(f: Field | None, path: str) -> str:
+    if f is None:
+        return "top level"
+    return f"[[{path}]]" if f.kind == "tables" else f"[{path}]"
+
+
+def _section(table: Table, f: Field | None, out: list[str]) -> None:
+    out.append(f"\n## `{_title(f, table.name)}`\n")
     out.append(table.doc + "\n")
     out.append("| key | type | unit | default | allowed | meaning |")
     out.append("|---|---|---|---|---|---|")
-    subs = []
-    for f in table.fields:
-        out.append(f"| `{f.name}` | {f.kind} | {f.unit} | {_default(f)} | {f.range_text()} | {f.doc} |")
-        if f.table is not None:
-            base = prefix[:-2] if array else prefix
-            name = f"{base}.{f.name}" if base else f.name
-            subs.append((f.table, name + ("[]" if f.kind == "tables" else "")))
-    for t, p in subs:
-        _section(t, p, out)
+    for g in table.fields:
+        out.append(f"| `{g.name}` | {g.kind} | {g.unit} | {_default(g)} | {g.range_text()} | {_meaning(g)} |")
+    for g in table.fields:
+        if g.table is not None:
+            _section(g.table, g, out)
 
 
 def render() -> str:
-    """The Markdown reference of every key."""
-    out = [_INTRO.format(materials=", ".join(f"`{k}`" for k in PREDEFINED_MATERIALS))]
-    _section(ROOT, "", out)
-    from .schema import MATERIAL
+    """The Markdown reference of every key.
 
-    _section(MATERIAL, "materials.<name>", out)
+    Examples
+    --------
+    >>> text = render()
+    >>> "| `teeth` | int | - | **required** | >= 1 and <= 1000 |" in text
+    True
+    """
+    materials = ROOT.field("materials").default
+    out = [_INTRO.format(materials=", ".join(f"`{k}`" for k in materials))]
+    _section(ROOT, None, out)
     return "\n".join(out) + "\n"
 
 

@@ -1,7 +1,10 @@
 """Immutable dataclasses of a gearbox model, as loaded from a model file.
 
-Field names equal the keys of the model file (see ``docs/model-format.md``); angles are stored as
-given (degrees, keys ending in ``_deg``) and offered in radians by properties. Everything else is SI.
+Every field that is a key of the model file is declared here once, with :func:`~.keys.key`: its
+unit, documentation, default and allowed range. The loader and ``docs/model-format.md`` are derived
+from these declarations (see :mod:`mbs_gearbox.model`). Field names equal the keys of the model file;
+angles are stored as given (degrees, keys ending in ``_deg``) and offered in radians by properties.
+Everything else is SI.
 """
 
 from __future__ import annotations
@@ -11,37 +14,73 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .keys import key
 
-@dataclass(frozen=True)
+Vec3 = tuple[float, float, float]
+NameMap = tuple[tuple[str, str], ...]
+"""An inline table of names to strings, stored as ``(name, value)`` pairs sorted by name."""
+
+MATERIAL_DOC = "Name of a material in [materials]."
+
+
+@dataclass(frozen=True, kw_only=True)
 class Material:
+    """An isotropic linear-elastic material, referred to by name from shafts, gears and the housing."""
+
     name: str
-    youngs_modulus: float
-    poisson_ratio: float
-    density: float
+    youngs_modulus: float = key(unit="Pa", doc="Young's modulus.", minimum=1e6, maximum=1e13)
+    poisson_ratio: float = key(unit="-", doc="Poisson's ratio.", minimum=-0.99, maximum=0.499)
+    density: float = key(unit="kg/m^3", doc="Mass density.", minimum=1.0, maximum=1e5)
 
     @property
     def shear_modulus(self) -> float:
         return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
 
 
-@dataclass(frozen=True)
+PREDEFINED_MATERIALS = (
+    Material(name="steel", youngs_modulus=210e9, poisson_ratio=0.3, density=7850.0),
+    Material(name="aluminium", youngs_modulus=70e9, poisson_ratio=0.33, density=2700.0),
+    Material(name="cast_iron", youngs_modulus=110e9, poisson_ratio=0.28, density=7200.0),
+)
+
+
+@dataclass(frozen=True, kw_only=True)
 class Segment:
-    length: float
-    diameter: float
-    bore: float = 0.0
+    """One cylindrical step of a stepped shaft, listed from the shaft start along its axis."""
+
+    length: float = key(unit="m", doc="Axial length of the step.", greater_than=0.0, maximum=10.0)
+    diameter: float = key(unit="m", doc="Outer diameter of the step.", greater_than=0.0, maximum=5.0)
+    bore: float = key(0.0, "m", "Inner diameter (0 for a solid shaft).", minimum=0.0, maximum=5.0)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Shaft:
-    name: str
-    position: tuple[float, float, float]
-    direction: tuple[float, float, float]
-    material: str
-    flexible: bool
-    modes: int
-    modal_damping: float
-    segments: tuple[Segment, ...]
-    formulation: str = "ffrf"
+    """A shaft: a stepped cylinder along a straight axis. Gears and bearings sit at axial stations
+    measured from the shaft start."""
+
+    name: str = key(doc="Unique name of the shaft.")
+    position: Vec3 = key(unit="m", doc="Start point of the shaft axis in the gearbox frame.")
+    direction: Vec3 = key((0.0, 0.0, 1.0), "-", "Axis direction (normalised on load).", normalise=True)
+    material: str = key("steel", doc=MATERIAL_DOC)
+    flexible: bool = key(False, doc="Enter the shaft as a reduced flexible body (else rigid).")
+    modes: int = key(12, doc="Fixed-interface normal modes of a flexible shaft.", minimum=0, maximum=500)
+    modal_damping: float = key(
+        0.01,
+        doc="Modal damping ratio of a flexible shaft: of each mode of the free reduced shaft ('ffrf'), of each "
+        "Craig-Bampton component mode ('linear').",
+        minimum=0.0,
+        maximum=1.0,
+    )
+    formulation: str = key(
+        "ffrf",
+        doc="Flexible shaft: 'ffrf' (Exudyn's floating-frame body spinning with the shaft: exact, incl. the "
+        "gyroscopic moments of the shaft's own mass) or 'linear' (Craig-Bampton superelement in the fixed frame "
+        "with a rigid node per seat, the rotordynamics description of an axisymmetric shaft: same stiffness and "
+        "mass, no gyroscopic moments of the shaft's own polar inertia (the gears keep theirs); several times "
+        "cheaper per step).",
+        choices=("ffrf", "linear"),
+    )
+    segments: tuple[Segment, ...] = key(doc="Stepped segments, from the start of the shaft.")
 
     @property
     def length(self) -> float:
@@ -64,30 +103,48 @@ class Shaft:
         return self.segment_at(station).diameter
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Microgeometry:
-    tip_relief: float = 0.0
-    tip_relief_length: float = 0.0
-    crowning: float = 0.0
+    """Flank modifications of a gear."""
+
+    tip_relief: float = key(0.0, "m", "Linear tip relief amount at the tip.", minimum=0.0, maximum=1e-3)
+    tip_relief_length: float = key(
+        0.0,
+        "m",
+        "Profile length (along the line of action) of the tip relief; 0 = long relief to the single-contact point.",
+        minimum=0.0,
+        maximum=0.1,
+    )
+    crowning: float = key(0.0, "m", "Parabolic lead crowning height at the face ends.", minimum=0.0, maximum=1e-3)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Gear:
-    name: str
-    shaft: str
-    axial_position: float
-    teeth: int
-    normal_module: float
-    normal_pressure_angle_deg: float
-    helix_angle_deg: float
-    hand: str
-    face_width: float
-    profile_shift: float
-    bore: float
-    tip_diameter: float
-    root_diameter: float
-    material: str
-    microgeometry: Microgeometry = field(default_factory=Microgeometry)
+    """A cylindrical involute gear (spur or helical) on a shaft."""
+
+    name: str = key(doc="Unique name of the gear.")
+    shaft: str = key(doc="Name of the shaft the gear sits on.")
+    axial_position: float = key(unit="m", doc="Station of the face-width centre from the shaft start.", minimum=0.0)
+    teeth: int = key(
+        doc="Number of teeth (number of starts for a worm).",
+        minimum=1,
+        maximum=1000,
+    )
+    normal_module: float = key(unit="m", doc="Normal module m_n.", minimum=1e-4, maximum=0.1)
+    normal_pressure_angle_deg: float = key(20.0, "deg", "Normal pressure angle alpha_n.", minimum=10.0, maximum=35.0)
+    helix_angle_deg: float = key(
+        0.0, "deg", "Helix angle beta at the reference circle (0 = spur).", minimum=0.0, maximum=45.0
+    )
+    hand: str = key("right", doc="Hand of the helix (ignored for spur gears).", choices=("right", "left"))
+    face_width: float = key(unit="m", doc="Face width b.", greater_than=0.0, maximum=1.0)
+    profile_shift: float = key(0.0, "-", "Profile shift coefficient x.", minimum=-1.5, maximum=1.5)
+    bore: float = key(0.0, "m", "Bore diameter of the gear body (0 = the shaft diameter at the seat).", minimum=0.0)
+    tip_diameter: float = key(0.0, "m", "Tip diameter d_a if it differs from the standard (0 = standard).", minimum=0.0)
+    root_diameter: float = key(
+        0.0, "m", "Root diameter d_f if it differs from the standard (0 = standard).", minimum=0.0
+    )
+    material: str = key("steel", doc=MATERIAL_DOC)
+    microgeometry: Microgeometry = key(Microgeometry(), doc="Flank modifications.")
 
     @property
     def normal_pressure_angle(self) -> float:
@@ -102,68 +159,167 @@ class Gear:
         return self.teeth * self.normal_module / math.cos(self.helix_angle)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class MeshTableSpec:
-    file: str = ""
-    slices: int = 21
-    positions: int = 48
-    loads: int = 8
-    max_load_factor: float = 2.5
+    """How the static-transmission-error / mesh-stiffness table is made or where it is read from."""
+
+    file: str = key(
+        "",
+        doc="Import the table from this CSV/NPZ file (relative to the model file); empty = compute it from the "
+        "gear geometry.",
+    )
+    slices: int = key(
+        21, doc="Slices across the face width for the loaded-tooth-contact model.", minimum=1, maximum=400
+    )
+    positions: int = key(48, doc="Mesh positions per mesh cycle.", minimum=8, maximum=4096)
+    loads: int = key(8, doc="Load levels from 0 to max_load_factor x nominal load.", minimum=2, maximum=200)
+    max_load_factor: float = key(
+        2.5, doc="Highest tabulated load as a multiple of the nominal mesh load.", minimum=1.0, maximum=20.0
+    )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class TransmissionErrorSeries:
-    sine: tuple[float, ...] = ()
-    cosine: tuple[float, ...] = ()
-    mode: str = "add"
+    """A kinematic transmission error given as a Fourier series over the mesh period (test-gearbox paper,
+    eq. 12): Delta(t) = sum_k (C_k cos(k w_z t) + S_k sin(k w_z t)). Used instead of, or on top of, the
+    STE of the table."""
+
+    sine: tuple[float, ...] = key((), "m", "Sine amplitudes S_k, k = 1, 2, ...", minimum=-1e-3, maximum=1e-3)
+    cosine: tuple[float, ...] = key((), "m", "Cosine amplitudes C_k, k = 1, 2, ...", minimum=-1e-3, maximum=1e-3)
+    mode: str = key(
+        "add",
+        doc="'add' adds the series to the tabulated STE; 'replace' uses the series with the mean mesh stiffness "
+        "of the table.",
+        choices=("add", "replace"),
+    )
 
     @property
     def active(self) -> bool:
         return any(v != 0.0 for v in self.sine + self.cosine)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class GearPair:
-    name: str
-    kind: str
-    driving: str
-    driven: str
-    backlash: float
-    damping_ratio: float
-    mesh_stiffness: float
-    stiffness_variation: tuple[float, ...]
-    centre_distance_tolerance: float
-    table: MeshTableSpec = field(default_factory=MeshTableSpec)
-    transmission_error: TransmissionErrorSeries = field(default_factory=TransmissionErrorSeries)
+    """Two meshing gears on parallel shafts."""
+
+    name: str = key(doc="Unique name of the mesh.")
+    kind: str = key(
+        "cylindrical",
+        doc="'cylindrical': involute spur/helical pair on parallel shafts; 'worm': worm and wheel on crossed "
+        "shafts (needs a table file or mesh_stiffness).",
+        choices=("cylindrical", "worm"),
+    )
+    driving: str = key(doc="Name of the driving gear.")
+    driven: str = key(doc="Name of the driven gear.")
+    backlash: float = key(
+        50e-6, "m", "Circumferential backlash measured on the line of action.", minimum=0.0, maximum=5e-3
+    )
+    damping_ratio: float = key(
+        0.05, doc="Mesh damping ratio zeta_g (0.03 to 0.17 after Kasuba and Wang).", minimum=0.0, maximum=1.0
+    )
+    mesh_stiffness: float = key(
+        0.0,
+        "N/m",
+        "Mean mesh stiffness to use instead of the loaded-tooth-contact table (0 = from the table).",
+        minimum=0.0,
+        maximum=1e12,
+    )
+    stiffness_variation: tuple[float, ...] = key(
+        (),
+        doc="Relative mesh-stiffness fluctuation amplitudes per mesh harmonic (used with mesh_stiffness).",
+        minimum=0.0,
+        maximum=0.99,
+    )
+    centre_distance_tolerance: float = key(
+        1e-4,
+        "m",
+        "Allowed difference between the shaft distance and the working centre distance from the profile shifts.",
+        greater_than=0.0,
+        maximum=0.01,
+    )
+    table: MeshTableSpec = key(MeshTableSpec(), doc="STE / mesh-stiffness table.")
+    transmission_error: TransmissionErrorSeries = key(
+        TransmissionErrorSeries(), doc="Kinematic transmission error Fourier series."
+    )
 
 
-@dataclass(frozen=True)
+BEARING_TYPES = (
+    "deep_groove_ball",
+    "angular_contact_ball",
+    "angular_contact_pair",
+    "cylindrical_roller",
+    "tapered_roller",
+    "linear",
+)
+
+
+@dataclass(frozen=True, kw_only=True)
 class Bearing:
-    name: str
-    shaft: str
-    axial_position: float
-    outer_shaft: str
-    outer_axial_position: float
-    type: str
-    arrangement: str
-    thrust_direction: str
-    radial_stiffness: float
-    axial_stiffness: float
-    tilt_stiffness: float
-    bore: float
-    outer_diameter: float
-    width: float
-    pitch_diameter: float
-    element_diameter: float
-    element_count: int
-    element_length: float
-    contact_angle_deg: float
-    inner_groove_curvature: float
-    outer_groove_curvature: float
-    clearance: float
-    preload: float
-    damping_factor: float
-    stiffness_map: str
+    """A rolling bearing between a shaft seat (inner ring) and a housing bore (outer ring)."""
+
+    name: str = key(doc="Unique name of the bearing.")
+    shaft: str = key(doc="Name of the shaft carried.")
+    axial_position: float = key(unit="m", doc="Station of the bearing centre from the shaft start.", minimum=0.0)
+    outer_shaft: str = key("", doc="Shaft that carries the outer ring (pilot/spigot bearing); empty = the housing.")
+    outer_axial_position: float = key(0.0, "m", "Station of the bearing centre on outer_shaft.", minimum=0.0)
+    type: str = key(doc="Bearing type.", choices=BEARING_TYPES)
+    arrangement: str = key(
+        "O", doc="Arrangement of an angular-contact pair: 'O' (back-to-back) or 'X' (face-to-face).", choices=("O", "X")
+    )
+    thrust_direction: str = key(
+        "positive",
+        doc="Axial direction (along the shaft axis) in which a single angular-contact or tapered bearing carries "
+        "the shaft's thrust.",
+        choices=("positive", "negative"),
+    )
+    radial_stiffness: float = key(0.0, "N/m", "Radial stiffness of a 'linear' bearing (journal, bushing).", minimum=0.0)
+    axial_stiffness: float = key(0.0, "N/m", "Axial stiffness of a 'linear' bearing.", minimum=0.0)
+    tilt_stiffness: float = key(0.0, "N m/rad", "Tilt stiffness of a 'linear' bearing.", minimum=0.0)
+    bore: float = key(unit="m", doc="Bore diameter d of the inner ring.", greater_than=0.0, maximum=2.0)
+    outer_diameter: float = key(unit="m", doc="Outside diameter D of the outer ring.", greater_than=0.0, maximum=3.0)
+    width: float = key(unit="m", doc="Width of the bearing (of the pair for a pair).", greater_than=0.0, maximum=1.0)
+    pitch_diameter: float = key(
+        0.0, "m", "Pitch diameter d_m of the rolling-element set (rolling bearings).", minimum=0.0, maximum=3.0
+    )
+    element_diameter: float = key(
+        0.0, "m", "Ball diameter, or mean roller diameter (rolling bearings).", minimum=0.0, maximum=0.5
+    )
+    element_count: int = key(0, doc="Number of rolling elements per row (rolling bearings).", minimum=0, maximum=200)
+    element_length: float = key(0.0, "m", "Effective roller length (rollers only).", minimum=0.0, maximum=0.5)
+    contact_angle_deg: float = key(
+        0.0,
+        "deg",
+        "Nominal (free) contact angle.",
+        minimum=0.0,
+        maximum=60.0,
+    )
+    inner_groove_curvature: float = key(
+        0.52, doc="Inner groove radius / ball diameter (balls only).", greater_than=0.5, maximum=0.6
+    )
+    outer_groove_curvature: float = key(
+        0.53, doc="Outer groove radius / ball diameter (balls only).", greater_than=0.5, maximum=0.6
+    )
+    clearance: float = key(
+        0.0,
+        "m",
+        "Diametral operating clearance (negative = interference).",
+        minimum=-1e-4,
+        maximum=1e-3,
+    )
+    preload: float = key(
+        0.0,
+        "N",
+        "Axial preload of a pair or a preloaded single bearing.",
+        minimum=0.0,
+        maximum=1e6,
+    )
+    damping_factor: float = key(
+        2e-5, "s", "Stiffness-proportional damping beta_B (B_B = beta_B K_B).", minimum=0.0, maximum=1e-2
+    )
+    stiffness_map: str = key(
+        "",
+        doc="Import a stiffness map (CSV/NPZ, relative to the model file) instead of generating it from the geometry.",
+    )
 
     @property
     def contact_angle(self) -> float:
@@ -175,58 +331,158 @@ class Bearing:
         return not self.outer_shaft
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Box:
-    origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    size: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    wall_thickness: float = 0.0
-    boss_diameter_factor: float = 1.5
-    element_size: float = 0.0
-    element_order: int = 2
-    ribs: bool = False
+    """Built-in parametric cast housing: a closed box with bearing bosses at the bearing stations."""
+
+    origin: Vec3 = key((0.0, 0.0, 0.0), "m", "Minimum corner of the outer box in the gearbox frame.", required=True)
+    size: Vec3 = key(
+        (0.0, 0.0, 0.0), "m", "Outer size of the box along x, y, z.", minimum=0.01, maximum=10.0, required=True
+    )
+    wall_thickness: float = key(0.0, "m", "Wall thickness.", greater_than=0.0, maximum=0.5, required=True)
+    boss_diameter_factor: float = key(
+        1.5, doc="Boss outer diameter as a multiple of the bearing outside diameter.", minimum=1.05, maximum=4.0
+    )
+    element_size: float = key(
+        0.0,
+        "m",
+        "Maximum element size of the mesh (0 = from max_frequency: 6 elements per bending wavelength, capped for "
+        "speed).",
+        minimum=0.0,
+        maximum=1.0,
+    )
+    element_order: int = key(
+        2,
+        doc="Order of the tetrahedral elements: 2 (quadratic, default) or 1 (linear; linear tetrahedra lock in "
+        "the bending of thin walls and overestimate the wall modes by 10-30 %).",
+        minimum=1,
+        maximum=2,
+    )
+    ribs: bool = key(False, doc="Add stiffening ribs around the bearing bosses.")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class FEImport:
-    """Imported housing FE model (``[housing.fe]``); file names as written, relative to the model file."""
+    """A housing FE model imported from Abaqus: the mesh and node sets from the input file, the mass and
+    stiffness matrices from the files Abaqus writes with *MATRIX GENERATE, STIFFNESS, MASS and *MATRIX
+    OUTPUT, STIFFNESS, MASS, FORMAT=COORDINATE (mbs_gearbox.flex.abaqus.write_abaqus writes all three from
+    any FE model). The file coordinates are gearbox coordinates times 1/length_unit. Every bearing whose
+    outer ring sits in the housing and every mount couples to the housing at a node set (the bore face, the
+    mount face), reduced as the built-in box (interfaces: bores, then mounts; the first carries the floating
+    frame). The radiating surface is the outer skin: boundary faces whose outward normal leaves the part.
+    File names are kept as written, relative to the model file."""
 
-    file: str = ""
-    format: str = "abaqus"
-    mass_matrix: str = ""
-    stiffness_matrix: str = ""
-    length_unit: float = 1.0
-    node_sets: tuple[tuple[str, str], ...] = ()
-    position_tolerance: float = 0.01
+    file: str = key(
+        "",
+        doc="Abaqus input file (.inp) with *Node, one *Element block of C3D4 or C3D10 tetrahedra and *Nset blocks "
+        "(relative to the model file).",
+        required=True,
+    )
+    format: str = key("abaqus", doc="File format.", choices=("abaqus",))
+    mass_matrix: str = key(
+        "",
+        doc="Mass matrix file (*MATRIX OUTPUT, FORMAT=COORDINATE: one 'row col value' per line, 1-based DOFs, 3 "
+        "per node; Abaqus names it JOB_MASS1.mtx), relative to the model file.",
+        required=True,
+    )
+    stiffness_matrix: str = key(
+        "",
+        doc="Stiffness matrix file in the same format (JOB_STIF1.mtx), relative to the model file.",
+        required=True,
+    )
+    length_unit: float = key(
+        1.0,
+        "m",
+        "Length of one file unit in metres (0.001 for a model in mm). The file is read as one consistent unit "
+        "system of this length, N and s (mass unit N s^2 per length unit: the tonne for mm, as Abaqus models in "
+        "mm-t-s use): coordinates x L, mass and stiffness matrices / L; the natural frequencies in Hz do not "
+        "change.",
+        greater_than=0.0,
+        maximum=1.0,
+    )
+    node_sets: NameMap = key(
+        (),
+        doc="Inline table: bearing or mount name -> name of its node set (*Nset) in the file; every bearing in "
+        "the housing and every mount needs one.",
+    )
+    position_tolerance: float = key(
+        0.01,
+        "m",
+        "Largest distance between the centroid of a node set and the bearing centre (shaft station) or mount "
+        "position it couples to.",
+        greater_than=0.0,
+        maximum=1.0,
+    )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Mount:
-    name: str
-    position: tuple[float, float, float]
-    stiffness: tuple[float, float, float]
-    damping: tuple[float, float, float]
+    """A support of the housing to the ground (foot, bolt or elastic mount)."""
+
+    name: str = key(doc="Unique name of the mount.")
+    position: Vec3 = key(unit="m", doc="Position of the mount point in the gearbox frame.")
+    stiffness: Vec3 = key((1e9, 1e9, 1e9), "N/m", "Translational stiffness to ground along x, y, z.", minimum=0.0)
+    damping: Vec3 = key((1e3, 1e3, 1e3), "N s/m", "Viscous damping to ground along x, y, z.", minimum=0.0)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Point:
-    name: str
-    position: tuple[float, float, float]
+    """A named measurement point on the housing surface (surface velocity / acceleration output)."""
+
+    name: str = key(doc="Unique name of the point.")
+    position: Vec3 = key(unit="m", doc="Position in the gearbox frame (snapped to the nearest surface node).")
 
 
-@dataclass(frozen=True)
+INTERFACE_KINDS = ("RBE2", "RBE3")
+
+
+@dataclass(frozen=True, kw_only=True)
 class Housing:
-    kind: str = "rigid"
-    material: str = "aluminium"
-    modes: int = 40
-    cutoff_frequency: float = 0.0
-    modal_damping: float = 0.02
-    interface: str = "RBE2"
-    interfaces: tuple[tuple[str, str], ...] = ()
-    formulation: str = "linear"
-    box: Box = field(default_factory=Box)
-    fe: FEImport = field(default_factory=FEImport)
-    mounts: tuple[Mount, ...] = ()
-    points: tuple[Point, ...] = ()
+    """The housing that carries the outer rings of the bearings."""
+
+    kind: str = key(
+        "rigid",
+        doc="'rigid' (bearing outer rings fixed to ground), 'box' (built-in parametric mesh) or 'fe' (imported "
+        "FE model).",
+        choices=("rigid", "box", "fe"),
+    )
+    material: str = key("aluminium", doc=MATERIAL_DOC)
+    modes: int = key(40, doc="Fixed-interface normal modes of the reduced housing.", minimum=0, maximum=2000)
+    cutoff_frequency: float = key(
+        0.0, "Hz", "Keep the normal modes below this frequency (0 = use 'modes').", minimum=0.0
+    )
+    modal_damping: float = key(
+        0.02,
+        doc="Modal damping ratio of every housing mode: of each Craig-Bampton component mode (fixed-interface "
+        "modes, modes of the interface block) for formulation = 'linear', of each mode of the free reduced body "
+        "for 'ffrf'.",
+        minimum=0.0,
+        maximum=1.0,
+    )
+    interface: str = key(
+        "RBE2",
+        doc="Coupling of the bore nodes at a bearing interface: RBE2 (rigid) or RBE3 (weighted average).",
+        choices=INTERFACE_KINDS,
+    )
+    interfaces: NameMap = key(
+        (),
+        doc="Inline table: bearing or mount name -> 'RBE2' or 'RBE3', the coupling of that interface (bore of a "
+        "bearing in the housing, face of a mount) instead of 'interface'; kinds may be mixed in one housing, "
+        'e.g. { foot_1 = "RBE3" }.',
+        choices=INTERFACE_KINDS,
+    )
+    formulation: str = key(
+        "linear",
+        doc="'linear': Craig-Bampton superelement with a rigid node per interface (small motion about the "
+        "reference: a mounted housing moves micrometres); 'ffrf': Exudyn's floating-frame body with "
+        "superelement markers (large rigid motion), slower per step (measured by "
+        "scripts/bench/bench_housing_modes.py).",
+        choices=("linear", "ffrf"),
+    )
+    box: Box = key(Box(), doc="Parametric box geometry.", used_when=("kind", "box"))
+    fe: FEImport = key(FEImport(), doc="Imported FE model.", used_when=("kind", "fe"))
+    mounts: tuple[Mount, ...] = key((), doc="Supports to ground.")
+    points: tuple[Point, ...] = key((), doc="Named measurement points.")
 
     @property
     def flexible(self) -> bool:
@@ -238,105 +494,164 @@ class Housing:
         return dict(self.interfaces).get(name, self.interface)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Clutch:
-    name: str
-    shaft: str
-    axial_position: float
-    shaft_b: str
-    engaged: bool
-    torsional_stiffness: float
-    pack_mass: float
-    pack_inertia: float
+    """A clutch between two coaxial shafts: engaged = rigid torsional coupling, disengaged = free."""
+
+    name: str = key(doc="Unique name of the clutch.")
+    shaft: str = key(doc="Shaft that carries the clutch (its drive side).")
+    axial_position: float = key(unit="m", doc="Station of the clutch pack from the shaft start.", minimum=0.0)
+    shaft_b: str = key(
+        "",
+        doc="Coaxial shaft on the other side of the clutch; empty = the clutch's driven side is a pack (gear, "
+        "drum) that rides on 'shaft'.",
+    )
+    engaged: bool = key(True, doc="Locked (rigid torsional coupling) or open (the driven side spins freely).")
+    torsional_stiffness: float = key(1e7, "N m/rad", "Torsional stiffness of an engaged clutch.", greater_than=0.0)
+    pack_mass: float = key(0.0, "kg", "Mass of the driven-side pack that rides on 'shaft'.", minimum=0.0)
+    pack_inertia: float = key(0.0, "kg m^2", "Polar inertia of the driven-side pack.", minimum=0.0)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Drive:
-    shaft: str
-    speed_rpm: float
-    control: str = "constraint"
-    controller_gain: float = 1e3
+    """The drive motor on the input shaft, as on a test rig."""
+
+    shaft: str = key(doc="Input shaft.")
+    speed_rpm: float = key(unit="rpm", doc="Nominal input speed.", greater_than=0.0, maximum=1e5)
+    control: str = key(
+        "constraint",
+        doc="'constraint': the spin angle follows the speed profile exactly; 'controller': a stiff PI speed "
+        "controller torque.",
+        choices=("constraint", "controller"),
+    )
+    controller_gain: float = key(1e3, "N m s/rad", "Proportional gain of the speed controller.", greater_than=0.0)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Load:
-    shaft: str
-    torque: float
-    linear_coefficient: float = 0.0
-    quadratic_coefficient: float = 0.0
+    """The load on the output shaft: T = torque + c1 w + c2 w^2 (road load), opposing the rotation."""
+
+    shaft: str = key(doc="Output shaft.")
+    torque: float = key(unit="N m", doc="Nominal load torque at the output.", minimum=0.0, maximum=1e7)
+    linear_coefficient: float = key(0.0, "N m s/rad", "Speed-proportional part c1.", minimum=0.0)
+    quadratic_coefficient: float = key(0.0, "N m s^2/rad^2", "Speed-squared part c2.", minimum=0.0)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class TorqueRipple:
-    shaft: str
-    orders: tuple[float, ...]
-    amplitudes: tuple[float, ...]
-    phases_deg: tuple[float, ...] = ()
+    """Engine torque ripple on a shaft: sum_k A_k sin(o_k theta + phi_k), theta the shaft angle."""
+
+    shaft: str = key(doc="Shaft that receives the ripple.")
+    orders: tuple[float, ...] = key(
+        doc="Orders o_k of the shaft speed (e.g. 4 for an 8-cylinder four-stroke engine).", minimum=0.0
+    )
+    amplitudes: tuple[float, ...] = key(unit="N m", doc="Amplitudes A_k.", minimum=0.0)
+    phases_deg: tuple[float, ...] = key((), "deg", "Phases phi_k (default 0).")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Imbalance:
-    shaft: str
-    axial_position: float
-    mass_radius: float
-    phase_deg: float = 0.0
+    """A rotor imbalance m r at an axial station: rotating force m r w^2."""
+
+    shaft: str = key(doc="Shaft.")
+    axial_position: float = key(unit="m", doc="Station from the shaft start.", minimum=0.0)
+    mass_radius: float = key(unit="kg m", doc="Imbalance m r.", minimum=0.0, maximum=10.0)
+    phase_deg: float = key(0.0, "deg", "Angular position at t = 0.")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Eccentricity:
-    gear: str
-    amplitude: float
-    phase_deg: float = 0.0
+    """A gear eccentricity: a once-per-revolution transmission-error component e sin(theta + phi) on the line
+    of action."""
+
+    gear: str = key(doc="Gear with the eccentricity.")
+    amplitude: float = key(unit="m", doc="Eccentricity e.", minimum=0.0, maximum=1e-2)
+    phase_deg: float = key(0.0, "deg", "Phase.")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class HarmonicForce:
-    name: str
-    shaft: str
-    axial_position: float
-    point: str
-    direction: tuple[float, float, float]
-    orders: tuple[float, ...]
-    frequencies: tuple[float, ...]
-    amplitudes: tuple[float, ...]
-    phases_deg: tuple[float, ...] = ()
+    """An external harmonic force (shaker, electromagnetic radial force): F(t) = d sum_k A_k sin(w_k t +
+    phi_k), with w_k from orders of the drive shaft speed or from fixed frequencies; applied to a shaft
+    station or a housing point."""
+
+    name: str = key(doc="Name of the force.")
+    shaft: str = key("", doc="Shaft that receives the force (empty = the housing point 'point').")
+    axial_position: float = key(0.0, "m", "Station on the shaft.", minimum=0.0)
+    point: str = key("", doc="Housing measurement point that receives the force (when 'shaft' is empty).")
+    direction: Vec3 = key(
+        (1.0, 0.0, 0.0), "-", "Direction of the force in the gearbox frame (normalised).", normalise=True
+    )
+    orders: tuple[float, ...] = key(
+        (), doc="Orders of the drive shaft speed (give orders or frequencies).", minimum=0.0
+    )
+    frequencies: tuple[float, ...] = key((), "Hz", "Fixed frequencies (give orders or frequencies).", minimum=0.0)
+    amplitudes: tuple[float, ...] = key(unit="N", doc="Amplitudes A_k.", minimum=0.0)
+    phases_deg: tuple[float, ...] = key((), "deg", "Phases phi_k (default 0).")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Excitations:
-    torque_ripple: tuple[TorqueRipple, ...] = ()
-    imbalance: tuple[Imbalance, ...] = ()
-    eccentricity: tuple[Eccentricity, ...] = ()
-    harmonic_force: tuple[HarmonicForce, ...] = ()
+    """Excitations beyond the mesh: torque ripple, imbalance, gear eccentricity, external harmonic forces."""
+
+    torque_ripple: tuple[TorqueRipple, ...] = key((), doc="Torque ripple entries.")
+    imbalance: tuple[Imbalance, ...] = key((), doc="Imbalance entries.")
+    eccentricity: tuple[Eccentricity, ...] = key((), doc="Gear eccentricity entries.")
+    harmonic_force: tuple[HarmonicForce, ...] = key((), doc="External harmonic forces.")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class OperatingPoint:
-    name: str
-    speed_rpm: float
-    torque: float
-    duration: float = 0.1
-    settle_time: float = 0.05
+    """A steady operating point: constant input speed and output torque."""
+
+    name: str = key(doc="Unique name.")
+    speed_rpm: float = key(unit="rpm", doc="Input speed.", greater_than=0.0, maximum=1e5)
+    torque: float = key(unit="N m", doc="Output load torque.", minimum=0.0, maximum=1e7)
+    duration: float = key(0.1, "s", "Recorded duration after settling.", greater_than=0.0, maximum=3600.0)
+    settle_time: float = key(0.05, "s", "Maximum settling time before recording.", minimum=0.0, maximum=3600.0)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Runup:
-    name: str
-    from_rpm: float
-    to_rpm: float
-    time: float
-    torque: float
-    settle_time: float = 0.02
+    """A speed ramp at constant output torque."""
+
+    name: str = key(doc="Unique name.")
+    from_rpm: float = key(unit="rpm", doc="Start speed.", minimum=0.0, maximum=1e5)
+    to_rpm: float = key(unit="rpm", doc="End speed.", minimum=0.0, maximum=1e5)
+    time: float = key(unit="s", doc="Ramp duration.", greater_than=0.0, maximum=3600.0)
+    torque: float = key(unit="N m", doc="Output load torque.", minimum=0.0, maximum=1e7)
+    settle_time: float = key(
+        0.02,
+        "s",
+        "Unrecorded settling at the start speed before the ramp (the load comes on smoothly within it).",
+        minimum=0.0,
+        maximum=3600.0,
+    )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Solver:
-    max_frequency: float = 5000.0
-    steps_per_period: float = 20.0
-    time_step: float = 0.0
-    spectral_radius: float = 0.9
-    record_rate: float = 0.0
-    newton_tolerance: float = 1e-5
+    """Time-integration defaults (the command line can override them)."""
+
+    max_frequency: float = key(
+        5000.0, "Hz", "Highest frequency of interest; sets the step and the mesh size.", minimum=10.0, maximum=1e6
+    )
+    steps_per_period: float = key(20.0, doc="Time steps per period of max_frequency.", minimum=4.0, maximum=1000.0)
+    time_step: float = key(
+        0.0, "s", "Fixed time step (0 = from max_frequency and steps_per_period).", minimum=0.0, maximum=0.1
+    )
+    spectral_radius: float = key(
+        0.9, doc="Generalized-alpha spectral radius at infinity (1 = no numerical damping).", minimum=0.0, maximum=1.0
+    )
+    record_rate: float = key(0.0, "Hz", "Sample rate of the recorded signals (0 = every step).", minimum=0.0)
+    newton_tolerance: float = key(
+        1e-5,
+        doc="Relative tolerance of the Newton iteration of each time step (reduction of the residual): smaller is "
+        "more accurate and takes more iterations per step; scripts/bench/bench_newton_tolerance.py measures the "
+        "force error and the cost of each setting.",
+        minimum=1e-10,
+        maximum=0.1,
+    )
 
     @property
     def step(self) -> float:
@@ -344,16 +659,19 @@ class Solver:
         return self.time_step or 1.0 / (self.max_frequency * self.steps_per_period)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Meta:
-    name: str
-    description: str = ""
-    source: str = ""
+    """Name and description of the model."""
+
+    name: str = key(doc="Short name of the gearbox model.")
+    description: str = key("", doc="Free text: what the model represents and where its numbers come from.")
+    source: str = key("", doc="Reference (paper, drawing) the numbers come from.")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class GearboxModel:
-    """A whole gearbox model; the single source of truth downstream of the loader.
+    """A whole gearbox model: the top level of a model file, and the single source of truth downstream of
+    the loader.
 
     Attributes
     ----------
@@ -365,23 +683,27 @@ class GearboxModel:
         The model file's text, attached to recordings.
     """
 
-    meta: Meta
-    materials: tuple[Material, ...]
-    shafts: tuple[Shaft, ...]
-    gears: tuple[Gear, ...]
-    gear_pairs: tuple[GearPair, ...]
-    bearings: tuple[Bearing, ...]
-    housing: Housing
-    clutches: tuple[Clutch, ...]
-    drive: Drive
-    load: Load
-    excitations: Excitations
-    operating_points: tuple[OperatingPoint, ...]
-    runups: tuple[Runup, ...]
-    solver: Solver
-    path: str = ""
-    sha256: str = ""
-    text: str = ""
+    meta: Meta = key(doc="Name and description.")
+    materials: tuple[Material, ...] = key(
+        PREDEFINED_MATERIALS,
+        doc="Named materials, [materials.<name>] tables; they replace or add to the predefined ones.",
+        keyed_by="name",
+    )
+    shafts: tuple[Shaft, ...] = key(doc="Shafts.")
+    gears: tuple[Gear, ...] = key((), doc="Gears.")
+    gear_pairs: tuple[GearPair, ...] = key((), doc="Gear meshes.")
+    bearings: tuple[Bearing, ...] = key(doc="Bearings.")
+    housing: Housing = key(Housing(), doc="Housing.")
+    clutches: tuple[Clutch, ...] = key((), doc="Clutches.")
+    drive: Drive = key(doc="Input drive.")
+    load: Load = key(doc="Output load.")
+    excitations: Excitations = key(Excitations(), doc="Additional excitations.")
+    operating_points: tuple[OperatingPoint, ...] = key((), doc="Operating points.")
+    runups: tuple[Runup, ...] = key((), doc="Run-ups.")
+    solver: Solver = key(Solver(), doc="Solver defaults.")
+    path: str = field(default="")
+    sha256: str = field(default="")
+    text: str = field(default="")
 
     def material(self, name: str) -> Material:
         return _by_name(self.materials, name, "material")

@@ -1,14 +1,17 @@
 """Load a TOML model file into an immutable :class:`GearboxModel`, validating every key.
 
 Validation happens in two passes that both collect every issue before raising one
-:class:`ModelError`: the schema pass (unknown keys, missing keys, types, ranges) and the reference
-pass (names that must exist, unique names, stations on the shaft, a bearing that fits its seat).
+:class:`ModelError`: the schema pass (unknown keys, missing keys, types, ranges), which walks the
+:class:`~.schema.Table` view of the dataclasses, and the reference pass (names that must exist,
+unique names, stations on the shaft, a bearing that fits its seat, the ranges one key's value sets
+for another). The build then fills the dataclasses from the checked values, walking the same view.
 Geometric consistency that needs gear and bearing physics (centre distance, contact ratio,
 undercut) is checked by :func:`mbs_gearbox.parts.derive`.
 """
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import math
 import tomllib
@@ -17,7 +20,7 @@ from typing import Any
 
 from . import gearbox as gb
 from .errors import IssueList
-from .schema import MATERIAL, PREDEFINED_MATERIALS, ROOT, Field, Table
+from .schema import ROOT, Field, Table
 
 _TYPE_NAMES = {
     "float": "a number",
@@ -29,7 +32,8 @@ _TYPE_NAMES = {
     "strs": "a list of strings",
     "table": "a table",
     "tables": "an array of tables ([[...]])",
-    "any": "a value",
+    "named_tables": "a table of named tables",
+    "map": "an inline table of names to strings",
 }
 
 
@@ -71,13 +75,12 @@ def from_dict(
     data: dict[str, Any], path: str = "<dict>", issues: IssueList | None = None, text: str = "", sha256: str = ""
 ) -> gb.GearboxModel:
     """Validate a parsed model (the dict a TOML parser returns) and build the model object."""
-    issues = issues or IssueList(path)
+    issues = IssueList(path) if issues is None else issues
     values = _check_table(data, ROOT, "", issues)
-    materials = _check_materials(data.get("materials", {}), issues)
     issues.raise_if_any()
-    _check_references(values, materials, issues)
+    _check_references(values, issues)
     issues.raise_if_any()
-    return _build(values, materials, path, text, sha256)
+    return _build(ROOT, values, path=path, text=text, sha256=sha256)
 
 
 # --- schema pass -------------------------------------------------------------------------------
@@ -85,6 +88,19 @@ def from_dict(
 
 def _key(prefix: str, name: str) -> str:
     return f"{prefix}.{name}" if prefix else name
+
+
+def _and(names: list[str]) -> str:
+    return names[0] if len(names) == 1 else f"{', '.join(names[:-1])} and {names[-1]}"
+
+
+def _default(f: Field) -> Any:
+    """The value of an absent optional key; an absent table takes the defaults of its keys, and its required
+    keys stay unset (None): a table read only under a condition (``used_when``) asks for them in the reference
+    pass, where the condition holds."""
+    if f.kind == "table":
+        return {g.name: None if g.required else _default(g) for g in f.table.fields}
+    return copy.deepcopy(f.default)
 
 
 def _check_table(data: Any, table: Table, prefix: str, issues: IssueList) -> dict[str, Any]:
@@ -99,25 +115,17 @@ def _check_table(data: Any, table: Table, prefix: str, issues: IssueList) -> dic
             issues.add(_key(prefix, k), f"unknown key; allowed keys here: {', '.join(sorted(known))}")
     for f in table.fields:
         key = _key(prefix, f.name)
-        if f.name not in data:
-            if f.required:
-                issues.add(key, f"missing required key ({_TYPE_NAMES[f.kind]}, unit {f.unit}, {f.doc})")
-                continue
-            value = f.default
-            if f.kind == "table" and f.table is not None:
-                # An absent optional table takes its defaults; its required keys stay unset (None)
-                # and are asked for by the reference pass only where the table is needed.
-                value = {g.name: None if g.required else g.default for g in f.table.fields}
-            out[f.name] = value
-            continue
-        out[f.name] = _check_value(data[f.name], f, key, issues)
+        if f.name in data:
+            out[f.name] = _check_value(data[f.name], f, key, issues)
+        elif f.required:
+            issues.add(key, f"missing required key ({_TYPE_NAMES[f.kind]}, unit {f.unit}, {f.doc})")
+        else:
+            out[f.name] = _default(f)
     return out
 
 
 def _check_value(v: Any, f: Field, key: str, issues: IssueList) -> Any:
     kind = f.kind
-    if kind == "any":
-        return v
     if kind == "table":
         return _check_table(v, f.table, key, issues)
     if kind == "tables":
@@ -125,6 +133,22 @@ def _check_value(v: Any, f: Field, key: str, issues: IssueList) -> Any:
             issues.add(key, f"must be {_TYPE_NAMES[kind]}, got {type(v).__name__}")
             return []
         return [_check_table(x, f.table, f"{key}[{i}]", issues) for i, x in enumerate(v)]
+    if kind == "named_tables":
+        out = _default(f)
+        if not isinstance(v, dict):
+            issues.add(key, f"must be a table of [{key}.<{f.keyed_by}>] tables")
+            return out
+        out.update({name: _check_table(t, f.table, f"{key}.{name}", issues) for name, t in v.items()})
+        return out
+    if kind == "map":
+        if not isinstance(v, dict):
+            allowed = f" ({f.range_text()})" if f.choices else ""
+            issues.add(key, f"must be an inline table of name = string entries{allowed}, got {v!r}")
+            return {}
+        for name, x in v.items():
+            if not isinstance(x, str):
+                issues.add(f"{key}.{name}", f"must be a string, got {x!r}")
+        return dict(v)
     if kind == "bool":
         if not isinstance(v, bool):
             issues.add(key, f"must be true or false, got {v!r}")
@@ -145,7 +169,11 @@ def _check_value(v: Any, f: Field, key: str, issues: IssueList) -> Any:
         if kind == "vec3" and len(v) != 3:
             issues.add(key, f"must have exactly three entries, got {len(v)}")
             return v
-        return [_check_number(x, f, f"{key}[{i}]", issues) for i, x in enumerate(v)]
+        n = len(issues.issues)
+        out = [_check_number(x, f, f"{key}[{i}]", issues) for i, x in enumerate(v)]
+        if f.normalise and len(issues.issues) == n and math.hypot(*out) < 1e-12:
+            issues.add(key, "must not be the zero vector")
+        return out
     if kind == "strs":
         if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
             issues.add(key, f"must be a list of strings, got {v!r}")
@@ -170,16 +198,6 @@ def _check_number(v: Any, f: Field, key: str, issues: IssueList) -> Any:
     return float(v) if f.kind in ("float", "vec3", "floats") else v
 
 
-def _check_materials(data: Any, issues: IssueList) -> dict[str, dict[str, float]]:
-    materials = {k: dict(v) for k, v in PREDEFINED_MATERIALS.items()}
-    if not isinstance(data, dict):
-        issues.add("materials", "must be a table of [materials.<name>] tables")
-        return materials
-    for name, table in data.items():
-        materials[name] = _check_table(table, MATERIAL, f"materials.{name}", issues)
-    return materials
-
-
 # --- reference pass ----------------------------------------------------------------------------
 
 
@@ -202,7 +220,30 @@ def _ref(name: Any, known: dict[str, Any], key: str, what: str, issues: IssueLis
     return True
 
 
-def _check_references(v: dict[str, Any], materials: dict[str, Any], issues: IssueList) -> None:
+def _unset(table_values: dict[str, Any]) -> list[str]:
+    """Required keys of a table that the file left out (see :func:`_default`)."""
+    return [k for k, x in table_values.items() if x is None]
+
+
+def _check_used_tables(values: dict[str, Any], table: Table, prefix: str, issues: IssueList) -> None:
+    """Tables read only under a condition (``used_when``) that the file leaves out although it holds."""
+    for f in table.fields:
+        key = _key(prefix, f.name)
+        if f.kind == "tables":
+            for i, x in enumerate(values[f.name]):
+                _check_used_tables(x, f.table, f"{key}[{i}]", issues)
+        if f.kind != "table" or (f.used_when is not None and values[f.used_when[0]] != f.used_when[1]):
+            continue
+        unset = _unset(values[f.name])
+        if unset and f.used_when is not None:
+            issues.add(key, f"{f.used_when[0]} = {f.used_when[1]!r} needs [{key}] with {_and(unset)}")
+        elif not unset:
+            _check_used_tables(values[f.name], f.table, key, issues)
+
+
+def _check_references(v: dict[str, Any], issues: IssueList) -> None:
+    _check_used_tables(v, ROOT, "", issues)
+    materials = v["materials"]
     shafts = _names(v["shafts"], "shafts", issues)
     gears = _names(v["gears"], "gears", issues)
     _names(v["gear_pairs"], "gear_pairs", issues)
@@ -215,9 +256,6 @@ def _check_references(v: dict[str, Any], materials: dict[str, Any], issues: Issu
     length = {}
     for i, s in enumerate(v["shafts"]):
         _ref(s["material"], materials, f"shafts[{i}].material", "material", issues)
-        d = s["direction"]
-        if math.hypot(*d) < 1e-12:
-            issues.add(f"shafts[{i}].direction", "must not be the zero vector")
         if not s["segments"]:
             issues.add(f"shafts[{i}].segments", "a shaft needs at least one segment")
         for j, seg in enumerate(s["segments"]):
@@ -242,33 +280,7 @@ def _check_references(v: dict[str, Any], materials: dict[str, Any], issues: Issu
             station(g, key)
         _ref(g["material"], materials, f"{key}.material", "material", issues)
     for i, p in enumerate(v["gear_pairs"]):
-        key = f"gear_pairs[{i}]"
-        ok = _ref(p["driving"], gears, f"{key}.driving", "gear", issues)
-        ok &= _ref(p["driven"], gears, f"{key}.driven", "gear", issues)
-        if ok:
-            g1, g2 = v["gears"][gears[p["driving"]]], v["gears"][gears[p["driven"]]]
-            if p["driving"] == p["driven"] or g1["shaft"] == g2["shaft"]:
-                issues.add(key, "the two gears of a pair must sit on different shafts")
-            if abs(g1["normal_module"] - g2["normal_module"]) > 1e-9:
-                issues.add(f"{key}", f"gears {g1['name']!r} and {g2['name']!r} have different normal modules")
-            if abs(g1["normal_pressure_angle_deg"] - g2["normal_pressure_angle_deg"]) > 1e-9:
-                issues.add(f"{key}", "the two gears have different normal pressure angles")
-            if p["kind"] == "worm":
-                if p["mesh_stiffness"] <= 0 and not p["table"]["file"]:
-                    issues.add(f"{key}.mesh_stiffness", "a worm pair needs mesh_stiffness > 0 or table.file")
-                continue
-            if abs(g1["helix_angle_deg"] - g2["helix_angle_deg"]) > 1e-9:
-                issues.add(f"{key}", "the two gears have different helix angles")
-            elif g1["helix_angle_deg"] > 0 and g1["hand"] == g2["hand"]:
-                issues.add(f"{key}", "external helical gears in mesh must have opposite hands")
-            if g1["shaft"] not in shafts or g2["shaft"] not in shafts:
-                continue
-            s1, s2 = v["shafts"][shafts[g1["shaft"]]], v["shafts"][shafts[g2["shaft"]]]
-            d1, d2 = _unit(s1["direction"]), _unit(s2["direction"])
-            if d1 is not None and d2 is not None and abs(abs(sum(a * b for a, b in zip(d1, d2))) - 1) > 1e-6:
-                issues.add(
-                    key, f"shafts {s1['name']!r} and {s2['name']!r} must be parallel for a cylindrical gear pair"
-                )
+        _check_pair(i, p, v, shafts, gears, issues)
     for i, b in enumerate(v["bearings"]):
         key = f"bearings[{i}]"
         if _ref(b["shaft"], shafts, f"{key}.shaft", "shaft", issues):
@@ -330,12 +342,10 @@ def _check_references(v: dict[str, Any], materials: dict[str, Any], issues: Issu
 
     h = v["housing"]
     _ref(h["material"], materials, "housing.material", "material", issues)
-    if h["kind"] == "box":
-        if None in (h["box"].get("size"), h["box"].get("origin"), h["box"].get("wall_thickness")):
-            issues.add("housing.box", "kind = 'box' needs [housing.box] with origin, size and wall_thickness")
-        elif 2 * h["box"]["wall_thickness"] >= min(h["box"]["size"]):
-            issues.add("housing.box.wall_thickness", "two walls must be thinner than the smallest box size")
-    if h["kind"] == "fe":
+    box = h["box"]
+    if h["kind"] == "box" and not _unset(box) and 2 * box["wall_thickness"] >= min(box["size"]):
+        issues.add("housing.box.wall_thickness", "two walls must be thinner than the smallest box size")
+    if h["kind"] == "fe" and not _unset(h["fe"]):
         _check_fe_import(h, v["bearings"], issues)
     _check_interface_kinds(h, v["bearings"], issues)
     if h["kind"] != "rigid" and not h["mounts"]:
@@ -376,11 +386,41 @@ def _check_references(v: dict[str, Any], materials: dict[str, Any], issues: Issu
             issues.add(f"{key}.orders", "give either orders or frequencies")
         elif len(f["amplitudes"]) != len(f["orders"] or f["frequencies"]):
             issues.add(f"{key}.amplitudes", "needs one amplitude per order or frequency")
-        if _unit(f["direction"]) is None:
-            issues.add(f"{key}.direction", "must not be the zero vector")
     for i, r in enumerate(v["runups"]):
         if r["from_rpm"] == r["to_rpm"]:
             issues.add(f"runups[{i}].to_rpm", "a run-up needs different start and end speeds")
+
+
+def _check_pair(
+    i: int, p: dict, v: dict[str, Any], shafts: dict[str, int], gears: dict[str, int], issues: IssueList
+) -> None:
+    """A gear pair: its gears exist, sit on different parallel shafts and agree in module and pressure angle."""
+    key = f"gear_pairs[{i}]"
+    ok = _ref(p["driving"], gears, f"{key}.driving", "gear", issues)
+    ok &= _ref(p["driven"], gears, f"{key}.driven", "gear", issues)
+    if not ok:
+        return
+    g1, g2 = v["gears"][gears[p["driving"]]], v["gears"][gears[p["driven"]]]
+    if p["driving"] == p["driven"] or g1["shaft"] == g2["shaft"]:
+        issues.add(key, "the two gears of a pair must sit on different shafts")
+    if abs(g1["normal_module"] - g2["normal_module"]) > 1e-9:
+        issues.add(key, f"gears {g1['name']!r} and {g2['name']!r} have different normal modules")
+    if abs(g1["normal_pressure_angle_deg"] - g2["normal_pressure_angle_deg"]) > 1e-9:
+        issues.add(key, "the two gears have different normal pressure angles")
+    if p["kind"] == "worm":
+        if p["mesh_stiffness"] <= 0 and not p["table"]["file"]:
+            issues.add(f"{key}.mesh_stiffness", "a worm pair needs mesh_stiffness > 0 or table.file")
+        return
+    if abs(g1["helix_angle_deg"] - g2["helix_angle_deg"]) > 1e-9:
+        issues.add(key, "the two gears have different helix angles")
+    elif g1["helix_angle_deg"] > 0 and g1["hand"] == g2["hand"]:
+        issues.add(key, "external helical gears in mesh must have opposite hands")
+    if g1["shaft"] not in shafts or g2["shaft"] not in shafts:
+        return
+    s1, s2 = v["shafts"][shafts[g1["shaft"]]], v["shafts"][shafts[g2["shaft"]]]
+    cos = abs(sum(a * b for a, b in zip(_unit(s1["direction"]), _unit(s2["direction"]))))
+    if abs(cos - 1) > 1e-6:
+        issues.add(key, f"shafts {s1['name']!r} and {s2['name']!r} must be parallel for a cylindrical gear pair")
 
 
 def _check_fe_import(h: dict[str, Any], bearings: list[dict], issues: IssueList) -> None:
@@ -392,15 +432,12 @@ def _check_fe_import(h: dict[str, Any], bearings: list[dict], issues: IssueList)
         ("mass_matrix", "the mass matrix file"),
         ("stiffness_matrix", "the stiffness matrix file"),
     ):
-        if not fe.get(k):
+        if not fe[k]:
             issues.add(f"housing.fe.{k}", f"kind = 'fe' needs {what}")
-    sets = fe.get("node_sets")
-    if not isinstance(sets, dict) or not all(isinstance(x, str) and x for x in sets.values()):
-        issues.add(
-            "housing.fe.node_sets",
-            f"must be an inline table of bearing or mount name -> node-set name (non-empty strings), got {sets!r}",
-        )
-        return
+    sets = fe["node_sets"]
+    for name, nset in sets.items():
+        if not nset:
+            issues.add(f"housing.fe.node_sets.{name}", "must name a node set, got an empty string")
     known = [b["name"] for b in bearings if not b["outer_shaft"]] + [m["name"] for m in h["mounts"]]
     for name in sets:
         if name not in known:
@@ -420,15 +457,11 @@ def _check_fe_import(h: dict[str, Any], bearings: list[dict], issues: IssueList)
 
 
 def _check_interface_kinds(h: dict[str, Any], bearings: list[dict], issues: IssueList) -> None:
-    """``housing.interfaces``: names of housing bearings or mounts -> 'RBE2' or 'RBE3'."""
+    """``housing.interfaces``: names of housing bearings or mounts -> 'RBE2' or 'RBE3' (checked here with the
+    names, so that both kinds of error are reported together)."""
     kinds = h["interfaces"]
-    if not isinstance(kinds, dict):
-        issues.add(
-            "housing.interfaces", f"must be an inline table of bearing or mount name -> 'RBE2' or 'RBE3', got {kinds!r}"
-        )
-        return
     known = [b["name"] for b in bearings if not b["outer_shaft"]] + [m["name"] for m in h["mounts"]]
-    allowed = ("RBE2", "RBE3")
+    allowed = gb.INTERFACE_KINDS
     for name, kind in kinds.items():
         if name not in known:
             issues.add(
@@ -460,77 +493,24 @@ def _diameter_at(shaft: dict, station: float) -> float | None:
 # --- build -------------------------------------------------------------------------------------
 
 
-def _t(x: Any) -> Any:
-    return tuple(x) if isinstance(x, list) else x
-
-
-def _make(cls: type, d: dict[str, Any], **nested: Any) -> Any:
-    kw = {k: _t(val) for k, val in d.items() if k not in nested}
-    kw.update(nested)
-    return cls(**kw)
-
-
-def _build(v: dict[str, Any], materials: dict[str, dict], path: str, text: str, sha: str) -> gb.GearboxModel:
-    shafts = tuple(
-        _make(
-            gb.Shaft,
-            s,
-            direction=_unit(s["direction"]),
-            segments=tuple(_make(gb.Segment, seg) for seg in s["segments"]),
-        )
-        for s in v["shafts"]
-    )
-    gears = tuple(_make(gb.Gear, g, microgeometry=_make(gb.Microgeometry, g["microgeometry"])) for g in v["gears"])
-    pairs = tuple(
-        _make(
-            gb.GearPair,
-            p,
-            table=_make(gb.MeshTableSpec, p["table"]),
-            transmission_error=_make(gb.TransmissionErrorSeries, p["transmission_error"]),
-        )
-        for p in v["gear_pairs"]
-    )
-    h = v["housing"]
-    housing = _make(
-        gb.Housing,
-        h,
-        interfaces=tuple(sorted(dict(h["interfaces"]).items())),
-        box=_make(gb.Box, h["box"]) if h["kind"] == "box" else gb.Box(),
-        fe=gb.FEImport(
-            **{
-                **{k: val for k, val in h["fe"].items() if k != "node_sets"},
-                "node_sets": tuple(sorted(dict(h["fe"]["node_sets"]).items())),
-            }
-        )
-        if h["kind"] == "fe"
-        else gb.FEImport(),
-        mounts=tuple(_make(gb.Mount, m) for m in h["mounts"]),
-        points=tuple(_make(gb.Point, p) for p in h["points"]),
-    )
-    ex = v["excitations"]
-    return gb.GearboxModel(
-        meta=_make(gb.Meta, v["meta"]),
-        materials=tuple(gb.Material(name=n, **m) for n, m in materials.items()),
-        shafts=shafts,
-        gears=gears,
-        gear_pairs=pairs,
-        bearings=tuple(_make(gb.Bearing, b) for b in v["bearings"]),
-        housing=housing,
-        clutches=tuple(_make(gb.Clutch, c) for c in v["clutches"]),
-        drive=_make(gb.Drive, v["drive"]),
-        load=_make(gb.Load, v["load"]),
-        excitations=gb.Excitations(
-            torque_ripple=tuple(_make(gb.TorqueRipple, r) for r in ex["torque_ripple"]),
-            imbalance=tuple(_make(gb.Imbalance, m) for m in ex["imbalance"]),
-            eccentricity=tuple(_make(gb.Eccentricity, e) for e in ex["eccentricity"]),
-            harmonic_force=tuple(
-                _make(gb.HarmonicForce, f, direction=_unit(f["direction"])) for f in ex["harmonic_force"]
-            ),
-        ),
-        operating_points=tuple(_make(gb.OperatingPoint, o) for o in v["operating_points"]),
-        runups=tuple(_make(gb.Runup, r) for r in v["runups"]),
-        solver=_make(gb.Solver, v["solver"]),
-        path=path,
-        sha256=sha,
-        text=text,
-    )
+def _build(table: Table, values: dict[str, Any], **extra: Any) -> Any:
+    """The dataclass of ``table`` from checked ``values``; ``extra`` fills fields that are not keys."""
+    kw = dict(extra)
+    for f in table.fields:
+        v = values[f.name]
+        if f.kind == "table":
+            used = f.used_when is None or values[f.used_when[0]] == f.used_when[1]
+            kw[f.name] = _build(f.table, v) if used else f.table.cls()
+        elif f.kind == "tables":
+            kw[f.name] = tuple(_build(f.table, x) for x in v)
+        elif f.kind == "named_tables":
+            kw[f.name] = tuple(_build(f.table, x, **{f.keyed_by: name}) for name, x in v.items())
+        elif f.kind == "map":
+            kw[f.name] = tuple(sorted(v.items()))
+        elif f.normalise:
+            kw[f.name] = _unit(v)
+        elif f.kind in ("vec3", "floats", "strs"):
+            kw[f.name] = tuple(v)
+        else:
+            kw[f.name] = v
+    return table.cls(**kw)
