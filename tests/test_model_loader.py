@@ -166,6 +166,19 @@ def test_defaults_and_units() -> None:
     assert from_dict(d).material("steel").youngs_modulus == 200e9
 
 
+def test_non_utf8_bytes_are_refused_with_file_and_line(tmp_path: Path) -> None:
+    """TOML must be UTF-8. A Latin-1 'ü' (byte 0xfc) on line 3 must be refused naming the file and line 3,
+    not decoded into a replacement character (that would load, and the test would fail)."""
+    p = tmp_path / "latin1.toml"
+    lines = QUICK.read_bytes().split(b"\n")
+    lines[2] = lines[2] + b" # Gr\xfc\xdfe"
+    p.write_bytes(b"\n".join(lines))
+    with pytest.raises(ModelError) as exc:
+        load(p)
+    msg = str(exc.value)
+    assert msg.startswith(f"{p}: 1 error") and "not valid UTF-8 at line 3," in msg and "0xfc" in msg
+
+
 def test_left_out_housing_table_is_reported_with_the_reference_errors() -> None:
     """kind = 'box' without [housing.box] names the table and its required keys, in the same report as a
     reference error elsewhere (a schema-pass error would hide the reference errors)."""

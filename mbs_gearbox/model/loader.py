@@ -43,7 +43,7 @@ def load(path: str | Path) -> gb.GearboxModel:
     Parameters
     ----------
     path : str or Path
-        The TOML model file.
+        The TOML model file (UTF-8, as TOML requires).
 
     Returns
     -------
@@ -62,7 +62,17 @@ def load(path: str | Path) -> gb.GearboxModel:
     except OSError as exc:
         issues.add("", f"cannot read the model file: {exc.strerror or exc}")
         issues.raise_if_any()
-    text = raw_bytes.decode("utf-8", errors="replace")
+    try:
+        text = raw_bytes.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw_bytes.count(b"\n", 0, exc.start) + 1
+        column = exc.start - raw_bytes.rfind(b"\n", 0, exc.start)
+        issues.add(
+            "",
+            f"not valid UTF-8 at line {line}, byte {column} of the line (0x{raw_bytes[exc.start]:02x}): "
+            "a TOML file must be UTF-8; save it with UTF-8 encoding",
+        )
+        issues.raise_if_any()
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
