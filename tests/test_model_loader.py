@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -166,6 +167,10 @@ def test_defaults_and_units() -> None:
     assert from_dict(d).material("steel").youngs_modulus == 200e9
 
 
+WORM = Path(__file__).resolve().parents[1] / "models" / "window_lift_worm.toml"
+TWO_STAGE = Path(__file__).resolve().parents[1] / "models" / "two_stage_helical.toml"
+
+
 def test_non_utf8_bytes_are_refused_with_file_and_line(tmp_path: Path) -> None:
     """TOML must be UTF-8. A Latin-1 'ü' (byte 0xfc) on line 3 must be refused naming the file and line 3,
     not decoded into a replacement character (that would load, and the test would fail)."""
@@ -177,6 +182,90 @@ def test_non_utf8_bytes_are_refused_with_file_and_line(tmp_path: Path) -> None:
         load(p)
     msg = str(exc.value)
     assert msg.startswith(f"{p}: 1 error") and "not valid UTF-8 at line 3," in msg and "0xfc" in msg
+
+
+def test_teeth_of_a_cylindrical_pair_follow_the_involute_geometry() -> None:
+    """The loader's bound on the teeth of a cylindrical pair is the one the involute geometry applies
+    (:func:`mbs_gearbox.gears.pair_geometry` refuses z = 4 for its count, z = 5 only for its form), so a
+    gear with 4 teeth is a model error naming ``gears[0].teeth`` and its range, and 5 teeth pass the
+    loader; the schema range >= 1 alone (as before) lets 4 teeth through to a later failure of the pair."""
+    from mbs_gearbox.gears import pair_geometry
+
+    for z, refused in ((4, True), (5, False)):
+        try:
+            pair_geometry(z, 43, 2.5e-3, math.radians(20), 0.0, x1=0.8)
+            message = ""
+        except ValueError as exc:  # z = 5 fails later, on its tooth form, not on the count
+            message = str(exc)
+        assert ("must be an integer >= 5" in message) == refused
+    d = quick()
+    d["gears"][0]["teeth"] = 4
+    text = errors_of(d)
+    assert "gears[0].teeth: must be >= 5 for an involute gear" in text and "gear_pairs[0]" in text
+    assert "got 4" in text
+    d["gears"][0]["teeth"] = 5
+    assert from_dict(d).gear("pinion").teeth == 5
+
+
+def test_worm_pair_teeth_and_crossed_shafts() -> None:
+    """A worm with one start is valid (the shipped model); its wheel needs at least as many teeth as the
+    worm has starts (:func:`mbs_gearbox.gears.worm_geometry` refuses z2 < z1), and the shafts of a worm
+    pair must be perpendicular (the worm mesh geometry refuses anything else)."""
+    from mbs_gearbox.gears import worm_geometry
+
+    d = tomllib.loads(WORM.read_text())
+    assert from_dict(d).gear("worm").teeth == 1
+    with pytest.raises(ValueError, match="z2"):
+        worm_geometry(3, 2, 1e-3, 0.0415, math.radians(20))
+    d["gears"][0]["teeth"] = 3
+    d["gears"][1]["teeth"] = 2
+    text = errors_of(d)
+    assert "gears[1].teeth: the wheel of the worm pair gear_pairs[0]" in text and "starts (3), got 2" in text
+    d = tomllib.loads(WORM.read_text())
+    d["shafts"][1]["direction"] = [1.0, 0.0, 0.0]
+    assert "gear_pairs[0]: shafts 'rotor' and 'wheel_shaft' must be perpendicular for a worm pair" in errors_of(d)
+
+
+@pytest.mark.parametrize(
+    "change, geometry, key",
+    [
+        # cylindrical roller with a contact angle: the bearing model requires alpha0 = 0
+        ({"contact_angle_deg": 10.0}, {"alpha0": math.radians(10.0)}, "contact_angle_deg"),
+        # clearance of a tenth of the roller diameter: the bearing model requires |P_d| < 0.1 D
+        ({"clearance": 0.25e-3}, {"clearance": 0.25e-3}, "clearance"),
+    ],
+)
+def test_bearing_ranges_are_those_of_the_bearing_model(change: dict, geometry: dict, key: str) -> None:
+    """Values inside the schema range that the rolling-bearing model refuses are model errors with the key,
+    checked against :class:`mbs_gearbox.bearings.BearingGeometry` itself (it raises for the same values and
+    accepts the shipped ones)."""
+    from mbs_gearbox.bearings import BearingGeometry
+
+    d = tomllib.loads(TWO_STAGE.read_text())
+    i, b = next((i, b) for i, b in enumerate(d["bearings"]) if b["type"] == "cylindrical_roller")
+    shipped = {"kind": "cylindrical_roller", "Z": b["element_count"], "D": b["element_diameter"]}
+    shipped.update(d_m=b["pitch_diameter"], roller_length=b["element_length"], clearance=b.get("clearance", 0.0))
+    BearingGeometry(**shipped)
+    with pytest.raises(ValueError):
+        BearingGeometry(**{**shipped, **geometry})
+    b.update(change)
+    with pytest.raises(ModelError) as exc:
+        from_dict(d, "bad.toml")
+    assert f"bearings[{i}].{key}: must be" in str(exc.value)
+
+
+def test_element_larger_than_the_pitch_circle() -> None:
+    """Balls of 40 mm fit the 50 mm ring section of a 35/135 mm bearing, but not on a 36 mm pitch circle: the
+    bearing model (:class:`mbs_gearbox.bearings.BearingGeometry`) needs D < d_m, so the loader names the key
+    instead of the bearing model raising later."""
+    from mbs_gearbox.bearings import BearingGeometry
+
+    with pytest.raises(ValueError, match="d_m"):
+        BearingGeometry(kind="deep_groove_ball", Z=3, D=0.040, d_m=0.036)
+    d = quick()
+    d["bearings"][0].update(outer_diameter=0.135, pitch_diameter=0.036, element_diameter=0.040, element_count=3)
+    text = errors_of(d)
+    assert "bearings[0].element_diameter: must be smaller than the pitch diameter 0.036 m, got 0.04 m" in text
 
 
 def test_left_out_housing_table_is_reported_with_the_reference_errors() -> None:

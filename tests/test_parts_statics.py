@@ -70,6 +70,34 @@ def test_geometry_errors_name_the_pair(change: dict, expected: str) -> None:
     assert "gear_pairs[0]" in str(exc.value) and expected in str(exc.value)
 
 
+def test_gear_body_without_rim_names_the_gear() -> None:
+    """A gear bore at least as large as the root diameter leaves no gear body: the tooth-stiffness model
+    (:mod:`mbs_gearbox.gears.ltca`) needs bore < d_f. The pinion of the quick start has d_f = 28 x 2.5 /
+    cos 20 deg - 2 x 1.25 x 2.5 = 68.24 mm (ISO 21771, x = 0), so a 70 mm bore is refused with its key and a
+    60 mm bore is not."""
+    d = tomllib.loads((MODELS / "quickstart.toml").read_text())
+    d["gears"][0]["bore"] = 0.070
+    with pytest.raises(ModelError) as exc:
+        derive(from_dict(d, "bad.toml"))
+    text = str(exc.value)
+    assert "gears[0].bore: the gear body has no rim: its bore 70 mm" in text
+    d_f = 28 * 2.5 / math.cos(math.radians(20)) - 2 * 1.25 * 2.5 + 2 * 2.5 * d["gears"][0].get("profile_shift", 0.0)
+    assert f"root diameter {d_f:.4g} mm" in text
+    d["gears"][0]["bore"] = 0.060
+    derive(from_dict(d, "ok.toml"))
+
+
+def test_worm_centre_distance_below_the_wheel_radius_names_the_pair() -> None:
+    """The worm mesh needs a centre distance above the wheel's reference radius (73 teeth x 1 mm / 2 =
+    36.5 mm); a wheel shaft 30 mm from the worm axis is a model error of the pair, not a ValueError from the
+    worm geometry when the system is built."""
+    d = tomllib.loads((MODELS / "window_lift_worm.toml").read_text())
+    d["shafts"][1]["position"][1] = 0.030
+    with pytest.raises(ModelError) as exc:
+        derive(from_dict(d, "bad.toml"))
+    assert "gear_pairs[0]: worm pair 'worm_mesh'" in str(exc.value) and "d2/2 = 0.0365 m" in str(exc.value)
+
+
 def _simply_supported_quickstart() -> dict:
     """The quickstart with bearings that carry forces but no moments (simple supports)."""
     d = tomllib.loads((MODELS / "quickstart.toml").read_text())

@@ -118,15 +118,20 @@ class Microgeometry:
     crowning: float = key(0.0, "m", "Parabolic lead crowning height at the face ends.", minimum=0.0, maximum=1e-3)
 
 
+INVOLUTE_MIN_TEETH = 5
+"""Fewest teeth of a gear of a cylindrical (involute) pair that the gear geometry accepts."""
+
+
 @dataclass(frozen=True, kw_only=True)
 class Gear:
-    """A cylindrical involute gear (spur or helical) on a shaft."""
+    """A cylindrical involute gear (spur or helical) on a shaft, or the worm or wheel of a worm pair."""
 
     name: str = key(doc="Unique name of the gear.")
     shaft: str = key(doc="Name of the shaft the gear sits on.")
     axial_position: float = key(unit="m", doc="Station of the face-width centre from the shaft start.", minimum=0.0)
     teeth: int = key(
-        doc="Number of teeth (number of starts for a worm).",
+        doc=f"Number of teeth (>= {INVOLUTE_MIN_TEETH} in a cylindrical pair); number of starts for the worm of a "
+        "worm pair.",
         minimum=1,
         maximum=1000,
     )
@@ -200,7 +205,7 @@ class TransmissionErrorSeries:
 
 @dataclass(frozen=True, kw_only=True)
 class GearPair:
-    """Two meshing gears on parallel shafts."""
+    """Two meshing gears on parallel shafts (a cylindrical pair) or on crossed shafts (a worm pair)."""
 
     name: str = key(doc="Unique name of the mesh.")
     kind: str = key(
@@ -284,12 +289,14 @@ class Bearing:
     element_diameter: float = key(
         0.0, "m", "Ball diameter, or mean roller diameter (rolling bearings).", minimum=0.0, maximum=0.5
     )
-    element_count: int = key(0, doc="Number of rolling elements per row (rolling bearings).", minimum=0, maximum=200)
+    element_count: int = key(
+        0, doc="Number of rolling elements per row (rolling bearings, >= 3).", minimum=0, maximum=200
+    )
     element_length: float = key(0.0, "m", "Effective roller length (rollers only).", minimum=0.0, maximum=0.5)
     contact_angle_deg: float = key(
         0.0,
         "deg",
-        "Nominal (free) contact angle.",
+        "Nominal (free) contact angle: > 0 for angular-contact and tapered bearings, 0 for cylindrical rollers.",
         minimum=0.0,
         maximum=60.0,
     )
@@ -302,14 +309,15 @@ class Bearing:
     clearance: float = key(
         0.0,
         "m",
-        "Diametral operating clearance (negative = interference).",
+        "Diametral operating clearance (negative = interference); its magnitude must stay below a tenth of the "
+        "element diameter.",
         minimum=-1e-4,
         maximum=1e-3,
     )
     preload: float = key(
         0.0,
         "N",
-        "Axial preload of a pair or a preloaded single bearing.",
+        "Axial preload of the two rows of an 'angular_contact_pair'; the other types model no preload and ignore it.",
         minimum=0.0,
         maximum=1e6,
     )

@@ -336,6 +336,17 @@ def _check_references(v: dict[str, Any], issues: IssueList) -> None:
                 f"{key}.element_diameter",
                 f"must be smaller than the ring section {radial_room:g} m, got {b['element_diameter']:g} m",
             )
+        elif 0.0 < b["pitch_diameter"] <= b["element_diameter"]:
+            issues.add(
+                f"{key}.element_diameter",
+                f"must be smaller than the pitch diameter {b['pitch_diameter']:g} m, got {b['element_diameter']:g} m",
+            )
+        if b["element_diameter"] > 0.0 and abs(b["clearance"]) >= 0.1 * b["element_diameter"]:
+            issues.add(
+                f"{key}.clearance",
+                f"must be smaller in magnitude than a tenth of the element diameter "
+                f"({0.1 * b['element_diameter']:g} m), got {b['clearance']:g} m",
+            )
         if math.pi * b["pitch_diameter"] < b["element_count"] * b["element_diameter"]:
             issues.add(
                 f"{key}.element_count",
@@ -349,6 +360,11 @@ def _check_references(v: dict[str, Any], issues: IssueList) -> None:
             and b["contact_angle_deg"] <= 0
         ):
             issues.add(f"{key}.contact_angle_deg", f"must be > 0 for type {b['type']!r}")
+        if b["type"] == "cylindrical_roller" and b["contact_angle_deg"] != 0:
+            issues.add(
+                f"{key}.contact_angle_deg",
+                f"must be 0 for type 'cylindrical_roller', got {b['contact_angle_deg']:g} deg",
+            )
 
     h = v["housing"]
     _ref(h["material"], materials, "housing.material", "material", issues)
@@ -404,32 +420,50 @@ def _check_references(v: dict[str, Any], issues: IssueList) -> None:
 def _check_pair(
     i: int, p: dict, v: dict[str, Any], shafts: dict[str, int], gears: dict[str, int], issues: IssueList
 ) -> None:
-    """A gear pair: its gears exist, sit on different parallel shafts and agree in module and pressure angle."""
+    """A gear pair: its gears exist, sit on different shafts whose axes suit the pair's kind, agree in
+    module and pressure angle, and have as many teeth as the pair's kind accepts."""
     key = f"gear_pairs[{i}]"
     ok = _ref(p["driving"], gears, f"{key}.driving", "gear", issues)
     ok &= _ref(p["driven"], gears, f"{key}.driven", "gear", issues)
     if not ok:
         return
-    g1, g2 = v["gears"][gears[p["driving"]]], v["gears"][gears[p["driven"]]]
+    i1, i2 = gears[p["driving"]], gears[p["driven"]]
+    g1, g2 = v["gears"][i1], v["gears"][i2]
     if p["driving"] == p["driven"] or g1["shaft"] == g2["shaft"]:
         issues.add(key, "the two gears of a pair must sit on different shafts")
     if abs(g1["normal_module"] - g2["normal_module"]) > 1e-9:
         issues.add(key, f"gears {g1['name']!r} and {g2['name']!r} have different normal modules")
     if abs(g1["normal_pressure_angle_deg"] - g2["normal_pressure_angle_deg"]) > 1e-9:
         issues.add(key, "the two gears have different normal pressure angles")
-    if p["kind"] == "worm":
+    worm = p["kind"] == "worm"
+    if worm:
         if p["mesh_stiffness"] <= 0 and not p["table"]["file"]:
             issues.add(f"{key}.mesh_stiffness", "a worm pair needs mesh_stiffness > 0 or table.file")
-        return
-    if abs(g1["helix_angle_deg"] - g2["helix_angle_deg"]) > 1e-9:
-        issues.add(key, "the two gears have different helix angles")
-    elif g1["helix_angle_deg"] > 0 and g1["hand"] == g2["hand"]:
-        issues.add(key, "external helical gears in mesh must have opposite hands")
-    if g1["shaft"] not in shafts or g2["shaft"] not in shafts:
+        if g2["teeth"] < g1["teeth"]:
+            issues.add(
+                f"gears[{i2}].teeth",
+                f"the wheel of the worm pair {key} ({p['name']!r}) needs at least as many teeth as the worm "
+                f"{g1['name']!r} has starts ({g1['teeth']}), got {g2['teeth']}",
+            )
+    else:
+        for j, g in ((i1, g1), (i2, g2)):
+            if g["teeth"] < gb.INVOLUTE_MIN_TEETH:
+                issues.add(
+                    f"gears[{j}].teeth",
+                    f"must be >= {gb.INVOLUTE_MIN_TEETH} for an involute gear (it meshes in the cylindrical pair "
+                    f"{key}, {p['name']!r}), got {g['teeth']}",
+                )
+        if abs(g1["helix_angle_deg"] - g2["helix_angle_deg"]) > 1e-9:
+            issues.add(key, "the two gears have different helix angles")
+        elif g1["helix_angle_deg"] > 0 and g1["hand"] == g2["hand"]:
+            issues.add(key, "external helical gears in mesh must have opposite hands")
+    if g1["shaft"] not in shafts or g2["shaft"] not in shafts or g1["shaft"] == g2["shaft"]:
         return
     s1, s2 = v["shafts"][shafts[g1["shaft"]]], v["shafts"][shafts[g2["shaft"]]]
     cos = abs(sum(a * b for a, b in zip(_unit(s1["direction"]), _unit(s2["direction"]))))
-    if abs(cos - 1) > 1e-6:
+    if worm and cos > 1e-6:
+        issues.add(key, f"shafts {s1['name']!r} and {s2['name']!r} must be perpendicular for a worm pair")
+    if not worm and abs(cos - 1) > 1e-6:
         issues.add(key, f"shafts {s1['name']!r} and {s2['name']!r} must be parallel for a cylindrical gear pair")
 
 
