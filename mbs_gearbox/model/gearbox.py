@@ -27,7 +27,7 @@ MATERIAL_DOC = "Name of a material in [materials]."
 class Material:
     """An isotropic linear-elastic material, referred to by name from shafts, gears and the housing."""
 
-    name: str
+    name: str  # the <name> of its [materials.<name>] table, not a key inside it
     youngs_modulus: float = key(unit="Pa", doc="Young's modulus.", minimum=1e6, maximum=1e13)
     poisson_ratio: float = key(unit="-", doc="Poisson's ratio.", minimum=-0.99, maximum=0.499)
     density: float = key(unit="kg/m^3", doc="Mass density.", minimum=1.0, maximum=1e5)

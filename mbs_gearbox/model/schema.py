@@ -112,6 +112,7 @@ class Table:
 
 
 _SCALARS = {float: "float", int: "int", bool: "bool", str: "str"}
+_PYTHON_TYPES = {kind: tp for tp, kind in _SCALARS.items()}
 
 
 def _kind(tp: Any, spec: KeySpec, where: str) -> tuple[str, type | None]:
@@ -170,7 +171,7 @@ def _file_form(value: Any, kind: str, table: Table | None, keyed_by: str | None,
         if not isinstance(value, tuple) or not all(type(x) is item for x in value):
             raise TypeError(f"{where}: default {value!r} must be a tuple of {item.__name__}")
         return list(value)
-    if type(value) is not {"float": float, "int": int, "bool": bool, "str": str}[kind]:
+    if type(value) is not _PYTHON_TYPES[kind]:
         raise TypeError(f"{where}: default {value!r} must be a {kind}")
     return value
 
