@@ -37,6 +37,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
         rigid_housing=args.rigid_housing,
         time_step=args.step,
         progress=not args.quiet,
+        op_name=args.op,
+        settle_time=args.settle,
+        settle_tolerance=args.settle_tol,
     )
     print(result.describe())
     return 0
@@ -56,6 +59,9 @@ def _cmd_runup(args: argparse.Namespace) -> int:
         rigid_housing=args.rigid_housing,
         time_step=args.step,
         progress=not args.quiet,
+        runup_name=args.runup,
+        settle_time=args.settle,
+        settle_tolerance=args.settle_tol,
     )
     print(result.describe())
     return 0
@@ -172,21 +178,33 @@ def _parser() -> argparse.ArgumentParser:
         s.add_argument("--rigid-housing", action="store_true", help="replace the housing by a rigid one")
         s.add_argument("--step", type=float, default=None, help="fixed time step [s] (default: from the model)")
         s.add_argument("--quiet", action="store_true", help="no progress bar")
+        s.add_argument(
+            "--settle", type=float, default=None, help="longest unrecorded settling [s] (default: from the model)"
+        )
+        s.add_argument(
+            "--settle-tol",
+            type=float,
+            default=None,
+            help="largest non-periodic residual of the steady state, a share of the fluctuation RMS "
+            "(default: solver.settle_tolerance, 0.01)",
+        )
 
     s = sub.add_parser("run", help="simulate an operating point (constant speed and torque)")
     s.add_argument("model")
     s.add_argument("--speed", type=float, default=None, help="input speed [rpm] (default: the model's drive)")
     s.add_argument("--torque", type=float, default=None, help="output torque [N m] (default: the model's load)")
     s.add_argument("--duration", type=float, default=None, help="recorded time [s] after settling")
+    s.add_argument("--op", default=None, help="the model's operating point to run, by name (default: its first)")
     sim_options(s)
     s.set_defaults(func=_cmd_run)
 
     s = sub.add_parser("runup", help="simulate a speed ramp at constant torque")
     s.add_argument("model")
-    s.add_argument("--from", type=float, required=True, help="start speed [rpm]")
-    s.add_argument("--to", type=float, required=True, help="end speed [rpm]")
-    s.add_argument("--time", type=float, required=True, help="ramp duration [s]")
-    s.add_argument("--torque", type=float, default=None, help="output torque [N m]")
+    s.add_argument("--runup", default=None, help="the model's run-up to run, by name (default: its first)")
+    s.add_argument("--from", type=float, default=None, help="start speed [rpm] (default: the run-up's)")
+    s.add_argument("--to", type=float, default=None, help="end speed [rpm] (default: the run-up's)")
+    s.add_argument("--time", type=float, default=None, help="ramp duration [s] (default: the run-up's)")
+    s.add_argument("--torque", type=float, default=None, help="output torque [N m] (default: the run-up's)")
     sim_options(s)
     s.set_defaults(func=_cmd_runup)
 

@@ -40,6 +40,7 @@ def _linear(data):
 def test_imbalance_and_harmonic_force_reach_the_bearings_by_the_lever_rule(tmp_path):
     data = _linear(tomllib.loads(MODEL.read_text()))
     me = 2e-3  # kg m
+    data["drive"].update(kind="motor", controller_kp=1e3, controller_ki=1e3 * 2 * math.pi * 10.0)
     data["excitations"] = {
         "imbalance": [{"shaft": "input", "axial_position": 0.035, "mass_radius": me}],
         "harmonic_force": [
@@ -104,14 +105,15 @@ def test_kinematic_transmission_error_drives_the_free_output_inertia(tmp_path):
     assert amp == pytest.approx(F_ref, rel=0.15), (amp, F_ref)
 
 
-def test_torque_ripple_through_the_pd_drive_and_eccentricity(tmp_path):
-    """Ripple T sin(4 theta) on the input with the PD drive (gain kd, integral kp = kd 2 pi 10 Hz): at
-    133 Hz the geared inertia J = J1 + J2 (z1/z2)^2 is stiff against the mesh (mesh modes > 4 kHz), so the
-    input speed line is T / |kd + kp / (i w) + i w J|."""
+def test_torque_ripple_through_the_pi_drive_and_eccentricity(tmp_path):
+    """Ripple T sin(4 theta) on the input with a PI speed controller on it (kp on the speed, ki on the angle
+    error): at 133 Hz the geared inertia J = J1 + J2 (z1/z2)^2 is stiff against the mesh (mesh modes > 4 kHz),
+    so the input speed line is T / |kp + ki / (i w) + i w J|."""
     from mbs_gearbox.parts import derive
 
     data = _linear(tomllib.loads(MODEL.read_text()))
     T = 5.0
+    data["drive"].update(kind="motor", controller_kp=1e3, controller_ki=1e3 * 2 * math.pi * 10.0)
     data["excitations"] = {
         "eccentricity": [{"gear": "wheel", "amplitude": 10e-6}],
         "torque_ripple": [{"shaft": "input", "orders": [4.0], "amplitudes": [T]}],
@@ -119,8 +121,7 @@ def test_torque_ripple_through_the_pd_drive_and_eccentricity(tmp_path):
     model = from_dict(data, text="")
     parts = derive(model)
     J = parts.mass["input"].polar + parts.mass["output"].polar * (28 / 43) ** 2
-    kd = model.drive.controller_gain
-    kp = kd * 2 * math.pi * 10.0
+    kd, kp = model.drive.controller_kp, model.drive.controller_ki
     w = 4 * SPEED_RPM * math.pi / 30
     ref = T / abs(kd + kp / (1j * w) + 1j * w * J)
     r = run_operating_point(

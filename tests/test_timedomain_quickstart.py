@@ -251,8 +251,8 @@ def test_runup_follows_the_ramp_and_records_throughout(tmp_path):
     g = read_mcap(res.output)["/shaft/input/speed"]
     op = json.loads(read_metadata(res.output)["run"]["operating_point"])
     assert op["kind"] == "runup"
-    hold = op["settle_time"]  # unrecorded: start speed held while the load comes on
-    assert hold > 0
+    hold = op["hold"]  # unrecorded: the start speed held while the start is shown steady
+    assert hold >= op["settle_time"] > 0
     # the speed constraint prescribes theta(t) = w0 t + alpha (t - hold)^2 / 2 (tracked to the Newton
     # tolerance); generalized-alpha gives the velocity of an index-3 constraint with an O(h) error
     # (measured 6e-6 relative at h = 12.5 us, alpha = 5236 rad/s^2), hence 2e-5 on the speed

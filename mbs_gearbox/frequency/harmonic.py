@@ -188,6 +188,24 @@ def excitation_lines(lm: LinearModel, harmonics: int = DEFAULT_HARMONICS) -> lis
         )
         ln = line(f"imbalance_{im.shaft}", order=abs(r))
         ln.f2 = ln.f2 + T[:3].T @ f
+    for rp in model.excitations.torque_ripple:
+        # a motor's ripple acts on its rotor, where it has one; on a kinematic drive's shaft it is absorbed
+        on_rotor = rp.shaft == model.drive.shaft and "motor" in lm.blocks
+        if rp.shaft == model.drive.shaft and model.drive.kind == "kinematic":
+            continue
+        e = np.zeros(n)
+        if on_rotor:
+            e[lm.blocks["motor"][0]] = 1.0
+        else:
+            axis = int(np.argmax(np.abs(spin_axis(model, frame, rp.shaft))))
+            e[lm.blocks[rp.shaft][3 + axis]] = 1.0
+        phases = rp.phases_deg or (0.0,) * len(rp.orders)
+        for o, a, ph in zip(rp.orders, rp.amplitudes, phases):
+            # A sin(o theta + phi), theta = r W t, s = sign(r): Re(-i s A e^{i s phi} e^{i o |r| W t})
+            r = ratios[rp.shaft]
+            s = 1.0 if r > 0 else -1.0
+            ln = line(f"ripple_{rp.shaft}@{o:g}", order=abs(o * r))
+            ln.f0 = ln.f0 + e * (-1j * s * a * np.exp(1j * s * math.radians(ph)))
     for hf in model.excitations.harmonic_force:
         d = frame.to_sim(hf.direction)
         d = d / np.linalg.norm(d)

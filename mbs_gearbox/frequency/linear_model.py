@@ -4,9 +4,12 @@ Coordinates (all in the simulation frame of :mod:`mbs_gearbox.parts.frame`, shaf
 frame and reference points as the Exudyn assembly of :mod:`mbs_gearbox.mbs.assembly`):
 
 * 6 per rigid shaft ``[ux, uy, uz, phi_x, phi_y, phi_z]``: translation of the centre of mass and small
-  rotation; ``phi_z`` is the spin perturbation. The input shaft's spin is held by the stiff speed drive
-  (a constraint), so that coordinate is removed; the load torque adds nothing to ``K``. The torsional
-  chain is closed by the mesh stiffnesses (and engaged clutches).
+  rotation; ``phi_z`` is the spin perturbation. A kinematic drive holds the input shaft's spin (a
+  constraint), so that coordinate is removed; a motor drive adds its rotor (``motor.phz``) on its
+  coupling, and its PI speed controller as a torsional spring ``ki`` and damper ``kp`` to ground (on the
+  rotor, or on the input spin when the rotor sits on the shaft); a load machine adds ``load_machine.phz``
+  on its coupling (and its speed loop). The load torque adds nothing to ``K``. The torsional chain is
+  closed by the mesh stiffnesses (and engaged clutches).
 * 6 + m per flexible shaft: the 6 coordinates of its floating frame (translation of the shaft start,
   small rotation; ``phi_z`` the spin perturbation, as the Exudyn frame node) followed by its m reduced
   HCB coordinates, the reduced body in simulation axes as :mod:`mbs_gearbox.mbs.flex_shaft` builds it.
@@ -59,7 +62,7 @@ from ..flex.reduced_body import ReducedBody
 from ..flex.superelement import interface_motion_map as marker_motion_map
 from ..model import GearboxModel
 from ..parts import GearboxParts, PreparedGearbox, bearing_frame, mesh_vectors, prepare
-from ..parts.drivetrain import CLUTCH_DAMPING_RATIO
+from ..parts.drivetrain import CLUTCH_DAMPING_RATIO, controller_gains
 from ..parts.frame import Frame
 from ..parts.housing import housing_part, surface_arrays
 from ..parts.mass import gear_disc
@@ -310,6 +313,15 @@ def linear_model(
         nh = 6 + body.n_modes
         index["housing"] = np.arange(len(labels), len(labels) + nh)
         labels += [f"housing.frame.{d}" for d in DOF_NAMES] + [f"housing.q{i}" for i in range(body.n_modes)]
+    # the drive's motor rotor and the load machine, where couplings join them to their shafts
+    rotors = (
+        {"motor": model.drive.motor_inertia} if model.drive.kind == "motor" and model.drive.coupling_stiffness else {}
+    )
+    if model.load.coupling_stiffness > 0.0:
+        rotors["load_machine"] = model.load.machine_inertia
+    for name in rotors:
+        index[name] = np.array([len(labels)])
+        labels.append(f"{name}.phz")
     n = len(labels)
     M, D, K, G1 = (np.zeros((n, n)) for _ in range(4))
 
@@ -443,9 +455,39 @@ def linear_model(
             ja, jb = parts.mass[cl.shaft].polar, parts.mass[cl.shaft_b].polar
             D += 2 * CLUTCH_DAMPING_RATIO * math.sqrt(cl.torsional_stiffness * ja * jb / (ja + jb)) * np.outer(e, e)
 
-    # --- the drive holds the input spin: remove that coordinate --------------------------------
+    # --- driveline: motor rotor, load machine, their couplings and speed controllers -------------
+    def spin(shaft: str) -> int:
+        return int(index[shaft][3 + int(np.argmax(np.abs(spin_axis(model, frame, shaft))))])
+
+    def couple(a: int, b: int, k: float, c: float) -> None:
+        e = np.zeros(n)
+        e[a], e[b] = 1.0, -1.0
+        K[:] += k * np.outer(e, e)
+        D[:] += c * np.outer(e, e)
+
+    drv, ld = model.drive, model.load
+    gains = controller_gains(model, {s: parts.mass[s].polar for s in parts.mass}, parts.ratios)
+    for name, J in rotors.items():
+        i = int(index[name][0])
+        M[i, i] = J
+        if name == "motor":
+            couple(i, spin(drv.shaft), drv.coupling_stiffness, drv.coupling_damping)
+        else:
+            couple(spin(ld.shaft), i, ld.coupling_stiffness, ld.coupling_damping)
+    for who, target in (
+        ("drive", "motor" if "motor" in rotors else drv.shaft),
+        ("load", "load_machine" if "load_machine" in rotors else ld.shaft),
+    ):
+        if who in gains:  # a PI speed loop: ki on the angle, kp on the speed of its coordinate, to ground
+            i = int(index[target][0]) if target in rotors else spin(target)
+            kp, ki = gains[who]
+            K[i, i] += ki
+            D[i, i] += kp
+
+    # --- a kinematic drive holds the input spin: remove that coordinate -------------------------
     keep = np.ones(n, dtype=bool)
-    keep[index[model.drive.shaft][3 + int(np.argmax(np.abs(spin_axis(model, frame, model.drive.shaft))))]] = False
+    if drv.kind == "kinematic":
+        keep[spin(drv.shaft)] = False
     new = -np.ones(n, dtype=int)
     new[keep] = np.arange(keep.sum())
     cut = np.ix_(keep, keep)

@@ -32,10 +32,22 @@ import numpy as np
 from .. import gears
 from ..parts import PairPart, PreparedGearbox, constant_stiffness_table, static_ste
 from ..parts.bearings import map_mirror, time_domain_map
-from ..parts.drivetrain import CLUTCH_DAMPING_RATIO
+from ..parts.drivetrain import CLUTCH_DAMPING_RATIO, controller_gains
 from ..parts.gearing import mesh_vectors, worm_normal_force
 from .bearing_element import MapLaw, add_linear_bearing, add_state_bearing
-from .drive import Drive, RoadLoad, SpeedProfile, add_road_load, add_speed_drive, add_torque_ripple
+from .drive import (
+    Drive,
+    Motor,
+    RoadLoad,
+    Rotor,
+    SpeedProfile,
+    add_coupling,
+    add_road_load,
+    add_rotor,
+    add_speed_controller,
+    add_speed_drive,
+    add_torque_ripple,
+)
 from .excitations import add_harmonic_force, add_station_imbalance, harmonic_force
 from .flex_shaft import add_flexible_shaft
 from .force_bank import ForceBank, marker_point
@@ -47,9 +59,6 @@ from .mesh_law import MeshLaw
 from .nodes import add_rigid_body
 from .sensors import SensorSet
 from .worm import WORM_REFERENCE, add_worm_body, is_worm_shaft, to_node
-
-#: PI speed controller: integral corner frequency [Hz] (kp = kd 2 pi f)
-CONTROLLER_CORNER_HZ = 10.0
 
 
 @dataclass
@@ -72,7 +81,8 @@ class Assembly:
     laws: dict[str, MapLaw] = field(default_factory=dict)
     housing: FlexHousing | None = None
     bearings: dict[str, GearboxBearing] = field(default_factory=dict)
-    drive: Drive | None = None
+    drive: Drive | Motor | None = None
+    load_machine: Rotor | None = None
     notes: list[str] = field(default_factory=list)
 
     @property
@@ -359,26 +369,55 @@ def add_bearings(asm: Assembly) -> None:
 
 
 def add_drive_load(asm: Assembly) -> None:
-    """The speed drive on the input shaft and the road load on the output shaft (in the force bank when there
-    is one: one Python call less per residual)."""
-    model, mbs = asm.model, asm.mbs
-    inp = asm.shafts[model.drive.shaft]
-    ripple = model.excitations.torque_ripple
-    if model.drive.control == "controller" or any(r.shaft == model.drive.shaft for r in ripple):
-        kd = model.drive.controller_gain
-        # PD mode: a constraint would absorb the ripple in its reaction torque
-        asm.drive = add_speed_drive(
-            mbs, inp.body, asm.profile, mode="pd", kd=kd, kp=kd * 2 * np.pi * CONTROLLER_CORNER_HZ
-        )
+    """The drive on the input shaft and the load on the output shaft.
+
+    The drive is kinematic (the input spin follows the speed profile: a constraint) or a motor: a PI speed
+    controller on a rotor coupled to the input shaft (or on the input shaft, with the rotor's inertia in it). The
+    load is the road-load torque on the output shaft, or on a load machine coupled to it, or a PI speed controller
+    on that machine with the road load as feed-forward. Controllers and the road load are force-bank elements
+    when there is a bank (one Python call less per residual).
+    """
+    model, mbs, bank, profile = asm.model, asm.mbs, asm.force_bank, asm.profile
+    d, ld = model.drive, model.load
+    inp = asm.shafts[d.shaft]
+    gains = controller_gains(model, {n: s.polar for n, s in asm.shafts.items()}, asm.parts.ratios)
+
+    def controller(node: int, size: int, marker: int, kp: float, ki: float, ratio: float, feed: float, name: str):
+        if bank is not None:
+            bank.add_controller(node, size, kp, ki, ratio, profile, feed=feed)
+        else:
+            add_speed_controller(mbs, marker, kp, ki, ratio, profile, feed, name=name)
+
+    if d.kind == "kinematic":
+        asm.drive = add_speed_drive(mbs, inp.body, profile, mode="constraint")
     else:
-        asm.drive = add_speed_drive(mbs, inp.body, asm.profile, mode="constraint")
-    ld = model.load
+        kp, ki = gains["drive"]
+        rotor = None
+        if d.coupling_stiffness > 0.0:
+            rotor = add_rotor(mbs, d.motor_inertia, profile.speed(0.0), name="motor")
+            add_coupling(
+                mbs, rotor.spin_marker, inp.body.spin_marker, d.coupling_stiffness, d.coupling_damping, "motor_coupling"
+            )
+            controller(rotor.node, 1, rotor.spin_marker, kp, ki, 1.0, 0.0, "motor_controller")
+        else:
+            controller(inp.body.node, 6, inp.body.spin_marker, kp, ki, 1.0, 0.0, "motor_controller")
+        asm.drive = Motor(inp.body, profile, kp, ki, rotor, d.coupling_stiffness, d.coupling_damping)
+    out = asm.shafts[ld.shaft]
+    ratio = asm.parts.ratios[ld.shaft]
+    target, node, size, marker = out.body, out.body.node, 6, out.body.spin_marker
+    if ld.coupling_stiffness > 0.0:
+        asm.load_machine = target = add_rotor(mbs, ld.machine_inertia, ratio * profile.speed(0.0), name="load_machine")
+        add_coupling(mbs, marker, target.spin_marker, ld.coupling_stiffness, ld.coupling_damping, "load_coupling")
+        node, size, marker = target.node, 1, target.spin_marker
     road = RoadLoad(asm.prepared.torque, ld.linear_coefficient, ld.quadratic_coefficient)
-    out = asm.shafts[ld.shaft].body
-    if asm.force_bank is not None:
-        asm.force_bank.add_spin_torque(out.node, road, asm.load_ramp)
+    if ld.control == "speed":
+        kp, ki = gains["load"]
+        feed = road.torque(ratio * profile.speed(0.0))
+        controller(node, size, marker, kp, ki, ratio, feed, "load_controller")
+    elif bank is not None:
+        bank.add_spin_torque(node, road, asm.load_ramp, size=size)
     else:
-        add_road_load(mbs, out, road, asm.load_ramp)
+        add_road_load(mbs, target, road, asm.load_ramp)
 
 
 def add_excitations(asm: Assembly) -> None:
@@ -386,7 +425,9 @@ def add_excitations(asm: Assembly) -> None:
     model, mbs, profile = asm.model, asm.mbs, asm.profile
     for r in model.excitations.torque_ripple:
         ph = [math.radians(x) for x in r.phases_deg] or [0.0] * len(r.orders)
-        add_torque_ripple(mbs, asm.shafts[r.shaft].body, r.orders, r.amplitudes, ph)
+        # a motor's torque ripple acts on its rotor, where the air-gap torque acts
+        rotor = asm.drive.rotor if isinstance(asm.drive, Motor) and r.shaft == model.drive.shaft else None
+        add_torque_ripple(mbs, rotor or asm.shafts[r.shaft].body, r.orders, r.amplitudes, ph)
     for im in model.excitations.imbalance:
         sh = asm.shafts[im.shaft]
         p = asm.station(im.shaft, im.axial_position)
@@ -527,6 +568,7 @@ def build_gearbox(
         prepared.torque,
         asm.notes,
         force_bank=bank,
+        statics=prepared.statics,
     )
     add_sensors(gb)
     mbs.Assemble()

@@ -129,6 +129,106 @@ def add_speed_drive(
 
 
 @dataclass(frozen=True)
+class Rotor:
+    """A rotor with one spin coordinate (``Node1D`` + ``ObjectRotationalMass1D``): a motor's or a load machine's."""
+
+    node: int
+    body: int
+    spin_marker: int
+    inertia: float
+
+
+def add_rotor(mbs: exu.MainSystem, inertia: float, spin_speed: float = 0.0, name: str = "rotor") -> Rotor:
+    """A rotor of polar inertia ``inertia`` [kg m^2] spinning at ``spin_speed`` [rad/s]."""
+    if not inertia > 0:
+        raise ValueError(f"{name}: the rotor inertia must be > 0 kg m^2, got {inertia}")
+    node = mbs.AddNode(ei.Node1D(name=f"{name}node", referenceCoordinates=[0.0], initialVelocities=[float(spin_speed)]))
+    body = mbs.AddObject(
+        ei.ObjectRotationalMass1D(
+            name=name,
+            physicsInertia=float(inertia),
+            nodeNumber=node,
+            visualization=ei.VObjectRotationalMass1D(show=False),
+        )
+    )
+    marker = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=node, coordinate=0))
+    return Rotor(int(node), int(body), int(marker), float(inertia))
+
+
+def add_coupling(mbs: exu.MainSystem, marker_a: int, marker_b: int, stiffness: float, damping: float, name: str) -> int:
+    """A torsional coupling (``CoordinateSpringDamper``) between two spin coordinates [N m/rad, N m s/rad]."""
+    return int(
+        mbs.AddObject(
+            ei.CoordinateSpringDamper(
+                name=name,
+                markerNumbers=[marker_a, marker_b],
+                stiffness=float(stiffness),
+                damping=float(damping),
+                visualization=ei.VCoordinateSpringDamper(show=False),
+            )
+        )
+    )
+
+
+def add_speed_controller(
+    mbs: exu.MainSystem,
+    spin_marker: int,
+    kp: float,
+    ki: float,
+    ratio: float,
+    profile: SpeedProfile,
+    feed: float = 0.0,
+    name: str = "controller",
+) -> int:
+    """The PI speed controller of the force bank (``force_bank.CONTROLLER``) as a ``CoordinateSpringDamper`` with
+    a Python user function, for a system without the bank: torque ``feed + ki (θ_ref - θ) + kp (ω_ref - ω)``."""
+
+    def uf(mbs_, t, item, u, u_t, k, d, off):
+        # the connector's force acts as -F on marker 1
+        return -(feed + ki * (ratio * profile.angle(t) - u) + kp * (ratio * profile.speed(t) - u_t))
+
+    return int(
+        mbs.AddObject(
+            ei.CoordinateSpringDamper(
+                name=name,
+                markerNumbers=[_ground_coordinate_marker(mbs), spin_marker],
+                stiffness=0.0,
+                damping=0.0,
+                springForceUserFunction=uf,
+                visualization=ei.VCoordinateSpringDamper(show=False),
+            )
+        )
+    )
+
+
+@dataclass(frozen=True)
+class Motor:
+    """A motor drive: a PI speed controller (``kp`` on the speed error [N m s/rad], ``ki`` on its integral, the
+    angle error [N m/rad]) acting on a rotor joined to the input shaft by a torsional coupling, or on the input
+    shaft itself (``rotor`` None). The controller is an element of the force bank."""
+
+    shaft: RigidBody
+    profile: SpeedProfile
+    kp: float
+    ki: float
+    rotor: Rotor | None = None
+    stiffness: float = 0.0
+    damping: float = 0.0
+    mode: str = "motor"
+
+    def torque(self, mbs: exu.MainSystem, t: float) -> float:
+        """Torque the drive puts into the input shaft about +z [N m]: the coupling's, or the controller's."""
+        ovt = exu.OutputVariableType
+        s = self.shaft.node
+        q, v = mbs.GetNodeOutput(s, ovt.Coordinates)[5], mbs.GetNodeOutput(s, ovt.Coordinates_t)[5]
+        if self.rotor is not None:
+            qr = float(mbs.GetNodeOutput(self.rotor.node, ovt.Coordinates)[0])
+            vr = float(mbs.GetNodeOutput(self.rotor.node, ovt.Coordinates_t)[0])
+            return self.stiffness * (qr - q) + self.damping * (vr - v)
+        return self.ki * (self.profile.angle(t) - q) + self.kp * (self.profile.speed(t) - v)
+
+
+@dataclass(frozen=True)
 class RoadLoad:
     """Resisting torque magnitude T(ω) = T0 + k1 |ω| + k2 ω² [N m], opposing the rotation."""
 
@@ -170,14 +270,21 @@ def add_load_torque(mbs: exu.MainSystem, shaft: RigidBody, torque: float) -> int
     )
 
 
-def add_road_load(mbs: exu.MainSystem, shaft: RigidBody, road: RoadLoad, ramp: float = 0.0) -> int:
-    """The road load ``road`` ramped in over ``ramp`` [s] (:func:`ramped_road_torque`; 0: no ramp) as a
-    body-fixed ``LoadTorqueVector`` on ``shaft`` (the path without the force bank).
+def add_road_load(mbs: exu.MainSystem, target: "RigidBody | Rotor", road: RoadLoad, ramp: float = 0.0) -> int:
+    """The road load ``road`` ramped in over ``ramp`` [s] (:func:`ramped_road_torque`; 0: no ramp) on a shaft (a
+    body-fixed ``LoadTorqueVector``) or a rotor (a ``LoadCoordinate``): the path without the force bank.
 
     The speed is read from the state when the load is evaluated; loads are not part of the Newton Jacobian
     (Exudyn default), which is harmless while k1, k2 are small against the mesh stiffness.
     """
-    node = shaft.node
+    node = target.node
+    if isinstance(target, Rotor):
+
+        def uf_rotor(mbs_, t, load):
+            w = float(mbs_.GetNodeOutput(node, exu.OutputVariableType.Coordinates_t)[0])
+            return ramped_road_torque(road.T0, road.k1, road.k2, ramp, t, w)
+
+        return int(mbs.AddLoad(ei.LoadCoordinate(markerNumber=target.spin_marker, load=0.0, loadUserFunction=uf_rotor)))
 
     def uf(mbs_, t, vec):
         return [0.0, 0.0, ramped_road_torque(road.T0, road.k1, road.k2, ramp, t, _spin_speed(mbs_, node))]
@@ -185,7 +292,7 @@ def add_road_load(mbs: exu.MainSystem, shaft: RigidBody, road: RoadLoad, ramp: f
     return int(
         mbs.AddLoad(
             ei.LoadTorqueVector(
-                markerNumber=shaft.marker, bodyFixed=True, loadVector=[0, 0, 0], loadVectorUserFunction=uf
+                markerNumber=target.marker, bodyFixed=True, loadVector=[0, 0, 0], loadVectorUserFunction=uf
             )
         )
     )
@@ -193,28 +300,37 @@ def add_road_load(mbs: exu.MainSystem, shaft: RigidBody, road: RoadLoad, ramp: f
 
 def add_torque_ripple(
     mbs: exu.MainSystem,
-    shaft: RigidBody,
+    target: "RigidBody | Rotor",
     orders: Sequence[float],
     amplitudes: Sequence[float],
     phases: Sequence[float] | None = None,
 ) -> int:
-    """Engine ripple T(θ) = Σ A_k sin(o_k θ + φ_k) about +z on ``shaft`` [N m], θ its spin angle.
+    """Engine or motor ripple T(θ) = Σ A_k sin(o_k θ + φ_k) [N m] on a shaft (about its body +z) or a rotor, θ
+    their spin angle.
 
-    Meaningful with a ``"pd"`` drive (a ``"constraint"`` drive absorbs it in its reaction torque).
+    A kinematic (``"constraint"``) drive on the same shaft absorbs it in its reaction torque.
     """
     o = np.asarray(orders, dtype=float)
     a = np.asarray(amplitudes, dtype=float)
     p = np.zeros_like(o) if phases is None else np.asarray(phases, dtype=float)
     if not (o.shape == a.shape == p.shape):
         raise ValueError("orders, amplitudes and phases must have the same length")
+    node = target.node
+    if isinstance(target, Rotor):
+
+        def uf_rotor(mbs_, t, load):
+            theta = float(mbs_.GetNodeOutput(node, exu.OutputVariableType.Coordinates)[0])
+            return float(a @ np.sin(o * theta + p))
+
+        return int(mbs.AddLoad(ei.LoadCoordinate(markerNumber=target.spin_marker, load=0.0, loadUserFunction=uf_rotor)))
 
     def uf(mbs_, t, vec):
-        return [0.0, 0.0, float(a @ np.sin(o * _spin_angle(mbs_, shaft.node) + p))]
+        return [0.0, 0.0, float(a @ np.sin(o * _spin_angle(mbs_, node) + p))]
 
     return int(
         mbs.AddLoad(
             ei.LoadTorqueVector(
-                markerNumber=shaft.marker, bodyFixed=True, loadVector=[0, 0, 0], loadVectorUserFunction=uf
+                markerNumber=target.marker, bodyFixed=True, loadVector=[0, 0, 0], loadVectorUserFunction=uf
             )
         )
     )

@@ -78,16 +78,35 @@ MESH = np.dtype(
 #: one record per dense damper ``-D v`` on ``size`` coordinates from ``slot`` (its matrix at ``offset`` in
 #: the flat damper store)
 DAMPER = np.dtype([("slot", np.int64), ("size", np.int64), ("offset", np.int64)])
-#: one record per road-load torque on the spin of the Rxyz node at ``slot`` (its reference angle phi_y:
-#: a body-fixed torque acts on the angles as ``T (sin phi_y, 0, 1)``)
+#: one record per road-load torque on the bank coordinate ``spin``: the spin angle of an Rxyz node, where a
+#: body-fixed torque also acts on its angle phi_x (``moment``) as ``T sin(phi_y)`` (``tilt``: the phi_y
+#: coordinate, ``phi_y`` its reference value), or the coordinate of a 1-D rotor (``moment`` = ``tilt`` = -1)
 TORQUE = np.dtype(
     [
-        ("slot", np.int64),
+        ("spin", np.int64),
+        ("moment", np.int64),
+        ("tilt", np.int64),
         ("phi_y", np.float64),
         ("T0", np.float64),
         ("k1", np.float64),
         ("k2", np.float64),
         ("ramp", np.float64),
+    ]
+)
+#: one record per PI speed controller on the bank coordinate ``coord`` (a spin angle): the torque
+#: ``feed + ki (theta_ref - q) + kp (omega_ref - v)`` with the reference ``theta_ref = theta0 + ratio (omega0 t +
+#: alpha tau^2 / 2)``, ``omega_ref = ratio (omega0 + alpha tau)``, ``tau = max(t - hold, 0)`` (the speed profile)
+CONTROLLER = np.dtype(
+    [
+        ("coord", np.int64),
+        ("kp", np.float64),
+        ("ki", np.float64),
+        ("feed", np.float64),
+        ("ratio", np.float64),
+        ("theta0", np.float64),
+        ("omega0", np.float64),
+        ("alpha", np.float64),
+        ("hold", np.float64),
     ]
 )
 
@@ -330,6 +349,7 @@ def bank_forces(
     dampers: np.ndarray,
     d_flat: np.ndarray,
     torques: np.ndarray,
+    controllers: np.ndarray,
     f: np.ndarray,
     loads: np.ndarray,
     counts: np.ndarray,
@@ -337,7 +357,7 @@ def bank_forces(
     """Add the generalized forces of every bank element at ``(t, q, v)`` to ``f``; bearing loads on the
     housing (global axes) into ``loads`` (nb, 6); counts (nb, 2): evaluations and out-of-map
     evaluations, incremented. The layout is that of :meth:`ForceBank.build` (records :data:`BEARING`,
-    :data:`MESH`, :data:`DAMPER`, :data:`TORQUE` and their flat stores)."""
+    :data:`MESH`, :data:`DAMPER`, :data:`TORQUE`, :data:`CONTROLLER` and their flat stores)."""
     u, g = np.empty(24), np.empty(12)
     for b in range(bearings.shape[0]):
         rec = bearings[b]
@@ -357,10 +377,22 @@ def bank_forces(
         f[i0 : i0 + n] -= d_flat[o : o + n * n].reshape((n, n)) @ v[i0 : i0 + n]
     for k in range(torques.shape[0]):
         tr = torques[k]
-        i = tr.slot
-        tq = ramped_road_torque(tr.T0, tr.k1, tr.k2, tr.ramp, t, v[i + 5])
-        f[i + 3] += tq * math.sin(tr.phi_y + q[i + 4])
-        f[i + 5] += tq
+        i = tr.spin
+        tq = ramped_road_torque(tr.T0, tr.k1, tr.k2, tr.ramp, t, v[i])
+        if tr.moment >= 0:
+            f[tr.moment] += tq * math.sin(tr.phi_y + q[tr.tilt])
+        f[i] += tq
+    for k in range(controllers.shape[0]):
+        c = controllers[k]
+        theta, omega = _reference(c, t)
+        f[c.coord] += c.feed + c.ki * (theta - q[c.coord]) + c.kp * (omega - v[c.coord])
+
+
+@njit(cache=True)
+def _reference(c, t: float) -> tuple[float, float]:
+    """Reference angle and speed of a :data:`CONTROLLER` at time ``t``."""
+    tau = max(t - c.hold, 0.0)
+    return c.theta0 + c.ratio * (c.omega0 * t + 0.5 * c.alpha * tau * tau), c.ratio * (c.omega0 + c.alpha * tau)
 
 
 @njit(cache=True)
@@ -384,6 +416,7 @@ def bank_jacobian(
     dampers: np.ndarray,
     d_flat: np.ndarray,
     torques: np.ndarray,
+    controllers: np.ndarray,
     J: np.ndarray,
 ) -> None:
     """``J`` (n, n) += ``-(fq ∂f/∂q + fv ∂f/∂v)`` of :func:`bank_forces` (Exudyn's left-hand-side
@@ -459,18 +492,22 @@ def bank_jacobian(
                 J[i0 + i, i0 + j] += fv * d_flat[o + i * n + j]
     for k in range(torques.shape[0]):
         tr = torques[k]
-        i = tr.slot
-        w = v[i + 5]
+        i = tr.spin
+        w = v[i]
         h = _step(w, 1e-6)
         tq = ramped_road_torque(tr.T0, tr.k1, tr.k2, tr.ramp, t, w)
         dtq = (
             ramped_road_torque(tr.T0, tr.k1, tr.k2, tr.ramp, t, w + h)
             - ramped_road_torque(tr.T0, tr.k1, tr.k2, tr.ramp, t, w - h)
         ) / (2 * h)
-        a = tr.phi_y + q[i + 4]
-        J[i + 3, i + 4] -= fq * tq * math.cos(a)
-        J[i + 3, i + 5] -= fv * dtq * math.sin(a)
-        J[i + 5, i + 5] -= fv * dtq
+        if tr.moment >= 0:
+            a = tr.phi_y + q[tr.tilt]
+            J[tr.moment, tr.tilt] -= fq * tq * math.cos(a)
+            J[tr.moment, i] -= fv * dtq * math.sin(a)
+        J[i, i] -= fv * dtq
+    for k in range(controllers.shape[0]):
+        c = controllers[k]
+        J[c.coord, c.coord] += fq * c.ki + fv * c.kp
 
 
 @njit(cache=True)
@@ -500,7 +537,7 @@ def _add_block(J: np.ndarray, W: np.ndarray, sa: int, na: int, sc: int, nc: int,
 
 
 class ForceBank:
-    """Map bearings, line-of-action meshes, dampers and road-load torques collected for one
+    """Map bearings, line-of-action meshes, dampers, road-load torques and speed controllers collected for one
     ``ObjectGenericODE2`` with compiled forces (:func:`bank_forces`) and Jacobian (:func:`bank_jacobian`).
 
     Add elements with the ``add_*`` methods, then :meth:`build` once all nodes exist.
@@ -512,13 +549,14 @@ class ForceBank:
         self.bearings: list[tuple[str, MarkerPoint, MarkerPoint, MapLaw]] = []
         self.meshes: list[tuple[str, int, int, np.ndarray, MeshLaw]] = []
         self.dampers: list[tuple[int, np.ndarray]] = []
-        self.torques: list[tuple[int, RoadLoad, float]] = []
+        self.torques: list[tuple[int, int, RoadLoad, float]] = []
+        self.controllers: list[tuple[int, int, tuple]] = []
         self.object_number: int | None = None
 
     @property
     def empty(self) -> bool:
         """No element queued."""
-        return not (self.bearings or self.meshes or self.dampers or self.torques)
+        return not (self.bearings or self.meshes or self.dampers or self.torques or self.controllers)
 
     def add_bearing(self, name: str, housing: MarkerPoint, shaft: MarkerPoint, law: MapLaw) -> int:
         """Queue a bearing; returns its index (for :meth:`bearing_load`)."""
@@ -536,11 +574,21 @@ class ForceBank:
         """Queue the force ``-D ẋ`` on all coordinates ``x`` of ``node`` (a modal housing's dense damping)."""
         self.dampers.append((int(node), np.ascontiguousarray(damping, dtype=float)))
 
-    def add_spin_torque(self, node: int, road: RoadLoad, ramp: float) -> None:
+    def add_spin_torque(self, node: int, road: RoadLoad, ramp: float, size: int = 6) -> None:
         """Queue the road load ``road`` ramped in over ``ramp`` [s] (:func:`drive.ramped_road_torque` of the
-        spin speed φ̇z) about the body z axis of Rxyz node ``node``, as a body-fixed ``LoadTorqueVector``:
-        generalized force ``T (sin φy, 0, 1)`` on the angles."""
-        self.torques.append((int(node), road, float(ramp)))
+        spin speed): about the body z axis of Rxyz node ``node`` (``size`` 6), as a body-fixed
+        ``LoadTorqueVector``: generalized force ``T (sin φy, 0, 1)`` on the angles; or on the coordinate of a 1-D
+        rotor node (``size`` 1)."""
+        self.torques.append((int(node), int(size), road, float(ramp)))
+
+    def add_controller(
+        self, node: int, size: int, kp: float, ki: float, ratio: float, profile, theta0: float = 0.0, feed: float = 0.0
+    ) -> None:
+        """Queue a PI speed controller on the spin coordinate of ``node`` (an Rxyz node, ``size`` 6, or a 1-D rotor,
+        ``size`` 1): the torque ``feed + ki (θ_ref - θ) + kp (ω_ref - ω)`` [N m] that holds it on ``ratio`` times the
+        speed profile ``profile`` (``omega0``, ``alpha``, ``hold``), from the angle ``theta0`` at t = 0."""
+        par = (kp, ki, feed, ratio, theta0, profile.omega0, profile.alpha, profile.hold)
+        self.controllers.append((int(node), int(size), tuple(float(x) for x in par)))
 
     def build(self, mbs: exu.MainSystem) -> int:
         """Pack the elements into the kernels' layout and add the ``ObjectGenericODE2``; returns its number."""
@@ -550,14 +598,25 @@ class ForceBank:
         for _, n1, n2, _, _ in self.meshes:
             size.update({n1: 6, n2: 6})
         size.update({n: len(D) for n, D in self.dampers})
-        size.update({n: 6 for n, _, _ in self.torques})
+        size.update({n: sz for n, sz, _, _ in self.torques})
+        size.update({n: sz for n, sz, _ in self.controllers})
         nodes = list(size)
         slot = dict(zip(nodes, np.cumsum([0] + [size[n] for n in nodes[:-1]]).tolist()))
         self._n = int(sum(size.values()))
         torques = np.zeros(len(self.torques), TORQUE)
-        for k, (n, r, ramp) in enumerate(self.torques):
-            torques[k] = (slot[n], float(mbs.GetNode(n)["referenceCoordinates"][4]), r.T0, r.k1, r.k2, ramp)
-        self._layout = self._bearing_layout(slot) + self._mesh_layout(slot) + self._damper_layout(slot) + (torques,)
+        for k, (n, sz, r, ramp) in enumerate(self.torques):
+            i = slot[n]
+            if sz == 6:
+                phi_y = float(mbs.GetNode(n)["referenceCoordinates"][4])
+                torques[k] = (i + 5, i + 3, i + 4, phi_y, r.T0, r.k1, r.k2, ramp)
+            else:
+                torques[k] = (i, -1, -1, 0.0, r.T0, r.k1, r.k2, ramp)
+        controllers = np.zeros(len(self.controllers), CONTROLLER)
+        for k, (n, sz, par) in enumerate(self.controllers):
+            controllers[k] = (slot[n] + (5 if sz == 6 else 0), *par)
+        self._layout = (
+            self._bearing_layout(slot) + self._mesh_layout(slot) + self._damper_layout(slot) + (torques, controllers)
+        )
         self._loads = np.zeros((len(self.bearings), 6))
         self._ltg = None  # global coordinate indices, after Assemble(): see :meth:`assembled`
         self.object_number = int(

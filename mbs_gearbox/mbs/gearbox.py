@@ -14,7 +14,7 @@ import numpy as np
 
 from .. import gears
 from ..model import GearboxModel
-from ..parts import GearboxParts, PairPart
+from ..parts import GearboxParts, PairPart, StaticSolution
 from ..parts.frame import Frame
 from .bearing_element import BearingElement, MapLaw
 from .drive import Drive, SpeedProfile
@@ -151,6 +151,8 @@ class Gearbox:
         Load torque T0 at the output [N m].
     force_bank : ForceBank or None
         The one Exudyn item that evaluates the map bearings, meshes, modal damping and road load.
+    statics : StaticSolution or None
+        The quasi-static equilibrium of the shafts the model was prepared with.
     """
 
     system: exu.SystemContainer
@@ -169,6 +171,7 @@ class Gearbox:
     torque: float
     notes: list[str] = field(default_factory=list)
     force_bank: ForceBank | None = None
+    statics: StaticSolution | None = None
 
     @property
     def has_constraints(self) -> bool:

@@ -522,27 +522,103 @@ class Clutch:
 
 @dataclass(frozen=True, kw_only=True)
 class Drive:
-    """The drive motor on the input shaft, as on a test rig."""
+    """The drive on the input shaft: a kinematic speed source, or a motor with its rotor, coupling and speed
+    controller as on a test rig or in a vehicle."""
 
     shaft: str = key(doc="Input shaft.")
     speed_rpm: float = key(unit="rpm", doc="Nominal input speed.", greater_than=0.0, maximum=1e5)
-    control: str = key(
-        "constraint",
-        doc="'constraint': the spin angle follows the speed profile exactly; 'controller': a stiff PI speed "
-        "controller torque.",
-        choices=("constraint", "controller"),
+    kind: str = key(
+        "kinematic",
+        doc="'kinematic': the input shaft's spin follows the speed profile exactly (a constraint: an infinitely "
+        "stiff drive that filters out all drive torsion and absorbs any torque ripple of the input); 'motor': a "
+        "motor rotor (motor_inertia) joined to the input shaft by a torsional coupling (coupling_stiffness, "
+        "coupling_damping), its speed held by a PI controller (controller_*) acting on the rotor.",
+        choices=("kinematic", "motor"),
     )
-    controller_gain: float = key(1e3, "N m s/rad", "Proportional gain of the speed controller.", greater_than=0.0)
+    motor_inertia: float = key(
+        0.0,
+        "kg m^2",
+        "Polar moment of inertia of the motor rotor (kind 'motor'). With coupling_stiffness 0 the rotor sits on "
+        "the input shaft and its inertia is added to it (0: the controller acts on the input shaft alone).",
+        minimum=0.0,
+        maximum=1e6,
+    )
+    coupling_stiffness: float = key(
+        0.0,
+        "N m/rad",
+        "Torsional stiffness of the coupling between the motor rotor and the input shaft (kind 'motor'; 0: a rigid "
+        "connection, the rotor on the input shaft).",
+        minimum=0.0,
+        maximum=1e12,
+    )
+    coupling_damping: float = key(
+        0.0, "N m s/rad", "Viscous damping of the motor coupling (kind 'motor').", minimum=0.0, maximum=1e9
+    )
+    controller_bandwidth: float = key(
+        10.0,
+        "Hz",
+        "Crossover frequency f_c of the PI speed loop (kind 'motor'), used where controller_kp or controller_ki "
+        "is 0: kp = 2 pi f_c J, ki = kp 2 pi f_c / 4, with J the inertia of the whole driveline referred to the "
+        "motor (a speed loop with its integral corner a quarter of its crossover).",
+        greater_than=0.0,
+        maximum=1e5,
+    )
+    controller_kp: float = key(
+        0.0,
+        "N m s/rad",
+        "Proportional gain of the PI speed controller: torque per speed error of the rotor (0: from "
+        "controller_bandwidth).",
+        minimum=0.0,
+    )
+    controller_ki: float = key(
+        0.0,
+        "N m/rad",
+        "Integral gain of the PI speed controller: torque per integrated speed error, i.e. per angle error of the "
+        "rotor against the speed profile (0: from controller_bandwidth).",
+        minimum=0.0,
+    )
 
 
 @dataclass(frozen=True, kw_only=True)
 class Load:
-    """The load on the output shaft: T = torque + c1 w + c2 w^2 (road load), opposing the rotation."""
+    """The load on the output shaft: T = torque + c1 w + c2 w^2 (road load), opposing the rotation; optionally
+    through a load machine (dynamometer, generator) with its own inertia and coupling."""
 
     shaft: str = key(doc="Output shaft.")
     torque: float = key(unit="N m", doc="Nominal load torque at the output.", minimum=0.0, maximum=1e7)
     linear_coefficient: float = key(0.0, "N m s/rad", "Speed-proportional part c1.", minimum=0.0)
     quadratic_coefficient: float = key(0.0, "N m s^2/rad^2", "Speed-squared part c2.", minimum=0.0)
+    machine_inertia: float = key(
+        0.0,
+        "kg m^2",
+        "Polar moment of inertia of a load machine joined to the output shaft by a torsional coupling "
+        "(coupling_stiffness > 0); the load torque then acts on the machine (0: on the output shaft).",
+        minimum=0.0,
+        maximum=1e6,
+    )
+    coupling_stiffness: float = key(
+        0.0,
+        "N m/rad",
+        "Torsional stiffness of the coupling between the output shaft and the load machine (0: no load machine).",
+        minimum=0.0,
+        maximum=1e12,
+    )
+    coupling_damping: float = key(0.0, "N m s/rad", "Viscous damping of the load coupling.", minimum=0.0, maximum=1e9)
+    control: str = key(
+        "torque",
+        doc="'torque': the load machine (or the output shaft) is loaded by the road-load torque; 'speed': a PI "
+        "controller holds the load machine at the output speed of the speed profile, with the road-load torque "
+        "as its feed-forward (a dynamometer in speed mode; needs a load machine).",
+        choices=("torque", "speed"),
+    )
+    controller_bandwidth: float = key(
+        10.0,
+        "Hz",
+        "Crossover frequency of the load machine's PI speed loop (control 'speed'), as drive.controller_bandwidth "
+        "with the machine's inertia.",
+        greater_than=0.0,
+        maximum=1e5,
+    )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -615,8 +691,22 @@ class OperatingPoint:
     name: str = key(doc="Unique name.")
     speed_rpm: float = key(unit="rpm", doc="Input speed.", greater_than=0.0, maximum=1e5)
     torque: float = key(unit="N m", doc="Output load torque.", minimum=0.0, maximum=1e7)
-    duration: float = key(0.1, "s", "Recorded duration after settling.", greater_than=0.0, maximum=3600.0)
-    settle_time: float = key(0.05, "s", "Maximum settling time before recording.", minimum=0.0, maximum=3600.0)
+    duration: float = key(
+        0.1,
+        "s",
+        "Recorded duration of the steady state (at least the two windows that show it steady, see "
+        "solver.settle_tolerance).",
+        greater_than=0.0,
+        maximum=3600.0,
+    )
+    settle_time: float = key(
+        0.05,
+        "s",
+        "Longest unrecorded settling before the recording starts; the run starts at its periodic steady state "
+        "(static equilibrium plus the linear steady-state response), so it is mostly not needed.",
+        minimum=0.0,
+        maximum=3600.0,
+    )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -631,7 +721,8 @@ class Runup:
     settle_time: float = key(
         0.02,
         "s",
-        "Unrecorded settling at the start speed before the ramp (the load comes on smoothly within it).",
+        "Unrecorded settling at the start speed before the ramp: at least two settling windows (whole periods of "
+        "the excitation, solver.settle_tolerance), to show the start steady.",
         minimum=0.0,
         maximum=3600.0,
     )
@@ -659,6 +750,14 @@ class Solver:
         "force error and the cost of each setting.",
         minimum=1e-10,
         maximum=0.1,
+    )
+    settle_tolerance: float = key(
+        0.01,
+        doc="Largest non-periodic residual of a steady state: the change of any band level (one-third octaves up to "
+        "max_frequency) of any bearing force or housing point velocity between two consecutive windows of whole "
+        "excitation periods, relative to that signal's fluctuation RMS. The recording starts when it is below this.",
+        greater_than=0.0,
+        maximum=1.0,
     )
 
     @property

@@ -125,3 +125,48 @@ def _rigid_groups(model: GearboxModel) -> dict[str, str]:
         if c.engaged and c.shaft_b:
             group[find(c.shaft_b)] = find(c.shaft)
     return {s: find(s) for s in group}
+
+
+def driveline_inertia(model: GearboxModel, polar: dict[str, float], ratios: dict[str, float]) -> float:
+    """Polar inertia of the whole driveline referred to the input shaft [kg m^2]: the motor rotor, every shaft
+    (``polar``: its polar inertia, rotors rigidly on it included) times its speed ratio squared, and a coupled load
+    machine."""
+    j = sum(polar[s] * ratios[s] ** 2 for s in polar if math.isfinite(ratios[s]))
+    if model.drive.kind == "motor" and model.drive.coupling_stiffness > 0.0:
+        j += model.drive.motor_inertia
+    if model.load.coupling_stiffness > 0.0:
+        j += model.load.machine_inertia * ratios[model.load.shaft] ** 2
+    return j
+
+
+def pi_gains(bandwidth: float, inertia: float, kp: float = 0.0, ki: float = 0.0) -> tuple[float, float]:
+    """PI speed-controller gains ``(kp, ki)`` [N m s/rad, N m/rad] for a crossover at ``bandwidth`` [Hz] on the
+    inertia ``inertia`` [kg m^2]: ``kp = 2 pi f J``, ``ki = kp 2 pi f / 4`` (integral corner at a quarter of the
+    crossover), each unless given (> 0).
+
+    Examples
+    --------
+    >>> kp, ki = pi_gains(10.0, 0.5)
+    >>> round(kp, 3), round(ki, 2)
+    (31.416, 493.48)
+    """
+    w = 2.0 * math.pi * bandwidth
+    kp = kp or w * inertia
+    return kp, ki or kp * w / 4.0
+
+
+def controller_gains(
+    model: GearboxModel, polar: dict[str, float], ratios: dict[str, float]
+) -> dict[str, tuple[float, float]]:
+    """The PI gains ``(kp, ki)`` of the model's speed controllers: ``"drive"`` for a motor drive, ``"load"`` for a
+    speed-controlled load machine (the machine's inertia, or the driveline's referred to the output shaft when the
+    machine sits on it). ``polar``: each shaft's polar inertia [kg m^2]."""
+    d, ld = model.drive, model.load
+    j_line = driveline_inertia(model, polar, ratios)
+    out = {}
+    if d.kind == "motor":
+        out["drive"] = pi_gains(d.controller_bandwidth, j_line, d.controller_kp, d.controller_ki)
+    if ld.control == "speed":
+        j = ld.machine_inertia if ld.coupling_stiffness > 0.0 else j_line / ratios[ld.shaft] ** 2
+        out["load"] = pi_gains(ld.controller_bandwidth, j)
+    return out

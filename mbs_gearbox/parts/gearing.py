@@ -76,10 +76,14 @@ class PairPart:
 def _pair_geometry(
     model: GearboxModel, p: GearPair, i: int, issues: IssueList, notes: list[str]
 ) -> gears.PairGeometry | None:
+    key = f"gear_pairs[{i}]"
     if p.kind == "worm":
+        try:
+            worm_pair_geometry(model, p.name)
+        except ValueError as exc:
+            issues.add(key, f"worm pair {p.name!r}: {exc}")
         return None
     g1, g2 = model.gear(p.driving), model.gear(p.driven)
-    key = f"gear_pairs[{i}]"
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -112,6 +116,15 @@ def _pair_geometry(
             f"{g2.profile_shift:g}) is {geo.a_w * 1e3:.4f} mm; allowed difference "
             f"{p.centre_distance_tolerance * 1e3:g} mm (centre_distance_tolerance)",
         )
+    for g, s, d_f in ((g1, s1, geo.d_f1), (g2, s2, geo.d_f2)):
+        bore = g.bore or s.diameter_at(g.axial_position)
+        if bore >= d_f:
+            what = "bore" if g.bore else f"shaft {s.name!r} diameter at the seat (bore = 0)"
+            issues.add(
+                f"gears[{model.gears.index(g)}].bore",
+                f"the gear body has no rim: its {what} {bore * 1e3:.4g} mm is not smaller than its root "
+                f"diameter {d_f * 1e3:.4g} mm",
+            )
     c1 = s1.point(g1.axial_position)
     c2 = s2.point(g2.axial_position)
     axial = abs(float(np.dot(c2 - c1, s1.direction)))

@@ -70,7 +70,7 @@ def shaft_mass_properties(model: GearboxModel, shaft: Shaft) -> MassProperties:
             pieces.append((c.pack_mass, c.axial_position, c.pack_inertia if c.engaged else 0.0, 0.5 * c.pack_inertia))
     mass = sum(p[0] for p in pieces)
     station = sum(p[0] * p[1] for p in pieces) / mass
-    polar = sum(p[2] for p in pieces)
+    polar = sum(p[2] for p in pieces) + rigid_rotor_inertia(model, shaft.name)
     transverse = sum(p[3] + p[0] * (p[1] - station) ** 2 for p in pieces)
     inertia = transverse * (np.eye(3) - np.outer(e, e)) + polar * np.outer(e, e)
     return MassProperties(mass, shaft.point(station), inertia, polar)
@@ -90,3 +90,14 @@ def gear_disc(model: GearboxModel, gear) -> tuple[float, float, float]:
     b = gear.face_width
     m = model.material(gear.material).density * math.pi * (r_out**2 - r_in**2) * b
     return m, 0.5 * m * (r_out**2 + r_in**2), m * (3 * (r_out**2 + r_in**2) + b**2) / 12
+
+
+def rigid_rotor_inertia(model: GearboxModel, shaft: str) -> float:
+    """Polar inertia of a motor rotor or load machine rigidly on ``shaft`` (coupling stiffness 0) [kg m^2]."""
+    d, ld = model.drive, model.load
+    j = 0.0
+    if d.kind == "motor" and d.coupling_stiffness == 0.0 and d.shaft == shaft:
+        j += d.motor_inertia
+    if ld.coupling_stiffness == 0.0 and ld.shaft == shaft:
+        j += ld.machine_inertia
+    return j

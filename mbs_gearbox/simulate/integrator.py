@@ -313,11 +313,12 @@ class Simulation:
             bar_format="{desc}: {n:.4f}/{total:.4f} s sim |{bar}| {elapsed}<{remaining} {postfix}",
         )
 
-    def run(self, duration: float) -> RunSummary:
-        """Integrate ``duration`` seconds further, recording the sensors; returns the summary."""
+    def run(self, duration: float, desc: str = "run") -> RunSummary:
+        """Integrate ``duration`` seconds further, recording the sensors; returns the summary. ``desc`` labels the
+        progress bar."""
         if not duration > 0:
             raise ValueError(f"duration must be > 0 s, got {duration}")
-        bar = self._bar(duration, "run")
+        bar = self._bar(duration, desc)
         try:
             self._advance(self.time + duration, bar)
         finally:

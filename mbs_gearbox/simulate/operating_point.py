@@ -1,10 +1,15 @@
 """Operating points and run-ups of a whole gearbox, recorded to MCAP (layout: ``docs/recording.md``).
 
-:func:`run_operating_point` settles the gearbox at constant speed and load (unrecorded, until the RMS of
-the mesh force changes by < 1 % between windows of a few mesh periods, at most the operating point's
-``settle_time``) and then records ``duration`` seconds; :func:`run_runup` ramps the input speed and
-records throughout. On a solver failure the recording keeps everything flushed so far and its ``run``
-metadata says ``failed: <message>``; the :class:`SimulationFailure` is re-raised.
+Both start on the periodic steady state at the (start) speed under full load
+(:func:`~mbs_gearbox.simulate.steady_state.steady_start`). :func:`run_operating_point` then checks that state
+on what it records: the band levels of every bearing force and housing point velocity over two consecutive
+windows of whole excitation periods (:func:`~mbs_gearbox.simulate.steady_state.settle`); when their non-periodic
+residual is below ``solver.settle_tolerance`` those windows are the start of the recording, else earlier
+windows are dropped (at most ``settle_time``) and a run that never got there says so. It records ``duration``
+seconds (at least the two windows). :func:`run_runup` shows its start steady the same way, unrecorded, then
+ramps the input speed and records the ramp. Where no static state can be solved, the load is ramped in instead
+and the run is marked as such. On a solver failure the recording keeps everything flushed so far and its
+``run`` metadata says ``failed: <message>``; the :class:`SimulationFailure` is re-raised.
 """
 
 from __future__ import annotations
@@ -26,17 +31,17 @@ from mbs_gearbox.parts import bearing_geometry, derive, prepare
 from mbs_gearbox.parts.housing import surface_arrays
 from mbs_gearbox.record import Recorder, run_metadata
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation, SimulationFailure
+from mbs_gearbox.simulate.steady_state import HoldingSink, Settling, settle, settle_window, steady_start
 
-#: settling windows are this many periods of the slowest mesh
-SETTLE_MESH_PERIODS = 5
-#: operating points start unloaded and ramp the load torque up within the settling phase, over this
-#: fraction of settle_time but at most this many periods of the slowest mesh: the bearings then take
-#: their static deflection quasi-statically. (A sudden full load on unloaded ball bearings, whose
-#: stiffness is zero at zero load, threw the shafts of the tracked-vehicle model out of their seats.)
-LOAD_RAMP_FRACTION = 0.5
-#: settling time of a run-up (held at the start speed, load ramped) when the model gives none [s]
-RUNUP_SETTLE_TIME = 0.02
+#: where no static state is found, the run starts unloaded and ramps the load torque up over this many periods of
+#: the slowest mesh: the bearings then take their static deflection quasi-statically. (A sudden full load on
+#: unloaded ball bearings, whose stiffness is zero at zero load, threw the shafts of the tracked-vehicle model
+#: out of their seats.)
 LOAD_RAMP_MESH_PERIODS = 20
+#: settling time of a run-up when the model gives none [s]
+RUNUP_SETTLE_TIME = 0.02
+#: longest settling window [s]: a common period of the excitation beyond it is not waited for
+LONGEST_WINDOW = 0.5
 #: modified Newton: refresh the Jacobian after this many iterations. The bearings start unloaded (zero
 #: stiffness inside their clearance); with 8 the first Jacobian was kept for the whole run (~5.3
 #: iterations per step on the rigid-housing quick start), with 3 about 3.8 and 35 % less wall time. Since
@@ -56,8 +61,10 @@ class RunResult:
 
     def describe(self) -> str:
         s = self.summary
+        at = f" {s['name']!r}" if s.get("name") else ""
         parts = [
-            f"wrote {self.output} ({self.kind}, {s.get('housing', '?')} housing): "
+            f"wrote {self.output} ({self.kind}{at} at {s.get('speed_rpm', float('nan')):.6g} rpm, "
+            f"{s.get('torque', float('nan')):.6g} N m, {s.get('housing', '?')} housing): "
             f"{s.get('simulated_time', 0.0):.4g} s simulated ({s.get('recorded_time', 0.0):.4g} s recorded) "
             f"in {s.get('steps', 0)} steps of {s.get('step_size', 0.0):.3g} s, wall {s.get('wall_time', 0.0):.1f} s "
             f"({s.get('us_per_step', float('nan')):.0f} us/step, "
@@ -67,8 +74,8 @@ class RunResult:
             parts.append(f"mesh {name}: mean {v['mean']:.1f} N, peak {v['max']:.1f} N")
         if "drive_torque_mean" in s:
             parts.append(f"mean drive torque {s['drive_torque_mean']:.2f} N m")
-        if s.get("settled") is not None:
-            parts.append("settled" if s["settled"] else "settle_time reached before the mesh force settled")
+        if s.get("steady_state"):
+            parts.append(s["steady_state"])
         parts.append(f"status {s.get('status', '?')}")
         parts.extend(s.get("notes", []))
         return "; ".join(parts) + "."
@@ -171,21 +178,54 @@ def _run(
     progress: bool,
     record_time: float,
     settle_time: float,
+    settle_tolerance: float | None = None,
 ) -> RunResult:
     wall0 = time.perf_counter()
-    parts = derive(model, torque=torque)
-    ramp = 0.0
-    f_mesh = 0.0
-    if settle_time > 0 and parts.pairs:
-        f_mesh = min(parts.mesh_frequency(p.name, abs(profile.speed(0.0)) * 30 / math.pi) for p in parts.pairs)
-        ramp = LOAD_RAMP_FRACTION * settle_time
-        if f_mesh > 0:
-            ramp = min(ramp, LOAD_RAMP_MESH_PERIODS / f_mesh)
-    if kind == "run-up" and settle_time > 0:
-        profile = replace(profile, hold=settle_time)  # hold the start speed while the load comes on
-    prepared = prepare(model, torque, abs(profile.omega0) * 30 / math.pi, parts=parts, strict=False)
-    gb = build_gearbox(prepared, rigid_housing=rigid_housing, profile=profile, load_ramp=ramp)
+    tol = model.solver.settle_tolerance if settle_tolerance is None else settle_tolerance
+    if not 0.0 < tol <= 1.0:
+        raise ValueError(f"the settle tolerance must be in (0, 1] (a share of the fluctuation RMS), got {tol}")
+    speed = abs(profile.speed(0.0))
+    f_max = model.solver.max_frequency
     step = float(time_step or model.solver.step)
+    parts = derive(model, torque=torque)
+    prepared = prepare(model, torque, speed * 30 / math.pi, parts=parts, strict=False)
+    steady = prepared.statics is not None and speed > 0.0
+    window, whole = settle_window(model, parts, speed, f_max, max(LONGEST_WINDOW, record_time / 2))
+    ramp = 0.0
+    if not steady and parts.pairs:
+        f_mesh = min(parts.mesh_frequency(p.name, speed * 30 / math.pi) for p in parts.pairs)
+        ramp = min(0.5 * max(settle_time, 2 * window), LOAD_RAMP_MESH_PERIODS / f_mesh if f_mesh > 0 else 1.0)
+    if kind == "run-up":
+        # hold the start speed while the start is shown steady (a ramp-in of the load, where there is one)
+        # (a whole number of steps: the kink of the speed profile then falls on a step)
+        hold = max(settle_time, 2 * window, 2 * ramp)
+        profile = replace(profile, hold=step * math.ceil(hold / step - 1e-9))
+        op = dict(op, hold=profile.hold)
+    gb = build_gearbox(prepared, rigid_housing=rigid_housing, profile=profile, load_ramp=ramp)
+    summary: dict = {
+        "housing": "flexible" if gb.housing is not None else "rigid",
+        "step_size": step,
+        "speed_rpm": speed * 30 / math.pi,
+        "torque": torque,
+        "name": op.get("name", ""),
+        "notes": gb.notes,
+    }
+    if steady:
+        try:
+            start = steady_start(gb, step, f_max)
+        except (ValueError, np.linalg.LinAlgError) as exc:
+            gb.notes.append(f"{exc}: the run starts from the kinematic state under full load")
+        else:
+            gb.notes.extend(start.notes)
+            summary["steady_start"] = {
+                "static_residual_N": start.static_residual,
+                "newton_iterations": start.newton_iterations,
+                "harmonic_lines": len(start.frequencies),
+                "fit_share": start.fit_share,
+            }
+    else:
+        gb.notes.append(f"no static state: the load is ramped in over {ramp:.3g} s from rest")
+    summary["build_time"] = time.perf_counter() - wall0
     rho = model.solver.spectral_radius
     if gb.has_constraints and rho >= 1.0:
         rho = 0.9  # the index-3 speed constraint needs numerical damping
@@ -210,32 +250,40 @@ def _run(
     rec = Recorder().open(output, base_md, attachments)
     rec.add_metadata("gearbox", {"json": json.dumps(gearbox_kinematics(model, gb))})
     sink = _Stats(rec)
-    summary: dict = {
-        "housing": "flexible" if gb.housing is not None else "rigid",
-        "step_size": step,
-        "build_time": time.perf_counter() - wall0,
-        "notes": gb.notes,
-    }
+    hold = HoldingSink(sink)
     status = "completed"
     sim = None
+    settled: Settling | None = None
     try:
-        sim = Simulation(gb.mbs, settings, gb.sensors, sink, gb.load_probes)
-        if kind == "run-up" and settle_time > 0:
-            # unrecorded: the load ramp and the rest of the hold at the start speed, then the ramp
-            sim.settle(lambda m: 0.0, settle_time, rel_tol=1.0, max_time=settle_time)
-            summary["load_ramp"] = ramp
-        elif settle_time > 0 and gb.meshes:
-            window = max(SETTLE_MESH_PERIODS / f_mesh, 10 * step) if f_mesh > 0 else settle_time
-            window = min(window, settle_time)
-            first = next(iter(gb.meshes.values()))
-            if ramp > 0:  # the load ramp is part of the settling phase, not of the convergence check
-                sim.settle(lambda m: 0.0, ramp, rel_tol=1.0, max_time=ramp)
-            summary["load_ramp"] = ramp
-            summary["settled"] = sim.settle(
-                lambda m: first.evaluate(m, m.systemData.GetTime())[1], window, rel_tol=0.01, max_time=settle_time
-            )
-        t_rec0 = sim.time
-        sim.run(record_time)
+        sim = Simulation(gb.mbs, settings, gb.sensors, hold, gb.load_probes)
+        if ramp > 0:  # the load ramp is not part of the steady-state check
+            sim.run(ramp, desc="load ramp")
+            hold.drop_before(sim.time)
+        longest = settle_time if kind == "operating point" else max(0.0, profile.hold - sim.time - 2 * window)
+        settled = settle(sim, hold, window, tol, longest, f_max, whole)
+        summary["settle"] = {
+            "settled": settled.settled,
+            "residual": settled.residual,
+            "band_Hz": settled.band_hz,
+            "window_s": settled.window,
+            "whole_periods": settled.whole_periods,
+            "discarded_s": settled.discarded,
+            "tolerance": tol,
+        }
+        summary["steady_state"] = settled.describe()
+        if kind == "operating point":
+            t_rec0 = sim.time - min(2 * window, record_time)
+            hold.drop_before(t_rec0 - 0.5 * step)
+            hold.release()  # the steady windows (their last record_time) start the recording
+            rest = record_time - (sim.time - t_rec0)
+            if rest > 0.5 * step:
+                sim.run(rest)
+        else:
+            hold.discard()
+            if profile.hold - sim.time > 0.5 * step:
+                sim.run(profile.hold - sim.time, desc="hold")
+            t_rec0 = sim.time
+            sim.run(record_time)
         summary["recorded_time"] = sim.time - t_rec0
     except SimulationFailure as exc:
         n = sim.summary.steps if sim is not None else 0
@@ -243,6 +291,8 @@ def _run(
         status = f"failed: {err}"
         raise err from exc
     finally:
+        if hold.holding:  # a failure during settling: keep what was sampled
+            hold.release()
         if sim is not None:
             stats = sim.finalize()
             summary.update(stats)
@@ -278,20 +328,30 @@ def _run(
                     "simulated_time",
                     "us_per_step",
                     "newton_iterations_per_step",
-                    "settled",
                     "recorded_time",
                     "samples",
+                    "settle",
+                    "steady_start",
                 )
             },
         )
+        if "steady_state" in summary:
+            md["steady_state"] = summary["steady_state"]
         rec.add_metadata("run", md)
         rec.close()
         summary["total_wall_time"] = time.perf_counter() - wall0
     return RunResult(output, kind, summary)
 
 
-def _default_op(model: GearboxModel):
-    return model.operating_points[0] if model.operating_points else None
+def named(items, name: str | None, what: str):
+    """The entry of ``items`` (operating points or run-ups) called ``name``, the first when ``name`` is None,
+    None when there are none; a ValueError naming the choices for an unknown name."""
+    if name is None:
+        return items[0] if items else None
+    for it in items:
+        if it.name == name:
+            return it
+    raise ValueError(f"no {what} named {name!r}; the model's: {', '.join(repr(i.name) for i in items) or 'none'}")
 
 
 def run_operating_point(
@@ -303,15 +363,18 @@ def run_operating_point(
     rigid_housing: bool = False,
     time_step: float | None = None,
     progress: bool = True,
+    op_name: str | None = None,
+    settle_time: float | None = None,
+    settle_tolerance: float | None = None,
 ) -> RunResult:
-    """Settle and record one steady operating point.
+    """Start one steady operating point on its steady state, show it steady and record it.
 
     Parameters
     ----------
     model : GearboxModel
     speed_rpm, torque, duration : float, optional
-        Input speed [rpm], output torque [N m], recorded duration [s]; None = the model's first
-        operating point (or its drive speed / load torque and 0.1 s).
+        Input speed [rpm], output torque [N m], recorded duration [s]; None = the operating point's (or the
+        model's drive speed / load torque and 0.1 s).
     output : Path
         MCAP file to write.
     rigid_housing : bool
@@ -320,20 +383,47 @@ def run_operating_point(
         Fixed step [s]; None = ``model.solver.step``.
     progress : bool
         tqdm bar on stderr.
+    op_name : str, optional
+        The model's operating point to run (default: its first).
+    settle_time : float, optional
+        Longest unrecorded settling [s] (default: the operating point's).
+    settle_tolerance : float, optional
+        Largest non-periodic residual of the recorded steady state (default ``solver.settle_tolerance``).
     """
-    op = _default_op(model)
+    op = named(model.operating_points, op_name, "operating point")
     speed_rpm = speed_rpm if speed_rpm is not None else (op.speed_rpm if op else model.drive.speed_rpm)
     torque = torque if torque is not None else (op.torque if op else model.load.torque)
     duration = duration if duration is not None else (op.duration if op else 0.1)
-    settle = op.settle_time if op else 0.05
-    if not (speed_rpm > 0 and duration > 0 and torque >= 0):
-        raise ValueError(
-            f"need speed_rpm > 0, duration > 0 s and torque >= 0 N m, got {speed_rpm}, {duration}, {torque}"
-        )
+    settle = settle_time if settle_time is not None else (op.settle_time if op else 0.05)
+    if not (math.isfinite(speed_rpm) and speed_rpm > 0):
+        raise ValueError(f"the speed must be a finite number > 0 rpm, got {speed_rpm}")
+    if not (math.isfinite(duration) and duration > 0):
+        raise ValueError(f"the recorded duration must be a finite number > 0 s, got {duration}")
+    if not (math.isfinite(torque) and torque >= 0):
+        raise ValueError(f"the torque must be a finite number >= 0 N m, got {torque}")
+    if not (math.isfinite(settle) and settle >= 0):
+        raise ValueError(f"the settle time must be a finite number >= 0 s, got {settle}")
     profile = SpeedProfile(speed_rpm * math.pi / 30.0)
-    opd = {"kind": "operating_point", "speed_rpm": speed_rpm, "torque": torque, "duration": duration}
+    opd = {
+        "kind": "operating_point",
+        "name": op.name if op else "",
+        "speed_rpm": speed_rpm,
+        "torque": torque,
+        "duration": duration,
+    }
     return _run(
-        model, output, "operating point", opd, profile, torque, rigid_housing, time_step, progress, duration, settle
+        model,
+        output,
+        "operating point",
+        opd,
+        profile,
+        torque,
+        rigid_housing,
+        time_step,
+        progress,
+        duration,
+        settle,
+        settle_tolerance,
     )
 
 
@@ -347,29 +437,52 @@ def run_runup(
     rigid_housing: bool = False,
     time_step: float | None = None,
     progress: bool = True,
+    runup_name: str | None = None,
+    settle_time: float | None = None,
+    settle_tolerance: float | None = None,
 ) -> RunResult:
-    """Ramp the input speed linearly from ``from_rpm`` to ``to_rpm`` over ``ramp_time`` [s], recording all of it.
+    """Ramp the input speed linearly from ``from_rpm`` to ``to_rpm`` over ``ramp_time`` [s], recording all of it,
+    after showing the start steady at ``from_rpm``.
 
-    None = the model's first run-up (``runups[0]``).
+    None = the run-up's (``runup_name``, default the model's first).
     """
-    ru = model.runups[0] if model.runups else None
+    ru = named(model.runups, runup_name, "run-up")
     if ru is None and None in (from_rpm, to_rpm, ramp_time):
         raise ValueError("the model has no [[runups]]: give from_rpm, to_rpm and ramp_time")
     from_rpm = from_rpm if from_rpm is not None else ru.from_rpm
     to_rpm = to_rpm if to_rpm is not None else ru.to_rpm
     ramp_time = ramp_time if ramp_time is not None else ru.time
     torque = torque if torque is not None else (ru.torque if ru else model.load.torque)
-    if not ramp_time > 0:
-        raise ValueError(f"ramp_time must be > 0 s, got {ramp_time}")
+    for what, x in (("start speed", from_rpm), ("end speed", to_rpm)):
+        if not (math.isfinite(x) and x >= 0):
+            raise ValueError(f"the run-up {what} must be a finite number >= 0 rpm, got {x}")
+    if not (math.isfinite(ramp_time) and ramp_time > 0):
+        raise ValueError(f"the ramp time must be a finite number > 0 s, got {ramp_time}")
+    if not (math.isfinite(torque) and torque >= 0):
+        raise ValueError(f"the torque must be a finite number >= 0 N m, got {torque}")
     w0, w1 = from_rpm * math.pi / 30.0, to_rpm * math.pi / 30.0
     profile = SpeedProfile(w0, alpha=(w1 - w0) / ramp_time)
-    settle = ru.settle_time if ru is not None else RUNUP_SETTLE_TIME
+    settle = settle_time if settle_time is not None else (ru.settle_time if ru is not None else RUNUP_SETTLE_TIME)
     opd = {
         "kind": "runup",
+        "name": ru.name if ru else "",
         "from_rpm": from_rpm,
         "to_rpm": to_rpm,
         "time": ramp_time,
         "torque": torque,
         "settle_time": settle,
     }
-    return _run(model, output, "run-up", opd, profile, torque, rigid_housing, time_step, progress, ramp_time, settle)
+    return _run(
+        model,
+        output,
+        "run-up",
+        opd,
+        profile,
+        torque,
+        rigid_housing,
+        time_step,
+        progress,
+        ramp_time,
+        settle,
+        settle_tolerance,
+    )
