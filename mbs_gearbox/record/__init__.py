@@ -1,15 +1,20 @@
-"""MCAP recording of simulation signals: writer, reader, protobuf schemas.
+"""MCAP recording of simulation signals: the recording vocabulary, writer, reader, protobuf schemas.
 
-Topic conventions: ``/bearing/<name>/force`` (Fx, Fy, Fz, Mx, My, Mz),
-``/mesh/<name>/dte``, ``/shaft/<name>/speed``, ``/housing/modal_coordinates``; each
-carries ``SampleBlock`` messages and has a decimated preview topic ``/preview<topic>``.
+What it offers: :mod:`.topics` (every topic kind with its name function, parser, channels, units and
+meaning; ``docs/recording.md`` is generated from it), :class:`Recorder` (streaming writer of
+``SampleBlock`` topics, each with a decimated preview topic ``/preview<topic>``) and
+:func:`read_mcap` / :func:`read_metadata` / :func:`read_attachments` (the reader, also of files whose
+writer was killed). It knows nothing of physics: channels are arrays with units.
 """
 
+from . import topics
 from .reader import RecordedGroup, read_attachments, read_mcap, read_metadata
-from .recorder import PREVIEW_PREFIX, Recorder, encode_block, run_metadata
+from .recorder import Recorder, encode_block, run_metadata
 from .schema import SAMPLE_BLOCK_NAME, SAMPLE_BLOCK_SCHEMA, SampleBlock, preview_message
+from .topics import PREVIEW_PREFIX
 
 __all__ = [
+    "topics",
     "Recorder",
     "run_metadata",
     "encode_block",

@@ -26,8 +26,8 @@ from .schema import (
     field_name,
     preview_message,
 )
+from .topics import PREVIEW_PREFIX, is_preview, preview
 
-PREVIEW_PREFIX = "/preview"
 _COMPRESSION = {"none": CompressionType.NONE, "zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4}
 
 
@@ -241,7 +241,7 @@ class Recorder:
             decimation without low-pass filter: it is for looking, not for analysis).
         """
         writer = self._require_open()
-        if not topic.startswith("/") or topic.startswith(PREVIEW_PREFIX + "/"):
+        if not topic.startswith("/") or is_preview(topic):
             raise ValueError(f"topic must start with '/' and not with '{PREVIEW_PREFIX}/', got {topic!r}")
         if topic in self._groups:
             raise ValueError(f"topic {topic!r} is already registered")
@@ -266,7 +266,7 @@ class Recorder:
             cls, name, schema = preview_message(topic, g.channels)
             sid = writer.register_schema(name, "protobuf", schema)
             g.preview_id = writer.register_channel(
-                PREVIEW_PREFIX + topic,
+                preview(topic),
                 "protobuf",
                 sid,
                 {**meta, "source_topic": topic, "preview_rate_hz": repr(preview_rate)},

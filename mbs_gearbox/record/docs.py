@@ -1,0 +1,117 @@
+"""Render ``docs/recording.md`` (what a recording holds) from the vocabulary of :mod:`.topics`."""
+
+from __future__ import annotations
+
+from . import topics as T
+
+_INTRO = """# What a run records (MCAP layout)
+
+Every simulation writes one MCAP file with `mbs_gearbox.record.Recorder`. Signals are protobuf
+`mbs_gearbox.record.SampleBlock` messages (many samples per message), one topic per signal group,
+read back with `mbs_gearbox.record.read_mcap(path)` as numpy arrays (`.time`, `.values`,
+`.channels`, `.units`). Any standard MCAP reader with the protobuf decoder reads them too.
+Each topic also has a decimated preview topic `{preview}<topic>` (one message per sample with
+named fields) that Foxglove plots directly.
+
+The topic tables of this page are generated from the recording vocabulary
+`mbs_gearbox.record.topics` (`python -m mbs_gearbox.record.docs`), which the writers and the
+readers use for every topic name, so they list exactly what is written and read.
+
+## Topics
+
+"""
+
+_RECORDS = """
+Shaft names, pair names, bearing names, mount names and point names are those of the model file.
+
+## Metadata records
+
+- `{run}`: `model_hash` (SHA-256 of the model file), `step_size_s`, `operating_point` (JSON:
+  `{{"kind": "operating_point", "speed_rpm", "torque", "duration"}}` or
+  `{{"kind": "runup", "from_rpm", "to_rpm", "time", "torque"}}`), package versions, `status`
+  (`completed` or `failed: <message>`), solver statistics (steps, Newton iterations, Jacobian updates,
+  wall time).
+- `{gearbox}`: JSON under the key `{key}` describing the kinematics needed for order analysis:
+  `{kinematics}`.
+
+## Attachments
+
+- `{model}`: the model file as loaded.
+- `{solver}`: the solver settings used.
+- `{surface}` (flexible housing only): `nodes` (n, 3) m, `faces` (n_f, 3) node indices,
+  `normals` (n_f, 3) outward unit normals, `areas` (n_f,) m², `face_modes` (n_f, m) normal
+  displacement of each face per unit modal coordinate, `face_rigid` (n_f, 6) normal velocity of each
+  face per unit frame velocity `[vx, vy, vz, wx, wy, wz]`, so that the surface normal velocity is
+  `v_n = face_rigid @ frame_velocity + face_modes @ qd` (small rotations); `point_names` (n_p,),
+  `point_modes` (n_p, 3, m) and `point_rigid` (n_p, 3, 6) for the named points likewise.
+
+## Harmonic sweep
+
+`mbs-gearbox harmonic` writes the steady-state response over a speed range in the same format. The
+log time of every message is the **input speed in rpm read as seconds** (1 s = 1 rpm). Amplitudes are
+peak amplitudes; a channel `<line>` holds one excitation line, `{upper}` the upper effective estimate
+over all lines. Metadata `{run}` (`operating_point` of kind `harmonic_sweep`) and `{harmonic}`
+(`speed_axis`, `lines`, `orders`, `amplitudes`); attachments `{model}` and, with a flexible housing,
+`{surface}`.
+
+"""
+
+
+# one line in the page, as the JSON it describes
+_KINEMATICS = (
+    '{"input_shaft": name, "shafts": {name: {"ratio": speed/input speed}}, '
+    '"meshes": {pair: {"driving_shaft", "driven_shaft", "z_driving", "z_driven", '
+    '"order": mesh order of the input shaft}}, '
+    '"bearings": {name: {"shaft", "orders": {"BPFO", "BPFI", "BSF", "FTF"} per revolution of its shaft}}}'
+)
+
+
+def _item(kind: T.TopicKind) -> str:
+    return kind.pattern.format(f"<{kind.item}>") if kind.item else kind.pattern
+
+
+def _channels(kind: T.TopicKind) -> str:
+    if kind.layout == "fixed":
+        return ", ".join(f"`{c}`" for c in kind.channels)
+    if kind.layout == "numbered":
+        return f"`{kind.channels[0]}0` ..."
+    lines = ["<line>"] + ([T.UPPER] if kind.layout == "lines+upper" else [])
+    return ", ".join(f"`{ln}.{c}`" if c else f"`{ln}`" for ln in lines for c in kind.channels)
+
+
+def _units(kind: T.TopicKind) -> str:
+    return kind.units[0] if len(set(kind.units)) == 1 else ", ".join(kind.units)
+
+
+def table(kinds: tuple[T.TopicKind, ...]) -> str:
+    """Markdown table of topic kinds: topic, channels, units, meaning."""
+    out = ["| topic | channels | units | meaning |", "|---|---|---|---|"]
+    for k in kinds:
+        meaning = f"{k.meaning} ({k.condition})" if k.condition else k.meaning
+        out.append(f"| `{_item(k)}` | {_channels(k)} | {_units(k)} | {meaning} |")
+    return "\n".join(out) + "\n"
+
+
+def render() -> str:
+    """The Markdown page ``docs/recording.md``."""
+    names = dict(
+        run=T.RUN_RECORD,
+        gearbox=T.GEARBOX_RECORD,
+        key=T.GEARBOX_KEY,
+        harmonic=T.HARMONIC_RECORD,
+        model=T.MODEL_ATTACHMENT,
+        solver=T.SOLVER_SETTINGS_ATTACHMENT,
+        surface=T.HOUSING_SURFACE_ATTACHMENT,
+        upper=T.UPPER,
+        kinematics=_KINEMATICS,
+    )
+    return (
+        _INTRO.format(preview=T.PREVIEW_PREFIX)
+        + table(T.RUN_TOPICS)
+        + _RECORDS.format(**names)
+        + table(T.HARMONIC_TOPICS)
+    )
+
+
+if __name__ == "__main__":
+    print(render(), end="")
