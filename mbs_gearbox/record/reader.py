@@ -49,7 +49,37 @@ class RecordedGroup:
 
     def channel(self, name: str) -> np.ndarray:
         """Values of one channel by name, shape (n,)."""
+        if name not in self.channels:
+            raise ValueError(f"topic {self.topic!r} has no channel {name!r}; channels: {', '.join(self.channels)}")
         return self.values[:, self.channels.index(name)]
+
+    @property
+    def sample_rate(self) -> float:
+        """Mean sampling rate [Hz]."""
+        t = self.time
+        if t.size < 2 or t[-1] <= t[0]:
+            raise ValueError(f"topic {self.topic!r} needs >= 2 increasing samples")
+        return (t.size - 1) / (t[-1] - t[0])
+
+
+@dataclass(frozen=True)
+class TopicInfo:
+    """A recorded topic as the file declares it, without its samples.
+
+    Attributes
+    ----------
+    topic : str
+    channels, units : tuple of str
+    description : str
+    messages : int
+        Number of messages written to it.
+    """
+
+    topic: str
+    channels: tuple[str, ...]
+    units: tuple[str, ...]
+    description: str
+    messages: int
 
 
 def _is_complete(path: str | os.PathLike) -> bool:
@@ -163,6 +193,37 @@ def read_mcap(
             channel.metadata.get("description", ""),
         )
     return out
+
+
+def _topic_info(channel: Channel, messages: int) -> TopicInfo:
+    names = tuple(json.loads(channel.metadata.get("channel_names", "[]")))
+    units = tuple(json.loads(channel.metadata.get("units", "[]"))) or ("",) * len(names)
+    return TopicInfo(channel.topic, names, units, channel.metadata.get("description", ""), messages)
+
+
+def read_topics(path: str | os.PathLike) -> dict[str, TopicInfo]:
+    """Every topic of a recording (block and preview topics) with channels, units and message count,
+    from the file's index without decoding samples (a truncated file is scanned up to its last
+    complete record)."""
+    if _is_complete(path):
+        with open(path, "rb") as f:
+            summary = make_reader(f).get_summary()
+        if summary is not None:
+            counts = summary.statistics.channel_message_counts if summary.statistics else {}
+            return {c.topic: _topic_info(c, counts.get(c.id, 0)) for c in summary.channels.values()}
+    channels: dict[int, Channel] = {}
+    counts: dict[int, int] = {}
+    for rec in _stream_records(path):
+        if isinstance(rec, Channel):
+            channels[rec.id] = rec
+        elif isinstance(rec, Message):
+            counts[rec.channel_id] = counts.get(rec.channel_id, 0) + 1
+    return {c.topic: _topic_info(c, counts.get(i, 0)) for i, c in channels.items()}
+
+
+def is_finished(path: str | os.PathLike) -> bool:
+    """True if the writer closed the file (summary and footer written)."""
+    return _is_complete(path)
 
 
 def read_metadata(path: str | os.PathLike) -> dict[str, dict[str, str]]:
