@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from matplotlib.lines import Line2D
 
-from mbs_gearbox.report import RunData, build_report, write_report
+from mbs_gearbox.record import Run
+from mbs_gearbox.report import build_report, write_report
 from mbs_gearbox.report.example import ExampleRun, box_surface, write_example_run
 
 MIN_PNG_BYTES = 10_000  # a blank 1100x600 PNG is ~5 kB; real content is far above
@@ -76,7 +77,7 @@ def test_operating_point_report_files(op_pair, tmp_path):
 
 def test_operating_point_figures_readable(op_pair):
     flex, rigid = op_pair
-    figs, _ = build_report(RunData.from_mcap(flex), RunData.from_mcap(rigid))
+    figs, _ = build_report(Run(flex), Run(rigid))
     for name, fig in figs.items():
         check_readable(name, fig)
     # comparison: both run labels in the legend of each direction
@@ -108,7 +109,7 @@ def test_runup_report_files_and_figures(tmp_path):
     rigid = write_example_run(
         tmp_path / "ru_rigid.mcap", ExampleRun(kind="runup", duration=1.5, surface=None, points=())
     )
-    run, other = RunData.from_mcap(path), RunData.from_mcap(rigid)
+    run, other = Run(path), Run(rigid)
     figs, _ = build_report(run, other)
     expected = {
         "waterfall_bearing_B1",
@@ -133,7 +134,7 @@ def test_runup_report_files_and_figures(tmp_path):
 
 def test_campbell_without_natural_frequencies(tmp_path):
     path = write_example_run(tmp_path / "ru.mcap", ExampleRun(kind="runup", duration=1.0, surface=None, points=()))
-    figs, _ = build_report(RunData.from_mcap(path))
+    figs, _ = build_report(Run(path))
     ax = figs["campbell"].axes[0]
     assert all(np.ptp(ln.get_ydata()) > 0 for ln in ax.get_lines())  # no horizontal lines
 

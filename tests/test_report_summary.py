@@ -12,7 +12,9 @@ import numpy as np
 import pytest
 
 from mbs_gearbox.analysis import C_AIR, RHO_AIR
-from mbs_gearbox.report import RunData, build_report, write_report
+from mbs_gearbox.record import Run
+from mbs_gearbox.record import topics as T
+from mbs_gearbox.report import build_report, write_report
 from mbs_gearbox.report.example import ExampleRun, write_example_run
 from mbs_gearbox.report.quantities import BLOCK_REVOLUTIONS, erp_spectrum, surface_spectrum
 
@@ -33,10 +35,10 @@ def op_summary(op_path, tmp_path_factory):
 
 
 def test_load_reads_layout(op_path):
-    run = RunData.from_mcap(op_path)
+    run = Run(op_path)
     assert run.kind == "operating_point" and not run.is_runup
-    assert run.bearing_names == ["B1", "B2"] and run.mesh_names == ["stage1", "stage2"]
-    assert run.point_names == ["P1"]
+    assert run.items(T.BEARING_FORCE) == ["B1", "B2"] and run.items(T.MESH_DTE) == ["stage1", "stage2"]
+    assert run.items(T.HOUSING_POINT_VELOCITY) == ["P1"]
     k = run.kinematics
     assert k.input_shaft == "in" and k.meshes["stage1"].order == 21.0
     assert k.bearing_orders()["B1 BPFO"] == pytest.approx(3.1)
@@ -71,7 +73,7 @@ def test_off_line_tone_amplitude_within_half_percent(tmp_path):
     # 0.21 s at 2000 rpm = 7 revolutions: order 21 is on line 147 but order 9 (line 63)
     # too; use 2010 rpm so that no order lands on a line (window-response interpolation).
     spec = ExampleRun(speed_rpm=2010.0, duration=0.21, surface=None, points=())
-    s = build_report(RunData.from_mcap(write_example_run(tmp_path / "o.mcap", spec)))[1]
+    s = build_report(Run(write_example_run(tmp_path / "o.mcap", spec)))[1]
     d = s["bearings"]["B1"]["Fy"]
     # interpolate_peak solves the Hann response exactly for an isolated tone; neighbours
     # >= 9 orders away leak < 0.1 % (Hann sidelobes fall 18 dB/octave)
@@ -109,7 +111,7 @@ def test_erp_of_uniformly_vibrating_plate_closed_form(tmp_path):
     assert h["erp_dB_re_1pW"] == pytest.approx(10 * np.log10(expected / 1e-12), abs=1e-8)
     assert s["erp"]["harmonics"]["stage1 2x"]["erp_W"] == pytest.approx(0.0, abs=1e-12 * expected)
     # an independent time-domain check of the same number: rho c sum(A_i mean(v_i^2))
-    run = RunData.from_mcap(path)
+    run = Run(path)
     t, z = run.surface_velocity_inputs()
     vn = z @ run.surface.face_matrix.T
     assert RHO_AIR * C_AIR * np.mean(vn**2, axis=0) @ run.surface.areas == pytest.approx(expected, rel=1e-9)
@@ -121,7 +123,7 @@ def test_erp_total_off_line_tone(tmp_path):
     # range (< 0.1 % for Hann); the tone sum uses +-2 lines (>= 99.5 % of the main lobe).
     v = 2e-3
     spec = ExampleRun(speed_rpm=2010.0, duration=0.21, modal_amplitudes={0: {21.0: v}})
-    run = RunData.from_mcap(write_example_run(tmp_path / "q.mcap", spec))
+    run = Run(write_example_run(tmp_path / "q.mcap", spec))
     es = erp_spectrum(surface_spectrum(run))
     expected = 0.5 * RHO_AIR * C_AIR * PLATE_AREA * v**2
     assert es.total == pytest.approx(expected, rel=1e-3)
@@ -217,12 +219,12 @@ def test_runup_erp_order_cut_maximum(runup):
 
 def test_rigid_housing_has_no_erp_and_bad_input(tmp_path):
     path = write_example_run(tmp_path / "r.mcap", ExampleRun(surface=None, points=()))
-    figs, s = build_report(RunData.from_mcap(path))
+    figs, s = build_report(Run(path))
     assert "erp" not in s and not any(n.startswith("erp") for n in figs)
     with pytest.raises(ValueError, match="mcap_path"):
-        RunData.from_mcap(tmp_path / "missing.mcap")
+        Run(tmp_path / "missing.mcap")
     with pytest.raises(ValueError, match="erp_frequency"):
-        build_report(RunData.from_mcap(write_example_run(tmp_path / "f.mcap", ExampleRun())), erp_frequency=1e6)
+        build_report(Run(write_example_run(tmp_path / "f.mcap", ExampleRun())), erp_frequency=1e6)
 
 
 def test_start_skips_the_beginning(op_path, tmp_path):

@@ -1,8 +1,12 @@
 """NVH reports of recorded runs: figures (PNG) and key numbers (``summary.json``/``.md``).
 
-Entry point :func:`write_report`; the pieces are :class:`~.load.RunData` (what a run
-recorded), :mod:`.quantities` (spectra, ERP, order cuts via :mod:`mbs_gearbox.analysis`),
-:mod:`.figures` (matplotlib Figures) and :mod:`.summary`.
+What it offers: :func:`write_report` (the report of a recording, optionally against a second one)
+and :func:`build_report` (the same without writing, from :class:`mbs_gearbox.record.Run` objects);
+the pieces are :mod:`.quantities` (spectra, ERP, order cuts via :mod:`mbs_gearbox.analysis`),
+:mod:`.figures` (matplotlib Figures) and :mod:`.summary`; :mod:`.example` writes synthetic
+recordings with known content for its tests.
+
+It knows nothing of the physics or the engine that made a run: it reads what ``record/`` recorded.
 """
 
 from __future__ import annotations
@@ -16,12 +20,13 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis import power_level
+from ..record import Run
+from ..record import topics as T
 from . import figures as F
 from . import quantities as Q
-from .load import Kinematics, RunData, Surface
 from .summary import build_summary, summary_markdown
 
-__all__ = ["write_report", "build_report", "ReportResult", "RunData", "Kinematics", "Surface"]
+__all__ = ["write_report", "build_report", "ReportResult"]
 
 _TWO_PI = 2.0 * np.pi
 _FORCES = ("Fx", "Fy", "Fz")
@@ -47,15 +52,15 @@ def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
 
 
-def _marks(run: RunData) -> list[tuple[str, float]]:
+def _marks(run: Run) -> list[tuple[str, float]]:
     speed = run.input_speed()
     return [(h.label, h.order * speed / _TWO_PI) for h in Q.mesh_harmonics(run)]
 
 
-def _force_spectrum(run: RunData, bearing: str):
-    g = run.group(f"/bearing/{bearing}/force")
+def _force_spectrum(run: Run, bearing: str):
+    g = run.group(T.bearing_force(bearing))
     cols = [g.channels.index(c) for c in _FORCES]
-    return Q.fluctuation_spectrum(g.values[:, cols], run.sample_rate(g)), run.sample_rate(g)
+    return Q.fluctuation_spectrum(g.values[:, cols], g.sample_rate), g.sample_rate
 
 
 class _Figures(dict):
@@ -65,14 +70,14 @@ class _Figures(dict):
         self[_safe(name)] = fig
 
 
-def _operating_point(run: RunData, other: RunData | None, w: _Figures, erp_frequency: float | None) -> dict:
+def _operating_point(run: Run, other: Run | None, w: _Figures, erp_frequency: float | None) -> dict:
     marks = _marks(run)
     erp_spec = None
-    for b in run.bearing_names:
+    for b in run.items(T.BEARING_FORCE):
         spec, fs = _force_spectrum(run, b)
         f_max = Q.useful_fmax(run, fs)
         w.figure(F.bearing_spectra_figure({run.label: spec}, _FORCES, b, marks, f_max), f"bearing_{b}_spectrum")
-        if other is not None and b in other.bearing_names:
+        if other is not None and b in other.items(T.BEARING_FORCE):
             spec_o, _ = _force_spectrum(other, b)
             w.figure(
                 F.bearing_spectra_figure(
@@ -80,9 +85,9 @@ def _operating_point(run: RunData, other: RunData | None, w: _Figures, erp_frequ
                 ),
                 f"compare_bearing_{b}_spectrum",
             )
-    for p in run.point_names:
-        g = run.group(f"/housing/point/{p}/velocity")
-        fs = run.sample_rate(g)
+    for p in run.items(T.HOUSING_POINT_VELOCITY):
+        g = run.group(T.housing_point_velocity(p))
+        fs = g.sample_rate
         w.figure(
             F.point_velocity_figure(Q.fluctuation_spectrum(g.values, fs), g.channels, p, marks, Q.useful_fmax(run, fs)),
             f"point_{p}_velocity_spectrum",
@@ -124,23 +129,23 @@ def _operating_point(run: RunData, other: RunData | None, w: _Figures, erp_frequ
     return build_summary(run, erp_spec)
 
 
-def _runup(run: RunData, other: RunData | None, w: _Figures) -> dict:
+def _runup(run: Run, other: Run | None, w: _Figures) -> dict:
     harm = Q.mesh_harmonics(run)
     cuts, labels = {}, {}
-    g0 = run.group(f"/shaft/{run.kinematics.input_shaft}/speed")
+    g0 = run.group(run.input_topic)
     w_in = g0.channel("speed")
     rpm_range = (float(w_in.min()) * 60 / _TWO_PI, float(w_in.max()) * 60 / _TWO_PI)
-    f_max = Q.useful_fmax(run, run.sample_rate(g0))
+    f_max = Q.useful_fmax(run, g0.sample_rate)
     order_marks = [(h.label, h.order) for h in harm]
-    for b in run.bearing_names:
-        topic = f"/bearing/{b}/force"
+    for b in run.items(T.BEARING_FORCE):
+        topic = T.bearing_force(b)
         wf = {c: Q.force_waterfall(run, topic, c) for c in _FORCES}
         w.figure(F.waterfall_figure(wf, f"Bearing {b} force", order_marks, f_max), f"waterfall_bearing_{b}")
         tracked = Q.tracked_orders(run, b)
         labels[b] = tuple(tracked)
         cuts[b] = Q.force_order_cuts(run, topic, _FORCES, tracked)
         w.figure(F.order_cuts_figure({run.label: cuts[b]}, labels[b], f"Bearing {b} force"), f"order_cuts_bearing_{b}")
-        if other is not None and other.is_runup and b in other.bearing_names:
+        if other is not None and other.is_runup and b in other.items(T.BEARING_FORCE):
             mesh_only = {h.label: h.order for h in harm if h.multiple == 1}
             both = {
                 lab: Q.force_order_cuts(r, topic, _FORCES, mesh_only)
@@ -179,13 +184,13 @@ def _runup(run: RunData, other: RunData | None, w: _Figures) -> dict:
 
 
 def build_report(
-    run: RunData, other: RunData | None = None, erp_frequency: float | None = None
+    run: Run, other: Run | None = None, erp_frequency: float | None = None
 ) -> tuple[dict[str, object], dict]:
     """Figures and summary of a run without writing anything.
 
     Parameters
     ----------
-    run, other : RunData
+    run, other : Run
         The run and an optional run to compare with.
     erp_frequency : float, optional
         See :func:`write_report`.
@@ -240,12 +245,12 @@ def write_report(
     """
     out = Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
-    run = RunData.from_mcap(mcap_path, start=start)
+    run = Run(mcap_path, start=start)
     other = None
     if compare_with is not None:
-        other = RunData.from_mcap(compare_with, start=start)
+        other = Run(compare_with, start=start)
         if other.label == run.label:
-            other = RunData.from_mcap(compare_with, label=f"{other.label} (compare)", start=start)
+            other = Run(compare_with, label=f"{other.label} (compare)", start=start)
     figs, summary = build_report(run, other, erp_frequency)
     files = [F.save(fig, out / f"{name}.png") for name, fig in figs.items()]
     summary["files"] = [p.name for p in files] + ["summary.json", "summary.md"]

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..record import Recorder, run_metadata
+from ..record import topics as T
 
 _TWO_PI = 2.0 * np.pi
 
@@ -225,7 +226,7 @@ def write_example_run(path: str | os.PathLike, spec: ExampleRun = ExampleRun(), 
     gearbox["bearings"] = {
         b: {"shaft": "in", "orders": {"BPFO": 3.1, "BPFI": 4.9, "BSF": 2.0, "FTF": 0.39}} for b in spec.bearings
     }
-    att = {"model.toml": b"# synthetic run\n", "solver_settings.json": b"{}"}
+    att = {T.MODEL_ATTACHMENT: b"# synthetic run\n", T.SOLVER_SETTINGS_ATTACHMENT: b"{}"}
     surf = None
     if spec.surface is not None:
         surf = _surface(spec, rng)
@@ -245,65 +246,43 @@ def write_example_run(path: str | os.PathLike, spec: ExampleRun = ExampleRun(), 
             point_modes=point_modes,
             point_rigid=point_rigid,
         )
-        att["housing_surface.npz"] = buf.getvalue()
+        att[T.HOUSING_SURFACE_ATTACHMENT] = buf.getvalue()
     with Recorder(block_size=5000).open(path, md, att) as rec:
-        gb = {"json": json.dumps(gearbox)}
+
+        def group(kind: T.TopicKind, item: str | None, values: np.ndarray, count: int | None = None) -> None:
+            topic = kind.topic(item)
+            rec.add_group(topic, list(kind.channel_names(count)), list(kind.channel_units(count)), kind.meaning)
+            rec.append(topic, t, values)
+
+        gb = {T.GEARBOX_KEY: json.dumps(gearbox)}
         if spec.natural_frequencies_hz:
             gb["natural_frequencies_hz"] = json.dumps(list(spec.natural_frequencies_hz))
-        rec.add_metadata("gearbox", gb)
+        rec.add_metadata(T.GEARBOX_RECORD, gb)
         for s, d in gearbox["shafts"].items():
-            topic = f"/shaft/{s}/speed"
-            rec.add_group(topic, ["angle", "speed"], ["rad", "rad/s"], "spin angle and speed")
-            rec.append(topic, t, np.column_stack([d["ratio"] * angle, d["ratio"] * speed]))
+            group(T.SHAFT_SPEED, s, np.column_stack([d["ratio"] * angle, d["ratio"] * speed]))
         for name, (mean, amp) in spec.mesh_dte.items():
             order = gearbox["meshes"][name]["order"]
             dte = mean + gain * amp * np.cos(order * angle)
             pos = np.mod(order * angle / _TWO_PI, 1.0)
-            topic = f"/mesh/{name}/dte"
-            rec.add_group(topic, ["dte", "force", "position"], ["m", "N", "-"], "mesh")
-            rec.append(topic, t, np.column_stack([dte, spec.mesh_stiffness * dte, pos]))
-        chans = ["Fx", "Fy", "Fz", "Mx", "My", "Mz"]
+            group(T.MESH_DTE, name, np.column_stack([dte, spec.mesh_stiffness * dte, pos]))
+        chans = T.BEARING_FORCE.channel_names()
         for b in spec.bearings:
             cols = []
             for c in chans:
                 amps = spec.force_amplitudes.get((b, c), spec.default_amplitudes if c in ("Fx", "Fy", "Fz") else {})
                 mean = spec.force_mean.get(c, 0.0) if c.startswith("F") else 0.0
                 cols.append(mean + _tones(angle, gain, amps, phase=0.3 * chans.index(c)))
-            topic = f"/bearing/{b}/force"
-            rec.add_group(topic, chans, ["N", "N", "N", "N m", "N m", "N m"], "bearing force")
-            rec.append(topic, t, np.column_stack(cols))
-        rec.add_group("/drive/torque", ["torque"], ["N m"], "drive torque")
-        rec.append("/drive/torque", t, np.full((n, 1), 100.0))
+            group(T.BEARING_FORCE, b, np.column_stack(cols))
+        group(T.DRIVE_TORQUE, None, np.full((n, 1), 100.0))
         if surf is not None:
             qd = np.column_stack(
                 [_tones(angle, gain, spec.modal_amplitudes.get(j, {}), 0.1 * j) for j in range(spec.n_modes)]
             )
             fv = np.column_stack([_tones(angle, gain, spec.frame_amplitudes.get(j, {})) for j in range(6)])
             q = np.cumsum(qd, axis=0) / spec.fs  # displayed only; not used by the report
-            rec.add_group(
-                "/housing/modal_coordinates",
-                [f"q{j}" for j in range(spec.n_modes)],
-                ["-"] * spec.n_modes,
-                "modal coordinates",
-            )
-            rec.append("/housing/modal_coordinates", t, q)
-            rec.add_group(
-                "/housing/modal_velocities",
-                [f"qd{j}" for j in range(spec.n_modes)],
-                ["1/s"] * spec.n_modes,
-                "modal velocities",
-            )
-            rec.append("/housing/modal_velocities", t, qd)
-            rec.add_group(
-                "/housing/frame_velocity",
-                ["vx", "vy", "vz", "wx", "wy", "wz"],
-                ["m/s"] * 3 + ["rad/s"] * 3,
-                "frame velocity",
-            )
-            rec.append("/housing/frame_velocity", t, fv)
+            group(T.HOUSING_MODAL_COORDINATES, None, q, spec.n_modes)
+            group(T.HOUSING_MODAL_VELOCITIES, None, qd, spec.n_modes)
+            group(T.HOUSING_FRAME_VELOCITY, None, fv)
             for i, p in enumerate(spec.points):
-                v = fv @ point_rigid[i].T + qd @ point_modes[i].T
-                topic = f"/housing/point/{p}/velocity"
-                rec.add_group(topic, ["vx", "vy", "vz"], ["m/s"] * 3, "point velocity")
-                rec.append(topic, t, v)
+                group(T.HOUSING_POINT_VELOCITY, p, fv @ point_rigid[i].T + qd @ point_modes[i].T)
     return Path(path)

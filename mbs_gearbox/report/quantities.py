@@ -34,7 +34,7 @@ from ..analysis import (
     waterfall,
 )
 from ..analysis.orders import OrderCuts
-from .load import RunData
+from ..record import Run
 
 WINDOW = "hann"
 TONE_HALF_WIDTH = 2
@@ -60,23 +60,23 @@ class Harmonic:
         return f"{self.mesh} {self.multiple}x"
 
 
-def mesh_harmonics(run: RunData, multiples: tuple[int, ...] = MESH_MULTIPLES) -> list[Harmonic]:
+def mesh_harmonics(run: Run, multiples: tuple[int, ...] = MESH_MULTIPLES) -> list[Harmonic]:
     """Mesh harmonics of all gear pairs in input-shaft orders (empty without kinematics)."""
     if run.kinematics is None:
         return []
     return [Harmonic(m.name, k, k * m.order) for m in run.kinematics.meshes.values() for k in multiples]
 
 
-def max_speed(run: RunData) -> float:
+def max_speed(run: Run) -> float:
     """Largest input speed of the record [rad/s]."""
     t, ang = run.input_angle()
     if run.is_runup:
-        g = run.group(f"/shaft/{run.kinematics.input_shaft}/speed")
+        g = run.group(run.input_topic)
         return float(np.max(g.channel("speed")))
     return float((ang[-1] - ang[0]) / (t[-1] - t[0]))
 
 
-def useful_fmax(run: RunData, fs: float) -> float:
+def useful_fmax(run: Run, fs: float) -> float:
     """Upper displayed frequency [Hz]: ``F_MAX_FACTOR`` x the highest mesh frequency,
     at most Nyquist (Nyquist when there are no meshes)."""
     h = mesh_harmonics(run, (1,))
@@ -149,7 +149,7 @@ class SurfaceSpectrum:
         return self.z[lines] @ self.face_matrix.T
 
 
-def surface_spectrum(run: RunData, f_max: float | None = None) -> SurfaceSpectrum | None:
+def surface_spectrum(run: Run, f_max: float | None = None) -> SurfaceSpectrum | None:
     """Spectrum of the surface velocity inputs (``None`` for a rigid housing)."""
     inputs = run.surface_velocity_inputs()
     if inputs is None:
@@ -232,7 +232,7 @@ def samples_per_rev(orders: list[float]) -> int:
     return int(max(256, 2 ** int(np.ceil(np.log2(4.0 * top)))))
 
 
-def tracked_orders(run: RunData, bearing: str | None = None) -> dict[str, float]:
+def tracked_orders(run: Run, bearing: str | None = None) -> dict[str, float]:
     """Orders tracked in run-ups (input-shaft orders): mesh 1x/2x/3x and the defect
     orders of ``bearing``. Orders below ``2 / BLOCK_REVOLUTIONS`` (closer than two lines
     to DC, e.g. a cage order) are left out: a block cannot separate them from the mean."""
@@ -242,9 +242,7 @@ def tracked_orders(run: RunData, bearing: str | None = None) -> dict[str, float]
     return {k: o for k, o in out.items() if o >= 2.0 / BLOCK_REVOLUTIONS}
 
 
-def force_order_cuts(
-    run: RunData, topic: str, channels: tuple[str, ...], orders: dict[str, float]
-) -> dict[str, OrderCuts]:
+def force_order_cuts(run: Run, topic: str, channels: tuple[str, ...], orders: dict[str, float]) -> dict[str, OrderCuts]:
     """Order cuts of the fluctuation (mean removed) of channels of one group vs speed."""
     g = run.group(topic)
     _, ang = run.input_angle(g.time)
@@ -290,7 +288,7 @@ class ErpOrderCuts:
         return self.speed * 60.0 / _TWO_PI
 
 
-def _surface_blocks(run: RunData, orders: np.ndarray):
+def _surface_blocks(run: Run, orders: np.ndarray):
     """Angle-domain blocks of the surface inputs: yields (speed [rad/s], block Spectrum).
 
     The inputs ``[frame_velocity, qd]`` are resampled onto the input angle and cut into
@@ -308,7 +306,7 @@ def _surface_blocks(run: RunData, orders: np.ndarray):
         yield speed, fluctuation_spectrum(sig.values[s : s + size], float(spr))
 
 
-def erp_order_cuts(run: RunData, harmonics: list[Harmonic]) -> ErpOrderCuts | None:
+def erp_order_cuts(run: Run, harmonics: list[Harmonic]) -> ErpOrderCuts | None:
     """ERP of the tone at each mesh-harmonic order per block over a run-up (``None`` for
     a rigid housing)."""
     if run.surface_velocity_inputs() is None or not harmonics:
@@ -330,7 +328,7 @@ def erp_order_cuts(run: RunData, harmonics: list[Harmonic]) -> ErpOrderCuts | No
     )
 
 
-def erp_density_at_speed(run: RunData, orders: list[float], speed: float) -> tuple[np.ndarray, float]:
+def erp_density_at_speed(run: Run, orders: list[float], speed: float) -> tuple[np.ndarray, float]:
     """ERP density per face [W/m^2] of the tones at ``orders`` in the run-up block whose
     mean speed is nearest ``speed`` [rad/s]; returns the density and that block's speed."""
     orders_a = np.asarray(orders, dtype=float)
@@ -346,12 +344,12 @@ def erp_density_at_speed(run: RunData, orders: list[float], speed: float) -> tup
     return dens, float(speed_b)
 
 
-def waterfall_block_duration(run: RunData) -> float:
+def waterfall_block_duration(run: Run) -> float:
     """Block length of frequency waterfalls [s]: a tenth of the run, at most 0.2 s."""
     return float(min(0.2, run.duration / 10.0))
 
 
-def force_waterfall(run: RunData, topic: str, channel: str) -> Waterfall:
+def force_waterfall(run: Run, topic: str, channel: str) -> Waterfall:
     """Frequency waterfall (peak amplitude vs block speed) of one channel."""
     g = run.group(topic)
     _, ang = run.input_angle(g.time)

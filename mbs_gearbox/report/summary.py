@@ -13,7 +13,8 @@ import numpy as np
 
 from ..analysis import C_AIR, RHO_AIR, band_table, fractional_octave_bands, power_level
 from ..analysis.orders import OrderCuts
-from .load import RunData
+from ..record import Run
+from ..record import topics as T
 from .quantities import (
     BLOCK_OVERLAP,
     BLOCK_REVOLUTIONS,
@@ -54,8 +55,8 @@ def _stats(x: np.ndarray, unit: str) -> dict[str, float]:
     }
 
 
-def _run_info(run: RunData) -> dict[str, object]:
-    rec = run.metadata.get("run", {})
+def _run_info(run: Run) -> dict[str, object]:
+    rec = run.metadata.get(T.RUN_RECORD, {})
     info: dict[str, object] = {
         "file": run.path.name,
         "label": run.label,
@@ -67,12 +68,12 @@ def _run_info(run: RunData) -> dict[str, object]:
         "duration_s": run.duration,
     }
     if run.kinematics is not None:
-        g = run.group(f"/shaft/{run.kinematics.input_shaft}/speed")
+        g = run.group(run.input_topic)
         w = g.channel("speed")
         info.update(
             {
                 "input_shaft": run.kinematics.input_shaft,
-                "sample_rate_Hz": run.sample_rate(g),
+                "sample_rate_Hz": g.sample_rate,
                 "input_speed_mean_rpm": run.input_speed() * _RPM,
                 "input_speed_min_rpm": float(w.min()) * _RPM,
                 "input_speed_max_rpm": float(w.max()) * _RPM,
@@ -81,13 +82,13 @@ def _run_info(run: RunData) -> dict[str, object]:
     return info
 
 
-def _bearings(run: RunData) -> dict[str, dict[str, dict[str, float]]]:
+def _bearings(run: Run) -> dict[str, dict[str, dict[str, float]]]:
     harm = [] if run.is_runup else mesh_harmonics(run)
     speed = run.input_speed() if harm else 0.0
     out = {}
-    for b in run.bearing_names:
-        g = run.group(f"/bearing/{b}/force")
-        fs = run.sample_rate(g)
+    for b in run.items(T.BEARING_FORCE):
+        g = run.group(T.bearing_force(b))
+        fs = g.sample_rate
         amps = order_amplitudes(g.values, fs, speed, np.array([h.order for h in harm])) if harm else None
         out[b] = {}
         for j, (ch, unit) in enumerate(zip(g.channels, g.units)):
@@ -98,10 +99,10 @@ def _bearings(run: RunData) -> dict[str, dict[str, dict[str, float]]]:
     return out
 
 
-def _meshes(run: RunData) -> dict[str, dict[str, float]]:
+def _meshes(run: Run) -> dict[str, dict[str, float]]:
     out = {}
-    for p in run.mesh_names:
-        g = run.group(f"/mesh/{p}/dte")
+    for p in run.items(T.MESH_DTE):
+        g = run.group(T.mesh_dte(p))
         f, dte = g.channel("force"), g.channel("dte")
         out[p] = {
             "force_mean_N": float(f.mean()),
@@ -114,15 +115,13 @@ def _meshes(run: RunData) -> dict[str, dict[str, float]]:
     return out
 
 
-def _points(run: RunData) -> dict[str, dict[str, dict[str, float]]]:
+def _points(run: Run) -> dict[str, dict[str, dict[str, float]]]:
     harm = [] if run.is_runup else mesh_harmonics(run)
     speed = run.input_speed() if harm else 0.0
     out = {}
-    for p in run.point_names:
-        g = run.group(f"/housing/point/{p}/velocity")
-        amps = (
-            order_amplitudes(g.values, run.sample_rate(g), speed, np.array([h.order for h in harm])) if harm else None
-        )
+    for p in run.items(T.HOUSING_POINT_VELOCITY):
+        g = run.group(T.housing_point_velocity(p))
+        amps = order_amplitudes(g.values, g.sample_rate, speed, np.array([h.order for h in harm])) if harm else None
         out[p] = {}
         for j, (ch, unit) in enumerate(zip(g.channels, g.units)):
             u = unit_key(unit)
@@ -133,7 +132,7 @@ def _points(run: RunData) -> dict[str, dict[str, dict[str, float]]]:
     return out
 
 
-def _erp(run: RunData, es: ErpSpectrum) -> dict[str, object]:
+def _erp(run: Run, es: ErpSpectrum) -> dict[str, object]:
     d: dict[str, object] = {
         "total_W": es.total,
         "total_dB_re_1pW": _db(es.total),
@@ -173,28 +172,27 @@ def _erp_cut_maxima(c: ErpOrderCuts) -> dict[str, dict[str, float]]:
     return out
 
 
-def _band_tables(run: RunData) -> dict[str, object]:
+def _band_tables(run: Run) -> dict[str, object]:
     tables = {}
     kinds = [
-        ("bearing_force", [f"/bearing/{b}/force" for b in run.bearing_names], ("Fx", "Fy", "Fz")),
-        ("mesh", [f"/mesh/{p}/dte" for p in run.mesh_names], ("force", "dte")),
-        ("point_velocity", [f"/housing/point/{p}/velocity" for p in run.point_names], ("vx", "vy", "vz")),
+        ("bearing_force", T.BEARING_FORCE, ("Fx", "Fy", "Fz")),
+        ("mesh", T.MESH_DTE, ("force", "dte")),
+        ("point_velocity", T.HOUSING_POINT_VELOCITY, ("vx", "vy", "vz")),
     ]
-    for kind, topics, channels in kinds:
+    for key, kind, channels in kinds:
         signals, units, fs = {}, {}, None
         n = None
-        for topic in topics:
-            g = run.group(topic)
+        for name in run.items(kind):
+            g = run.group(kind.topic(name))
             if n is not None and g.time.size != n:
                 continue  # band_table needs equal lengths; differing groups are skipped
-            n, fs = g.time.size, run.sample_rate(g)
-            name = topic.split("/")[-2]
+            n, fs = g.time.size, g.sample_rate
             for ch in channels:
                 if ch in g.channels:
                     x = g.channel(ch)
-                    key = f"{name} {ch} [{g.units[g.channels.index(ch)]}]"
-                    signals[key] = x - x.mean()
-                    units[key] = g.units[g.channels.index(ch)]
+                    label = f"{name} {ch} [{g.units[g.channels.index(ch)]}]"
+                    signals[label] = x - x.mean()
+                    units[label] = g.units[g.channels.index(ch)]
         if not signals:
             continue
         f_min = max(20.0, 10.0 * fs / n)  # >= 10 lines in the lowest band
@@ -203,7 +201,7 @@ def _band_tables(run: RunData) -> dict[str, object]:
             continue
         bands = fractional_octave_bands(f_min, f_max, 3)
         bt = band_table(signals, fs, bands, WINDOW)
-        tables[kind] = {
+        tables[key] = {
             "fraction": 3,
             "weighting": None,
             "nominal_Hz": bands.nominal.tolist(),
@@ -218,7 +216,7 @@ def _band_tables(run: RunData) -> dict[str, object]:
 
 
 def build_summary(
-    run: RunData,
+    run: Run,
     erp_spectrum: ErpSpectrum | None = None,
     force_cuts: dict[str, dict[str, OrderCuts]] | None = None,
     cut_labels: dict[str, tuple[str, ...]] | None = None,
@@ -228,7 +226,7 @@ def build_summary(
 
     Parameters
     ----------
-    run : RunData
+    run : Run
     erp_spectrum : ErpSpectrum, optional
         For the ERP section (flexible housing).
     force_cuts : dict, optional
