@@ -35,19 +35,17 @@ Keys (``<p>`` a gear pair, ``<b>`` a bearing, ``k`` = 1, 2, 3 the mesh harmonic)
 
 from __future__ import annotations
 
-import io
-import json
 from pathlib import Path
 
 import numpy as np
 
 from ..analysis import erp, harmonic_amplitudes, order_cuts, power_level
-from ..record import read_attachments, read_mcap, read_metadata
+from ..record import RecordedGroup, Run
+from ..record import topics as T
 
 MESH_HARMONICS = (1, 2, 3)
 RUNUP_BLOCK_REVOLUTIONS = 8
 """Input revolutions per order-cut block of a run-up (as ``report/``); halved until two blocks fit."""
-_MAGIC = b"\x89MCAP0\r\n"
 
 
 def unit_of(key: str) -> str:
@@ -67,19 +65,10 @@ def unit_of(key: str) -> str:
 
 def is_complete(path: str | Path) -> bool:
     """True if ``path`` is a finished MCAP (footer magic present) whose run status is ``completed``."""
-    path = Path(path)
     try:
-        with open(path, "rb") as f:
-            f.seek(0, 2)
-            if f.tell() < 2 * len(_MAGIC):
-                return False
-            f.seek(-len(_MAGIC), 2)
-            if f.read() != _MAGIC:
-                return False
-        status = read_metadata(path).get("run", {}).get("status", "completed")
+        return Run(path).is_complete
     except (OSError, ValueError):
         return False
-    return status.startswith("completed")
 
 
 def _fluct(x: np.ndarray) -> np.ndarray:
@@ -100,17 +89,21 @@ def key_results(path: str | Path) -> dict[str, float]:
     ValueError
         The file lacks the ``gearbox`` metadata or the input-shaft topic.
     """
-    path = Path(path)
-    meta = read_metadata(path)
-    if "gearbox" not in meta:
-        raise ValueError(f"{path.name}: no 'gearbox' metadata record (docs/recording.md)")
-    kin = json.loads(meta["gearbox"]["json"])
-    op = json.loads(meta.get("run", {}).get("operating_point", "{}"))
+    run = Run(path)
+    name = run.path.name
+    kin = run.metadata.get(T.GEARBOX_RECORD, {}).get(T.GEARBOX_KEY)
+    if kin is None:
+        raise ValueError(f"{name}: no '{T.GEARBOX_RECORD}' metadata record (docs/recording.md)")
+    op = run.operating_point
     steady = op.get("kind", "operating_point") == "operating_point"
-    groups = {k: g for k, g in read_mcap(path).items() if not k.startswith("/preview/")}
-    tacho = groups.get(f"/shaft/{kin['input_shaft']}/speed")
-    if tacho is None:
-        raise ValueError(f"{path.name}: no topic /shaft/{kin['input_shaft']}/speed")
+    tacho_topic = T.shaft_speed(kin["input_shaft"])
+    if not run.has(tacho_topic):
+        raise ValueError(f"{name}: no topic {tacho_topic}")
+    meshes = kin.get("meshes", {})
+    surface_topics = [T.HOUSING_MODAL_VELOCITIES.topic(), T.HOUSING_FRAME_VELOCITY.topic()]
+    wanted = [tacho_topic, *(T.mesh_dte(p) for p in meshes), *run.topics_of(T.BEARING_FORCE)]
+    groups = run.read([t for t in wanted + surface_topics if run.has(t)])
+    tacho = groups[tacho_topic]
     duration = op.get("duration") if steady else None
 
     def window(topic: str) -> tuple[np.ndarray, np.ndarray]:
@@ -127,10 +120,9 @@ def key_results(path: str | Path) -> dict[str, float]:
     angle = v[:, tacho.channels.index("angle")]
     speed = float((angle[-1] - angle[0]) / (t[-1] - t[0]))
     out: dict[str, float] = {}
-    meshes = kin.get("meshes", {})
     first_order = next(iter(meshes.values()))["order"] if meshes else None
     for pair, info in meshes.items():
-        topic = f"/mesh/{pair}/dte"
+        topic = T.mesh_dte(pair)
         if topic not in groups:
             continue
         t, v = window(topic)
@@ -146,12 +138,11 @@ def key_results(path: str | Path) -> dict[str, float]:
         else:
             out.update(_runup_peak(pair, info["order"], t, force, tacho))
     rms = []
-    for topic in sorted(k for k in groups if k.startswith("/bearing/") and k.endswith("/force")):
-        name = topic[len("/bearing/") : -len("/force")]
-        t, v = window(topic)
+    for bearing in run.items(T.BEARING_FORCE):
+        t, v = window(T.bearing_force(bearing))
         f = _fluct(v[:, :3])
-        out[f"bearing.{name}.force_rms"] = float(np.sqrt(np.mean(np.sum(f**2, axis=1))))
-        rms.append(out[f"bearing.{name}.force_rms"])
+        out[f"bearing.{bearing}.force_rms"] = float(np.sqrt(np.mean(np.sum(f**2, axis=1))))
+        rms.append(out[f"bearing.{bearing}.force_rms"])
         if steady and first_order is not None:
             fs = (t.size - 1) / (t[-1] - t[0])
             # a component without fluctuation (e.g. no axial load) has no tone to look for
@@ -159,15 +150,15 @@ def key_results(path: str | Path) -> dict[str, float]:
                 harmonic_amplitudes(f[:, j], fs, speed, [first_order])[0] if np.ptp(f[:, j]) > 0 else 0.0
                 for j in range(3)
             ]
-            out[f"bearing.{name}.force.h1"] = float(np.sqrt(np.sum(np.square(a))))
+            out[f"bearing.{bearing}.force.h1"] = float(np.sqrt(np.sum(np.square(a))))
     if rms:
         out["bearing_force_rms_max"] = float(max(rms))
-    if steady and "/housing/modal_velocities" in groups:
-        out.update(_erp_at_mesh_orders(path, window, groups, speed, meshes))
+    if steady and surface_topics[0] in groups:
+        out.update(_erp_at_mesh_orders(run, window, groups, speed, meshes))
     return out
 
 
-def _runup_peak(pair: str, order: float, t: np.ndarray, force: np.ndarray, tacho) -> dict[str, float]:
+def _runup_peak(pair: str, order: float, t: np.ndarray, force: np.ndarray, tacho: RecordedGroup) -> dict[str, float]:
     """Largest mesh-order amplitude of the mesh force along a ramp and the speed of its block."""
     angle = np.interp(t, tacho.time, tacho.channel("angle"))
     revolutions = (angle[-1] - angle[0]) / (2.0 * np.pi)
@@ -185,14 +176,13 @@ def _runup_peak(pair: str, order: float, t: np.ndarray, force: np.ndarray, tacho
     }
 
 
-def _erp_at_mesh_orders(path: Path, window, groups: dict, speed: float, meshes: dict) -> dict[str, float]:
-    att = read_attachments(path)
-    if "housing_surface.npz" not in att:
+def _erp_at_mesh_orders(run: Run, window, groups: dict, speed: float, meshes: dict) -> dict[str, float]:
+    s = run.surface
+    if s is None:
         return {}
-    with np.load(io.BytesIO(att["housing_surface.npz"]), allow_pickle=False) as s:
-        face_modes, face_rigid, areas = s["face_modes"], s["face_rigid"], s["areas"]
-    t, qd = window("/housing/modal_velocities")
-    fv = groups.get("/housing/frame_velocity")
+    face_modes, face_rigid, areas = s.face_modes, s.face_rigid, s.areas
+    t, qd = window(T.HOUSING_MODAL_VELOCITIES.topic())
+    fv = groups.get(T.HOUSING_FRAME_VELOCITY.topic())
     frame = (
         np.zeros((t.size, 6))
         if fv is None

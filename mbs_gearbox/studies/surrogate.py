@@ -29,6 +29,7 @@ from scipy.integrate import solve_ivp
 
 from ..model import GearboxModel
 from ..record import Recorder, run_metadata
+from ..record import topics as T
 from .spec import StudyPoint
 
 SETTLE_TIME = 0.02
@@ -153,27 +154,22 @@ def surrogate_point(
         "bearings": {b.name: {"shaft": b.shaft, "orders": {}} for b in model.bearings},
     }
     output = Path(output)
-    with Recorder(block_size=5000).open(output, attachments={"model.toml": model.text.encode()}) as rec:
+    with Recorder(block_size=5000).open(output, attachments={T.MODEL_ATTACHMENT: model.text.encode()}) as rec:
+
+        def group(kind: T.TopicKind, item: str | None, values: np.ndarray) -> None:
+            topic = kind.topic(item)
+            rec.add_group(topic, list(kind.channel_names()), list(kind.channel_units()), kind.meaning)
+            rec.append(topic, t, values)
+
         for name, ratio in speed_of.items():
-            rec.add_group(f"/shaft/{name}/speed", ["angle", "speed"], ["rad", "rad/s"], "spin angle and speed")
-            rec.append(f"/shaft/{name}/speed", t, np.column_stack([ratio * angle(t), ratio * (w0 + alpha * t)]))
-        topic = f"/mesh/{pp.name}/dte"
-        rec.add_group(topic, ["dte", "force", "position"], ["m", "N", "-"], "DTE, mesh force, mesh position")
-        rec.append(topic, t, np.column_stack([x, force, s]))
+            group(T.SHAFT_SPEED, name, np.column_stack([ratio * angle(t), ratio * (w0 + alpha * t)]))
+        group(T.MESH_DTE, pp.name, np.column_stack([x, force, s]))
         for name, (sign, w) in shares.items():
-            topic = f"/bearing/{name}/force"
-            rec.add_group(
-                topic,
-                ["Fx", "Fy", "Fz", "Mx", "My", "Mz"],
-                ["N", "N", "N", "N m", "N m", "N m"],
-                "force of the shaft on the outer ring",
-            )
             f = sign * w * force[:, None] * direction[None, :]
-            rec.append(topic, t, np.hstack([f, np.zeros_like(f)]))
-        rec.add_group("/drive/torque", ["torque"], ["N m"], "drive torque")
-        rec.append("/drive/torque", t, (force * rb1)[:, None])
-        rec.add_metadata("gearbox", {"json": json.dumps(gearbox)})
-        rec.add_metadata("run", md)
+            group(T.BEARING_FORCE, name, np.hstack([f, np.zeros_like(f)]))
+        group(T.DRIVE_TORQUE, None, (force * rb1)[:, None])
+        rec.add_metadata(T.GEARBOX_RECORD, {T.GEARBOX_KEY: json.dumps(gearbox)})
+        rec.add_metadata(T.RUN_RECORD, md)
     return SurrogateResult(
         output, {"samples": int(t.size), "mesh_force_mean_N": float(force.mean()), "rhs_evaluations": int(sol.nfev)}
     )
