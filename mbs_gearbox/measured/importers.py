@@ -215,10 +215,6 @@ def write_uff(
         )
 
 
-#: recorded topics that carry measurable quantities, and the channels read from them
-_MCAP_TOPICS = (("/bearing/", ("Fx", "Fy", "Fz")), ("/housing/point/", ("vx", "vy", "vz")), ("/shaft/", ("speed",)))
-
-
 def read_mcap_run(path: str | os.PathLike) -> MeasuredRun:
     """Read a run recorded by mbs_gearbox (``docs/recording.md``) as a measured run.
 
@@ -226,23 +222,28 @@ def read_mcap_run(path: str | os.PathLike) -> MeasuredRun:
     ``/shaft/input/speed/speed``); only bearing forces, housing point velocities and shaft
     speeds are read (the quantities a test measures).
     """
-    from ..record import read_mcap, read_metadata
+    from ..record import Run
+    from ..record import topics as T
 
+    # recorded topic kinds that carry measurable quantities, and the channels read from them
+    measurable = (
+        (T.BEARING_FORCE, ("Fx", "Fy", "Fz")),
+        (T.HOUSING_POINT_VELOCITY, ("vx", "vy", "vz")),
+        (T.SHAFT_SPEED, ("speed",)),
+    )
+    run = Run(path)
     path = str(path)
-    groups = read_mcap(path)
+    wanted = {topic: names for kind, names in measurable for topic in run.topics_of(kind)}
     channels = {}
-    for topic, g in groups.items():
-        if topic.startswith("/preview"):
-            continue
-        wanted = next((names for prefix, names in _MCAP_TOPICS if topic.startswith(prefix)), ())
+    for topic, g in run.read(sorted(wanted)).items():
         timing = _timing(g.time, rtol=1e-6)  # simulation times: accumulated steps
         for c, u in zip(g.channels, g.units):
-            if c in wanted:
+            if c in wanted[topic]:
                 name = f"{topic}/{c}"
                 channels[name] = Channel.from_file_unit(name, g.channel(c), u, path, **timing)
     if not channels:
         raise ValueError(f"{path}: no bearing force, housing point or shaft speed topics")
-    meta = {f"{rec}.{k}": v for rec, d in read_metadata(path).items() for k, v in d.items()}
+    meta = {f"{rec}.{k}": v for rec, d in run.records.items() for k, v in d.items()}
     return MeasuredRun(channels, path, meta)
 
 
