@@ -89,20 +89,20 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from .compare import compare_runs
+    from .compare import compare_runs, write_report
 
     result = compare_runs(
         args.sim,
         args.measured,
         args.map,
         compensation_path=args.compensation,
-        output_dir=Path(args.output),
         fill_nan=args.fill_nan,
         remove_offset=args.remove_offset,
     )
+    files = write_report(result, Path(args.output))
     for w in result.warnings:
         print(f"warning: {w}", file=sys.stderr)
-    for f in result.files:
+    for f in files:
         print(f)
     return 0
 

@@ -14,7 +14,7 @@ import json
 import numpy as np
 import pytest
 
-from mbs_gearbox.compare import compare_runs
+from mbs_gearbox.compare import compare_runs, write_report
 from mbs_gearbox.measured import write_csv
 from mbs_gearbox.measured.units import G_STANDARD
 from mbs_gearbox.record import Recorder, run_metadata
@@ -106,7 +106,8 @@ def files(tmp_path_factory):
 
 
 def test_operating_point_levels(files):
-    res = compare_runs(files / "sim.mcap", files / "meas.csv", files / "map.toml", output_dir=files / "out")
+    res = compare_runs(files / "sim.mcap", files / "meas.csv", files / "map.toml")
+    write_report(res, files / "out")
     assert res.mode == "operating_point" and res.warnings == []
     ws, wm = RPM_SIM * np.pi / 30, RPM_MEAS * np.pi / 30
     for k in (21, 42):
@@ -125,9 +126,8 @@ def test_operating_point_levels(files):
 
 
 def test_operating_point_tone_shift_and_bands(files):
-    res = compare_runs(
-        files / "sim.mcap", files / "meas.csv", files / "map.toml", output_dir=files / "out2", figures=False
-    )
+    res = compare_runs(files / "sim.mcap", files / "meas.csv", files / "map.toml")
+    written = write_report(res, files / "out2", figures=False)
     s = res.signal("bearing B2 Fx")
     freqs = sorted(p.frequency_sim for p in s.spectral_peaks)
     ws = RPM_SIM / 60
@@ -139,7 +139,7 @@ def test_operating_point_tone_shift_and_bands(files):
     j = s.band_nominal_hz.index(630.0)
     o21 = res.order("bearing B2 Fx", 21)
     assert s.band_diff_db[j] == pytest.approx(o21.diff_db, abs=0.2)
-    data = json.load(open(res.files["comparison.json"]))
+    data = json.load(open(written["comparison.json"]))
     assert data["mode"] == "operating_point"
 
 
@@ -156,9 +156,7 @@ def test_operating_points_must_match(files):
         time=tm,
     )
     with pytest.raises(ValueError, match=r"operating points differ.*2000\.0 rpm.*2100\.0"):
-        compare_runs(
-            files / "sim.mcap", files / "fast.csv", files / "map_fast.toml", output_dir=files / "out3", figures=False
-        )
+        compare_runs(files / "sim.mcap", files / "fast.csv", files / "map_fast.toml")
 
 
 def test_mcap_recording_as_measurement_is_identical(files):
@@ -176,9 +174,7 @@ unit = "N"
 [compare]
 orders = [21, 42]
 """)
-    res = compare_runs(
-        files / "sim.mcap", files / "sim.mcap", files / "map_self.toml", output_dir=files / "out_self", figures=False
-    )
+    res = compare_runs(files / "sim.mcap", files / "sim.mcap", files / "map_self.toml")
     for k in (21, 42):
         # the measured angle is the integrated speed, the simulated one the recorded
         # angle; both exact here, so only round-off remains

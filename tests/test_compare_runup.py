@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from mbs_gearbox.compare import compare_runs, frac, pearson
+from mbs_gearbox.compare import compare_runs, frac, pearson, write_report
 from mbs_gearbox.measured import EXAMPLE_RING_MATRIX, write_csv, write_uff
 from mbs_gearbox.record import Recorder, run_metadata
 
@@ -161,16 +161,12 @@ def _measured(runs, fmt, name="meas", **kw):
 @pytest.fixture(scope="module", params=["csv", "uff"])
 def result(request, runs):
     d = runs["dir"]
-    return compare_runs(
-        d / "sim.mcap",
-        _measured(runs, request.param),
-        d / "map.toml",
-        d / "ring.toml",
-        output_dir=d / f"out_{request.param}",
-    )
+    res = compare_runs(d / "sim.mcap", _measured(runs, request.param), d / "map.toml", d / "ring.toml")
+    return res, write_report(res, d / f"out_{request.param}")
 
 
 def test_runup_recovers_resonance_shift(result):
+    result, _ = result
     r_peak = np.linspace(0.95, 1.05, 100_001)[np.argmax(_transmissibility(np.linspace(0.95, 1.05, 100_001)))]
     for direction, order in RESONANT:
         peaks = result.order(f"bearing B1 {direction}", order).peaks
@@ -185,6 +181,7 @@ def test_runup_recovers_resonance_shift(result):
 
 
 def test_runup_recovers_level_difference(result):
+    result, _ = result
     peak_t = 20 * np.log10(_transmissibility(np.linspace(0.9, 1.1, 200_001)).max())
     for direction, order in RESONANT:
         o = result.order(f"bearing B1 {direction}", order)
@@ -201,6 +198,7 @@ def test_runup_recovers_level_difference(result):
 
 
 def test_runup_order_cut_correlation_matches_closed_form(result):
+    result, _ = result
     lo, hi = result.speed_range_rpm
     rpm = np.linspace(lo, hi, 400)
     for direction, order in RESONANT:
@@ -218,12 +216,13 @@ def test_runup_order_cut_correlation_matches_closed_form(result):
 
 
 def test_runup_report_files(result):
-    out = os.path.dirname(result.files["comparison.json"])
-    data = json.load(open(result.files["comparison.json"]))
+    _, files = result
+    out = os.path.dirname(files["comparison.json"])
+    data = json.load(open(files["comparison.json"]))
     assert data["mode"] == "runup" and data["warnings"] == []
     assert data["orders"] == [21.0, 42.0]  # mesh order of the gearbox record + harmonic
     assert {s["label"] for s in data["signals"]} == {"bearing B1 Fx", "bearing B1 Fy", "bearing B1 Fz"}
-    md = open(result.files["comparison.md"]).read()
+    md = open(files["comparison.md"]).read()
     assert "## Warnings" in md and "bearing B1 Fx" in md
     for name in ("order_cuts_bearing_B1_Fx.png", "waterfall_bearing_B1_Fx.png", "bands_bearing_B1_Fx.png"):
         assert os.path.getsize(os.path.join(out, name)) > 10_000
@@ -244,23 +243,14 @@ def test_bad_data_flagged_in_report(runs):
     path = _measured(runs, "csv", "bad", raw=raw, tacho=tacho)
     d = runs["dir"]
     with pytest.raises(ValueError, match=r"NaN.*SG2|SG2.*NaN"):
-        compare_runs(
-            d / "sim.mcap", path, d / "map.toml", d / "ring.toml", output_dir=d / "out_bad_refused", figures=False
-        )
-    res = compare_runs(
-        d / "sim.mcap",
-        path,
-        d / "map.toml",
-        d / "ring.toml",
-        output_dir=d / "out_bad",
-        fill_nan="interpolate",
-        figures=False,
-    )
+        compare_runs(d / "sim.mcap", path, d / "map.toml", d / "ring.toml")
+    res = compare_runs(d / "sim.mcap", path, d / "map.toml", d / "ring.toml", fill_nan="interpolate")
+    files = write_report(res, d / "out_bad", figures=False)
     text = " | ".join(res.warnings)
     assert "missing pulses" in text and "10.0" in text
     assert "NaN" in text and "SG2" in text and "5.000" in text
     assert "clipped" in text and "SG3" in text
-    md = open(res.files["comparison.md"]).read()
+    md = open(files["comparison.md"]).read()
     assert md.count("- **") == 3
     p = res.order("bearing B1 Fx", 21).peaks[0]
     assert p.shift == pytest.approx(SHIFT - 1.0, abs=1e-3)
@@ -270,6 +260,4 @@ def test_channel_mapped_to_missing_bearing(runs):
     d = runs["dir"]
     (d / "map_bad.toml").write_text(MAP.replace('bearing = "B1"\ndirection = "Fy"', 'bearing = "B7"\ndirection = "Fy"'))
     with pytest.raises(ValueError, match=r"B1_Fy.*'B7'.*bearings in the simulation: B1"):
-        compare_runs(
-            d / "sim.mcap", _measured(runs, "csv"), d / "map_bad.toml", d / "ring.toml", output_dir=d / "out_missing"
-        )
+        compare_runs(d / "sim.mcap", _measured(runs, "csv"), d / "map_bad.toml", d / "ring.toml")

@@ -1,17 +1,16 @@
-"""Comparison report: ``comparison.json``, ``comparison.md`` and PNG figures."""
+"""Comparison report: ``comparison.json``, ``comparison.md`` and PNG figures of a
+:class:`~.runs.ComparisonResult` (the comparison itself knows nothing of files)."""
 
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .metrics import db
-
-if TYPE_CHECKING:
-    from .runs import ComparisonResult
+from .runs import ComparisonResult
 
 
 def _f(x: float | None, fmt: str = ".2f") -> str:
@@ -22,7 +21,7 @@ def _slug(label: str) -> str:
     return label.replace(" ", "_").replace("/", "_")
 
 
-def markdown(result: "ComparisonResult") -> str:
+def markdown(result: ComparisonResult) -> str:
     """The report as Markdown text."""
     lines = [
         f"# Simulation vs measurement ({result.mode.replace('_', ' ')})",
@@ -89,7 +88,7 @@ def markdown(result: "ComparisonResult") -> str:
     return "\n".join(lines) + "\n"
 
 
-def _figures(result: "ComparisonResult", out: Path) -> dict[str, str]:
+def _figures(result: ComparisonResult, out: Path) -> dict[str, str]:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -173,13 +172,20 @@ def _figures(result: "ComparisonResult", out: Path) -> dict[str, str]:
     return files
 
 
-def write_report(result: "ComparisonResult", out: Path, figures: bool = True) -> None:
-    """Write ``comparison.json``, ``comparison.md`` (and figures) into ``out``; record the
-    paths in ``result.files``."""
+def write_report(result: ComparisonResult, output_dir: str | os.PathLike, figures: bool = True) -> dict[str, str]:
+    """Write ``comparison.json``, ``comparison.md`` (and the PNG figures) into ``output_dir``
+    (created if missing).
+
+    Returns
+    -------
+    dict of str to str
+        Paths of the written files by file name; ``comparison.json`` lists them under ``files``.
+    """
+    out = Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
-    if figures:
-        result.files.update(_figures(result, out))
-    result.files["comparison.md"] = str(out / "comparison.md")
-    result.files["comparison.json"] = str(out / "comparison.json")
+    files = _figures(result, out) if figures else {}
+    files["comparison.md"] = str(out / "comparison.md")
+    files["comparison.json"] = str(out / "comparison.json")
     (out / "comparison.md").write_text(markdown(result), encoding="utf-8")
-    (out / "comparison.json").write_text(json.dumps(result.as_dict(), indent=2), encoding="utf-8")
+    (out / "comparison.json").write_text(json.dumps({**result.as_dict(), "files": files}, indent=2), encoding="utf-8")
+    return files

@@ -1,6 +1,7 @@
 """Simulation-vs-measurement comparison of one run: alignment, order tracking, metrics.
 
-:func:`compare_runs` is the entry point of ``mbs-gearbox compare``. Both runs are order
+:func:`compare_runs` returns the comparison as a :class:`ComparisonResult`; writing it is a separate
+step (:func:`mbs_gearbox.compare.report.write_report`, called by ``mbs-gearbox compare``). Both runs are order
 tracked the same way (``analysis.orders``, angle of the same shaft: the measured one from
 its tacho, the simulated one from ``/shaft/<shaft>/speed``) and compared per mapped
 signal (bearing force direction or housing point direction) and per order:
@@ -24,7 +25,6 @@ from __future__ import annotations
 
 import os
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -43,8 +43,9 @@ from ..analysis.orders import OrderCuts
 from ..measured.channels import load_channel_map
 from ..measured.conditioning import ConditionedRun, condition, load_compensation
 from ..measured.importers import load_measured
+from ..record import Run
 from .metrics import db, frac, interpolated_peaks, pair_peaks, pearson
-from .simulation import SimulationRun, read_simulation
+from .simulation import SimulatedSignals, simulated_signals
 
 #: dB reference per quantity (ISO 1683:2015 for vibration; 1 N for forces)
 REFERENCE = {"force": 1.0, "acceleration": 1e-6, "velocity": 1e-9}
@@ -124,8 +125,6 @@ class ComparisonResult:
     signals : list of SignalComparison
     warnings : list of str
         Data problems flagged by conditioning and comparison; never empty silently.
-    files : dict of str to str
-        Written files (``comparison.json``, ``comparison.md``, figures).
     sim_source, measured_source : str
     curves : dict
         Order cuts / spectra per label for figures (not serialized).
@@ -139,7 +138,6 @@ class ComparisonResult:
     warnings: list[str]
     sim_source: str
     measured_source: str
-    files: dict[str, str] = field(default_factory=dict)
     curves: dict = field(default_factory=dict, repr=False)
 
     def signal(self, label: str) -> SignalComparison:
@@ -223,7 +221,7 @@ def _bands(
 
 
 def _compare_runup(
-    sim: SimulationRun, cond: ConditionedRun, orders: np.ndarray, block_revolutions: int, samples_per_rev: int
+    sim: SimulatedSignals, cond: ConditionedRun, orders: np.ndarray, block_revolutions: int, samples_per_rev: int
 ) -> tuple[list[SignalComparison], tuple[float, float], dict]:
     results, curves, rng = [], {}, None
     for label, x_meas in cond.signals.items():
@@ -317,7 +315,7 @@ def _tonal_peaks(x: np.ndarray, fs: float, n_peaks: int = 8) -> tuple[object, li
 
 
 def _compare_operating_point(
-    sim: SimulationRun, cond: ConditionedRun, orders: np.ndarray, samples_per_rev: int, tolerance: float
+    sim: SimulatedSignals, cond: ConditionedRun, orders: np.ndarray, samples_per_rev: int, tolerance: float
 ) -> tuple[list[SignalComparison], tuple[float, float], dict]:
     ws, wm = float(np.mean(sim.speed)), float(np.mean(cond.speed))
     if abs(wm / ws - 1.0) > tolerance:
@@ -380,9 +378,9 @@ def _compare_operating_point(
     return results, (ws * 30 / np.pi, wm * 30 / np.pi), curves
 
 
-def _is_runup(sim: SimulationRun, cond: ConditionedRun, tolerance: float) -> bool:
-    if sim.operating_point.get("kind") in ("runup", "operating_point"):
-        return sim.operating_point["kind"] == "runup"
+def _is_runup(operating_point: dict, cond: ConditionedRun, tolerance: float) -> bool:
+    if operating_point.get("kind") in ("runup", "operating_point"):
+        return operating_point["kind"] == "runup"
     w = cond.speed
     lo, hi = np.percentile(w, [5, 95])
     return hi > lo * (1.0 + 2.0 * tolerance)
@@ -393,7 +391,6 @@ def compare_runs(
     measured_path: str | os.PathLike,
     map_path: str | os.PathLike,
     compensation_path: str | os.PathLike | None = None,
-    output_dir: str | os.PathLike = "comparison",
     orders: list[float] | None = None,
     speed_tolerance: float = 0.02,
     fill_nan: str | None = None,
@@ -401,9 +398,8 @@ def compare_runs(
     resample_to: float | None = None,
     block_revolutions: int = 8,
     samples_per_rev: int = 256,
-    figures: bool = True,
 ) -> ComparisonResult:
-    """Compare a simulated run with a measured one and write the report.
+    """Compare a simulated run with a measured one.
 
     Parameters
     ----------
@@ -415,8 +411,6 @@ def compare_runs(
         Channel map TOML (``docs/measured-data.md``).
     compensation_path : path, optional
         Sensor compensation matrices (TOML or CSV).
-    output_dir : path
-        Receives ``comparison.json``, ``comparison.md`` and PNG figures.
     orders : list of float, optional
         Orders of the tacho shaft; default: the map's ``[compare] orders``, else the mesh
         orders of the simulation and their second harmonics.
@@ -426,8 +420,6 @@ def compare_runs(
         Conditioning options (:func:`mbs_gearbox.measured.conditioning.condition`).
     block_revolutions, samples_per_rev
         Order-tracking parameters used for both runs.
-    figures : bool
-        Write the PNG figures.
 
     Returns
     -------
@@ -436,7 +428,8 @@ def compare_runs(
     if not 0 < speed_tolerance < 1:
         raise ValueError(f"speed_tolerance must be in (0, 1), got {speed_tolerance}")
     cmap = load_channel_map(map_path)
-    sim = read_simulation(sim_mcap, cmap)
+    run = Run(sim_mcap)
+    sim = simulated_signals(run, cmap)
     comp = load_compensation(compensation_path) if compensation_path else ()
     cond = condition(
         load_measured(measured_path),
@@ -450,11 +443,11 @@ def compare_runs(
     if orders is None:
         orders = list(cmap.orders)
     if not orders:
-        mesh = sim.mesh_orders()
+        mesh = [] if run.kinematics is None else run.kinematics.mesh_orders(sim.shaft)
         if not mesh:
             raise ValueError(
                 f"no orders to compare: the map {cmap.source} has no [compare] "
-                f"orders and the simulation {sim.source} no gearbox meshes"
+                f"orders and the simulation {sim_mcap} no gearbox meshes"
             )
         orders = sorted({k * h for k in mesh for h in (1, 2)})
     orders_arr = np.asarray(orders, dtype=float)
@@ -466,13 +459,13 @@ def compare_runs(
                 f"simulated velocity differentiated with a central difference: "
                 f"amplitude error up to {100 * err:.1f} % at the highest order"
             )
-    if _is_runup(sim, cond, speed_tolerance):
+    if _is_runup(run.operating_point, cond, speed_tolerance):
         signals, rng, curves = _compare_runup(sim, cond, orders_arr, block_revolutions, samples_per_rev)
         mode = "runup"
     else:
         signals, rng, curves = _compare_operating_point(sim, cond, orders_arr, samples_per_rev, speed_tolerance)
         mode = "operating_point"
-    result = ComparisonResult(
+    return ComparisonResult(
         mode,
         cmap.tacho.shaft,
         orders_arr.tolist(),
@@ -483,7 +476,3 @@ def compare_runs(
         str(measured_path),
         curves=curves,
     )
-    from .report import write_report
-
-    write_report(result, Path(output_dir), figures=figures)
-    return result
