@@ -205,6 +205,9 @@ def build_report(
         raise ValueError(
             f"{run.path.name} has no 'gearbox' metadata record; the report needs the kinematics (docs/recording.md)"
         )
+    for r in (run, other):
+        if r is not None:
+            r.read()  # the report uses every topic: one pass over the file instead of one per topic
     figs = _Figures()
     summary = _runup(run, other, figs) if run.is_runup else _operating_point(run, other, figs, erp_frequency)
     if other is not None:
