@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from mbs_gearbox.model import load
-from mbs_gearbox.record import read_mcap
+from mbs_gearbox.record import Run
+from mbs_gearbox.record import topics as T
 from mbs_gearbox.simulate.operating_point import run_operating_point
 
 
@@ -39,15 +40,15 @@ def main() -> None:
             progress=False,
         )
         print(r.describe())
-        res[label], data[label] = r, read_mcap(r.output)
+        res[label], data[label] = r, Run(r.output)
     print(f"\n{'quantity':42s} {'flexible':>12s} {'rigid':>12s} {'flex/rigid':>10s}")
     for p in model.gear_pairs:
-        f = {k: d[f"/mesh/{p.name}/dte"].channel("force") for k, d in data.items()}
+        f = {k: d.group(T.mesh_dte(p.name)).channel("force") for k, d in data.items()}
         for what, fn in (("mean", np.mean), ("peak", np.max)):
             a, b = fn(f["flexible"]), fn(f["rigid"])
             print(f"{'mesh ' + p.name + ' force ' + what + ' [N]':42s} {a:12.1f} {b:12.1f} {a / b:10.3f}")
     for b in model.bearings:
-        v = {k: np.linalg.norm(d[f"/bearing/{b.name}/force"].values[:, :3], axis=1) for k, d in data.items()}
+        v = {k: np.linalg.norm(d.group(T.bearing_force(b.name)).values[:, :3], axis=1) for k, d in data.items()}
         m = {k: x.mean() for k, x in v.items()}
         s = {k: np.sqrt(np.mean((x - x.mean()) ** 2)) for k, x in v.items()}
         print(

@@ -34,7 +34,8 @@ def main() -> None:
     from mbs_gearbox.analysis import amplitude_spectrum
     from mbs_gearbox.frequency import modal_table
     from mbs_gearbox.model import load
-    from mbs_gearbox.record import read_mcap
+    from mbs_gearbox.record import Run
+    from mbs_gearbox.record import topics as T
     from mbs_gearbox.simulate.operating_point import run_operating_point
 
     out = Path(args.output)
@@ -50,12 +51,12 @@ def main() -> None:
     modes = modal_table(model, speed_rpm=1000.0, n=6)
     timer.lap("linearised rotor modes")
 
-    d = read_mcap(res.output)
+    d = Run(res.output)
     axis = int(np.argmax(np.abs(shaker.direction)))
     ch = "xyz"[axis]
     spectra, tones = {}, {}
     for b in (SENSOR, SUPPORT):
-        g = d[f"/bearing/{b}/force"]
+        g = d.group(T.bearing_force(b))
         keep = g.time >= g.time[0] + SKIP
         x = g.values[keep, axis]
         fs = sc.sample_rate(g.time)

@@ -65,7 +65,8 @@ def main() -> None:
     from mbs_gearbox.analysis import order_cuts, waterfall
     from mbs_gearbox.frequency import linear_model
     from mbs_gearbox.model import load
-    from mbs_gearbox.record import read_mcap
+    from mbs_gearbox.record import Run
+    from mbs_gearbox.record import topics as T
     from mbs_gearbox.report import write_report
     from mbs_gearbox.simulate.operating_point import run_operating_point, run_runup
 
@@ -141,7 +142,7 @@ def main() -> None:
     # --- OTPA at the 2000 rpm (or only) point ----------------------------------------------------
     rpm_otpa = 2000.0 if 2000.0 in runs else points[0]
     lm = linear_model(model, torque=torque)
-    data = read_mcap(runs[rpm_otpa].output)
+    data = Run(runs[rpm_otpa].output)
     f_mesh = {"stage_1 1x": 28 * rpm_otpa / 60, "stage_2 1x": ORDERS["21.49 stage 2"] * rpm_otpa / 60}
     f_mesh.update({"stage_1 2x": 2 * f_mesh["stage_1 1x"], "stage_2 2x": 2 * f_mesh["stage_2 1x"]})
     otpa_rows, otpa_res, syn = [], {}, {}
@@ -224,15 +225,17 @@ def main() -> None:
         progress=False,
     )
     t_ru = timer.lap(f"run-up 1000 -> 3500 rpm in {ramp} s (step {ramp_step} s)")
-    d = read_mcap(r.output)
-    sp = d["/shaft/input/speed"]
+    d = Run(r.output)
+    sp = d.group(T.shaft_speed("input"))
     inside, ang = tacho_angle(sp.time, sp.channel("angle"), TACHO_PULSES)
     t = sp.time[inside]
-    vel = d["/housing/point/top/velocity"]
+    vel = d.group(T.housing_point_velocity("top"))
     sig = {
         "housing top vy [m/s]": np.interp(t, vel.time, vel.values[:, 1]),
         "bearing B3 Fy [N]": np.interp(
-            t, d["/bearing/B3_counter_front/force"].time, d["/bearing/B3_counter_front/force"].values[:, 1]
+            t,
+            d.group(T.bearing_force("B3_counter_front")).time,
+            d.group(T.bearing_force("B3_counter_front")).values[:, 1],
         ),
     }
     n_rev = (ang[-1] - ang[0]) / (2 * np.pi)

@@ -158,7 +158,8 @@ def main() -> None:
     from mbs_gearbox.mbs.housing import reduced_housing
     from mbs_gearbox.model import load
     from mbs_gearbox.parts import derive
-    from mbs_gearbox.record import read_mcap
+    from mbs_gearbox.record import Run
+    from mbs_gearbox.record import topics as T
     from mbs_gearbox.simulate.operating_point import run_operating_point
 
     out = Path(args.output)
@@ -177,7 +178,7 @@ def main() -> None:
             model, duration=duration, output=out / f"{label}.mcap", rigid_housing=rigid, time_step=step, progress=False
         )
         wall[label] = timer.lap(f"{label} housing, {duration} s recorded at {op.speed_rpm:.0f} rpm")
-        runs[label], data[label] = r, read_mcap(r.output)
+        runs[label], data[label] = r, Run(r.output)
 
     parts = derive(model, torque=op.torque)
     f_in = op.speed_rpm / 60.0
@@ -189,7 +190,7 @@ def main() -> None:
     res: dict = {"quick": args.quick, "duration_s": duration, "mesh_hz": mesh_hz}
     speed = {}
     for k, d in data.items():
-        w = d[f"/shaft/{model.load.shaft}/speed"].channel("speed") * 30.0 / np.pi
+        w = d.group(T.shaft_speed(model.load.shaft)).channel("speed") * 30.0 / np.pi
         speed[k] = {
             "mean": float(np.mean(np.abs(w))),
             "max_dev_pct": float(100 * np.max(np.abs(np.abs(w) - n_out_theory)) / n_out_theory),
@@ -199,7 +200,7 @@ def main() -> None:
     for p in model.gear_pairs:
         mesh[p.name] = {}
         for k, d in data.items():
-            f = d[f"/mesh/{p.name}/dte"].channel("force")
+            f = d.group(T.mesh_dte(p.name)).channel("force")
             mesh[p.name][k] = {
                 "mean": float(f.mean()),
                 "peak": float(f.max()),
@@ -212,7 +213,7 @@ def main() -> None:
     for b in model.bearings:
         bear[b.name] = {}
         for k, d in data.items():
-            g = d[f"/bearing/{b.name}/force"]
+            g = d.group(T.bearing_force(b.name))
             v = g.values
             dyn = v[:, :2] - v[:, :2].mean(0)
             bear[b.name][k] = {
@@ -228,7 +229,7 @@ def main() -> None:
     res["bearing_force_n"] = bear
     probe = {}
     for k, d in data.items():
-        g = d[PROBE]
+        g = d.group(PROBE)
         disp = g.values[:, :3]
         acc = g.values[:, 3:]
         dd = disp - disp.mean(0)
@@ -245,7 +246,7 @@ def main() -> None:
     pts = {p.name: p for p in model.housing.points}
     rms, disp_spec = {}, {}
     for name, p in pts.items():
-        g = fl[f"/housing/point/{name}/velocity"]
+        g = fl.group(T.housing_point_velocity(name))
         fs = sc.sample_rate(g.time)
         vn = g.values @ wall_normal(model, p.position)
         vn = vn - vn.mean()
@@ -299,13 +300,13 @@ def main() -> None:
     col = {"rigid": "tab:blue", "flexible": "tab:red"}
     fig, axs = plt.subplots(2, 2, figsize=(11, 7))
     for k, d in data.items():
-        g = d[f"/shaft/{model.load.shaft}/speed"]
+        g = d.group(T.shaft_speed(model.load.shaft))
         axs[0, 0].plot(g.time, np.abs(g.channel("speed")) * 30 / np.pi, color=col[k], label=k, lw=0.8)
-        g = d["/mesh/pair_1/dte"]
+        g = d.group(T.mesh_dte("pair_1"))
         axs[0, 1].plot(g.time, g.channel("force") / 1e3, color=col[k], label=k, lw=0.6)
-        g = d["/bearing/bearing_7/force"]
+        g = d.group(T.bearing_force("bearing_7"))
         axs[1, 0].plot(g.time, g.values[:, 1] / 1e3, color=col[k], label=k, lw=0.6)
-        g = d[PROBE]
+        g = d.group(PROBE)
         axs[1, 1].plot(g.time, 1e6 * (g.values[:, 1] - g.values[:, 1].mean()), color=col[k], label=k, lw=0.6)
     axs[0, 0].axhline(n_out_theory, color="k", ls="--", lw=0.8, label="theory")
     for ax, yl, ttl in zip(

@@ -216,6 +216,7 @@ def time_domain(model, revolutions: int, settle: float, samples_per_rev: int = 6
     line (all multiples of the wheel frequency) falls on a DFT bin (rectangular window, no leakage)."""
     from mbs_gearbox.mbs.assembly import build_gearbox
     from mbs_gearbox.parts import derive
+    from mbs_gearbox.record import topics as T
     from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation
 
     t0 = time.perf_counter()
@@ -229,14 +230,14 @@ def time_domain(model, revolutions: int, settle: float, samples_per_rev: int = 6
     n_settle = int(math.ceil(settle / T_wheel * samples_per_rev))
     n = revolutions * samples_per_rev
     sim.run((n_settle + n) * dt_rec)
-    force = sum(sink.get(f"/bearing/{b}/force")[:, :3] for b in gb.bearings)  # total force on the housing
-    mesh = sink.get("/mesh/worm_mesh/dte")[:, 1]
+    force = sum(sink.get(T.bearing_force(b))[:, :3] for b in gb.bearings)  # total force on the housing
+    mesh = sink.get(T.mesh_dte("worm_mesh"))[:, 1]
     force, mesh = force[-n:], mesh[-n:]
     X = np.fft.rfft(force - force.mean(axis=0), axis=0) * 2 / n
     amp = np.sqrt((np.abs(X) ** 2).sum(axis=1))  # |F| spectrum, peak amplitude [N]
     Xm = np.abs(np.fft.rfft(mesh - mesh.mean())) * 2 / n
     f = np.fft.rfftfreq(n, dt_rec)
-    per_bearing = {b: sink.get(f"/bearing/{b}/force")[-n:, :3] for b in gb.bearings}
+    per_bearing = {b: sink.get(T.bearing_force(b))[-n:, :3] for b in gb.bearings}
     ft_rms = sum(float(np.sqrt(((v - v.mean(axis=0)) ** 2).sum(axis=1).mean())) for v in per_bearing.values())
     s = sim.summary
     return {

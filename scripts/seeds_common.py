@@ -15,6 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
+from mbs_gearbox.record import Run
+from mbs_gearbox.record import topics as T
+
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ROOT / "models"
 
@@ -109,7 +112,7 @@ class PathSynthesis:
         return sum(self.contributions.values())
 
 
-def otpa(lm, data: dict, point: str, f_max: float) -> PathSynthesis:
+def otpa(lm, data: Run, point: str, f_max: float) -> PathSynthesis:
     """Path contributions of every housing-bearing force to the velocity of housing point ``point``.
 
     ``H_ki`` is the receptance of the passive side alone, the linearised housing on its mounts
@@ -135,12 +138,12 @@ def otpa(lm, data: dict, point: str, f_max: float) -> PathSynthesis:
         else np.hstack([arr["point_rigid"][k], arr["point_modes"][k]])
     )
     A = np.hstack([-lm.bearings[n].B[:, ih].T for n in names])  # (n_h, 6 n_paths)
-    vel = data[f"/housing/point/{point}/velocity"]
+    vel = data.group(T.housing_point_velocity(point))
     fs = sample_rate(vel.time)
     direct = amplitude_spectrum(vel.values - vel.values.mean(0), fs, "hann", "peak")
     loads = {}
     for n in names:
-        g = data[f"/bearing/{n}/force"].values
+        g = data.group(T.bearing_force(n)).values
         g = g - g.mean(0)
         g = np.hstack([g[:, :3] @ R.T, g[:, 3:] @ R.T])  # simulation axes
         loads[n] = amplitude_spectrum(g, fs, "hann", "peak").values
@@ -194,7 +197,7 @@ class TimePathSynthesis:
         return float(np.sqrt(np.sum(e**2) / np.sum(d**2)))
 
 
-def otpa_time(lm, data: dict, point: str) -> TimePathSynthesis:
+def otpa_time(lm, data: Run, point: str) -> TimePathSynthesis:
     """Time-domain path synthesis of housing point ``point`` from the recorded bearing loads.
 
     State of the housing at the start of the record: modal coordinates and velocities and the frame
@@ -212,17 +215,17 @@ def otpa_time(lm, data: dict, point: str) -> TimePathSynthesis:
     arr = lm.surface.arrays
     k = list(arr["point_names"]).index(point)
     P = np.hstack([arr["point_rigid"][k], arr["point_modes"][k]])  # (3, n)
-    vel = data[f"/housing/point/{point}/velocity"]
+    vel = data.group(T.housing_point_velocity(point))
     t = vel.time
     dt = float(np.mean(np.diff(t)))
-    q = data["/housing/modal_coordinates"].values[0]
-    qd = data["/housing/modal_velocities"].values[0]
-    fv = data["/housing/frame_velocity"].values[0]
+    q = data.group(T.HOUSING_MODAL_COORDINATES.topic()).values[0]
+    qd = data.group(T.HOUSING_MODAL_VELOCITIES.topic()).values[0]
+    fv = data.group(T.HOUSING_FRAME_VELOCITY.topic()).values[0]
     xd0 = np.concatenate([fv, qd])
     rows, rhs = [], []
     for name, m in lm.mounts.items():
         H = m.H[:, ih]
-        F = data[f"/mount/{name}/force"].values[0]
+        F = data.group(T.mount_force(name)).values[0]
         rows.append(np.diag(m.k) @ H[:, :6])
         rhs.append(F - m.c * (H @ xd0) - m.k * (H[:, 6:] @ q))
     xf = np.linalg.lstsq(np.vstack(rows), np.concatenate(rhs), rcond=None)[0]
@@ -249,7 +252,7 @@ def otpa_time(lm, data: dict, point: str) -> TimePathSynthesis:
     paths, f_static = {}, np.zeros(n)
     for name in names:
         A = -lm.bearings[name].B[:, ih].T
-        g = data[f"/bearing/{name}/force"].values
+        g = data.group(T.bearing_force(name)).values
         f_static += A @ g.mean(0)
         paths[name] = simulate(A, g - g.mean(0), np.zeros(2 * n))
     x_s = np.linalg.solve(Kh, f_static)

@@ -23,15 +23,16 @@ import numpy as np
 
 
 def topic_layout(model, n_modes: int) -> dict[str, int]:
-    t = {f"/shaft/{s.name}/speed": 2 for s in model.shafts}
-    t.update({f"/mesh/{p.name}/dte": 3 for p in model.gear_pairs})
-    t.update({f"/bearing/{b.name}/force": 6 for b in model.bearings})
-    t.update({f"/mount/{m.name}/force": 3 for m in model.housing.mounts})
-    t.update(
-        {"/housing/modal_coordinates": n_modes, "/housing/modal_velocities": n_modes, "/housing/frame_velocity": 6}
-    )
-    t.update({f"/housing/point/{p.name}/velocity": 3 for p in model.housing.points})
-    t["/drive/torque"] = 1
+    from mbs_gearbox.record import topics as RT
+
+    t = {RT.shaft_speed(s.name): 2 for s in model.shafts}
+    t.update({RT.mesh_dte(p.name): 3 for p in model.gear_pairs})
+    t.update({RT.bearing_force(b.name): 6 for b in model.bearings})
+    t.update({RT.mount_force(m.name): 3 for m in model.housing.mounts})
+    t.update({k.topic(): n_modes for k in (RT.HOUSING_MODAL_COORDINATES, RT.HOUSING_MODAL_VELOCITIES)})
+    t[RT.HOUSING_FRAME_VELOCITY.topic()] = 6
+    t.update({RT.housing_point_velocity(p.name): 3 for p in model.housing.points})
+    t[RT.DRIVE_TORQUE.topic()] = 1
     return t
 
 

@@ -51,13 +51,13 @@ def _run(rel: float | None, abs_: float | None, duration: float, out: Path) -> t
         op.IntegratorSettings = saved
 
 
-def _errors(ref: dict, run: dict) -> dict:
+def _errors(ref, run) -> dict:
     """Worst RMS(diff)/RMS(fluctuation) per topic over bearing-force and mesh channels."""
+    from mbs_gearbox.record import topics
+
     worst = {}
-    for topic, g in ref.items():
-        if topic.startswith("/preview") or not (topic.startswith("/bearing") or topic.startswith("/mesh")):
-            continue
-        a, b = np.asarray(g.values), np.asarray(run[topic].values)
+    for topic in ref.topics_of(topics.BEARING_FORCE) + ref.topics_of(topics.MESH_DTE):
+        a, b = np.asarray(ref.group(topic).values), np.asarray(run.group(topic).values)
         n = min(len(a), len(b))
         a, b = a[:n], b[:n]
         fluct = np.sqrt(((a - a.mean(axis=0)) ** 2).mean(axis=0))
@@ -69,7 +69,7 @@ def _errors(ref: dict, run: dict) -> dict:
 
 
 def main() -> None:
-    from mbs_gearbox.record.reader import read_mcap
+    from mbs_gearbox.record import Run
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--duration", type=float, default=0.03, help="recorded time [s] after settling")
@@ -80,7 +80,7 @@ def main() -> None:
         for name, rel, abs_ in CASES:
             path = Path(tmp) / f"{name}.mcap"
             summary, cpu = _run(rel, abs_, a.duration, path)
-            data[name] = read_mcap(path)
+            data[name] = Run(path)
             res["cases"][name] = {
                 "relative_tolerance": rel,
                 "absolute_tolerance": abs_,
