@@ -73,7 +73,7 @@ def _cmd_modes(args: argparse.Namespace) -> int:
         from .frequency import modal_table
 
         report = modal_table(model, speed_rpm=args.speed)
-    print(json.dumps(report.as_dict(), indent=2) if args.json else report.text())
+    print(json.dumps(report.as_dict(), indent=2) if args.json else report.describe())
     return 0
 
 
@@ -122,7 +122,7 @@ def _cmd_harmonic(args: argparse.Namespace) -> int:
         harmonics=args.harmonics,
         rigid_housing=args.rigid_housing,
     )
-    print(result.summary())
+    print(result.describe())
     return 0
 
 

@@ -63,7 +63,7 @@ class PartModes:
             "files": self.files,
         }
 
-    def text(self) -> str:
+    def describe(self) -> str:
         lines = [
             f"{self.part}: {self.condition} natural frequencies, full FE ({self.n_nodes} nodes) vs reduced "
             f"body ({self.n_modes} coordinates; highest fixed-interface mode {self.cutoff_hz:.0f} Hz)",

@@ -102,7 +102,7 @@ def test_test_gearbox_shafts_on_rigid_frame_have_bending_modes():
 def test_test_gearbox_modal_table_runs():
     # the housing reduction (60 modes) takes ~80 s without the on-disk cache
     r = modal_table(load(TE), n=10)
-    text = r.text()
+    text = r.describe()
     assert "shafts on rigid frame" in text and r.housing is not None
     assert len(r.shafts.frequency_hz) == len(r.coupled.frequency_hz) == 10
     # a softer support can only lower the lowest frequency (Rayleigh quotient)

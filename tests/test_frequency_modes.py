@@ -143,7 +143,7 @@ def test_modal_table_layout_and_energy():
     np.testing.assert_allclose(e.sum(axis=0), 1.0, rtol=1e-12)  # fractions of one mode's energy
     # a softer support can only lower the lowest frequency (Rayleigh quotient, coupled <= rigid frame)
     assert d["whole_gearbox"]["frequency_hz"][0] <= d["shafts_rigid_frame"]["frequency_hz"][0]
-    assert "whole gearbox" in r.text()
+    assert "whole gearbox" in r.describe()
 
 
 def test_campbell_critical_speeds_of_rigid_rotor():

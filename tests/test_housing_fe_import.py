@@ -221,7 +221,7 @@ def test_modes_part_housing_of_an_imported_housing(case, tmp_path):
 
     r_box = part_modes_report(case["box"], "housing", n_compare=6)
     r_fe = part_modes_report(case["fe"]["mm"], "housing", n_compare=6, output_dir=tmp_path)
-    print(r_fe.text())
+    print(r_fe.describe())
     assert {Path(f).name for f in r_fe.files} == {"housing_mode_shapes.png", "housing_modes.json"}
     assert r_fe.condition.startswith("mounted")
     np.testing.assert_allclose(r_fe.full_hz, r_box.full_hz, rtol=1e-9)

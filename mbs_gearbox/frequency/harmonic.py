@@ -263,7 +263,7 @@ class HarmonicResult:
         v2 = np.sum(v**2, axis=0) if line is None else v[line] ** 2
         return 0.5 * rho * c * v2
 
-    def summary(self) -> str:
+    def describe(self) -> str:
         i = int(np.argmax(self.erp_upper)) if self.erp.size else 0
         s = [
             f"harmonic sweep of {self.model.meta.name!r}: {len(self.speeds_rpm)} speeds "
@@ -484,7 +484,7 @@ def harmonic_sweep(
     --------
     >>> from mbs_gearbox.model import load
     >>> r = harmonic_sweep(load("models/quickstart.toml"), np.arange(500, 5001, 500))   # doctest: +SKIP
-    >>> print(r.summary())                                                            # doctest: +SKIP
+    >>> print(r.describe())                                                           # doctest: +SKIP
     """
     t0 = time.perf_counter()
     speeds_rpm = np.sort(np.atleast_1d(np.asarray(speeds_rpm, float)))

@@ -11,7 +11,7 @@ share no mass terms).
 Example
 -------
 >>> from mbs_gearbox.model import load
->>> print(modal_table(load("models/quickstart.toml"), n=5).text())   # doctest: +SKIP
+>>> print(modal_table(load("models/quickstart.toml"), n=5).describe())   # doctest: +SKIP
 """
 
 from __future__ import annotations
@@ -115,7 +115,7 @@ class ModalResult:
     coupled: Modes
     notes: list[str] = field(default_factory=list)
 
-    def text(self) -> str:
+    def describe(self) -> str:
         """The side-by-side table with damping ratios and each coupled mode's dominant subsystem."""
         k = len(self.coupled.frequency_hz)
         head = (
