@@ -8,8 +8,9 @@ _INTRO = """# What a run records (MCAP layout)
 
 Every simulation writes one MCAP file with `mbs_gearbox.record.Recorder`. Signals are protobuf
 `mbs_gearbox.record.SampleBlock` messages (many samples per message), one topic per signal group,
-read back with `mbs_gearbox.record.read_mcap(path)` as numpy arrays (`.time`, `.values`,
-`.channels`, `.units`). Any standard MCAP reader with the protobuf decoder reads them too.
+read back with `mbs_gearbox.record.Run(path)` (metadata, topics by kind, `run.group(topic)` as numpy
+arrays `.time`, `.values`, `.channels`, `.units`, attachments) or file-level with
+`mbs_gearbox.record.read_mcap(path)`. Any standard MCAP reader with the protobuf decoder reads them too.
 Each topic also has a decimated preview topic `{preview}<topic>` (one message per sample with
 named fields) that Foxglove plots directly.
 
