@@ -1,7 +1,9 @@
 """Measured data: import (CSV, UFF 58/58b, MCAP), units to SI, channel map to model items,
 sensor crosstalk compensation, calibration, resampling, tacho and data checks.
 
-File formats: ``docs/measured-data.md``.
+File formats: ``docs/measured-data.md``. A recording of this package read as a measurement
+(:func:`read_mcap_run`) goes through :class:`mbs_gearbox.record.Run`. It knows nothing of the engine or
+the model physics: channels, units, maps and matrices only.
 """
 
 from .channels import Channel, ChannelMap, MapEntry, MeasuredRun, TachoSpec, load_channel_map, parse_channel_map

@@ -3,11 +3,12 @@
 - ``spec``: the study (file, command line) and its list of points.
 - ``variation``: set model-file values by key path, validated like a file.
 - ``runner``: :func:`run_study` on a local or remote Dask cluster, index, resume, fault tolerance.
-- ``results``: the key numbers of one recorded run.
+- ``results``: the key numbers of one recorded run (read through :class:`mbs_gearbox.record.Run`).
 - ``figures``: maps over speed x torque and sensitivities (matplotlib).
 - ``surrogate``: a cheap torsional single-mesh point function for tests and benchmarks.
 
-Format and behaviour: ``docs/studies.md``.
+Format and behaviour: ``docs/studies.md``. Studies orchestrate ``simulate`` and read its recordings; they
+know nothing of plots outside ``figures``.
 """
 
 from .runner import StudyResult, read_index, run_study, simulate_point, warm_caches
