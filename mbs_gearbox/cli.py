@@ -79,7 +79,7 @@ def _cmd_modes(args: argparse.Namespace) -> int:
         from .frequency import modal_table
 
         report = modal_table(model, speed_rpm=args.speed)
-    print(json.dumps(report.as_dict(), indent=2) if args.json else report.text())
+    print(json.dumps(report.as_dict(), indent=2) if args.json else report.describe())
     return 0
 
 
@@ -95,20 +95,20 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from .compare import compare_runs
+    from .compare import compare_runs, write_report
 
     result = compare_runs(
         args.sim,
         args.measured,
         args.map,
         compensation_path=args.compensation,
-        output_dir=Path(args.output),
         fill_nan=args.fill_nan,
         remove_offset=args.remove_offset,
     )
+    files = write_report(result, Path(args.output))
     for w in result.warnings:
         print(f"warning: {w}", file=sys.stderr)
-    for f in result.files:
+    for f in files:
         print(f)
     return 0
 
@@ -128,7 +128,7 @@ def _cmd_harmonic(args: argparse.Namespace) -> int:
         harmonics=args.harmonics,
         rigid_housing=args.rigid_housing,
     )
-    print(result.summary())
+    print(result.describe())
     return 0
 
 
