@@ -569,6 +569,11 @@ def build_gearbox(
         asm.notes,
         force_bank=bank,
         statics=prepared.statics,
+        rotors={
+            k: r
+            for k, r in (("motor", getattr(asm.drive, "rotor", None)), ("load_machine", asm.load_machine))
+            if r is not None
+        },
     )
     add_sensors(gb)
     mbs.Assemble()

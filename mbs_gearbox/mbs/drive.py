@@ -222,8 +222,8 @@ class Motor:
         s = self.shaft.node
         q, v = mbs.GetNodeOutput(s, ovt.Coordinates)[5], mbs.GetNodeOutput(s, ovt.Coordinates_t)[5]
         if self.rotor is not None:
-            qr = float(mbs.GetNodeOutput(self.rotor.node, ovt.Coordinates)[0])
-            vr = float(mbs.GetNodeOutput(self.rotor.node, ovt.Coordinates_t)[0])
+            qr = float(np.ravel(mbs.GetNodeOutput(self.rotor.node, ovt.Coordinates))[0])
+            vr = float(np.ravel(mbs.GetNodeOutput(self.rotor.node, ovt.Coordinates_t))[0])
             return self.stiffness * (qr - q) + self.damping * (vr - v)
         return self.ki * (self.profile.angle(t) - q) + self.kp * (self.profile.speed(t) - v)
 
@@ -281,7 +281,7 @@ def add_road_load(mbs: exu.MainSystem, target: "RigidBody | Rotor", road: RoadLo
     if isinstance(target, Rotor):
 
         def uf_rotor(mbs_, t, load):
-            w = float(mbs_.GetNodeOutput(node, exu.OutputVariableType.Coordinates_t)[0])
+            w = float(np.ravel(mbs_.GetNodeOutput(node, exu.OutputVariableType.Coordinates_t))[0])
             return ramped_road_torque(road.T0, road.k1, road.k2, ramp, t, w)
 
         return int(mbs.AddLoad(ei.LoadCoordinate(markerNumber=target.spin_marker, load=0.0, loadUserFunction=uf_rotor)))
@@ -319,7 +319,7 @@ def add_torque_ripple(
     if isinstance(target, Rotor):
 
         def uf_rotor(mbs_, t, load):
-            theta = float(mbs_.GetNodeOutput(node, exu.OutputVariableType.Coordinates)[0])
+            theta = float(np.ravel(mbs_.GetNodeOutput(node, exu.OutputVariableType.Coordinates))[0])
             return float(a @ np.sin(o * theta + p))
 
         return int(mbs.AddLoad(ei.LoadCoordinate(markerNumber=target.spin_marker, load=0.0, loadUserFunction=uf_rotor)))

@@ -17,7 +17,7 @@ from ..model import GearboxModel
 from ..parts import GearboxParts, PairPart, StaticSolution
 from ..parts.frame import Frame
 from .bearing_element import BearingElement, MapLaw
-from .drive import Drive, SpeedProfile
+from .drive import Drive, Motor, Rotor, SpeedProfile
 from .flex_shaft import FlexShaft
 from .force_bank import ForceBank
 from .housing import FlexHousing
@@ -153,6 +153,8 @@ class Gearbox:
         The one Exudyn item that evaluates the map bearings, meshes, modal damping and road load.
     statics : StaticSolution or None
         The quasi-static equilibrium of the shafts the model was prepared with.
+    rotors : dict of str -> Rotor
+        The drive motor's rotor (``"motor"``) and the load machine (``"load_machine"``) on their couplings.
     """
 
     system: exu.SystemContainer
@@ -163,7 +165,7 @@ class Gearbox:
     shafts: dict[str, ShaftBody]
     meshes: dict[str, GearMesh]
     bearings: dict[str, GearboxBearing]
-    drive: Drive | None
+    drive: Drive | Motor | None
     profile: SpeedProfile
     housing: FlexHousing | None
     sensors: SensorSet
@@ -172,6 +174,7 @@ class Gearbox:
     notes: list[str] = field(default_factory=list)
     force_bank: ForceBank | None = None
     statics: StaticSolution | None = None
+    rotors: dict[str, Rotor] = field(default_factory=dict)
 
     @property
     def has_constraints(self) -> bool:

@@ -11,6 +11,7 @@ import exudyn as exu
 import numpy as np
 
 from ..parts.frame import Frame
+from ..record import topics as T
 from .gearbox import Gearbox
 from .housing import FlexHousing
 from .sensors import SensorSet
@@ -30,31 +31,35 @@ class _Columns:
         return i
 
 
+def _topic(kind: T.TopicKind, item: str | None = None, count: int | None = None) -> tuple:
+    """``(topic, channel names, units)`` of a topic of the recording vocabulary."""
+    return kind.topic(item), kind.channel_names(count), kind.channel_units(count)
+
+
 def add_sensors(gb: Gearbox) -> None:
-    """One sensor group per topic of ``docs/recording.md``. Everything that is a function of the state
-    (shafts, meshes, bank bearings, a linear housing and a modal housing's mounts) is a state group,
-    evaluated over the buffered samples when the set drains; connectors and the drive are read live."""
+    """One sensor group per topic of the recording vocabulary (:mod:`mbs_gearbox.record.topics`,
+    ``docs/recording.md``). Everything that is a function of the state (shafts, rotors, meshes, bank bearings,
+    a linear housing and a modal housing's mounts) is a state group, evaluated over the buffered samples when
+    the set drains; connectors, an FFRF housing and the drive are read live."""
     sensors, fr, mbs = gb.sensors, gb.frame, gb.mbs
     col = _Columns(mbs)
+
+    def spin(n: int, i: int):
+        return lambda t, q, v: np.column_stack((q[:, col(n)[i]], v[:, col(n)[i]]))
+
     for name, s in gb.shafts.items():
-        sensors.add_state(
-            f"/shaft/{name}/speed",
-            ["angle", "speed"],
-            ["rad", "rad/s"],
-            (lambda n: lambda t, q, v: np.column_stack((q[:, col(n)[5]], v[:, col(n)[5]])))(s.body.node),
-            f"spin angle and speed of shaft {name} about the common shaft axis",
-        )
+        sensors.add_state(*_topic(T.SHAFT_SPEED, name), spin(s.body.node, 5), T.SHAFT_SPEED.meaning)
+    for name, rotor in gb.rotors.items():
+        sensors.add_state(*_topic(T.ROTOR_SPEED, name), spin(rotor.node, 0), T.ROTOR_SPEED.meaning)
     for name, me in gb.meshes.items():
         sensors.add_state(
-            f"/mesh/{name}/dte",
-            ["dte", "force", "position"],
-            ["m", "N", "-"],
+            *_topic(T.MESH_DTE, name),
             (
                 lambda me_, a, b: (
                     lambda t, q, v: me_.evaluate_series(t, q[:, col(a)], v[:, col(a)], q[:, col(b)], v[:, col(b)])
                 )
             )(me, me.gear1.node, me.gear2.node),
-            f"gear mesh {name}: compression along the transverse line of action, force, mesh position",
+            T.MESH_DTE.meaning,
         )
         gb.load_probes[f"mesh {name}"] = (lambda me_: lambda m: abs(me_.evaluate(m, m.systemData.GetTime())[1]))(me)
     bank_loads: dict = {"q": None}
@@ -69,34 +74,27 @@ def add_sensors(gb: Gearbox) -> None:
         return evaluate
 
     for name, b in gb.bearings.items():
-        args = (f"/bearing/{name}/force", ["Fx", "Fy", "Fz", "Mx", "My", "Mz"], ["N"] * 3 + ["N m"] * 3)
-        what = f"force and moment of the shaft on the outer ring of bearing {name}, gearbox coordinates"
+        args = _topic(T.BEARING_FORCE, name)
         if b.bank_index is not None:
-            sensors.add_state(*args, bank_bearing(b.bank_index), what)
+            sensors.add_state(*args, bank_bearing(b.bank_index), T.BEARING_FORCE.meaning)
         else:
-            sensors.add(*args, (lambda n: lambda m, t: gb.bearing_load(n))(name), what)
+            sensors.add(*args, (lambda n: lambda m, t: gb.bearing_load(n))(name), T.BEARING_FORCE.meaning)
         gb.load_probes[f"bearing {name}"] = (lambda n: lambda m: float(np.linalg.norm(gb.bearing_load(n)[:3])))(name)
     h = gb.housing
     if h is not None:
         for name in h.mount_names():
-            args = (f"/mount/{name}/force", ["Fx", "Fy", "Fz"], ["N"] * 3)
-            what = f"force of the housing on the ground at mount {name}, gearbox coordinates"
+            args = _topic(T.MOUNT_FORCE, name)
             if h.modal:
-                sensors.add_state(
-                    *args, (lambda n: lambda t, q, v: fr.to_gearbox(h.mount_force_series(mbs, n, q, v)))(name), what
-                )
+                f = (lambda n: lambda t, q, v: fr.to_gearbox(h.mount_force_series(mbs, n, q, v)))(name)
+                sensors.add_state(*args, f, T.MOUNT_FORCE.meaning)
             else:
-                sensors.add(*args, (lambda n: lambda m, t: fr.to_gearbox(h.mount_force(m, n)))(name), what)
+                sensors.add(
+                    *args, (lambda n: lambda m, t: fr.to_gearbox(h.mount_force(m, n)))(name), T.MOUNT_FORCE.meaning
+                )
         _add_housing_sensors(sensors, fr, mbs, h)
     if gb.drive is not None:
         d = gb.drive
-        sensors.add(
-            "/drive/torque",
-            ["torque"],
-            ["N m"],
-            lambda m, t: [d.torque(m, t)],
-            f"torque of the input drive on shaft {gb.model.drive.shaft} ({d.mode})",
-        )
+        sensors.add(*_topic(T.DRIVE_TORQUE), lambda m, t: [d.torque(m, t)], T.DRIVE_TORQUE.meaning)
 
 
 def _add_housing_sensors(sensors: SensorSet, fr: Frame, mbs: exu.MainSystem, h: FlexHousing) -> None:
@@ -104,45 +102,26 @@ def _add_housing_sensors(sensors: SensorSet, fr: Frame, mbs: exu.MainSystem, h: 
     a linear housing (its ``[u_f, φ_f, q]`` is a linear map of the system state), live for an FFRF body."""
     nm = h.body.n_modes
     groups = [
+        (_topic(T.HOUSING_MODAL_COORDINATES, count=nm), lambda x, x_t: x[..., 6:], T.HOUSING_MODAL_COORDINATES),
+        (_topic(T.HOUSING_MODAL_VELOCITIES, count=nm), lambda x, x_t: x_t[..., 6:], T.HOUSING_MODAL_VELOCITIES),
         (
-            "/housing/modal_coordinates",
-            [f"q{i}" for i in range(nm)],
-            ["-"] * nm,
-            lambda x, x_t: x[..., 6:],
-            "modal coordinates of the reduced housing",
-        ),
-        (
-            "/housing/modal_velocities",
-            [f"qd{i}" for i in range(nm)],
-            ["1/s"] * nm,
-            lambda x, x_t: x_t[..., 6:],
-            "modal velocities of the reduced housing",
-        ),
-        (
-            "/housing/frame_velocity",
-            ["vx", "vy", "vz", "wx", "wy", "wz"],
-            ["m/s"] * 3 + ["rad/s"] * 3,
+            _topic(T.HOUSING_FRAME_VELOCITY),
             lambda x, x_t: np.concatenate((fr.to_gearbox(x_t[..., :3]), fr.to_gearbox(x_t[..., 3:6])), axis=-1),
-            "velocity and angular velocity of the housing floating frame, gearbox coordinates",
+            T.HOUSING_FRAME_VELOCITY,
         ),
     ]
-    for topic, names, units, of_state, what in groups:
+    for args, of_state, kind in groups:
         if h.linear:
-            sensors.add_state(
-                topic, names, units, (lambda f: lambda t, q, v: f(*h.state_series(mbs, q, v)))(of_state), what
-            )
+            sensors.add_state(*args, (lambda f: lambda t, q, v: f(*h.state_series(mbs, q, v)))(of_state), kind.meaning)
         else:
-            sensors.add(topic, names, units, (lambda f: lambda m, t: f(*h.state(m, t)))(of_state), what)
+            sensors.add(*args, (lambda f: lambda m, t: f(*h.state(m, t)))(of_state), kind.meaning)
     for name in h.body.points:
-        args = (f"/housing/point/{name}/velocity", ["vx", "vy", "vz"], ["m/s"] * 3)
-        what = f"velocity of housing point {name}, gearbox coordinates"
+        args = _topic(T.HOUSING_POINT_VELOCITY, name)
         if h.linear:
-            sensors.add_state(
-                *args,
-                (lambda k: lambda t, q, v: fr.to_gearbox(h.point_velocity_series(h.state_series(mbs, q, v)[1], k)))(
-                    name
-                ),
-                what,
+            f = (lambda k: lambda t, q, v: fr.to_gearbox(h.point_velocity_series(h.state_series(mbs, q, v)[1], k)))(
+                name
             )
+            sensors.add_state(*args, f, T.HOUSING_POINT_VELOCITY.meaning)
         else:
-            sensors.add(*args, (lambda k: lambda m, t: fr.to_gearbox(h.point_velocity(m, t, k)))(name), what)
+            f = (lambda k: lambda m, t: fr.to_gearbox(h.point_velocity(m, t, k)))(name)
+            sensors.add(*args, f, T.HOUSING_POINT_VELOCITY.meaning)

@@ -251,6 +251,26 @@ def _check_used_tables(values: dict[str, Any], table: Table, prefix: str, issues
             _check_used_tables(values[f.name], f.table, key, issues)
 
 
+def _check_driveline(d: dict[str, Any], ld: dict[str, Any], issues: IssueList) -> None:
+    """Keys of the drive and load that only make sense together."""
+    if d["kind"] == "kinematic":
+        for k in ("motor_inertia", "coupling_stiffness", "coupling_damping", "controller_kp", "controller_ki"):
+            if d[k]:
+                issues.add(f"drive.{k}", "is used only by a motor drive (drive.kind = 'motor'); the drive is kinematic")
+    elif d["coupling_stiffness"] > 0 and not d["motor_inertia"] > 0:
+        issues.add(
+            "drive.motor_inertia", "a motor on a coupling (coupling_stiffness > 0) needs its rotor inertia (> 0)"
+        )
+    if d["coupling_damping"] and not d["coupling_stiffness"]:
+        issues.add("drive.coupling_damping", "needs a coupling (coupling_stiffness > 0)")
+    if ld["coupling_stiffness"] > 0 and not ld["machine_inertia"] > 0:
+        issues.add(
+            "load.machine_inertia", "a load machine on a coupling (coupling_stiffness > 0) needs its inertia (> 0)"
+        )
+    if ld["coupling_damping"] and not ld["coupling_stiffness"]:
+        issues.add("load.coupling_damping", "needs a coupling (coupling_stiffness > 0)")
+
+
 def _check_references(v: dict[str, Any], issues: IssueList) -> None:
     _check_used_tables(v, ROOT, "", issues)
     materials = v["materials"]
@@ -386,9 +406,16 @@ def _check_references(v: dict[str, Any], issues: IssueList) -> None:
             issues.add(f"clutches[{i}].pack_inertia", "a clutch without shaft_b needs the inertia of its pack (> 0)")
     _ref(v["drive"]["shaft"], shafts, "drive.shaft", "shaft", issues)
     _ref(v["load"]["shaft"], shafts, "load.shaft", "shaft", issues)
+    _check_driveline(v["drive"], v["load"], issues)
     ex = v["excitations"]
     for i, r in enumerate(ex["torque_ripple"]):
         _ref(r["shaft"], shafts, f"excitations.torque_ripple[{i}].shaft", "shaft", issues)
+        if r["shaft"] == v["drive"]["shaft"] and v["drive"]["kind"] == "kinematic":
+            issues.add(
+                f"excitations.torque_ripple[{i}].shaft",
+                f"the kinematic drive holds shaft {r['shaft']!r} on its speed profile exactly and would absorb the "
+                "ripple; give the drive a motor (drive.kind = 'motor')",
+            )
         if len(r["orders"]) != len(r["amplitudes"]):
             issues.add(f"excitations.torque_ripple[{i}].amplitudes", "needs one amplitude per order")
         if r["phases_deg"] and len(r["phases_deg"]) != len(r["orders"]):

@@ -242,13 +242,22 @@ HOUSING_POINT_VELOCITY = TopicKind(
     "velocity of a named housing point relative to the ground, gearbox coordinates",
     _FLEX,
 )
+ROTOR_SPEED = TopicKind(
+    "rotor_speed",
+    "/rotor/{}/speed",
+    "rotor",
+    ("angle", "speed"),
+    ("rad", "rad/s"),
+    "spin angle and speed of a drive motor's rotor or a load machine, on their couplings",
+    "a driveline with couplings only",
+)
 DRIVE_TORQUE = TopicKind(
     "drive_torque",
     "/drive/torque",
     "",
     ("torque",),
     ("N m",),
-    "torque the drive applies to the input shaft",
+    "torque the drive applies to the input shaft (the coupling's, for a motor on a coupling)",
 )
 
 HARMONIC_FREQUENCY = TopicKind(
@@ -320,6 +329,7 @@ RUN_TOPICS: tuple[TopicKind, ...] = (
     HOUSING_MODAL_VELOCITIES,
     HOUSING_FRAME_VELOCITY,
     HOUSING_POINT_VELOCITY,
+    ROTOR_SPEED,
     DRIVE_TORQUE,
 )
 #: Topic kinds of a harmonic sweep (log time = input speed in rpm read as seconds).
@@ -338,6 +348,11 @@ KINDS: dict[str, TopicKind] = {k.key: k for k in RUN_TOPICS + HARMONIC_TOPICS}
 def shaft_speed(shaft: str) -> str:
     """``/shaft/<shaft>/speed``: spin angle [rad] and speed [rad/s] of a shaft."""
     return SHAFT_SPEED.topic(shaft)
+
+
+def rotor_speed(rotor: str) -> str:
+    """``/rotor/<rotor>/speed``: spin angle [rad] and speed [rad/s] of a motor rotor or load machine."""
+    return ROTOR_SPEED.topic(rotor)
 
 
 def mesh_dte(pair: str) -> str:
