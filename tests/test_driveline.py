@@ -173,3 +173,11 @@ def test_motor_ripple_reaches_the_mesh_through_the_coupling(tmp_path):
     amp = math.hypot(c[1], c[2])
     print(f"mesh-force line at {w / 2 / math.pi:.1f} Hz: {amp:.3f} N, closed form {F_ref:.3f} N")
     assert 20 * math.log10(amp / F_ref) == pytest.approx(0.0, abs=1.0), (amp, F_ref)
+    # the frequency domain has the same driveline: its ripple line gives the same mesh force
+    from mbs_gearbox.frequency.harmonic import harmonic_sweep
+
+    h = harmonic_sweep(model, [speed], torque=100.0)
+    k = next(i for i, name in enumerate(h.lines) if name.startswith("ripple_input"))
+    amp_h = float(h.mesh_force["mesh"][k, 0])
+    print(f"harmonic sweep: {amp_h:.3f} N")
+    assert 20 * math.log10(amp_h / F_ref) == pytest.approx(0.0, abs=1.0), (amp_h, F_ref)
