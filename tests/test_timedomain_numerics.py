@@ -84,9 +84,8 @@ def test_free_spinning_undamped_gearbox_conserves_energy():
         d, F, _ = me.evaluate(mbs, 0.0)
         V = 0.5 * k_m * d**2
         for b in gb.bearings.values():
-            L = np.asarray(mbs.GetObjectOutput(b.element.object_number, exu_ovt().ForceLocal))
-            mb = model.bearing(b.name)
-            V += 0.5 * float(L @ (L / np.array([mb.radial_stiffness, mb.radial_stiffness, mb.axial_stiffness])))
+            L = gb.bearing_load(b.name)[:3]  # isotropic stiffness k_b: the energy L.L / 2 k_b in any axes
+            V += 0.5 * float(L @ L) / k_b
         return T, V
 
     T0, V0 = energy()

@@ -31,9 +31,18 @@ def housing_interfaces(
     ]
 
 
-def shaft_interfaces(geom: ShaftGeometry, kind: str = "RBE2") -> list[Interface]:
-    """One interface per seat, centred on the axis at the seat middle."""
-    return [Interface(s.face_name, kind, (s.start + 0.5 * s.width, 0.0, 0.0)) for s in geom.seats]
+def shaft_interfaces(
+    geom: ShaftGeometry, kind: str = "RBE2", kinds: Mapping[str, str] | None = None
+) -> list[Interface]:
+    """One interface per seat, centred on the axis at the seat middle; ``kinds`` (seat face name -> 'RBE2'/'RBE3')
+    overrides ``kind`` per seat."""
+    kinds = dict(kinds or {})
+    unknown = sorted(set(kinds) - {s.face_name for s in geom.seats})
+    if unknown:
+        raise ValueError(f"kinds: no seat named {unknown}; the shaft's seats: {[s.face_name for s in geom.seats]}")
+    return [
+        Interface(s.face_name, kinds.get(s.face_name, kind), (s.start + 0.5 * s.width, 0.0, 0.0)) for s in geom.seats
+    ]
 
 
 def _reduce(geom, mesher, interfaces, n_modes, f_cutoff, marker_nodes, use_cache, directory):
@@ -80,10 +89,12 @@ def reduce_shaft(
     marker_nodes: int = 6,
     use_cache: bool = True,
     directory: str | Path | None = None,
+    kinds: Mapping[str, str] | None = None,
 ) -> tuple[ReducedBody, bool]:
-    """Mesh, reduce and cache a shaft; returns (body, cache_hit)."""
+    """Mesh, reduce and cache a shaft; returns (body, cache_hit). ``kinds``: coupling per seat
+    (:func:`shaft_interfaces`)."""
     return _reduce(
-        geom, mesh_shaft, shaft_interfaces(geom, kind), n_modes, f_cutoff, marker_nodes, use_cache, directory
+        geom, mesh_shaft, shaft_interfaces(geom, kind, kinds), n_modes, f_cutoff, marker_nodes, use_cache, directory
     )
 
 

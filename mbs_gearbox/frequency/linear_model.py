@@ -65,7 +65,7 @@ from ..parts import GearboxParts, PreparedGearbox, bearing_frame, mesh_vectors, 
 from ..parts.drivetrain import CLUTCH_DAMPING_RATIO, controller_gains
 from ..parts.frame import Frame
 from ..parts.housing import housing_part, surface_arrays
-from ..parts.mass import gear_disc
+from ..parts.mass import disk_properties, gear_disc
 from ..parts.shaft import reduced_shaft
 from ..parts.statics import StaticSolution
 
@@ -355,10 +355,11 @@ def linear_model(
             k[len("seat_") :]: (centres[s.name] + sb.interfaces[k].centre, marker_motion_map(sb, k) @ P)
             for k in sb.interfaces
         }
-        for g in model.gears_on(s.name):
-            m_g, polar, transverse = gear_disc(model, g)
-            c_seat, A = seat_maps[s.name][g.name]
-            T = point_map(frame.to_sim(model.shaft(s.name).point(g.axial_position)) - c_seat) @ A
+        seated = [(g.name, g.axial_position, *gear_disc(model, g)) for g in model.gears_on(s.name)]
+        seated += [(d.name, d.axial_position, *disk_properties(model, d)) for d in model.disks_on(s.name)]
+        for part, at, m_g, polar, transverse in seated:
+            c_seat, A = seat_maps[s.name][part]
+            T = point_map(frame.to_sim(model.shaft(s.name).point(at)) - c_seat) @ A
             M += T.T @ rigid_body_mass(m_g, np.diag([transverse, transverse, polar])) @ T
             G1 += parts.ratios[s.name] * (T.T @ gyroscopic_block(polar) @ T)
 

@@ -31,10 +31,10 @@ import numpy as np
 
 from .. import gears
 from ..parts import PairPart, PreparedGearbox, constant_stiffness_table, static_ste
-from ..parts.bearings import map_mirror, time_domain_map
+from ..parts.bearings import linear_coefficients, map_mirror, time_domain_map
 from ..parts.drivetrain import CLUTCH_DAMPING_RATIO, controller_gains
 from ..parts.gearing import mesh_vectors, worm_normal_force
-from .bearing_element import MapLaw, add_linear_bearing, add_state_bearing
+from .bearing_element import LinearLaw, MapLaw, add_linear_bearing, add_state_bearing
 from .drive import (
     Drive,
     Motor,
@@ -78,7 +78,7 @@ class Assembly:
     force_bank: ForceBank | None
     shafts: dict[str, ShaftBody] = field(default_factory=dict)
     meshes: dict[str, GearMesh] = field(default_factory=dict)
-    laws: dict[str, MapLaw] = field(default_factory=dict)
+    laws: dict[str, MapLaw | LinearLaw] = field(default_factory=dict)
     housing: FlexHousing | None = None
     bearings: dict[str, GearboxBearing] = field(default_factory=dict)
     drive: Drive | Motor | None = None
@@ -264,10 +264,12 @@ def _initial_angles(asm: Assembly) -> None:
 
 
 def _bearing_laws(asm: Assembly) -> None:
-    """The stiffness-map law of every rolling bearing, its grid covering the static state."""
+    """The law of every bearing: a rolling bearing's stiffness map (its grid covering the static state), a linear
+    bearing's stiffness and damping over the speeds of its table."""
     statics = asm.prepared.statics
-    for b in asm.model.bearings:
+    for i, b in enumerate(asm.model.bearings):
         if b.type == "linear":
+            asm.laws[b.name] = linear_law(b, f"bearings[{i}]")
             continue
         try:
             smap = time_domain_map(asm.model, b, None if statics is None else statics.bearings.get(b.name))
@@ -276,13 +278,19 @@ def _bearing_laws(asm: Assembly) -> None:
         asm.laws[b.name] = MapLaw(smap, b.damping_factor, map_mirror(b))
 
 
+def linear_law(b, key: str) -> LinearLaw:
+    """The :class:`LinearLaw` of a 'linear' bearing: its coefficients at every speed of its table (or constant)."""
+    rpm = list(b.coefficients.speed_rpm) or [0.0]
+    mats = [linear_coefficients(b, r, key) for r in rpm]
+    return LinearLaw(np.asarray(rpm) * math.pi / 30, [K for K, _ in mats], [C for _, C in mats])
+
+
 def _in_bank(asm: Assembly, b) -> bool:
-    """Whether the force bank can evaluate bearing ``b``: a map bearing whose shaft side is a node (rigid or
-    'linear' flexible shaft), not on a worm shaft (its frame is turned)."""
+    """Whether the force bank can evaluate bearing ``b``: its shaft side is a node (rigid or 'linear' flexible
+    shaft), not on a worm shaft (its frame is turned)."""
     shaft = asm.model.shaft(b.shaft)
     return (
         asm.force_bank is not None
-        and b.name in asm.laws
         and not is_worm_shaft(asm.model, b.shaft)
         and (not shaft.flexible or shaft.formulation == "linear")
     )
@@ -345,15 +353,6 @@ def add_bearings(asm: Assembly) -> None:
             outer, node = "ground", None
         # a worm shaft's bearing: J0 has z along global y; the worm marker's own axes already have z along its spin
         axes, shaft_axes = (WORM_REFERENCE, np.eye(3)) if sh.worm else (np.eye(3), None)
-        if b.type == "linear":
-            K = np.array(
-                [b.radial_stiffness, b.radial_stiffness, b.axial_stiffness, b.tilt_stiffness, b.tilt_stiffness, 0.0]
-            )
-            # tilt damping stays zero: the built-in damper acts on omega, which holds spin x tilt
-            D = b.damping_factor * np.array([K[0], K[1], K[2], 0.0, 0.0, 0.0])
-            el = add_linear_bearing(mbs, m_h, m_shaft, K, D, axis_rotation=axes, name=b.name, shaft_rotation=shaft_axes)
-            asm.bearings[b.name] = GearboxBearing(b.name, p, outer, el, node, axes=axes)
-            continue
         law = asm.laws[b.name]
         if _in_bank(asm, b):
             h = housing.bank_point(f"bore_{b.name}") if m_h is None else marker_point(mbs, m_h)
@@ -362,9 +361,20 @@ def add_bearings(asm: Assembly) -> None:
                 index = bank.add_bearing(b.name, h, s, law)
                 asm.bearings[b.name] = GearboxBearing(b.name, p, outer, None, node, law, index)
                 continue
-        el = add_state_bearing(
-            mbs, m_h, m_shaft, law.housing_load, axis_rotation=axes, name=b.name, shaft_rotation=shaft_axes
-        )
+        if isinstance(law, LinearLaw):
+            if len(law.speeds) > 1:
+                raise NotImplementedError(
+                    f"bearings: bearing {b.name!r} has speed-dependent coefficients on a shaft whose bearings the "
+                    "force bank cannot evaluate (a worm shaft or an 'ffrf' flexible shaft)"
+                )
+            # the built-in damper acts on omega, which holds spin x tilt: its tilt damping stays zero
+            K, C = law.stiffness[0], law.damping[0].copy()
+            C[3:5, :] = C[:, 3:5] = 0.0
+            el = add_linear_bearing(mbs, m_h, m_shaft, K, C, axis_rotation=axes, name=b.name, shaft_rotation=shaft_axes)
+        else:
+            el = add_state_bearing(
+                mbs, m_h, m_shaft, law.housing_load, axis_rotation=axes, name=b.name, shaft_rotation=shaft_axes
+            )
         asm.bearings[b.name] = GearboxBearing(b.name, p, outer, el, node, law, axes=axes)
 
 
@@ -454,8 +464,9 @@ def add_excitations(asm: Assembly) -> None:
 
 
 def _seat_at(model, shaft: str, station: float) -> str | None:
-    """Name of the gear or bearing on ``shaft`` whose seat (face width / width) holds ``station``."""
-    items = [(g.name, g.axial_position, g.face_width) for g in model.gears_on(shaft)]
+    """Name of the gear, disk or bearing on ``shaft`` whose seat holds ``station``."""
+    items = [(g.name, g.axial_position, g.hub_length or g.face_width) for g in model.gears_on(shaft)]
+    items += [(d.name, d.axial_position, d.seat_width) for d in model.disks_on(shaft)]
     items += [(b.name, b.axial_position, b.width) for b in model.bearings if b.shaft == shaft]
     for name, x, w in items:
         if abs(station - x) <= w / 2 + 1e-12:

@@ -284,3 +284,21 @@ class MapLaw:
         self.counts += (1, bool(out))
         self._key, self._last = key, F
         return F.copy()
+
+
+class LinearLaw:
+    """The law of a linear bearing for the force bank: 6x6 stiffness and damping (bearing frame, load on the
+    housing ``K x + C x'``) at each of ``speeds`` [rad/s] of the shaft, interpolated linearly between them.
+
+    Attributes
+    ----------
+    speeds : (n,) array
+    stiffness, damping : (n, 6, 6) arrays
+    """
+
+    def __init__(self, speeds: np.ndarray, stiffness: np.ndarray, damping: np.ndarray):
+        self.speeds = np.ascontiguousarray(speeds, dtype=float).reshape(-1)
+        self.stiffness = np.ascontiguousarray(stiffness, dtype=float).reshape(-1, 6, 6)
+        self.damping = np.ascontiguousarray(damping, dtype=float).reshape(-1, 6, 6)
+        if not (len(self.speeds) == len(self.stiffness) == len(self.damping) >= 1):
+            raise ValueError("LinearLaw needs one 6x6 stiffness and damping per speed")

@@ -37,7 +37,7 @@ from ..flex.reduced_body import BodyHandle, ReducedBody, add_to_mbs
 from ..flex.superelement import SuperelementHandle, add_superelement
 from ..model import GearboxModel
 from ..parts.frame import Frame
-from ..parts.mass import gear_disc
+from ..parts.mass import disk_properties, gear_disc
 from ..parts.shaft import reduced_shaft
 from .nodes import SPIN_COORDINATE, RigidBody, add_rigid_body
 
@@ -56,8 +56,8 @@ class FlexShaft:
         first gear seat's node ('linear'), ``body`` the FFRF object or the superelement, ``marker`` a
         ``MarkerNodeRigid`` on that node (loads), ``spin_marker`` its φz.
     origin : (3,) shaft start in the simulation frame [m]
-    gears : dict gear name -> RigidBody of the gear
-    gear_centres : dict gear name -> (3,) gear centre (simulation frame) [m]
+    gears : dict gear or disk name -> RigidBody of that part on its seat
+    gear_centres : dict gear or disk name -> (3,) its centre (simulation frame) [m]
     joints : dict gear name -> GenericJoint object number ('ffrf'; a 'linear' shaft's gears sit on their seat
         nodes)
     rotation : (3, 3) C, flex axes -> simulation axes
@@ -83,7 +83,8 @@ class FlexShaft:
 def add_flexible_shaft(
     mbs: exu.MainSystem, model: GearboxModel, frame: Frame, name: str, spin_speed: float
 ) -> FlexShaft:
-    """Reduce (cached) shaft ``name`` and add it with its gear bodies, spinning at ``spin_speed`` [rad/s].
+    """Reduce (cached) shaft ``name`` and add it with the rigid bodies of its gears and disks on their seats,
+    spinning at ``spin_speed`` [rad/s].
 
     Raises
     ------
@@ -97,11 +98,9 @@ def add_flexible_shaft(
                 f"clutches: clutch {c.name!r} has a pack mass on flexible shaft {name!r}; "
                 "clutch packs on flexible shafts are not supported yet"
             )
-    gears = model.gears_on(name)
-    if not gears:
-        raise NotImplementedError(
-            f"shafts: flexible shaft {name!r} carries no gear (its first gear seat holds the floating frame)"
-        )
+    # the rigid parts on the shaft's seats: gears (annular discs) and disks
+    seated = [(g.name, g.axial_position, *gear_disc(model, g)) for g in model.gears_on(name)]
+    seated += [(d.name, d.axial_position, *disk_properties(model, d)) for d in model.disks_on(name)]
     geom, body, origin, C, hit = reduced_shaft(model, frame, name)
     # at zero tilt the Rxyz angle rates equal the angular velocity; the nodes lie on the spin axis
     spinning = [0.0, 0.0, 0.0, 0.0, 0.0, float(spin_speed)]
@@ -111,7 +110,7 @@ def add_flexible_shaft(
         )
         for node in handle.nodes.values():
             mbs.SetNodeParameter(node, "initialVelocities", spinning)
-        first = next(iter(handle.nodes))  # the first gear seat: the drive and load act there
+        first = next(iter(handle.nodes))  # the first seat (a gear's, if any): the drive and load act there
         n = handle.nodes[first]
         marker = handle.markers[first]
         node_origin = origin + np.asarray(body.interfaces[first].centre, float)
@@ -133,13 +132,12 @@ def add_flexible_shaft(
     frame_body = RigidBody(int(n), int(handle.object_number), int(marker), spin, tuple(map(float, node_origin)))
 
     gear_bodies, centres, joints = {}, {}, {}
-    for g in gears:
-        m, polar, transverse = gear_disc(model, g)
-        c = frame.to_sim(s.point(g.axial_position))
+    for part, station, m, polar, transverse in seated:
+        c = frame.to_sim(s.point(station))
         if s.formulation == "linear":
-            # the gear body shares its seat's node: no joint (a spinning joint's Jacobian goes stale within
+            # the body shares its seat's node: no joint (a spinning joint's Jacobian goes stale within
             # a chunk and costs Newton iterations); its centre may sit off the seat centre along the axis
-            seat = f"seat_{g.name}"
+            seat = f"seat_{part}"
             node = handle.nodes[seat]
             offset = c - (origin + np.asarray(body.interfaces[seat].centre, float))
             # Exudyn takes the inertia about the node (the reference point): parallel-axis shift
@@ -147,7 +145,7 @@ def add_flexible_shaft(
             obj = int(
                 mbs.AddObject(
                     ei.ObjectRigidBody(
-                        name=g.name,
+                        name=part,
                         mass=float(m),
                         inertia=[J[0, 0], J[1, 1], J[2, 2], J[1, 2], J[0, 2], J[0, 1]],
                         centerOfMass=offset.tolist(),
@@ -157,20 +155,20 @@ def add_flexible_shaft(
             )
             mk = int(mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=obj, localPosition=offset.tolist())))
             sp = int(mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=node, coordinate=SPIN_COORDINATE)))
-            gear_bodies[g.name], centres[g.name] = RigidBody(int(node), obj, mk, sp, tuple(map(float, c))), c
+            gear_bodies[part], centres[part] = RigidBody(int(node), obj, mk, sp, tuple(map(float, c))), c
             continue
-        gb = add_rigid_body(mbs, tuple(c), m, (transverse, transverse, polar), spin_speed=spin_speed, name=g.name)
-        seat_centre = origin + body.interfaces[f"seat_{g.name}"].centre
+        gb = add_rigid_body(mbs, tuple(c), m, (transverse, transverse, polar), spin_speed=spin_speed, name=part)
+        seat_centre = origin + body.interfaces[f"seat_{part}"].centre
         mg = int(mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=gb.body, localPosition=(seat_centre - c).tolist())))
-        joints[g.name] = int(
+        joints[part] = int(
             mbs.AddObject(
                 ei.GenericJoint(
-                    name=f"seat_{g.name}",
-                    markerNumbers=[handle.markers[f"seat_{g.name}"], mg],
+                    name=f"seat_{part}",
+                    markerNumbers=[handle.markers[f"seat_{part}"], mg],
                     constrainedAxes=[1, 1, 1, 1, 1, 1],
                     visualization=ei.VGenericJoint(show=False),
                 )
             )
         )
-        gear_bodies[g.name], centres[g.name] = gb, c
+        gear_bodies[part], centres[part] = gb, c
     return FlexShaft(geom, body, handle, frame_body, origin, gear_bodies, centres, joints, C, hit)

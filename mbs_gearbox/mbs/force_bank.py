@@ -35,16 +35,21 @@ from numba import njit
 
 from ..bearings import map_kernel
 from ..gears import mesh_kernel
-from .bearing_element import MapLaw
+from .bearing_element import LinearLaw, MapLaw
 from .drive import RoadLoad, ramped_road_torque
 from .mesh_law import MeshLaw
 
-#: one record per map bearing. Slots are the first bank coordinate of a side's node (-1: the ground); a
-#: housing side with ``n_phi`` > 0 is a modal interface (its motion ``phi[:, :n_phi] x``); the spline
-#: coefficients of all maps lie in one flat array, this bearing's at ``coef_offset`` with ``coef_shape``
-#: (n0, n1, n2, n3; 5 values each); ``geo`` per side the node reference (6) and marker offset (3).
+#: one record per bearing. Slots are the first bank coordinate of a side's node (-1: the ground); a
+#: housing side with ``n_phi`` > 0 is a modal interface (its motion ``phi[:, :n_phi] x``); ``geo`` per side the
+#: node reference (6) and marker offset (3). ``kind`` 0, a map bearing: the spline coefficients of all maps lie
+#: in one flat array, this bearing's at ``coef_offset`` with ``coef_shape`` (n0, n1, n2, n3; 5 values each);
+#: ``kind`` 1, a linear bearing: its ``n_speeds`` speeds [rad/s], then the 6x6 stiffness and damping at each,
+#: at ``lin_offset`` in the flat linear store (load ``K x + C x'``, interpolated in the shaft's spin speed).
 BEARING = np.dtype(
     [
+        ("kind", np.int64),
+        ("lin_offset", np.int64),
+        ("n_speeds", np.int64),
         ("housing_slot", np.int64),
         ("shaft_slot", np.int64),
         ("n_phi", np.int64),
@@ -207,23 +212,14 @@ def _relative(A: np.ndarray, a: np.ndarray, b: np.ndarray, out: np.ndarray) -> N
 
 
 @njit(cache=True)
-def _bearing(
-    coef: np.ndarray,
-    box: np.ndarray,
-    mirror: np.ndarray,
-    beta: float,
-    geo: np.ndarray,
-    u: np.ndarray,
-    g: np.ndarray,
-    load: np.ndarray,
-) -> bool:
-    """One map bearing from the motion of its two sides; returns the out-of-map flag.
+def _bearing(rec, coef: np.ndarray, lin: np.ndarray, u: np.ndarray, g: np.ndarray, load: np.ndarray) -> bool:
+    """One bearing (its :data:`BEARING` record; ``coef`` its map's spline coefficients, ``lin`` the flat linear
+    store) from the motion of its two sides; returns the out-of-map flag of a map bearing.
 
-    ``u`` (24): housing-side node motion (6), shaft side (6), their rates (6, 6); ``geo`` (2, 9): node
-    reference (6) and marker offset (3) per side; ``mirror`` (6) and the damping factor ``beta`` of the
-    map law. Writes the generalized forces on the two nodes' coordinates into ``g`` (12) and the load on
-    the housing (global axes) into ``load`` (6).
+    ``u`` (24): housing-side node motion (6), shaft side (6), their rates (6, 6). Writes the generalized forces
+    on the two nodes' coordinates into ``g`` (12) and the load on the housing (global axes) into ``load`` (6).
     """
+    geo = rec.geo
     # a few blocks instead of one array per quantity: each allocation costs ~20 ns, the whole bearing ~3 µs
     m33 = np.empty((5, 3, 3))
     x0, x1 = np.empty((5, 3)), np.empty((5, 3))
@@ -243,7 +239,11 @@ def _bearing(
     state[3] = math.atan2(-R[1, 2], R[2, 2])
     state[4] = math.atan2(R[0, 2], math.sqrt(abs(1.0 - R[0, 2] * R[0, 2])))
     state[5] = math.atan2(-R[0, 1], R[0, 0])
-    outside = map_kernel.housing_load(coef, box, mirror, beta, state, out)
+    if rec.kind == 0:
+        outside = map_kernel.housing_load(coef, rec.box, rec.mirror, rec.beta, state, out)
+    else:
+        outside = False
+        _linear_load(rec, lin, state, out)
     F, M = load[:3], load[3:]
     for i in range(3):
         F[i] = A0[i, 0] * out[0] + A0[i, 1] * out[1] + A0[i, 2] * out[2]
@@ -251,6 +251,41 @@ def _bearing(
     _generalized(1.0, G0, x0[1], F, M, g[0:6])
     _generalized(-1.0, G1, x1[1], F, M, g[6:12])
     return outside
+
+
+@njit(cache=True)
+def _linear_load(rec, lin: np.ndarray, state: np.ndarray, out: np.ndarray) -> None:
+    """Load ``K x + C x'`` (6, J0) of a linear bearing from the connector state (as
+    :func:`~mbs_gearbox.bearings.map_kernel.housing_load`: the spin dropped, the tilt rates solved from the angular
+    velocity), ``K`` and ``C`` interpolated linearly at the shaft's spin speed (held at the table's ends)."""
+    a0, a1 = state[3], state[4]
+    w0, w1, w2 = state[9], state[10], state[11]
+    s0, c0 = math.sin(a0), math.cos(a0)
+    spin_t = (-s0 * w1 + c0 * w2) / math.cos(a1)
+    x = np.empty(6)
+    xt = np.empty(6)
+    x[0], x[1], x[2], x[3], x[4], x[5] = state[0], state[1], state[2], a0, a1, 0.0
+    xt[0], xt[1], xt[2] = state[6], state[7], state[8]
+    xt[3], xt[4], xt[5] = w0 - math.sin(a1) * spin_t, c0 * w1 + s0 * w2, 0.0
+    o, n = rec.lin_offset, rec.n_speeds
+    speeds = lin[o : o + n]
+    i, w = 0, 0.0
+    if n > 1:
+        sp = min(max(abs(spin_t), speeds[0]), speeds[n - 1])
+        while i < n - 2 and speeds[i + 1] < sp:
+            i += 1
+        w = (sp - speeds[i]) / (speeds[i + 1] - speeds[i])
+    K0, C0 = o + n + 36 * i, o + n + 36 * n + 36 * i
+    for r in range(6):
+        acc = 0.0
+        for c in range(6):
+            k = lin[K0 + 6 * r + c]
+            d = lin[C0 + 6 * r + c]
+            if w > 0.0:
+                k += w * (lin[K0 + 36 + 6 * r + c] - k)
+                d += w * (lin[C0 + 36 + 6 * r + c] - d)
+            acc += k * x[c] + d * xt[c]
+        out[r] = acc
 
 
 @njit(cache=True)
@@ -298,13 +333,21 @@ def _coef(coef: np.ndarray, rec) -> np.ndarray:
 
 @njit(cache=True)
 def _bearing_at(
-    rec, phi: np.ndarray, coef: np.ndarray, q: np.ndarray, v: np.ndarray, u: np.ndarray, g: np.ndarray, load: np.ndarray
+    rec,
+    phi: np.ndarray,
+    coef: np.ndarray,
+    lin: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    u: np.ndarray,
+    g: np.ndarray,
+    load: np.ndarray,
 ) -> bool:
     """A bearing (its :data:`BEARING` record, interface map ``phi``) at the bank state ``q``, ``v``: its side
     motions into ``u``, then :func:`_bearing` (generalized forces ``g``, ``load``); returns the out-of-map flag."""
     _gather(rec.housing_slot, rec.n_phi, phi, q, v, u, 0)
     _gather(rec.shaft_slot, 0, phi, q, v, u, 1)
-    return _bearing(_coef(coef, rec), rec.box, rec.mirror, rec.beta, rec.geo, u, g, load)
+    return _bearing(rec, _coef(coef, rec), lin, u, g, load)
 
 
 @njit(cache=True)
@@ -344,6 +387,7 @@ def bank_forces(
     bearings: np.ndarray,
     b_phi: np.ndarray,
     coef: np.ndarray,
+    lin: np.ndarray,
     meshes: np.ndarray,
     m_flat: np.ndarray,
     dampers: np.ndarray,
@@ -361,7 +405,7 @@ def bank_forces(
     u, g = np.empty(24), np.empty(12)
     for b in range(bearings.shape[0]):
         rec = bearings[b]
-        outside = _bearing_at(rec, b_phi[b], coef, q, v, u, g, loads[b])
+        outside = _bearing_at(rec, b_phi[b], coef, lin, q, v, u, g, loads[b])
         counts[b, 0] += 1
         counts[b, 1] += outside
         _scatter(rec.housing_slot, rec.n_phi, b_phi[b], g[0:6], f)
@@ -411,6 +455,7 @@ def bank_jacobian(
     bearings: np.ndarray,
     b_phi: np.ndarray,
     coef: np.ndarray,
+    lin: np.ndarray,
     meshes: np.ndarray,
     m_flat: np.ndarray,
     dampers: np.ndarray,
@@ -437,7 +482,7 @@ def bank_jacobian(
     for b in range(bearings.shape[0]):
         rec = bearings[b]
         c = _coef(coef, rec)
-        _bearing_at(rec, b_phi[b], coef, q, v, u, g0, load)
+        _bearing_at(rec, b_phi[b], coef, lin, q, v, u, g0, load)
         slots[0], slots[1] = rec.housing_slot, rec.shaft_slot
         sizes[0], sizes[1] = rec.n_phi, 0
         K[:, :] = 0.0
@@ -449,15 +494,15 @@ def bank_jacobian(
             if j < 12:  # positions: central differences
                 h = _step(u[j], 1e-9 if j % 6 < 3 else 1e-8)
                 up[j] = u[j] + h
-                _bearing(c, rec.box, rec.mirror, rec.beta, rec.geo, up, gp, load)
+                _bearing(rec, c, lin, up, gp, load)
                 up[j] = u[j] - h
-                _bearing(c, rec.box, rec.mirror, rec.beta, rec.geo, up, gm, load)
+                _bearing(rec, c, lin, up, gm, load)
                 for i in range(12):
                     K[i, j] = (gp[i] - gm[i]) / (2.0 * h)
             else:  # rates: the damping load is linear in them
                 h = _step(u[j], 1e-6)
                 up[j] = u[j] + h
-                _bearing(c, rec.box, rec.mirror, rec.beta, rec.geo, up, gp, load)
+                _bearing(rec, c, lin, up, gp, load)
                 for i in range(12):
                     K[i, j] = (gp[i] - g0[i]) / h
         for i in range(12):
@@ -546,7 +591,7 @@ class ForceBank:
     """
 
     def __init__(self) -> None:
-        self.bearings: list[tuple[str, MarkerPoint, MarkerPoint, MapLaw]] = []
+        self.bearings: list[tuple[str, MarkerPoint, MarkerPoint, MapLaw | LinearLaw]] = []
         self.meshes: list[tuple[str, int, int, np.ndarray, MeshLaw]] = []
         self.dampers: list[tuple[int, np.ndarray]] = []
         self.torques: list[tuple[int, int, RoadLoad, float]] = []
@@ -558,7 +603,7 @@ class ForceBank:
         """No element queued."""
         return not (self.bearings or self.meshes or self.dampers or self.torques or self.controllers)
 
-    def add_bearing(self, name: str, housing: MarkerPoint, shaft: MarkerPoint, law: MapLaw) -> int:
+    def add_bearing(self, name: str, housing: MarkerPoint, shaft: MarkerPoint, law: MapLaw | LinearLaw) -> int:
         """Queue a bearing; returns its index (for :meth:`bearing_load`)."""
         if shaft.phi is not None:
             raise ValueError(f"bearing {name!r}: a modal interface must be the housing side")
@@ -632,15 +677,16 @@ class ForceBank:
         )
         return self.object_number
 
-    def _bearing_layout(self, slot: dict[int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """:data:`BEARING` records, the interface maps (nb, 6, n_phi) and the flat spline coefficients."""
+    def _bearing_layout(self, slot: dict[int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """:data:`BEARING` records, the interface maps (nb, 6, n_phi), the flat spline coefficients of the map
+        bearings and the flat store of the linear bearings' speed tables."""
         nb = len(self.bearings)
         n_phi = max([h.size for _, h, _, _ in self.bearings if h.phi is not None], default=1)
         recs = np.zeros(nb, BEARING)
         phi = np.zeros((nb, 6, n_phi))
-        coefs = []
+        coefs, lins = [], []
         self._counts = np.zeros((nb, 2), np.int64)
-        offset = 0
+        offset, lin_offset = 0, 0
         for b, (_, h, sh, law) in enumerate(self.bearings):
             r = recs[b]
             r["housing_slot"] = -1 if h.node is None else slot[h.node]
@@ -651,6 +697,12 @@ class ForceBank:
             if h.phi is not None:
                 phi[b, :, : h.size] = h.phi
                 r["n_phi"] = h.size
+            if isinstance(law, LinearLaw):
+                r["kind"], r["lin_offset"], r["n_speeds"] = 1, lin_offset, len(law.speeds)
+                block = np.concatenate((law.speeds, law.stiffness.ravel(), law.damping.ravel()))
+                lins.append(block)
+                lin_offset += block.size
+                continue
             c = np.ascontiguousarray(law.stiffness_map.coef, dtype=float)
             r["coef_offset"] = offset
             r["coef_shape"] = c.shape[:4]
@@ -661,7 +713,8 @@ class ForceBank:
             r["beta"] = law.beta
             self._counts[b] = law.counts
             law.counts = self._counts[b]  # the law's counters now count the bank's evaluations
-        return recs, phi, np.concatenate(coefs) if coefs else np.zeros(0)
+        flat = np.concatenate(coefs) if coefs else np.zeros(0)
+        return recs, phi, flat, np.concatenate(lins) if lins else np.zeros(0)
 
     def _mesh_layout(self, slot: dict[int, int]) -> tuple[np.ndarray, np.ndarray]:
         """:data:`MESH` records and the flat store of their tables, series and eccentricities."""
@@ -721,7 +774,7 @@ class ForceBank:
         return bearing_load_series(
             np.ascontiguousarray(q[:, self._ltg]),
             np.ascontiguousarray(v[:, self._ltg]),
-            *self._layout[:3],
+            *self._layout[:4],
         )
 
     def bearing_load(self, mbs: exu.MainSystem, index: int) -> np.ndarray:
@@ -735,7 +788,7 @@ class ForceBank:
 
 @njit(cache=True)
 def bearing_load_series(
-    q: np.ndarray, v: np.ndarray, bearings: np.ndarray, b_phi: np.ndarray, coef: np.ndarray
+    q: np.ndarray, v: np.ndarray, bearings: np.ndarray, b_phi: np.ndarray, coef: np.ndarray, lin: np.ndarray
 ) -> np.ndarray:
     """Bearing loads on the housing (global axes), (n, nb, 6), at n states ``q``, ``v`` (n, bank size)."""
     nb = bearings.shape[0]
@@ -743,5 +796,5 @@ def bearing_load_series(
     u, g = np.empty(24), np.empty(12)
     for k in range(q.shape[0]):
         for b in range(nb):
-            _bearing_at(bearings[b], b_phi[b], coef, q[k], v[k], u, g, out[k, b])
+            _bearing_at(bearings[b], b_phi[b], coef, lin, q[k], v[k], u, g, out[k, b])
     return out

@@ -16,7 +16,7 @@ from .. import gears
 from ..model import GearboxModel
 from ..parts import GearboxParts, PairPart, StaticSolution
 from ..parts.frame import Frame
-from .bearing_element import BearingElement, MapLaw
+from .bearing_element import BearingElement, LinearLaw, MapLaw
 from .drive import Drive, Motor, Rotor, SpeedProfile
 from .flex_shaft import FlexShaft
 from .force_bank import ForceBank
@@ -132,7 +132,7 @@ class GearboxBearing:
     outer: str  # 'ground', 'housing' or the outer shaft's name
     element: BearingElement | None = None
     frame_node: int | None = None
-    law: MapLaw | None = None
+    law: MapLaw | LinearLaw | None = None
     bank_index: int | None = None
     axes: np.ndarray = field(default_factory=lambda: np.eye(3))
 

@@ -58,9 +58,12 @@ Disk(shaft='input', mass=2.0, polar_inertia=0.0)
 
 from .errors import Issue, ModelError
 from .gearbox import (
+    BasicRack,
     Bearing,
+    BearingCoefficients,
     Box,
     Clutch,
+    Disk,
     Drive,
     Eccentricity,
     Excitations,
@@ -89,9 +92,12 @@ from .gearbox import (
 from .loader import from_dict, load
 
 __all__ = [
+    "BasicRack",
     "Bearing",
+    "BearingCoefficients",
     "Box",
     "Clutch",
+    "Disk",
     "Drive",
     "Eccentricity",
     "Excitations",

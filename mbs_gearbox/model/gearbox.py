@@ -80,6 +80,21 @@ class Shaft:
         "cheaper per step).",
         choices=("ffrf", "linear"),
     )
+    element_order: int = key(
+        2,
+        doc="Order of the tetrahedra of a flexible shaft: 2 (quadratic; bending frequencies within 0.05 % of a "
+        "three times finer mesh at the default size) or 1 (linear tetrahedra lock in bending: 13-17 % too stiff).",
+        minimum=1,
+        maximum=2,
+    )
+    element_size: float = key(
+        0.0,
+        "m",
+        "Largest element of a flexible shaft's mesh (0: six elements per bending wavelength at "
+        "solver.max_frequency, between half the thinnest wall and half the thinnest diameter).",
+        minimum=0.0,
+        maximum=1.0,
+    )
     segments: tuple[Segment, ...] = key(doc="Stepped segments, from the start of the shaft.")
 
     @property
@@ -150,6 +165,19 @@ class Gear:
     )
     material: str = key("steel", doc=MATERIAL_DOC)
     microgeometry: Microgeometry = key(Microgeometry(), doc="Flank modifications.")
+    hub_length: float = key(
+        0.0,
+        "m",
+        "Axial length of the gear's seat on a flexible shaft, centred on axial_position (0: the face width).",
+        minimum=0.0,
+        maximum=1.0,
+    )
+    seat_coupling: str = key(
+        "RBE2",
+        doc="How the gear body holds a flexible shaft's seat: 'RBE2' (rigid over the hub: the seat cannot bend) "
+        "or 'RBE3' (the gear follows the seat's mean motion; the shaft bends freely under the hub).",
+        choices=("RBE2", "RBE3"),
+    )
 
     @property
     def normal_pressure_angle(self) -> float:
@@ -204,6 +232,74 @@ class TransmissionErrorSeries:
 
 
 @dataclass(frozen=True, kw_only=True)
+class Disk:
+    """A rigid disk on a shaft (a rotor's impeller, flywheel or coupling hub): its mass and inertias, or the
+    geometry they follow from (an annulus of outer_diameter, bore and thickness of a material)."""
+
+    name: str = key(doc="Unique name of the disk.")
+    shaft: str = key(doc="Name of the shaft the disk sits on.")
+    axial_position: float = key(unit="m", doc="Station of the disk's centre from the shaft start.", minimum=0.0)
+    mass: float = key(0.0, "kg", "Mass (0: from the geometry).", minimum=0.0, maximum=1e6)
+    polar_inertia: float = key(
+        0.0, "kg m^2", "Moment of inertia about the shaft axis (0: from the geometry).", minimum=0.0, maximum=1e6
+    )
+    diametral_inertia: float = key(
+        0.0,
+        "kg m^2",
+        "Moment of inertia about a diameter through the disk's centre (0: from the geometry).",
+        minimum=0.0,
+        maximum=1e6,
+    )
+    outer_diameter: float = key(0.0, "m", "Outer diameter of the disk's annulus.", minimum=0.0, maximum=10.0)
+    bore: float = key(
+        0.0, "m", "Bore of the annulus (0: the shaft diameter at the station).", minimum=0.0, maximum=10.0
+    )
+    thickness: float = key(0.0, "m", "Axial thickness of the annulus.", minimum=0.0, maximum=10.0)
+    material: str = key("steel", doc=MATERIAL_DOC)
+    hub_length: float = key(
+        0.0,
+        "m",
+        "Axial length of the disk's seat on a flexible shaft, centred on axial_position (0: the thickness, or 5 mm "
+        "for a disk given by its mass).",
+        minimum=0.0,
+        maximum=1.0,
+    )
+    seat_coupling: str = key(
+        "RBE2",
+        doc="How the disk holds a flexible shaft's seat: 'RBE2' (rigid over the hub) or 'RBE3' (the disk follows "
+        "the seat's mean motion).",
+        choices=("RBE2", "RBE3"),
+    )
+
+    @property
+    def seat_width(self) -> float:
+        """Width of the seat on a flexible shaft [m]."""
+        return self.hub_length or self.thickness or DISK_HUB
+
+
+#: seat width of a disk given by its mass and inertias only [m]
+DISK_HUB = 0.005
+
+
+@dataclass(frozen=True, kw_only=True)
+class BasicRack:
+    """The basic rack the gears of a pair are cut with (ISO 53), in multiples of the normal module; it sets the
+    root geometry (ISO 21771), the basic-rack factor C_B of the ISO 6336-1 stiffness and the root of the
+    loaded-tooth-contact teeth."""
+
+    addendum: float = key(1.0, doc="Addendum h_aP / m_n of the rack.", minimum=0.5, maximum=1.5)
+    dedendum: float = key(
+        1.25, doc="Dedendum h_fP / m_n of the rack (> addendum: the bottom clearance).", minimum=0.75, maximum=2.0
+    )
+    root_radius: float = key(
+        0.38,
+        doc="Root radius rho_fP / m_n of the rack; at most (dedendum - addendum) / (1 - sin alpha_n), the full radius.",
+        minimum=0.0,
+        maximum=1.0,
+    )
+
+
+@dataclass(frozen=True, kw_only=True)
 class GearPair:
     """Two meshing gears on parallel shafts (a cylindrical pair) or on crossed shafts (a worm pair)."""
 
@@ -246,6 +342,7 @@ class GearPair:
     transmission_error: TransmissionErrorSeries = key(
         TransmissionErrorSeries(), doc="Kinematic transmission error Fourier series."
     )
+    rack: BasicRack = key(BasicRack(), doc="Basic rack profile of both gears (ISO 53).")
 
 
 BEARING_TYPES = (
@@ -256,6 +353,23 @@ BEARING_TYPES = (
     "tapered_roller",
     "linear",
 )
+
+
+@dataclass(frozen=True, kw_only=True)
+class BearingCoefficients:
+    """Radial stiffness and damping of a 'linear' bearing over shaft speed, as fluid-film bearing tables come:
+    lists of one value per speed, interpolated linearly in speed; a coefficient not listed keeps its constant
+    value. A run whose speed leaves the table's range is refused."""
+
+    speed_rpm: tuple[float, ...] = key((), "rpm", "Shaft speeds of the table, ascending.", minimum=0.0)
+    kxx: tuple[float, ...] = key((), "N/m", "kxx at each speed.")
+    kxy: tuple[float, ...] = key((), "N/m", "kxy at each speed.")
+    kyx: tuple[float, ...] = key((), "N/m", "kyx at each speed.")
+    kyy: tuple[float, ...] = key((), "N/m", "kyy at each speed.")
+    cxx: tuple[float, ...] = key((), "N s/m", "cxx at each speed.")
+    cxy: tuple[float, ...] = key((), "N s/m", "cxy at each speed.")
+    cyx: tuple[float, ...] = key((), "N s/m", "cyx at each speed.")
+    cyy: tuple[float, ...] = key((), "N s/m", "cyy at each speed.")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -277,9 +391,49 @@ class Bearing:
         "the shaft's thrust.",
         choices=("positive", "negative"),
     )
-    radial_stiffness: float = key(0.0, "N/m", "Radial stiffness of a 'linear' bearing (journal, bushing).", minimum=0.0)
+    radial_stiffness: float = key(
+        0.0,
+        "N/m",
+        "Radial stiffness of a 'linear' bearing (journal, bushing): kxx and kyy where not given.",
+        minimum=0.0,
+    )
+    kxx: float = key(
+        0.0,
+        "N/m",
+        "Direct stiffness along the bearing frame's x of a 'linear' bearing (0: radial_stiffness).",
+        minimum=0.0,
+    )
+    kyy: float = key(0.0, "N/m", "Direct stiffness along y (0: radial_stiffness).", minimum=0.0)
+    kxy: float = key(
+        0.0, "N/m", "Cross-coupled stiffness: force along x per displacement along y (fluid-film bearings)."
+    )
+    kyx: float = key(0.0, "N/m", "Cross-coupled stiffness: force along y per displacement along x.")
+    cxx: float = key(
+        0.0, "N s/m", "Direct damping along x of a 'linear' bearing (added to damping_factor K).", minimum=0.0
+    )
+    cyy: float = key(0.0, "N s/m", "Direct damping along y.", minimum=0.0)
+    cxy: float = key(0.0, "N s/m", "Cross-coupled damping: force along x per velocity along y.")
+    cyx: float = key(0.0, "N s/m", "Cross-coupled damping: force along y per velocity along x.")
     axial_stiffness: float = key(0.0, "N/m", "Axial stiffness of a 'linear' bearing.", minimum=0.0)
+    axial_damping: float = key(0.0, "N s/m", "Axial damping of a 'linear' bearing.", minimum=0.0)
     tilt_stiffness: float = key(0.0, "N m/rad", "Tilt stiffness of a 'linear' bearing.", minimum=0.0)
+    tilt_damping: float = key(0.0, "N m s/rad", "Tilt damping of a 'linear' bearing.", minimum=0.0)
+    stiffness_matrix: tuple[float, ...] = key(
+        (),
+        "SI",
+        "Full 6x6 stiffness of a 'linear' bearing in the bearing frame, 36 values row by row over (dx, dy, dz, "
+        "rx, ry, rz) [N/m, N/rad, N m/m, N m/rad] (a manufacturer's matrix); replaces the coefficients above. "
+        "The spin row and column (rz) must be 0.",
+    )
+    damping_matrix: tuple[float, ...] = key(
+        (),
+        "SI",
+        "Full 6x6 damping of a 'linear' bearing, as stiffness_matrix [N s/m, ...]; replaces cxx...tilt_damping.",
+    )
+    coefficients: BearingCoefficients = key(
+        BearingCoefficients(),
+        doc="Speed-dependent radial coefficients of a 'linear' bearing (fluid-film bearing data).",
+    )
     bore: float = key(unit="m", doc="Bore diameter d of the inner ring.", greater_than=0.0, maximum=2.0)
     outer_diameter: float = key(unit="m", doc="Outside diameter D of the outer ring.", greater_than=0.0, maximum=3.0)
     width: float = key(unit="m", doc="Width of the bearing (of the pair for a pair).", greater_than=0.0, maximum=1.0)
@@ -799,6 +953,7 @@ class GearboxModel:
     shafts: tuple[Shaft, ...] = key(doc="Shafts.")
     gears: tuple[Gear, ...] = key((), doc="Gears.")
     gear_pairs: tuple[GearPair, ...] = key((), doc="Gear meshes.")
+    disks: tuple[Disk, ...] = key((), doc="Rigid disks on the shafts.")
     bearings: tuple[Bearing, ...] = key(doc="Bearings.")
     housing: Housing = key(Housing(), doc="Housing.")
     clutches: tuple[Clutch, ...] = key((), doc="Clutches.")
@@ -829,6 +984,9 @@ class GearboxModel:
 
     def gears_on(self, shaft: str) -> tuple[Gear, ...]:
         return tuple(g for g in self.gears if g.shaft == shaft)
+
+    def disks_on(self, shaft: str) -> tuple[Disk, ...]:
+        return tuple(d for d in self.disks if d.shaft == shaft)
 
     def bearings_on(self, shaft: str) -> tuple[Bearing, ...]:
         return tuple(b for b in self.bearings if b.shaft == shaft)

@@ -20,6 +20,7 @@ from typing import Any
 
 from . import gearbox as gb
 from .errors import IssueList
+from .gearbox import DISK_HUB
 from .schema import ROOT, Field, Table
 
 _TYPE_NAMES = {
@@ -251,6 +252,73 @@ def _check_used_tables(values: dict[str, Any], table: Table, prefix: str, issues
             _check_used_tables(values[f.name], f.table, key, issues)
 
 
+def _check_rack(key: str, rack: dict[str, Any], gears: list[dict], driving: int | None, issues: IssueList) -> None:
+    """The bottom clearance c = h_fP - h_aP > 0 and a root radius that fits it: rho_fP <= c / (1 - sin alpha_n)."""
+    c = rack["dedendum"] - rack["addendum"]
+    if c <= 0:
+        issues.add(
+            f"{key}.dedendum",
+            f"must exceed the addendum ({rack['addendum']:g}) by the bottom clearance, got {rack['dedendum']:g}",
+        )
+        return
+    if driving is None:
+        return
+    alpha = math.radians(gears[driving]["normal_pressure_angle_deg"])
+    full = c / (1.0 - math.sin(alpha))
+    if rack["root_radius"] > full * (1 + 1e-3):  # ISO 53 gives the full radius rounded: 0.38 for 0.37998
+        issues.add(
+            f"{key}.root_radius",
+            f"must be at most the full radius (dedendum - addendum) / (1 - sin alpha_n) = {full:.4g} for this rack, "
+            f"got {rack['root_radius']:g}",
+        )
+
+
+def _check_linear_bearing(key: str, b: dict[str, Any], issues: IssueList) -> None:
+    """Coefficients of a 'linear' bearing: a positive-definite radial stiffness (its symmetric part), matrices of
+    36 values with no spin stiffness, speed tables of one value per speed over ascending speeds."""
+    import numpy as np
+
+    for name in ("stiffness_matrix", "damping_matrix"):
+        m = b[name]
+        if not m:
+            continue
+        if len(m) != 36:
+            issues.add(f"{key}.{name}", f"must hold 36 values (6x6, row by row), got {len(m)}")
+            continue
+        M = np.asarray(m, float).reshape(6, 6)
+        if np.any(M[5] != 0) or np.any(M[:, 5] != 0):
+            issues.add(f"{key}.{name}", "row and column 6 (the spin about the bearing axis) must be 0")
+        sym = np.linalg.eigvalsh(0.5 * (M[:5, :5] + M[:5, :5].T))
+        if name == "stiffness_matrix" and (sym.min() < -1e-9 * abs(sym).max() or min(M[0, 0], M[1, 1]) <= 0):
+            issues.add(
+                f"{key}.{name}",
+                f"must be positive definite in its radial block and positive semi-definite overall (the symmetric "
+                f"part's eigenvalues are {', '.join(f'{x:.3g}' for x in sym)})",
+            )
+    if not b["stiffness_matrix"]:
+        kxx, kyy = b["kxx"] or b["radial_stiffness"], b["kyy"] or b["radial_stiffness"]
+        if not (kxx > 0 and kyy > 0):
+            issues.add(f"{key}.radial_stiffness", "a 'linear' bearing needs radial_stiffness (or kxx and kyy) > 0")
+        elif kxx * kyy <= (0.5 * (b["kxy"] + b["kyx"])) ** 2:
+            issues.add(
+                f"{key}.kxy",
+                f"the radial stiffness is not positive definite: kxx kyy = {kxx * kyy:.4g} must exceed "
+                f"((kxy + kyx) / 2)^2 = {(0.5 * (b['kxy'] + b['kyx'])) ** 2:.4g}",
+            )
+    table = b["coefficients"]
+    speeds = table["speed_rpm"]
+    listed = [k for k in ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy") if table[k]]
+    if listed and not speeds:
+        issues.add(f"{key}.coefficients.speed_rpm", f"the coefficient table ({', '.join(listed)}) needs its speeds")
+    for k in listed:
+        if len(table[k]) != len(speeds):
+            issues.add(f"{key}.coefficients.{k}", f"needs one value per speed ({len(speeds)}), got {len(table[k])}")
+    if speeds and any(b_ <= a for a, b_ in zip(speeds, speeds[1:])):
+        issues.add(f"{key}.coefficients.speed_rpm", "must be ascending")
+    if speeds and not listed:
+        issues.add(f"{key}.coefficients", "lists speeds but no coefficient over them")
+
+
 def _check_driveline(d: dict[str, Any], ld: dict[str, Any], issues: IssueList) -> None:
     """Keys of the drive and load that only make sense together."""
     if d["kind"] == "kinematic":
@@ -311,6 +379,27 @@ def _check_references(v: dict[str, Any], issues: IssueList) -> None:
         _ref(g["material"], materials, f"{key}.material", "material", issues)
     for i, p in enumerate(v["gear_pairs"]):
         _check_pair(i, p, v, shafts, gears, issues)
+        _check_rack(f"gear_pairs[{i}].rack", p["rack"], v["gears"], gears.get(p["driving"]), issues)
+    _names(v["disks"], "disks", issues)
+    for i, d in enumerate(v["disks"]):
+        key = f"disks[{i}]"
+        if _ref(d["shaft"], shafts, f"{key}.shaft", "shaft", issues):
+            station(d, key)
+            half = 0.5 * (d["hub_length"] or d["thickness"] or DISK_HUB)
+            sh = d["shaft"]
+            if d["axial_position"] - half < -1e-12 or d["axial_position"] + half > length[sh] + 1e-12:
+                issues.add(
+                    f"{key}.axial_position",
+                    f"the disk's seat ({2 * half:g} m long) must lie on shaft {sh!r}: its centre between {half:g} and "
+                    f"{length[sh] - half:g} m, got {d['axial_position']:g} m",
+                )
+        _ref(d["material"], materials, f"{key}.material", "material", issues)
+        if d["mass"] > 0:
+            for k in ("polar_inertia", "diametral_inertia"):
+                if not d[k] > 0:
+                    issues.add(f"{key}.{k}", "a disk given by its mass needs both inertias (> 0)")
+        elif not (d["outer_diameter"] > 0 and d["thickness"] > 0):
+            issues.add(key, "give the disk's mass and inertias, or its outer_diameter and thickness (> 0)")
     for i, b in enumerate(v["bearings"]):
         key = f"bearings[{i}]"
         if _ref(b["shaft"], shafts, f"{key}.shaft", "shaft", issues):
@@ -335,8 +424,7 @@ def _check_references(v: dict[str, Any], issues: IssueList) -> None:
                         f"{length.get(osh, 0.0):g} m, got {b['outer_axial_position']:g} m",
                     )
         if b["type"] == "linear":
-            if b["radial_stiffness"] <= 0.0:
-                issues.add(f"{key}.radial_stiffness", "must be > 0 for a 'linear' bearing")
+            _check_linear_bearing(key, b, issues)
             continue
         for k in ("pitch_diameter", "element_diameter"):
             if b[k] <= 0:

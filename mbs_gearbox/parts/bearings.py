@@ -137,17 +137,18 @@ def map_mirror(b: Bearing) -> np.ndarray:
 class BearingLaws:
     """Static force laws of a model's bearings: the quasi-static rolling-bearing model itself,
     averaged over the cage positions of one ball pass (exact, no map range), or the 6x6 matrix of
-    a 'linear' bearing. Built once and reused."""
+    a 'linear' bearing at its shaft's speed (``speeds_rpm``: shaft name -> speed). Built once and reused."""
 
-    def __init__(self, model: GearboxModel, n_cage: int = 4):
+    def __init__(self, model: GearboxModel, n_cage: int = 4, speeds_rpm: dict[str, float] | None = None):
         self.model = model
         self.n_cage = n_cage
+        self.speeds = speeds_rpm or {}
         self._laws: dict[str, object] = {}
 
     def law(self, b: Bearing):
         if b.name not in self._laws:
             if b.type == "linear":
-                self._laws[b.name] = linear_stiffness(b)
+                self._laws[b.name] = linear_coefficients(b, self.speeds.get(b.shaft))[0]
             elif b.stiffness_map:
                 self._laws[b.name] = bearings.BearingForceLaw(imported_map(self.model, b))
             else:
@@ -200,9 +201,58 @@ def time_domain_map(model: GearboxModel, b: Bearing, state: BearingState | None 
     return bearings.StiffnessMap.from_bearing(g, u_max=u_max, uz_range=uz, t_max=t_max)
 
 
-def linear_stiffness(b: Bearing) -> np.ndarray:
-    """6x6 stiffness of a 'linear' bearing in its frame (no stiffness about the axis)."""
-    return np.diag([b.radial_stiffness, b.radial_stiffness, b.axial_stiffness, b.tilt_stiffness, b.tilt_stiffness, 0.0])
+#: coefficients of a speed table and their place in the 6x6 matrices (row, column)
+TABLE_ENTRIES = {"kxx": (0, 0), "kxy": (0, 1), "kyx": (1, 0), "kyy": (1, 1)}
+DAMPING_ENTRIES = {"cxx": (0, 0), "cxy": (0, 1), "cyx": (1, 0), "cyy": (1, 1)}
+
+
+def linear_coefficients(b: Bearing, speed_rpm: float | None = None, key: str = "") -> tuple[np.ndarray, np.ndarray]:
+    """6x6 stiffness ``K`` and damping ``C`` of a 'linear' bearing in its frame (dx, dy, dz, rx, ry, rz) at the
+    shaft speed ``speed_rpm`` (only needed with a speed table); the load on the housing is ``K x + C x'``.
+
+    ``C`` is the given damping plus ``damping_factor K``. Entries of a speed table are interpolated linearly in
+    speed; a speed outside the table is a ValueError naming ``key`` (the bearing's key path).
+
+    Examples
+    --------
+    >>> from mbs_gearbox.model.gearbox import Bearing, BearingCoefficients
+    >>> b = Bearing(name="j", shaft="s", axial_position=0.0, type="linear", bore=0.02, outer_diameter=0.03,
+    ...             width=0.01, radial_stiffness=1e8, kxy=2e7, kyx=-2e7, damping_factor=0.0,
+    ...             coefficients=BearingCoefficients(speed_rpm=(1000.0, 3000.0), kyy=(1e8, 3e8)))
+    >>> K, C = linear_coefficients(b, 2000.0)
+    >>> K[:2, :2].tolist()
+    [[100000000.0, 20000000.0], [-20000000.0, 200000000.0]]
+    """
+    if b.stiffness_matrix:
+        K = np.asarray(b.stiffness_matrix, float).reshape(6, 6).copy()
+    else:
+        K = np.zeros((6, 6))
+        K[0, 0], K[1, 1] = b.kxx or b.radial_stiffness, b.kyy or b.radial_stiffness
+        K[0, 1], K[1, 0] = b.kxy, b.kyx
+        K[2, 2] = b.axial_stiffness
+        K[3, 3] = K[4, 4] = b.tilt_stiffness
+    if b.damping_matrix:
+        C = np.asarray(b.damping_matrix, float).reshape(6, 6).copy()
+    else:
+        C = np.zeros((6, 6))
+        C[0, 0], C[0, 1], C[1, 0], C[1, 1] = b.cxx, b.cxy, b.cyx, b.cyy
+        C[2, 2] = b.axial_damping
+        C[3, 3] = C[4, 4] = b.tilt_damping
+    table = b.coefficients
+    if table.speed_rpm:
+        speeds = np.asarray(table.speed_rpm, float)
+        if speed_rpm is None or not speeds[0] - 1e-9 <= abs(speed_rpm) <= speeds[-1] + 1e-9:
+            raise ValueError(
+                f"{key or b.name}.coefficients.speed_rpm: the table covers {speeds[0]:g} to {speeds[-1]:g} rpm, "
+                f"the shaft turns at {abs(speed_rpm) if speed_rpm is not None else 'an unknown speed'} rpm"
+            )
+        for name, (i, j) in TABLE_ENTRIES.items():
+            if getattr(table, name):
+                K[i, j] = np.interp(abs(speed_rpm), speeds, getattr(table, name))
+        for name, (i, j) in DAMPING_ENTRIES.items():
+            if getattr(table, name):
+                C[i, j] = np.interp(abs(speed_rpm), speeds, getattr(table, name))
+    return K, C + b.damping_factor * K
 
 
 def imported_map(model: GearboxModel, b: Bearing) -> bearings.StiffnessMap:

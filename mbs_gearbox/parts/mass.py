@@ -45,10 +45,11 @@ def _cylinder(mass: float, r_out: float, r_in: float, length: float) -> tuple[fl
 
 
 def shaft_mass_properties(model: GearboxModel, shaft: Shaft) -> MassProperties:
-    """Mass properties of a shaft with its gears and clutch packs as rigid parts.
+    """Mass properties of a shaft with its gears, disks and clutch packs as rigid parts.
 
     Gears are annular discs from their bore (or the shaft's seat diameter) to the reference
-    diameter over the face width; clutch packs are point masses with their polar inertia.
+    diameter over the face width; disks are their given mass and inertias (or their annulus); clutch
+    packs are point masses with their polar inertia.
     """
     e = np.asarray(shaft.direction)
     pieces: list[tuple[float, float, float, float]] = []  # mass, station, polar, transverse
@@ -65,6 +66,9 @@ def shaft_mass_properties(model: GearboxModel, shaft: Shaft) -> MassProperties:
             continue
         m = model.material(g.material).density * math.pi * (r_out**2 - r_in**2) * g.face_width
         pieces.append((m, g.axial_position, *_cylinder(m, r_out, r_in, g.face_width)))
+    for d in model.disks_on(shaft.name):
+        m, polar, diametral = disk_properties(model, d)
+        pieces.append((m, d.axial_position, polar, diametral))
     for c in model.clutches:
         if c.shaft == shaft.name and c.pack_mass > 0:
             pieces.append((c.pack_mass, c.axial_position, c.pack_inertia if c.engaged else 0.0, 0.5 * c.pack_inertia))
@@ -101,3 +105,36 @@ def rigid_rotor_inertia(model: GearboxModel, shaft: str) -> float:
     if ld.coupling_stiffness == 0.0 and ld.shaft == shaft:
         j += ld.machine_inertia
     return j
+
+
+def disk_properties(model: GearboxModel, disk) -> tuple[float, float, float]:
+    """Mass [kg], polar and diametral inertia about its centre [kg m^2] of a model disk: as given, or of its
+    annulus (outer_diameter, bore or the shaft's diameter, thickness, material).
+
+    Examples
+    --------
+    A 200 mm steel disk, 20 mm thick on a 40 mm shaft: m = rho pi (R^2 - r^2) t, J_p = m (R^2 + r^2) / 2,
+    J_d = m (3 (R^2 + r^2) + t^2) / 12:
+
+    >>> from mbs_gearbox.model import from_dict
+    >>> m = from_dict({"meta": {"name": "r"}, "shafts": [{"name": "s", "position": [0, 0, 0],
+    ...     "segments": [{"length": 0.5, "diameter": 0.04}]}],
+    ...     "disks": [{"name": "d", "shaft": "s", "axial_position": 0.25, "outer_diameter": 0.2, "thickness": 0.02}],
+    ...     "bearings": [{"name": "b", "shaft": "s", "axial_position": 0.01, "type": "linear", "bore": 0.04,
+    ...                   "outer_diameter": 0.06, "width": 0.01, "radial_stiffness": 1e8}],
+    ...     "drive": {"shaft": "s", "speed_rpm": 1000.0}, "load": {"shaft": "s", "torque": 0.0}})
+    >>> [round(x, 6) for x in disk_properties(m, m.disks[0])]
+    [4.735008, 0.024622, 0.012469]
+    """
+    if disk.mass > 0:
+        return disk.mass, disk.polar_inertia, disk.diametral_inertia
+    r_out = disk.outer_diameter / 2
+    r_in = (disk.bore or model.shaft(disk.shaft).diameter_at(disk.axial_position)) / 2
+    if not r_out > r_in:
+        raise ValueError(
+            f"disks: disk {disk.name!r} has an outer diameter ({2 * r_out} m) not larger than its bore ({2 * r_in} m)"
+        )
+    t = disk.thickness
+    m = model.material(disk.material).density * math.pi * (r_out**2 - r_in**2) * t
+    polar, diametral = _cylinder(m, r_out, r_in, t)
+    return m, polar, diametral

@@ -90,7 +90,7 @@ def prepare(
     total = torque if speed_rpm is None else output_torque(model, speed_rpm, parts.ratios, torque)
     notes: list[str] = []
     try:
-        statics = solve_statics(parts, total)
+        statics = solve_statics(parts, total, speed_rpm=speed_rpm)
     except ValueError as exc:
         if strict:
             raise

@@ -17,12 +17,18 @@ from .frame import Frame
 
 
 def shaft_geometry(model: GearboxModel, name: str) -> ShaftGeometry:
-    """Solid geometry of a model shaft (along +x from 0) with a seat per gear, bearing and clutch on it."""
+    """Solid geometry of a model shaft (along +x from 0) with a seat per gear, disk and bearing on it: gears and
+    disks over their hub length, bearings over their width. Seats are listed gears first, then disks and
+    bearings: the first seat carries a flexible shaft's floating frame (and, for 'linear' shafts, its drive and
+    load)."""
     s = model.shaft(name)
     mat = model.material(s.material)
     seats = []
     for g in model.gears_on(name):
-        seats.append(Seat(g.name, max(g.axial_position - g.face_width / 2, 0.0), g.face_width))
+        w = g.hub_length or g.face_width
+        seats.append(Seat(g.name, max(g.axial_position - w / 2, 0.0), w))
+    for d in model.disks_on(name):
+        seats.append(Seat(d.name, max(d.axial_position - d.seat_width / 2, 0.0), d.seat_width))
     for b in model.bearings:
         if b.shaft == name:
             seats.append(Seat(b.name, max(b.axial_position - b.width / 2, 0.0), b.width))
@@ -38,8 +44,17 @@ def shaft_geometry(model: GearboxModel, name: str) -> ShaftGeometry:
         tuple(ShaftSegment(seg.length, seg.diameter, seg.bore) for seg in s.segments),
         Material(mat.youngs_modulus, mat.poisson_ratio, mat.density),
         tuple(clipped),
+        max_element_size=s.element_size or None,
         f_max=model.solver.max_frequency,
+        mesh_order=s.element_order,
     )
+
+
+def seat_couplings(model: GearboxModel, name: str) -> dict[str, str]:
+    """The coupling (RBE2/RBE3) of every gear and disk seat of shaft ``name`` (bearing seats: RBE2, the rings)."""
+    out = {f"seat_{g.name}": g.seat_coupling for g in model.gears_on(name)}
+    out.update({f"seat_{d.name}": d.seat_coupling for d in model.disks_on(name)})
+    return out
 
 
 def flex_to_sim_rotation(axis_sim: np.ndarray) -> np.ndarray:
@@ -60,7 +75,7 @@ def reduced_shaft(
     body came from the on-disk cache, for the flexible model shaft ``name``."""
     s = model.shaft(name)
     geom = shaft_geometry(model, name)
-    body_flex, hit = reduce_shaft(geom, n_modes=s.modes, kind="RBE2")
+    body_flex, hit = reduce_shaft(geom, n_modes=s.modes, kind="RBE2", kinds=seat_couplings(model, name))
     missing = [n for n in geom.interface_names if n not in body_flex.interfaces]
     if missing:
         raise ValueError(f"shaft {name!r}: the reduction lost the interfaces {missing} (a seat without mesh nodes)")

@@ -59,6 +59,7 @@ def solve_statics(
     laws: BearingLaws | None = None,
     tol: float = 1e-9,
     max_iterations: int = 100,
+    speed_rpm: float | None = None,
 ) -> StaticSolution:
     """Static equilibrium of all shafts under the output torque (Newton with the exact tangent).
 
@@ -69,6 +70,8 @@ def solve_statics(
         Total output torque [N m]; default the model's load at its drive speed (road-load terms included).
     laws : BearingLaws, optional
         Prebuilt bearing laws (reuse between calls).
+    speed_rpm : float, optional
+        Input speed [rpm] at which speed-dependent bearing coefficients are taken (default: the drive's).
     tol : float
         Convergence limit of the largest force residual relative to the largest mesh force.
 
@@ -79,7 +82,8 @@ def solve_statics(
     """
     model = parts.model
     torque = output_torque(model, model.drive.speed_rpm, parts.ratios) if torque is None else torque
-    laws = laws or BearingLaws(model)
+    rpm = model.drive.speed_rpm if speed_rpm is None else speed_rpm
+    laws = laws or BearingLaws(model, speeds_rpm={s: abs(r) * rpm for s, r in parts.ratios.items()})
     geometries = {p.name: p.geometry for p in parts.pairs}
     forces, _ = mesh_forces(model, geometries, torque)
     shafts = [s.name for s in model.shafts]
