@@ -449,20 +449,25 @@ def solve_lines(lm: LinearModel, lines: list[Line], speeds: np.ndarray) -> list[
         return _solve_lines(lm, lines, speeds)
 
 
+def stiffness_damping(lm: LinearModel, speeds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``K`` and ``D + Omega G1`` (s, n, n) at the input speeds [rad/s]; speed-dependent bearings at each."""
+    if not any(b.table is not None for b in lm.bearings.values()):
+        return lm.K[None], lm.D[None] + speeds[:, None, None] * lm.G1[None]
+    pairs = [lm.at_speed(s * 30.0 / np.pi) for s in speeds]
+    return np.array([k for k, _ in pairs]), np.array([d for _, d in pairs])
+
+
 def _solve_lines(lm: LinearModel, lines: list[Line], speeds: np.ndarray) -> list[np.ndarray]:
     out = []
     Dmesh = {k: m.D for k, m in lm.meshes.items()}
+    Ks, Ds = stiffness_damping(lm, speeds)
     for ln in lines:
         w = ln.omega(speeds)
         f = ln.f0[None, :] + (speeds**2)[:, None] * ln.f2[None, :]
         for name, a in ln.te.items():
             m = lm.meshes[name]
             f = f + ((m.k + 1j * w * m.c) * a)[:, None] * Dmesh[name][None, :]
-        Z = (
-            lm.K[None]
-            - (w**2)[:, None, None] * lm.M[None]
-            + 1j * w[:, None, None] * (lm.D[None] + speeds[:, None, None] * lm.G1[None])
-        )
+        Z = -(w**2)[:, None, None] * lm.M[None] + (Ks + 1j * w[:, None, None] * Ds)
         out.append(np.linalg.solve(Z, f[..., None])[..., 0])
     return out
 
@@ -524,11 +529,10 @@ def harmonic_sweep(
         mesh_force[name] = np.abs((m.k + 1j * w * m.c) * (np.array([x @ m.D for x in xs]).reshape(nl, ns) - a))
     bearing_force = {}
     for name, b in lm.bearings.items():
+        kc = [b.at_speed(s) for s in speeds_rpm]
+        Kb, Cb = np.array([k for k, _ in kc]), np.array([c for _, c in kc])
         f = np.array(
-            [
-                ((b.K[None] + 1j * wl[:, None, None] * b.C[None]) @ (x @ b.B.T)[..., None])[..., :3, 0]
-                for x, wl in zip(xs, w)
-            ]
+            [((Kb + 1j * wl[:, None, None] * Cb) @ (x @ b.B.T)[..., None])[..., :3, 0] for x, wl in zip(xs, w)]
         ).reshape(nl, ns, 3)
         bearing_force[name] = np.abs(f @ b.to_gearbox.T)
     mount_force = {}

@@ -52,7 +52,7 @@ Example
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -60,8 +60,9 @@ from .. import gears
 from ..flex.checks import reduced_system
 from ..flex.reduced_body import ReducedBody
 from ..flex.superelement import interface_motion_map as marker_motion_map
-from ..model import GearboxModel
+from ..model import Bearing, GearboxModel
 from ..parts import GearboxParts, PreparedGearbox, bearing_frame, mesh_vectors, prepare
+from ..parts.bearings import linear_coefficients
 from ..parts.drivetrain import CLUTCH_DAMPING_RATIO, controller_gains
 from ..parts.frame import Frame
 from ..parts.housing import housing_part, surface_arrays
@@ -111,7 +112,9 @@ def gyroscopic_block(polar: float, axis: np.ndarray = Z_AXIS) -> np.ndarray:
 class BearingLink:
     """A linearised bearing: relative motion ``B q`` (inner minus outer ring, simulation frame, at the
     bearing centre), stiffness ``K`` and damping ``C`` (6x6, simulation frame), ``to_gearbox`` (3x3)
-    turning simulation vectors into gearbox coordinates. Load on the outer ring = ``(K + i w C) B q``."""
+    turning simulation vectors into gearbox coordinates. Load on the outer ring = ``(K + i w C) B q``. A bearing
+    with a speed table (``table``) has ``K`` and ``C`` at the model's linearisation speed; :meth:`at_speed` gives
+    them at another (``rotation``: bearing frame -> simulation frame, ``ratio``: its shaft's speed per input)."""
 
     name: str
     B: np.ndarray
@@ -119,6 +122,16 @@ class BearingLink:
     C: np.ndarray
     outer: str
     to_gearbox: np.ndarray
+    table: Bearing | None = None
+    rotation: np.ndarray | None = None
+    ratio: float = 1.0
+
+    def at_speed(self, speed_rpm: float) -> tuple[np.ndarray, np.ndarray]:
+        """``K, C`` at the input speed ``speed_rpm`` (simulation frame): a speed table's, else the constant ones."""
+        if self.table is None:
+            return self.K, self.C
+        Kl, Cl = linear_coefficients(self.table, self.ratio * speed_rpm, f"bearing {self.name!r}")
+        return self.rotation @ Kl @ self.rotation.T, self.rotation @ Cl @ self.rotation.T
 
 
 @dataclass(frozen=True)
@@ -207,8 +220,25 @@ class LinearModel:
         return self.M.shape[0]
 
     def damping(self, speed: float) -> np.ndarray:
-        """``D + Omega G1`` at the input speed ``speed`` [rad/s]."""
+        """``D + Omega G1`` at the input speed ``speed`` [rad/s] (speed-dependent bearings at the model's speed;
+        :meth:`at_speed` has them at any)."""
         return self.D + speed * self.G1
+
+    @property
+    def speed_rpm(self) -> float:
+        """Input speed [rpm] of the static state and of the bearing coefficients in ``K`` and ``D``."""
+        return self.prepared.speed
+
+    def at_speed(self, speed_rpm: float) -> tuple[np.ndarray, np.ndarray]:
+        """Stiffness and damping (gyroscopic terms included) at the input speed ``speed_rpm``: ``K``, ``D`` with
+        every speed-dependent bearing's coefficients taken at that speed."""
+        K, D = self.K.copy(), self.damping(speed_rpm * math.pi / 30)
+        for b in self.bearings.values():
+            if b.table is not None:
+                K1, C1 = b.at_speed(speed_rpm)
+                K += b.B.T @ (K1 - b.K) @ b.B
+                D += b.B.T @ (C1 - b.C) @ b.B
+        return K, D
 
     def shaft_point(self, shaft: str, point_sim: np.ndarray) -> np.ndarray:
         """(6, n): ``[u, phi]`` of a point of a shaft (simulation frame) from the coordinates.
@@ -388,11 +418,16 @@ def linear_model(
 
     # --- bearings -----------------------------------------------------------------------------
     links: dict[str, BearingLink] = {}
-    for b in model.bearings:
+    for ib, b in enumerate(model.bearings):
         st = statics.bearings[b.name]
         Rs = R @ bearing_frame(model, b)
         Rb = np.kron(np.eye(2), Rs)
-        Kb = Rb @ st.stiffness @ Rb.T
+        if b.type == "linear":
+            Kl, Cl = linear_coefficients(b, abs(parts.ratios[b.shaft]) * prepared.speed, f"bearings[{ib}]")
+            Kb, Cb = Rb @ Kl @ Rb.T, Rb @ Cl @ Rb.T
+        else:
+            Kb = Rb @ st.stiffness @ Rb.T
+            Cb = b.damping_factor * Kb
         p = frame.to_sim(model.shaft(b.shaft).point(b.axial_position))
         Bq = station(b.shaft, b.name, p)
         if b.outer_shaft:
@@ -409,10 +444,10 @@ def linear_model(
             outer = "housing"
         else:
             outer = "ground"
-        Cb = b.damping_factor * Kb
         K += Bq.T @ Kb @ Bq
         D += Bq.T @ Cb @ Bq
-        links[b.name] = BearingLink(b.name, Bq, Kb, Cb, outer, R.T)
+        table = b if b.type == "linear" and b.coefficients.speed_rpm else None
+        links[b.name] = BearingLink(b.name, Bq, Kb, Cb, outer, R.T, table, Rb, abs(parts.ratios[b.shaft]))
 
     # --- mounts -------------------------------------------------------------------------------
     mounts: dict[str, MountLink] = {}
@@ -500,7 +535,7 @@ def linear_model(
         G1[cut],
         [lab for lab, k_ in zip(labels, keep) if k_],
         {k: new[v][new[v] >= 0] for k, v in index.items()},
-        {k: BearingLink(v.name, v.B[:, keep], v.K, v.C, v.outer, v.to_gearbox) for k, v in links.items()},
+        {k: replace(v, B=v.B[:, keep]) for k, v in links.items()},
         {k: MeshLink(v.name, v.D[keep], v.k, v.c, v.m_eq, v.static_force, v.order) for k, v in meshes.items()},
         {k: MountLink(v.name, v.H[:, keep], v.k, v.c) for k, v in mounts.items()},
         body,

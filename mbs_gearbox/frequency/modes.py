@@ -97,7 +97,8 @@ def complex_modes(
 
 def gearbox_modes(lm: LinearModel, speed: float = 0.0, n: int | None = None) -> Modes:
     """Modes of a linear model at the input speed ``speed`` [rad/s], energy per shaft and housing."""
-    return complex_modes(lm.M, lm.damping(speed), lm.K, lm.blocks, n)
+    K, D = lm.at_speed(speed * 30.0 / np.pi)
+    return complex_modes(lm.M, D, K, lm.blocks, n)
 
 
 @dataclass

@@ -146,7 +146,7 @@ def add_rotor(mbs: exu.MainSystem, inertia: float, spin_speed: float = 0.0, name
     body = mbs.AddObject(
         ei.ObjectRotationalMass1D(
             name=name,
-            physicsInertia=float(inertia),
+            inertia=float(inertia),
             nodeNumber=node,
             visualization=ei.VObjectRotationalMass1D(show=False),
         )

@@ -37,6 +37,8 @@ class PreparedGearbox:
         Static mesh forces along the transverse lines of action at ``torque`` [N].
     notes : tuple of str
         What could not be derived, in words.
+    speed_rpm : float or None
+        Input speed [rpm] of the static state; None: the drive's.
     """
 
     model: GearboxModel
@@ -47,6 +49,12 @@ class PreparedGearbox:
     statics: StaticSolution | None
     static_mesh_forces: dict[str, float]
     notes: tuple[str, ...] = ()
+    speed_rpm: float | None = None
+
+    @property
+    def speed(self) -> float:
+        """The input speed [rpm] the static state (and speed-dependent bearing data) is taken at."""
+        return self.model.drive.speed_rpm if self.speed_rpm is None else self.speed_rpm
 
 
 def prepare(
@@ -97,4 +105,4 @@ def prepare(
         statics = None
         notes.append(f"no static equilibrium for the bearing map ranges ({exc}); default ranges used")
     forces, _ = mesh_forces(model, {p.name: p.geometry for p in parts.pairs}, torque)
-    return PreparedGearbox(model, parts, frame, torque, total, statics, forces, tuple(notes))
+    return PreparedGearbox(model, parts, frame, torque, total, statics, forces, tuple(notes), speed_rpm)
