@@ -174,8 +174,8 @@ def rotor_speed_dependent_bearings():
     b2 = bearing("brg_2", 0.575, 0.01, 0.04, axial_stiffness=0.0)
     for b, table in ((b1, table_1), (b2, table_2)):
         for k in ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy"):
-            del b[k]
-        b["coefficients"] = {k: [float(x) for x in v] for k, v in table.items()}
+            b.pop(k, None)
+        b["coefficients"] = {k: [float(f"{x:.6g}") + 0.0 for x in v] for k, v in table.items()}  # no -0.0
     d2 = disk_from_geometry("disk_2", 0.42, 0.16, 0.05, 0.030)
     return {
         "description": (
