@@ -295,17 +295,32 @@ def _check_linear_bearing(key: str, b: dict[str, Any], issues: IssueList) -> Non
                 f"must be positive definite in its radial block and positive semi-definite overall (the symmetric "
                 f"part's eigenvalues are {', '.join(f'{x:.3g}' for x in sym)})",
             )
-    if not b["stiffness_matrix"]:
-        kxx, kyy = b["kxx"] or b["radial_stiffness"], b["kyy"] or b["radial_stiffness"]
-        if not (kxx > 0 and kyy > 0):
-            issues.add(f"{key}.radial_stiffness", "a 'linear' bearing needs radial_stiffness (or kxx and kyy) > 0")
-        elif kxx * kyy <= (0.5 * (b["kxy"] + b["kyx"])) ** 2:
-            issues.add(
-                f"{key}.kxy",
-                f"the radial stiffness is not positive definite: kxx kyy = {kxx * kyy:.4g} must exceed "
-                f"((kxy + kyx) / 2)^2 = {(0.5 * (b['kxy'] + b['kyx'])) ** 2:.4g}",
-            )
     table = b["coefficients"]
+    if not b["stiffness_matrix"]:
+        n = len(table["speed_rpm"]) or 1
+        for j in range(n):
+            k = {
+                c: (
+                    table[c][j]
+                    if j < len(table[c])
+                    else b[c] or (b["radial_stiffness"] if c in ("kxx", "kyy") else 0.0)
+                )
+                for c in ("kxx", "kyy", "kxy", "kyx")
+            }
+            where = f" at {table['speed_rpm'][j]:g} rpm (coefficients)" if table["speed_rpm"] else ""
+            if not (k["kxx"] > 0 and k["kyy"] > 0):
+                issues.add(
+                    f"{key}.radial_stiffness",
+                    f"a 'linear' bearing needs radial_stiffness (or kxx and kyy, or their speed tables) > 0{where}",
+                )
+                break
+            if k["kxx"] * k["kyy"] <= (0.5 * (k["kxy"] + k["kyx"])) ** 2:
+                issues.add(
+                    f"{key}.coefficients.kxy" if where else f"{key}.kxy",
+                    f"the radial stiffness is not positive definite{where}: kxx kyy = {k['kxx'] * k['kyy']:.4g} "
+                    f"must exceed ((kxy + kyx) / 2)^2 = {(0.5 * (k['kxy'] + k['kyx'])) ** 2:.4g}",
+                )
+                break
     speeds = table["speed_rpm"]
     listed = [k for k in ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy") if table[k]]
     if listed and not speeds:

@@ -101,6 +101,9 @@ def _pair_geometry(
                 d_a2=g2.tip_diameter or None,
                 d_f1=g1.root_diameter or None,
                 d_f2=g2.root_diameter or None,
+                h_a_coef=p.rack.addendum,
+                h_f_coef=p.rack.dedendum,
+                rho_f_coef=p.rack.root_radius,
             )
         notes.extend(f"{key} ({p.name}): {w.message}" for w in caught)
     except ValueError as exc:
