@@ -54,6 +54,14 @@ def info_table(parts: GearboxParts) -> dict:
                     "length_of_path_of_contact_m": g.g_alpha,
                     "tip_diameters_m": [g.d_a1, g.d_a2],
                     "root_diameters_m": [g.d_f1, g.d_f2],
+                    "basic_rack": {
+                        "addendum_h_aP_m": p.pair.rack.addendum * g.m_n,
+                        "dedendum_h_fP_m": g.h_fP,
+                        "root_radius_rho_fP_m": g.rho_fP,
+                        "in_normal_modules": [p.pair.rack.addendum, g.h_fP / g.m_n, g.rho_fP / g.m_n],
+                    },
+                    "iso6336_line_load_N_per_m": p.iso_line_load,
+                    "iso6336_theoretical_single_stiffness_N_per_mm_um": p.iso.c_th_prime / 1e9,
                     "iso6336_single_stiffness_N_per_mm_um": p.iso.c_prime / 1e9,
                     "iso6336_mesh_stiffness_c_gamma_alpha_N_per_mm_um": p.iso.c_gamma_alpha / 1e9,
                     "iso6336_mesh_stiffness_total_N_per_m": p.iso.mesh_total,
@@ -96,6 +104,9 @@ def info_text(table: dict) -> str:
                 f"    working pressure angle      {e['working_transverse_pressure_angle_deg']:10.4f} deg (transverse)",
                 f"    contact ratios              eps_alpha {e['transverse_contact_ratio']:.4f}  eps_beta "
                 f"{e['overlap_ratio']:.4f}  eps_gamma {e['total_contact_ratio']:.4f}",
+                f"    basic rack                  h_aP {e['basic_rack']['in_normal_modules'][0]:g}  h_fP "
+                f"{e['basic_rack']['in_normal_modules'][1]:g}  rho_fP {e['basic_rack']['in_normal_modules'][2]:g} "
+                f"(x m_n)",
                 f"    ISO 6336-1 c'               {e['iso6336_single_stiffness_N_per_mm_um']:10.3f} N/(mm um)",
                 "    ISO 6336-1 c_gamma_alpha    "
                 f"{e['iso6336_mesh_stiffness_c_gamma_alpha_N_per_mm_um']:10.3f} N/(mm um)"

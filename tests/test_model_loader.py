@@ -364,3 +364,81 @@ def test_key_declarations_that_the_file_cannot_express_are_refused() -> None:
             table_of(cls)
     with pytest.raises(TypeError, match="needs a doc"):
         model_key(1.0)
+
+
+# --- rotor, bearing and rack data (issue 17): each bad entry named by its key -------------------
+
+
+def _linear(d: dict, i: int = 0, **keys) -> dict:
+    b = d["bearings"][i]
+    for k in ("pitch_diameter", "element_diameter", "element_count", "clearance"):
+        b.pop(k, None)
+    b.update(type="linear", **keys)
+    return d
+
+
+def test_disk_outside_its_shaft() -> None:
+    d = quick()
+    d["disks"] = [{"name": "flywheel", "shaft": "input", "axial_position": 0.5, "mass": 2.0,
+                   "polar_inertia": 0.01, "diametral_inertia": 0.005}]  # fmt: skip
+    text = errors_of(d)
+    assert "disks[0]" in text and "must lie on shaft 'input'" in text
+
+
+def test_disk_without_mass_or_geometry() -> None:
+    d = quick()
+    d["disks"] = [{"name": "flywheel", "shaft": "input", "axial_position": 0.06, "mass": 2.0}]
+    assert "needs both inertias" in errors_of(d)
+
+
+def test_bearing_stiffness_that_is_not_positive_definite() -> None:
+    # kxx kyy = 1e16 < ((kxy + kyx) / 2)^2 = 4e16: the support would push the shaft away.
+    d = _linear(quick(), radial_stiffness=1e8, kxy=2e8, kyx=2e8)
+    text = errors_of(d)
+    assert "bearings[0].kxy: the radial stiffness is not positive definite" in text
+
+
+def test_bearing_matrix_that_is_not_positive_definite() -> None:
+    K = [0.0] * 36
+    K[0], K[7], K[14], K[21], K[28] = 1e8, -1e8, 1e8, 1e3, 1e3  # kyy < 0
+    d = _linear(quick(), stiffness_matrix=K)
+    text = errors_of(d)
+    assert "bearings[0].stiffness_matrix: must be positive definite" in text
+
+
+def test_bearing_matrix_with_a_spin_stiffness() -> None:
+    K = [0.0] * 36
+    K[0], K[7], K[35] = 1e8, 1e8, 1e3
+    assert "row and column 6" in errors_of(_linear(quick(), stiffness_matrix=K))
+
+
+def test_speed_table_that_does_not_cover_the_runs() -> None:
+    # quick start: drive 2000 rpm, run-up 1000-3000 rpm; the table ends at 2500 rpm.
+    from mbs_gearbox.parts import derive
+
+    d = _linear(quick(), radial_stiffness=1e8, coefficients={"speed_rpm": [500.0, 2500.0], "kxx": [1e8, 2e8]})
+    with pytest.raises(ModelError) as exc:
+        derive(from_dict(d, "bad.toml"))
+    text = str(exc.value)
+    assert "bad.toml" in text and "bearings[0].coefficients.speed_rpm: the table covers 500 to 2500 rpm" in text
+    assert "3000 rpm at run-up 'ramp' (to_rpm)" in text
+
+
+def test_speed_table_lengths_and_order() -> None:
+    d = _linear(quick(), radial_stiffness=1e8, coefficients={"speed_rpm": [3000.0, 1000.0], "kxx": [1e8]})
+    text = errors_of(d)
+    assert "bearings[0].coefficients.kxx: needs one value per speed (2), got 1" in text
+    assert "bearings[0].coefficients.speed_rpm: must be ascending" in text
+
+
+def test_rack_without_bottom_clearance() -> None:
+    d = quick()
+    d["gear_pairs"][0]["rack"] = {"addendum": 1.25, "dedendum": 1.2}
+    assert "gear_pairs[0].rack.dedendum: must exceed the addendum" in errors_of(d)
+
+
+def test_rack_root_radius_larger_than_the_full_radius() -> None:
+    # full radius (1.25 - 1) / (1 - sin 20 deg) = 0.380
+    d = quick()
+    d["gear_pairs"][0]["rack"] = {"root_radius": 0.45}
+    assert "gear_pairs[0].rack.root_radius: must be at most the full radius" in errors_of(d)

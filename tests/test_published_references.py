@@ -186,3 +186,34 @@ def test_ltca_mean_mesh_stiffness_vs_iso_tr_example_1():
     # 20 % (brief): ISO's C_M = 0.8 calibrates the potential-energy-like theory to measured
     # stiffness, and potential-energy models scatter by up to ~20 % around it.
     assert k_mean == pytest.approx(17.46485, rel=0.20)
+
+
+# --------------------------------------------------------------------------------------------
+# (4) The same example through a model file and the `info --json` command
+# --------------------------------------------------------------------------------------------
+def test_iso_tr_6336_30_example_1_through_the_model_file():
+    """ISO/TR 6336-30 example 1 as a user enters it (tests/data/gears/iso_tr_6336_30_example_1.toml: the
+    example's gears, a = 500 mm, the basic rack h_fP = 1.4 m_n, rho_fP = 0.39 m_n and T_1 = 9000 N m through the
+    load torque T_2 = T_1 z_2 / z_1), read back from ``mbs-gearbox info --json``.
+
+    Catches a rack key that does not reach the ISO 21771 geometry or C_B (the default rack h_fP = 1.25 m_n gives
+    c' and c_gamma_alpha 8.3 % high), a wrong line load from the model's torque (F_t at the reference circle,
+    [TR17] 127352 N / 100 mm), and a centre distance or profile shift lost between file and geometry.
+    Tolerances from the issue: c' 0.1 %, c_gamma_alpha 0.5 %; the ISO printed values [TR17] above."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    path = Path(__file__).parent / "data" / "gears" / "iso_tr_6336_30_example_1.toml"
+    out = subprocess.run(
+        [sys.executable, "-m", "mbs_gearbox", "info", "--json", str(path)], capture_output=True, text=True, check=True
+    )
+    e = json.loads(out.stdout)["gear_pairs"]["example_1"]
+    assert e["basic_rack"]["dedendum_h_fP_m"] == pytest.approx(11.2e-3, rel=1e-12)  # "h_fP2 = 1,4 m_n = 11,2 mm"
+    assert e["basic_rack"]["root_radius_rho_fP_m"] == pytest.approx(3.12e-3, rel=1e-12)  # "rho_fP2 = 3,12 mm"
+    assert e["working_centre_distance_m"] * MM == pytest.approx(500.0, abs=1e-3)
+    assert e["total_contact_ratio"] == pytest.approx(2.63246, abs=5e-6)  # [TR22] A.6
+    assert e["iso6336_line_load_N_per_m"] == pytest.approx(127352.0 / 0.1, rel=1e-5)  # [TR17] F_t / b
+    assert e["iso6336_single_stiffness_N_per_mm_um"] == pytest.approx(12.37047, rel=1e-3)
+    assert e["iso6336_mesh_stiffness_c_gamma_alpha_N_per_mm_um"] == pytest.approx(17.46485, rel=5e-3)

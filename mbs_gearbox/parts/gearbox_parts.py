@@ -8,14 +8,13 @@ reported as one :class:`~mbs_gearbox.model.ModelError` with the key path of ever
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 from .. import gears
 from ..model import GearboxModel
 from ..model.errors import IssueList
 from .drivetrain import mesh_forces, output_torque, shaft_speed_ratios
-from .gearing import PairPart, _mesh_table, _pair_geometry
+from .gearing import PairPart, _mesh_table, _pair_geometry, iso_line_load
 from .mass import MassProperties, shaft_mass_properties
 
 
@@ -48,6 +47,28 @@ class GearboxParts:
         return abs(self.ratios[p.driving_shaft]) * p.z_driving
 
 
+def _check_speed_tables(model: GearboxModel, ratios: dict[str, float], issues: IssueList) -> None:
+    """Every speed table of a linear bearing covers the speeds its shaft turns at: the drive's, the operating
+    points' and the run-ups' (input speeds times the shaft's speed ratio)."""
+    inputs = {"drive.speed_rpm": model.drive.speed_rpm}
+    inputs |= {f"operating point {o.name!r}": o.speed_rpm for o in model.operating_points}
+    for r in model.runups:
+        inputs |= {f"run-up {r.name!r} (from_rpm)": r.from_rpm, f"run-up {r.name!r} (to_rpm)": r.to_rpm}
+    for i, b in enumerate(model.bearings):
+        table = b.coefficients.speed_rpm
+        if b.type != "linear" or not table:
+            continue
+        for what, rpm in inputs.items():
+            n = abs(ratios[b.shaft]) * rpm
+            if not table[0] - 1e-9 <= n <= table[-1] + 1e-9:
+                issues.add(
+                    f"bearings[{i}].coefficients.speed_rpm",
+                    f"the table covers {table[0]:g} to {table[-1]:g} rpm but shaft {b.shaft!r} turns at {n:g} rpm at "
+                    f"{what}; extend the table over every speed the model runs",
+                )
+                break
+
+
 def derive(model: GearboxModel, torque: float | None = None) -> GearboxParts:
     """Derive the parts of a gearbox and check its geometric consistency.
 
@@ -78,6 +99,8 @@ def derive(model: GearboxModel, torque: float | None = None) -> GearboxParts:
     issues.raise_if_any()
 
     ratios = shaft_speed_ratios(model)
+    _check_speed_tables(model, ratios, issues)
+    issues.raise_if_any()
     t_out = output_torque(model, model.drive.speed_rpm, ratios)
     forces, t_in = mesh_forces(model, geometries, t_out)
     t_max = max(
@@ -94,8 +117,7 @@ def derive(model: GearboxModel, torque: float | None = None) -> GearboxParts:
         table = _mesh_table(model, p, geo, max(f_max[p.name], forces[p.name], 1.0))
         iso = None
         if geo is not None:
-            line_load = forces[p.name] * math.cos(geo.alpha_wt) / geo.b if forces[p.name] > 0 else None
-            iso = gears.iso6336_stiffness(geo, line_load=line_load)
+            iso = gears.iso6336_stiffness(geo, line_load=iso_line_load(geo, forces[p.name]))
         rb1 = geo.r_b1 if geo is not None else g1.reference_diameter / 2
         rb2 = geo.r_b2 if geo is not None else g2.reference_diameter / 2
         pairs.append(PairPart(p, i, geo, table, iso, forces[p.name], g1.shaft, g2.shaft, g1.teeth, g2.teeth, rb1, rb2))

@@ -24,6 +24,19 @@ from .frame import Frame
 Z_AXIS = np.array([0.0, 0.0, 1.0])
 
 
+def iso_line_load(geo: gears.PairGeometry, force: float) -> float | None:
+    """ISO 6336-1 line load ``F_t K_A / b`` (``K_A = 1``) of a force ``force`` along the transverse line of action
+    [N/m]: ``F_t`` is tangential at the reference circle, ``F_t = F_bt cos(alpha_t)``; None at no load.
+
+    Examples
+    --------
+    >>> g = gears.pair_geometry(17, 103, 8e-3, np.radians(20), np.radians(15.8), x1=0.14522, b1=0.1, b2=0.1)
+    >>> round(float(iso_line_load(g, 9000.0 / g.r_b1)) / 1e3, 1)   # T_1 = 9 kN m: F_t = 127352 N over 100 mm
+    1273.5
+    """
+    return force * math.cos(geo.alpha_t) / geo.b if force > 0 else None
+
+
 @dataclass(frozen=True)
 class PairPart:
     """A gear pair with everything its force element needs.
@@ -62,6 +75,11 @@ class PairPart:
     @property
     def name(self) -> str:
         return self.pair.name
+
+    @property
+    def iso_line_load(self) -> float | None:
+        """Line load ``F_t / b`` of ISO 6336-1 at the nominal load [N/m] (None: no load or a worm pair)."""
+        return iso_line_load(self.geometry, self.nominal_force) if self.geometry is not None else None
 
     def mesh_stiffness(self, load: float | None = None) -> float:
         """Mean mesh stiffness at ``load`` (default: nominal) [N/m]."""
