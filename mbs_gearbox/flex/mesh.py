@@ -16,6 +16,7 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
+from .errors import InputError
 from .geometry import HousingGeometry, Material, ShaftGeometry
 
 RADIATING = "outer"
@@ -357,8 +358,7 @@ def import_abaqus_inp(
 
     Abaqus has no units: the coordinates, M and K are read as one consistent unit system of
     length unit ``length_unit`` (m), force N and time s, whose mass unit is N s^2 / length_unit
-    = kg / length_unit (the tonne for mm). Converted to SI: x *= L, M /= L, K /= L (N per length
-    unit -> N/m); the natural frequencies do not change.
+    = kg / length_unit (the tonne for mm). Converted to SI by :func:`finish_import`.
 
     Parameters
     ----------
@@ -369,53 +369,112 @@ def import_abaqus_inp(
         Length of one file unit in m (0.001 for mm), > 0.
     points : dict name -> position (m, SI file coordinates), snapped to the outer surface
 
-    The radiating surface is the outer skin: boundary triangles from which a ray along the outward
-    normal leaves the part (:func:`outer_triangles`), so cavity walls and bore faces drop out.
+    Bad input raises :class:`~mbs_gearbox.flex.errors.InputError` whose key is ``file``,
+    ``mass_matrix``, ``stiffness_matrix``, ``node_sets`` or ``length_unit``.
     """
     from exudyn.FEM import FEMinterface
 
     path = Path(path)
-    for f in (path, Path(mass_matrix_file), Path(stiffness_matrix_file)):
-        if not f.is_file():
-            raise ValueError(f"import_abaqus_inp: file {str(f)!r} does not exist")
-    length_unit = float(length_unit)
-    if not length_unit > 0:
-        raise ValueError(f"import_abaqus_inp: length_unit must be > 0 m, got {length_unit!r}")
+    files = {"file": path, "mass_matrix": Path(mass_matrix_file), "stiffness_matrix": Path(stiffness_matrix_file)}
+    require_files(files)
     fem = FEMinterface()
     fem.ImportFromAbaqusInputFile(str(path), typeName=part_type, name=part_name, createSurfaceTrigs=False)
-    fem.ReadMassMatrixFromAbaqus(str(mass_matrix_file))
-    fem.ReadStiffnessMatrixFromAbaqus(str(stiffness_matrix_file))
-    sets = read_abaqus_node_sets(path)
-    _require_sets(sets, node_sets, f"import_abaqus_inp({path.name})")
+    for key, read in (
+        ("mass_matrix", fem.ReadMassMatrixFromAbaqus),
+        ("stiffness_matrix", fem.ReadStiffnessMatrixFromAbaqus),
+    ):
+        try:
+            read(str(files[key]))
+        except (ValueError, IndexError) as err:
+            raise InputError(key, f"not an Abaqus COORDINATE matrix file ({err})", files[key]) from err
+    return finish_import(
+        fem, files, read_abaqus_node_sets(path), node_sets, material=material, length_unit=length_unit, points=points
+    )
+
+
+def require_files(files: Mapping[str, Path]) -> None:
+    """InputError for the first of ``files`` (key -> path) that is not an existing file."""
+    for key, f in files.items():
+        if not Path(f).is_file():
+            raise InputError(key, "file does not exist", f)
+
+
+def finish_import(
+    fem,
+    files: Mapping[str, Path],
+    sets_in_file: Mapping[str, np.ndarray],
+    node_sets: Sequence[str],
+    material: Material | None = None,
+    length_unit: float = 1.0,
+    points: Mapping[str, Sequence[float]] | None = None,
+) -> FEModel:
+    """The common end of every FE-model import (Abaqus, ANSYS): checks, SI units, surfaces, points.
+
+    ``fem`` holds the file's nodes, tetrahedra and matrices as read. Checked: M and K are
+    3 n x 3 n for the n nodes, every name of ``node_sets`` is a non-empty set of ``sets_in_file``
+    with nodes in range, the elements are one tetrahedron type. The file is one consistent unit
+    system of length unit L = ``length_unit`` m, force N, time s (mass unit kg / L): converted to SI
+    by x *= L, M /= L, K /= L (N per length unit -> N/m); natural frequencies do not change.
+
+    The interface weights (surface areas, ``GetNodeWeightsFromSurfaceAreas``) come from the whole
+    boundary; the radiating surface is the outer skin (:func:`skin`).
+
+    Parameters
+    ----------
+    fem : exudyn.FEM.FEMinterface
+    files : key -> path of the files read (named in errors: 'file', 'mass_matrix', ...)
+    sets_in_file : node sets of the file, name -> 0-based node indices
+    node_sets : names of the interface sets to keep
+    material, length_unit, points : as :func:`import_abaqus_inp`
+    """
+    length_unit = float(length_unit)
+    if not (length_unit > 0 and np.isfinite(length_unit)):
+        raise InputError("length_unit", f"must be a finite length > 0 m, got {length_unit!r}")
+    main = next(iter(files.values()))
     n = fem.NumberOfNodes()
-    for what, mat in (("mass", fem.GetMassMatrix()), ("stiffness", fem.GetStiffnessMatrix())):
+    for key, mat in (("mass_matrix", fem.GetMassMatrix()), ("stiffness_matrix", fem.GetStiffnessMatrix())):
         if mat.shape != (3 * n, 3 * n):
-            raise ValueError(
-                f"import_abaqus_inp: {what} matrix has shape {mat.shape}, expected 3 x {n} nodes "
-                f"= ({3 * n}, {3 * n}) (a matrix file of another model, or unused nodes?)"
+            raise InputError(
+                key,
+                f"matrix has shape {mat.shape}, expected 3 x {n} nodes = ({3 * n}, {3 * n}) of {Path(main).name} "
+                "(a matrix file of another model, or unused nodes?)",
+                files[key],
             )
+    try:
+        _require_sets(sets_in_file, node_sets, Path(main).name)
+    except ValueError as err:
+        raise InputError("node_sets", str(err)) from err
     for k in node_sets:
-        if sets[k].min() < 0 or sets[k].max() >= n:
-            raise ValueError(f"import_abaqus_inp({path.name}): node set {k!r} refers to nodes outside 1..{n}")
+        if sets_in_file[k].min() < 0 or sets_in_file[k].max() >= n:
+            raise InputError("node_sets", f"node set {k!r} of {Path(main).name} refers to nodes outside 1..{n}")
+    try:
+        elements = tetrahedra(fem)
+    except ValueError as err:
+        key = "elements" if "elements" in files else "file"
+        raise InputError(key, str(err), files[key]) from err
     fem.nodes["Position"] = np.asarray(fem.nodes["Position"], float) * length_unit
     fem.massMatrix = fem.massMatrix / length_unit
     fem.stiffnessMatrix = fem.stiffnessMatrix / length_unit
-    elements = tetrahedra(fem)
     model = FEModel(
         fem=fem,
         material=material,
-        node_sets={k: sets[k] for k in node_sets},
+        node_sets={k: np.asarray(sets_in_file[k], dtype=int) for k in node_sets},
         radiating_trigs=np.zeros((0, 3), int),
         mesh_order=2 if elements.shape[1] == 10 else 1,
         elements=elements,
     )
-    corner, sub = boundary_triangles(model.positions, elements)
-    # the whole boundary, split as Exudyn's NGsolve import does: the interface node weights (surface
-    # areas, GetNodeWeightsFromSurfaceAreas) come from it
-    fem.surface = [{"Name": "meshSurface", "Trigs": sub.reshape(-1, 3)}]
-    model.radiating_trigs = sub[outer_triangles(model.positions, corner)].reshape(-1, 3)
+    boundary, model.radiating_trigs = skin(model.positions, elements)
+    fem.surface = [{"Name": "meshSurface", "Trigs": boundary}]
     model.points = snap_points(model, points or {})
     return model
+
+
+def skin(positions: np.ndarray, elements: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(whole boundary, outer skin) of a tetrahedral mesh as outward triangles on all nodes (a C3D10
+    face split in 4, as Exudyn's NGsolve import splits it). The outer skin is the boundary seen from
+    outside (:func:`outer_triangles`): cavity walls, bore faces and faces that touch another part drop out."""
+    corner, sub = boundary_triangles(positions, elements)
+    return sub.reshape(-1, 3), sub[outer_triangles(positions, corner)].reshape(-1, 3)
 
 
 def transform(model: FEModel, rotation: np.ndarray, translation) -> FEModel:
@@ -505,38 +564,3 @@ def outer_triangles(positions: np.ndarray, trigs: np.ndarray, chunk: int = 256) 
         hit = ok & (u >= -tol) & (v >= -tol) & (u + v <= 1 + tol) & (t > 0)
         visible[s : s + chunk] = ~hit.any(axis=1)
     return visible
-
-
-def import_ansys(
-    nodes_file: str | Path,
-    elements_file: str | Path,
-    mass_matrix_file: str | Path,
-    stiffness_matrix_file: str | Path,
-    dof_mapping_file: str | Path,
-    node_sets: Mapping[str, Sequence[int]],
-    material: Material | None = None,
-) -> FEModel:
-    """Import an ANSYS model through Exudyn's readers (``ReadNodalCoordinatesFromAnsys``,
-    ``ReadElementsFromAnsys``, ``ReadMassMatrixFromAnsys``, ``ReadStiffnessMatrixFromAnsys``).
-
-    ``node_sets`` maps interface names to 0-based node indices given by the caller (ANSYS text
-    exports carry no named sets); an empty or out-of-range set is a ValueError.
-    """
-    from exudyn.FEM import FEMinterface
-
-    for f in (nodes_file, elements_file, mass_matrix_file, stiffness_matrix_file, dof_mapping_file):
-        if not Path(f).is_file():
-            raise ValueError(f"import_ansys: file {str(f)!r} does not exist")
-    fem = FEMinterface()
-    fem.ReadNodalCoordinatesFromAnsys(str(nodes_file))
-    fem.ReadElementsFromAnsys(str(elements_file))
-    fem.ReadMassMatrixFromAnsys(str(mass_matrix_file), str(dof_mapping_file))
-    fem.ReadStiffnessMatrixFromAnsys(str(stiffness_matrix_file), str(dof_mapping_file))
-    n = fem.NumberOfNodes()
-    sets = {k: np.asarray(v, dtype=int) for k, v in node_sets.items()}
-    _require_sets(sets, list(node_sets), "import_ansys")
-    for k, v in sets.items():
-        if v.min() < 0 or v.max() >= n:
-            raise ValueError(f"import_ansys: node set {k!r} indices must be in [0, {n - 1}]")
-    trigs = np.asarray(fem.GetSurfaceTriangles(), dtype=int).reshape(-1, 3)
-    return FEModel(fem=fem, material=material, node_sets=sets, radiating_trigs=trigs)
