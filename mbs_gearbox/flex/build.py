@@ -11,6 +11,7 @@ from .geometry import HousingGeometry, ShaftGeometry
 from .hcb import Interface
 from .mesh import FEModel, mesh_housing, mesh_shaft
 from .reduced_body import ReducedBody, build_reduced_body
+from .step import StepHousing
 
 
 def housing_interfaces(
@@ -128,3 +129,28 @@ def reduce_imported(
         marker_nodes=marker_nodes,
     )
     return cached_body(key, build, Path(directory) if directory else None)
+
+
+def reduce_step(
+    housing: StepHousing,
+    n_modes: int | None = None,
+    f_cutoff: float | None = None,
+    kind: str = "RBE2",
+    kinds: Mapping[str, str] | None = None,
+    marker_nodes: int = 6,
+    use_cache: bool = True,
+    directory: str | Path | None = None,
+) -> tuple[ReducedBody, bool]:
+    """Mesh (on a cache miss), reduce and cache a STEP housing; the key holds the SHA-256 of the STEP
+    file's contents and every setting of ``housing`` (:attr:`StepHousing.settings`)."""
+    return reduce_imported(
+        housing.load,
+        [housing.file],
+        housing.interfaces(kind, kinds),
+        n_modes=n_modes,
+        f_cutoff=f_cutoff,
+        marker_nodes=marker_nodes,
+        settings=housing.settings,
+        use_cache=use_cache,
+        directory=directory,
+    )
