@@ -11,6 +11,7 @@ from .geometry import HousingGeometry, ShaftGeometry
 from .hcb import Interface
 from .mesh import FEModel, mesh_housing, mesh_shaft
 from .reduced_body import ReducedBody, build_reduced_body
+from .shell import SplitShellGeometry, mesh_split_shell
 from .step import StepHousing
 
 
@@ -154,3 +155,21 @@ def reduce_step(
         use_cache=use_cache,
         directory=directory,
     )
+
+
+def reduce_shell(
+    geom: SplitShellGeometry,
+    n_modes: int | None = None,
+    f_cutoff: float | None = None,
+    kind: str = "RBE2",
+    kinds: Mapping[str, str] | None = None,
+    marker_nodes: int = 6,
+    use_cache: bool = True,
+    directory: str | Path | None = None,
+) -> tuple[ReducedBody, bool]:
+    """Mesh, join, reduce and cache a two-part shell; the key holds the whole geometry (bolts, joint)."""
+
+    def mesher(g: SplitShellGeometry) -> FEModel:
+        return mesh_split_shell(g).model
+
+    return _reduce(geom, mesher, geom.interfaces(kind, kinds), n_modes, f_cutoff, marker_nodes, use_cache, directory)

@@ -538,29 +538,14 @@ def boundary_triangles(positions: np.ndarray, elements: np.ndarray) -> tuple[np.
     return tri, sub
 
 
-def outer_triangles(positions: np.ndarray, trigs: np.ndarray, chunk: int = 256) -> np.ndarray:
+def outer_triangles(positions: np.ndarray, trigs: np.ndarray) -> np.ndarray:
     """Mask of the outward-oriented triangles from whose centroid a ray along the normal hits no
-    other triangle (Moller-Trumbore), i.e. the skin seen from outside. Inner cavity walls and bore
-    faces look at opposite surfaces and drop out."""
+    other triangle (Moller-Trumbore, on a grid: :func:`mbs_gearbox.flex.rays.any_hit`), i.e. the skin
+    seen from outside. Inner cavity walls and bore faces look at opposite surfaces and drop out."""
+    from .rays import any_hit
+
     p = positions[trigs]
-    v0, e1, e2 = p[:, 0], p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
-    normal = np.cross(e1, e2)
+    normal = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
     normal /= np.linalg.norm(normal, axis=1)[:, None]
     scale = float(np.ptp(positions, axis=0).max())
-    origin = p.mean(axis=1) + 1e-7 * scale * normal
-    visible = np.ones(len(trigs), dtype=bool)
-    for s in range(0, len(trigs), chunk):
-        o, d = origin[s : s + chunk, None, :], normal[s : s + chunk, None, :]
-        h = np.cross(d, e2[None])
-        det = np.einsum("rtk,tk->rt", h, e1)
-        ok = np.abs(det) > 1e-14 * scale**2
-        inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
-        sv = o - v0[None]
-        u = np.einsum("rtk,rtk->rt", sv, h) * inv
-        q = np.cross(sv, e1[None])
-        v = np.einsum("rtk,rtk->rt", d, q) * inv
-        t = np.einsum("rtk,tk->rt", q, e2) * inv
-        tol = 1e-9
-        hit = ok & (u >= -tol) & (v >= -tol) & (u + v <= 1 + tol) & (t > 0)
-        visible[s : s + chunk] = ~hit.any(axis=1)
-    return visible
+    return ~any_hit(p.mean(axis=1) + 1e-7 * scale * normal, normal, p)

@@ -226,7 +226,7 @@ def _fit_cylinder(p: np.ndarray, normals: np.ndarray, areas: np.ndarray) -> tupl
 
 def face_geometry(ngmesh, cad_names: Sequence[str]) -> list[FaceGeometry]:
     """Classify every face of a Netgen mesh whose face descriptors are named ``f<index>``."""
-    pos = np.asarray(ngmesh.Coordinates())
+    pos = np.array(ngmesh.Coordinates(), dtype=float)  # a copy: Coordinates() is a view of the mesh
     el = ngmesh.Elements2D().NumPy()
     nodes = np.asarray(el["nodes"])[:, :3] - 1
     out = []
