@@ -271,3 +271,20 @@ def test_mount_selection_errors(files):
         replace(missed, element_size=0.06, mesh_order=1).load()
     with pytest.raises(InputError, match="either faces"):
         FaceSelector("f0", faces=("a",), point=(0, 0, 0), radius=0.1)
+
+
+def test_bore_in_two_faces_is_one_bore():
+    """Faces of one cylinder (a bore split at a seam or a parting plane) are one candidate with both faces;
+    a coaxial hole 1 mm larger in radius at the same station is a second candidate (the search names both)."""
+    from mbs_gearbox.flex.step import FaceGeometry, match_bores
+
+    def hole(i: int, r: float, lo: float, hi: float, x: float = 0.0) -> FaceGeometry:
+        return FaceGeometry(
+            i, "", 1.0, np.zeros(3), np.array([x, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]), r, (lo, hi), True
+        )
+
+    spec = BoreSpec("in", (0.0, 0.001, 0.0), (0.0, -1.0, 0.0))
+    (m,) = match_bores([hole(3, 0.02, -0.01, 0.01), hole(7, 0.02, -0.01, 0.01, x=1e-9)], [spec], tolerance=0.005)
+    assert m.faces == (3, 7) and m.extent == pytest.approx((-0.009, 0.011))  # y from -0.011 to 0.009, along -y
+    with pytest.raises(InputError, match="2 candidate bores"):
+        match_bores([hole(3, 0.02, -0.01, 0.01), hole(4, 0.021, -0.01, 0.01)], [spec], tolerance=0.005)

@@ -50,6 +50,8 @@ _SI_PREFIX = {"$": 1.0, "KILO": 1e3, "DECI": 0.1, "CENTI": 1e-2, "MILLI": 1e-3, 
 _NAMED_UNITS = {"INCH": 0.0254, "FOOT": 0.3048, "MILLIMETRE": 1e-3, "METRE": 1.0, "CENTIMETRE": 1e-2}
 #: OCC's internal length unit after reading a STEP file, m
 OCC_UNIT = 1e-3
+#: largest distance of a face's nodes from its fitted cylinder, relative to the radius, for a cylinder
+CYLINDER_FIT = 1e-4
 #: elements round a bore for the default bore element size
 ELEMENTS_PER_BORE = 12
 #: element size of the face classification mesh, at least this fraction of the solid's smallest size
@@ -250,7 +252,7 @@ def face_geometry(ngmesh, cad_names: Sequence[str]) -> list[FaceGeometry]:
         info = dict(index=f, cad_name=cad_names[f], area=float(area.sum()), centroid=centroid)
         p = pos[np.unique(tri)]
         fit = _fit_cylinder(p, normals, area) if len(p) >= 6 else None
-        if fit is not None and fit[3] <= 1e-4 * fit[2] + 1e-9 * scale:
+        if fit is not None and fit[3] <= CYLINDER_FIT * fit[2] + 1e-9 * scale:
             c0, axis, r, _ = fit
             c0 = c0 + ((centroid - c0) @ axis) * axis  # axis point level with the face centroid
             s = (p - c0) @ axis
@@ -291,11 +293,14 @@ def match_bores(
             size_ok = bore.diameter is None or abs(2 * f.radius - bore.diameter) <= tolerance
             if dist <= tolerance and ang <= angle_tolerance_deg and off <= tolerance and size_ok:
                 cand.append((f, dist, ang, off, ext))
-        groups: list[list] = []  # faces of one cylinder: same radius, coaxial
+        groups: list[list] = []  # faces of one cylinder: the same radius and axis to the fit's precision
         for item in cand:
             for g in groups:
-                f0 = g[0][0]
-                if abs(item[0].radius - f0.radius) <= tolerance and abs(item[1] - g[0][1]) <= tolerance:
+                f0, f1 = g[0][0], item[0]
+                same = CYLINDER_FIT * f0.radius
+                d = f1.axis_point - f0.axis_point
+                off_axis = np.linalg.norm(d - (d @ f0.axis) * f0.axis)
+                if abs(f1.radius - f0.radius) <= same and off_axis <= same:
                     g.append(item)
                     break
             else:
