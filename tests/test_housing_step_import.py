@@ -288,3 +288,38 @@ def test_bore_in_two_faces_is_one_bore():
     assert m.faces == (3, 7) and m.extent == pytest.approx((-0.009, 0.011))  # y from -0.011 to 0.009, along -y
     with pytest.raises(InputError, match="2 candidate bores"):
         match_bores([hole(3, 0.02, -0.01, 0.01), hole(4, 0.021, -0.01, 0.01)], [spec], tolerance=0.005)
+
+
+def test_placement_of_the_file_in_the_housing_frame(files):
+    """The file turned (90 deg about x) and shifted into the housing frame: bores, mounts and points given
+    there are found as in the file's own frame, and the FE model lies at x = R x_file + t with the same mass
+    and the same bore faces. Catches a placement applied one way to the specs and the other way to the mesh."""
+    geom = replace(files["geom"], max_element_size=0.06, mesh_order=1)
+    r = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])
+    t = np.array([0.5, -0.2, 0.1])
+    plain = step_housing(geom, files["step"], bore_element_size=0.06)  # coarse: two meshes
+
+    def place(x):
+        return tuple(r @ np.asarray(x) + t)
+
+    placed = replace(
+        plain,
+        bores=tuple(replace(b, centre=place(b.centre), axis=tuple(r @ b.axis)) for b in plain.bores),
+        mounts=tuple(
+            replace(m, point=place(m.point), normal=tuple(r @ m.normal)) if m.point is not None else m
+            for m in plain.mounts
+        ),
+        points=tuple(
+            replace(p, position=place(p.position)) if isinstance(p, MeasurementPoint) else p for p in plain.points[:1]
+        ),
+        rotation=tuple(map(tuple, r)),
+        translation=tuple(t),
+    )
+    assert [b.faces for b in placed.inspect().bores] == [b.faces for b in plain.inspect().bores]
+    a, b = plain.load(), placed.load()
+    np.testing.assert_allclose(b.positions, a.positions @ r.T + t, atol=1e-12)
+    for name, nodes in a.node_sets.items():
+        np.testing.assert_array_equal(b.node_sets[name], nodes)
+    assert b.points["top"] == a.points["top"]
+    mass = [m.fem.GetMassMatrix()[0::3, 0::3].sum() for m in (a, b)]
+    assert mass[1] == pytest.approx(mass[0], rel=1e-12)

@@ -43,7 +43,7 @@ import numpy as np
 from .errors import InputError
 from .geometry import DEFAULT_F_MAX, Material, MeasurementPoint, element_size_for_wavelength, plate_bending_wavelength
 from .hcb import Interface
-from .mesh import FEModel, _abaqus_tets, require_files, skin, snap_points
+from .mesh import FEModel, _abaqus_tets, require_files, skin, snap_points, transform
 from .selection import FaceSelector, select_nodes
 
 _SI_PREFIX = {"$": 1.0, "KILO": 1e3, "DECI": 0.1, "CENTI": 1e-2, "MILLI": 1e-3, "MICRO": 1e-6, "NANO": 1e-9}
@@ -380,6 +380,9 @@ class StepHousing:
     f_max : float
         Highest frequency of interest for the default element size, Hz.
     mesh_order : 1 or 2 (default 2, quadratic tetrahedra)
+    rotation, translation : placement of the file in the housing frame, x = R x_file + t (m), optional
+        Bores, mounts and points are given in the housing frame; the FE model is placed there (M and K
+        turned exactly, :func:`~mbs_gearbox.flex.mesh.transform`).
     """
 
     file: str
@@ -395,9 +398,19 @@ class StepHousing:
     bore_element_size: float | None = None
     f_max: float = DEFAULT_F_MAX
     mesh_order: int = 2
+    rotation: tuple[tuple[float, float, float], ...] | None = None
+    translation: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "file", str(self.file))
+        r = np.eye(3) if self.rotation is None else np.asarray(self.rotation, float)
+        if r.shape != (3, 3) or not np.allclose(r @ r.T, np.eye(3), atol=1e-12) or np.linalg.det(r) < 0:
+            raise InputError("rotation", "must be a proper 3 x 3 rotation matrix (R R^T = I, det R = +1)")
+        t = np.asarray(self.translation, float)
+        if t.shape != (3,) or not np.all(np.isfinite(t)):
+            raise InputError("translation", f"must be 3 finite numbers in m, got {self.translation!r}")
+        object.__setattr__(self, "rotation", None if self.rotation is None else tuple(map(tuple, r.tolist())))
+        object.__setattr__(self, "translation", tuple(float(v) for v in t))
         for attr in ("bores", "mounts", "points"):
             object.__setattr__(self, attr, tuple(getattr(self, attr)))
         for key in ("length_unit", "element_size", "bore_element_size"):
@@ -415,6 +428,12 @@ class StepHousing:
         names = [b.face_name for b in self.bores] + [f"mount_{m.name}" for m in self.mounts]
         if len(set(names)) != len(names):
             raise InputError("bores", f"bore and mount names must be unique, got {names}")
+
+    @property
+    def placement(self) -> tuple[np.ndarray, np.ndarray]:
+        """(R, t): housing-frame position x = R x_file + t of a point of the file (in m)."""
+        r = np.eye(3) if self.rotation is None else np.asarray(self.rotation, float)
+        return r, np.asarray(self.translation, float)
 
     # ---- reading -------------------------------------------------------------------------------
     def read(self) -> tuple[object, float | None, float]:
@@ -477,7 +496,12 @@ class StepHousing:
             size = " x ".join(f"{v:.3g}" for v in extent(solid))
             raise InputError("file", f"the solid ({size} m) could not be meshed: {err}{hint}", self.file) from err
         faces = face_geometry(surface, cad)
-        bores = match_bores(faces, self.bores, self.tolerance, self.angle_tolerance_deg, hint)
+        rotation, translation = self.placement
+        in_file = [  # the bearings in the file's frame: x_file = R^T (x - t)
+            BoreSpec(b.name, rotation.T @ (np.asarray(b.centre) - translation), rotation.T @ b.axis, b.diameter)
+            for b in self.bores
+        ]
+        bores = match_bores(faces, in_file, self.tolerance, self.angle_tolerance_deg, hint)
         radii = [b.radius for b in bores]
         hb = self.bore_element_size or min([h] + [2 * math.pi * r / ELEMENTS_PER_BORE for r in radii])
         report = StepReport(self.file, declared, unit, t, h, min(hb, h), faces, bores)
@@ -515,8 +539,12 @@ class StepHousing:
             meshOrder=self.mesh_order,
             createBoundaryNodeSets=False,
         )
-        pos = np.asarray(fem.GetNodePositionsAsArray())
         ngmesh = mesh.ngmesh
+        model = FEModel(fem, m, {}, np.zeros((0, 3), int), mesh_order=self.mesh_order)
+        rotation, translation = self.placement
+        if not (np.array_equal(rotation, np.eye(3)) and not np.any(translation)):
+            transform(model, rotation, translation)  # into the housing frame: nodes, M and K
+        pos = model.positions
         el = ngmesh.Elements2D().NumPy()
         pts = np.asarray(el["nodes"])[:, : 3 * self.mesh_order] - 1
         face_of = np.array([int(ngmesh.FaceDescriptor(int(i)).bcname[1:]) for i in el["index"]])
@@ -528,9 +556,9 @@ class StepHousing:
             sets[f"mount_{sel.name}"] = select_nodes(
                 sel, pos, boundary, face_nodes, cad, self.plane_tolerance, "mounts"
             )
-        elements = _abaqus_tets(ngmesh, pos)
-        _, radiating = skin(pos, elements)
-        model = FEModel(fem, m, sets, radiating, mesh_order=self.mesh_order, elements=elements)
+        model.elements = _abaqus_tets(ngmesh, pos)
+        model.node_sets = sets
+        model.radiating_trigs = skin(pos, model.elements)[1]
         where = {}
         for p in self.points:
             if isinstance(p, FaceSelector):
