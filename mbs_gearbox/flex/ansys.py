@@ -4,9 +4,9 @@ The files are the ones Exudyn's readers take (``exudyn.FEM``, Exudyn 1.13):
 
 * nodes (``ReadNodalCoordinatesFromAnsys``): a header line, then ``node x y z`` per line (the
   Workbench named-selection export of mesh nodes); node numbers 1..n in any order.
-* elements (``ReadElementsFromAnsys``): a header line, then ``element type n1 n2 ...`` with
-  element numbers 1, 2, ... in order and type ``Tet4`` or ``Tet10`` (10-node node order of
-  SOLID187 = Abaqus C3D10: corners, then the mid nodes of 1-2, 2-3, 3-1, 1-4, 2-4, 3-4).
+* elements (``ReadElementsFromAnsysTxt``, the reader of ``ReadElementsFromAnsys``): a header line, then
+  ``element type n1 n2 ...`` with element numbers 1, 2, ... in order and type ``Tet4`` or ``Tet10``
+  (10-node order of SOLID187 = Abaqus C3D10: corners, then the mid nodes of 1-2, 2-3, 3-1, 1-4, 2-4, 3-4).
 * mass and stiffness matrices (``ReadMassMatrixFromAnsys``, ``ReadStiffnessMatrixFromAnsys``): the
   Matrix Market files of APDL ``*SMAT,...,IMPORT,FULL,file.full,STIFF`` / ``*EXPORT,...,MMF``:
   ``%`` comment lines, a size line, then ``row col value`` (1-based equation numbers) of one

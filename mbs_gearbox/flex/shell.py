@@ -10,7 +10,8 @@ carries the feet or the base flange (on its far face).
 Mesh: the single-piece solid is cut at the plane and both halves are glued, so Netgen meshes them with one
 conforming mesh on the mating faces. The mating nodes are then doubled, the upper half's elements taking
 the copies: the halves are two bodies that touch. Their mass and stiffness are assembled per half (NGSolve,
-``definedon`` the half), so the split model is exact, not a cut of the glued matrices.
+``definedon`` the half), so the split model is exact, not a cut of the glued matrices. :func:`mesh_halves`
+does this once; :func:`join_halves` joins the halves by any clamp discs and joint without meshing again.
 
 Bolts: each bolt joins the mating nodes of its clamp disc (``clamp_diameter`` about its axis, outside the
 hole; a node shared by two discs goes to the nearer bolt):
