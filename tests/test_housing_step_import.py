@@ -16,11 +16,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.sparse.linalg import eigsh
 from scipy.spatial import cKDTree
 
 from mbs_gearbox.flex.build import reduce_step
-from mbs_gearbox.flex.checks import compare_frequencies
+from mbs_gearbox.flex.checks import clamped_modes, compare_frequencies
 from mbs_gearbox.flex.errors import InputError
 from mbs_gearbox.flex.geometry import Bore, HousingGeometry, Material, MeasurementPoint, Mount
 from mbs_gearbox.flex.mesh import housing_shape, mesh_housing
@@ -66,16 +65,8 @@ def files(tmp_path_factory):
 
 
 def mounted_modes(fe, n: int = 20) -> tuple[np.ndarray, np.ndarray]:
-    """Natural frequencies (Hz) and full mode shapes with every mount node held (RBE2 mounts clamped)."""
-    held = np.concatenate([v for k, v in fe.node_sets.items() if k.startswith("mount_")])
-    free = np.setdiff1d(np.arange(3 * fe.n_nodes), (3 * held[:, None] + np.arange(3)).ravel())
-    k = fe.fem.GetStiffnessMatrix()[free][:, free].tocsc()
-    m = fe.fem.GetMassMatrix()[free][:, free].tocsc()
-    w2, v = eigsh(k, k=n, M=m, sigma=0, which="LM")
-    order = np.argsort(w2)
-    shapes = np.zeros((3 * fe.n_nodes, n))
-    shapes[free] = v[:, order]
-    return np.sqrt(w2[order]) / (2 * np.pi), shapes
+    """Frequencies (Hz) and mode shapes of the full FE model with every mount node held (RBE2 mounts clamped)."""
+    return clamped_modes(fe, [k for k in fe.node_sets if k.startswith("mount_")], n)
 
 
 def interpolate(fe, shapes: np.ndarray, points: np.ndarray) -> np.ndarray:

@@ -24,7 +24,7 @@ from typing import Mapping, Sequence
 import numpy as np
 import scipy.sparse as sp
 
-from .mesh import FEModel
+from .mesh import FEModel, export_checks
 
 _TYPES = {4: "C3D4", 10: "C3D10"}
 
@@ -71,18 +71,7 @@ def write_abaqus(
     -------
     dict with the paths under 'inp', 'mass_matrix', 'stiffness_matrix'.
     """
-    if model.elements is None:
-        raise ValueError("write_abaqus: model has no element connectivity (FEModel.elements is None)")
-    length_unit = float(length_unit)
-    if not length_unit > 0:
-        raise ValueError(f"write_abaqus: length_unit must be > 0 m, got {length_unit!r}")
-    el = np.asarray(model.elements, dtype=int)
-    if el.ndim != 2 or el.shape[1] not in _TYPES:
-        raise ValueError(f"write_abaqus: elements must be (e, 4) or (e, 10) tetrahedra, got shape {el.shape}")
-    sets = dict(model.node_sets if node_sets is None else node_sets)
-    for k in sets:
-        if not k or any(ch in k for ch in ", \n"):
-            raise ValueError(f"write_abaqus: node-set name {k!r} must be non-empty without ',', spaces or newlines")
+    el, sets, length_unit = export_checks(model, length_unit, node_sets, "write_abaqus")
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     pos = model.positions / length_unit

@@ -41,7 +41,7 @@ import scipy.sparse as sp
 
 from .errors import InputError
 from .geometry import Material
-from .mesh import FEModel, finish_import, require_files
+from .mesh import FEModel, export_checks, finish_import, require_files
 
 #: model keys of the files of an ANSYS model, in reading order
 FILE_KEYS = ("nodes", "elements", "mass_matrix", "stiffness_matrix", "dof_mapping", "components")
@@ -228,22 +228,11 @@ def write_ansys(
     -------
     dict key (:data:`FILE_KEYS`) -> path
     """
-    if model.elements is None:
-        raise ValueError("write_ansys: model has no element connectivity (FEModel.elements is None)")
-    length_unit = float(length_unit)
-    if not length_unit > 0:
-        raise ValueError(f"write_ansys: length_unit must be > 0 m, got {length_unit!r}")
-    el = np.asarray(model.elements, dtype=int)
-    if el.ndim != 2 or el.shape[1] not in _TYPES:
-        raise ValueError(f"write_ansys: elements must be (e, 4) or (e, 10) tetrahedra, got shape {el.shape}")
+    el, sets, length_unit = export_checks(model, length_unit, node_sets, "write_ansys")
     n = model.n_nodes
     order = np.arange(n) if equation_order is None else np.asarray(equation_order, dtype=int)
     if not np.array_equal(np.sort(order), np.arange(n)):
         raise ValueError(f"write_ansys: equation_order must be a permutation of the {n} nodes")
-    sets = dict(model.node_sets if node_sets is None else node_sets)
-    for k in sets:
-        if not k or any(ch in k for ch in ", \n"):
-            raise ValueError(f"write_ansys: component name {k!r} must be non-empty without ',', spaces or newlines")
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     files = {k: directory / f"{name}_{k}.{'cdb' if k == 'components' else 'txt'}" for k in FILE_KEYS}

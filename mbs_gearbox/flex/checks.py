@@ -186,3 +186,17 @@ def static_interface_check(
     lmap = interface_motion_map(body, loaded, b)[:3]
     x = np.linalg.solve(nsp.T @ stiff @ nsp, nsp.T @ lmap.T @ np.asarray(force, float))
     return u_full, lmap @ nsp @ x
+
+
+def clamped_modes(model: FEModel, held: Sequence[str], n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Natural frequencies (Hz) and full-size mode shapes (3 n_nodes, n) of the full FE model with every
+    node of the node sets ``held`` fixed (RBE2 interfaces clamped), lowest first."""
+    nodes = np.concatenate([model.node_sets[k] for k in held]) if held else np.zeros(0, dtype=int)
+    free = np.setdiff1d(np.arange(3 * model.n_nodes), (3 * nodes[:, None] + np.arange(3)).ravel())
+    k = model.fem.GetStiffnessMatrix()[free][:, free].tocsc()
+    m = model.fem.GetMassMatrix()[free][:, free].tocsc()
+    w2, v = eigsh(k, k=n, M=m, sigma=0, which="LM")
+    order = np.argsort(w2)
+    shapes = np.zeros((3 * model.n_nodes, n))
+    shapes[free] = v[:, order]
+    return np.sqrt(np.abs(w2[order])) / (2 * np.pi), shapes

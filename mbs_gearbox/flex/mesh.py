@@ -17,7 +17,7 @@ from typing import Iterable, Mapping, Sequence
 import numpy as np
 
 from .errors import InputError
-from .geometry import HousingGeometry, Material, ShaftGeometry
+from .geometry import HousingGeometry, Material, Mount, ShaftGeometry
 
 RADIATING = "outer"
 
@@ -119,21 +119,12 @@ def fe_model_from_occ(
     """
     import netgen.occ as occ
     import ngsolve as ngs
-    from exudyn.FEM import FEMinterface
 
     if mesh_order not in (1, 2):
         raise ValueError(f"mesh_order must be 1 or 2, got {mesh_order!r}")
     ngmesh = occ.OCCGeometry(shape).GenerateMesh(maxh=float(max_element_size))
     mesh = ngs.Mesh(ngmesh)
-    fem = FEMinterface()
-    fem.ImportMeshFromNGsolve(
-        mesh,
-        density=material.density,
-        youngsModulus=material.youngs_modulus,
-        poissonsRatio=material.poissons_ratio,
-        meshOrder=mesh_order,
-        createBoundaryNodeSets=False,
-    )
+    fem = ngsolve_fem(mesh, material, mesh_order)[0]
     nodes, trigs = _surface_from_ngmesh(mesh.ngmesh, mesh_order)
     node_sets = {k: np.array(sorted(v), dtype=int) for k, v in nodes.items()}
     _require_sets(node_sets, interface_names, "fe_model_from_occ")
@@ -174,6 +165,26 @@ def _abaqus_tets(ngmesh, positions: np.ndarray) -> np.ndarray:
     return el
 
 
+def export_checks(
+    model: FEModel, length_unit: float, node_sets: Mapping[str, Sequence[int]] | None, where: str
+) -> tuple[np.ndarray, dict, float]:
+    """(elements, node sets, length unit) of a model to write, checked (ValueError naming ``where``):
+    tetrahedra present, length unit > 0, set names without ',', spaces or newlines."""
+    if model.elements is None:
+        raise ValueError(f"{where}: model has no element connectivity (FEModel.elements is None)")
+    length_unit = float(length_unit)
+    if not length_unit > 0:
+        raise ValueError(f"{where}: length_unit must be > 0 m, got {length_unit!r}")
+    el = np.asarray(model.elements, dtype=int)
+    if el.ndim != 2 or el.shape[1] not in (4, 10):
+        raise ValueError(f"{where}: elements must be (e, 4) or (e, 10) tetrahedra, got shape {el.shape}")
+    sets = dict(model.node_sets if node_sets is None else node_sets)
+    for k in sets:
+        if not k or any(ch in k for ch in ", \n"):
+            raise ValueError(f"{where}: node-set name {k!r} must be non-empty without ',', spaces or newlines")
+    return el, sets, length_unit
+
+
 def snap_points(model: FEModel, points: Mapping[str, Sequence[float]]) -> dict[str, int]:
     """Nearest radiating-surface node (all nodes if there is no such surface) per named point."""
     pos = model.positions
@@ -183,6 +194,39 @@ def snap_points(model: FEModel, points: Mapping[str, Sequence[float]]) -> dict[s
         d = np.linalg.norm(pos[cand] - np.asarray(p, float), axis=1)
         out[name] = int(cand[np.argmin(d)])
     return out
+
+
+def mount_pad(mount: Mount, base: np.ndarray, normal: np.ndarray, length: float):
+    """OCC pad of a mount from ``base`` along the axis-aligned unit ``normal`` for ``length``: round of
+    diameter ``size`` ('bolt') or square of side ``size`` ('foot'); its end face named ``mount_<name>``,
+    the rest 'outer'."""
+    import netgen.occ as occ
+
+    if mount.kind == "bolt":
+        pad = occ.Cylinder(occ.Pnt(*base), occ.gp_Dir(*normal), r=mount.size / 2, h=length)
+    else:
+        across = (1 - np.abs(normal)) * mount.size / 2
+        lo, hi = base - across, base + across + normal * length
+        pad = occ.Box(occ.Pnt(*np.minimum(lo, hi)), occ.Pnt(*np.maximum(lo, hi)))
+    pad.faces.name = RADIATING
+    pad.faces.Max(occ.gp_Vec(*normal)).name = mount.face_name
+    return pad
+
+
+def ngsolve_fem(mesh, material: Material, mesh_order: int):
+    """Exudyn ``FEMinterface`` of an NGSolve mesh (nodes, M, K; no node sets) and the NGSolve space."""
+    from exudyn.FEM import FEMinterface
+
+    fem = FEMinterface()
+    _, _, fes = fem.ImportMeshFromNGsolve(
+        mesh,
+        density=material.density,
+        youngsModulus=material.youngs_modulus,
+        poissonsRatio=material.poissons_ratio,
+        meshOrder=mesh_order,
+        createBoundaryNodeSets=False,
+    )
+    return fem, fes
 
 
 def housing_shape(geom: HousingGeometry):
@@ -224,16 +268,7 @@ def housing_shape(geom: HousingGeometry):
         face_pt = p.copy()
         face_pt[axis] = sign * half[axis]
         base = face_pt - normal * 0.5 * t  # overlap the wall so the union is one solid
-        length = height + 0.5 * t
-        if m.kind == "bolt":
-            pad = occ.Cylinder(occ.Pnt(*base), occ.gp_Dir(*normal), r=m.size / 2, h=length)
-        else:
-            lo = base - (1 - np.abs(normal)) * m.size / 2
-            hi = base + (1 - np.abs(normal)) * m.size / 2 + normal * length
-            pad = occ.Box(occ.Pnt(*np.minimum(lo, hi)), occ.Pnt(*np.maximum(lo, hi)))
-        pad.faces.name = RADIATING
-        (pad.faces.Max(occ.gp_Vec(*normal))).name = m.face_name
-        shape = shape + pad
+        shape = shape + mount_pad(m, base, normal, height + 0.5 * t)
     for b in geom.bores:
         ax = np.asarray(b.axis)
         p0 = np.asarray(b.centre) - ax * b.boss_length / 2

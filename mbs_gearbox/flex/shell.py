@@ -58,7 +58,17 @@ from .geometry import (
     plate_bending_wavelength,
 )
 from .hcb import Interface
-from .mesh import RADIATING, FEModel, _abaqus_tets, fe_model_from_occ, housing_shape, skin, snap_points
+from .mesh import (
+    RADIATING,
+    FEModel,
+    _abaqus_tets,
+    fe_model_from_occ,
+    housing_shape,
+    mount_pad,
+    ngsolve_fem,
+    skin,
+    snap_points,
+)
 
 #: default clamp diameter of a bolt: three hole diameters (washer face and pressure cone in the flange)
 CLAMP_PER_HOLE = 3.0
@@ -295,16 +305,7 @@ def shell_shape(geom: SplitShellGeometry):
             normal = -np.eye(3)[a]
             base = np.asarray(m.position, float)
             base[a] = floor + 0.5 * t  # from inside the flange, so the union is one solid
-            length = height + 0.5 * t
-            if m.kind == "bolt":
-                pad = occ.Cylinder(occ.Pnt(*base), occ.gp_Dir(*normal), r=m.size / 2, h=length)
-            else:
-                across = 1 - np.abs(normal)
-                lo, hi = base - across * m.size / 2, base + across * m.size / 2 + normal * length
-                pad = occ.Box(occ.Pnt(*np.minimum(lo, hi)), occ.Pnt(*np.maximum(lo, hi)))
-            pad.faces.name = RADIATING
-            pad.faces.Max(occ.gp_Vec(*normal)).name = m.face_name
-            parts.append(pad)
+            parts.append(mount_pad(m, base, normal, height + 0.5 * t))
     shape = housing_shape(geom.box)
     for p in parts:
         shape = shape + p
@@ -404,18 +405,10 @@ def mesh_halves(geom: SplitShellGeometry) -> Halves:
     """Mesh the glued halves (one conforming mesh) and assemble M and K of each half alone."""
     import netgen.occ as occ
     import ngsolve as ngs
-    from exudyn.FEM import FEMinterface
 
     mesh = ngs.Mesh(occ.OCCGeometry(_halves(geom, shell_shape(geom))).GenerateMesh(maxh=geom.element_size))
     mat = geom.material
-    _, _, fes = FEMinterface().ImportMeshFromNGsolve(  # its node numbering (and second-order nodes) is ours
-        mesh,
-        density=mat.density,
-        youngsModulus=mat.youngs_modulus,
-        poissonsRatio=mat.poissons_ratio,
-        meshOrder=geom.mesh_order,
-        createBoundaryNodeSets=False,
-    )
+    fes = ngsolve_fem(mesh, mat, geom.mesh_order)[1]  # its node numbering (and second-order nodes) is ours
     ngmesh = mesh.ngmesh
     # a copy: the array of Coordinates() is a view of the mesh, freed with it
     pos = np.array(ngmesh.Coordinates(), dtype=float)  # Exudyn's node order: the Netgen points

@@ -43,7 +43,7 @@ import numpy as np
 from .errors import InputError
 from .geometry import DEFAULT_F_MAX, Material, MeasurementPoint, element_size_for_wavelength, plate_bending_wavelength
 from .hcb import Interface
-from .mesh import FEModel, _abaqus_tets, require_files, skin, snap_points, transform
+from .mesh import FEModel, _abaqus_tets, ngsolve_fem, require_files, skin, snap_points, transform
 from .selection import FaceSelector, select_nodes
 
 _SI_PREFIX = {"$": 1.0, "KILO": 1e3, "DECI": 0.1, "CENTI": 1e-2, "MILLI": 1e-3, "MICRO": 1e-6, "NANO": 1e-9}
@@ -515,7 +515,6 @@ class StepHousing:
         """Mesh the solid and build the :class:`FEModel` with node sets ``bore_<name>``, ``mount_<name>``."""
         import netgen.occ as occ
         import ngsolve as ngs
-        from exudyn.FEM import FEMinterface
 
         solid, cad, report = self._prepare()
         estimate = solid.mass / (report.element_size**3 / 8.5)  # regular tetrahedra of edge h fill h^3 / 8.5
@@ -529,16 +528,8 @@ class StepHousing:
             for i in b.faces:
                 solid.faces[i].maxh = report.bore_element_size
         mesh = ngs.Mesh(occ.OCCGeometry(solid).GenerateMesh(maxh=report.element_size))
-        fem = FEMinterface()
         m = self.material
-        fem.ImportMeshFromNGsolve(
-            mesh,
-            density=m.density,
-            youngsModulus=m.youngs_modulus,
-            poissonsRatio=m.poissons_ratio,
-            meshOrder=self.mesh_order,
-            createBoundaryNodeSets=False,
-        )
+        fem = ngsolve_fem(mesh, m, self.mesh_order)[0]
         ngmesh = mesh.ngmesh
         model = FEModel(fem, m, {}, np.zeros((0, 3), int), mesh_order=self.mesh_order)
         rotation, translation = self.placement
