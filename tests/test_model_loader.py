@@ -301,7 +301,7 @@ def test_model_round_trips_through_its_keys() -> None:
         out = {}
         for f in dataclasses.fields(obj):
             spec = f.metadata.get(METADATA)
-            if spec is None or (spec.used_when and getattr(obj, spec.used_when[0]) != spec.used_when[1]):
+            if spec is None or (spec.used_when and getattr(obj, spec.used_when[0]) not in spec.used_when[1:]):
                 continue
             v = getattr(obj, f.name)
             if dataclasses.is_dataclass(v):

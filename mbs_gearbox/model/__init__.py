@@ -16,14 +16,14 @@ Add one line to the dataclass of its table in :mod:`.gearbox`, e.g. on ``GearPai
 
     backlash: float = key(50e-6, "m", "Circumferential backlash.", minimum=0.0, maximum=5e-3)
 
-The first argument is the default; leave it out and the key is required. The type gives the key's
-form in the file: ``float``, ``int``, ``bool``, ``str``; ``Vec3`` (three numbers, ``normalise=True``
-for a direction); ``tuple[float, ...]`` or ``tuple[str, ...]`` (a list); ``NameMap`` (an inline table of
-names to strings). Then run ``python -m mbs_gearbox.model.docs > docs/model-format.md``. The loader
-checks the key's type and range, reports it when it is missing or unknown, and passes it to the
-dataclass with no more code. A rule that involves other keys (a name that must exist, a range that
-depends on another key's value) goes into the reference pass of :mod:`.loader`, with the key path in
-its message.
+The first argument is the default; leave it out and the key is required. The type gives the key's form
+in the file: ``float``, ``int``, ``bool``, ``str``; ``Vec3`` (three numbers, ``normalise=True`` for a
+direction); ``tuple[float, ...]``, ``tuple[int, ...]`` or ``tuple[str, ...]`` (a list); ``NameMap`` (an
+inline table of names to strings). Then run ``python -m mbs_gearbox.model.docs > docs/model-format.md``.
+The loader checks the key's type and range, reports it when it is missing or unknown, and passes it to
+the dataclass with no more code. A rule that involves other keys (a name that must exist, a range that
+depends on another key's value) goes into the reference pass of :mod:`.loader`, with the key path in its
+message.
 
 Adding a table
 --------------
@@ -31,9 +31,9 @@ Write a ``@dataclass(frozen=True, kw_only=True)`` class whose docstring describe
 print it) and whose fields are keys. Then add one key of that type to the parent table:
 
 - ``disk: Disk = key(Disk(), doc=...)``: a sub-table ``[disk]``. Every key of an optional sub-table
-  needs a default, unless the table is read only for one value of a sibling key, e.g.
-  ``used_when=("kind", "disk")``; then ``required=True`` marks the keys the file must give, and the
-  default is only what the unused table holds.
+  needs a default, unless the table is read only for some values of a sibling key, e.g.
+  ``used_when=("kind", "disk")`` (or ``("kind", "box", "shell")``); then ``required=True`` marks the
+  keys the file must give, and the default is only what the unused table holds.
 - ``disks: tuple[Disk, ...] = key((), doc=...)``: an array of tables ``[[disks]]``.
 - ``key(..., keyed_by="name")`` on a tuple of dataclasses: named tables ``[disks.<name>]``, the table
   name going into the field ``name``.
@@ -68,6 +68,7 @@ from .gearbox import (
     Eccentricity,
     Excitations,
     FEImport,
+    FlangeBolt,
     Gear,
     GearboxModel,
     GearPair,
@@ -85,7 +86,10 @@ from .gearbox import (
     Runup,
     Segment,
     Shaft,
+    Shell,
     Solver,
+    StepImport,
+    SurfaceSelection,
     TorqueRipple,
     TransmissionErrorSeries,
 )
@@ -102,6 +106,7 @@ __all__ = [
     "Eccentricity",
     "Excitations",
     "FEImport",
+    "FlangeBolt",
     "Gear",
     "GearboxModel",
     "GearPair",
@@ -121,7 +126,10 @@ __all__ = [
     "Runup",
     "Segment",
     "Shaft",
+    "Shell",
     "Solver",
+    "StepImport",
+    "SurfaceSelection",
     "TorqueRipple",
     "TransmissionErrorSeries",
     "from_dict",

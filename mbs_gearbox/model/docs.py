@@ -18,7 +18,7 @@ This page is generated from the key declarations the loader validates against
 (`python -m mbs_gearbox.model.docs`), so it lists exactly what the loader accepts.
 Example models: `models/*.toml`.
 
-Types: `float`, `int`, `bool`, `str`; `vec3` (a list of three numbers), `floats` and `strs` (lists);
+Types: `float`, `int`, `bool`, `str`; `vec3` (a list of three numbers), `floats`, `ints` and `strs` (lists);
 `table` (a sub-table `[...]`), `tables` (an array of tables `[[...]]`), `named_tables` (tables
 `[key.<name>]`, one per name) and `map` (an inline table of names to strings, `{{ a = "x", b = "y" }}`).
 For a list or a map, "allowed" applies to every entry.
@@ -38,7 +38,7 @@ def _default(f: Field) -> str:
 def _meaning(f: Field) -> str:
     if f.used_when is None:
         return f.doc
-    return f"{f.doc} Read only when {f.used_when[0]} = {f.used_when[1]!r}."
+    return f"{f.doc} Read only when {f.used_when_text()}."
 
 
 def _title(f: Field | None, path: str) -> str:

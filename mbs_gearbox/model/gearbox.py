@@ -523,34 +523,63 @@ class Box:
     ribs: bool = key(False, doc="Add stiffening ribs around the bearing bosses.")
 
 
+#: the file keys of [housing.fe] each format reads, the first the one holding the mesh
+FE_FILE_KEYS: dict[str, tuple[str, ...]] = {
+    "abaqus": ("file", "mass_matrix", "stiffness_matrix"),
+    "ansys": ("nodes", "elements", "mass_matrix", "stiffness_matrix", "dof_mapping", "components"),
+}
+
+
 @dataclass(frozen=True, kw_only=True)
 class FEImport:
-    """A housing FE model imported from Abaqus: the mesh and node sets from the input file, the mass and
-    stiffness matrices from the files Abaqus writes with *MATRIX GENERATE, STIFFNESS, MASS and *MATRIX
-    OUTPUT, STIFFNESS, MASS, FORMAT=COORDINATE (mbs_gearbox.flex.abaqus.write_abaqus writes all three from
-    any FE model). The file coordinates are gearbox coordinates times 1/length_unit. Every bearing whose
-    outer ring sits in the housing and every mount couples to the housing at a node set (the bore face, the
-    mount face), reduced as the built-in box (interfaces: bores, then mounts; the first carries the floating
-    frame). The radiating surface is the outer skin: boundary faces whose outward normal leaves the part.
-    File names are kept as written, relative to the model file."""
+    """A housing FE model imported from Abaqus or ANSYS files. Abaqus: the mesh and node sets from the input
+    file, the mass and stiffness matrices from the files Abaqus writes with *MATRIX GENERATE, STIFFNESS, MASS and
+    *MATRIX OUTPUT, STIFFNESS, MASS, FORMAT=COORDINATE. ANSYS: nodes, elements, the Matrix Market mass and
+    stiffness matrices of *SMAT/*EXPORT with their DOF mapping file, and the node components (CMBLOCK) of the
+    interfaces (mbs_gearbox.flex.abaqus.write_abaqus and mbs_gearbox.flex.ansys.write_ansys write either from
+    any FE model). The file coordinates are gearbox coordinates times 1/length_unit. Every bearing whose outer
+    ring sits in the housing and every mount couples to the housing at a node set (the bore face, the mount
+    face), reduced as the built-in box (interfaces: bores, then mounts; the first carries the floating frame).
+    The radiating surface is the outer skin: boundary faces whose outward normal leaves the part. File names
+    are kept as written, relative to the model file."""
 
+    format: str = key(
+        "abaqus", doc="File format: 'abaqus' or 'ansys' (which file keys it reads).", choices=tuple(FE_FILE_KEYS)
+    )
     file: str = key(
         "",
-        doc="Abaqus input file (.inp) with *Node, one *Element block of C3D4 or C3D10 tetrahedra and *Nset blocks "
-        "(relative to the model file).",
-        required=True,
+        doc="format 'abaqus': input file (.inp) with *Node, one *Element block of C3D4 or C3D10 tetrahedra and "
+        "*Nset blocks (relative to the model file).",
     )
-    format: str = key("abaqus", doc="File format.", choices=("abaqus",))
     mass_matrix: str = key(
         "",
-        doc="Mass matrix file (*MATRIX OUTPUT, FORMAT=COORDINATE: one 'row col value' per line, 1-based DOFs, 3 "
-        "per node; Abaqus names it JOB_MASS1.mtx), relative to the model file.",
+        doc="Mass matrix file. 'abaqus': *MATRIX OUTPUT, FORMAT=COORDINATE, one 'row col value' per line, 1-based "
+        "DOFs, 3 per node (Abaqus names it JOB_MASS1.mtx); 'ansys': Matrix Market, one triangle (*EXPORT,,MMF). "
+        "Relative to the model file.",
         required=True,
     )
     stiffness_matrix: str = key(
         "",
         doc="Stiffness matrix file in the same format (JOB_STIF1.mtx), relative to the model file.",
         required=True,
+    )
+    nodes: str = key(
+        "", doc="format 'ansys': node list (a header line, then 'node x y z'), relative to the model file."
+    )
+    elements: str = key(
+        "",
+        doc="format 'ansys': element list (a header line, then 'element Tet4|Tet10 n1 n2 ...'), relative to the "
+        "model file.",
+    )
+    dof_mapping: str = key(
+        "",
+        doc="format 'ansys': DOF mapping file of the matrices (equation block -> node number, as *SMAT writes it), "
+        "relative to the model file.",
+    )
+    components: str = key(
+        "",
+        doc="format 'ansys': file with the interface node components as CMBLOCK blocks (as in a .cdb file), "
+        "relative to the model file.",
     )
     length_unit: float = key(
         1.0,
@@ -564,8 +593,8 @@ class FEImport:
     )
     node_sets: NameMap = key(
         (),
-        doc="Inline table: bearing or mount name -> name of its node set (*Nset) in the file; every bearing in "
-        "the housing and every mount needs one.",
+        doc="Inline table: bearing or mount name -> name of its node set in the files (Abaqus *Nset, ANSYS node "
+        "component); every bearing in the housing and every mount needs one.",
     )
     position_tolerance: float = key(
         0.01,
@@ -574,6 +603,184 @@ class FEImport:
         "position it couples to.",
         greater_than=0.0,
         maximum=1.0,
+    )
+
+    @property
+    def files(self) -> dict[str, str]:
+        """The file keys of the format -> the file names as written (empty when not given)."""
+        return {k: getattr(self, k) for k in FE_FILE_KEYS[self.format]}
+
+
+@dataclass(frozen=True, kw_only=True)
+class SurfaceSelection:
+    """Which surface nodes of a STEP housing a mount couples to, or a measurement point sits at, named by the
+    mount or point: whole faces of the solid (CAD face names or face indices, as the import report lists
+    them), or the nodes near its position: on the plane through it with normal 'normal' within 'radius' (a
+    foot's contact face), or, without a normal, within the ball of 'radius'."""
+
+    name: str  # the <name> of its [housing.step.mounts.<name>] table, not a key inside it
+    faces: tuple[str, ...] = key((), doc="CAD names of the faces (STEP faces that carry a name).")
+    face_indices: tuple[int, ...] = key((), doc="Indices of the faces (0-based, in the order of the solid).", minimum=0)
+    radius: float = key(
+        0.0, "m", "Radius of the disc (with normal) or ball about the position (0 = faces are given).", minimum=0.0
+    )
+    normal: Vec3 = key(
+        (0.0, 0.0, 0.0), "-", "Normal of the contact plane through the position, gearbox frame (zero: a ball)."
+    )
+
+
+@dataclass(frozen=True, kw_only=True)
+class StepImport:
+    """A housing from a STEP file (one closed solid). The file coordinates are gearbox coordinates in the
+    length unit the file declares (or length_unit). The bore of each bearing in the housing is found from the
+    geometry alone: the concave cylinder coaxial with its shaft at the bearing station (and of its outer
+    diameter). The solid is meshed with tetrahedra of a size from solver.max_frequency (finer at the bores);
+    mounts couple to the faces or the surface patch [housing.step.mounts.<mount>] selects; the radiating
+    surface is the outer skin. The reduced body is cached by the file's contents and these keys."""
+
+    file: str = key("", doc="STEP file (AP203/AP214) holding one solid, relative to the model file.", required=True)
+    length_unit: float = key(
+        0.0,
+        "m",
+        "Metres per unit of the file's numbers (0 = the unit the file declares in its LENGTH_UNIT entity).",
+        minimum=0.0,
+        maximum=1.0,
+    )
+    position_tolerance: float = key(
+        0.005,
+        "m",
+        "Bore search: largest distance of the bore axis from the bearing centre, of the bearing station beyond the "
+        "bore's axial extent and (match_diameter) of the bore diameter from the bearing outer diameter.",
+        greater_than=0.0,
+        maximum=0.1,
+    )
+    angle_tolerance_deg: float = key(
+        1.0,
+        "deg",
+        "Bore search: largest angle between the bore axis and the shaft axis.",
+        greater_than=0.0,
+        maximum=45.0,
+    )
+    match_diameter: bool = key(True, doc="Bore search: the bore diameter must equal the bearing outer diameter.")
+    element_size: float = key(
+        0.0,
+        "m",
+        "Element size (0 = 6 elements per plate bending wavelength at solver.max_frequency of the mean wall "
+        "thickness 2 V / A, clipped to [that thickness, smallest outer size / 4]).",
+        minimum=0.0,
+        maximum=1.0,
+    )
+    bore_element_size: float = key(
+        0.0, "m", "Element size on the bore faces (0 = 12 elements round the bore).", minimum=0.0, maximum=1.0
+    )
+    element_order: int = key(
+        2, doc="Order of the tetrahedral elements: 2 (quadratic) or 1 (linear).", minimum=1, maximum=2
+    )
+    plane_tolerance: float = key(
+        1e-4,
+        "m",
+        "Distance from a selection's plane within which a surface node lies on it (small: the side walls of a pad "
+        "stay out of its contact face).",
+        greater_than=0.0,
+        maximum=0.01,
+    )
+    mounts: tuple[SurfaceSelection, ...] = key(
+        (), doc="[housing.step.mounts.<mount>]: the surface of each mount (every mount needs one).", keyed_by="name"
+    )
+    points: tuple[SurfaceSelection, ...] = key(
+        (),
+        doc="[housing.step.points.<point>]: a measurement point at the centroid of a surface selection; a point "
+        "without one sits at the outer-skin node nearest its position.",
+        keyed_by="name",
+    )
+
+
+@dataclass(frozen=True, kw_only=True)
+class FlangeBolt:
+    """A bolt of the split flange of a two-part shell."""
+
+    name: str = key(doc="Unique name of the bolt.")
+    position: Vec3 = key(unit="m", doc="A point of the bolt axis on the split plane, gearbox frame.")
+    hole_diameter: float = key(unit="m", doc="Diameter of the bolt hole.", greater_than=0.0, maximum=0.2)
+    clamp_diameter: float = key(
+        0.0,
+        "m",
+        "Diameter of the disc about the bolt that the bolt clamps (washer face and pressure cone; 0 = 3 x "
+        "hole_diameter): the mating nodes the joint ties.",
+        minimum=0.0,
+        maximum=0.5,
+    )
+
+
+@dataclass(frozen=True, kw_only=True)
+class Shell:
+    """A two-part cast shell: the walls, bosses and bores of [housing.box] split by a plane normal to a gearbox
+    axis into a lower and an upper half (the lower half on the side of smaller coordinates carries the feet or
+    the base flange), joined by a bolted flange round the split; each half is meshed alone, the two meet on the
+    mating faces and are tied only at the bolts' clamp discs."""
+
+    split_axis: str = key("y", doc="Gearbox axis normal to the split plane.", choices=("x", "y", "z"))
+    split_position: float = key(
+        0.0,
+        "m",
+        "Coordinate of the split plane along split_axis, gearbox frame (e.g. the plane of the shaft axes); inside "
+        "the walls with the flange clear of the end walls.",
+        required=True,
+    )
+    flange_width: float = key(
+        0.0, "m", "Width of the flange outside the walls.", greater_than=0.0, maximum=0.5, required=True
+    )
+    flange_thickness: float = key(
+        0.0,
+        "m",
+        "Thickness of the flange on each side of the split plane.",
+        greater_than=0.0,
+        maximum=0.2,
+        required=True,
+    )
+    bolts: tuple[FlangeBolt, ...] = key((), doc="The flange bolts, [[housing.shell.bolts]] (or bolt_pitch).")
+    bolt_pitch: float = key(
+        0.0,
+        "m",
+        "Bolts round the middle of the flange at about this pitch, one at each corner, instead of bolts (0 = bolts "
+        "are listed).",
+        minimum=0.0,
+        maximum=2.0,
+    )
+    bolt_hole_diameter: float = key(
+        0.0, "m", "Hole diameter of the bolts placed by bolt_pitch.", minimum=0.0, maximum=0.2
+    )
+    bolt_clamp_diameter: float = key(
+        0.0,
+        "m",
+        "Clamp diameter of the bolts placed by bolt_pitch (0 = 3 x bolt_hole_diameter).",
+        minimum=0.0,
+        maximum=0.5,
+    )
+    joint: str = key(
+        "rigid",
+        doc="'rigid': the halves are one at every node of each bolt's clamp disc; 'spring': a spring per clamp-disc "
+        "node between the halves, the bolt's stiffness shared by area.",
+        choices=("rigid", "spring"),
+    )
+    joint_normal_stiffness: float = key(
+        0.0, "N/m", "joint = 'spring': stiffness of one bolted joint normal to the split plane.", minimum=0.0
+    )
+    joint_shear_stiffness: float = key(
+        0.0, "N/m", "joint = 'spring': stiffness of one bolted joint in the split plane.", minimum=0.0
+    )
+    foundation: str = key(
+        "feet",
+        doc="'feet': a square pad under each mount, as the box; 'flange': a base flange round the lower half's far "
+        "face with a round spot face (half the flange width across) under each mount, whose position is the "
+        "centre of its contact face.",
+        choices=("feet", "flange"),
+    )
+    base_flange_width: float = key(
+        0.0, "m", "foundation = 'flange': width of the base flange outside the walls.", minimum=0.0, maximum=0.5
+    )
+    base_flange_thickness: float = key(
+        0.0, "m", "foundation = 'flange': thickness of the base flange.", minimum=0.0, maximum=0.2
     )
 
 
@@ -604,9 +811,9 @@ class Housing:
 
     kind: str = key(
         "rigid",
-        doc="'rigid' (bearing outer rings fixed to ground), 'box' (built-in parametric mesh) or 'fe' (imported "
-        "FE model).",
-        choices=("rigid", "box", "fe"),
+        doc="'rigid' (bearing outer rings fixed to ground), 'box' (built-in parametric mesh), 'shell' (the box as a "
+        "two-part cast shell with a bolted flange), 'fe' (imported FE model) or 'step' (meshed from a STEP file).",
+        choices=("rigid", "box", "shell", "fe", "step"),
     )
     material: str = key("aluminium", doc=MATERIAL_DOC)
     modes: int = key(40, doc="Fixed-interface normal modes of the reduced housing.", minimum=0, maximum=2000)
@@ -641,8 +848,10 @@ class Housing:
         "scripts/bench/bench_housing_modes.py).",
         choices=("linear", "ffrf"),
     )
-    box: Box = key(Box(), doc="Parametric box geometry.", used_when=("kind", "box"))
+    box: Box = key(Box(), doc="Parametric box geometry (the walls of a shell).", used_when=("kind", "box", "shell"))
+    shell: Shell = key(Shell(), doc="Split and flange of a two-part shell.", used_when=("kind", "shell"))
     fe: FEImport = key(FEImport(), doc="Imported FE model.", used_when=("kind", "fe"))
+    step: StepImport = key(StepImport(), doc="Housing from a STEP file.", used_when=("kind", "step"))
     mounts: tuple[Mount, ...] = key((), doc="Supports to ground.")
     points: tuple[Point, ...] = key((), doc="Named measurement points.")
 

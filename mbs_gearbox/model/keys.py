@@ -30,7 +30,7 @@ class KeySpec:
     exclusive_minimum: bool = False
     choices: tuple[str, ...] | None = None
     required: bool = False
-    used_when: tuple[str, str] | None = None
+    used_when: tuple[str, ...] | None = None
     keyed_by: str | None = None
     normalise: bool = False
 
@@ -45,17 +45,17 @@ def key(
     greater_than: float | None = None,
     choices: tuple[str, ...] | None = None,
     required: bool = False,
-    used_when: tuple[str, str] | None = None,
+    used_when: tuple[str, ...] | None = None,
     keyed_by: str | None = None,
     normalise: bool = False,
 ) -> Any:
     """A dataclass field that is a key of the model file.
 
     The key's name is the field's name and its form in the file follows the field's type: ``float``,
-    ``int``, ``bool``, ``str``; ``tuple[float, float, float]`` (three numbers); ``tuple[float, ...]``
-    and ``tuple[str, ...]`` (lists); a dataclass (a sub-table); ``tuple[<dataclass>, ...]`` (an array
-    of tables, ``[[...]]``, or with ``keyed_by`` a table of named tables); ``tuple[tuple[str, str],
-    ...]`` (an inline table of names to strings, stored sorted by name).
+    ``int``, ``bool``, ``str``; ``tuple[float, float, float]`` (three numbers); ``tuple[float, ...]``,
+    ``tuple[int, ...]`` and ``tuple[str, ...]`` (lists); a dataclass (a sub-table); ``tuple[<dataclass>,
+    ...]`` (an array of tables, ``[[...]]``, or with ``keyed_by`` a table of named tables);
+    ``tuple[tuple[str, str], ...]`` (an inline table of names to strings, stored sorted by name).
 
     Parameters
     ----------
@@ -75,9 +75,9 @@ def key(
     required : bool
         The file must give the key although the field has a default: the default is then only what an
         unused table (see ``used_when``) holds.
-    used_when : (str, str), optional
-        For a sub-table: it is read only when the sibling key ``used_when[0]`` has the value
-        ``used_when[1]`` (then its required keys must be given); otherwise the field holds ``default``.
+    used_when : (str, str, ...), optional
+        For a sub-table: it is read only when the sibling key ``used_when[0]`` has one of the values
+        ``used_when[1:]`` (then its required keys must be given); otherwise the field holds ``default``.
     keyed_by : str, optional
         For a tuple of dataclasses: the file writes it as ``[<key>.<name>]`` tables, and the field named
         ``keyed_by`` of each entry is its table name. File entries replace default entries of the same

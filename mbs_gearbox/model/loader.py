@@ -30,6 +30,7 @@ _TYPE_NAMES = {
     "str": "a string",
     "vec3": "a list of three numbers",
     "floats": "a list of numbers",
+    "ints": "a list of integers",
     "strs": "a list of strings",
     "table": "a table",
     "tables": "an array of tables ([[...]])",
@@ -173,7 +174,7 @@ def _check_value(v: Any, f: Field, key: str, issues: IssueList) -> Any:
         return v
     if kind in ("float", "int"):
         return _check_number(v, f, key, issues)
-    if kind in ("vec3", "floats"):
+    if kind in ("vec3", "floats", "ints"):
         if not isinstance(v, list):
             issues.add(key, f"must be {_TYPE_NAMES[kind]}, got {v!r}")
             return v
@@ -196,7 +197,7 @@ def _check_number(v: Any, f: Field, key: str, issues: IssueList) -> Any:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         issues.add(key, f"must be a number ({f.unit}), got {v!r}")
         return v
-    if f.kind == "int" and not isinstance(v, int):
+    if f.kind in ("int", "ints") and not isinstance(v, int):
         issues.add(key, f"must be an integer, got {v!r}")
         return v
     if not math.isfinite(v):
@@ -243,11 +244,12 @@ def _check_used_tables(values: dict[str, Any], table: Table, prefix: str, issues
         if f.kind == "tables":
             for i, x in enumerate(values[f.name]):
                 _check_used_tables(x, f.table, f"{key}[{i}]", issues)
-        if f.kind != "table" or (f.used_when is not None and values[f.used_when[0]] != f.used_when[1]):
+        if f.kind != "table" or not f.used(values):
             continue
         unset = _unset(values[f.name])
         if unset and f.used_when is not None:
-            issues.add(key, f"{f.used_when[0]} = {f.used_when[1]!r} needs [{key}] with {_and(unset)}")
+            cond = f"{f.used_when[0]} = {values[f.used_when[0]]!r}"
+            issues.add(key, f"{cond} needs [{key}] with {_and(unset)}")
         elif not unset:
             _check_used_tables(values[f.name], f.table, key, issues)
 
@@ -492,10 +494,15 @@ def _check_references(v: dict[str, Any], issues: IssueList) -> None:
     h = v["housing"]
     _ref(h["material"], materials, "housing.material", "material", issues)
     box = h["box"]
-    if h["kind"] == "box" and not _unset(box) and 2 * box["wall_thickness"] >= min(box["size"]):
+    walls = h["kind"] in ("box", "shell") and not _unset(box)
+    if walls and 2 * box["wall_thickness"] >= min(box["size"]):
         issues.add("housing.box.wall_thickness", "two walls must be thinner than the smallest box size")
     if h["kind"] == "fe" and not _unset(h["fe"]):
         _check_fe_import(h, v["bearings"], issues)
+    if h["kind"] == "step" and not _unset(h["step"]):
+        _check_step_import(h, issues)
+    if h["kind"] == "shell" and walls and not _unset(h["shell"]):
+        _check_shell(h, issues)
     _check_interface_kinds(h, v["bearings"], issues)
     if h["kind"] != "rigid" and not h["mounts"]:
         issues.add("housing.mounts", "a flexible housing needs at least one mount to ground")
@@ -598,16 +605,18 @@ def _check_pair(
 
 
 def _check_fe_import(h: dict[str, Any], bearings: list[dict], issues: IssueList) -> None:
-    """Keys of ``[housing.fe]`` that need no file: the files are named, the node-set table maps names of
-    housing bearings and mounts to distinct set names (whether the sets exist is checked on import)."""
+    """Keys of ``[housing.fe]`` that need no file: the files of the format are named (and no file of another
+    format), the node-set table maps names of housing bearings and mounts to distinct set names (whether the
+    sets exist is checked on import)."""
     fe = h["fe"]
-    for k, what in (
-        ("file", "the Abaqus input file"),
-        ("mass_matrix", "the mass matrix file"),
-        ("stiffness_matrix", "the stiffness matrix file"),
-    ):
+    fmt = fe["format"]
+    used = gb.FE_FILE_KEYS[fmt]
+    for k in used:
         if not fe[k]:
-            issues.add(f"housing.fe.{k}", f"kind = 'fe' needs {what}")
+            issues.add(f"housing.fe.{k}", f"format = {fmt!r} needs this file (it reads {_and(list(used))})")
+    for k in sorted({k for keys in gb.FE_FILE_KEYS.values() for k in keys} - set(used)):
+        if fe[k]:
+            issues.add(f"housing.fe.{k}", f"is not a file of format = {fmt!r}, which reads {_and(list(used))}")
     sets = fe["node_sets"]
     for name, nset in sets.items():
         if not nset:
@@ -628,6 +637,78 @@ def _check_fe_import(h: dict[str, Any], bearings: list[dict], issues: IssueList)
                 f"node set {nset!r} is also the set of {seen[nset]!r}; each bearing and mount needs its own",
             )
         seen.setdefault(nset, name)
+
+
+def _check_step_import(h: dict[str, Any], issues: IssueList) -> None:
+    """``[housing.step]``: a surface selection per mount (faces, or a radius about its position), selections
+    only for mounts and points that exist (whether the faces exist is checked when the file is read)."""
+    st = h["step"]
+    for what, table, names in (("mount", "mounts", h["mounts"]), ("point", "points", h["points"])):
+        known = [x["name"] for x in names]
+        for name, sel in st[table].items():
+            key = f"housing.step.{table}.{name}"
+            if name not in known:
+                issues.add(
+                    key,
+                    f"no {what} named {name!r} in housing.{table}; defined: {', '.join(map(repr, known)) or 'none'}",
+                )
+                continue
+            by_faces = bool(sel["faces"] or sel["face_indices"])
+            if by_faces == (sel["radius"] > 0):
+                issues.add(key, "give faces (or face_indices) or a radius > 0 about the position, not both")
+            elif by_faces and any(sel["normal"]):
+                issues.add(f"{key}.normal", "a plane goes with a radius about the position, not with faces")
+    missing = [m["name"] for m in h["mounts"] if m["name"] not in st["mounts"]]
+    if missing:
+        issues.add(
+            "housing.step.mounts",
+            f"every mount needs its surface, [housing.step.mounts.<mount>] with faces or a radius; missing: "
+            f"{', '.join(map(repr, missing))}",
+        )
+
+
+def _check_shell(h: dict[str, Any], issues: IssueList) -> None:
+    """``[housing.shell]``: the split plane inside the walls, the bolts listed or placed by a pitch, the
+    stiffnesses of a spring joint, the base flange of a flange foundation (the keys another choice would use
+    left at 0). Whether each bolt hole lies in the flange is checked when the shell is built."""
+    sh, box = h["shell"], h["box"]
+    a = "xyz".index(sh["split_axis"])
+    lo = box["origin"][a] + box["wall_thickness"] + sh["flange_thickness"]
+    hi = box["origin"][a] + box["size"][a] - box["wall_thickness"] - sh["flange_thickness"]
+    if not lo < sh["split_position"] < hi:
+        issues.add(
+            "housing.shell.split_position",
+            f"the split plane must cut the walls with the flange clear of the end walls of housing.box: between "
+            f"{lo:g} and {hi:g} m along {sh['split_axis']}, got {sh['split_position']:g} m",
+        )
+    if bool(sh["bolts"]) == (sh["bolt_pitch"] > 0):
+        issues.add("housing.shell.bolts", "list the bolts ([[housing.shell.bolts]]) or give bolt_pitch > 0, not both")
+    elif sh["bolts"]:
+        _names(sh["bolts"], "housing.shell.bolts", issues)
+        for k in ("bolt_hole_diameter", "bolt_clamp_diameter"):
+            if sh[k]:
+                issues.add(f"housing.shell.{k}", "is used only with bolt_pitch; the bolts are listed")
+        for i, b in enumerate(sh["bolts"]):
+            if b["clamp_diameter"] and not b["clamp_diameter"] > b["hole_diameter"]:
+                issues.add(
+                    f"housing.shell.bolts[{i}].clamp_diameter", f"must exceed hole_diameter ({b['hole_diameter']:g} m)"
+                )
+    elif not sh["bolt_hole_diameter"] > 0:
+        issues.add("housing.shell.bolt_hole_diameter", "bolts placed by bolt_pitch need their hole diameter (> 0)")
+    elif sh["bolt_clamp_diameter"] and not sh["bolt_clamp_diameter"] > sh["bolt_hole_diameter"]:
+        issues.add(
+            "housing.shell.bolt_clamp_diameter", f"must exceed bolt_hole_diameter ({sh['bolt_hole_diameter']:g} m)"
+        )
+    for k in ("joint_normal_stiffness", "joint_shear_stiffness"):
+        if sh["joint"] == "spring" and not sh[k] > 0:
+            issues.add(f"housing.shell.{k}", "joint = 'spring' needs the stiffness of one bolted joint (> 0 N/m)")
+        elif sh["joint"] == "rigid" and sh[k]:
+            issues.add(f"housing.shell.{k}", "is used only by joint = 'spring'; the joint is rigid")
+    for k in ("base_flange_width", "base_flange_thickness"):
+        if sh["foundation"] == "flange" and not sh[k] > 0:
+            issues.add(f"housing.shell.{k}", "foundation = 'flange' needs it (> 0 m)")
+        elif sh["foundation"] == "feet" and sh[k]:
+            issues.add(f"housing.shell.{k}", "is used only by foundation = 'flange'; the shell stands on feet")
 
 
 def _check_interface_kinds(h: dict[str, Any], bearings: list[dict], issues: IssueList) -> None:
@@ -673,8 +754,7 @@ def _build(table: Table, values: dict[str, Any], **extra: Any) -> Any:
     for f in table.fields:
         v = values[f.name]
         if f.kind == "table":
-            used = f.used_when is None or values[f.used_when[0]] == f.used_when[1]
-            kw[f.name] = _build(f.table, v) if used else f.table.cls()
+            kw[f.name] = _build(f.table, v) if f.used(values) else f.table.cls()
         elif f.kind == "tables":
             kw[f.name] = tuple(_build(f.table, x) for x in v)
         elif f.kind == "named_tables":
@@ -683,7 +763,7 @@ def _build(table: Table, values: dict[str, Any], **extra: Any) -> Any:
             kw[f.name] = tuple(sorted(v.items()))
         elif f.normalise:
             kw[f.name] = _unit(v)
-        elif f.kind in ("vec3", "floats", "strs"):
+        elif f.kind in ("vec3", "floats", "ints", "strs"):
             kw[f.name] = tuple(v)
         else:
             kw[f.name] = v

@@ -12,7 +12,7 @@ Examples
 >>> ROOT.field("gears").table.field("teeth").range_text()
 '>= 1 and <= 1000'
 >>> ROOT.field("housing").table.field("box").used_when
-('kind', 'box')
+('kind', 'box', 'shell')
 """
 
 from __future__ import annotations
@@ -38,10 +38,10 @@ class Field:
         Key as written in the TOML file.
     kind : str
         ``"float"``, ``"int"``, ``"bool"``, ``"str"``, ``"vec3"`` (three floats), ``"floats"`` (list of
-        floats), ``"strs"`` (list of strings), ``"table"`` (a sub-table described by ``table``),
-        ``"tables"`` (an array of sub-tables described by ``table``), ``"named_tables"`` (a table of
-        sub-tables ``[<key>.<name>]`` described by ``table``) or ``"map"`` (an inline table of names to
-        strings).
+        floats), ``"ints"`` (list of integers), ``"strs"`` (list of strings), ``"table"`` (a sub-table
+        described by ``table``), ``"tables"`` (an array of sub-tables described by ``table``),
+        ``"named_tables"`` (a table of sub-tables ``[<key>.<name>]`` described by ``table``) or ``"map"``
+        (an inline table of names to strings).
     unit : str
         SI unit of the value (``"-"`` for dimensionless).
     doc : str
@@ -56,8 +56,9 @@ class Field:
         Allowed values of a string (of every value of a map).
     table : Table, optional
         Layout of a sub-table (for ``kind`` ``"table"``, ``"tables"`` and ``"named_tables"``).
-    used_when : (str, str), optional
-        A sub-table read only when the sibling key ``used_when[0]`` equals ``used_when[1]``.
+    used_when : (str, str, ...), optional
+        A sub-table read only when the sibling key ``used_when[0]`` has one of the values ``used_when[1:]``
+        (see :meth:`used`).
     keyed_by : str, optional
         For ``"named_tables"``: the field of each entry that holds its table name.
     normalise : bool
@@ -74,13 +75,26 @@ class Field:
     exclusive_minimum: bool = False
     choices: tuple[str, ...] | None = None
     table: "Table | None" = None
-    used_when: tuple[str, str] | None = None
+    used_when: tuple[str, ...] | None = None
     keyed_by: str | None = None
     normalise: bool = False
 
     @property
     def required(self) -> bool:
         return self.default is REQUIRED
+
+    def used(self, siblings: dict[str, Any]) -> bool:
+        """Whether the key is read, given the values of its table (``used_when``).
+
+        >>> box = ROOT.field("housing").table.field("box")
+        >>> box.used({"kind": "shell"}), box.used({"kind": "fe"})
+        (True, False)
+        """
+        return self.used_when is None or siblings[self.used_when[0]] in self.used_when[1:]
+
+    def used_when_text(self) -> str:
+        """The condition of ``used_when`` in words, e.g. ``kind = 'box' or 'shell'``."""
+        return f"{self.used_when[0]} = " + " or ".join(repr(v) for v in self.used_when[1:])
 
     def range_text(self) -> str:
         """Human-readable allowed range, used in error messages and the docs."""
@@ -129,6 +143,8 @@ def _kind(tp: Any, spec: KeySpec, where: str) -> tuple[str, type | None]:
             inner = args[0]
             if inner is float:
                 return "floats", None
+            if inner is int:
+                return "ints", None
             if inner is str:
                 return "strs", None
             if inner == tuple[str, str]:
@@ -166,8 +182,8 @@ def _file_form(value: Any, kind: str, table: Table | None, keyed_by: str | None,
         }
     if kind == "map":
         return dict(value)
-    if kind in ("vec3", "floats", "strs"):
-        item = str if kind == "strs" else float
+    if kind in ("vec3", "floats", "ints", "strs"):
+        item = {"strs": str, "ints": int}.get(kind, float)
         if not isinstance(value, tuple) or not all(type(x) is item for x in value):
             raise TypeError(f"{where}: default {value!r} must be a tuple of {item.__name__}")
         return list(value)
@@ -241,8 +257,9 @@ def table_of(cls: type, name: str = "") -> Table:
     for f in table.fields:
         if f.used_when is not None:
             sibling = table.field(f.used_when[0])
-            if f.kind != "table" or sibling is None or f.used_when[1] not in (sibling.choices or ()):
-                raise TypeError(f"{cls.__name__}.{f.name}: used_when must name a sibling key and one of its choices")
+            values = f.used_when[1:]
+            if f.kind != "table" or sibling is None or not values or not set(values) <= set(sibling.choices or ()):
+                raise TypeError(f"{cls.__name__}.{f.name}: used_when must name a sibling key and some of its choices")
     return table
 
 
