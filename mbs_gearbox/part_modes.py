@@ -12,17 +12,17 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass, field
-from functools import partial
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from .flex import build, checks, mesh
+from .flex.geometry import ShaftGeometry
 from .flex.reduced_body import ReducedBody
 from .model import GearboxModel
 from .parts.frame import model_frame
-from .parts.housing import FEHousing, housing_geometry, housing_interface_kinds, reduced_housing
+from .parts.housing import housing_source
 from .parts.shaft import shaft_geometry
 
 
@@ -95,7 +95,7 @@ class PartModes:
 def part_modes_report(
     model: GearboxModel, part: str, output_dir: Path | None = None, n_compare: int = 20, convergence: bool = False
 ) -> PartModes:
-    """Full FE vs reduced natural frequencies and MAC of the housing or a shaft of ``model``.
+    """Full FE vs reduced natural frequencies and MAC of the housing (any flexible kind) or a shaft of ``model``.
 
     Parameters
     ----------
@@ -103,7 +103,7 @@ def part_modes_report(
     part : str
         ``"housing"`` or the name of a shaft.
     output_dir : Path, optional
-        Where to write the mode-shape PNG.
+        Where to write the mode-shape PNG (drawn on the radiating surface: the outer skin).
     n_compare : int
         Number of modes compared.
     convergence : bool
@@ -114,10 +114,20 @@ def part_modes_report(
     names = [s.name for s in model.shafts]
     if part != "housing" and part not in names:
         raise ValueError(f"--part {part!r}: no such part; choose 'housing' or a shaft: {', '.join(names)}")
-    if part == "housing" and model.housing.kind == "fe":
-        result, body, cmp = _imported_housing_modes(model, n_compare, convergence, timings)
+    if part == "housing":
+        h = model.housing
+        if not h.flexible:
+            raise ValueError(f"housing.kind is {h.kind!r}: a rigid housing has no modes to check")
+        src = housing_source(model, model_frame(model))
+        n_modes = None if h.cutoff_frequency > 0 else h.modes
+        f_cut = h.cutoff_frequency or None
+        fixed = [i.name for i in src.interfaces if i.name.startswith("mount_")]
+        condition = "mounted (mount interfaces clamped)"
     else:
-        result, body, cmp = _meshed_part_modes(model, part, n_compare, convergence, timings)
+        src = ShaftSource(shaft_geometry(model, part))
+        n_modes, f_cut, fixed = model.shaft(part).modes, None, []
+        condition = "free-free"
+    result, body, cmp = _part_modes(src, part, condition, n_modes, f_cut, fixed, n_compare, convergence, timings)
     if output_dir is not None:
         from .report.mode_shapes import plot_mode_shapes
 
@@ -137,42 +147,45 @@ def part_modes_report(
     return result
 
 
-def _meshed_part_modes(
-    model: GearboxModel, part: str, n_compare: int, convergence: bool, timings: dict[str, float]
+@dataclass(frozen=True)
+class ShaftSource:
+    """A flexible shaft as :func:`_part_modes` sees a part (the interface of
+    :class:`~mbs_gearbox.parts.housing.HousingSource`)."""
+
+    geometry: ShaftGeometry
+    remeshable = True
+
+    @property
+    def interfaces(self) -> list:
+        return build.shaft_interfaces(self.geometry)
+
+    @property
+    def element_size(self) -> float:
+        return self.geometry.element_size
+
+    def load(self) -> mesh.FEModel:
+        return mesh.mesh_shaft(self.geometry)
+
+    def reduce(self, n_modes: int | None, f_cutoff: float | None) -> tuple[ReducedBody, bool]:
+        return build.reduce_shaft(self.geometry, n_modes=n_modes, f_cutoff=f_cutoff)
+
+    def resized(self, factor: float) -> "ShaftSource":
+        return replace(self, geometry=replace(self.geometry, max_element_size=self.geometry.element_size * factor))
+
+
+def _part_modes(
+    src, part: str, condition: str, n_modes, f_cut, fixed: list[str], n_compare: int, convergence: bool, timings
 ) -> tuple[PartModes, ReducedBody, checks.FrequencyComparison]:
-    """Mesh (as the simulation does), reduce and compare the box housing or a shaft."""
-    if part == "housing":
-        h = model.housing
-        if h.kind != "box":
-            raise ValueError(f"housing.kind is {h.kind!r}: a rigid housing has no modes to check")
-        geom, _ = housing_geometry(model, model_frame(model))
-        # the per-interface kinds of the model (housing.interfaces), as the simulation reduces it
-        kinds = housing_interface_kinds(model, geom)
-        mesher = mesh.mesh_housing
-        interfaces_of = partial(build.housing_interfaces, kinds=kinds)
-        reducer = partial(build.reduce_housing, kinds=kinds)
-        n_modes = None if h.cutoff_frequency > 0 else h.modes
-        f_cut = h.cutoff_frequency or None
-        kind = h.interface
-        fixed = [m.face_name for m in geom.mounts]
-        condition = "mounted (feet clamped)"
-    else:
-        s = model.shaft(part)
-        geom = shaft_geometry(model, part)
-        mesher, interfaces_of, reducer = mesh.mesh_shaft, build.shaft_interfaces, build.reduce_shaft
-        n_modes, f_cut, kind = s.modes, None, "RBE2"
-        fixed = []
-        condition = "free-free"
+    """Mesh or read (as the simulation does), reduce and compare a part: a HousingSource or a ShaftSource."""
     t0 = time.perf_counter()
-    fe = mesher(geom)
-    timings["mesh"] = time.perf_counter() - t0
+    fe = src.load()
+    timings["mesh" if src.remeshable else "import"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    body, hit = reducer(geom, n_modes=n_modes, f_cutoff=f_cut, kind=kind)
+    body, hit = src.reduce(n_modes, f_cut)
     timings["reduce (cache hit)" if hit else "reduce"] = time.perf_counter() - t0
-    interfaces = interfaces_of(geom, kind)
     t0 = time.perf_counter()
-    n_compare = min(n_compare, body.n_modes - (0 if fixed else 6) - 6 * len(fixed))
-    cmp = checks.compare_frequencies(fe, body, interfaces, fixed=fixed, n_compare=n_compare)
+    n_compare = min(n_compare, _comparable(body, fixed))
+    cmp = checks.compare_frequencies(fe, body, src.interfaces, fixed=fixed, n_compare=n_compare)
     timings["compare"] = time.perf_counter() - t0
     result = PartModes(
         part,
@@ -186,77 +199,37 @@ def _meshed_part_modes(
         float(np.max(body.fixed_interface_hz)) if len(body.fixed_interface_hz) else 0.0,
     )
     if convergence:
-        result.convergence = _convergence(geom, mesher, reducer, interfaces_of, kind, n_modes, f_cut, fixed)
+        result.convergence = _convergence(src, fe, n_modes, f_cut, fixed, n_modes or len(body.fixed_interface_hz))
     return result, body, cmp
 
 
-def _imported_housing_modes(
-    model: GearboxModel, n_compare: int, convergence: bool, timings: dict[str, float]
-) -> tuple[PartModes, ReducedBody, checks.FrequencyComparison]:
-    """Import (as the simulation does), reduce and compare the FE housing, mounts clamped; the
-    convergence rows vary only the number of fixed-interface modes (the mesh is the file's)."""
-    from dataclasses import replace
-
-    frame = model_frame(model)
-    h = model.housing
-    fixed = [f"mount_{m.name}" for m in h.mounts]
-    t0 = time.perf_counter()
-    imp = FEHousing.of(model, frame)
-    fe = imp.load()
-    timings["import"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    _, _, body, hit = reduced_housing(model, frame)
-    timings["reduce (cache hit)" if hit else "reduce"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    n_compare = min(n_compare, body.n_modes - 6 * len(fixed))
-    cmp = checks.compare_frequencies(fe, body, imp.interfaces, fixed=fixed, n_compare=n_compare)
-    timings["compare"] = time.perf_counter() - t0
-    result = PartModes(
-        "housing",
-        "mounted (mount node sets clamped)",
-        cmp.full_hz,
-        cmp.reduced_hz,
-        cmp.mac,
-        body.n_modes,
-        fe.fem.NumberOfNodes(),
-        timings,
-        float(np.max(body.fixed_interface_hz)) if len(body.fixed_interface_hz) else 0.0,
-    )
-    if convergence:
-        base = h.modes if h.cutoff_frequency <= 0 else len(body.fixed_interface_hz)
-        for m in sorted({max(2, base // 2), base, 2 * base}):
-            variant = replace(model, housing=replace(h, modes=m, cutoff_frequency=0.0))
-            b = reduced_housing(variant, frame)[2]
-            n = min(20, b.n_modes - 6 * len(fixed))
-            c = checks.compare_frequencies(fe, b, imp.interfaces, fixed=fixed, n_compare=n)
-            result.convergence.append(
-                {"label": f"reduced, {m} fixed-interface modes", "frequencies_Hz": c.reduced_hz.tolist()}
-            )
-    return result, body, cmp
+def _comparable(body: ReducedBody, fixed: list[str]) -> int:
+    """Elastic modes of the reduced body with ``fixed`` clamped (none: free-free, six rigid modes)."""
+    return body.n_modes - (6 * len(fixed) if fixed else 6)
 
 
-def _convergence(geom, mesher, reducer, interfaces_of, kind, n_modes, f_cut, fixed) -> list[dict]:
-    from dataclasses import replace
-
+def _convergence(src, fe, n_modes, f_cut, fixed: list[str], base: int) -> list[dict]:
+    """Full FE frequencies at 1.5, 1 and 0.75 x the element size (not for a file's mesh), and the reduced
+    body's with half, the same and double the ``base`` fixed-interface modes."""
     rows = []
-    interfaces = interfaces_of(geom, kind)
-    for factor in (1.5, 1.0, 0.75):
-        g = replace(geom, max_element_size=geom.element_size * factor)
-        fe = mesher(g)
-        body, _ = reducer(g, n_modes=n_modes, f_cutoff=f_cut, kind=kind)
-        n = min(20, body.n_modes - (0 if fixed else 6) - 6 * len(fixed))
-        c = checks.compare_frequencies(fe, body, interfaces_of(g, kind), fixed=fixed, n_compare=n)
-        rows.append(
-            {
-                "label": f"full FE, element {g.element_size * 1e3:.1f} mm ({fe.fem.NumberOfNodes()} nodes)",
-                "frequencies_Hz": c.full_hz.tolist(),
-            }
-        )
-    fe = mesher(geom)
-    base = n_modes or 20
+    if src.remeshable:
+        for factor in (1.5, 1.0, 0.75):
+            s = src.resized(factor)
+            fe_s = s.load()
+            body, _ = s.reduce(n_modes, f_cut)
+            c = checks.compare_frequencies(
+                fe_s, body, s.interfaces, fixed=fixed, n_compare=min(20, _comparable(body, fixed))
+            )
+            rows.append(
+                {
+                    "label": f"full FE, element {s.element_size * 1e3:.1f} mm ({fe_s.fem.NumberOfNodes()} nodes)",
+                    "frequencies_Hz": c.full_hz.tolist(),
+                }
+            )
     for m in sorted({max(2, base // 2), base, 2 * base}):
-        body, _ = reducer(geom, n_modes=m, f_cutoff=None, kind=kind)
-        n = min(20, body.n_modes - (0 if fixed else 6) - 6 * len(fixed))
-        c = checks.compare_frequencies(fe, body, interfaces, fixed=fixed, n_compare=n)
+        body, _ = src.reduce(m, None)
+        c = checks.compare_frequencies(
+            fe, body, src.interfaces, fixed=fixed, n_compare=min(20, _comparable(body, fixed))
+        )
         rows.append({"label": f"reduced, {m} fixed-interface modes", "frequencies_Hz": c.reduced_hz.tolist()})
     return rows

@@ -5,8 +5,13 @@ feet (the box of ``tests/test_flex_hcb_mixed.py``), meshed by the project (Netge
 written in both FE formats, the ANSYS matrices in a shuffled equation order with the DOF mapping file
 that undoes it, as a solver writes them; the STEP file is the box's OCC solid in mm.
 
+With ``--model``, the housing is the box of a gearbox model file (``housing.kind = 'box'``) as the
+simulation meshes it, written in gearbox coordinates with node sets ``BORE_<BEARING>`` and
+``MOUNT_<MOUNT>``: the files a ``kind = 'fe'`` or ``kind = 'step'`` variant of the model reads
+(``tests/data/housings/*.toml``).
+
 Run: python3 scripts/write_fe_models.py --output DIR [--element-size 0.04] [--order 1]
-     [--length-unit 0.001] [--seed 1]
+     [--length-unit 0.001] [--seed 1] [--model MODEL.toml]
 """
 
 from __future__ import annotations
@@ -64,6 +69,36 @@ def write_models(
     return out
 
 
+def write_model_housing(
+    model_path: Path, directory: Path, length_unit: float = 1e-3, seed: int = 1
+) -> dict[str, dict[str, str]]:
+    """Write the box housing of a gearbox model as ``abaqus/``, ``ansys/`` and ``housing.step`` into
+    ``directory``, in gearbox coordinates (the model's shafts must run along z: no frame rotation)."""
+    import netgen.occ as occ
+
+    from mbs_gearbox.flex.mesh import transform
+    from mbs_gearbox.model import load
+    from mbs_gearbox.parts.frame import model_frame
+    from mbs_gearbox.parts.housing import housing_geometry
+
+    model = load(model_path)
+    frame = model_frame(model)
+    if not np.array_equal(frame.rotation, np.eye(3)):
+        raise ValueError(f"{model_path}: the shafts must run along z (the STEP solid is only translated)")
+    geom, centre = housing_geometry(model, frame)
+    fe = mesh_housing(geom)
+    transform(fe, np.eye(3), centre)  # flex frame -> gearbox coordinates
+    sets = {k.upper(): v for k, v in fe.node_sets.items()}
+    order_eq = np.random.default_rng(seed).permutation(fe.n_nodes)
+    shape = housing_shape(geom).Move(occ.gp_Vec(*centre))
+    files = {
+        "abaqus": write_abaqus(fe, directory / "abaqus", length_unit=length_unit, node_sets=sets),
+        "ansys": write_ansys(fe, directory / "ansys", length_unit=length_unit, node_sets=sets, equation_order=order_eq),
+        "step": {"file": write_step(shape, directory / "housing.step")},
+    }
+    return {k: {key: str(p) for key, p in v.items()} for k, v in files.items()}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--output", type=Path, required=True)
@@ -71,8 +106,12 @@ def main() -> None:
     ap.add_argument("--order", type=int, default=1, choices=(1, 2))
     ap.add_argument("--length-unit", type=float, default=1e-3)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--model", type=Path, help="write the box housing of this model file instead")
     a = ap.parse_args()
-    out = write_models(a.output, a.element_size, a.order, a.length_unit, a.seed)
+    if a.model:
+        out = write_model_housing(a.model, a.output, a.length_unit, a.seed)
+    else:
+        out = write_models(a.output, a.element_size, a.order, a.length_unit, a.seed)
     for fmt, files in out.items():
         print(f"{fmt}: " + ", ".join(f"{k} = {v}" for k, v in files.items()))
 

@@ -164,7 +164,7 @@ class FlexHousing:
 def add_flexible_housing(
     mbs: exu.MainSystem, model: GearboxModel, frame: Frame, ground_body: int, modal: bool = False
 ) -> FlexHousing:
-    """Reduce (cached) and add the flexible housing (box or imported FE), every mount a spring-damper to ground.
+    """Reduce (cached) and add the flexible housing (any kind), every mount a spring-damper to ground.
 
     The mount spring is ``ObjectConnectorCartesianSpringDamper`` between a ground marker (marker 0) and
     the mount interface marker (marker 1); its ``Force`` output ``k (u_h - u_g) + d (v_h - v_g)`` is the

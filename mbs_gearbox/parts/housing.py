@@ -1,34 +1,52 @@
 """The model's flexible housing as a reduced body, before any engine: geometry, interfaces, surface.
 
+Every flexible kind becomes a :class:`HousingSource` (what the housing is meshed or read from, in the flex
+frame) whose interfaces are named alike (``bore_<bearing>``, ``mount_<mount>``; bores first, the first
+carrying the floating frame), so everything downstream treats the kinds alike:
+
 ``kind = 'box'``: ``flex`` builds its box centred at the origin with axis-aligned walls; the model gives
 the box by its minimum corner in gearbox coordinates. The housing geometry is therefore built in the
 simulation frame (rotated, see :mod:`mbs_gearbox.parts.frame`) and translated by the box centre ``c``:
 flex coordinates ``= x_sim - c``; the body is placed at ``c`` with identity rotation.
 
-``kind = 'fe'``: an Abaqus model in gearbox coordinates (``[housing.fe]``) is imported, turned into the
-simulation frame and shifted by ``c`` = the mean of the housing bearing centres (flex coordinates
-``= R x_gearbox - c``). Its interfaces are named as the box's (``bore_<bearing>``, ``mount_<mount>``),
-so everything downstream treats both kinds alike.
+``kind = 'shell'``: the same box (``[housing.box]``) as a two-part shell split by ``[housing.shell]``
+(:class:`~mbs_gearbox.flex.shell.SplitShellGeometry`), in the same frame.
+
+``kind = 'fe'`` and ``kind = 'step'``: a model in gearbox coordinates (Abaqus or ANSYS files,
+``[housing.fe]``; a STEP solid, ``[housing.step]``) is turned into the simulation frame and shifted by
+``c`` = the mean of the housing bearing centres (flex coordinates ``= R x_gearbox - c``).
+
+Bad input of the flex layer (:class:`~mbs_gearbox.flex.errors.InputError`) reaches the user as a
+:class:`~mbs_gearbox.model.ModelError` naming the model file, the key path and the file involved.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import contextlib
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Iterator
 
 import numpy as np
 
-from ..flex.build import reduce_housing, reduce_imported
+from ..flex.build import housing_interfaces, reduce_housing, reduce_imported, reduce_shell, reduce_step
+from ..flex.errors import InputError
+from ..flex.fe_import import FILE_KEYS, fe_files, import_fe, node_sets_in_file
 from ..flex.geometry import Bore, HousingGeometry, Material, MeasurementPoint, Mount
 from ..flex.hcb import Interface
-from ..flex.mesh import FEModel, import_abaqus_inp, read_abaqus_node_sets, snap_points, transform
+from ..flex.mesh import FEModel, mesh_housing, snap_points, transform
 from ..flex.reduced_body import ReducedBody
+from ..flex.selection import FaceSelector
+from ..flex.shell import Bolt, BoltJoint, SplitShellGeometry, bolt_positions, mesh_split_shell
+from ..flex.step import BoreSpec, StepHousing
 from ..model import GearboxModel
 from ..model.errors import IssueList
 from .frame import Frame
 
 #: side of the square foot pad of a mount, as a fraction of the smallest box size
 FOOT_FRACTION = 0.25
+#: diameter of the spot face under a mount of a shell on a base flange, as a fraction of the flange width
+SPOT_FACE_FRACTION = 0.5
 
 
 @dataclass(frozen=True)
@@ -37,14 +55,15 @@ class HousingPart:
 
     Attributes
     ----------
-    geometry : HousingGeometry (flex frame, centred), None for an imported FE housing
+    geometry : HousingGeometry, SplitShellGeometry or StepHousing (flex frame, centred), None for an
+        imported FE housing
     body : ReducedBody (flex frame)
     centre : (3,) body-frame origin in the simulation frame [m] (box centre, or mean bearing centre)
     cache_hit : bool
         The reduced body came from the on-disk cache.
     """
 
-    geometry: HousingGeometry | None
+    geometry: HousingGeometry | SplitShellGeometry | StepHousing | None
     body: ReducedBody
     centre: np.ndarray
     cache_hit: bool
@@ -82,7 +101,6 @@ def housing_geometry(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry
         )
     centre, size = _box_sim(model, frame)
     t = h.box.wall_thickness
-    mat = model.material(h.material)
     bores = []
     for b in model.bearings:
         if not b.in_housing:
@@ -122,7 +140,7 @@ def housing_geometry(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry
     geom = HousingGeometry(
         tuple(size),
         t,
-        Material(mat.youngs_modulus, mat.poisson_ratio, mat.density),
+        _material(model),
         tuple(bores),
         mounts,
         points=points,
@@ -133,46 +151,185 @@ def housing_geometry(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry
     return geom, centre
 
 
-def reduced_housing(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry | None, np.ndarray, ReducedBody, bool]:
-    """Geometry (None for ``kind = 'fe'``), body-frame origin (simulation frame), reduced body (from the
-    on-disk cache when there) and whether it was a cache hit, for the model's flexible housing."""
-    h = model.housing
-    n_modes = None if h.cutoff_frequency > 0 else h.modes
-    f_cut = h.cutoff_frequency if h.cutoff_frequency > 0 else None
-    if h.kind == "fe":
-        imp = FEHousing.of(model, frame)
-        body, hit = reduce_imported(
-            imp.load, list(imp.files.values()), imp.interfaces, n_modes=n_modes, f_cutoff=f_cut, settings=imp.settings
+def _material(model: GearboxModel) -> Material:
+    mat = model.material(model.housing.material)
+    return Material(mat.youngs_modulus, mat.poisson_ratio, mat.density)
+
+
+def _frame_note(frame: Frame, centre: np.ndarray) -> str:
+    """How the flex frame of a flex error message relates to the gearbox frame."""
+    axes = (
+        "gearbox axes"
+        if np.array_equal(frame.rotation, np.eye(3))
+        else f"simulation axes x_sim = R x_gearbox, R = {frame.rotation.round(6).tolist()}"
+    )
+    return f" (coordinates about the box centre {frame.to_gearbox(centre).round(6).tolist()} m, {axes})"
+
+
+def shell_geometry(model: GearboxModel, frame: Frame) -> tuple[SplitShellGeometry, np.ndarray]:
+    """:class:`SplitShellGeometry` (flex frame) of ``[housing.shell]`` on the walls, bores, feet and points of
+    ``[housing.box]``, and the box centre (simulation frame); ``ModelError`` naming the key for a bolt hole that
+    misses the flange or a mount pad off the base flange."""
+    box, centre = housing_geometry(model, frame)
+    sh = model.housing.shell
+    e = np.eye(3)["xyz".index(sh.split_axis)]
+    a = int(np.argmax(np.abs(frame.to_sim(e))))
+    level = float(frame.to_sim(e * sh.split_position)[a] - centre[a])
+    if sh.foundation == "flange" and frame.to_sim(e)[a] < 0:
+        issues = IssueList(model.path or "<model>")
+        issues.add(
+            "housing.shell.foundation",
+            f"the base flange lies on the lower half, below the split plane along the simulation axis {'xyz'[a]}; "
+            f"for this shaft direction that is the side of the larger gearbox {sh.split_axis}: use feet",
         )
-        geom, centre = None, imp.centre
-    elif h.kind == "box":
-        geom, centre = housing_geometry(model, frame)
-        body, hit = reduce_housing(
-            geom, n_modes=n_modes, f_cutoff=f_cut, kind=h.interface, kinds=housing_interface_kinds(model, geom)
-        )
-    else:
-        raise ValueError(f"housing.kind = {h.kind!r} is not a flexible housing (use 'box' or 'fe')")
-    missing = [n for n in housing_interface_names(model) if n not in body.interfaces]
-    if missing:
-        raise ValueError(f"housing reduction lost the interfaces {missing} (a face without mesh nodes)")
-    return geom, centre, body, hit
+        issues.raise_if_any()
+    with _model_errors(model, _shell_key, _frame_note(frame, centre)):
+        joint = BoltJoint(sh.joint, sh.joint_normal_stiffness, sh.joint_shear_stiffness)
+        mounts = box.mounts
+        base = None
+        if sh.foundation == "flange":
+            base = (sh.base_flange_width, sh.base_flange_thickness)
+            spot = SPOT_FACE_FRACTION * sh.base_flange_width
+            mounts = tuple(Mount(m.name, m.position, "bolt", spot) for m in box.mounts)
+
+        def shell(bolts: tuple[Bolt, ...]) -> SplitShellGeometry:
+            return SplitShellGeometry(
+                box.size,
+                box.wall_thickness,
+                box.material,
+                sh.flange_width,
+                sh.flange_thickness,
+                bolts,
+                joint,
+                split_axis=a,
+                split_position=level,
+                bores=box.bores,
+                mounts=mounts,
+                points=box.points,
+                base_flange=base,
+                max_element_size=box.max_element_size,
+                f_max=box.f_max,
+                mesh_order=box.mesh_order,
+            )
+
+        if sh.bolts:
+            bolts = tuple(
+                Bolt(b.name, tuple(frame.to_sim(b.position) - centre), b.hole_diameter, b.clamp_diameter or None)
+                for b in sh.bolts
+            )
+        else:  # one bolt in the middle of a side of the flange places the others
+            p = np.zeros(3)
+            p[a], p[(a + 1) % 3] = level, 0.5 * box.size[(a + 1) % 3] + 0.5 * sh.flange_width
+            probe = shell((Bolt("probe", tuple(p), sh.bolt_hole_diameter),))
+            bolts = tuple(
+                Bolt(f"b{i}", q, sh.bolt_hole_diameter, sh.bolt_clamp_diameter or None)
+                for i, q in enumerate(bolt_positions(probe, sh.bolt_pitch))
+            )
+        return shell(bolts), centre
 
 
-def housing_interface_kinds(model: GearboxModel, geom: HousingGeometry) -> dict[str, str]:
-    """Coupling kind (RBE2/RBE3) of every interface of the box housing: ``housing.interfaces`` per
-    bearing or mount, else ``housing.interface``."""
+def _shell_key(key: str, model: GearboxModel) -> str:
+    """Model key of a flex key of the split shell (``bolts[i].position``, ``bolts.<name>.hole_diameter``,
+    ``mounts[i].position``, ``joint.normal_stiffness``, ``bore_<name>`` ...)."""
+    listed = bool(model.housing.shell.bolts)
+    head, _, rest = key.partition(".")
+    if head == "bolts" and rest:  # bolts.<name>.<key> of one Bolt
+        name, _, attr = rest.partition(".")
+        if not listed:
+            return f"housing.shell.bolt_{attr}"
+        return f"housing.shell.bolts[{[b.name for b in model.housing.shell.bolts].index(name)}].{attr}"
+    if head.startswith("bolts["):  # a hole off the flange, or a clamp disc without mating nodes
+        if not listed:
+            return "housing.shell.bolt_hole_diameter" if rest else "housing.shell.bolt_clamp_diameter"
+        return f"housing.shell.{head}.{rest or 'clamp_diameter'}"
+    if head.startswith("mounts["):
+        return f"housing.{key}"
+    if head.startswith(("bore_", "mount_")):  # an interface face cut away by the flange or a hole
+        return "housing.shell"
+    if head == "joint":
+        return "housing.shell.joint" if rest == "kind" else f"housing.shell.joint_{rest}"
+    return {"base_flange": "housing.shell.base_flange_width", "shell": "housing.box"}.get(key, f"housing.shell.{key}")
+
+
+def _step_key(key: str, model: GearboxModel) -> str:
+    """Model key of a flex key of the STEP import: a bore the file lacks is the file's (or its unit's) fault."""
+    return "housing.step.file" if key.startswith("bores.") else f"housing.step.{key}"
+
+
+def _fe_key(key: str, model: GearboxModel) -> str:
+    return f"housing.fe.{key}"
+
+
+@contextlib.contextmanager
+def _model_errors(model: GearboxModel, to_key, note: str = "") -> Iterator[None]:
+    """Turn an :class:`InputError` of the flex layer into a ``ModelError`` of the model file: the key
+    ``to_key(flex key, model)``, the reason, the file involved and ``note``."""
+    try:
+        yield
+    except InputError as err:
+        issues = IssueList(model.path or "<model>")
+        key = to_key(err.key, model)
+        # the flex key, when the model key does not say it (the bore of which bearing, which bolt)
+        what = f"{err.key}: " if not key.endswith(err.key) else ""
+        where = f"{err.file!r}: " if err.file else ""
+        issues.add(key, f"{where}{what}{err.reason}{note if err.key.endswith('position') else ''}")
+        issues.raise_if_any()
+
+
+def step_housing(model: GearboxModel, frame: Frame) -> tuple[StepHousing, np.ndarray]:
+    """:class:`StepHousing` of ``[housing.step]`` placed in the flex frame (file = gearbox coordinates: x_flex =
+    R x_gearbox - c) and ``c``, the mean of the housing bearing centres (simulation frame)."""
     h = model.housing
-    return {
-        **{b.face_name: h.interface_kind(b.name) for b in geom.bores},
-        **{m.face_name: h.interface_kind(m.name) for m in geom.mounts},
-    }
+    st = h.step
+    bearings = [b for b in model.bearings if b.in_housing]
+    stations = [frame.to_sim(model.shaft(b.shaft).point(b.axial_position)) for b in bearings]
+    centre = np.mean(stations or [frame.to_sim(m.position) for m in h.mounts], axis=0)
+    base = Path(model.path).parent if model.path else Path.cwd()
+    file = Path(st.file) if Path(st.file).is_absolute() else base / st.file
 
+    def selector(name: str, position, sel) -> FaceSelector:
+        if sel.radius > 0:
+            n = np.asarray(sel.normal, float)
+            normal = tuple(frame.to_sim(n / np.linalg.norm(n))) if np.any(n) else None
+            return FaceSelector(name, point=tuple(frame.to_sim(position) - centre), normal=normal, radius=sel.radius)
+        return FaceSelector(name, faces=tuple(sel.faces) + tuple(sel.face_indices))
 
-def housing_interface_names(model: GearboxModel) -> list[str]:
-    """Interface names of the flexible housing in reduction order: bores, then mounts."""
-    return [f"bore_{b.name}" for b in model.bearings if b.in_housing] + [
-        f"mount_{m.name}" for m in model.housing.mounts
-    ]
+    mounts = {s.name: s for s in st.mounts}
+    selected = {s.name: s for s in st.points}
+    with _model_errors(model, _step_key):
+        bores = tuple(
+            BoreSpec(
+                b.name,
+                tuple(p - centre),
+                tuple(frame.to_sim(model.shaft(b.shaft).direction)),
+                b.outer_diameter if st.match_diameter else None,
+            )
+            for b, p in zip(bearings, stations)
+        )
+        points = tuple(
+            selector(p.name, p.position, selected[p.name])
+            if p.name in selected
+            else MeasurementPoint(p.name, tuple(frame.to_sim(p.position) - centre))
+            for p in h.points
+        )
+        housing = StepHousing(
+            str(file),
+            _material(model),
+            bores,
+            tuple(selector(m.name, m.position, mounts[m.name]) for m in h.mounts),
+            points,
+            length_unit=st.length_unit or None,
+            tolerance=st.position_tolerance,
+            plane_tolerance=st.plane_tolerance,
+            angle_tolerance_deg=st.angle_tolerance_deg,
+            element_size=st.element_size or None,
+            bore_element_size=st.bore_element_size or None,
+            f_max=model.solver.max_frequency,
+            mesh_order=st.element_order,
+            rotation=tuple(map(tuple, np.asarray(frame.rotation, float))),
+            translation=tuple(-centre),
+        )
+    return housing, centre
 
 
 @dataclass(frozen=True)
@@ -181,8 +338,9 @@ class FEHousing:
 
     Attributes
     ----------
-    files : dict key ('file', 'mass_matrix', 'stiffness_matrix') -> existing path
-    sets : dict interface name -> node-set name in the file
+    format : 'abaqus' or 'ansys'
+    files : dict file key of the format (:data:`~mbs_gearbox.flex.fe_import.FILE_KEYS`) -> existing path
+    sets : dict interface name -> node-set name in the files
     interfaces : list of Interface (flex frame: bores then mounts)
     centre : (3,) body-frame origin in the simulation frame, m
     rotation : (3, 3) simulation = R gearbox
@@ -190,6 +348,7 @@ class FEHousing:
     """
 
     model_path: str
+    format: str
     files: dict[str, Path]
     sets: dict[str, str]
     interfaces: list[Interface]
@@ -203,25 +362,28 @@ class FEHousing:
     @classmethod
     def of(cls, model: GearboxModel, frame: Frame) -> "FEHousing":
         """Resolve and check the files and node-set names of ``[housing.fe]`` (``ModelError`` naming the model
-        file and key: a missing file, a bearing or mount without a node set, a set the file lacks)."""
+        file and key: a missing file, a bearing or mount without a node set, a set the files lack)."""
         h = model.housing
         fe = h.fe
         issues = IssueList(model.path or "<model>")
         base = Path(model.path).parent if model.path else Path.cwd()
         files = {}
-        for key in ("file", "mass_matrix", "stiffness_matrix"):
-            name = getattr(fe, key)
+        for key, name in fe.files.items():
             f = Path(name) if Path(name).is_absolute() else base / name
             if not name:
-                issues.add(f"housing.fe.{key}", "kind = 'fe' needs this file")
+                issues.add(f"housing.fe.{key}", f"format = {fe.format!r} needs this file")
             elif not f.is_file():
                 issues.add(f"housing.fe.{key}", f"file {str(f)!r} does not exist")
             files[key] = f
         issues.raise_if_any()
-        in_file = read_abaqus_node_sets(files["file"])
+        with _model_errors(model, _fe_key):
+            files = fe_files(fe.format, files)
+            in_file = node_sets_in_file(fe.format, files)
+        mesh_file = files[FILE_KEYS[fe.format][0]].name
         given = dict(fe.node_sets)
         sets, owners = {}, {}
         available = ", ".join(repr(k) for k in sorted(in_file)) or "none"
+        source = mesh_file if fe.format == "abaqus" else files["components"].name
         bearings = [b for b in model.bearings if b.in_housing]
         for kind, name in [("bearing", b.name) for b in bearings] + [("mount", m.name) for m in h.mounts]:
             prefix = "bore" if kind == "bearing" else "mount"
@@ -229,16 +391,14 @@ class FEHousing:
             if nset is None:
                 issues.add(
                     "housing.fe.node_sets",
-                    f'{kind} {name!r} has no node set; give {name} = "<set>", '
-                    f"the node sets of {files['file'].name}: {available}",
+                    f'{kind} {name!r} has no node set; give {name} = "<set>", the node sets of {source}: {available}',
                 )
             elif nset not in in_file:
                 issues.add(
-                    f"housing.fe.node_sets.{name}",
-                    f"node set {nset!r} is not in {files['file'].name}; its node sets: {available}",
+                    f"housing.fe.node_sets.{name}", f"node set {nset!r} is not in {source}; its node sets: {available}"
                 )
             elif len(in_file[nset]) == 0:
-                issues.add(f"housing.fe.node_sets.{name}", f"node set {nset!r} of {files['file'].name} has no nodes")
+                issues.add(f"housing.fe.node_sets.{name}", f"node set {nset!r} of {source} has no nodes")
             else:
                 sets[f"{prefix}_{name}"] = nset
                 owners[f"{prefix}_{name}"] = f"housing.fe.node_sets.{name}"
@@ -254,6 +414,7 @@ class FEHousing:
         points = {p.name: tuple(frame.to_sim(p.position) - centre) for p in h.points}
         return cls(
             model.path,
+            fe.format,
             files,
             sets,
             itfs,
@@ -274,20 +435,22 @@ class FEHousing:
             "length_unit": self.length_unit,
             "tolerance": self.tolerance,
             "points": self.points,
-            "reader": "abaqus",
+            "reader": self.format,
         }
 
     def load(self) -> FEModel:
         """Read, convert to SI, place in the flex frame and check each node set against its interface
         centre (``ModelError`` for a centroid farther than ``position_tolerance``)."""
-        f = self.files
-        fe = import_abaqus_inp(
-            f["file"], list(self.sets.values()), f["mass_matrix"], f["stiffness_matrix"], length_unit=self.length_unit
-        )
+        issues = IssueList(self.model_path or "<model>")
+        try:
+            fe = import_fe(self.format, self.files, list(self.sets.values()), length_unit=self.length_unit)
+        except InputError as err:
+            issues.add(f"housing.fe.{err.key}", f"{err.file!r}: {err.reason}" if err.file else err.reason)
+            issues.raise_if_any()
         fe.node_sets = {k: fe.node_sets[v] for k, v in self.sets.items()}
         transform(fe, self.rotation, -self.centre)
-        issues = IssueList(self.model_path or "<model>")
         pos = fe.positions
+        mesh_file = self.files[FILE_KEYS[self.format][0]].name
         for itf in self.interfaces:
             c = pos[fe.node_sets[itf.name]].mean(axis=0)
             d = float(np.linalg.norm(c - np.asarray(itf.centre)))
@@ -296,7 +459,7 @@ class FEHousing:
                 issues.add(
                     self.owners[itf.name],
                     f"the centroid of node set {self.sets[itf.name]!r} of "
-                    f"{f['file'].name} lies {d:.4g} m from its {where} (allowed: housing.fe."
+                    f"{mesh_file} lies {d:.4g} m from its {where} (allowed: housing.fe."
                     f"position_tolerance = {self.tolerance:g} m); centroid "
                     f"{(self.rotation.T @ (c + self.centre)).round(6).tolist()} m, {where} "
                     f"{(self.rotation.T @ (np.asarray(itf.centre) + self.centre)).round(6).tolist()} m "
@@ -305,6 +468,136 @@ class FEHousing:
         issues.raise_if_any()
         fe.points = snap_points(fe, self.points)
         return fe
+
+
+def housing_interface_kinds(model: GearboxModel, geom: HousingGeometry | SplitShellGeometry) -> dict[str, str]:
+    """Coupling kind (RBE2/RBE3) of every interface of a box or shell housing: ``housing.interfaces`` per
+    bearing or mount, else ``housing.interface``."""
+    h = model.housing
+    return {
+        **{b.face_name: h.interface_kind(b.name) for b in geom.bores},
+        **{m.face_name: h.interface_kind(m.name) for m in geom.mounts},
+    }
+
+
+def housing_interface_names(model: GearboxModel) -> list[str]:
+    """Interface names of the flexible housing in reduction order: bores, then mounts."""
+    return [f"bore_{b.name}" for b in model.bearings if b.in_housing] + [
+        f"mount_{m.name}" for m in model.housing.mounts
+    ]
+
+
+@dataclass(frozen=True)
+class HousingSource:
+    """What the model's flexible housing is meshed or read from (flex frame), before its reduction.
+
+    Attributes
+    ----------
+    geometry : HousingGeometry ('box'), SplitShellGeometry ('shell'), StepHousing ('step') or FEHousing ('fe')
+    centre : (3,) body-frame origin in the simulation frame, m
+    interfaces : the interfaces of the reduction with their coupling kinds (bores, then mounts)
+    model : the model (its file is named in errors)
+    """
+
+    geometry: HousingGeometry | SplitShellGeometry | StepHousing | FEHousing
+    centre: np.ndarray
+    interfaces: tuple[Interface, ...]
+    model: GearboxModel
+
+    @property
+    def kinds(self) -> dict[str, str]:
+        return {i.name: i.kind for i in self.interfaces}
+
+    @property
+    def remeshable(self) -> bool:
+        """False for an imported FE model, whose mesh is the file's."""
+        return not isinstance(self.geometry, FEHousing)
+
+    def load(self) -> FEModel:
+        """The full FE model as the reduction sees it (meshed or read)."""
+        g = self.geometry
+        if isinstance(g, HousingGeometry):
+            return mesh_housing(g)
+        if isinstance(g, SplitShellGeometry):
+            with _model_errors(self.model, _shell_key):
+                return mesh_split_shell(g).model
+        if isinstance(g, StepHousing):
+            with _model_errors(self.model, _step_key):
+                return g.load()
+        return g.load()
+
+    def reduce(self, n_modes: int | None, f_cutoff: float | None) -> tuple[ReducedBody, bool]:
+        """Reduced body (from the on-disk cache when there) and whether it was a cache hit."""
+        g, kinds = self.geometry, self.kinds
+        if isinstance(g, HousingGeometry):
+            return reduce_housing(g, n_modes=n_modes, f_cutoff=f_cutoff, kinds=kinds)
+        if isinstance(g, SplitShellGeometry):
+            with _model_errors(self.model, _shell_key):
+                return reduce_shell(g, n_modes=n_modes, f_cutoff=f_cutoff, kinds=kinds)
+        if isinstance(g, StepHousing):
+            with _model_errors(self.model, _step_key):
+                return reduce_step(g, n_modes=n_modes, f_cutoff=f_cutoff, kinds=kinds)
+        files = list(g.files.values())
+        return reduce_imported(g.load, files, self.interfaces, n_modes=n_modes, f_cutoff=f_cutoff, settings=g.settings)
+
+    @property
+    def element_size(self) -> float:
+        """Element size of the mesh, m (of a STEP housing: as the file's solid sets it)."""
+        g = self.geometry
+        if isinstance(g, FEHousing):
+            raise ValueError("an imported FE housing keeps the mesh of its files")
+        if isinstance(g, StepHousing):
+            with _model_errors(self.model, _step_key):
+                return g.inspect().element_size
+        return g.element_size
+
+    def resized(self, factor: float) -> "HousingSource":
+        """The same housing meshed with ``factor`` x the element size (a convergence check)."""
+        g = self.geometry
+        if isinstance(g, StepHousing):
+            h = self.element_size * factor
+            return replace(
+                self, geometry=replace(g, element_size=h, bore_element_size=min(h, g.inspect().bore_element_size))
+            )
+        if isinstance(g, FEHousing):
+            raise ValueError("an imported FE housing keeps the mesh of its files")
+        return replace(self, geometry=replace(g, max_element_size=g.element_size * factor))
+
+
+def housing_source(model: GearboxModel, frame: Frame) -> HousingSource:
+    """The :class:`HousingSource` of the model's flexible housing (``ModelError``/``ValueError`` for bad input)."""
+    h = model.housing
+    if h.kind == "fe":
+        imp = FEHousing.of(model, frame)
+        return HousingSource(imp, imp.centre, tuple(imp.interfaces), model)
+    if h.kind == "step":
+        step, centre = step_housing(model, frame)
+        kinds = {i.name: h.interface_kind(i.name.split("_", 1)[1]) for i in step.interfaces()}
+        return HousingSource(step, centre, tuple(step.interfaces(h.interface, kinds)), model)
+    if h.kind == "box":
+        geom, centre = housing_geometry(model, frame)
+        itfs = housing_interfaces(geom, h.interface, housing_interface_kinds(model, geom))
+    elif h.kind == "shell":
+        geom, centre = shell_geometry(model, frame)
+        itfs = geom.interfaces(h.interface, housing_interface_kinds(model, geom))
+    else:
+        raise ValueError(f"housing.kind = {h.kind!r} is not a flexible housing")
+    return HousingSource(geom, centre, tuple(itfs), model)
+
+
+def reduced_housing(
+    model: GearboxModel, frame: Frame
+) -> tuple[HousingGeometry | SplitShellGeometry | StepHousing | None, np.ndarray, ReducedBody, bool]:
+    """Geometry (None for ``kind = 'fe'``), body-frame origin (simulation frame), reduced body (from the
+    on-disk cache when there) and whether it was a cache hit, for the model's flexible housing."""
+    h = model.housing
+    src = housing_source(model, frame)
+    body, hit = src.reduce(None if h.cutoff_frequency > 0 else h.modes, h.cutoff_frequency or None)
+    missing = [n for n in housing_interface_names(model) if n not in body.interfaces]
+    if missing:
+        raise ValueError(f"housing reduction lost the interfaces {missing} (a face without mesh nodes)")
+    geometry = None if isinstance(src.geometry, FEHousing) else src.geometry
+    return geometry, src.centre, body, hit
 
 
 def surface_arrays(housing: HousingPart, frame: Frame) -> dict[str, np.ndarray]:

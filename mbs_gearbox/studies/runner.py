@@ -89,7 +89,7 @@ def warm_caches(model: GearboxModel, rigid_housing: bool) -> dict[str, Any]:
     """Default prepare function, once per model variant before its points.
 
     Derives the parts (mesh tables; a geometric inconsistency fails here once for the variant) and,
-    for a flexible housing (box or imported FE), meshes or imports and reduces it into the shared on-disk cache
+    for a flexible housing (box, shell, imported FE or STEP), meshes or imports and reduces it into the shared on-disk cache
     exactly as
     :func:`mbs_gearbox.mbs.housing.add_flexible_housing` asks for it, so the points load the reduced body
     instead of rebuilding it. Bearing stiffness maps are cached in memory per worker process
@@ -100,7 +100,7 @@ def warm_caches(model: GearboxModel, rigid_housing: bool) -> dict[str, Any]:
     parts = derive(model)
     info: dict[str, Any] = {"pairs": [p.name for p in parts.pairs], "warnings": list(parts.warnings)}
     h = model.housing
-    if not rigid_housing and h.kind in ("box", "fe"):
+    if not rigid_housing and h.flexible:
         from ..parts.frame import model_frame
         from ..parts.housing import reduced_housing
 
