@@ -166,8 +166,10 @@ class ShaftSource:
     def load(self) -> mesh.FEModel:
         return mesh.mesh_shaft(self.geometry)
 
-    def reduce(self, n_modes: int | None, f_cutoff: float | None) -> tuple[ReducedBody, bool]:
-        return build.reduce_shaft(self.geometry, n_modes=n_modes, f_cutoff=f_cutoff)
+    def reduce(
+        self, n_modes: int | None, f_cutoff: float | None, model: mesh.FEModel | None = None
+    ) -> tuple[ReducedBody, bool]:
+        return build.reduce_shaft(self.geometry, n_modes=n_modes, f_cutoff=f_cutoff, model=model)
 
     def resized(self, factor: float) -> "ShaftSource":
         return replace(self, geometry=replace(self.geometry, max_element_size=self.geometry.element_size * factor))
@@ -181,7 +183,7 @@ def _part_modes(
     fe = src.load()
     timings["mesh" if src.remeshable else "import"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    body, hit = src.reduce(n_modes, f_cut)
+    body, hit = src.reduce(n_modes, f_cut, fe)
     timings["reduce (cache hit)" if hit else "reduce"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     n_compare = min(n_compare, _comparable(body, fixed))
@@ -216,7 +218,7 @@ def _convergence(src, fe, n_modes, f_cut, fixed: list[str], base: int) -> list[d
         for factor in (1.5, 1.0, 0.75):
             s = src.resized(factor)
             fe_s = s.load()
-            body, _ = s.reduce(n_modes, f_cut)
+            body, _ = s.reduce(n_modes, f_cut, fe_s)
             c = checks.compare_frequencies(
                 fe_s, body, s.interfaces, fixed=fixed, n_compare=min(20, _comparable(body, fixed))
             )
@@ -227,7 +229,7 @@ def _convergence(src, fe, n_modes, f_cut, fixed: list[str], base: int) -> list[d
                 }
             )
     for m in sorted({max(2, base // 2), base, 2 * base}):
-        body, _ = src.reduce(m, None)
+        body, _ = src.reduce(m, None, fe)
         c = checks.compare_frequencies(
             fe, body, src.interfaces, fixed=fixed, n_compare=min(20, _comparable(body, fixed))
         )

@@ -194,10 +194,10 @@ def test_reduced_shell_with_bores_and_base_flange(tmp_path):
     corner_bolts = 0.3  # a pitch that leaves one bolt at each corner: a small mesh
     joint = BoltJoint("spring", 5e7, 5e7)
     geom = shell(corner_bolts, 2 * W, joint, h=0.05, bores=bores, mounts=mounts, base_flange=(0.024, 0.01))
-    body, hit = reduce_shell(geom, n_modes=8, directory=tmp_path)
-    assert not hit and reduce_shell(geom, n_modes=8, directory=tmp_path)[1]
     split = join_halves(mesh_halves(geom))
     fe = split.model
+    body, hit = reduce_shell(geom, n_modes=8, directory=tmp_path, model=fe)  # the halves meshed once
+    assert not hit and reduce_shell(geom, n_modes=8, directory=tmp_path)[1]
     for b in bores:
         nodes = fe.node_sets[b.face_name]
         upper = np.isin(nodes, split.upper_nodes)

@@ -166,13 +166,13 @@ def test_reduced_step_body_is_cached_by_file_contents_and_checks_out(files, tmp_
     step = tmp_path / "box.step"
     step.write_bytes(files["step"].read_bytes())
     sh = step_housing(geom, step)
-    body, hit = reduce_step(sh, n_modes=12, directory=tmp_path / "cache")
+    fe = sh.load()  # meshed once: each cache miss below reduces this model instead of meshing the file again
+    body, hit = reduce_step(sh, n_modes=12, directory=tmp_path / "cache", model=fe)
     assert not hit
-    assert reduce_step(sh, n_modes=12, directory=tmp_path / "cache")[1]
+    assert reduce_step(sh, n_modes=12, directory=tmp_path / "cache", model=fe)[1]
     text = step.read_text()
     step.write_text(text.replace("ENDSEC;", "/* edited */\nENDSEC;", 1))
-    assert not reduce_step(sh, n_modes=12, directory=tmp_path / "cache")[1]
-    fe = sh.load()
+    assert not reduce_step(sh, n_modes=12, directory=tmp_path / "cache", model=fe)[1]
     feet = [f"mount_{m.name}" for m in sh.mounts]
     cmp = compare_frequencies(fe, body, sh.interfaces(), fixed=feet, n_compare=4)
     print(cmp.table())
@@ -254,7 +254,9 @@ def test_mount_selection_errors(files):
     sh = step_housing(geom, files["step"])
     bad_name = replace(sh, mounts=(FaceSelector("f0", faces=("foot_left",)),))
     with pytest.raises(InputError, match=r"mounts.f0.faces: no face 'foot_left'; .*CAD names \[.*'mount_f0'"):
-        replace(bad_name, element_size=0.06, mesh_order=1).load()
+        replace(bad_name, element_size=0.06, mesh_order=1).load()  # found before the solid is meshed
+    with pytest.raises(InputError, match=r"points.f1.faces: no face 999; the faces are indices 0..\d+"):
+        replace(sh, points=(FaceSelector("f1", faces=(999,)),), element_size=0.06, mesh_order=1).load()
     missed = replace(sh, mounts=(FaceSelector("f0", point=(0, 0, -0.5), normal=(0, 0, -1), radius=0.01),))
     with pytest.raises(
         InputError, match=r"mounts.f0: no surface node on the plane .* nearest surface node is 0.4\d+ m"

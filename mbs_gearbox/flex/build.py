@@ -47,11 +47,10 @@ def shaft_interfaces(
     ]
 
 
-def _reduce(geom, mesher, interfaces, n_modes, f_cutoff, marker_nodes, use_cache, directory):
+def _reduce(geom, mesher, interfaces, n_modes, f_cutoff, marker_nodes, use_cache, directory, model=None):
     def build() -> ReducedBody:
-        return build_reduced_body(
-            mesher(geom), interfaces, n_modes=n_modes, f_cutoff=f_cutoff, marker_nodes=marker_nodes
-        )[0]
+        fe = model if model is not None else mesher(geom)
+        return build_reduced_body(fe, interfaces, n_modes=n_modes, f_cutoff=f_cutoff, marker_nodes=marker_nodes)[0]
 
     if not use_cache:
         return build(), False
@@ -75,12 +74,13 @@ def reduce_housing(
     use_cache: bool = True,
     directory: str | Path | None = None,
     kinds: Mapping[str, str] | None = None,
+    model: FEModel | None = None,
 ) -> tuple[ReducedBody, bool]:
     """Mesh, reduce and cache a housing; returns (body, cache_hit). ``kind``/``kinds``: coupling of all /
-    of single interfaces (:func:`housing_interfaces`); the cache key holds every interface's kind."""
-    return _reduce(
-        geom, mesh_housing, housing_interfaces(geom, kind, kinds), n_modes, f_cutoff, marker_nodes, use_cache, directory
-    )
+    of single interfaces (:func:`housing_interfaces`); the cache key holds every interface's kind. ``model``:
+    the FE model of ``geom`` when already meshed (reduced on a cache miss instead of meshing again)."""
+    itfs = housing_interfaces(geom, kind, kinds)
+    return _reduce(geom, mesh_housing, itfs, n_modes, f_cutoff, marker_nodes, use_cache, directory, model)
 
 
 def reduce_shaft(
@@ -92,12 +92,12 @@ def reduce_shaft(
     use_cache: bool = True,
     directory: str | Path | None = None,
     kinds: Mapping[str, str] | None = None,
+    model: FEModel | None = None,
 ) -> tuple[ReducedBody, bool]:
     """Mesh, reduce and cache a shaft; returns (body, cache_hit). ``kinds``: coupling per seat
-    (:func:`shaft_interfaces`)."""
-    return _reduce(
-        geom, mesh_shaft, shaft_interfaces(geom, kind, kinds), n_modes, f_cutoff, marker_nodes, use_cache, directory
-    )
+    (:func:`shaft_interfaces`); ``model``: as :func:`reduce_housing`."""
+    itfs = shaft_interfaces(geom, kind, kinds)
+    return _reduce(geom, mesh_shaft, itfs, n_modes, f_cutoff, marker_nodes, use_cache, directory, model)
 
 
 def file_sha256(path: str | Path) -> str:
@@ -152,11 +152,13 @@ def reduce_step(
     marker_nodes: int = 6,
     use_cache: bool = True,
     directory: str | Path | None = None,
+    model: FEModel | None = None,
 ) -> tuple[ReducedBody, bool]:
     """Mesh (on a cache miss), reduce and cache a STEP housing; the key holds the SHA-256 of the STEP
-    file's contents and every setting of ``housing`` (:attr:`StepHousing.settings`)."""
+    file's contents and every setting of ``housing`` (:attr:`StepHousing.settings`). ``model``: as
+    :func:`reduce_housing`."""
     return reduce_imported(
-        housing.load,
+        housing.load if model is None else lambda: model,
         [housing.file],
         housing.interfaces(kind, kinds),
         n_modes=n_modes,
@@ -177,10 +179,13 @@ def reduce_shell(
     marker_nodes: int = 6,
     use_cache: bool = True,
     directory: str | Path | None = None,
+    model: FEModel | None = None,
 ) -> tuple[ReducedBody, bool]:
-    """Mesh, join, reduce and cache a two-part shell; the key holds the whole geometry (bolts, joint)."""
+    """Mesh, join, reduce and cache a two-part shell; the key holds the whole geometry (bolts, joint).
+    ``model``: as :func:`reduce_housing`."""
 
     def mesher(g: SplitShellGeometry) -> FEModel:
         return mesh_split_shell(g).model
 
-    return _reduce(geom, mesher, geom.interfaces(kind, kinds), n_modes, f_cutoff, marker_nodes, use_cache, directory)
+    itfs = geom.interfaces(kind, kinds)
+    return _reduce(geom, mesher, itfs, n_modes, f_cutoff, marker_nodes, use_cache, directory, model)

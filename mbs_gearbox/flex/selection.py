@@ -76,6 +76,24 @@ class FaceSelector:
                 raise InputError(f"{self.name}.faces", f"entries must be CAD face names or face indices, got {f!r}")
 
 
+def face_ids(sel: FaceSelector, face_names: Sequence[str], key: str = "mounts") -> list[int]:
+    """Indices of the faces ``sel`` names (CAD names or indices of ``face_names``, the CAD name of each face);
+    :class:`InputError` (key ``<key>.<name>.faces``) for a face the geometry does not have. Needs no mesh, so a
+    misspelt name is reported before the solid is meshed."""
+    out: list[int] = []
+    for f in sel.faces:
+        ids = [f] if isinstance(f, int) else [i for i, n in enumerate(face_names) if n == f]
+        if not ids or any(not 0 <= i < len(face_names) for i in ids):
+            named = sorted({n for n in face_names if n})
+            raise InputError(
+                f"{key}.{sel.name}.faces",
+                f"no face {f!r}; the faces are indices 0..{len(face_names) - 1}"
+                + (f", CAD names {named}" if named else " (the file names none)"),
+            )
+        out += ids
+    return out
+
+
 def select_nodes(
     sel: FaceSelector,
     positions: np.ndarray,
@@ -100,17 +118,10 @@ def select_nodes(
     where = f"{key}.{sel.name}"
     if sel.faces:
         chosen: set[int] = set()
-        for f in sel.faces:
-            ids = [f] if isinstance(f, int) else [i for i, n in enumerate(face_names) if n == f]
-            if not ids or any(i not in face_nodes for i in ids):
-                named = sorted({n for n in face_names if n})
-                raise InputError(
-                    f"{where}.faces",
-                    f"no face {f!r}; the faces are indices 0..{len(face_names) - 1}"
-                    + (f", CAD names {named}" if named else " (the file names none)"),
-                )
-            for i in ids:
-                chosen.update(np.asarray(face_nodes[i]).tolist())
+        for i in face_ids(sel, face_names, key):
+            if i not in face_nodes:
+                raise InputError(f"{where}.faces", f"face {i} has no surface nodes in the mesh")
+            chosen.update(np.asarray(face_nodes[i]).tolist())
         return np.array(sorted(chosen), dtype=int)
     b = np.asarray(boundary_nodes, dtype=int)
     d = positions[b] - np.asarray(sel.point)

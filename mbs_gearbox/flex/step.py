@@ -44,7 +44,7 @@ from .errors import InputError
 from .geometry import DEFAULT_F_MAX, Material, MeasurementPoint, element_size_for_wavelength, plate_bending_wavelength
 from .hcb import Interface
 from .mesh import FEModel, _abaqus_tets, ngsolve_fem, require_files, skin, snap_points, transform
-from .selection import FaceSelector, select_nodes
+from .selection import FaceSelector, face_ids, select_nodes
 
 _SI_PREFIX = {"$": 1.0, "KILO": 1e3, "DECI": 0.1, "CENTI": 1e-2, "MILLI": 1e-3, "MICRO": 1e-6, "NANO": 1e-9}
 _NAMED_UNITS = {"INCH": 0.0254, "FOOT": 0.3048, "MILLIMETRE": 1e-3, "METRE": 1.0, "CENTIMETRE": 1e-2}
@@ -517,6 +517,10 @@ class StepHousing:
         import ngsolve as ngs
 
         solid, cad, report = self._prepare()
+        for key, selections in (("mounts", self.mounts), ("points", self.points)):
+            for sel in selections:
+                if isinstance(sel, FaceSelector) and sel.faces:
+                    face_ids(sel, cad, key)  # a face the solid lacks, before the mesh
         estimate = solid.mass / (report.element_size**3 / 8.5)  # regular tetrahedra of edge h fill h^3 / 8.5
         if estimate > MAX_ELEMENTS:
             raise InputError(

@@ -24,8 +24,9 @@ from __future__ import annotations
 
 import contextlib
 from dataclasses import dataclass, replace
+from functools import partial
 from pathlib import Path
-from typing import Iterator
+from typing import Callable, Iterator
 
 import numpy as np
 
@@ -183,7 +184,7 @@ def shell_geometry(model: GearboxModel, frame: Frame) -> tuple[SplitShellGeometr
             f"for this shaft direction that is the side of the larger gearbox {sh.split_axis}: use feet",
         )
         issues.raise_if_any()
-    with _model_errors(model, _shell_key, _frame_note(frame, centre)):
+    with _model_errors(model.path, partial(_shell_key, model), _frame_note(frame, centre)):
         joint = BoltJoint(sh.joint, sh.joint_normal_stiffness, sh.joint_shear_stiffness)
         mounts = box.mounts
         base = None
@@ -228,7 +229,7 @@ def shell_geometry(model: GearboxModel, frame: Frame) -> tuple[SplitShellGeometr
         return shell(bolts), centre
 
 
-def _shell_key(key: str, model: GearboxModel) -> str:
+def _shell_key(model: GearboxModel, key: str) -> str:
     """Model key of a flex key of the split shell (``bolts[i].position``, ``bolts.<name>.hole_diameter``,
     ``mounts[i].position``, ``joint.normal_stiffness``, ``bore_<name>`` ...)."""
     listed = bool(model.housing.shell.bolts)
@@ -251,24 +252,24 @@ def _shell_key(key: str, model: GearboxModel) -> str:
     return {"base_flange": "housing.shell.base_flange_width", "shell": "housing.box"}.get(key, f"housing.shell.{key}")
 
 
-def _step_key(key: str, model: GearboxModel) -> str:
+def _step_key(key: str) -> str:
     """Model key of a flex key of the STEP import: a bore the file lacks is the file's (or its unit's) fault."""
     return "housing.step.file" if key.startswith("bores.") else f"housing.step.{key}"
 
 
-def _fe_key(key: str, model: GearboxModel) -> str:
+def _fe_key(key: str) -> str:
     return f"housing.fe.{key}"
 
 
 @contextlib.contextmanager
-def _model_errors(model: GearboxModel, to_key, note: str = "") -> Iterator[None]:
-    """Turn an :class:`InputError` of the flex layer into a ``ModelError`` of the model file: the key
-    ``to_key(flex key, model)``, the reason, the file involved and ``note``."""
+def _model_errors(path: str, to_key: Callable[[str], str], note: str = "") -> Iterator[None]:
+    """Turn an :class:`InputError` of the flex layer into a ``ModelError`` of the model file ``path``: the key
+    ``to_key(flex key)``, the reason, the file involved and, for a position, ``note`` (its frame)."""
     try:
         yield
     except InputError as err:
-        issues = IssueList(model.path or "<model>")
-        key = to_key(err.key, model)
+        issues = IssueList(path or "<model>")
+        key = to_key(err.key)
         # the flex key, when the model key does not say it (the bore of which bearing, which bolt)
         what = f"{err.key}: " if not key.endswith(err.key) else ""
         where = f"{err.file!r}: " if err.file else ""
@@ -296,7 +297,7 @@ def step_housing(model: GearboxModel, frame: Frame) -> tuple[StepHousing, np.nda
 
     mounts = {s.name: s for s in st.mounts}
     selected = {s.name: s for s in st.points}
-    with _model_errors(model, _step_key):
+    with _model_errors(model.path, _step_key):
         bores = tuple(
             BoreSpec(
                 b.name,
@@ -376,7 +377,7 @@ class FEHousing:
                 issues.add(f"housing.fe.{key}", f"file {str(f)!r} does not exist")
             files[key] = f
         issues.raise_if_any()
-        with _model_errors(model, _fe_key):
+        with _model_errors(model.path, _fe_key):
             files = fe_files(fe.format, files)
             in_file = node_sets_in_file(fe.format, files)
         mesh_file = files[FILE_KEYS[fe.format][0]].name
@@ -441,14 +442,11 @@ class FEHousing:
     def load(self) -> FEModel:
         """Read, convert to SI, place in the flex frame and check each node set against its interface
         centre (``ModelError`` for a centroid farther than ``position_tolerance``)."""
-        issues = IssueList(self.model_path or "<model>")
-        try:
+        with _model_errors(self.model_path, _fe_key):
             fe = import_fe(self.format, self.files, list(self.sets.values()), length_unit=self.length_unit)
-        except InputError as err:
-            issues.add(f"housing.fe.{err.key}", f"{err.file!r}: {err.reason}" if err.file else err.reason)
-            issues.raise_if_any()
         fe.node_sets = {k: fe.node_sets[v] for k, v in self.sets.items()}
         transform(fe, self.rotation, -self.centre)
+        issues = IssueList(self.model_path or "<model>")
         pos = fe.positions
         mesh_file = self.files[FILE_KEYS[self.format][0]].name
         for itf in self.interfaces:
@@ -519,26 +517,30 @@ class HousingSource:
         if isinstance(g, HousingGeometry):
             return mesh_housing(g)
         if isinstance(g, SplitShellGeometry):
-            with _model_errors(self.model, _shell_key):
+            with _model_errors(self.model.path, partial(_shell_key, self.model)):
                 return mesh_split_shell(g).model
         if isinstance(g, StepHousing):
-            with _model_errors(self.model, _step_key):
+            with _model_errors(self.model.path, _step_key):
                 return g.load()
         return g.load()
 
-    def reduce(self, n_modes: int | None, f_cutoff: float | None) -> tuple[ReducedBody, bool]:
-        """Reduced body (from the on-disk cache when there) and whether it was a cache hit."""
+    def reduce(
+        self, n_modes: int | None, f_cutoff: float | None, model: FEModel | None = None
+    ) -> tuple[ReducedBody, bool]:
+        """Reduced body (from the on-disk cache when there) and whether it was a cache hit; ``model``: the FE
+        model of :meth:`load` when already at hand (reduced on a cache miss instead of meshing or reading again)."""
         g, kinds = self.geometry, self.kinds
         if isinstance(g, HousingGeometry):
-            return reduce_housing(g, n_modes=n_modes, f_cutoff=f_cutoff, kinds=kinds)
+            return reduce_housing(g, n_modes=n_modes, f_cutoff=f_cutoff, kinds=kinds, model=model)
         if isinstance(g, SplitShellGeometry):
-            with _model_errors(self.model, _shell_key):
-                return reduce_shell(g, n_modes=n_modes, f_cutoff=f_cutoff, kinds=kinds)
+            with _model_errors(self.model.path, partial(_shell_key, self.model)):
+                return reduce_shell(g, n_modes=n_modes, f_cutoff=f_cutoff, kinds=kinds, model=model)
         if isinstance(g, StepHousing):
-            with _model_errors(self.model, _step_key):
-                return reduce_step(g, n_modes=n_modes, f_cutoff=f_cutoff, kinds=kinds)
+            with _model_errors(self.model.path, _step_key):
+                return reduce_step(g, n_modes=n_modes, f_cutoff=f_cutoff, kinds=kinds, model=model)
+        load = g.load if model is None else lambda: model
         files = list(g.files.values())
-        return reduce_imported(g.load, files, self.interfaces, n_modes=n_modes, f_cutoff=f_cutoff, settings=g.settings)
+        return reduce_imported(load, files, self.interfaces, n_modes=n_modes, f_cutoff=f_cutoff, settings=g.settings)
 
     @property
     def element_size(self) -> float:
@@ -547,7 +549,7 @@ class HousingSource:
         if isinstance(g, FEHousing):
             raise ValueError("an imported FE housing keeps the mesh of its files")
         if isinstance(g, StepHousing):
-            with _model_errors(self.model, _step_key):
+            with _model_errors(self.model.path, _step_key):
                 return g.inspect().element_size
         return g.element_size
 
