@@ -285,3 +285,30 @@ def test_step_mount_selections_are_checked_on_load(files):
     ints = _variant(files, "ints.toml", "step.toml", {'faces = ["mount_foot_3"]': "face_indices = [3.5]"})
     with pytest.raises(ModelError, match=r"housing.step.mounts.foot_3.face_indices\[0\]: must be an integer"):
         load(ints)
+
+
+def test_shell_on_a_base_flange(files):
+    """foundation = 'flange': a base flange round the floor and a round spot face (half the flange width across)
+    under each mount, whose contact face is the mount position; a mount inside the footprint misses the flange,
+    an error naming the mount's key. Catches the flange or the pads not reaching the geometry, a key mapped to
+    the wrong table."""
+    feet = re.search(r"mounts = \[\n(.*\n)*?\]\n", (files / "shell.toml").read_text()).group(0)
+    ring = """mounts = [
+  { name = "foot_1", position = [-0.075, -0.070, 0.025] },
+  { name = "foot_2", position = [0.170, -0.070, 0.025] },
+  { name = "foot_3", position = [-0.075, -0.070, 0.095] },
+  { name = "foot_4", position = [0.170, -0.070, 0.095] },
+]
+"""
+    base = 'joint = "spring"\nfoundation = "flange"\nbase_flange_width = 0.020\nbase_flange_thickness = 0.008'
+    path = _variant(files, "flange.toml", "shell.toml", {feet: ring, 'joint = "spring"': base})
+    model = load(path)
+    geom = housing_source(model, model_frame(model)).geometry
+    assert geom.base_flange == (0.02, 0.008)
+    assert [(m.kind, m.size) for m in geom.mounts] == [("bolt", 0.01)] * 4
+    inside = _variant(files, "inside.toml", "flange.toml", {"[-0.075, -0.070, 0.025]": "[0.0, -0.070, 0.025]"})
+    model = load(inside)
+    with pytest.raises(ModelError, match=r"housing.mounts\[0\].position: the mount pad .* misses the base flange"):
+        housing_source(model, model_frame(model))
+    with pytest.raises(ModelError, match=r"housing.shell.base_flange_thickness: foundation = 'flange' needs it"):
+        load(_variant(files, "thin.toml", "flange.toml", {"base_flange_thickness = 0.008": ""}))

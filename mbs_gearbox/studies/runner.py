@@ -89,10 +89,9 @@ def warm_caches(model: GearboxModel, rigid_housing: bool) -> dict[str, Any]:
     """Default prepare function, once per model variant before its points.
 
     Derives the parts (mesh tables; a geometric inconsistency fails here once for the variant) and,
-    for a flexible housing (box, shell, imported FE or STEP), meshes or imports and reduces it into the shared on-disk cache
-    exactly as
-    :func:`mbs_gearbox.mbs.housing.add_flexible_housing` asks for it, so the points load the reduced body
-    instead of rebuilding it. Bearing stiffness maps are cached in memory per worker process
+    for a flexible housing (box, shell, imported FE or STEP), meshes or imports and reduces it into the shared
+    on-disk cache exactly as :func:`mbs_gearbox.mbs.housing.add_flexible_housing` asks for it, so the points load
+    the reduced body instead of rebuilding it. Bearing stiffness maps are cached in memory per worker process
     (``mbs.assembly``), so each worker builds them on its first point.
     """
     from ..parts import derive
