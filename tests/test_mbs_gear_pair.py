@@ -44,7 +44,7 @@ class MemorySink:
 
 
 def linear_mesh(k=K_MESH, c=C_MESH):
-    return lambda t, d, d_t, th: k * d + c * d_t
+    return lambda t, d, tau, d_t, tau_t, th: (k * d + c * d_t, 0.0)
 
 
 def linear_bearing(K=K_BRG, D=D_BRG):
@@ -153,8 +153,8 @@ def test_halving_step_changes_mesh_force_amplitude_below_1_percent():
     g = SpurPairGeometry()
     eps, e0 = 0.2, 2e-6
 
-    def varying_mesh(t, d, d_t, th):  # fixture: sinusoidal stiffness and error
-        return K_MESH * (1 + eps * np.cos(g.z1 * th)) * (d - e0 * np.sin(g.z1 * th)) + C_MESH * d_t
+    def varying_mesh(t, d, tau, d_t, tau_t, th):  # fixture: sinusoidal stiffness and error
+        return K_MESH * (1 + eps * np.cos(g.z1 * th)) * (d - e0 * np.sin(g.z1 * th)) + C_MESH * d_t, 0.0
 
     amps = []
     fm = g.z1 * OMEGA1  # rad/s

@@ -24,7 +24,11 @@ from mbs_gearbox.parts import derive
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_mesh_law_with_transmission_error_and_eccentricities_follows_the_formula():
+@pytest.mark.parametrize("slices", [1, 11])
+def test_mesh_law_with_transmission_error_and_eccentricities_follows_the_formula(slices):
+    """Also the sliced law of an aligned mesh (11 slices, no tilt): the slices add up to the one-point law (the
+    issue's 1e-6; here to round-off). Catches a slice table that does not add up to the load, slices interpolated
+    on another approach grid than the table's, or damping not shared in proportion to the slice stiffness."""
     tab = derive(load(ROOT / "models" / "quickstart.toml")).pairs[0].table
     z1, sign, ratio1 = 23, -1, 1.0
     profile = SpeedProfile(omega0=300.0, alpha=2000.0, hold=0.01)
@@ -43,6 +47,7 @@ def test_mesh_law_with_transmission_error_and_eccentricities_follows_the_formula
         ratio1=ratio1,
         series=np.column_stack((C, S)),
         eccentricities=ecc,
+        slices=slices,
     )
     rng = np.random.default_rng(3)
     n = 2000
@@ -66,7 +71,7 @@ def test_mesh_law_with_transmission_error_and_eccentricities_follows_the_formula
         te += a * np.sin(k * theta + phase)
         te_t += a * np.cos(k * theta + phase) * r * omega
     ref = gears.line_of_action_force(tab, p, d - te, dt - te_t, m_eq, zeta, backlash)
-    mine = np.array([law(*x) for x in zip(t, d, dt, theta)])
+    mine = np.array([law(ti, di, 0.0, dti, 0.0, th)[0] for ti, di, dti, th in zip(t, d, dt, theta)])
     assert (ref > 0).sum() > 100 and (ref < 0).sum() > 100 and (ref == 0).sum() > 100
     np.testing.assert_allclose(mine, ref, rtol=1e-10, atol=1e-6)
 
@@ -79,4 +84,4 @@ def test_mesh_law_without_excitation_is_the_table_law():
     p = np.mod(23 * theta / (2 * math.pi), 1.0)
     ref = gears.line_of_action_force(tab, np.array([p]), np.array([d]), np.array([0.0]), 0.36, 0.05, 60e-6)[0]
     assert ref > 0
-    assert law(0.0, d, 0.0, theta) == pytest.approx(ref, rel=1e-12)
+    assert law(0.0, d, 0.0, 0.0, 0.0, theta)[0] == pytest.approx(ref, rel=1e-12)

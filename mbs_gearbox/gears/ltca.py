@@ -75,7 +75,9 @@ class Modifications:
         Total lead crowning C_b of the pair (sum of both gears) [m].
     lead_slope : float
         Total lead slope (misalignment in the plane of action) across the face
-        width [m]: separation grows linearly from 0 at one face end.
+        width [m]: separation grows linearly from 0 at the face end ``zeta = -b/2``
+        to ``lead_slope`` at ``+b/2``; negative: from 0 at ``+b/2`` to ``|lead_slope|``
+        at ``-b/2``.
     """
 
     tip_relief1: float = 0.0
@@ -89,7 +91,7 @@ class Modifications:
     def __post_init__(self):
         if self.relief_shape not in ("linear", "parabolic"):
             raise ValueError(f"relief_shape must be 'linear' or 'parabolic', got {self.relief_shape!r}")
-        for name in ("tip_relief1", "tip_length1", "tip_relief2", "tip_length2", "crowning", "lead_slope"):
+        for name in ("tip_relief1", "tip_length1", "tip_relief2", "tip_length2", "crowning"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be >= 0 [m], got {getattr(self, name)}")
         for amount, length, k in ((self.tip_relief1, self.tip_length1, 1), (self.tip_relief2, self.tip_length2, 2)):
@@ -114,6 +116,14 @@ class MeshTable:
         Mesh stiffness dF/dSTE [N/m].
     provenance : dict
         Method, discretisation and parameters that made the table.
+    slice_load : ndarray, shape (P, L, S)
+        Force carried by each of S slices across the face width at each position and load [N] (they add up
+        to ``load``); shape (P, L, 0) for a table without slices.
+    slice_position : ndarray, shape (S,)
+        Centre of each slice from the face centre [m], increasing in the direction in which the helix moves
+        the contact along the line of action (the LTCA's ``zeta``: a slice at larger ``zeta`` meshes later).
+    slice_width : ndarray, shape (S,)
+        Width of each slice along the face [m].
     """
 
     position: np.ndarray
@@ -121,6 +131,18 @@ class MeshTable:
     ste: np.ndarray
     stiffness: np.ndarray
     provenance: dict = field(default_factory=dict)
+    slice_load: np.ndarray | None = None
+    slice_position: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    slice_width: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def __post_init__(self) -> None:
+        if self.slice_load is None:
+            object.__setattr__(self, "slice_load", np.zeros(np.shape(self.ste) + (0,)))
+
+    @property
+    def n_slices(self) -> int:
+        """Slices across the face width (0: a table of the whole mesh only)."""
+        return int(self.slice_load.shape[2])
 
     def _load_weights(self, load: float):
         if not self.load[0] <= load <= self.load[-1]:
@@ -330,7 +352,7 @@ def _separation(g: PairGeometry, mods: Modifications, rho1: np.ndarray, zeta: np
         s = np.clip(((g.rho_A + mods.tip_length2) - rho1) / mods.tip_length2, 0.0, None)
         e = e + mods.tip_relief2 * s**power
     b = g.b
-    e = e + mods.crowning * (2.0 * zeta / b) ** 2 + mods.lead_slope * (zeta / b + 0.5)
+    e = e + mods.crowning * (2.0 * zeta / b) ** 2 + abs(mods.lead_slope) * (np.sign(mods.lead_slope) * zeta / b + 0.5)
     return e
 
 
@@ -362,6 +384,45 @@ def static_transmission_error(
     -------
     ste, stiffness : ndarray, shape (P, L)
         STE [m] and dF/dSTE [N/m].
+    """
+    ste, stiffness, _, _ = sliced_transmission_error(
+        geometry, positions, loads, n_slices, modifications, E, nu, bore_diameters, n_profile, include_fillet
+    )
+    return ste, stiffness
+
+
+def sliced_transmission_error(
+    geometry: PairGeometry,
+    positions,
+    loads,
+    n_slices: int = 21,
+    modifications: Modifications | None = None,
+    E: tuple[float, float] = (206e9, 206e9),
+    nu: tuple[float, float] = (0.3, 0.3),
+    bore_diameters: tuple = (None, None),
+    n_profile: int = 400,
+    include_fillet: bool = True,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`static_transmission_error` with the load distribution across the face width.
+
+    Returns
+    -------
+    ste, stiffness : ndarray, shape (P, L)
+        STE [m] and dF/dSTE [N/m].
+    slice_load : ndarray, shape (P, L, n_slices)
+        Force each slice carries [N]; the slices add up to the load.
+    zeta : ndarray, shape (n_slices,)
+        Slice centres from the face centre [m] (see :attr:`MeshTable.slice_position`).
+
+    Examples
+    --------
+    A lead slope of 20 um over the face puts the load on the end that meets first:
+
+    >>> from mbs_gearbox.gears.involute import pair_geometry
+    >>> g = pair_geometry(30, 30, 3e-3, np.radians(20), 0.0, b1=0.03, b2=0.03)
+    >>> _, _, w, z = sliced_transmission_error(g, [0.3], [3000.0], 10, Modifications(lead_slope=20e-6))
+    >>> bool(w[0, 0, 0] > w[0, 0, -1]), round(float(w.sum()), 6)
+    (True, 3000.0)
     """
     g = geometry
     loads = np.asarray(loads, dtype=float)
@@ -418,7 +479,12 @@ def static_transmission_error(
     S1m = np.take_along_axis(S1, m, axis=1)
     S2m = np.take_along_axis(S2, m, axis=1)
     ste = (loads[None, :] + S2m) / S1m
-    return ste, S1m
+    # each point's force k (ste - e) where closed, summed per slice
+    finite_e = np.isfinite(e)[:, None, :]
+    gap = ste[:, :, None] - np.where(finite_e, e[:, None, :], 0.0)
+    point_load = np.where(finite_e, k_pt[:, None, :] * np.maximum(gap, 0.0), 0.0)
+    slice_load = point_load.reshape(n_pos, loads.size, n_slices, -1).sum(axis=3)
+    return ste, S1m, slice_load, zeta
 
 
 def build_mesh_table(
@@ -470,7 +536,7 @@ def build_mesh_table(
         raise ValueError(f"n_positions must be >= 4, got {n_positions}")
     mods = modifications or Modifications()
     pos = np.arange(n_positions) / n_positions
-    ste, stiffness = static_transmission_error(
+    ste, stiffness, slice_load, zeta = sliced_transmission_error(
         g, pos, loads, n_slices, mods, E, nu, bore_diameters, n_profile, include_fillet
     )
     provenance = {
@@ -495,4 +561,13 @@ def build_mesh_table(
         "b": g.b,
         "modifications": {k: getattr(mods, k) for k in mods.__dataclass_fields__},
     }
-    return MeshTable(position=pos, load=loads, ste=ste, stiffness=stiffness, provenance=provenance)
+    return MeshTable(
+        position=pos,
+        load=loads,
+        ste=ste,
+        stiffness=stiffness,
+        provenance=provenance,
+        slice_load=slice_load,
+        slice_position=zeta,
+        slice_width=np.full(n_slices, g.b / n_slices),
+    )

@@ -1,10 +1,21 @@
-"""Compiled (numba) scalar mesh normal force from an STE table, for the time-domain element.
+"""Compiled (numba) mesh normal force from an STE table, for the time-domain element, one-point or sliced.
 
-The law of :func:`mbs_gearbox.gears.line_of_action_force` for one mesh and one state: periodic linear
-interpolation of the STE rows over the mesh position, inversion by linear interpolation over load
-(secant from zero below the first load, last tangent above the last), damping ``c = 2 zeta sqrt(k m_eq)``
-with the secant stiffness, no tensile flank force, back flank = the table mirrored in position, gap
-``backlash``. ``tests/test_assembly_build.py`` checks it against the vectorised function.
+The one-point law (:func:`normal_force`) is that of :func:`mbs_gearbox.gears.line_of_action_force` for one
+mesh and one state: periodic linear interpolation of the STE rows over the mesh position, inversion by linear
+interpolation over load (secant from zero below the first load, last tangent above the last), damping
+``c = 2 zeta sqrt(k m_eq)`` with the secant stiffness, no tensile flank force, back flank = the table mirrored
+in position, gap ``backlash``. ``tests/test_assembly_build.py`` checks it against the vectorised function.
+
+The sliced law (:func:`sliced_force`) splits the face width into N slices at ``z_g`` from the face centre.
+Slice g is compressed by ``delta_g = delta + z_g tau`` (``tau`` the relative tilt of the gears about the normal
+of the plane of action) and carries ``F_g(p, delta_g)``: its column ``S[g]`` of the table, the force that slice
+carries when the aligned mesh carries ``loads[k]`` at the approach ``rows[., k]``, interpolated linearly in the
+approach on that same grid. The slices of an aligned mesh therefore add up to the one-point law exactly (same
+bracket, same weight), and each slice loses contact on its own (``delta_g`` below the mesh's no-load
+approach). Damping is shared in proportion to the slices' secant stiffnesses, ``c_g = 2 zeta k_g sqrt(m_eq /
+sum k)``, so its total is the one-point ``2 zeta sqrt(k m_eq)``. The back flank is the table mirrored in
+position and across the face. The law returns the normal force ``F = sum F_g`` and the tilting moment
+``M = sum z_g F_g``.
 """
 
 from __future__ import annotations
@@ -71,6 +82,97 @@ def normal_force(
     )
 
 
+@njit(cache=True)
+def _sliced_flank(
+    grid: np.ndarray,
+    rows: np.ndarray,
+    loads: np.ndarray,
+    S: np.ndarray,
+    z: np.ndarray,
+    m_eq: float,
+    zeta: float,
+    p: float,
+    d0: float,
+    tau: float,
+    d0_t: float,
+    tau_t: float,
+    out: np.ndarray,
+    sign: float,
+) -> tuple[float, float]:
+    """One flank of the sliced law: ``(sum F_g, sum z_g F_g)``; adds ``sign F_g`` to ``out`` (slice g, or slice
+    N-1-g when ``sign`` < 0: the back flank's slices lie mirrored across the face)."""
+    p = p % 1.0
+    n = grid.shape[0]
+    i = np.searchsorted(grid, p, side="right") - 1
+    i = min(max(i, 0), n - 2)
+    w = (p - grid[i]) / (grid[i + 1] - grid[i])
+    L, N = loads.shape[0], z.shape[0]
+    a = np.empty(L + N)  # the approach grid at p, then the slices' elastic forces
+    for k in range(L):
+        a[k] = (1.0 - w) * rows[i, k] + w * rows[i + 1, k]
+    k_sum = 0.0
+    for g in range(N):
+        d = d0 + z[g] * tau
+        f = 0.0
+        if d > a[0]:
+            k = 0
+            while k < L - 2 and a[k + 1] <= d:
+                k += 1
+            s0 = (1.0 - w) * S[g, i, k] + w * S[g, i + 1, k]
+            s1 = (1.0 - w) * S[g, i, k + 1] + w * S[g, i + 1, k + 1]
+            f = s0 + (d - a[k]) * (s1 - s0) / (a[k + 1] - a[k])
+            if f < 0.0:
+                f = 0.0
+            if d > 0.0:
+                k_sum += f / d
+        a[L + g] = f
+    if k_sum <= 0.0:
+        return 0.0, 0.0
+    c = 2.0 * zeta * math.sqrt(m_eq / k_sum)
+    F, M = 0.0, 0.0
+    for g in range(N):
+        f = a[L + g]
+        if f > 0.0:
+            d = d0 + z[g] * tau
+            if d > 0.0:
+                f += c * (f / d) * (d0_t + z[g] * tau_t)
+            if f < 0.0:
+                f = 0.0
+            F += f
+            M += z[g] * f
+            out[g if sign > 0 else N - 1 - g] += sign * f
+    return F, M
+
+
+@njit(cache=True)
+def sliced_force(
+    grid: np.ndarray,
+    rows: np.ndarray,
+    loads: np.ndarray,
+    S: np.ndarray,
+    z: np.ndarray,
+    m_eq: float,
+    zeta: float,
+    backlash: float,
+    p: float,
+    delta: float,
+    tau: float,
+    delta_t: float,
+    tau_t: float,
+    out: np.ndarray,
+) -> tuple[float, float]:
+    """Normal force [N] and tilting moment [N m] of the sliced law (module docstring) at position ``p``
+    [cycles], compression ``delta`` [m] of the face centre, relative tilt ``tau`` [rad] and their rates;
+    ``out`` (N,) += the net force of each slice [N] (drive flank positive).
+
+    ``grid`` (P + 1,), ``rows`` (P + 1, L) and ``loads`` (L,) as in :func:`elastic_force`; ``S`` (N, P + 1, L)
+    the slice forces on that grid [N], ``z`` (N,) the slice centres [m], ascending and symmetric about 0.
+    """
+    F1, M1 = _sliced_flank(grid, rows, loads, S, z, m_eq, zeta, p, delta, tau, delta_t, tau_t, out, 1.0)
+    F2, M2 = _sliced_flank(grid, rows, loads, S, z, m_eq, zeta, -p, -delta - backlash, tau, -delta_t, tau_t, out, -1.0)
+    return F1 - F2, M1 + M2
+
+
 # entries of a mesh law's parameter vector (:class:`mbs_gearbox.mbs.mesh_law.MeshLaw`)
 M_EQ, ZETA, BACKLASH, POSITION, TE_RATE, RATIO, OMEGA0, ALPHA, HOLD = range(9)
 N_PAR = 9
@@ -87,17 +189,23 @@ def mesh_force(
     grid: np.ndarray,
     rows: np.ndarray,
     loads: np.ndarray,
+    S: np.ndarray,
+    z: np.ndarray,
     par: np.ndarray,
     series: np.ndarray,
     ecc: np.ndarray,
     t: float,
     delta: float,
+    tau: float,
     delta_t: float,
+    tau_t: float,
     theta1: float,
-) -> float:
-    """Normal force [N] of a mesh at time ``t``, compression ``delta`` [m], its rate [m/s] and driving-gear
-    spin angle ``theta1`` [rad]: :func:`normal_force` at the mesh position ``frac(par[POSITION] theta1)``
-    with the kinematic transmission error subtracted from the compression.
+    out: np.ndarray,
+) -> tuple[float, float]:
+    """Normal force [N] and tilting moment [N m] of a mesh at time ``t``, compression ``delta`` [m], relative
+    tilt ``tau`` [rad], their rates and driving-gear spin angle ``theta1`` [rad]: :func:`sliced_force` at the
+    mesh position ``frac(par[POSITION] theta1)`` with the kinematic transmission error subtracted from the
+    compression; ``out`` (N,) += the slice forces.
 
     The kinematic error is the Fourier series ``Σ C_j cos(2π j p) + S_j sin(2π j p)`` over the mesh
     position (``series`` (n, 2) rows ``C_j, S_j``, j = 1..n; its rate uses the mesh frequency of the drive
@@ -117,7 +225,9 @@ def mesh_force(
         a = ecc[i, 2] * theta1 + ecc[i, 1]
         delta -= ecc[i, 0] * math.sin(a)
         delta_t -= ecc[i, 0] * math.cos(a) * shaft_speed(par, ecc[i, 3], t)
-    return normal_force(grid, rows, loads, par[M_EQ], par[ZETA], par[BACKLASH], p, delta, delta_t)
+    return sliced_force(
+        grid, rows, loads, S, z, par[M_EQ], par[ZETA], par[BACKLASH], p, delta, tau, delta_t, tau_t, out
+    )
 
 
 @njit(cache=True)
@@ -125,16 +235,23 @@ def mesh_forces(
     grid: np.ndarray,
     rows: np.ndarray,
     loads: np.ndarray,
+    S: np.ndarray,
+    z: np.ndarray,
     par: np.ndarray,
     series: np.ndarray,
     ecc: np.ndarray,
     t: np.ndarray,
     delta: np.ndarray,
+    tau: np.ndarray,
     delta_t: np.ndarray,
+    tau_t: np.ndarray,
     theta1: np.ndarray,
-) -> np.ndarray:
-    """:func:`mesh_force` at many states (recorded samples)."""
-    out = np.empty(t.shape[0])
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`mesh_force` at many states (recorded samples): forces (n,), moments (n,), slice forces (n, N)."""
+    F, M = np.empty(t.shape[0]), np.empty(t.shape[0])
+    out = np.zeros((t.shape[0], z.shape[0]))
     for k in range(t.shape[0]):
-        out[k] = mesh_force(grid, rows, loads, par, series, ecc, t[k], delta[k], delta_t[k], theta1[k])
-    return out
+        F[k], M[k] = mesh_force(
+            grid, rows, loads, S, z, par, series, ecc, t[k], delta[k], tau[k], delta_t[k], tau_t[k], theta1[k], out[k]
+        )
+    return F, M, out

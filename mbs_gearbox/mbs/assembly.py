@@ -33,7 +33,7 @@ from .. import gears
 from ..parts import PairPart, PreparedGearbox, constant_stiffness_table, static_ste
 from ..parts.bearings import linear_coefficients, map_mirror, time_domain_map
 from ..parts.drivetrain import CLUTCH_DAMPING_RATIO, controller_gains
-from ..parts.gearing import mesh_vectors, worm_normal_force
+from ..parts.gearing import mesh_tilt_vectors, mesh_vectors, worm_normal_force
 from .bearing_element import LinearLaw, MapLaw, add_linear_bearing, add_state_bearing
 from .drive import (
     Drive,
@@ -171,7 +171,10 @@ def mesh_table_and_law(
     (g1, s1), (g2, s2) = gear1, gear2
     series = pair.transmission_error
     if series.mode == "replace":
-        table = constant_stiffness_table(pp.mesh_stiffness(), (), pp.table.load, len(pp.table.position))
+        width = float(np.sum(pp.table.slice_width))
+        table = constant_stiffness_table(
+            pp.mesh_stiffness(), (), pp.table.load, len(pp.table.position), width, pp.table.n_slices
+        )
     else:
         table = pp.table
     harmonics = None
@@ -196,6 +199,7 @@ def mesh_table_and_law(
         ratio1=s1.ratio,
         series=harmonics,
         eccentricities=np.array(e_rows, float).reshape(-1, 4),
+        slices=pp.slices,
     )
     return table, law
 
@@ -214,6 +218,7 @@ def add_meshes(asm: Assembly) -> None:
         b2, r2 = s2.gear_body(g2.name)
         # about the node reference point (centre of mass of a rigid shaft, gear centre on a flexible one)
         d1, d2, sign = mesh_vectors(model, asm.parts.ratios, asm.frame, pp, r1, r2)
+        dz = mesh_tilt_vectors(model, asm.parts.ratios, pp, d1)
         F0 = forces[pair.name]
         if pp.geometry is None:  # worm pair: node coordinates of a worm body, normal force along the contact normal
             d1, d2 = to_node(d1, s1.worm), to_node(d2, s2.worm)
@@ -225,11 +230,11 @@ def add_meshes(asm: Assembly) -> None:
         table, law = mesh_table_and_law(pp, (g1, s1), (g2, s2), ecc, asm.profile, sign, m_eq)
         obj = None
         if asm.force_bank is not None:
-            asm.force_bank.add_mesh(pair.name, b1.node, b2.node, d1, d2, law)
+            asm.force_bank.add_mesh(pair.name, b1.node, b2.node, d1, d2, law, dz, dz)
         else:
-            obj = add_loa_mesh(mbs, b1, b2, d1, d2, law, name=pair.name).object_number
+            obj = add_loa_mesh(mbs, b1, b2, d1, d2, law, name=pair.name, dz1=dz, dz2=dz).object_number
         asm.meshes[pair.name] = GearMesh(
-            pair.name, pp, b1, b2, d1, d2, sign, law, table, m_eq, F0, static_ste(table, F0) if F0 > 0 else 0.0, obj
+            pair.name, pp, b1, b2, d1, d2, sign, law, table, m_eq, F0, static_ste(table, F0) if F0 > 0 else 0.0, obj, dz
         )
     if not asm.load_ramp > 0:
         _initial_angles(asm)

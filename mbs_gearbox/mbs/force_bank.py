@@ -61,19 +61,24 @@ BEARING = np.dtype(
         ("beta", np.float64),
     ]
 )
-#: one record per mesh: the bank coordinates of its two nodes (6 each) and their line-of-action vector
-#: ``D = [-d1, d2]``, the law's parameters (``mesh_kernel`` indices) and where its arrays lie in the flat
-#: mesh store (grid, STE rows, loads, transmission-error series, eccentricities).
+#: one record per mesh: the bank coordinates of its two nodes (6 each), their line-of-action vector
+#: ``D = [-d1, d2]`` and tilt vector ``Dz`` (compression of the slice at ``z``: ``-(D + z Dz)·q``), the law's
+#: parameters (``mesh_kernel`` indices) and where its arrays lie in the flat mesh store (grid, STE rows, loads,
+#: slice forces and centres, transmission-error series, eccentricities).
 MESH = np.dtype(
     [
         ("coords", np.int64, (12,)),
         ("D", np.float64, (12,)),
+        ("Dz", np.float64, (12,)),
         ("par", np.float64, (mesh_kernel.N_PAR,)),
         ("grid_offset", np.int64),
         ("n_grid", np.int64),
         ("rows_offset", np.int64),
         ("n_loads", np.int64),
         ("loads_offset", np.int64),
+        ("slices_offset", np.int64),
+        ("n_slices", np.int64),
+        ("z_offset", np.int64),
         ("series_offset", np.int64),
         ("n_series", np.int64),
         ("ecc_offset", np.int64),
@@ -351,32 +356,44 @@ def _bearing_at(
 
 
 @njit(cache=True)
-def _mesh_force(rec, flat: np.ndarray, t: float, delta: float, delta_t: float, theta1: float) -> float:
-    """Normal force of a mesh (:func:`mesh_kernel.mesh_force` on its :data:`MESH` record's arrays)."""
+def _mesh_force(
+    rec, flat: np.ndarray, t: float, delta: float, tau: float, delta_t: float, tau_t: float, theta1: float
+) -> tuple[float, float]:
+    """Normal force and tilting moment of a mesh (:func:`mesh_kernel.mesh_force` on its :data:`MESH` record's
+    arrays)."""
     go, ng, ro, nl, lo = rec.grid_offset, rec.n_grid, rec.rows_offset, rec.n_loads, rec.loads_offset
     so, ns, eo, ne = rec.series_offset, rec.n_series, rec.ecc_offset, rec.n_ecc
+    sl, nz, zo = rec.slices_offset, rec.n_slices, rec.z_offset
     return mesh_kernel.mesh_force(
         flat[go : go + ng],
         flat[ro : ro + ng * nl].reshape((ng, nl)),
         flat[lo : lo + nl],
+        flat[sl : sl + nz * ng * nl].reshape((nz, ng, nl)),
+        flat[zo : zo + nz],
         rec.par,
         flat[so : so + 2 * ns].reshape((ns, 2)),
         flat[eo : eo + 4 * ne].reshape((ne, 4)),
         t,
         delta,
+        tau,
         delta_t,
+        tau_t,
         theta1,
+        np.zeros(nz),
     )
 
 
 @njit(cache=True)
 def _mesh_state(rec, q: np.ndarray, v: np.ndarray):
-    """Compression ``-D·q``, its rate and the driving gear's spin angle of a mesh."""
-    d, d_t = 0.0, 0.0
+    """Compression ``-D·q``, relative tilt ``-Dz·q``, their rates and the driving gear's spin angle of a mesh."""
+    d, d_t, a, a_t = 0.0, 0.0, 0.0, 0.0
     for i in range(12):
-        d -= rec.D[i] * q[rec.coords[i]]
-        d_t -= rec.D[i] * v[rec.coords[i]]
-    return d, d_t, q[rec.coords[5]]
+        c = rec.coords[i]
+        d -= rec.D[i] * q[c]
+        d_t -= rec.D[i] * v[c]
+        a -= rec.Dz[i] * q[c]
+        a_t -= rec.Dz[i] * v[c]
+    return d, a, d_t, a_t, q[rec.coords[5]]
 
 
 @njit(cache=True)
@@ -412,10 +429,10 @@ def bank_forces(
         _scatter(rec.shaft_slot, 0, b_phi[b], g[6:12], f)
     for m in range(meshes.shape[0]):
         rec = meshes[m]
-        d, d_t, th = _mesh_state(rec, q, v)
-        F = _mesh_force(rec, m_flat, t, d, d_t, th)
+        d, a, d_t, a_t, th = _mesh_state(rec, q, v)
+        F, M = _mesh_force(rec, m_flat, t, d, a, d_t, a_t, th)
         for i in range(12):
-            f[rec.coords[i]] += F * rec.D[i]
+            f[rec.coords[i]] += F * rec.D[i] + M * rec.Dz[i]
     for k in range(dampers.shape[0]):
         i0, n, o = dampers[k].slot, dampers[k].size, dampers[k].offset
         f[i0 : i0 + n] -= d_flat[o : o + n * n].reshape((n, n)) @ v[i0 : i0 + n]
@@ -517,19 +534,29 @@ def bank_jacobian(
                 _add_block(
                     J, W[6 * a : 6 * a + 6, 6 * cc : 6 * cc + 6], slots[a], sizes[a], slots[cc], sizes[cc], b_phi[b]
                 )
+    x, xp, xm = np.empty(5), np.empty(5), np.empty(5)
+    dF, dM = np.empty(5), np.empty(5)
     for m in range(meshes.shape[0]):
         rec = meshes[m]
-        d, d_t, th = _mesh_state(rec, q, v)
-        hd, hv, ht = _step(d, 1e-9), _step(d_t, 1e-6), _step(th, 1e-8)
-        F_d = (_mesh_force(rec, m_flat, t, d + hd, d_t, th) - _mesh_force(rec, m_flat, t, d - hd, d_t, th)) / (2.0 * hd)
-        F_v = (_mesh_force(rec, m_flat, t, d, d_t + hv, th) - _mesh_force(rec, m_flat, t, d, d_t - hv, th)) / (2.0 * hv)
-        F_t = (_mesh_force(rec, m_flat, t, d, d_t, th + ht) - _mesh_force(rec, m_flat, t, d, d_t, th - ht)) / (2.0 * ht)
+        x[0], x[1], x[2], x[3], x[4] = _mesh_state(rec, q, v)
+        for j in range(5):  # compression, tilt (positions), their rates, spin angle
+            h = _step(x[j], (1e-9, 1e-8, 1e-6, 1e-6, 1e-8)[j])
+            xp[:] = x
+            xm[:] = x
+            xp[j] += h
+            xm[j] -= h
+            Fp, Mp = _mesh_force(rec, m_flat, t, xp[0], xp[1], xp[2], xp[3], xp[4])
+            Fm, Mm = _mesh_force(rec, m_flat, t, xm[0], xm[1], xm[2], xm[3], xm[4])
+            dF[j], dM[j] = (Fp - Fm) / (2.0 * h), (Mp - Mm) / (2.0 * h)
         i5 = rec.coords[5]
+        # f = F D + M Dz with d(delta, tau)/dq = d(delta_t, tau_t)/dv = -(D, Dz)
         for i in range(12):
-            Di = rec.D[i]
-            for j in range(12):  # f_i = F D_i with dδ/dq_j = dδ_t/dv_j = -D_j
-                J[rec.coords[i], rec.coords[j]] += Di * (fq * F_d + fv * F_v) * rec.D[j]
-            J[rec.coords[i], i5] -= fq * Di * F_t
+            Di, Zi = rec.D[i], rec.Dz[i]
+            a0 = Di * (fq * dF[0] + fv * dF[2]) + Zi * (fq * dM[0] + fv * dM[2])
+            a1 = Di * (fq * dF[1] + fv * dF[3]) + Zi * (fq * dM[1] + fv * dM[3])
+            for j in range(12):
+                J[rec.coords[i], rec.coords[j]] += a0 * rec.D[j] + a1 * rec.Dz[j]
+            J[rec.coords[i], i5] -= fq * (Di * dF[4] + Zi * dM[4])
     for k in range(dampers.shape[0]):
         i0, n, o = dampers[k].slot, dampers[k].size, dampers[k].offset
         for i in range(n):
@@ -592,7 +619,7 @@ class ForceBank:
 
     def __init__(self) -> None:
         self.bearings: list[tuple[str, MarkerPoint, MarkerPoint, MapLaw | LinearLaw]] = []
-        self.meshes: list[tuple[str, int, int, np.ndarray, MeshLaw]] = []
+        self.meshes: list[tuple[str, int, int, np.ndarray, MeshLaw]] = []  # D and Dz stacked (2, 12)
         self.dampers: list[tuple[int, np.ndarray]] = []
         self.torques: list[tuple[int, int, RoadLoad, float]] = []
         self.controllers: list[tuple[int, int, tuple]] = []
@@ -610,10 +637,22 @@ class ForceBank:
         self.bearings.append((name, housing, shaft, law))
         return len(self.bearings) - 1
 
-    def add_mesh(self, name: str, node1: int, node2: int, d1: np.ndarray, d2: np.ndarray, law: MeshLaw) -> None:
-        """Queue a mesh of :func:`~mbs_gearbox.mbs.mesh_element.add_loa_mesh` (same ``d1, d2``, law)."""
+    def add_mesh(
+        self,
+        name: str,
+        node1: int,
+        node2: int,
+        d1: np.ndarray,
+        d2: np.ndarray,
+        law: MeshLaw,
+        dz1: np.ndarray | None = None,
+        dz2: np.ndarray | None = None,
+    ) -> None:
+        """Queue a mesh of :func:`~mbs_gearbox.mbs.mesh_element.add_loa_mesh` (same ``d1, d2``, ``dz1, dz2``,
+        law)."""
         D = np.concatenate((-np.asarray(d1, float), np.asarray(d2, float)))
-        self.meshes.append((name, node1, node2, D, law))
+        Dz = np.zeros(12) if dz1 is None else np.concatenate((-np.asarray(dz1, float), np.asarray(dz2, float)))
+        self.meshes.append((name, node1, node2, np.stack((D, Dz)), law))
 
     def add_damping(self, node: int, damping: np.ndarray) -> None:
         """Queue the force ``-D ẋ`` on all coordinates ``x`` of ``node`` (a modal housing's dense damping)."""
@@ -724,15 +763,16 @@ class ForceBank:
         for m, (_, n1, n2, D, law) in enumerate(self.meshes):
             r = recs[m]
             r["coords"] = np.r_[slot[n1] : slot[n1] + 6, slot[n2] : slot[n2] + 6]
-            r["D"] = D
+            r["D"], r["Dz"] = D
             r["par"] = law.par
             f = law.fast
-            arrays = (f.grid, f.rows, f.loads, law.series, law.ecc)
+            arrays = (f.grid, f.rows, f.loads, f.slice_forces, f.z, law.series, law.ecc)
             starts = offset + np.cumsum([0] + [a.size for a in arrays[:-1]])
             r["grid_offset"], r["n_grid"] = starts[0], len(f.grid)
             r["rows_offset"], r["n_loads"], r["loads_offset"] = starts[1], len(f.loads), starts[2]
-            r["series_offset"], r["n_series"] = starts[3], len(law.series)
-            r["ecc_offset"], r["n_ecc"] = starts[4], len(law.ecc)
+            r["slices_offset"], r["n_slices"], r["z_offset"] = starts[3], f.n_slices, starts[4]
+            r["series_offset"], r["n_series"] = starts[5], len(law.series)
+            r["ecc_offset"], r["n_ecc"] = starts[6], len(law.ecc)
             offset += sum(a.size for a in arrays)
             flat += [a.ravel() for a in arrays]
         return recs, np.concatenate(flat) if flat else np.zeros(0)

@@ -13,6 +13,7 @@ import exudyn as exu
 import numpy as np
 
 from .. import gears
+from ..gears.face_load import peak_line_load
 from ..model import GearboxModel
 from ..parts import GearboxParts, PairPart, StaticSolution
 from ..parts.frame import Frame
@@ -76,7 +77,9 @@ class ShaftBody:
 
 @dataclass
 class GearMesh:
-    """A gear mesh: the two gear bodies, its line-of-action vectors (node coordinates) and force law.
+    """A gear mesh: the two gear bodies, its line-of-action vectors (node coordinates), tilt vector ``dz`` (the
+    slice at ``zeta`` across the face is compressed by ``(d1 + zeta dz) . q1 - (d2 + zeta dz) . q2``) and force
+    law.
 
     ``object_number`` is the mesh's own Exudyn item, or None when the force bank evaluates it.
     """
@@ -94,6 +97,19 @@ class GearMesh:
     static_force: float
     static_ste: float
     object_number: int | None = None
+    dz: np.ndarray = field(default_factory=lambda: np.zeros(6))
+
+    @property
+    def n_slices(self) -> int:
+        """Slices across the face (1: one point)."""
+        return self.law.fast.n_slices
+
+    def slice_positions(self) -> tuple[np.ndarray, np.ndarray]:
+        """Centres and widths of the slices along the common shaft axis from the face centre [m],
+        ascending (the order of :meth:`face_series`)."""
+        s = face_sign_of(self.dz, self.d1)
+        order = np.argsort(s * self.law.fast.z)
+        return s * self.law.fast.z[order], self.law.fast.width[order]
 
     def evaluate(self, mbs: exu.MainSystem, t: float) -> tuple[float, float, float]:
         """``(dte [m], force [N], mesh position [-])`` at the current state."""
@@ -105,16 +121,50 @@ class GearMesh:
         self, t: np.ndarray, q1: np.ndarray, q1t: np.ndarray, q2: np.ndarray, q2t: np.ndarray
     ) -> np.ndarray:
         """:meth:`evaluate_at` at n samples of the two gear nodes' coordinates and velocities (n, 6); (n, 3)."""
-        delta = q1 @ self.d1 - q2 @ self.d2
-        delta_t = q1t @ self.d1 - q2t @ self.d2
-        force = self.law.forces(t, delta, delta_t, q1[:, 5])
+        delta, force, _, _, _ = self._law_series(t, q1, q1t, q2, q2t)
         position = gears.mesh_position(self.drive_sign * q1[:, 5], self.part.z_driving)
         return np.column_stack((delta, force, position))
+
+    def _law_series(self, t, q1, q1t, q2, q2t):
+        delta = q1 @ self.d1 - q2 @ self.d2
+        delta_t = q1t @ self.d1 - q2t @ self.d2
+        tau, tau_t = q1 @ self.dz - q2 @ self.dz, q1t @ self.dz - q2t @ self.dz
+        force, moment, slices = self.law.forces(t, delta, tau, delta_t, tau_t, q1[:, 5])
+        return delta, force, tau, moment, slices
+
+    def face_series(
+        self, t: np.ndarray, q1: np.ndarray, q1t: np.ndarray, q2: np.ndarray, q2t: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Load across the face at n samples: ``(face (n, 4), line loads (n, N))``.
+
+        ``face`` columns: misalignment [m] (the extra compression across the face width from the gears' relative
+        tilt, positive growing along the gearbox's common shaft axis, the simulation frame's z), tilting moment
+        about the face centre [N m],
+        load centre from the face centre along that axis [m] and the peak-to-mean line load ``w_max / w_m``
+        (the face load factor K_Hbeta of the drive flank; 1 without load); line loads [N/m] per slice in the
+        order of :meth:`slice_positions`.
+        """
+        _, force, tau, moment, slices = self._law_series(t, q1, q1t, q2, q2t)
+        s = face_sign_of(self.dz, self.d1)
+        z, width = self.slice_positions()
+        order = np.argsort(s * self.law.fast.z)
+        w = slices[:, order] / width
+        b = float(width.sum())
+        with np.errstate(invalid="ignore", divide="ignore"):
+            centre = np.where(force != 0.0, s * moment / force, 0.0)
+            peak = np.where(force > 0.0, peak_line_load(np.clip(w, 0.0, None)) * b / force, 1.0)
+        return np.column_stack((s * tau * b, s * moment, centre, peak)), w
 
     def evaluate_at(self, t: float, q1, q1t, q2, q2t) -> tuple[float, float, float]:
         """:meth:`evaluate` from the two gear nodes' coordinates and velocities."""
         row = self.evaluate_series(np.array([t], float), *(np.asarray(x, float)[None] for x in (q1, q1t, q2, q2t)))[0]
         return float(row[0]), float(row[1]), float(row[2])
+
+
+def face_sign_of(dz: np.ndarray, d1: np.ndarray) -> float:
+    """+1 when the table's slice positions run along the common shaft axis (``dz = +[0, z x f]``),
+    -1 against it (see :func:`mbs_gearbox.parts.gearing.mesh_tilt_vectors`)."""
+    return -1.0 if float(np.dot(dz[3:], np.cross([0.0, 0.0, 1.0], d1[:3]))) < 0 else 1.0
 
 
 @dataclass

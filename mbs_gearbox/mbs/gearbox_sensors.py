@@ -62,6 +62,8 @@ def add_sensors(gb: Gearbox) -> None:
             T.MESH_DTE.meaning,
         )
         gb.load_probes[f"mesh {name}"] = (lambda me_: lambda m: abs(me_.evaluate(m, m.systemData.GetTime())[1]))(me)
+        if me.n_slices > 1:
+            _add_face_sensors(sensors, col, me)
     bank_loads: dict = {"q": None}
 
     def bank_bearing(i: int):
@@ -95,6 +97,22 @@ def add_sensors(gb: Gearbox) -> None:
     if gb.drive is not None:
         d = gb.drive
         sensors.add(*_topic(T.DRIVE_TORQUE), lambda m, t: [d.torque(m, t)], T.DRIVE_TORQUE.meaning)
+
+
+def _add_face_sensors(sensors: SensorSet, col: _Columns, me) -> None:
+    """The load across the face of a sliced mesh: one evaluation of the law per drained block for both topics."""
+    a, b = me.gear1.node, me.gear2.node
+    last: dict = {"q": None}
+
+    def face(t, q, v):
+        if last["q"] is not q:
+            last.update(q=q, out=me.face_series(t, q[:, col(a)], v[:, col(a)], q[:, col(b)], v[:, col(b)]))
+        return last["out"]
+
+    sensors.add_state(*_topic(T.MESH_FACE_LOAD, me.name), lambda t, q, v: face(t, q, v)[0], T.MESH_FACE_LOAD.meaning)
+    sensors.add_state(
+        *_topic(T.MESH_SLICE_LOAD, me.name, me.n_slices), lambda t, q, v: face(t, q, v)[1], T.MESH_SLICE_LOAD.meaning
+    )
 
 
 def _add_housing_sensors(sensors: SensorSet, fr: Frame, mbs: exu.MainSystem, h: FlexHousing) -> None:

@@ -10,9 +10,10 @@ Two variants:
 
 * :func:`add_mesh` takes a full law ``law(t, q1, q1_t, q2, q2_t) -> (f1, f2)``.
 * :func:`add_loa_mesh` takes constant 6-dof line-of-action vectors ``d1, d2`` (deflection
-  ``δ = d1·q1 − d2·q2``) and a scalar law ``normal_force(t, δ, δ_t, θ1) -> F_n``; it returns
-  ``f1 = −F_n d1``, ``f2 = +F_n d2``, the exact gradient of the mesh potential in these coordinates,
-  so the element is conservative whenever ``normal_force`` is.
+  ``δ = d1·q1 − d2·q2``), tilt vectors ``dz1, dz2`` (relative tilt ``τ = dz1·q1 − dz2·q2``: the slice at ``z``
+  across the face is compressed by ``δ + z τ``) and a law ``law(t, δ, τ, δ_t, τ_t, θ1) -> (F_n, M)`` (normal
+  force and tilting moment); it returns ``f1 = −F_n d1 − M dz1``, ``f2 = F_n d2 + M dz2``, the exact gradient
+  of the mesh potential in these coordinates, so the element is conservative whenever the law is.
 """
 
 from __future__ import annotations
@@ -33,10 +34,11 @@ FullMeshLaw = Callable[[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray], 
 MeshObserver = Callable[[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray], tuple[float, float]]
 """``observe(t, q1, q1_t, q2, q2_t) -> (dte [m], normal_force [N])`` for sensors of a full law."""
 
-NormalForceLaw = Callable[[float, float, float, float], float]
-"""``normal_force(t, delta, delta_t, theta1) -> F_n``: delta [m] mesh deflection along the line of
-action (positive = teeth pressed together), delta_t [m/s], theta1 [rad] absolute spin angle of gear 1
-(mesh cycle position for the DTE table); F_n [N] > 0 in compression."""
+NormalForceLaw = Callable[[float, float, float, float, float, float], tuple[float, float]]
+"""``law(t, delta, tau, delta_t, tau_t, theta1) -> (F_n, M)``: delta [m] mesh deflection along the line of
+action at the face centre (positive = teeth pressed together), tau [rad] relative tilt about the normal of the
+plane of action, their rates, theta1 [rad] absolute spin angle of gear 1 (mesh cycle position for the DTE
+table); F_n [N] > 0 in compression, M = sum z_g F_g [N m] of the slices across the face."""
 
 
 def _coordinates(mbs: exu.MainSystem, node: int) -> tuple[np.ndarray, np.ndarray]:
@@ -119,8 +121,10 @@ def add_loa_mesh(
     gear2: RigidBody,
     d1: np.ndarray,
     d2: np.ndarray,
-    normal_force: NormalForceLaw,
+    law: NormalForceLaw,
     name: str = "mesh",
+    dz1: np.ndarray | None = None,
+    dz2: np.ndarray | None = None,
 ) -> MeshElement:
     """Add a mesh element with constant line-of-action vectors (cheap user function).
 
@@ -130,8 +134,11 @@ def add_loa_mesh(
         ``[n, r_c × n]`` of each gear: n the unit line-of-action direction in which gear 1 pushes
         gear 2 (global), r_c the vector from the gear centre to the contact point [m]. Deflection
         ``δ = d1·q1 − d2·q2``. For spur gears on z shafts the last entries are ±r_b.
-    normal_force : NormalForceLaw
-        ``normal_force(t, delta, delta_t, theta1) -> F_n``.
+    law : NormalForceLaw
+        ``law(t, delta, tau, delta_t, tau_t, theta1) -> (F_n, M)``.
+    dz1, dz2 : (6,) float, optional
+        ``[0, w]`` of each gear per unit ``z`` across the face (``w`` the normal of the plane of action);
+        default zero (a one-point mesh).
 
     Examples
     --------
@@ -141,20 +148,27 @@ def add_loa_mesh(
     >>> g1 = add_rigid_body(mbs, (0, 0, 0), 1.0, (1e-3, 1e-3, 1e-3))
     >>> g2 = add_rigid_body(mbs, (0.1, 0, 0), 1.0, (1e-3, 1e-3, 1e-3))
     >>> m = add_loa_mesh(mbs, g1, g2, [0, 1, 0, 0, 0, 0.04], [0, 1, 0, 0, 0, -0.05],
-    ...                  lambda t, d, d_t, th: 1e8 * d)
+    ...                  lambda t, d, tau, d_t, tau_t, th: (1e8 * d, 0.0))
     """
     d1 = np.asarray(d1, dtype=float)
     d2 = np.asarray(d2, dtype=float)
-    if d1.shape != (6,) or d2.shape != (6,):
-        raise ValueError(f"d1 and d2 must have 6 entries, got {d1.shape} and {d2.shape}")
-    D = np.concatenate((-d1, d2))  # f = F_n·D and δ = −D·q
+    dz1 = np.zeros(6) if dz1 is None else np.asarray(dz1, dtype=float)
+    dz2 = np.zeros(6) if dz2 is None else np.asarray(dz2, dtype=float)
+    if any(v.shape != (6,) for v in (d1, d2, dz1, dz2)):
+        raise ValueError(
+            f"d1, d2, dz1 and dz2 must have 6 entries, got {d1.shape}, {d2.shape}, {dz1.shape}, {dz2.shape}"
+        )
+    D = np.concatenate((-d1, d2))  # f = F_n·D + M Dz, δ = −D·q and τ = −Dz·q
+    Dz = np.concatenate((-dz1, dz2))
 
     def uf(mbs_, t, item, q, q_t):
-        q = np.asarray(q)
-        return normal_force(t, -D @ q, -D @ np.asarray(q_t), q[5]) * D
+        q, q_t = np.asarray(q), np.asarray(q_t)
+        F, M = law(t, -D @ q, -Dz @ q, -D @ q_t, -Dz @ q_t, q[5])
+        return F * D + M * Dz
 
     def observe(t, q1, q1_t, q2, q2_t):
         delta = d1 @ q1 - d2 @ q2
-        return delta, normal_force(t, delta, d1 @ q1_t - d2 @ q2_t, q1[5])
+        F, _ = law(t, delta, dz1 @ q1 - dz2 @ q2, d1 @ q1_t - d2 @ q2_t, dz1 @ q1_t - dz2 @ q2_t, q1[5])
+        return delta, F
 
     return MeshElement(name, _add_generic(mbs, gear1, gear2, uf, name), gear1, gear2, observe)

@@ -131,6 +131,16 @@ class Microgeometry:
         maximum=0.1,
     )
     crowning: float = key(0.0, "m", "Parabolic lead crowning height at the face ends.", minimum=0.0, maximum=1e-3)
+    lead_slope: float = key(
+        0.0,
+        "m",
+        "Lead slope (helix slope deviation f_Hbeta or a helix correction) across the face width: material removed "
+        "growing linearly from 0 at one face end; positive = more removed towards the end in the direction of the "
+        "gearbox's first shaft. "
+        "The pair's slopes add to its misalignment in the plane of action, seen by the sliced mesh.",
+        minimum=-1e-3,
+        maximum=1e-3,
+    )
 
 
 INVOLUTE_MIN_TEETH = 5
@@ -343,6 +353,18 @@ class GearPair:
         TransmissionErrorSeries(), doc="Kinematic transmission error Fourier series."
     )
     rack: BasicRack = key(BasicRack(), doc="Basic rack profile of both gears (ISO 53).")
+    slices: int = key(
+        0,
+        doc="Slices of the mesh across the face width, in the time and the frequency domain: each slice is "
+        "compressed by the mesh's compression plus the relative tilt of the gears about the normal of the plane of "
+        "action times its distance from the face centre, carries its own load from the loaded-tooth-contact table "
+        "and loses contact on its own, so the mesh resists tilt and its load moves across the face with shaft, "
+        "bearing and housing deflections. 1 = one-point mesh at the face centre; 0 = automatic: "
+        "11 (at most the table's slices), one point for a worm pair or a table without slices. At most "
+        "the table's slices (table.slices).",
+        minimum=0,
+        maximum=400,
+    )
 
 
 BEARING_TYPES = (

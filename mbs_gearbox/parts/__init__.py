@@ -25,7 +25,15 @@ from .bearings import BearingLaws, BearingState, bearing_frame, bearing_geometry
 from .drivetrain import CLUTCH_DAMPING_RATIO, mesh_forces, output_torque, shaft_speed_ratios
 from .frame import Frame, model_frame
 from .gearbox_parts import GearboxParts, derive
-from .gearing import PairPart, constant_stiffness_table, mesh_vectors, static_ste, worm_pair_geometry
+from .gearing import (
+    MESH_SLICES,
+    PairPart,
+    constant_stiffness_table,
+    mesh_tilt_vectors,
+    mesh_vectors,
+    static_ste,
+    worm_pair_geometry,
+)
 from .mass import MassProperties, gear_disc, shaft_mass_properties
 from .prepared import PreparedGearbox, prepare
 from .statics import StaticSolution, solve_statics
@@ -47,6 +55,8 @@ __all__ = [
     "gear_disc",
     "mesh_forces",
     "mesh_vectors",
+    "mesh_tilt_vectors",
+    "MESH_SLICES",
     "model_frame",
     "output_torque",
     "prepare",

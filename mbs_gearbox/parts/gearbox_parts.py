@@ -14,7 +14,7 @@ from .. import gears
 from ..model import GearboxModel
 from ..model.errors import IssueList
 from .drivetrain import mesh_forces, output_torque, shaft_speed_ratios
-from .gearing import PairPart, _mesh_table, _pair_geometry, iso_line_load
+from .gearing import PairPart, _mesh_table, _pair_geometry, iso_line_load, pair_slices
 from .mass import MassProperties, shaft_mass_properties
 
 
@@ -114,12 +114,16 @@ def derive(model: GearboxModel, torque: float | None = None) -> GearboxParts:
     for i, p in enumerate(model.gear_pairs):
         g1, g2 = model.gear(p.driving), model.gear(p.driven)
         geo = geometries[p.name]
-        table = _mesh_table(model, p, geo, max(f_max[p.name], forces[p.name], 1.0))
+        table = _mesh_table(model, p, geo, max(f_max[p.name], forces[p.name], 1.0), ratios)
+        slices = pair_slices(p, table, f"gear_pairs[{i}].slices", issues)
         iso = None
         if geo is not None:
             iso = gears.iso6336_stiffness(geo, line_load=iso_line_load(geo, forces[p.name]))
         rb1 = geo.r_b1 if geo is not None else g1.reference_diameter / 2
         rb2 = geo.r_b2 if geo is not None else g2.reference_diameter / 2
-        pairs.append(PairPart(p, i, geo, table, iso, forces[p.name], g1.shaft, g2.shaft, g1.teeth, g2.teeth, rb1, rb2))
+        pairs.append(
+            PairPart(p, i, geo, table, iso, forces[p.name], g1.shaft, g2.shaft, g1.teeth, g2.teeth, rb1, rb2, slices)
+        )
+    issues.raise_if_any()
     mass = {s.name: shaft_mass_properties(model, s) for s in model.shafts}
     return GearboxParts(model, tuple(pairs), ratios, mass, t_in, t_out, tuple(notes))

@@ -4,7 +4,8 @@ Per cylindrical pair the ISO 21771 geometry (checked against the shaft positions
 stiffness and the loaded-tooth-contact STE / mesh-stiffness table (or an imported or constant-stiffness
 table); per worm pair its geometry from the shaft axes. :func:`mesh_vectors` gives the line-of-action
 vectors ``d1, d2`` of a pair in the simulation frame, exactly as both the Exudyn assembly and the
-linearised model use them.
+linearised model use them, and :func:`mesh_tilt_vectors` their change across the face width for the
+sliced mesh (:data:`MESH_SLICES` slices by default).
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ from ..model.errors import IssueList
 from .frame import Frame
 
 Z_AXIS = np.array([0.0, 0.0, 1.0])
+MESH_SLICES = 11
+"""Default slices of a mesh across the face width (``gear_pairs.slices = 0``)."""
 
 
 def iso_line_load(geo: gears.PairGeometry, force: float) -> float | None:
@@ -57,6 +60,8 @@ class PairPart:
         Force along the transverse line of action at the model's load torque [N].
     driving_shaft, driven_shaft : str
         Shafts of the two gears.
+    slices : int
+        Slices of the mesh across the face width (1: one point at the face centre).
     """
 
     pair: GearPair
@@ -71,6 +76,7 @@ class PairPart:
     z_driven: int
     r_b_driving: float
     r_b_driven: float
+    slices: int = 1
 
     @property
     def name(self) -> str:
@@ -188,7 +194,38 @@ def axis_distance(a: Shaft, b: Shaft) -> float:
     return float(np.linalg.norm(d - np.dot(d, e) * e))
 
 
-def _modifications(model: GearboxModel, p: GearPair, geo: gears.PairGeometry) -> gears.Modifications:
+def face_sign(model: GearboxModel, p: GearPair, ratios: dict[str, float]) -> int:
+    """Sign that turns the table's slice positions (``MeshTable.slice_position``: along the face in the direction
+    in which the helix moves the contact along the line of action) into positions along the gearbox's common
+    shaft axis (the simulation frame's z): the contact line of a helical pair of hand ``h`` driven in the sense
+    ``drive`` advances along the line of action by ``h drive tan(beta_b)`` per unit length along the shaft (a spur
+    pair: +1)."""
+    g1 = model.gear(p.driving)
+    if g1.helix_angle == 0.0:
+        return 1
+    return (1 if g1.hand == "right" else -1) * (1 if ratios[g1.shaft] > 0 else -1)
+
+
+def pair_slices(p: GearPair, table: gears.MeshTable, key: str, issues: IssueList) -> int:
+    """Slices of a mesh across the face: ``p.slices``, or the default (:data:`MESH_SLICES`, at most the table's;
+    one point for a table without slices); a count the table cannot give is an issue at ``key``."""
+    n = table.n_slices
+    if p.slices == 0:
+        return min(MESH_SLICES, n) if n else 1
+    if p.slices > 1 and n == 0:
+        issues.add(
+            key,
+            f"{p.slices} slices asked for, but the mesh table has no load distribution across the face width "
+            "(a worm pair, or an imported table without the slice columns): use slices = 1",
+        )
+    elif n and p.slices > n:
+        issues.add(key, f"must be at most the table's slices ({n}, table.slices or the imported table), got {p.slices}")
+    return p.slices
+
+
+def _modifications(
+    model: GearboxModel, p: GearPair, geo: gears.PairGeometry, ratios: dict[str, float]
+) -> gears.Modifications:
     m1 = model.gear(p.driving).microgeometry
     m2 = model.gear(p.driven).microgeometry
     long_relief = max(geo.g_alpha - geo.p_bt, 0.1 * geo.g_alpha)  # tip to the single-contact point
@@ -202,10 +239,23 @@ def _modifications(model: GearboxModel, p: GearPair, geo: gears.PairGeometry) ->
         tip_relief2=m2.tip_relief,
         tip_length2=length(m2),
         crowning=m1.crowning + m2.crowning,
+        lead_slope=face_sign(model, p, ratios)
+        * sum(
+            _axis_sign(model, model.gear(g).shaft) * model.gear(g).microgeometry.lead_slope
+            for g in (p.driving, p.driven)
+        ),
     )
 
 
-def _mesh_table(model: GearboxModel, p: GearPair, geo: gears.PairGeometry | None, f_max: float) -> gears.MeshTable:
+def _axis_sign(model: GearboxModel, shaft: str) -> float:
+    """+1 when ``shaft`` points along the gearbox's common shaft axis (the first shaft's direction, the
+    simulation frame's z), -1 against it."""
+    return 1.0 if float(np.dot(model.shaft(shaft).direction, model.shafts[0].direction)) > 0 else -1.0
+
+
+def _mesh_table(
+    model: GearboxModel, p: GearPair, geo: gears.PairGeometry | None, f_max: float, ratios: dict[str, float]
+) -> gears.MeshTable:
     spec = p.table
     if spec.file:
         path = Path(spec.file)
@@ -216,7 +266,9 @@ def _mesh_table(model: GearboxModel, p: GearPair, geo: gears.PairGeometry | None
     if geo is None:  # worm pair: constant-stiffness table from mesh_stiffness and its variation
         return constant_stiffness_table(p.mesh_stiffness, p.stiffness_variation, loads, spec.positions)
     if p.mesh_stiffness > 0:
-        return constant_stiffness_table(p.mesh_stiffness, p.stiffness_variation, loads, spec.positions)
+        return constant_stiffness_table(
+            p.mesh_stiffness, p.stiffness_variation, loads, spec.positions, face_width=geo.b, n_slices=spec.slices
+        )
     g1, g2 = model.gear(p.driving), model.gear(p.driven)
     m1, m2 = model.material(g1.material), model.material(g2.material)
     bores = tuple(g.bore or model.shaft(g.shaft).diameter_at(g.axial_position) for g in (g1, g2))
@@ -225,7 +277,7 @@ def _mesh_table(model: GearboxModel, p: GearPair, geo: gears.PairGeometry | None
         loads,
         n_positions=spec.positions,
         n_slices=spec.slices,
-        modifications=_modifications(model, p, geo),
+        modifications=_modifications(model, p, geo, ratios),
         E=(m1.youngs_modulus, m2.youngs_modulus),
         nu=(m1.poisson_ratio, m2.poisson_ratio),
         bore_diameters=bores,
@@ -233,12 +285,24 @@ def _mesh_table(model: GearboxModel, p: GearPair, geo: gears.PairGeometry | None
 
 
 def constant_stiffness_table(
-    k_mean: float, variation: tuple[float, ...], loads: np.ndarray, n_positions: int
+    k_mean: float,
+    variation: tuple[float, ...],
+    loads: np.ndarray,
+    n_positions: int,
+    face_width: float = 0.0,
+    n_slices: int = 0,
 ) -> gears.MeshTable:
     """A table of a linear mesh whose stiffness varies over the mesh cycle.
 
     ``k(p) = k_mean (1 + sum_h v_h cos(2 pi h p))``, ``STE(p, F) = F / k(p)``: the form used for the
-    worm mesh of seed paper 003 (H1-H5 stiffness fluctuation) and for linearised checks.
+    worm mesh of seed paper 003 (H1-H5 stiffness fluctuation) and for linearised checks. With ``n_slices``
+    and ``face_width`` the stiffness is uniform across the face (each slice carries its width's share).
+
+    Examples
+    --------
+    >>> t = constant_stiffness_table(4e8, (), np.array([0.0, 1000.0]), 8, face_width=0.02, n_slices=4)
+    >>> t.slice_load[0, 1].tolist(), t.slice_position.tolist()
+    ([250.0, 250.0, 250.0, 250.0], [-0.0075, -0.0025, 0.0025, 0.0075])
     """
     pos = np.arange(n_positions) / n_positions
     k = np.full(n_positions, float(k_mean))
@@ -246,6 +310,14 @@ def constant_stiffness_table(
         k = k + k_mean * v * np.cos(2 * np.pi * h * pos)
     loads = np.asarray(loads, float)
     ste = loads[None, :] / k[:, None]
+    sliced: dict = {}
+    if n_slices > 0 and face_width > 0:
+        w = face_width / n_slices
+        sliced = {
+            "slice_load": np.repeat((loads / n_slices)[None, :, None], n_positions, axis=0).repeat(n_slices, axis=2),
+            "slice_position": -0.5 * face_width + w * (np.arange(n_slices) + 0.5),
+            "slice_width": np.full(n_slices, w),
+        }
     return gears.MeshTable(
         position=pos,
         load=loads,
@@ -256,6 +328,7 @@ def constant_stiffness_table(
             "k_mean_N_per_m": k_mean,
             "variation": list(variation),
         },
+        **sliced,
     )
 
 
@@ -298,3 +371,16 @@ def mesh_vectors(
     d1 = np.concatenate((f, di[3:] + np.cross(c1 - r1, f)))
     d2 = np.concatenate((f, dj[3:] + np.cross(c2 - r2, f)))
     return d1, d2, sign
+
+
+def mesh_tilt_vectors(model: GearboxModel, ratios: dict[str, float], pair: PairPart, d1: np.ndarray) -> np.ndarray:
+    """Change of the line-of-action vectors per metre of the table's slice position (``dz``, 6, simulation frame,
+    the same for both gears): the slice at ``zeta`` is compressed by ``(d1 + zeta dz) . q1 - (d2 + zeta dz) . q2``.
+
+    Its contact point lies ``face_sign zeta`` along the shaft axis from the face centre (:func:`face_sign`), so
+    ``dz = face_sign [0, e x f]`` with ``f = d1[:3]`` the line-of-action direction and ``e`` the axis; ``e x f``
+    is the normal of the plane of action. Zero for a worm pair (one point).
+    """
+    if pair.geometry is None:
+        return np.zeros(6)
+    return face_sign(model, pair.pair, ratios) * np.concatenate((np.zeros(3), np.cross(Z_AXIS, d1[:3])))

@@ -185,6 +185,29 @@ MESH_DTE = TopicKind(
     "dynamic transmission error (compression along the transverse line of action), mesh force along it, "
     "mesh-cycle position in [0, 1)",
 )
+MESH_FACE_LOAD = TopicKind(
+    "mesh_face_load",
+    "/mesh/{}/face_load",
+    "pair",
+    ("misalignment", "moment", "load_centre", "peak_to_mean"),
+    ("m", "N m", "m", "-"),
+    "load across the face width: dynamic misalignment (extra compression across the face from the gears' relative "
+    "tilt in the plane of action, growing along the common shaft axis), mesh tilting moment about the face centre, "
+    "load centre from the face centre along that axis, and the instantaneous peak-to-mean line load w_max / w_m of "
+    "the drive flank (K_Hbeta is that of the distribution averaged over mesh cycles: the run summary)",
+    "sliced meshes only",
+)
+MESH_SLICE_LOAD = TopicKind(
+    "mesh_slice_load",
+    "/mesh/{}/slice_load",
+    "pair",
+    ("w",),
+    ("N/m",),
+    "line load of each slice across the face width (drive flank positive), in the order of the slice centres along "
+    "the common shaft axis (run metadata 'meshes')",
+    "sliced meshes only",
+    "numbered",
+)
 BEARING_FORCE = TopicKind(
     "bearing_force",
     "/bearing/{}/force",
@@ -323,6 +346,8 @@ HARMONIC_MOUNT_FORCE = TopicKind(
 RUN_TOPICS: tuple[TopicKind, ...] = (
     SHAFT_SPEED,
     MESH_DTE,
+    MESH_FACE_LOAD,
+    MESH_SLICE_LOAD,
     BEARING_FORCE,
     MOUNT_FORCE,
     HOUSING_MODAL_COORDINATES,
@@ -358,6 +383,16 @@ def rotor_speed(rotor: str) -> str:
 def mesh_dte(pair: str) -> str:
     """``/mesh/<pair>/dte``: DTE [m], mesh force [N] and mesh-cycle position [-] of a gear pair."""
     return MESH_DTE.topic(pair)
+
+
+def mesh_face_load(pair: str) -> str:
+    """``/mesh/<pair>/face_load``: misalignment, tilting moment, load centre and K_Hbeta of a sliced mesh."""
+    return MESH_FACE_LOAD.topic(pair)
+
+
+def mesh_slice_load(pair: str) -> str:
+    """``/mesh/<pair>/slice_load``: line load of each slice of a sliced mesh [N/m]."""
+    return MESH_SLICE_LOAD.topic(pair)
 
 
 def bearing_force(bearing: str) -> str:

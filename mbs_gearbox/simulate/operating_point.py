@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from mbs_gearbox.bearings import pass_frequencies
+from mbs_gearbox.gears.face_load import peak_line_load
 from mbs_gearbox.mbs import Gearbox, build_gearbox
 from mbs_gearbox.mbs.drive import SpeedProfile
 from mbs_gearbox.model import GearboxModel
@@ -72,6 +73,13 @@ class RunResult:
         ]
         for name, v in s.get("mesh_force", {}).items():
             parts.append(f"mesh {name}: mean {v['mean']:.1f} N, peak {v['max']:.1f} N")
+        for name, v in s.get("face_load", {}).items():
+            parts.append(
+                f"mesh {name}: K_Hbeta {v.get('K_Hbeta', float('nan')):.3f} (instantaneous peak-to-mean up to "
+                f"{v.get('peak_to_mean_max', float('nan')):.3f}), dynamic misalignment "
+                f"{v.get('misalignment_mean_m', float('nan')) * 1e6:.2f} um over the face, load centre "
+                f"{v.get('load_centre_mean_m', float('nan')) * 1e3:+.2f} mm"
+            )
         if "drive_torque_mean" in s:
             parts.append(f"mean drive torque {s['drive_torque_mean']:.2f} N m")
         if s.get("steady_state"):
@@ -91,6 +99,8 @@ def gearbox_kinematics(model: GearboxModel, gb: Gearbox) -> dict:
             "z_driving": p.z_driving,
             "z_driven": p.z_driven,
             "order": parts.mesh_order(p.name),
+            "slice_centres_m": gb.meshes[p.name].slice_positions()[0].tolist(),
+            "slice_widths_m": gb.meshes[p.name].slice_positions()[1].tolist(),
         }
         for p in parts.pairs
     }
@@ -308,11 +318,21 @@ def _run(
             mean = s / sink.n[topic]
             if topic == "/drive/torque":
                 summary["drive_torque_mean"] = float(mean[0])
-            else:
+            elif topic.endswith("/dte"):
                 summary.setdefault("mesh_force", {})[topic.split("/")[2]] = {
                     "mean": float(mean[1]),
                     "max": float(sink.max[topic][1]),
                 }
+            elif topic.endswith("/face_load"):  # dynamic misalignment and load of a sliced mesh
+                face = summary.setdefault("face_load", {}).setdefault(topic.split("/")[2], {})
+                face.update(
+                    misalignment_mean_m=float(mean[0]),
+                    load_centre_mean_m=float(mean[2]),
+                    peak_to_mean_max=float(sink.max[topic][3]),
+                )
+            elif topic.endswith("/slice_load"):  # K_Hbeta of the time-averaged distribution across the face
+                face = summary.setdefault("face_load", {}).setdefault(topic.split("/")[2], {})
+                face["K_Hbeta"] = float(peak_line_load(mean) / max(float(np.mean(mean)), 1e-300))
         md = dict(base_md)
         md.update(
             status=status,

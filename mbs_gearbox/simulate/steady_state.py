@@ -37,6 +37,8 @@ from ..mbs import Gearbox
 STATIC_TOLERANCE = 1e-9
 #: lines per period of the highest fitted frequency when the residual is sampled
 SAMPLES_PER_PERIOD = 4
+#: positions along the rigid rotation whose tangent stiffness is averaged for the harmonic response
+TANGENT_SAMPLES = 12
 
 
 @dataclass
@@ -175,18 +177,18 @@ def _compress_meshes(gb: Gearbox, q: np.ndarray) -> None:
 
 
 def _compression(mesh, theta1: float, force: float) -> float:
-    """The compression at which ``mesh``'s law gives ``force`` at the driving angle ``theta1`` (bisection: the
-    law rises monotonically with compression beyond the backlash)."""
+    """The compression at which ``mesh``'s aligned law gives ``force`` at the driving angle ``theta1`` (bisection:
+    the law rises monotonically with compression beyond the backlash; the Newton solve then finds the tilt)."""
     if force <= 0.0:
         return 0.0
     lo, hi = 0.0, 1e-5
-    while mesh.law(0.0, hi, 0.0, theta1) < force:
+    while mesh.law(0.0, hi, 0.0, 0.0, 0.0, theta1)[0] < force:
         lo, hi = hi, 2.0 * hi
         if hi > 1e-2:
             raise ValueError(f"mesh {mesh.name!r}: no compression below 10 mm carries the static force {force:.4g} N")
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        if mesh.law(0.0, mid, 0.0, theta1) < force:
+        if mesh.law(0.0, mid, 0.0, 0.0, 0.0, theta1)[0] < force:
             lo = mid
         else:
             hi = mid
@@ -267,9 +269,9 @@ def settle_window(model, parts, speed: float, f_max: float, longest: float) -> t
     return period * math.ceil(shortest / period - 1e-9), True
 
 
-def _fit(samples: np.ndarray, t: np.ndarray, freqs: np.ndarray) -> tuple[np.ndarray, float]:
-    """Least-squares complex amplitudes ``F_j`` (f ≈ f0 + Σ Re(F_j e^{i ω_j t})) of every column of ``samples``
-    and the share of the fluctuation RMS they reproduce."""
+def _fit(samples: np.ndarray, t: np.ndarray, freqs: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """Least-squares mean ``f0`` and complex amplitudes ``F_j`` (f ≈ f0 + Σ Re(F_j e^{i ω_j t})) of every column
+    of ``samples`` and the share of the fluctuation RMS they reproduce."""
     w = 2 * np.pi * freqs
     A = np.hstack([np.ones((len(t), 1)), np.cos(np.outer(t, w)), np.sin(np.outer(t, w))])
     coef, *_ = np.linalg.lstsq(A, samples, rcond=None)
@@ -279,7 +281,7 @@ def _fit(samples: np.ndarray, t: np.ndarray, freqs: np.ndarray) -> tuple[np.ndar
     err = samples - A @ coef
     total = float(np.sqrt(np.mean(fluct**2)))
     share = 1.0 - float(np.sqrt(np.mean(err**2))) / total if total > 0 else 1.0
-    return F, share
+    return coef[0], F, share
 
 
 def steady_start(gb: Gearbox, step: float, f_max: float, harmonic: bool = True) -> SteadyStart:
@@ -355,7 +357,11 @@ def _steady_start(gb: Gearbox, res: _Residual, q: np.ndarray, v: np.ndarray, f_m
                 n = int(math.ceil(span * SAMPLES_PER_PERIOD * freqs[-1])) + 1
                 t = np.linspace(0.0, span, n)
                 samples = np.array([res(q + v * tk, v, tk) for tk in t])
-                F, share = _fit(samples, t, freqs)
+                f0, F, share = _fit(samples, t, freqs)
+                K, D = _mean_tangent(res, q, v, t)
+                # the static state holds the start position's load; the mean over the excitation is what the
+                # steady motion oscillates about (a sliced mesh's moment at the start position is far from its mean)
+                dq += N.T @ np.linalg.solve(K, N @ f0)
                 A = M.astype(complex)
                 for fj, Fj in zip(freqs, F):
                     w = 2 * np.pi * fj
@@ -365,6 +371,15 @@ def _steady_start(gb: Gearbox, res: _Residual, q: np.ndarray, v: np.ndarray, f_m
                 out.frequencies, out.fit_share = freqs, share
     res.set_state(q + dq, v + dv)
     return out
+
+
+def _mean_tangent(res: _Residual, q: np.ndarray, v: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Stiffness and damping averaged along the rigid rotation over the sampled span: the meshes' stiffness, and a
+    sliced mesh's tilt stiffness and coupling, vary over the mesh cycle; their mean, not their value at the start
+    position, answers the excitation lines."""
+    ts = t[0] + (t[-1] - t[0]) * (np.arange(TANGENT_SAMPLES) + 0.5) / TANGENT_SAMPLES
+    pairs = [res.linearised(q + v * tk, v)[1:3] for tk in ts]
+    return sum(k for k, _ in pairs) / len(pairs), sum(d for _, d in pairs) / len(pairs)
 
 
 class HoldingSink:

@@ -29,8 +29,8 @@ D_BRG = np.array([1e3, 1e3, 1e3, 0.0, 0.0, 0.0])
 def fast_laws():
     Kt, Kr, Dt, Dr = K_BRG[:3], K_BRG[3:], D_BRG[:3], D_BRG[3:]
 
-    def mesh(t, d, d_t, th):
-        return K_MESH * d + C_MESH * d_t
+    def mesh(t, d, tau, d_t, tau_t, th):
+        return K_MESH * d + C_MESH * d_t, 0.0
 
     def bearing(d, r, v, w):
         return np.concatenate((Kt * d + Dt * v, Kr * r + Dr * w))
