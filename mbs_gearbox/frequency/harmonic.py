@@ -49,6 +49,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mbs_gearbox import gears
 from mbs_gearbox.analysis.surface import C_AIR, RHO_AIR, erp, power_level
 from mbs_gearbox.frequency.linear_model import LinearModel, linear_model, spin_axis
 from mbs_gearbox.model import GearboxModel
@@ -62,8 +63,9 @@ DEFAULT_HARMONICS = 3
 @dataclass
 class Line:
     """One excitation line: ``f(w) = f0 + i w f1 + w^2 f2`` (w = line frequency, Omega = input speed;
-    the ``w^2`` term is ``Omega_s^2`` of an imbalance, stored per ``Omega^2``), and the kinematic
-    transmission error ``te[z]`` of each mesh at this line (complex amplitude, m)."""
+    the ``w^2`` term is ``Omega_s^2`` of an imbalance, stored per ``Omega^2``), the kinematic
+    transmission error ``te[z]`` of each mesh at this line (complex amplitude, m) and the tilting-moment
+    fluctuation ``tm[z]`` of a sliced mesh along its loaded path (complex amplitude, N m)."""
 
     name: str
     order: float = 0.0  # of the input speed; 0 for a fixed-frequency line
@@ -71,6 +73,7 @@ class Line:
     f0: np.ndarray | None = None
     f2: np.ndarray | None = None  # per input speed squared
     te: dict[str, complex] = field(default_factory=dict)
+    tm: dict[str, complex] = field(default_factory=dict)
 
     def omega(self, speed: np.ndarray) -> np.ndarray:
         return self.order * speed if self.order else np.full_like(speed, 2 * np.pi * self.frequency)
@@ -132,6 +135,18 @@ def te_harmonics(lm: LinearModel, harmonics: int = DEFAULT_HARMONICS) -> dict[st
     return out
 
 
+def moment_fluctuations(lm: LinearModel, harmonics: int = DEFAULT_HARMONICS) -> dict[str, np.ndarray]:
+    """Complex amplitudes (k = 1..harmonics) of the tilting moment of every sliced mesh along its loaded path
+    [N m] (:func:`mbs_gearbox.gears.moment_harmonics` at the static force): the moment a helical mesh's contact
+    lines put on the gears as they sweep across the face."""
+    out = {}
+    for pp in lm.parts.pairs:
+        m = lm.meshes[pp.name]
+        if m.Dz is not None:
+            out[pp.name] = gears.moment_harmonics(pp.table, pp.slices, m.static_force, harmonics)
+    return out
+
+
 def _rotating(sign: float, axis: np.ndarray = np.array([0.0, 0.0, 1.0])) -> np.ndarray:
     """Complex amplitude per ``e^{i s phi}`` of the unit force ``e1 cos(s W t + phi) + e2 sin(s W t + phi)``
     rotating about ``axis`` (simulation frame): ``e1 - i s e2`` with ``e1 = x`` (the body x axis at zero
@@ -157,11 +172,15 @@ def excitation_lines(lm: LinearModel, harmonics: int = DEFAULT_HARMONICS) -> lis
         lines.append(ln)
         return ln
 
+    moments = moment_fluctuations(lm, harmonics)
     for name, amp in te_harmonics(lm, harmonics).items():
         for k, a in enumerate(amp, start=1):
-            if a != 0:
+            m = moments[name][k - 1] if name in moments else 0.0
+            if a != 0 or m != 0:
                 ln = line(f"{name}.h{k}", order=k * lm.meshes[name].order)
                 ln.te[name] = ln.te.get(name, 0) + a
+                if m != 0:
+                    ln.tm[name] = ln.tm.get(name, 0) + m
     ratios = lm.parts.ratios
     for e in model.excitations.eccentricity:
         g = model.gear(e.gear)
@@ -467,6 +486,9 @@ def _solve_lines(lm: LinearModel, lines: list[Line], speeds: np.ndarray) -> list
         for name, a in ln.te.items():
             m = lm.meshes[name]
             f = f + ((m.k + 1j * w * m.c) * a)[:, None] * Dmesh[name][None, :]
+            if m.Dz is not None:  # f = -(F D + M Dz) with F, M of the slices along the loaded path
+                r = m.c / m.k
+                f = f + ((m.k1 * (1.0 + 1j * w * r)) * a - ln.tm.get(name, 0.0))[:, None] * m.Dz[None, :]
         Z = -(w**2)[:, None, None] * lm.M[None] + (Ks + 1j * w[:, None, None] * Ds)
         out.append(np.linalg.solve(Z, f[..., None])[..., 0])
     return out
@@ -526,7 +548,10 @@ def harmonic_sweep(
     mesh_force = {}
     for name, m in lm.meshes.items():
         a = np.array([ln.te.get(name, 0.0) for ln in lines])[:, None]
-        mesh_force[name] = np.abs((m.k + 1j * w * m.c) * (np.array([x @ m.D for x in xs]).reshape(nl, ns) - a))
+        F = (m.k + 1j * w * m.c) * (np.array([x @ m.D for x in xs]).reshape(nl, ns) - a)
+        if m.Dz is not None:
+            F = F + m.k1 * (1.0 + 1j * w * m.c / m.k) * np.array([x @ m.Dz for x in xs]).reshape(nl, ns)
+        mesh_force[name] = np.abs(F)
     bearing_force = {}
     for name, b in lm.bearings.items():
         kc = [b.at_speed(s) for s in speeds_rpm]

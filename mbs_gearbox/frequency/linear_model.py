@@ -61,7 +61,7 @@ from ..flex.checks import reduced_system
 from ..flex.reduced_body import ReducedBody
 from ..flex.superelement import interface_motion_map as marker_motion_map
 from ..model import Bearing, GearboxModel
-from ..parts import GearboxParts, PreparedGearbox, bearing_frame, mesh_vectors, prepare
+from ..parts import GearboxParts, PreparedGearbox, bearing_frame, mesh_tilt_vectors, mesh_vectors, prepare
 from ..parts.bearings import linear_coefficients
 from ..parts.drivetrain import CLUTCH_DAMPING_RATIO, controller_gains
 from ..parts.frame import Frame
@@ -136,8 +136,12 @@ class BearingLink:
 
 @dataclass(frozen=True)
 class MeshLink:
-    """A linearised mesh: compression ``delta = D @ q`` along the transverse line of action,
-    stiffness ``k``, damping ``c``, static force, mesh order relative to the input shaft."""
+    """A linearised mesh: compression ``delta = D @ q`` along the transverse line of action at the face centre,
+    stiffness ``k``, damping ``c``, static force, mesh order relative to the input shaft; a sliced mesh adds the
+    relative tilt ``tau = Dz @ q`` (the slice at ``z`` is compressed by ``delta + z tau``) and the moments
+    ``k1 = sum k_g z_g``, ``k2 = sum k_g z_g^2`` of its slice stiffnesses: the mesh stiffness is
+    ``k D D^T + k1 (D Dz^T + Dz D^T) + k2 Dz Dz^T`` (damping likewise, ``c / k`` times it), and the load on the
+    gears is the normal force ``k delta + k1 tau`` and the tilting moment ``k1 delta + k2 tau``."""
 
     name: str
     D: np.ndarray
@@ -146,6 +150,23 @@ class MeshLink:
     m_eq: float
     static_force: float
     order: float
+    Dz: np.ndarray | None = None
+    k1: float = 0.0
+    k2: float = 0.0
+
+    def matrix(self) -> np.ndarray:
+        """Stiffness matrix of the mesh per unit ``k`` (damping: times ``c``)."""
+        out = np.outer(self.D, self.D)
+        if self.Dz is not None:
+            out = (
+                out
+                + (
+                    self.k1 * (np.outer(self.D, self.Dz) + np.outer(self.Dz, self.D))
+                    + self.k2 * np.outer(self.Dz, self.Dz)
+                )
+                / self.k
+            )
+        return out
 
 
 @dataclass(frozen=True)
@@ -477,9 +498,17 @@ def linear_model(
         k = pp.mesh_stiffness(F0)
         m_eq = gears.equivalent_mass(parts.mass[pp.driving_shaft].polar, parts.mass[pp.driven_shaft].polar, rb1, rb2)
         c = 2.0 * pp.pair.damping_ratio * math.sqrt(k * m_eq)
-        K += k * np.outer(Dv, Dv)
-        D += c * np.outer(Dv, Dv)
-        meshes[pp.name] = MeshLink(pp.name, Dv, k, c, m_eq, F0, parts.mesh_order(pp.name))
+        link = MeshLink(pp.name, Dv, k, c, m_eq, F0, parts.mesh_order(pp.name))
+        if pp.slices > 1:
+            dz = mesh_tilt_vectors(model, parts.ratios, pp, d1)
+            Dz = dz @ station(g1.shaft, g1.name, centres[g1.shaft]) - dz @ station(g2.shaft, g2.name, centres[g2.shaft])
+            kg, zg = gears.slice_stiffness(pp.table, pp.slices, F0)
+            kg = kg * (k / kg.sum())
+            link = replace(link, Dz=Dz, k1=float(kg @ zg), k2=float(kg @ zg**2))
+        Km = link.matrix()
+        K += k * Km
+        D += c * Km
+        meshes[pp.name] = link
 
     # --- clutches -----------------------------------------------------------------------------
     for cl in model.clutches:
@@ -536,7 +565,7 @@ def linear_model(
         [lab for lab, k_ in zip(labels, keep) if k_],
         {k: new[v][new[v] >= 0] for k, v in index.items()},
         {k: replace(v, B=v.B[:, keep]) for k, v in links.items()},
-        {k: MeshLink(v.name, v.D[keep], v.k, v.c, v.m_eq, v.static_force, v.order) for k, v in meshes.items()},
+        {k: replace(v, D=v.D[keep], Dz=None if v.Dz is None else v.Dz[keep]) for k, v in meshes.items()},
         {k: MountLink(v.name, v.H[:, keep], v.k, v.c) for k, v in mounts.items()},
         body,
         HousingSurface(surf.S[:, keep], surf.areas, surf.arrays) if surf is not None else None,

@@ -2,6 +2,7 @@
 tooth contact analysis (STE and mesh-stiffness tables), table I/O and the mesh
 force law. Pure numpy/scipy."""
 
+from .face_load import FaceLoad, face_load, face_slices, moment_harmonics, peak_line_load, slice_stiffness
 from .involute import PairGeometry, inv, inv_inverse, pair_geometry
 from .iso6336 import Iso6336Stiffness, iso6336_stiffness, theoretical_single_stiffness
 from .ltca import (
@@ -28,6 +29,12 @@ from .table_io import load_csv, load_npz, save_csv, save_npz, validate_table
 from .worm import WormGeometry, worm_geometry, worm_line_of_action_vectors, worm_speed_sign
 
 __all__ = [
+    "FaceLoad",
+    "face_load",
+    "face_slices",
+    "moment_harmonics",
+    "peak_line_load",
+    "slice_stiffness",
     "PairGeometry",
     "inv",
     "inv_inverse",
