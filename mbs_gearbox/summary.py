@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 
 from .parts import GearboxParts, solve_statics
+from .parts.frame import model_frame
+from .parts.gearing import static_face_load
 
 
 def info_table(parts: GearboxParts) -> dict:
@@ -73,6 +75,19 @@ def info_table(parts: GearboxParts) -> dict:
     except ValueError as exc:
         out["warnings"].append(f"bearing static loads: {exc}")
         return out
+    frame = model_frame(m)
+    for p in parts.pairs:
+        if p.slices > 1:
+            rot = tuple(statics.shafts[sh][3:6] for sh in (p.driving_shaft, p.driven_shaft))
+            face = static_face_load(m, parts.ratios, frame, p, rot)
+            out["gear_pairs"][p.name].update(
+                {
+                    "slices": p.slices,
+                    "static_misalignment_m": face.misalignment,
+                    "static_K_Hbeta": face.k_h_beta,
+                    "static_load_centre_m": face.load_centre,
+                }
+            )
     for name, s in statics.bearings.items():
         out["bearings"][name] = {
             "type": m.bearing(name).type,
@@ -118,6 +133,12 @@ def info_text(table: dict) -> str:
             f"    table STE peak-to-peak      {e['table_ste_peak_to_peak_m'] * 1e6:10.3f} um",
             f"    mesh frequency              {e['mesh_frequency_Hz']:10.2f} Hz (order {e['mesh_order_of_input']:.4g})",
         ]
+        if "static_K_Hbeta" in e:
+            lines.append(
+                f"    face load (static, {e['slices']} slices) K_Hbeta {e['static_K_Hbeta']:.3f}, misalignment "
+                f"{e['static_misalignment_m'] * 1e6:.2f} um over the face, load centre "
+                f"{e['static_load_centre_m'] * 1e3:+.2f} mm"
+            )
     if table["bearings"]:
         lines += [
             "",

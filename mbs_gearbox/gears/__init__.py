@@ -11,7 +11,9 @@ from .ltca import (
     beam_section_integrals,
     build_mesh_table,
     cantilever_compliance,
+    lead_separation,
     pair_compliance,
+    sliced_transmission_error,
     static_transmission_error,
 )
 from .mesh_force import (
@@ -47,8 +49,10 @@ __all__ = [
     "build_mesh_table",
     "pair_compliance",
     "static_transmission_error",
+    "sliced_transmission_error",
     "beam_section_integrals",
     "cantilever_compliance",
+    "lead_separation",
     "load_csv",
     "load_npz",
     "save_csv",

@@ -351,9 +351,20 @@ def _separation(g: PairGeometry, mods: Modifications, rho1: np.ndarray, zeta: np
     if mods.tip_relief2 > 0:
         s = np.clip(((g.rho_A + mods.tip_length2) - rho1) / mods.tip_length2, 0.0, None)
         e = e + mods.tip_relief2 * s**power
-    b = g.b
-    e = e + mods.crowning * (2.0 * zeta / b) ** 2 + abs(mods.lead_slope) * (np.sign(mods.lead_slope) * zeta / b + 0.5)
-    return e
+    return e + lead_separation(mods, zeta, g.b)
+
+
+def lead_separation(mods: Modifications, zeta, b: float) -> np.ndarray:
+    """Separation of the lead modifications (crowning and lead slope) at ``zeta`` across a face of width ``b`` [m].
+
+    Examples
+    --------
+    >>> lead_separation(Modifications(crowning=4e-6, lead_slope=-2e-6), np.array([-0.01, 0.0, 0.01]), 0.02).tolist()
+    [6e-06, 1e-06, 4e-06]
+    """
+    zeta = np.asarray(zeta, float)
+    slope = abs(mods.lead_slope) * (np.sign(mods.lead_slope) * zeta / b + 0.5)
+    return mods.crowning * (2.0 * zeta / b) ** 2 + slope
 
 
 def static_transmission_error(

@@ -267,7 +267,13 @@ def _mesh_table(
         return constant_stiffness_table(p.mesh_stiffness, p.stiffness_variation, loads, spec.positions)
     if p.mesh_stiffness > 0:
         return constant_stiffness_table(
-            p.mesh_stiffness, p.stiffness_variation, loads, spec.positions, face_width=geo.b, n_slices=spec.slices
+            p.mesh_stiffness,
+            p.stiffness_variation,
+            loads,
+            spec.positions,
+            face_width=geo.b,
+            n_slices=spec.slices,
+            modifications=_modifications(model, p, geo, ratios),
         )
     g1, g2 = model.gear(p.driving), model.gear(p.driven)
     m1, m2 = model.material(g1.material), model.material(g2.material)
@@ -291,18 +297,23 @@ def constant_stiffness_table(
     n_positions: int,
     face_width: float = 0.0,
     n_slices: int = 0,
+    modifications: gears.Modifications | None = None,
 ) -> gears.MeshTable:
     """A table of a linear mesh whose stiffness varies over the mesh cycle.
 
     ``k(p) = k_mean (1 + sum_h v_h cos(2 pi h p))``, ``STE(p, F) = F / k(p)``: the form used for the
     worm mesh of seed paper 003 (H1-H5 stiffness fluctuation) and for linearised checks. With ``n_slices``
-    and ``face_width`` the stiffness is uniform across the face (each slice carries its width's share).
+    and ``face_width`` the stiffness is uniform across the face: each slice has ``k(p) / n_slices`` and the lead
+    modifications' separation (crowning, lead slope) at its centre, and carries ``k(p)/n max(STE - e, 0)``.
 
     Examples
     --------
     >>> t = constant_stiffness_table(4e8, (), np.array([0.0, 1000.0]), 8, face_width=0.02, n_slices=4)
-    >>> t.slice_load[0, 1].tolist(), t.slice_position.tolist()
-    ([250.0, 250.0, 250.0, 250.0], [-0.0075, -0.0025, 0.0025, 0.0075])
+    >>> t.slice_load[0, 1].round(9).tolist(), (t.slice_position * 1e3).round(9).tolist()
+    ([250.0, 250.0, 250.0, 250.0], [-7.5, -2.5, 2.5, 7.5])
+    >>> t = constant_stiffness_table(4e8, (), np.array([0.0, 1000.0]), 8, 0.02, 4, gears.Modifications(lead_slope=8e-6))
+    >>> t.slice_load[0, 1].round(6).tolist(), round(float(t.ste[0, 1]) * 1e6, 3)  # separations 1, 3, 5, 7 um
+    ([533.333333, 333.333333, 133.333333, 0.0], 6.333)
     """
     pos = np.arange(n_positions) / n_positions
     k = np.full(n_positions, float(k_mean))
@@ -313,11 +324,10 @@ def constant_stiffness_table(
     sliced: dict = {}
     if n_slices > 0 and face_width > 0:
         w = face_width / n_slices
-        sliced = {
-            "slice_load": np.repeat((loads / n_slices)[None, :, None], n_positions, axis=0).repeat(n_slices, axis=2),
-            "slice_position": -0.5 * face_width + w * (np.arange(n_slices) + 0.5),
-            "slice_width": np.full(n_slices, w),
-        }
+        z = -0.5 * face_width + w * (np.arange(n_slices) + 0.5)
+        e = gears.lead_separation(modifications or gears.Modifications(), z, face_width)
+        ste, slice_load = _uniform_contact(k / n_slices, e, loads)
+        sliced = {"slice_load": slice_load, "slice_position": z, "slice_width": np.full(n_slices, w)}
     return gears.MeshTable(
         position=pos,
         load=loads,
@@ -330,6 +340,18 @@ def constant_stiffness_table(
         },
         **sliced,
     )
+
+
+def _uniform_contact(k: np.ndarray, e: np.ndarray, loads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Approach (P, L) and slice loads (P, L, S) of S equal springs ``k`` (P,) with separations ``e`` (S,) under
+    ``loads``: the springs close in the order of their separation (the LTCA's contact problem on a uniform face)."""
+    order = np.sort(e)
+    closing = k[:, None] * (
+        np.arange(order.size)[None, :] * order[None, :] - np.concatenate(([0.0], np.cumsum(order)[:-1]))[None, :]
+    )
+    m = (closing[:, None, :] <= loads[None, :, None]).sum(axis=2)  # springs closed at each load
+    ste = (loads[None, :] / k[:, None] + np.concatenate(([0.0], np.cumsum(order)))[m]) / m
+    return ste, k[:, None, None] * np.maximum(ste[:, :, None] - e[None, None, :], 0.0)
 
 
 def static_ste(table: gears.MeshTable, force: float) -> float:
@@ -384,3 +406,48 @@ def mesh_tilt_vectors(model: GearboxModel, ratios: dict[str, float], pair: PairP
     if pair.geometry is None:
         return np.zeros(6)
     return face_sign(model, pair.pair, ratios) * np.concatenate((np.zeros(3), np.cross(Z_AXIS, d1[:3])))
+
+
+@dataclass(frozen=True)
+class StaticFaceLoad:
+    """The load across the face of a sliced mesh in a static state.
+
+    Attributes
+    ----------
+    misalignment : float
+        Extra compression across the face width from the gears' relative tilt [m], growing along the gearbox's
+        common shaft axis (the lead slopes of the gears are in the table, not in this number).
+    k_h_beta : float
+        Face load factor ``w_max / w_m`` of the line load averaged over the mesh cycle.
+    load_centre : float
+        Centre of that load from the face centre along the common shaft axis [m].
+    distribution : gears.FaceLoad
+        The solved distribution at each mesh position (slice positions of the table's convention).
+    """
+
+    misalignment: float
+    k_h_beta: float
+    load_centre: float
+    distribution: gears.FaceLoad
+
+
+def static_face_load(
+    model: GearboxModel, ratios: dict[str, float], frame: Frame, pair: PairPart, rotations: tuple
+) -> StaticFaceLoad:
+    """The load across the face of ``pair`` at its nominal force when its two gears are turned by the small
+    rotations ``rotations`` (driving, driven gear; gearbox coordinates), e.g. a static solution's shaft tilts.
+
+    The relative tilt in the plane of action adds ``zeta tau`` to the compression of the slice at ``zeta``; the
+    sliced law (:func:`mbs_gearbox.gears.face_load`) is solved for the compression that carries the load at every
+    mesh position, and the mean line load over the mesh cycle gives K_Hbeta.
+    """
+    d1, _, _ = mesh_vectors(model, ratios, frame, pair, np.zeros(3), np.zeros(3))
+    dz = mesh_tilt_vectors(model, ratios, pair, d1)
+    phi1, phi2 = (frame.to_sim(np.asarray(r, float)) for r in rotations)
+    tau = float(dz[3:] @ phi1 - dz[3:] @ phi2)
+    dist = gears.face_load(pair.table, pair.slices, pair.nominal_force, tau)
+    sign = float(face_sign(model, pair.pair, ratios))
+    mean = dist.line_load.mean(axis=0)
+    F = mean * dist.width
+    k = float(gears.peak_line_load(mean) / (F.sum() / dist.width.sum()))
+    return StaticFaceLoad(sign * tau * float(dist.width.sum()), k, sign * float(F @ dist.z / F.sum()), dist)
