@@ -29,7 +29,7 @@ ALLOWED: dict[str, set[str]] = {
     "measured": {"analysis", "record"},
     "report": {"analysis", "record"},
     # floor 2: the engine assembly, the frequency domain, simulation-vs-test comparison
-    "mbs": {"model", "gears", "bearings", "flex", "parts"},
+    "mbs": {"model", "gears", "bearings", "flex", "parts", "record"},
     "frequency": {"model", "gears", "bearings", "flex", "parts", "analysis", "record", "threads"},
     "compare": {"measured", "analysis", "record", "report"},
     # floor 3: time integration of operating points and run-ups
@@ -40,6 +40,7 @@ ALLOWED: dict[str, set[str]] = {
     "summary": {"model", "parts"},
     "part_modes": {"model", "flex", "parts", "report"},
     "cli": None,  # the face may use everything
+    "__main__": None,  # python -m mbs_gearbox: the command line
 }
 
 

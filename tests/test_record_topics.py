@@ -122,7 +122,8 @@ def test_a_simulated_run_records_the_vocabulary(tmp_path) -> None:
     groups = {t: g for t, g in read_mcap(r.output).items() if not T.is_preview(t)}
     for topic, g in groups.items():
         kind, _ = T.parse(topic)
-        assert (g.channels, g.units) == (kind.channel_names(), kind.channel_units()), topic
+        count = len(g.channels) if kind.layout == "numbered" else None
+        assert (g.channels, g.units) == (kind.channel_names(count), kind.channel_units(count)), topic
         assert np.all(np.isfinite(g.values)), topic
     assert T.items(list(groups), T.SHAFT_SPEED) == sorted(s.name for s in model.shafts)
     assert T.items(list(groups), T.MESH_DTE) == sorted(p.name for p in model.gear_pairs)
