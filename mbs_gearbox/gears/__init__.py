@@ -2,6 +2,7 @@
 tooth contact analysis (STE and mesh-stiffness tables), table I/O and the mesh
 force law. Pure numpy/scipy."""
 
+from .face_load import FaceLoad, face_load, face_slices, moment_harmonics, peak_line_load, slice_stiffness
 from .involute import PairGeometry, inv, inv_inverse, pair_geometry
 from .iso6336 import Iso6336Stiffness, iso6336_stiffness, theoretical_single_stiffness
 from .ltca import (
@@ -10,7 +11,9 @@ from .ltca import (
     beam_section_integrals,
     build_mesh_table,
     cantilever_compliance,
+    lead_separation,
     pair_compliance,
+    sliced_transmission_error,
     static_transmission_error,
 )
 from .mesh_force import (
@@ -28,6 +31,12 @@ from .table_io import load_csv, load_npz, save_csv, save_npz, validate_table
 from .worm import WormGeometry, worm_geometry, worm_line_of_action_vectors, worm_speed_sign
 
 __all__ = [
+    "FaceLoad",
+    "face_load",
+    "face_slices",
+    "moment_harmonics",
+    "peak_line_load",
+    "slice_stiffness",
     "PairGeometry",
     "inv",
     "inv_inverse",
@@ -40,8 +49,10 @@ __all__ = [
     "build_mesh_table",
     "pair_compliance",
     "static_transmission_error",
+    "sliced_transmission_error",
     "beam_section_integrals",
     "cantilever_compliance",
+    "lead_separation",
     "load_csv",
     "load_npz",
     "save_csv",
