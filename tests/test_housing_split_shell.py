@@ -243,3 +243,26 @@ def test_bolt_hole_that_misses_the_flange():
         BoltJoint("spring", 0.0, 1e6)
     with pytest.raises(InputError, match=r"split_position: must lie within"):
         replace(ok, split_position=0.07)
+
+
+def test_halves_of_a_shell_split_across_x_have_the_closed_form_masses():
+    """A shell split at x = 0 (split_axis 0): each half is the half box shell plus its side of the flange ring
+    round the y-z section, less the bolt holes, in closed form (flat walls: exact to the faceting of the holes,
+    0.5 % allowed). Catches the split plane's slabs built along another axis (the flange ring round the x-y
+    section: +3 % on each half), a half lost or counted twice, the cutting box of one half spoiled by building
+    the other's (a zero-thickness box: no upper half)."""
+    probe = SplitShellGeometry((LX, LY, LZ), T, STEEL, W, TF, (Bolt("p", (0, LY / 2 + W / 2, 0), HOLE),), split_axis=0)
+    bolts = tuple(Bolt(f"b{i}", p, HOLE) for i, p in enumerate(bolt_positions(probe, 0.15)))
+    geom = SplitShellGeometry(
+        (LX, LY, LZ), T, STEEL, W, TF, bolts, BoltJoint("rigid"), split_axis=0, max_element_size=0.05, mesh_order=1
+    )
+    h = mesh_halves(geom)
+    shell_half = LX / 2 * LY * LZ - (LX / 2 - T) * (LY - 2 * T) * (LZ - 2 * T)
+    ring = ((LY + 2 * W) * (LZ + 2 * W) - LY * LZ) * TF
+    holes = len(bolts) * np.pi * HOLE**2 / 4 * TF
+    expected = RHO * (shell_half + ring - holes)
+    masses = [float(m[0::3, 0::3].sum()) for m in h.mass]
+    print(f"half masses {masses} kg, closed form {expected:.4f} kg")
+    assert masses == pytest.approx([expected, expected], rel=0.005)
+    assert np.all(h.positions[np.unique(h.elements[h.upper_elements])][:, 0] >= -1e-9)
+    assert np.all(h.positions[np.unique(h.elements[~h.upper_elements])][:, 0] <= 1e-9)

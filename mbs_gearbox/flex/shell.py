@@ -271,7 +271,7 @@ def _slab(geom: SplitShellGeometry, lo: float, hi: float, half_width: np.ndarray
     import netgen.occ as occ
 
     a = geom.split_axis
-    p0, p1 = -np.asarray(half_width, float), np.asarray(half_width, float)
+    p0, p1 = -np.array(half_width, float), np.array(half_width, float)  # copies: the caller's array stays
     p0[a], p1[a] = lo, hi
     return occ.Box(occ.Pnt(*p0), occ.Pnt(*p1))
 
