@@ -73,7 +73,7 @@ def main() -> None:
                     f"{ff[0]:.0f}",
                     str(in_band(ff)),
                     ", ".join(f"{f:.0f}" for f in ff[(ff >= BAND[0]) & (ff <= BAND[1])]),
-                    f"{wall:.0f}",
+                    f"{wall:.0f}" + (" (cache hit)" if hit else ""),
                 ]
             )
             print(rows[-1], flush=True)
@@ -92,7 +92,7 @@ def main() -> None:
                 "first mode [Hz]",
                 "modes in band",
                 "in band [Hz]",
-                "wall [s]",
+                "reduction wall [s]",
             ],
             rows,
         ),
