@@ -57,6 +57,15 @@ def test_state_groups_record_what_the_live_reads_give(fuse):
     expected |= {f"/mount/{n}/force": fr.to_gearbox(h.mount_force(mbs, n)) for n in h.mount_names()}
     expected |= {f"/mesh/{n}/dte": np.array(m.evaluate(mbs, sim.time)) for n, m in gb.meshes.items()}
     expected |= {f"/bearing/{n}/force": gb.bearing_load(n) for n in gb.bearings}
+    for n, m in gb.meshes.items():
+        if m.n_slices > 1:
+            states = [
+                np.asarray(mbs.GetNodeOutput(g.node, var), float)[None]
+                for g in (m.gear1, m.gear2)
+                for var in (exu.OutputVariableType.Coordinates, exu.OutputVariableType.Coordinates_t)
+            ]
+            face, lines = m.face_series(np.array([sim.time]), *states)
+            expected[f"/mesh/{n}/face_load"], expected[f"/mesh/{n}/slice_load"] = face[0], lines[0]
     for name, s in gb.shafts.items():
         q = mbs.GetNodeOutput(s.body.node, exu.OutputVariableType.Coordinates)
         v = mbs.GetNodeOutput(s.body.node, exu.OutputVariableType.Coordinates_t)

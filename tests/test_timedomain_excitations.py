@@ -39,6 +39,9 @@ def _linear(data):
 
 def test_imbalance_and_harmonic_force_reach_the_bearings_by_the_lever_rule(tmp_path):
     data = _linear(tomllib.loads(MODEL.read_text()))
+    # the lever rule needs shafts that carry no moment from each other: a sliced mesh resists the shafts'
+    # relative tilt (out_front then carried 37.6 N against the lever rule's 36.8 N), a one-point mesh does not
+    data["gear_pairs"][0]["slices"] = 1
     me = 2e-3  # kg m
     data["drive"].update(kind="motor", controller_kp=1e3, controller_ki=1e3 * 2 * math.pi * 10.0)
     data["excitations"] = {

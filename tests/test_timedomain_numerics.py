@@ -75,14 +75,24 @@ def test_free_spinning_undamped_gearbox_conserves_energy():
     parts = derive(model)
     gb = build_gearbox(prepare(model, parts=parts), drive=False)
     me = gb.meshes["mesh"]
-    k_m = 3e8
     mbs = gb.mbs
 
     def energy():
         bodies = list(gb.shafts.values())
         T = kinetic_energy(mbs, [s.body for s in bodies], [s.mass for s in bodies], [s.inertia for s in bodies])
         d, F, _ = me.evaluate(mbs, 0.0)
-        V = 0.5 * k_m * d**2
+        # the sliced mesh is linear across delta = 0 in every slice: V = sum k_g delta_g^2 / 2
+        # = (F delta + M tau) / 2 with the tilting moment M about the face centre and the relative tilt tau
+        # (misalignment / face width); a moment that does not do the work of its slices breaks the balance
+        states = [
+            np.asarray(mbs.GetNodeOutput(g.node, var), float)[None]
+            for g in (me.gear1, me.gear2)
+            for var in (exu_ovt().Coordinates, exu_ovt().Coordinates_t)
+        ]
+        face, _ = me.face_series(np.array([0.0]), *states)
+        b = me.slice_positions()[1].sum()
+        assert me.n_slices > 1
+        V = 0.5 * (F * d + face[0, 1] * face[0, 0] / b)
         for b in gb.bearings.values():
             L = gb.bearing_load(b.name)[:3]  # isotropic stiffness k_b: the energy L.L / 2 k_b in any axes
             V += 0.5 * float(L @ L) / k_b

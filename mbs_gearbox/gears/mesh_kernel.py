@@ -12,8 +12,10 @@ of the plane of action) and carries ``F_g(p, delta_g)``: its column ``S[g]`` of 
 carries when the aligned mesh carries ``loads[k]`` at the approach ``rows[., k]``, interpolated linearly in the
 approach on that same grid. The slices of an aligned mesh therefore add up to the one-point law exactly (same
 bracket, same weight), and each slice loses contact on its own (``delta_g`` below the mesh's no-load
-approach). Damping is shared in proportion to the slices' secant stiffnesses, ``c_g = 2 zeta k_g sqrt(m_eq /
-sum k)``, so its total is the one-point ``2 zeta sqrt(k m_eq)``. The back flank is the table mirrored in
+approach). The damping ``2 zeta sqrt(k m_eq)`` takes the mesh stiffness ``k = F_el / d_eff`` (elastic force
+over the force-weighted compression ``d_eff = sum F_g delta_g / F_el``) and is shared by the slices' elastic
+forces, ``c_g = c F_g / F_el``: for an aligned mesh that is the one-point law, and it stays continuous where a
+slice comes into contact. As in the one-point law, only the flank's total force is kept from pulling. The back flank is the table mirrored in
 position and across the face. The law returns the normal force ``F = sum F_g`` and the tilting moment
 ``M = sum z_g F_g``.
 """
@@ -110,7 +112,7 @@ def _sliced_flank(
     a = np.empty(L + N)  # the approach grid at p, then the slices' elastic forces
     for k in range(L):
         a[k] = (1.0 - w) * rows[i, k] + w * rows[i + 1, k]
-    k_sum = 0.0
+    F_el, W = 0.0, 0.0
     for g in range(N):
         d = d0 + z[g] * tau
         f = 0.0
@@ -124,21 +126,31 @@ def _sliced_flank(
             if f < 0.0:
                 f = 0.0
             if d > 0.0:
-                k_sum += f / d
+                W += f * d
         a[L + g] = f
-    if k_sum <= 0.0:
+        F_el += f
+    if F_el <= 0.0:
         return 0.0, 0.0
-    c = 2.0 * zeta * math.sqrt(m_eq / k_sum)
-    F, M = 0.0, 0.0
+    # The mesh stiffness F_el / d_eff with the force-weighted compression d_eff = W / F_el, and the damping
+    # shared by force: both are the one-point law's for an aligned mesh, and both stay continuous when a
+    # slice comes into contact (the sum of the slices' secant stiffnesses jumps there, and with it a
+    # damping force: Newton then cycled on the tracked-vehicle seed at 2e-5 s steps).
+    c = 2.0 * zeta * math.sqrt(F_el * F_el / W * m_eq) / F_el if W > 0.0 else 0.0
+    F = 0.0
     for g in range(N):
         f = a[L + g]
         if f > 0.0:
-            d = d0 + z[g] * tau
-            if d > 0.0:
-                f += c * (f / d) * (d0_t + z[g] * tau_t)
-            if f < 0.0:
-                f = 0.0
+            f += c * f * (d0_t + z[g] * tau_t)
+            a[L + g] = f
             F += f
+    # Only the flank's total is kept from pulling, as in the one-point law (a slice's damping may pull
+    # while the flank pushes): a clip per slice is a kink at every separating end slice.
+    if F <= 0.0:
+        return 0.0, 0.0
+    M = 0.0
+    for g in range(N):
+        f = a[L + g]
+        if f != 0.0:
             M += z[g] * f
             out[g if sign > 0 else N - 1 - g] += sign * f
     return F, M
