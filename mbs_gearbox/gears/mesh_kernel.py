@@ -15,9 +15,9 @@ bracket, same weight), and each slice loses contact on its own (``delta_g`` belo
 approach). The damping ``2 zeta sqrt(k m_eq)`` takes the mesh stiffness ``k = F_el / d_eff`` (elastic force
 over the force-weighted compression ``d_eff = sum F_g delta_g / F_el``) and is shared by the slices' elastic
 forces, ``c_g = c F_g / F_el``: for an aligned mesh that is the one-point law, and it stays continuous where a
-slice comes into contact. As in the one-point law, only the flank's total force is kept from pulling. The back flank is the table mirrored in
-position and across the face. The law returns the normal force ``F = sum F_g`` and the tilting moment
-``M = sum z_g F_g``.
+slice comes into contact. As in the one-point law, only the flank's total force is kept from pulling. The
+back flank is the table mirrored in position and across the face. The law returns the normal force
+``F = sum F_g`` and the tilting moment ``M = sum z_g F_g``.
 """
 
 from __future__ import annotations
