@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+from .model import ModelError
 from .parts import GearboxParts, solve_statics
 
 
@@ -62,6 +63,8 @@ def info_table(parts: GearboxParts) -> dict:
         out["gear_pairs"][p.name] = entry
     try:
         statics = solve_statics(parts)
+    except ModelError:
+        raise  # a bad file the model names (e.g. a stiffness map) is the user's to fix, as `run` says
     except ValueError as exc:
         out["warnings"].append(f"bearing static loads: {exc}")
         return out

@@ -182,8 +182,9 @@ def test_csv_validation_names_file_and_column(tmp_path):
     p = tmp_path / "bad.csv"
     good = "u_r [m],u_z [m],t1 [rad],t2 [rad],Fx [N],Fy [N],Fz [N],Mx [N m],My [N m]"
     _write_table(p, good.replace("Fz [N]", "Fz [lbf]"), [[0] * 9])
-    with pytest.raises(ValueError, match=r"bad\.csv.*'Fz'.*lbf"):
+    with pytest.raises(ValueError, match=r"bad\.csv.*'Fz'.*units \['N', 'kN'\]") as err:
         load_csv(p)
+    assert "lbf" not in str(err.value)  # the message says what is allowed, never what the file holds
     _write_table(p, good.replace("t1", "tilt"), [[0] * 9])
     with pytest.raises(ValueError, match=r"bad\.csv.*column 3"):
         load_csv(p)

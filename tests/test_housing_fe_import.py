@@ -230,6 +230,8 @@ def test_modes_part_housing_of_an_imported_housing(case, tmp_path):
 
 
 def _write(case, tmp_path: Path, sets: dict[str, str], extra: str = "", sub: str = "mm", unit: float = 1e-3) -> Path:
+    """A variant model in ``tmp_path`` whose FE files are links to the module's files (load it with
+    :func:`_load`: the links point outside the model's folder, which the path rule refuses unless allowed)."""
     for s in ("si", "mm"):
         link = tmp_path / s
         if not link.exists():
@@ -239,10 +241,14 @@ def _write(case, tmp_path: Path, sets: dict[str, str], extra: str = "", sub: str
     return p
 
 
+def _load(case, p: Path):
+    return load(p, allowed_paths=(str(case["dir"]),))
+
+
 def test_missing_file_names_key_and_file(case, tmp_path):
     p = _write(case, tmp_path, SETS)
     p.write_text(p.read_text().replace("mm/housing_MASS1.mtx", "mm/nowhere.mtx"))
-    model = load(p)
+    model = _load(case, p)
     with pytest.raises(ModelError) as e:
         reduced_housing(model, model_frame(model))
     msg = str(e.value)
@@ -251,21 +257,21 @@ def test_missing_file_names_key_and_file(case, tmp_path):
 
 def test_missing_node_set_lists_the_sets_of_the_file(case, tmp_path):
     sets = {k: v for k, v in SETS.items() if k != "in_rear"}
-    model = load(_write(case, tmp_path, sets))
+    model = _load(case, _write(case, tmp_path, sets))
     with pytest.raises(ModelError) as e:
         reduced_housing(model, model_frame(model))
     msg = str(e.value)
     assert "bad.toml" in msg and "housing.fe.node_sets" in msg and "'in_rear'" in msg
     assert "BORE_IN_REAR" in msg and "MOUNT_FOOT_1" in msg  # the available set names
     # a set name the file does not have
-    model = load(_write(case, tmp_path, {**SETS, "in_rear": "BORE_X"}))
+    model = _load(case, _write(case, tmp_path, {**SETS, "in_rear": "BORE_X"}))
     with pytest.raises(ModelError, match=r"housing.fe.node_sets.in_rear: node set 'BORE_X' is not in housing.inp"):
         reduced_housing(model, model_frame(model))
 
 
 def test_node_set_far_from_its_bearing_and_wrong_unit(case, tmp_path):
     swapped = {**SETS, "in_front": SETS["out_front"], "out_front": SETS["in_front"]}
-    model = load(_write(case, tmp_path, swapped))
+    model = _load(case, _write(case, tmp_path, swapped))
     with pytest.raises(ModelError) as e:
         reduced_housing(model, model_frame(model))
     msg = str(e.value)
@@ -273,7 +279,7 @@ def test_node_set_far_from_its_bearing_and_wrong_unit(case, tmp_path):
     assert "housing.fe.node_sets.in_front" in msg and "housing.fe.node_sets.out_front" in msg
     assert re.search(r"lies 0\.09\d* m from its bearing centre", msg) and "position_tolerance" in msg
     # the mm files read as metres put every set 1000x too far out
-    model = load(_write(case, tmp_path, SETS, unit=1.0))
+    model = _load(case, _write(case, tmp_path, SETS, unit=1.0))
     with pytest.raises(ModelError, match="length_unit"):
         reduced_housing(model, model_frame(model))
 
@@ -284,7 +290,7 @@ def test_empty_node_set(case, tmp_path):
     inp.write_text((case["dir"] / "mm" / "housing.inp").read_text() + "*Nset, nset=EMPTY\n")
     for f in ("housing_MASS1.mtx", "housing_STIF1.mtx"):
         (inp.parent / f).symlink_to(case["dir"] / "mm" / f)
-    model = load(_write(case, tmp_path, {**SETS, "foot_2": "EMPTY"}, sub="mm_empty"))
+    model = _load(case, _write(case, tmp_path, {**SETS, "foot_2": "EMPTY"}, sub="mm_empty"))
     with pytest.raises(ModelError, match=r"housing.fe.node_sets.foot_2: node set 'EMPTY' of housing.inp has no nodes"):
         reduced_housing(model, model_frame(model))
 

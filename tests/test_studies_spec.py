@@ -90,12 +90,12 @@ def test_set_value_by_name_and_index_and_nested_defaults():
         MODEL,
         (
             ("gears[pinion].microgeometry.tip_relief", 2e-5),
-            ("bearings[in_front].preload", 300.0),
+            ("bearings[in_front].clearance", 20e-6),
             ("housing.box.wall_thickness", 0.01),
         ),
     )
     assert m.gear("pinion").microgeometry.tip_relief == 2e-5
-    assert next(b for b in m.bearings if b.name == "in_front").preload == 300.0
+    assert next(b for b in m.bearings if b.name == "in_front").clearance == 20e-6
     assert m.housing.box.wall_thickness == 0.01
     assert m.sha256 != load(MODEL).sha256
     assert get_value(d, "bearings[in_rear].preload") == 0.0  # schema default of an omitted key

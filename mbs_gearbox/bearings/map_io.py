@@ -85,13 +85,13 @@ def _parse_columns(line: str, path) -> np.ndarray:
     scale = np.empty(len(COLUMNS))
     for k, (part, name, kind) in enumerate(zip(parts, COLUMNS, _KIND)):
         if "[" not in part or not part.endswith("]"):
-            raise ValueError(f"{path}: column {k + 1} '{part}' needs the form '{name} [unit]'")
+            raise ValueError(f"{path}: column {k + 1} needs the form '{name} [unit]'")
         label, unit = part[:-1].split("[", 1)
         label, unit = label.strip(), unit.strip()
         if label != name:
-            raise ValueError(f"{path}: column {k + 1} is '{label}', expected '{name}'")
+            raise ValueError(f"{path}: column {k + 1} must be '{name} [unit]'")
         if unit not in _UNITS[kind]:
-            raise ValueError(f"{path}: column '{name}' has unit '{unit}', allowed {sorted(_UNITS[kind])}")
+            raise ValueError(f"{path}: column '{name}' must have one of the units {sorted(_UNITS[kind])}")
         scale[k] = _UNITS[kind][unit]
     return scale
 
@@ -123,8 +123,8 @@ def load_csv(path: str | Path) -> StiffnessMap:
         raise ValueError(f"{path}: no column line or no data rows")
     try:
         data = np.loadtxt(body, delimiter=",", ndmin=2)
-    except ValueError as err:
-        raise ValueError(f"{path}: data rows are not numeric ({err})") from err
+    except ValueError:
+        raise ValueError(f"{path}: data rows must be numbers separated by ','") from None
     if data.shape[1] != len(COLUMNS):
         raise ValueError(f"{path}: data rows must have {len(COLUMNS)} values")
     data = data * columns

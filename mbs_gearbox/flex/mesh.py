@@ -319,7 +319,7 @@ def read_abaqus_node_sets(path: Path) -> dict[str, np.ndarray]:
     sets: dict[str, list[int]] = {}
     current = None
     generate = False
-    for raw in path.read_text().splitlines():
+    for number, raw in enumerate(path.read_text().splitlines(), start=1):
         line = raw.strip()
         if not line or line.startswith("**"):
             continue
@@ -333,7 +333,10 @@ def read_abaqus_node_sets(path: Path) -> dict[str, np.ndarray]:
                 current = sets.setdefault(name, [])
             continue
         if current is not None:
-            vals = [int(v) for v in line.replace(",", " ").split()]
+            try:
+                vals = [int(v) for v in line.replace(",", " ").split()]
+            except ValueError:
+                raise ValueError(f"{path}: line {number}: the nodes of *Nset {name} must be integers") from None
             if generate:
                 a, b, step = (vals + [1])[:3]
                 current.extend(range(a, b + 1, step))

@@ -116,11 +116,11 @@ def load_csv(path: str | Path) -> MeshTable:
     cols = [c.strip() for c in lines[i].split(",")]
     missing = [c for c in COLUMNS if c not in cols]
     if missing:
-        raise ValueError(f"{path}: missing column(s) {missing}; header is {cols}")
+        raise ValueError(f"{path}: missing column(s) {missing}; the column line must hold {', '.join(COLUMNS)}")
     try:
         data = np.loadtxt(lines[i + 1 :], delimiter=",", ndmin=2)
-    except ValueError as exc:
-        raise ValueError(f"{path}: non-numeric data ({exc})") from exc
+    except ValueError:
+        raise ValueError(f"{path}: the data rows after the column line must be numbers separated by ','") from None
     if data.shape[1] != len(cols):
         raise ValueError(f"{path}: rows have {data.shape[1]} values, header has {len(cols)} columns")
     c = {name: data[:, cols.index(name)] for name in COLUMNS}

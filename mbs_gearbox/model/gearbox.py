@@ -317,7 +317,8 @@ class Bearing:
     preload: float = key(
         0.0,
         "N",
-        "Axial preload of the two rows of an 'angular_contact_pair'; the other types model no preload and ignore it.",
+        "Axial preload of the two rows of an 'angular_contact_pair' (only that type: a single bearing's preload "
+        "needs its counterpart).",
         minimum=0.0,
         maximum=1e6,
     )
@@ -689,6 +690,9 @@ class GearboxModel:
         Hash of the file's bytes, carried into every result.
     text : str
         The model file's text, attached to recordings.
+    allowed_paths : tuple of str
+        Folders besides the model file's own folder tree where files the model names may lie (the
+        command line's ``--allow-path``; see :mod:`mbs_gearbox.model.paths`).
     """
 
     meta: Meta = key(doc="Name and description.")
@@ -712,6 +716,7 @@ class GearboxModel:
     path: str = field(default="")
     sha256: str = field(default="")
     text: str = field(default="")
+    allowed_paths: tuple[str, ...] = field(default=())
 
     def material(self, name: str) -> Material:
         return _by_name(self.materials, name, "material")

@@ -37,13 +37,16 @@ _TYPE_NAMES = {
 }
 
 
-def load(path: str | Path) -> gb.GearboxModel:
+def load(path: str | Path, allowed_paths: tuple[str, ...] = ()) -> gb.GearboxModel:
     """Load and validate a model file.
 
     Parameters
     ----------
     path : str or Path
         The TOML model file (UTF-8, as TOML requires).
+    allowed_paths : tuple of str
+        Folders besides the model file's folder tree where the files it names may lie
+        (:mod:`mbs_gearbox.model.paths`).
 
     Returns
     -------
@@ -78,11 +81,17 @@ def load(path: str | Path) -> gb.GearboxModel:
     except tomllib.TOMLDecodeError as exc:
         issues.add("", f"not valid TOML: {exc}")
         issues.raise_if_any()
-    return from_dict(data, str(path), issues, text=text, sha256=hashlib.sha256(raw_bytes).hexdigest())
+    sha256 = hashlib.sha256(raw_bytes).hexdigest()
+    return from_dict(data, str(path), issues, text=text, sha256=sha256, allowed_paths=tuple(map(str, allowed_paths)))
 
 
 def from_dict(
-    data: dict[str, Any], path: str = "<dict>", issues: IssueList | None = None, text: str = "", sha256: str = ""
+    data: dict[str, Any],
+    path: str = "<dict>",
+    issues: IssueList | None = None,
+    text: str = "",
+    sha256: str = "",
+    allowed_paths: tuple[str, ...] = (),
 ) -> gb.GearboxModel:
     """Validate a parsed model (the dict a TOML parser returns) and build the model object."""
     issues = IssueList(path) if issues is None else issues
@@ -90,7 +99,7 @@ def from_dict(
     issues.raise_if_any()
     _check_references(values, issues)
     issues.raise_if_any()
-    return _build(ROOT, values, path=path, text=text, sha256=sha256)
+    return _build(ROOT, values, path=path, text=text, sha256=sha256, allowed_paths=allowed_paths)
 
 
 # --- schema pass -------------------------------------------------------------------------------
@@ -314,6 +323,12 @@ def _check_references(v: dict[str, Any], issues: IssueList) -> None:
                         f"must lie on shaft {osh!r}: between 0 and "
                         f"{length.get(osh, 0.0):g} m, got {b['outer_axial_position']:g} m",
                     )
+        if b["preload"] > 0.0 and b["type"] != "angular_contact_pair":
+            issues.add(
+                f"{key}.preload",
+                f"applies only to type 'angular_contact_pair', got {b['preload']:g} N on type {b['type']!r} (a single "
+                "bearing's preload needs its counterpart, which a model cannot name): remove it or use a pair",
+            )
         if b["type"] == "linear":
             if b["radial_stiffness"] <= 0.0:
                 issues.add(f"{key}.radial_stiffness", "must be > 0 for a 'linear' bearing")

@@ -16,6 +16,7 @@ import numpy as np
 
 from .. import bearings
 from ..model import Bearing, GearboxModel
+from ..model.paths import read_referenced
 
 _KINDS = {
     "deep_groove_ball": ("deep_groove_ball", False),
@@ -206,8 +207,11 @@ def linear_stiffness(b: Bearing) -> np.ndarray:
 
 
 def imported_map(model: GearboxModel, b: Bearing) -> bearings.StiffnessMap:
-    """The stiffness map file named by a bearing, relative to the model file."""
-    path = Path(b.stiffness_map)
-    if not path.is_absolute() and model.path:
-        path = Path(model.path).parent / path
-    return bearings.load_npz(path) if path.suffix == ".npz" else bearings.load_csv(path)
+    """The stiffness map file named by a bearing, relative to the model file (path rule:
+    :mod:`mbs_gearbox.model.paths`)."""
+
+    def read(path: Path) -> bearings.StiffnessMap:
+        return bearings.load_npz(path) if path.suffix == ".npz" else bearings.load_csv(path)
+
+    key = f"bearings[{[c.name for c in model.bearings].index(b.name)}].stiffness_map"
+    return read_referenced(model, key, b.stiffness_map, read, "a stiffness map (CSV or NPZ, docs/model-format.md)")

@@ -19,6 +19,7 @@ import numpy as np
 from .. import gears
 from ..model import GearboxModel, GearPair, Shaft
 from ..model.errors import IssueList
+from ..model.paths import read_referenced
 from .frame import Frame
 
 Z_AXIS = np.array([0.0, 0.0, 1.0])
@@ -174,10 +175,12 @@ def _modifications(model: GearboxModel, p: GearPair, geo: gears.PairGeometry) ->
 def _mesh_table(model: GearboxModel, p: GearPair, geo: gears.PairGeometry | None, f_max: float) -> gears.MeshTable:
     spec = p.table
     if spec.file:
-        path = Path(spec.file)
-        if not path.is_absolute() and model.path:
-            path = Path(model.path).parent / path
-        return gears.load_npz(path) if path.suffix == ".npz" else gears.load_csv(path)
+        key = f"gear_pairs[{[q.name for q in model.gear_pairs].index(p.name)}].table.file"
+
+        def read(path: Path) -> gears.MeshTable:
+            return gears.load_npz(path) if path.suffix == ".npz" else gears.load_csv(path)
+
+        return read_referenced(model, key, spec.file, read, "a mesh table (CSV or NPZ, docs/model-format.md)")
     loads = np.linspace(0.0, spec.max_load_factor * f_max, spec.loads)
     if geo is None:  # worm pair: constant-stiffness table from mesh_stiffness and its variation
         return constant_stiffness_table(p.mesh_stiffness, p.stiffness_variation, loads, spec.positions)

@@ -24,7 +24,8 @@ from ..flex.hcb import Interface
 from ..flex.mesh import FEModel, import_abaqus_inp, read_abaqus_node_sets, snap_points, transform
 from ..flex.reduced_body import ReducedBody
 from ..model import GearboxModel
-from ..model.errors import IssueList
+from ..model.errors import Issue, IssueList, ModelError
+from ..model.paths import read_referenced, referenced_path
 from .frame import Frame
 
 #: side of the square foot pad of a mount, as a fraction of the smallest box size
@@ -207,18 +208,20 @@ class FEHousing:
         h = model.housing
         fe = h.fe
         issues = IssueList(model.path or "<model>")
-        base = Path(model.path).parent if model.path else Path.cwd()
         files = {}
         for key in ("file", "mass_matrix", "stiffness_matrix"):
             name = getattr(fe, key)
-            f = Path(name) if Path(name).is_absolute() else base / name
             if not name:
                 issues.add(f"housing.fe.{key}", "kind = 'fe' needs this file")
-            elif not f.is_file():
-                issues.add(f"housing.fe.{key}", f"file {str(f)!r} does not exist")
-            files[key] = f
+                continue
+            try:
+                files[key] = referenced_path(model, f"housing.fe.{key}", name)
+            except ModelError as exc:
+                issues.issues.extend(exc.issues)
         issues.raise_if_any()
-        in_file = read_abaqus_node_sets(files["file"])
+        in_file = read_referenced(
+            model, "housing.fe.file", fe.file, read_abaqus_node_sets, "an Abaqus input file with *Nset blocks"
+        )
         given = dict(fe.node_sets)
         sets, owners = {}, {}
         available = ", ".join(repr(k) for k in sorted(in_file)) or "none"
@@ -281,9 +284,23 @@ class FEHousing:
         """Read, convert to SI, place in the flex frame and check each node set against its interface
         centre (``ModelError`` for a centroid farther than ``position_tolerance``)."""
         f = self.files
-        fe = import_abaqus_inp(
-            f["file"], list(self.sets.values()), f["mass_matrix"], f["stiffness_matrix"], length_unit=self.length_unit
-        )
+        try:
+            fe = import_abaqus_inp(
+                f["file"],
+                list(self.sets.values()),
+                f["mass_matrix"],
+                f["stiffness_matrix"],
+                length_unit=self.length_unit,
+            )
+        except (OSError, ValueError, RuntimeError) as exc:
+            # the three files are read together; the message names the one at fault but never quotes it
+            names = ", ".join(p.name for p in f.values())
+            own = str(exc).startswith("import_abaqus_inp")
+            reason = exc.strerror if isinstance(exc, OSError) else str(exc) if own else "not in the expected format"
+            raise ModelError(
+                self.model_path or "<model>",
+                [Issue("housing.fe", f"the FE housing ({names}) cannot be imported: {reason}")],
+            ) from exc
         fe.node_sets = {k: fe.node_sets[v] for k, v in self.sets.items()}
         transform(fe, self.rotation, -self.centre)
         issues = IssueList(self.model_path or "<model>")

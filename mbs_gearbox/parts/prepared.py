@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..model import GearboxModel
+from ..model import GearboxModel, ModelError
 from .drivetrain import mesh_forces, output_torque
 from .frame import Frame, model_frame
 from .gearbox_parts import GearboxParts, derive
@@ -91,6 +91,8 @@ def prepare(
     notes: list[str] = []
     try:
         statics = solve_statics(parts, total)
+    except ModelError:
+        raise  # a file the model names is unreadable: no default ranges can stand in for it
     except ValueError as exc:
         if strict:
             raise

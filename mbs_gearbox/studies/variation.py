@@ -135,7 +135,7 @@ def set_value(data: dict[str, Any], path: str, value: Any) -> dict[str, Any]:
     data : dict
         The model file as :func:`tomllib.load` returns it.
     path : str
-        Key path, e.g. ``"bearings[in_front].preload"``.
+        Key path, e.g. ``"bearings[in_front].clearance"``.
     value
         New value (number, string, bool or list, as in the file).
 
