@@ -14,6 +14,7 @@ import json
 import os
 import tempfile
 import warnings
+import zipfile
 from pathlib import Path
 from typing import Any, Callable
 
@@ -116,14 +117,20 @@ def load_body(key: str, directory: Path | None = None) -> ReducedBody | None:
         data = npz.read_bytes()
     except (OSError, ValueError) as err:
         raise CacheEntryInvalid(f"unreadable entry {key[:12]}: {err}") from err
+    if not isinstance(meta, dict):
+        raise CacheEntryInvalid(f"unreadable entry {key[:12]}: its JSON is a {type(meta).__name__}, not an object")
     if meta.get("versions") != package_versions():
         raise CacheEntryInvalid(f"stale entry {key[:12]}: versions {meta.get('versions')} != {package_versions()}")
     if hashlib.sha256(data).hexdigest() != meta.get("sha256"):
         raise CacheEntryInvalid(f"corrupt entry {key[:12]}: checksum mismatch ({len(data)} bytes)")
     import io
 
-    with np.load(io.BytesIO(data), allow_pickle=False) as arrays:
-        return ReducedBody.from_arrays({k: arrays[k] for k in arrays.files})
+    try:
+        with np.load(io.BytesIO(data), allow_pickle=False) as arrays:
+            return ReducedBody.from_arrays({k: arrays[k] for k in arrays.files})
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
+        # the checksum matched the JSON, yet the arrays do not make a body (an entry of another format)
+        raise CacheEntryInvalid(f"unreadable entry {key[:12]}: {type(err).__name__}: {err}") from err
 
 
 def cached_body(key: str, build: Callable[[], ReducedBody], directory: Path | None = None) -> tuple[ReducedBody, bool]:
