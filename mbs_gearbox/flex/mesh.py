@@ -174,13 +174,31 @@ def _abaqus_tets(ngmesh, positions: np.ndarray) -> np.ndarray:
 
 
 def snap_points(model: FEModel, points: Mapping[str, Sequence[float]]) -> dict[str, int]:
-    """Nearest radiating-surface node (all nodes if there is no such surface) per named point."""
+    """Nearest radiating-surface node (all nodes if there is no such surface) per named point.
+
+    A point on the surface lies within one element edge of a corner of its triangle; a point farther from its
+    nearest node than the longest edge of the surface triangles (of the elements, without a surface) is not on
+    the part, and is refused (``ValueError`` naming the point, the distance and the limit).
+    """
     pos = model.positions
-    cand = np.unique(model.radiating_trigs) if len(model.radiating_trigs) else np.arange(len(pos))
+    trigs = np.asarray(model.radiating_trigs, int)
+    cand = np.unique(trigs) if len(trigs) else np.arange(len(pos))
+    cells = trigs if len(trigs) else model.elements[:, :4] if model.elements is not None else None
+    limit = None
+    if cells is not None and len(cells):
+        corners = pos[cells]
+        i, j = np.triu_indices(cells.shape[1], 1)
+        limit = float(np.linalg.norm(corners[:, i] - corners[:, j], axis=2).max())
     out = {}
     for name, p in points.items():
         d = np.linalg.norm(pos[cand] - np.asarray(p, float), axis=1)
-        out[name] = int(cand[np.argmin(d)])
+        k = int(np.argmin(d))
+        if limit is not None and d[k] > limit:
+            raise ValueError(
+                f"housing.points: point {name!r} lies {d[k]:.4g} m from the nearest surface node of the housing; "
+                f"allowed: {limit:.4g} m (the longest surface element edge): place it on the housing surface"
+            )
+        out[name] = int(cand[k])
     return out
 
 

@@ -30,6 +30,8 @@ from .frame import Frame
 
 #: side of the square foot pad of a mount, as a fraction of the smallest box size
 FOOT_FRACTION = 0.25
+#: a box mount may lie at most this fraction of the smallest box size outside the box (its foot pad's length)
+MOUNT_REACH = 0.5
 
 
 @dataclass(frozen=True)
@@ -118,6 +120,7 @@ def housing_geometry(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry
             )
         )
     foot = FOOT_FRACTION * float(min(size))
+    _check_mount_positions(model, frame, centre, size)
     mounts = tuple(Mount(m.name, tuple(frame.to_sim(m.position) - centre), "foot", foot) for m in h.mounts)
     points = tuple(MeasurementPoint(p.name, tuple(frame.to_sim(p.position) - centre)) for p in h.points)
     geom = HousingGeometry(
@@ -132,6 +135,33 @@ def housing_geometry(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry
         mesh_order=h.box.element_order,
     )
     return geom, centre
+
+
+def _check_mount_positions(model: GearboxModel, frame: Frame, centre: np.ndarray, size: np.ndarray) -> None:
+    """A mount of the box housing grows a foot pad from the nearest box face to its position: refuse a position
+    farther out than ``MOUNT_REACH`` x the smallest box size (the pad would be a long beam that changes the mount
+    forces) or deeper inside than the wall (in the cavity)."""
+    h = model.housing
+    half = 0.5 * np.asarray(size, float)
+    reach = MOUNT_REACH * float(min(size))
+    issues = IssueList(model.path or "<model>")
+    for i, m in enumerate(h.mounts):
+        p = np.abs(frame.to_sim(m.position) - centre)
+        outside = float(np.linalg.norm(np.maximum(p - half, 0.0)))
+        depth = float(np.min(half - p))
+        if outside > reach:
+            issues.add(
+                f"housing.mounts[{i}].position",
+                f"lies {outside:.4g} m outside housing.box; allowed: at most {reach:.4g} m ({MOUNT_REACH} x the "
+                "smallest box size, the longest foot pad): place the mount on or near the box",
+            )
+        elif depth > h.box.wall_thickness:
+            issues.add(
+                f"housing.mounts[{i}].position",
+                f"lies {depth:.4g} m inside the box outline, in the cavity; allowed: on the outline, at most the "
+                f"wall thickness {h.box.wall_thickness:g} m inside, or outside it",
+            )
+    issues.raise_if_any()
 
 
 def reduced_housing(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry | None, np.ndarray, ReducedBody, bool]:
