@@ -21,6 +21,7 @@ from mcap.records import Attachment, Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from mcap_protobuf.decoder import DecoderFactory
 
+from .restart import is_restart_name
 from .schema import SAMPLE_BLOCK_NAME
 
 _MAGIC = b"\x89MCAP0\r\n"
@@ -173,9 +174,12 @@ def read_metadata(path: str | os.PathLike) -> dict[str, dict[str, str]]:
     return {r.name: dict(r.metadata) for r in _stream_records(path) if isinstance(r, Metadata)}
 
 
-def read_attachments(path: str | os.PathLike) -> dict[str, bytes]:
-    """Attachment payloads by name."""
+def read_attachments(path: str | os.PathLike, restart_states: bool = False) -> dict[str, bytes]:
+    """Attachment payloads by name; the restart states of a run (``restart/...``, :mod:`.restart`) only with
+    ``restart_states=True``."""
     if _is_complete(path):
         with open(path, "rb") as f:
-            return {a.name: bytes(a.data) for a in make_reader(f).iter_attachments()}
-    return {r.name: bytes(r.data) for r in _stream_records(path) if isinstance(r, Attachment)}
+            found = {a.name: bytes(a.data) for a in make_reader(f).iter_attachments()}
+    else:
+        found = {r.name: bytes(r.data) for r in _stream_records(path) if isinstance(r, Attachment)}
+    return {k: v for k, v in found.items() if restart_states or not is_restart_name(k)}

@@ -18,6 +18,7 @@ from typing import IO
 import numpy as np
 from mcap.writer import CompressionType, Writer
 
+from .restart import MEDIA_TYPE, restart_name
 from .schema import (
     SAMPLE_BLOCK_NAME,
     SAMPLE_BLOCK_SCHEMA,
@@ -138,6 +139,21 @@ def run_metadata(
     return md
 
 
+def open_output(path: str | os.PathLike) -> IO[bytes]:
+    """Create or truncate ``path`` for writing, refusing a symbolic link (never written through) and a
+    directory with a clear ``ValueError``."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_TRUNC | getattr(os, "O_NOFOLLOW", 0)
+    if os.path.islink(path):
+        raise ValueError(f"output {os.fspath(path)!r} is a symbolic link; refusing to write through it")
+    if os.path.isdir(path):
+        raise ValueError(f"output {os.fspath(path)!r} is a directory; give a file name (e.g. run.mcap)")
+    try:
+        fd = os.open(path, flags, 0o666)
+    except OSError as exc:
+        raise ValueError(f"cannot write output {os.fspath(path)!r}: {exc.strerror}") from exc
+    return os.fdopen(fd, "wb")
+
+
 class Recorder:
     """Write signal groups to an MCAP file in blocks of samples.
 
@@ -188,7 +204,7 @@ class Recorder:
         """
         if self._writer is not None:
             raise ValueError("Recorder is already open; close() it first")
-        self._stream = open(path, "wb")
+        self._stream = open_output(path)
         self._writer = Writer(self._stream, chunk_size=self._chunk_size, compression=self._compression)
         self._writer.start(profile="", library="mbs_gearbox.record")
         self._block_schema = self._writer.register_schema(SAMPLE_BLOCK_NAME, "protobuf", SAMPLE_BLOCK_SCHEMA)
@@ -349,6 +365,43 @@ class Recorder:
         msg = g.preview_cls(t=t, **dict(zip(g.preview_fields, v.tolist())))
         ns = _ns(t)
         self._require_open().add_message(g.preview_id, log_time=ns, data=msg.SerializeToString(), publish_time=ns)
+
+    # -- restart states and resumed runs ----------------------------------------------
+    def add_restart(self, t: float, data: bytes) -> None:
+        """Write a restart state (:func:`~.restart.encode_restart` bytes) as attachment
+        :func:`~.restart.restart_name` right after every sample appended so far is on disk, and flush."""
+        self.flush()
+        ns = _ns(t)
+        self._require_open().add_attachment(
+            create_time=0, log_time=ns, name=restart_name(t), media_type=MEDIA_TYPE, data=bytes(data)
+        )
+        self.flush()
+
+    def copy_message(self, topic: str, log_time: int, publish_time: int, data: bytes) -> None:
+        """Write a message of another recording as it is, on this recording's channel of the same topic (a
+        block topic or its preview): how a resumed run takes over the recorded part."""
+        source = topic[len(PREVIEW_PREFIX) :] if topic.startswith(PREVIEW_PREFIX + "/") else topic
+        g = self._groups.get(source)
+        if g is None or (source != topic and g.preview_id is None):
+            raise ValueError(f"topic {topic!r} is not registered in this recording")
+        cid = g.channel_id if source == topic else g.preview_id
+        self._require_open().add_message(cid, log_time=log_time, data=bytes(data), publish_time=publish_time)
+
+    def group_state(self) -> dict[str, dict[str, float]]:
+        """Per topic, what the next appended sample depends on besides the data (the last sample time and the
+        preview's last decimation slot); all partial blocks must have been written (after :meth:`flush`)."""
+        if any(g.fill for g in self._groups.values()):
+            raise ValueError("group_state needs every block written: call flush() first")
+        return {t: {"last_time": g.last_time, "preview_last_key": g.preview_last_key} for t, g in self._groups.items()}
+
+    def restore_group_state(self, state: dict[str, dict[str, float]]) -> None:
+        """Continue from :meth:`group_state` of the recording this one takes over."""
+        missing = sorted(set(state) ^ set(self._groups))
+        if missing:
+            raise ValueError(f"the recorded groups differ from this recording's: {missing}")
+        for topic, st in state.items():
+            g = self._groups[topic]
+            g.last_time, g.preview_last_key = float(st["last_time"]), int(st["preview_last_key"])
 
     # -- durability -----------------------------------------------------------------
     def flush(self, fsync: bool = False) -> None:
