@@ -43,6 +43,7 @@ from ..analysis.orders import OrderCuts
 from ..measured.channels import load_channel_map
 from ..measured.conditioning import ConditionedRun, condition, load_compensation
 from ..measured.importers import load_measured
+from ..record import partial_note
 from .metrics import db, frac, interpolated_peaks, pair_peaks, pearson
 from .simulation import SimulationRun, read_simulation
 
@@ -326,6 +327,17 @@ def _compare_operating_point(
             f"measurement {wm * 30 / np.pi:.1f} rpm (tolerance "
             f"{100 * tolerance:g} %)"
         )
+    for what, source, ang, t in (
+        ("simulated", sim.source, sim.angle, sim.time),
+        ("measured", cond.source, cond.angle, cond.time),
+    ):
+        revolutions = float(ang[-1] - ang[0]) / (2 * np.pi) if len(ang) > 1 else 0.0
+        if revolutions < 1.0:
+            need = (t[-1] - t[0]) / max(revolutions, 1e-12) if len(t) > 1 else float("inf")
+            raise ValueError(
+                f"the {what} record {source} covers {revolutions:.3g} revolutions of the tacho shaft; the order "
+                f"comparison needs at least 1 whole revolution (a record of at least {need:.3g} s at this speed)"
+            )
     # equal durations -> equal spectral resolution for the overlays
     dur = min(sim.time[-1] - sim.time[0], cond.time[-1] - cond.time[0])
     results, curves = [], {}
@@ -447,6 +459,9 @@ def compare_runs(
         resample_to=resample_to,
     )
     warnings = [i.message for i in cond.issues]
+    note = partial_note(sim_mcap)
+    if note:
+        warnings.insert(0, f"{Path(sim_mcap).name}: {note}")
     if orders is None:
         orders = list(cmap.orders)
     if not orders:
