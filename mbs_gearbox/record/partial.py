@@ -33,6 +33,9 @@ from .recorder import open_output
 from .restart import RestartState, decode_restart, is_restart_name
 from .schema import SAMPLE_BLOCK_NAME, SampleBlock
 
+#: run statuses of a recording that holds less than the run asked for
+PARTIAL_STATUSES = ("running", "interrupted", "failed", "recovered")
+
 
 def _check_mcap(path: Path) -> None:
     """``ValueError`` naming the file for anything that is not the start of an MCAP file."""
@@ -121,8 +124,8 @@ def partial_note(path: str | os.PathLike) -> str | None:
     'partial recording: the process ended at t = 0.0312 s without closing the file (run `mbs-gearbox recover run.mcap`)'
     """
     st = recording_state(path)
-    if st.complete and st.status == "completed":
-        return None
+    if st.complete and not st.status.startswith(PARTIAL_STATUSES):
+        return None  # a completed run, or a file of another writer that gives no status
     name = Path(path).name
     if not st.complete:
         at = f"t = {st.end_time:.6g} s" if st.end_time is not None else "t = 0 s (no samples)"
@@ -131,7 +134,7 @@ def partial_note(path: str | os.PathLike) -> str | None:
         )
     if st.status.startswith("recovered"):
         return f"partial recording: {st.status}"
-    return f"partial recording: run {st.status or 'without status'}"
+    return f"partial recording: run {st.status}"
 
 
 def iter_messages_in_file_order(path: str | os.PathLike) -> Iterator[tuple[str, Message | RestartState]]:
@@ -235,10 +238,12 @@ def _rewrite(path: Path, tmp: Path, before: RecordingState) -> str:
             elif isinstance(rec, Message):
                 writer.add_message(channel_ids[rec.channel_id], rec.log_time, rec.data, rec.publish_time, rec.sequence)
             elif isinstance(rec, Metadata):
+                writer.flush()  # metadata and attachments go straight to the file: first the messages before them
                 writer.add_metadata(rec.name, dict(rec.metadata))
                 if rec.name == "run":
                     run_md = dict(rec.metadata)
             elif isinstance(rec, Attachment):
+                writer.flush()  # a restart state must stay after the samples it follows
                 writer.add_attachment(rec.create_time, rec.log_time, rec.name, rec.media_type, bytes(rec.data))
         if not schema_ids and not channel_ids and not run_md:
             raise ValueError(f"{path}: no readable record after the MCAP magic; nothing to recover")
