@@ -14,6 +14,17 @@ The step hook (``mbs.SetPreStepUserFunction``; it receives the step's end time w
 the start of the step, i.e. the last converged state at ``t − h``) samples the sensor set and checks
 for non-finite or exploding velocities. Because Exudyn's time is already ``t`` there, samplers get the
 sample time as an argument and must not rely on time-dependent Exudyn outputs (see ``Drive.torque``).
+The hook also reads :attr:`Simulation.stop` (set by a signal handler, see :mod:`.interruption`) and then
+stops Exudyn after the step; the run raises :class:`~.interruption.Interrupted` once the samples are drained.
+
+Restart: :meth:`Simulation.state` at the end of a chunk is everything the next chunk starts from (ODE2
+coordinates, velocities, accelerations, generalized-alpha's algorithmic accelerations, algebraic, ODE1 and
+data coordinates, the time and the sensor clock; ``SolveSteps`` refreshes the Jacobian at every chunk start,
+so there is no Newton state to carry). ``Simulation(..., start=state)`` on a system built the same way
+continues from it: the solver is initialised without computing initial accelerations, with the algorithmic
+accelerations as the initial ones (Exudyn copies the initial accelerations into them and has no setter),
+then the current accelerations and algebraic coordinates are set. A run resumed at a chunk boundary repeats
+the uninterrupted run's chunks, bit for bit.
 """
 
 from __future__ import annotations
@@ -28,6 +39,7 @@ import numpy as np
 from tqdm import tqdm
 
 from mbs_gearbox.mbs.sensors import SensorSet, Sink
+from mbs_gearbox.simulate.interruption import Interrupted, StopRequest
 from mbs_gearbox.threads import one_blas_thread
 
 LoadProbe = Callable[[exu.MainSystem], float]
@@ -126,6 +138,32 @@ class SimulationFailure(RuntimeError):
         self.element = element
 
 
+#: the coordinate vectors of a :class:`SolverState`
+STATE_COORDINATES = ("ode2", "ode2_t", "ode2_tt", "a_algorithmic", "ae", "ode1", "data")
+
+
+@dataclass(frozen=True)
+class SolverState:
+    """A converged state at the end of a chunk, as :meth:`Simulation.state` returns it.
+
+    Attributes
+    ----------
+    time : float
+        Simulated time [s].
+    coordinates : dict of str -> ndarray
+        The vectors of :data:`STATE_COORDINATES` (current configuration).
+    sensor_clock : float
+        Time of the next sample of the sensor set [s].
+    summary : dict
+        :class:`RunSummary` fields so far.
+    """
+
+    time: float
+    coordinates: dict[str, np.ndarray]
+    sensor_clock: float
+    summary: dict
+
+
 @dataclass
 class RunSummary:
     """Step counts and Newton statistics of everything run so far."""
@@ -176,6 +214,11 @@ class Simulation:
         Receives the data (``add_group`` is called here for every group).
     load_probes : dict of str -> LoadProbe
         Elements whose |load| is reported when the run fails.
+    start : SolverState, optional
+        Continue from this state (of a system built the same way) instead of the initial state.
+    on_chunk : callable, optional
+        ``on_chunk(sim)`` after every recorded chunk, once its samples are flushed to ``sink`` (a run writes
+        its restart state there).
 
     Examples
     --------
@@ -190,12 +233,17 @@ class Simulation:
         sensors: SensorSet,
         sink: Sink,
         load_probes: dict[str, LoadProbe] | None = None,
+        start: SolverState | None = None,
+        on_chunk: Callable[["Simulation"], None] | None = None,
     ):
         self.mbs = mbs
         self.settings = settings
         self.sensors = sensors
         self.sink = sink
         self.load_probes = dict(load_probes or {})
+        self.on_chunk = on_chunk
+        #: set ``stop.signal`` (a signal handler does) to stop after the current step
+        self.stop = StopRequest()
         self.summary = RunSummary()
         self.time = 0.0
         self._recording = True
@@ -210,12 +258,60 @@ class Simulation:
         self._ss.timeIntegration.numberOfSteps = self._steps_per_chunk
         mbs.SetPreStepUserFunction(self._hook)
         self._solver = exu.MainSolverImplicitSecondOrder()
+        if start is not None:
+            self._set_initial(start)
         if not self._solver.InitializeSolver(mbs, self._ss):
             raise SimulationFailure(
                 f"solver initialisation failed: {self._solver.GetErrorString()}", 0.0, settings.step, None
             )
         sensors.register(sink)
-        self.sensors.maybe_sample(mbs, 0.0, settings.step)
+        if start is None:
+            self.sensors.maybe_sample(mbs, 0.0, settings.step)
+        else:
+            self._set_current(start)
+
+    def _set_initial(self, start: SolverState) -> None:
+        sd, initial, c = self.mbs.systemData, exu.ConfigurationType.Initial, start.coordinates
+        sizes = {"ode2": sd.ODE2Size(), "ae": sd.AEsize(), "ode1": sd.ODE1Size(), "data": sd.DataSize()}
+        got = {k: len(c[k]) for k in sizes}
+        if got != sizes:
+            raise ValueError(f"the restart state does not fit this system: sizes {got}, the system has {sizes}")
+        sd.SetODE2Coordinates(c["ode2"], configuration=initial)
+        sd.SetODE2Coordinates_t(c["ode2_t"], configuration=initial)
+        # InitializeSolver copies the initial accelerations into the algorithmic ones
+        sd.SetODE2Coordinates_tt(c["a_algorithmic"], configuration=initial)
+        ga = self._ss.timeIntegration.generalizedAlpha
+        ga.computeInitialAccelerations, ga.resetAccelerations = False, False
+
+    def _set_current(self, start: SolverState) -> None:
+        sd, current, c = self.mbs.systemData, exu.ConfigurationType.Current, start.coordinates
+        sd.SetODE2Coordinates_tt(c["ode2_tt"], configuration=current)
+        if len(c["ae"]):
+            sd.SetAECoordinates(c["ae"], configuration=current)
+        if len(c["ode1"]):
+            sd.SetODE1Coordinates(c["ode1"], configuration=current)
+        if len(c["data"]):
+            sd.SetDataCoordinates(c["data"], configuration=current)
+        self.time = float(start.time)
+        self.sensors._next = float(start.sensor_clock)  # SensorSet has no public clock setter (mbs/ is not ours)
+        self.summary = RunSummary(**start.summary)
+
+    def state(self) -> SolverState:
+        """The current (end-of-chunk) state; see the module docstring."""
+        sd = self.mbs.systemData
+        coords = {
+            "ode2": sd.GetODE2Coordinates(),
+            "ode2_t": sd.GetODE2Coordinates_t(),
+            "ode2_tt": sd.GetODE2Coordinates_tt(),
+            "a_algorithmic": self._solver.GetAAlgorithmic(),
+            "ae": sd.GetAECoordinates(),
+            "ode1": sd.GetODE1Coordinates(),
+            "data": sd.GetDataCoordinates(),
+        }
+        summary = {k: getattr(self.summary, k) for k in RunSummary.__dataclass_fields__}
+        summary["settling"] = [list(x) for x in summary["settling"]]
+        coords = {k: np.array(v, dtype=float) for k, v in coords.items()}
+        return SolverState(self.time, coords, float(self.sensors._next), summary)
 
     def _hook(self, mbs: exu.MainSystem, t: float) -> bool:
         h = self.settings.step
@@ -235,7 +331,8 @@ class Simulation:
             self.sensors.maybe_sample(mbs, t0, h)
         if self._monitor is not None:
             self._monitor_values.append(self._monitor(mbs))
-        return True
+        # a signal asked to stop: Exudyn completes this step and stops, _chunks raises Interrupted
+        return self.stop.signal is None
 
     def _most_loaded(self) -> tuple[str | None, float]:
         best, val = None, -1.0
@@ -286,6 +383,8 @@ class Simulation:
             self.summary.steps += max(done, 0)
             self.summary.newton_iterations += it.newtonStepsCount - n0
             self.summary.jacobian_updates += it.newtonJacobiCount - j0
+            if self.stop.signal is not None:
+                self._interrupted(float(it.currentTime), t_end)
             if not ok or self._failure is not None or abs(it.currentTime - t1) > 0.5 * h:
                 self.time = float(it.currentTime)
                 err = self._solver.GetErrorString() if hasattr(self._solver, "GetErrorString") else ""
@@ -297,9 +396,20 @@ class Simulation:
                 self.sensors.maybe_sample(self.mbs, self.time, h)  # end state of the chunk
                 self.summary.samples += self.sensors.drain_to(self.sink)
                 self.sink.flush()
+                if self.on_chunk is not None:
+                    self.on_chunk(self)
             if bar is not None:
                 bar.update(n * h)
                 bar.set_postfix(steps_per_s=f"{self.summary.steps / max(self.summary.wall_time, 1e-9):.0f}")
+
+    def _interrupted(self, t: float, t_end: float) -> None:
+        """Keep what was sampled before the stop (the unfinished chunk) and raise :class:`Interrupted`."""
+        self.time = t
+        self.summary.simulated_time = t
+        if self._recording:
+            self.summary.samples += self.sensors.drain_to(self.sink)
+            self.sink.flush()
+        raise Interrupted(self.stop.signal, f"stopped at t = {t:.6g} s (this phase ends at {t_end:.6g} s)")
 
     def _bar(self, duration: float, desc: str) -> tqdm | None:
         if not self.settings.progress:

@@ -4,7 +4,9 @@
 the mesh force changes by < 1 % between windows of a few mesh periods, at most the operating point's
 ``settle_time``) and then records ``duration`` seconds; :func:`run_runup` ramps the input speed and
 records throughout. On a solver failure the recording keeps everything flushed so far and its ``run``
-metadata says ``failed: <message>``; the :class:`SimulationFailure` is re-raised.
+metadata says ``failed: <message>``; the :class:`SimulationFailure` is re-raised. SIGINT and SIGTERM stop
+the run after the current step (``interrupted at t = ... s of ... s``, :mod:`.interruption`); every recorded
+chunk leaves a restart state, from which ``resume`` continues (:mod:`.restart`).
 """
 
 from __future__ import annotations
@@ -12,6 +14,8 @@ from __future__ import annotations
 import io
 import json
 import math
+import os
+import signal
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -25,7 +29,9 @@ from mbs_gearbox.model import GearboxModel
 from mbs_gearbox.parts import bearing_geometry, derive, prepare
 from mbs_gearbox.parts.housing import surface_arrays
 from mbs_gearbox.record import Recorder, run_metadata
+from mbs_gearbox.simulate import restart
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation, SimulationFailure
+from mbs_gearbox.simulate.interruption import Interrupted, stop_after_step
 
 #: settling windows are this many periods of the slowest mesh
 SETTLE_MESH_PERIODS = 5
@@ -158,6 +164,21 @@ class _Stats:
             m = v.max(0)
             self.max[topic] = np.maximum(self.max.get(topic, m), m)
 
+    def state(self) -> dict:
+        """The running values, for a restart state (floats as JSON numbers, exactly)."""
+        lists = {
+            k: {t: np.asarray(x, float).tolist() for t, x in d.items()}
+            for k, d in (("sum", self.sum), ("max", self.max))
+        }
+        first, last = (None if x is None else float(x) for x in (self.t_first, self.t_last))
+        return {**lists, "n": dict(self.n), "t_first": first, "t_last": last}
+
+    def restore(self, state: dict) -> None:
+        self.sum = {t: np.asarray(x) for t, x in state["sum"].items()}
+        self.max = {t: np.asarray(x) for t, x in state["max"].items()}
+        self.n = {t: int(x) for t, x in state["n"].items()}
+        self.t_first, self.t_last = state["t_first"], state["t_last"]
+
 
 def _run(
     model: GearboxModel,
@@ -171,8 +192,13 @@ def _run(
     progress: bool,
     record_time: float,
     settle_time: float,
+    resume: Path | None = None,
 ) -> RunResult:
     wall0 = time.perf_counter()
+    step = float(time_step if time_step is not None else model.solver.step)
+    housing = "flexible" if model.housing.flexible and not rigid_housing else "rigid"
+    run = {"model_hash": model.sha256, "operating_point": op, "step_size": step, "housing": housing}
+    resumed = restart.resume_from(resume, run) if resume is not None else None  # before the build: fail fast
     parts = derive(model, torque=torque)
     ramp = 0.0
     f_mesh = 0.0
@@ -185,7 +211,6 @@ def _run(
         profile = replace(profile, hold=settle_time)  # hold the start speed while the load comes on
     prepared = prepare(model, torque, abs(profile.omega0) * 30 / math.pi, parts=parts, strict=False)
     gb = build_gearbox(prepared, rigid_housing=rigid_housing, profile=profile, load_ramp=ramp)
-    step = float(time_step or model.solver.step)
     rho = model.solver.spectral_radius
     if gb.has_constraints and rho >= 1.0:
         rho = 0.9  # the index-3 speed constraint needs numerical damping
@@ -198,50 +223,58 @@ def _run(
     )
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
+    written = restart.writable_beside(output, resume)
     attachments = {
         "model.toml": (model.text or "").encode(),
         "solver_settings.json": json.dumps(_solver_settings(settings, gb.sensors.sample_period), indent=1).encode(),
     }
     if gb.housing is not None:
         attachments["housing_surface.npz"] = _npz_bytes(surface_arrays(gb.housing.part, gb.frame))
-    base_md = run_metadata(
-        model.sha256, step, op, status="running", housing="flexible" if gb.housing is not None else "rigid"
-    )
-    rec = Recorder().open(output, base_md, attachments)
+    if resumed is not None:
+        gb.notes.append(resumed.note)
+    elif resume is not None:
+        gb.notes.append(f"{resume.name} holds no restart state (stopped before recording): run from t = 0")
+    extra = {"resumed_from": resumed.note} if resumed is not None else {}
+    base_md = run_metadata(model.sha256, step, op, status="running", housing=housing, **extra)
+    rec = Recorder().open(written, base_md, attachments)
     rec.add_metadata("gearbox", {"json": json.dumps(gearbox_kinematics(model, gb))})
     sink = _Stats(rec)
     summary: dict = {
-        "housing": "flexible" if gb.housing is not None else "rigid",
+        "housing": housing,
         "step_size": step,
         "build_time": time.perf_counter() - wall0,
         "notes": gb.notes,
     }
     status = "completed"
     sim = None
+    t_end = settle_time + record_time  # until the recorded part starts: its latest end
+    taken_over = resumed is None
     try:
-        sim = Simulation(gb.mbs, settings, gb.sensors, sink, gb.load_probes)
-        if kind == "run-up" and settle_time > 0:
-            # unrecorded: the load ramp and the rest of the hold at the start speed, then the ramp
-            sim.settle(lambda m: 0.0, settle_time, rel_tol=1.0, max_time=settle_time)
-            summary["load_ramp"] = ramp
-        elif settle_time > 0 and gb.meshes:
-            window = max(SETTLE_MESH_PERIODS / f_mesh, 10 * step) if f_mesh > 0 else settle_time
-            window = min(window, settle_time)
-            first = next(iter(gb.meshes.values()))
-            if ramp > 0:  # the load ramp is part of the settling phase, not of the convergence check
-                sim.settle(lambda m: 0.0, ramp, rel_tol=1.0, max_time=ramp)
-            summary["load_ramp"] = ramp
-            summary["settled"] = sim.settle(
-                lambda m: first.evaluate(m, m.systemData.GetTime())[1], window, rel_tol=0.01, max_time=settle_time
-            )
-        t_rec0 = sim.time
-        sim.run(record_time)
+        start = resumed.state if resumed is not None else None
+        checkpoint = restart.checkpoint_writer(rec, sink, run)
+        sim = Simulation(gb.mbs, settings, gb.sensors, sink, gb.load_probes, start=start, on_chunk=checkpoint)
+        with stop_after_step(sim.stop):
+            if resumed is not None:
+                phase = restart.take_over(resumed, rec, sink)
+                taken_over = True
+                summary.update({k: v for k, v in phase.items() if k != "t_record_start"})
+                t_rec0 = phase["t_record_start"]
+            else:
+                t_rec0 = _settle(sim, kind, settle_time, gb, f_mesh, ramp, step, summary)
+            t_end = t_rec0 + record_time
+            run.update(t_record_start=t_rec0, **{k: summary[k] for k in ("settled", "load_ramp") if k in summary})
+            if t_end - sim.time > 0.5 * step:
+                sim.run(t_end - sim.time)
         summary["recorded_time"] = sim.time - t_rec0
     except SimulationFailure as exc:
         n = sim.summary.steps if sim is not None else 0
         err = SimulationFailure(f"{exc} (after {n} steps of the run)", exc.time, exc.step, exc.element)
         status = f"failed: {err}"
         raise err from exc
+    except KeyboardInterrupt as exc:  # Interrupted by SIGINT/SIGTERM, or a Ctrl+C without handler (library use)
+        status = f"interrupted at t = {sim.time if sim is not None else 0.0:.6g} s of {t_end:.6g} s"
+        signum = exc.signum if isinstance(exc, Interrupted) else signal.SIGINT
+        raise Interrupted(signum, f"{signal.Signals(signum).name}: run {status}") from exc
     finally:
         if sim is not None:
             stats = sim.finalize()
@@ -286,8 +319,34 @@ def _run(
         )
         rec.add_metadata("run", md)
         rec.close()
+        if written != output:  # resumed from the output file itself: the joined file takes its place
+            if taken_over:
+                os.replace(written, output)
+            else:
+                written.unlink(missing_ok=True)
         summary["total_wall_time"] = time.perf_counter() - wall0
     return RunResult(output, kind, summary)
+
+
+def _settle(
+    sim: Simulation, kind: str, settle_time: float, gb: Gearbox, f_mesh: float, ramp: float, step: float, summary: dict
+) -> float:
+    """The unrecorded phase before the recording; returns the time the recording starts."""
+    if kind == "run-up" and settle_time > 0:
+        # unrecorded: the load ramp and the rest of the hold at the start speed, then the ramp
+        sim.settle(lambda m: 0.0, settle_time, rel_tol=1.0, max_time=settle_time)
+        summary["load_ramp"] = ramp
+    elif settle_time > 0 and gb.meshes:
+        window = max(SETTLE_MESH_PERIODS / f_mesh, 10 * step) if f_mesh > 0 else settle_time
+        window = min(window, settle_time)
+        first = next(iter(gb.meshes.values()))
+        if ramp > 0:  # the load ramp is part of the settling phase, not of the convergence check
+            sim.settle(lambda m: 0.0, ramp, rel_tol=1.0, max_time=ramp)
+        summary["load_ramp"] = ramp
+        summary["settled"] = sim.settle(
+            lambda m: first.evaluate(m, m.systemData.GetTime())[1], window, rel_tol=0.01, max_time=settle_time
+        )
+    return sim.time
 
 
 def _default_op(model: GearboxModel):
@@ -303,6 +362,7 @@ def run_operating_point(
     rigid_housing: bool = False,
     time_step: float | None = None,
     progress: bool = True,
+    resume: Path | None = None,
 ) -> RunResult:
     """Settle and record one steady operating point.
 
@@ -320,6 +380,8 @@ def run_operating_point(
         Fixed step [s]; None = ``model.solver.step``.
     progress : bool
         tqdm bar on stderr.
+    resume : Path, optional
+        An interrupted or killed recording of this run to continue (:mod:`.restart`).
     """
     op = _default_op(model)
     speed_rpm = speed_rpm if speed_rpm is not None else (op.speed_rpm if op else model.drive.speed_rpm)
@@ -333,7 +395,18 @@ def run_operating_point(
     profile = SpeedProfile(speed_rpm * math.pi / 30.0)
     opd = {"kind": "operating_point", "speed_rpm": speed_rpm, "torque": torque, "duration": duration}
     return _run(
-        model, output, "operating point", opd, profile, torque, rigid_housing, time_step, progress, duration, settle
+        model,
+        output,
+        "operating point",
+        opd,
+        profile,
+        torque,
+        rigid_housing,
+        time_step,
+        progress,
+        duration,
+        settle,
+        resume,
     )
 
 
@@ -347,10 +420,11 @@ def run_runup(
     rigid_housing: bool = False,
     time_step: float | None = None,
     progress: bool = True,
+    resume: Path | None = None,
 ) -> RunResult:
     """Ramp the input speed linearly from ``from_rpm`` to ``to_rpm`` over ``ramp_time`` [s], recording all of it.
 
-    None = the model's first run-up (``runups[0]``).
+    None = the model's first run-up (``runups[0]``). ``resume``: as for :func:`run_operating_point`.
     """
     ru = model.runups[0] if model.runups else None
     if ru is None and None in (from_rpm, to_rpm, ramp_time):
@@ -372,4 +446,6 @@ def run_runup(
         "torque": torque,
         "settle_time": settle,
     }
-    return _run(model, output, "run-up", opd, profile, torque, rigid_housing, time_step, progress, ramp_time, settle)
+    return _run(
+        model, output, "run-up", opd, profile, torque, rigid_housing, time_step, progress, ramp_time, settle, resume
+    )
