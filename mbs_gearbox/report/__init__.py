@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis import power_level
+from ..record import partial_note
 from . import figures as F
 from . import quantities as Q
 from .load import Kinematics, RunData, Surface
@@ -239,7 +240,6 @@ def write_report(
     ReportResult
     """
     out = Path(output_dir)
-    out.mkdir(parents=True, exist_ok=True)
     run = RunData.from_mcap(mcap_path, start=start)
     other = None
     if compare_with is not None:
@@ -247,9 +247,24 @@ def write_report(
         if other.label == run.label:
             other = RunData.from_mcap(compare_with, label=f"{other.label} (compare)", start=start)
     figs, summary = build_report(run, other, erp_frequency)
+    note = partial_note(mcap_path)
+    if note:  # an interrupted, failed, killed or recovered run: say so wherever the report is looked at
+        summary["warning"] = note
+        for fig in figs.values():
+            _mark_partial(fig, note)
+    out.mkdir(parents=True, exist_ok=True)  # only now: a run that cannot be reported leaves no empty folder
     files = [F.save(fig, out / f"{name}.png") for name, fig in figs.items()]
     summary["files"] = [p.name for p in files] + ["summary.json", "summary.md"]
     js, md = out / "summary.json", out / "summary.md"
     js.write_text(json.dumps(summary, indent=2, allow_nan=False, default=str))
-    md.write_text(summary_markdown(summary))
+    md.write_text((f"> **Warning: {note}.**\n\n" if note else "") + summary_markdown(summary))
     return ReportResult(files + [js, md], summary)
+
+
+def _mark_partial(fig, note: str) -> None:
+    """Put ``note`` in front of the figure's title (its suptitle, else its first axes' title)."""
+    if fig.get_suptitle():
+        fig.suptitle(f"[{note}]\n{fig.get_suptitle()}")
+    elif fig.axes:
+        ax = fig.axes[0]
+        ax.set_title(f"[{note}]\n{ax.get_title()}")
