@@ -1,74 +1,267 @@
 """Command line of mbs_gearbox: parses arguments and calls the packages, nothing more.
 
-Every command turns a bad model file or bad argument into a one-screen message naming the file,
-the key and the allowed range (exit code 2), never a bare traceback.
+Every command turns a bad model file or bad argument into a message whose first line names the file, the
+key and the allowed range (exit code 2), never a bare traceback. A simulation that fails ends with one line
+naming the time, the step and the most-loaded element (exit code 1); SIGINT and SIGTERM stop a command
+cleanly (a run closes its recording first) with exit code 130 or 143. Files a model names must lie in the
+model file's folder tree or under ``--allow-path DIR``; outputs are never written through a symbolic link.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
+import warnings
 from pathlib import Path
+from typing import Callable
 
 from .model import ModelError
+
+#: set to 1 to see the traceback of an internal error
+TRACEBACK_ENV = "MBS_GEARBOX_TRACEBACK"
+
+
+class UsageError(ValueError):
+    """A bad argument found after parsing (an output path, a missing option); exit code 2."""
+
+
+# --- argument types: finite numbers in the ranges the model file allows for the same quantity ------------
+
+
+def _number(key_path: str, *, positive: bool = False, integer: bool = False) -> Callable[[str], float]:
+    """Type of an option that sets the quantity of model key ``key_path`` (e.g. ``operating_points.speed_rpm``):
+    a finite number in that key's range; ``positive`` also refuses 0 (where the file uses 0 for "automatic")."""
+    from .model.schema import ROOT
+
+    table, name = ROOT, key_path.split(".")
+    for part in name[:-1]:
+        table = table.field(part).table
+    f = table.field(name[-1])
+    low = f.minimum
+    exclusive = f.exclusive_minimum or positive
+    if positive and (low is None or low < 0):
+        low = 0.0
+    unit = "" if f.unit == "-" else f" {f.unit}"
+    lo = "" if low is None else f"{'>' if exclusive else '>='} {low:g}"
+    hi = "" if f.maximum is None else f"<= {f.maximum:g}"
+    allowed = " and ".join(p for p in (lo, hi) if p)
+    what = "an integer" if integer else "a number"
+
+    def parse(text: str) -> float:
+        try:
+            v = int(text) if integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be {what} {allowed}{unit}, got {text!r}") from None
+        bad = not math.isfinite(v) or (low is not None and (v <= low if exclusive else v < low))
+        if bad or (f.maximum is not None and v > f.maximum):
+            raise argparse.ArgumentTypeError(f"must be a finite number {allowed}{unit}, got {text!r}")
+        return v
+
+    return parse
+
+
+def _bounded(low: float, high: float, unit: str, *, integer: bool = False) -> Callable[[str], float]:
+    """Type of an option that is no model key: a finite number (or integer) in [low, high]."""
+
+    def parse(text: str) -> float:
+        try:
+            v = int(text) if integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"must be {'an integer' if integer else 'a number'} in {low:g}..{high:g} {unit}, got {text!r}"
+            ) from None
+        if not (math.isfinite(v) and low <= v <= high):
+            raise argparse.ArgumentTypeError(f"must be a finite number in {low:g}..{high:g} {unit}, got {text!r}")
+        return v
+
+    return parse
+
+
+# --- outputs ----------------------------------------------------------------------------------------------
+
+
+def _output_file(path: str, option: str = "--output") -> Path:
+    """A file to write: not a directory, not a symbolic link, in a folder that is one (or can be made)."""
+    p = Path(path)
+    if p.is_symlink():
+        raise UsageError(f"{option} {path}: is a symbolic link; refusing to write through it (give the target itself)")
+    if p.is_dir():
+        raise UsageError(f"{option} {path}: is a directory; give a file name, e.g. {p / 'run.mcap'}")
+    for parent in p.parents:
+        if parent.exists() or parent.is_symlink():
+            if not parent.is_dir():
+                raise UsageError(f"{option} {path}: {parent} is not a folder")
+            break
+    return p
+
+
+def _output_dir(path: str, option: str = "--output") -> Path:
+    """A folder to write into: a folder or a new path, no symbolic link itself and none inside it (the files
+    written there could follow one)."""
+    p = Path(path)
+    if p.is_symlink():
+        raise UsageError(f"{option} {path}: is a symbolic link; refusing to write through it (give the target itself)")
+    if p.exists() and not p.is_dir():
+        raise UsageError(f"{option} {path}: is a file; give a folder (it is created if missing)")
+    if p.is_dir():
+        links = sorted(q.name for q in p.iterdir() if q.is_symlink())
+        if links:
+            raise UsageError(
+                f"{option} {path}: the folder holds symbolic links ({', '.join(links[:5])}); refusing to write "
+                "where a file could be a link: give a folder without links"
+            )
+    return p
+
+
+def _allowed(args: argparse.Namespace) -> tuple[str, ...]:
+    dirs = tuple(getattr(args, "allow_path", None) or ())
+    for d in dirs:
+        if not Path(d).is_dir():
+            raise UsageError(f"--allow-path {d}: is not a folder")
+    return dirs
+
+
+def _load(args: argparse.Namespace):
+    from .model import load
+
+    return load(args.model, allowed_paths=_allowed(args))
+
+
+# --- commands ---------------------------------------------------------------------------------------------
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from .model.paths import referenced_path
+
+    model = _load(args)
+    files = [(f"bearings[{i}].stiffness_map", b.stiffness_map) for i, b in enumerate(model.bearings) if b.stiffness_map]
+    files += [(f"gear_pairs[{i}].table.file", p.table.file) for i, p in enumerate(model.gear_pairs) if p.table.file]
+    if model.housing.kind == "fe":
+        files += [
+            (f"housing.fe.{k}", getattr(model.housing.fe, k)) for k in ("file", "mass_matrix", "stiffness_matrix")
+        ]
+    issues = []
+    for key, name in files:
+        try:
+            referenced_path(model, key, name)
+        except ModelError as exc:
+            issues += exc.issues
+    if issues:
+        raise ModelError(model.path, issues)
+    print(
+        f"{args.model}: valid ({len(model.shafts)} shafts, {len(model.gears)} gears, {len(model.bearings)} "
+        f"bearings, housing {model.housing.kind!r}, {len(files)} referenced files)"
+    )
+    return 0
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
     from .parts import derive
     from .summary import info_table, info_text
 
-    parts = derive(_load(args.model))
+    parts = derive(_load(args))
     table = info_table(parts)
     print(json.dumps(table, indent=2) if args.json else info_text(table))
+    return 0
+
+
+def _sim_output(args: argparse.Namespace) -> tuple[Path, Path | None]:
+    resume = Path(args.resume) if args.resume else None
+    if resume is not None and not resume.is_file():
+        raise UsageError(f"--resume {args.resume}: no such file (the recording of the run to continue)")
+    if args.output is None and resume is None:
+        raise UsageError("--output FILE.mcap is required (or --resume FILE.mcap, which then is the output)")
+    return _output_file(args.output if args.output is not None else args.resume), resume
+
+
+def _simulate(output: Path, run: Callable[[], object]) -> int:
+    from .record import recording_state
+    from .simulate.integrator import SimulationFailure
+    from .simulate.interruption import Interrupted
+
+    try:
+        result = run()
+    except SimulationFailure as exc:
+        kept = f"; {output} holds the run up to the failure" if output.is_file() else ""
+        print(f"error: {exc}{kept}", file=sys.stderr)
+        return 1
+    except Interrupted as exc:
+        if output.is_file() and recording_state(output).status.startswith("interrupted"):
+            print(
+                f"interrupted: {exc}; {output} is closed with everything recorded; continue with the same command "
+                f"and --resume {output}",
+                file=sys.stderr,
+            )
+        else:
+            print(f"interrupted: {exc}; the run had not started recording", file=sys.stderr)
+        return exc.exit_code
+    print(result.describe())
     return 0
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from .simulate.operating_point import run_operating_point
 
-    model = _load(args.model)
-    result = run_operating_point(
-        model,
-        speed_rpm=args.speed,
-        torque=args.torque,
-        duration=args.duration,
-        output=Path(args.output),
-        rigid_housing=args.rigid_housing,
-        time_step=args.step,
-        progress=not args.quiet,
+    output, resume = _sim_output(args)
+    model = _load(args)
+    return _simulate(
+        output,
+        lambda: run_operating_point(
+            model,
+            speed_rpm=args.speed,
+            torque=args.torque,
+            duration=args.duration,
+            output=output,
+            rigid_housing=args.rigid_housing,
+            time_step=args.step,
+            progress=not args.quiet,
+            resume=resume,
+        ),
     )
-    print(result.describe())
-    return 0
 
 
 def _cmd_runup(args: argparse.Namespace) -> int:
     from .simulate.operating_point import run_runup
 
-    model = _load(args.model)
-    result = run_runup(
-        model,
-        from_rpm=getattr(args, "from"),
-        to_rpm=args.to,
-        ramp_time=args.time,
-        torque=args.torque,
-        output=Path(args.output),
-        rigid_housing=args.rigid_housing,
-        time_step=args.step,
-        progress=not args.quiet,
+    output, resume = _sim_output(args)
+    if getattr(args, "from") == args.to:
+        raise UsageError(f"--from and --to must differ (a run-up changes the speed), both are {args.to:g} rpm")
+    model = _load(args)
+    return _simulate(
+        output,
+        lambda: run_runup(
+            model,
+            from_rpm=getattr(args, "from"),
+            to_rpm=args.to,
+            ramp_time=args.time,
+            torque=args.torque,
+            output=output,
+            rigid_housing=args.rigid_housing,
+            time_step=args.step,
+            progress=not args.quiet,
+            resume=resume,
+        ),
     )
-    print(result.describe())
+
+
+def _cmd_recover(args: argparse.Namespace) -> int:
+    from .record import recover
+
+    output = _output_file(args.output) if args.output else None
+    print(recover(args.mcap, output).describe())
     return 0
 
 
 def _cmd_modes(args: argparse.Namespace) -> int:
-    model = _load(args.model)
+    output = _output_dir(args.output) if args.output else None
+    model = _load(args)
     if args.part:
         from .part_modes import part_modes_report
 
-        report = part_modes_report(
-            model, args.part, output_dir=Path(args.output) if args.output else None, convergence=args.convergence
-        )
+        report = part_modes_report(model, args.part, output_dir=output, convergence=args.convergence)
     else:
         from .frequency import modal_table
 
@@ -77,12 +270,29 @@ def _cmd_modes(args: argparse.Namespace) -> int:
     return 0
 
 
+def _recording(path: str, option: str) -> None:
+    """A readable recording, or a clear error before anything is written."""
+    from .record import recording_state
+
+    try:
+        recording_state(path)
+    except ValueError as exc:
+        raise UsageError(f"{option}: {exc}") from None
+
+
 def _cmd_report(args: argparse.Namespace) -> int:
+    from .record import partial_note
     from .report import write_report
 
-    result = write_report(
-        args.mcap, args.output, compare_with=args.compare, erp_frequency=args.erp_frequency, start=args.start
-    )
+    out = _output_dir(args.output)
+    _recording(args.mcap, "report")
+    if args.compare:
+        _recording(args.compare, "--compare")
+    for path in [args.mcap] + ([args.compare] if args.compare else []):
+        note = partial_note(path)
+        if note:
+            print(f"warning: {Path(path).name}: {note}", file=sys.stderr)
+    result = write_report(args.mcap, out, compare_with=args.compare, erp_frequency=args.erp_frequency, start=args.start)
     for f in result.files:
         print(f)
     return 0
@@ -91,12 +301,14 @@ def _cmd_report(args: argparse.Namespace) -> int:
 def _cmd_compare(args: argparse.Namespace) -> int:
     from .compare import compare_runs
 
+    out = _output_dir(args.output)
+    _recording(args.sim, "compare")
     result = compare_runs(
         args.sim,
         args.measured,
         args.map,
         compensation_path=args.compensation,
-        output_dir=Path(args.output),
+        output_dir=out,
         fill_nan=args.fill_nan,
         remove_offset=args.remove_offset,
     )
@@ -110,8 +322,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 def _cmd_harmonic(args: argparse.Namespace) -> int:
     from .frequency.harmonic import harmonic_sweep, parse_speeds
 
-    model = _load(args.model)
-    out = Path(args.output)
+    out = _output_dir(args.output)
+    model = _load(args)
     out.mkdir(parents=True, exist_ok=True)
     result = harmonic_sweep(
         model,
@@ -129,11 +341,13 @@ def _cmd_harmonic(args: argparse.Namespace) -> int:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from .studies import load_study, run_study, spec_from_args, study_figures
 
+    if args.output:
+        _output_dir(args.output)
     if args.study:
         spec = load_study(args.study)
     else:
         if not (args.model and args.speeds and args.torques and args.output):
-            raise ValueError("sweep needs MODEL, --speeds, --torques and --output (or --study FILE)")
+            raise UsageError("sweep needs MODEL, --speeds, --torques and --output (or --study FILE)")
         spec = spec_from_args(
             args.model,
             speeds=args.speeds,
@@ -152,50 +366,94 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0 if not result.failed else 1
 
 
-def _load(path: str):
-    from .model import load
+# --- parser -----------------------------------------------------------------------------------------------
 
-    return load(path)
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with the error on the first line of the message and the usage after it."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message}\n{self.format_usage()}")
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="mbs-gearbox", description=__doc__.splitlines()[0])
-    sub = p.add_subparsers(dest="command", required=True)
+    p = _Parser(prog="mbs-gearbox", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    speed = _number("operating_points.speed_rpm")
+    torque = _number("operating_points.torque")
+    step = _number("solver.time_step", positive=True)
+
+    def model_options(s: argparse.ArgumentParser) -> None:
+        s.add_argument("model")
+        s.add_argument(
+            "--allow-path",
+            action="append",
+            default=None,
+            metavar="DIR",
+            help="a folder besides the model file's where the files it names may lie (repeatable)",
+        )
+
+    s = sub.add_parser("check", help="validate a model file and the files it names (no physics, no simulation)")
+    model_options(s)
+    s.set_defaults(func=_cmd_check)
 
     s = sub.add_parser("info", help="derived gear and bearing data of a model")
-    s.add_argument("model")
+    model_options(s)
     s.add_argument("--json", action="store_true", help="print JSON instead of a table")
     s.set_defaults(func=_cmd_info)
 
     def sim_options(s: argparse.ArgumentParser) -> None:
-        s.add_argument("--output", "-o", required=True, help="MCAP file to write")
+        s.add_argument("--output", "-o", default=None, help="MCAP file to write (default with --resume: that file)")
         s.add_argument("--rigid-housing", action="store_true", help="replace the housing by a rigid one")
-        s.add_argument("--step", type=float, default=None, help="fixed time step [s] (default: from the model)")
+        s.add_argument("--step", type=step, default=None, help="fixed time step [s] (default: from the model)")
         s.add_argument("--quiet", action="store_true", help="no progress bar")
+        s.add_argument(
+            "--resume",
+            default=None,
+            metavar="FILE.mcap",
+            help="continue the interrupted or killed run recorded in FILE (same model and options)",
+        )
 
     s = sub.add_parser("run", help="simulate an operating point (constant speed and torque)")
-    s.add_argument("model")
-    s.add_argument("--speed", type=float, default=None, help="input speed [rpm] (default: the model's drive)")
-    s.add_argument("--torque", type=float, default=None, help="output torque [N m] (default: the model's load)")
-    s.add_argument("--duration", type=float, default=None, help="recorded time [s] after settling")
+    model_options(s)
+    s.add_argument("--speed", type=speed, default=None, help="input speed [rpm] (default: the model's drive)")
+    s.add_argument("--torque", type=torque, default=None, help="output torque [N m] (default: the model's load)")
+    s.add_argument(
+        "--duration",
+        type=_number("operating_points.duration"),
+        default=None,
+        help="recorded time [s] after settling",
+    )
     sim_options(s)
     s.set_defaults(func=_cmd_run)
 
     s = sub.add_parser("runup", help="simulate a speed ramp at constant torque")
-    s.add_argument("model")
-    s.add_argument("--from", type=float, required=True, help="start speed [rpm]")
-    s.add_argument("--to", type=float, required=True, help="end speed [rpm]")
-    s.add_argument("--time", type=float, required=True, help="ramp duration [s]")
-    s.add_argument("--torque", type=float, default=None, help="output torque [N m]")
+    model_options(s)
+    s.add_argument("--from", type=_number("runups.from_rpm"), required=True, help="start speed [rpm]")
+    s.add_argument("--to", type=_number("runups.to_rpm"), required=True, help="end speed [rpm]")
+    s.add_argument("--time", type=_number("runups.time"), required=True, help="ramp duration [s]")
+    s.add_argument("--torque", type=_number("runups.torque"), default=None, help="output torque [N m]")
     sim_options(s)
     s.set_defaults(func=_cmd_runup)
+
+    s = sub.add_parser("recover", help="rewrite the readable part of a killed run's MCAP as a complete file")
+    s.add_argument("mcap", help="the partial MCAP file")
+    s.add_argument("--output", "-o", default=None, help="file to write (default: replace the partial file)")
+    s.set_defaults(func=_cmd_recover)
 
     s = sub.add_parser("report", help="figures and summary tables of a recorded run")
     s.add_argument("mcap", help="MCAP file written by run or runup")
     s.add_argument("--output", "-o", required=True, help="folder for the PNG figures and summary.json/.md")
     s.add_argument("--compare", default=None, help="a second run to overlay (e.g. the rigid-housing run)")
-    s.add_argument("--erp-frequency", type=float, default=None, help="frequency [Hz] of an extra ERP surface picture")
-    s.add_argument("--start", type=float, default=None, help="analyse from this time [s] (skip a transient)")
+    s.add_argument(
+        "--erp-frequency",
+        type=_bounded(0.0, 1e6, "Hz"),
+        default=None,
+        help="frequency [Hz] of an extra ERP surface picture",
+    )
+    s.add_argument(
+        "--start", type=_bounded(0.0, 1e6, "s"), default=None, help="analyse from this time [s] (skip a transient)"
+    )
     s.set_defaults(func=_cmd_report)
 
     s = sub.add_parser("sweep", help="operating-point grid and parameter variations, on a local or remote Dask cluster")
@@ -211,20 +469,32 @@ def _parser() -> argparse.ArgumentParser:
         help="parameter variation by model key path, e.g. gear_pairs[0].damping_ratio=0.03,0.1",
     )
     s.add_argument("--design", default="factorial", choices=("factorial", "one_at_a_time"))
-    s.add_argument("--duration", type=float, default=None, help="recorded time per point [s]")
+    s.add_argument(
+        "--duration", type=_number("operating_points.duration"), default=None, help="recorded time per point [s]"
+    )
     s.add_argument("--rigid-housing", action="store_true")
-    s.add_argument("--step", type=float, default=None, help="fixed time step [s]")
+    s.add_argument("--step", type=step, default=None, help="fixed time step [s]")
     s.add_argument("--scheduler", default=None, help="address of a running Dask scheduler (default: local cluster)")
-    s.add_argument("--workers", type=int, default=None, help="local workers (default: one per core)")
+    s.add_argument(
+        "--workers",
+        type=_bounded(1, 1024, "", integer=True),
+        default=None,
+        help="local workers (default: one per core)",
+    )
     s.add_argument("--output", "-o", default=None, help="study folder (one MCAP per point, index.csv/json)")
     s.add_argument("--quiet", action="store_true")
     s.set_defaults(func=_cmd_sweep)
 
     s = sub.add_parser("harmonic", help="steady-state response to the mesh excitation over a speed range")
-    s.add_argument("model")
+    model_options(s)
     s.add_argument("--speeds", required=True, help="input speeds FROM:TO:STEP [rpm]")
-    s.add_argument("--torque", type=float, default=None, help="output torque [N m] (default: the model's load)")
-    s.add_argument("--harmonics", type=int, default=3, help="mesh harmonics of the transmission error")
+    s.add_argument("--torque", type=torque, default=None, help="output torque [N m] (default: the model's load)")
+    s.add_argument(
+        "--harmonics",
+        type=_bounded(1, 100, "", integer=True),
+        default=3,
+        help="mesh harmonics of the transmission error",
+    )
     s.add_argument("--rigid-housing", action="store_true", help="replace the housing by a rigid one")
     s.add_argument("--output", "-o", default="out/harmonic", help="folder for harmonic.mcap and the PNG plots")
     s.set_defaults(func=_cmd_harmonic)
@@ -242,9 +512,14 @@ def _parser() -> argparse.ArgumentParser:
     s.set_defaults(func=_cmd_compare)
 
     s = sub.add_parser("modes", help="coupled modes of the gearbox, or full FE vs reduced modes of one part")
-    s.add_argument("model")
+    model_options(s)
     s.add_argument("--part", default=None, help="'housing' or a shaft name: full FE vs reduced body and MAC")
-    s.add_argument("--speed", type=float, default=None, help="speed [rpm] for the gyroscopic terms (coupled modes)")
+    s.add_argument(
+        "--speed",
+        type=_number("runups.from_rpm"),
+        default=None,
+        help="speed [rpm] for the gyroscopic terms (coupled modes)",
+    )
     s.add_argument("--convergence", action="store_true", help="with --part: also vary element size and mode count")
     s.add_argument("--json", action="store_true")
     s.add_argument("--output", default=None, help="folder for the mode-shape PNG and the JSON")
@@ -252,16 +527,43 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def _one_line_warnings(message, category, filename, lineno, file=None, line=None) -> None:
+    print(f"warning: {message}", file=sys.stderr if file is None else file)
+
+
 def main(argv: list[str] | None = None) -> int:
+    from .simulate.interruption import Interrupted, interrupt_on_signals
+
     args = _parser().parse_args(argv)
+    warnings.showwarning = _one_line_warnings
     try:
-        return args.func(args)
+        with interrupt_on_signals():
+            return args.func(args)
     except ModelError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    except (ValueError, FileNotFoundError) as exc:
+    except Interrupted as exc:
+        print(f"interrupted: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        # the reader of stdout went away (e.g. `| head`): stop quietly, with nothing more written to it
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
+    except (ValueError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except Exception as exc:
+        if os.environ.get(TRACEBACK_ENV):
+            raise
+        print(
+            f"error: internal error ({type(exc).__name__}: {exc}); this is a bug of mbs_gearbox, please report it "
+            f"(set {TRACEBACK_ENV}=1 to see the traceback)",
+            file=sys.stderr,
+        )
+        return 1
 
 
 if __name__ == "__main__":
