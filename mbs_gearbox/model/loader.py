@@ -268,9 +268,11 @@ def _check_references(v: dict[str, Any], issues: IssueList) -> None:
     _names(v["gear_pairs"], "gear_pairs", issues)
     _names(v["bearings"], "bearings", issues)
     _names(v["housing"]["mounts"], "housing.mounts", issues)
+    _names(v["housing"]["points"], "housing.points", issues)
     _names(v["clutches"], "clutches", issues)
     _names(v["operating_points"], "operating_points", issues)
     _names(v["runups"], "runups", issues)
+    _names(v["excitations"]["harmonic_force"], "excitations.harmonic_force", issues)
 
     length = {}
     for i, s in enumerate(v["shafts"]):
