@@ -275,9 +275,12 @@ def _recording(path: str, option: str) -> None:
     from .record import recording_state
 
     try:
-        recording_state(path)
+        state = recording_state(path)
     except ValueError as exc:
         raise UsageError(f"{option}: {exc}") from None
+    if state.end_time is None:
+        how = "partial: the writing process ended before the first samples" if not state.complete else "empty"
+        raise UsageError(f"{option}: {path}: the recording holds no samples ({how}); nothing to analyse")
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
