@@ -82,6 +82,8 @@ class RecordingState:
         Time of the last restart state [s] (None: none, e.g. killed while settling).
     messages : int
         Messages in the readable part.
+    restarts : int
+        Restart states in the readable part.
     """
 
     complete: bool
@@ -89,6 +91,7 @@ class RecordingState:
     end_time: float | None
     restart_time: float | None
     messages: int
+    restarts: int = 0
 
 
 def recording_state(path: str | os.PathLike) -> RecordingState:
@@ -97,7 +100,7 @@ def recording_state(path: str | os.PathLike) -> RecordingState:
     _check_mcap(path)
     schemas: dict[int, str] = {}
     channels: dict[int, tuple[str, str]] = {}
-    status, end, restart, n = "", None, None, 0
+    status, end, restart, n, restarts = "", None, None, 0, 0
     for rec in _records(path):
         if isinstance(rec, Schema):
             schemas[rec.id] = rec.name
@@ -106,13 +109,13 @@ def recording_state(path: str | os.PathLike) -> RecordingState:
         elif isinstance(rec, Metadata) and rec.name == "run":
             status = rec.metadata.get("status", "")
         elif isinstance(rec, Attachment) and is_restart_name(rec.name):
-            restart = rec.log_time * 1e-9
+            restart, restarts = rec.log_time * 1e-9, restarts + 1
         elif isinstance(rec, Message):
             n += 1
             if channels.get(rec.channel_id, ("", ""))[1] == SAMPLE_BLOCK_NAME:
                 t = _block_end(rec.data)
                 end = t if end is None or (t is not None and t > end) else end
-    return RecordingState(_is_complete(path), status, end, restart, n)
+    return RecordingState(_is_complete(path), status, end, restart, n, restarts)
 
 
 def partial_note(path: str | os.PathLike) -> str | None:

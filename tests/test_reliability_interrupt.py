@@ -1,0 +1,200 @@
+"""Issue 18: a run stopped by SIGINT, SIGTERM or SIGKILL at a random moment loses nothing but its unfinished
+chunk, the standard MCAP reader reads what it recorded (directly, or after ``recover`` for SIGKILL), and
+``--resume`` completes it into a recording equal to an uninterrupted run.
+
+The reference is the same run, uninterrupted (the quick start on the rigid housing, 0.06 s recorded in chunks
+of 0.01 s). "Equal" is checked twice: the issue's criterion (every bearing force within 1e-6 of the signal's
+scale) and the stronger one the restart state is built for, the same messages bit for bit (a resume that
+restored the accelerations but not generalized-alpha's algorithmic accelerations differs by ~3e-7 of the
+force scale: it would pass the first and fail the second). The moment of the signal is drawn by a seeded
+generator: after 1 to 3 restart states are on disk, plus up to one chunk's wall time.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+
+from mbs_gearbox.record import read_mcap, read_metadata, recording_state
+
+pytestmark = pytest.mark.slow
+
+ROOT = Path(__file__).resolve().parents[1]
+RUN = ["run", str(ROOT / "models" / "quickstart.toml"), "--rigid-housing", "--duration", "0.06", "--quiet"]
+RNG = np.random.default_rng(1818)
+
+
+def cli(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "mbs_gearbox.cli", *map(str, args)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+def messages(path: Path) -> list[tuple[str, int, bytes]]:
+    """Every message as the standard reader returns it (topic, log time, bytes), in file order."""
+    with open(path, "rb") as f:
+        return [(c.topic, m.log_time, bytes(m.data)) for _, c, m in make_reader(f).iter_messages(log_time_order=False)]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("ref") / "ref.mcap"
+    p = cli(*RUN, "-o", out)
+    assert p.returncode == 0, p.stderr
+    return out
+
+
+def interrupt(out: Path, sig: int) -> subprocess.CompletedProcess:
+    """Start the run, send ``sig`` at a random moment of its recorded part, return the finished process."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "mbs_gearbox.cli", *RUN, "-o", str(out)],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    wanted, extra = int(RNG.integers(1, 4)), float(RNG.uniform(0.0, 0.4))
+    deadline = time.monotonic() + 300
+    while proc.poll() is None and time.monotonic() < deadline:
+        try:
+            if recording_state(out).restarts >= wanted:
+                break
+        except ValueError:
+            pass  # not written yet
+        time.sleep(0.2)
+    time.sleep(extra)
+    assert proc.poll() is None, "the run ended before the signal: make it longer"
+    proc.send_signal(sig)
+    stdout, stderr = proc.communicate(timeout=300)
+    return subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
+
+
+def assert_prefix_of_reference(path: Path, reference: Path, end: float) -> int:
+    """Every sample of ``path`` up to ``end`` [s] equals the reference's at the same time, and none of the
+    reference's samples up to ``end`` is missing; returns the samples compared."""
+    got, ref = read_mcap(path, end=end + 1e-9), read_mcap(reference, end=end + 1e-9)
+    assert sorted(got) == sorted(ref)
+    n = 0
+    for topic, g in got.items():
+        np.testing.assert_array_equal(g.time, ref[topic].time, err_msg=topic)
+        np.testing.assert_array_equal(g.values, ref[topic].values, err_msg=topic)
+        n += g.time.size
+    return n
+
+
+def assert_equals_reference(joined: Path, reference: Path) -> float:
+    """The issue's criterion and the bit-for-bit one; returns the largest relative bearing-force difference."""
+    a, b = read_mcap(joined), read_mcap(reference)
+    worst = 0.0
+    for topic in (t for t in b if t.startswith("/bearing/")):
+        np.testing.assert_array_equal(a[topic].time, b[topic].time)
+        scale = np.max(np.abs(b[topic].values), axis=0)
+        rel = np.max(np.abs(a[topic].values - b[topic].values), axis=0) / np.where(scale > 0, scale, 1.0)
+        worst = max(worst, float(rel.max()))
+    assert worst <= 1e-6
+    assert messages(joined) == messages(reference)
+    return worst
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_signal_closes_the_recording_and_resume_completes_it(tmp_path, reference, sig):
+    out = tmp_path / "run.mcap"
+    p = interrupt(out, sig)
+    name = signal.Signals(sig).name
+    assert "Traceback" not in p.stderr and p.returncode == 128 + sig, p.stderr
+    line = next(ln for ln in p.stderr.splitlines() if ln.startswith("interrupted"))
+    assert line.startswith(f"interrupted: {name}: run interrupted at t = ") and f"--resume {out}" in line
+    st = recording_state(out)
+    assert st.complete and st.status.startswith("interrupted at t = ") and st.restarts >= 1
+    assert read_metadata(out)["run"]["status"] == st.status
+    n = len(messages(out))  # the standard reader opens it as it is
+    assert n == st.messages
+    # nothing lost: every sample up to the last one recorded (the unfinished chunk included) is the reference's
+    compared = assert_prefix_of_reference(out, reference, st.end_time)
+    print(f"{name}: stopped at {st.status}, {compared} samples up to t = {st.end_time:.6g} s kept, {n} messages")
+
+    p = cli(*RUN, "--resume", out)  # the interrupted file itself becomes the joined recording
+    assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr
+    assert read_metadata(out)["run"]["status"] == "completed"
+    worst = assert_equals_reference(out, reference)
+    print(f"{name}: resumed; largest bearing-force difference {worst:.3g} of the signal scale")
+
+
+def test_sigkill_leaves_a_file_recover_completes_and_resume_finishes(tmp_path, reference):
+    out = tmp_path / "run.mcap"
+    p = interrupt(out, signal.SIGKILL)
+    assert p.returncode == -signal.SIGKILL
+    st = recording_state(out)
+    assert not st.complete and st.restarts >= 1 and st.end_time is not None
+    with pytest.raises(Exception):  # the defect of the issue: the standard reader cannot open a killed file
+        messages(out)
+    # nothing lost but the unfinished chunk: all samples up to the last flushed chunk are the reference's
+    compared = assert_prefix_of_reference(out, reference, st.end_time)
+
+    p = cli("recover", out)
+    assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr
+    rec = recording_state(out)
+    assert rec.complete and rec.status == f"recovered (process ended at t = {st.end_time:.6g} s)"
+    assert len(messages(out)) == st.messages == rec.messages
+    print(f"SIGKILL: {st.messages} messages, {compared} samples up to t = {st.end_time:.6g} s recovered")
+
+    joined = tmp_path / "joined.mcap"
+    p = cli(*RUN, "--resume", out, "-o", joined)
+    assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr
+    assert recording_state(out).status == rec.status  # the source is left as it was
+    worst = assert_equals_reference(joined, reference)
+    print(f"SIGKILL: resumed from the recovered file; largest bearing-force difference {worst:.3g}")
+
+
+def test_resume_refuses_other_options_and_a_completed_run(tmp_path, reference):
+    p = cli(*RUN, "--speed", "1500", "--resume", reference, "-o", tmp_path / "x.mcap")
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert "the run completed; there is nothing to resume" in p.stderr
+    partial = tmp_path / "partial.mcap"
+    data = reference.read_bytes()
+    partial.write_bytes(data[: len(data) // 2])
+    p = cli(*RUN, "--speed", "1500", "--resume", partial, "-o", tmp_path / "x.mcap")
+    assert p.returncode == 2 and "Traceback" not in p.stderr, p.stderr
+    assert "the file was recorded with another model or other options; differing: operating_point" in p.stderr
+    assert not (tmp_path / "x.mcap").exists()
+
+
+def test_interrupt_while_the_housing_is_reduced_stops_at_once_and_leaves_no_cache_entry(tmp_path):
+    """SIGINT during the housing reduction (a cold cache: meshing and Craig-Bampton take tens of seconds here):
+    one line, exit 130, no recording, no half-written cache entry."""
+    cache = tmp_path / "cache"
+    env = {**os.environ, "MBS_GEARBOX_CACHE": str(cache)}
+    out = tmp_path / "flex.mcap"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "mbs_gearbox.cli", "run", str(ROOT / "models" / "quickstart.toml"), "-o", str(out)],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(15.0)  # loading and deriving take ~5 s; the reduction of the quick-start housing ~40 s
+    assert proc.poll() is None
+    t0 = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=120)
+    print(f"stopped {time.monotonic() - t0:.2f} s after SIGINT")
+    assert proc.returncode == 130 and "Traceback" not in stderr, stderr
+    assert "interrupted: interrupted by SIGINT; the run had not started recording" in stderr
+    assert not out.exists()
+    entries = sorted(p.name for p in cache.rglob("*")) if cache.exists() else []
+    assert not [e for e in entries if e.endswith(".tmp")]
+    npz = {e[:-4] for e in entries if e.endswith(".npz")}
+    assert npz <= {e[:-5] for e in entries if e.endswith(".json")}  # no body without its completing JSON
