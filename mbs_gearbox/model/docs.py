@@ -13,6 +13,9 @@ Unknown keys, missing required keys, wrong types and out-of-range values are all
 each with its key path (for example `gears[1].teeth`) and the allowed range. Geometric consistency
 (centre distance from the profile shifts against the shaft positions, contact ratio, undercut and
 interference, bearings that fit their seats) is checked when the model is loaded.
+Files the model names (`table.file`, `stiffness_map`, `[housing.fe]`) are relative to the model file and
+must lie in its folder tree (symbolic links are followed first), unless the command line allows another
+folder with `--allow-path DIR`; an error about such a file names the key and the file, never its content.
 
 This page is generated from the key declarations the loader validates against
 (`python -m mbs_gearbox.model.docs`), so it lists exactly what the loader accepts.
