@@ -238,6 +238,9 @@ def write_report(
     Returns
     -------
     ReportResult
+        A recording that is not a completed run (killed, interrupted, failed, recovered:
+        :func:`mbs_gearbox.record.partial_note`) gets that note at the top of ``summary.md``, under
+        ``warning`` in ``summary.json`` and in front of every figure title.
     """
     out = Path(output_dir)
     run = RunData.from_mcap(mcap_path, start=start)
