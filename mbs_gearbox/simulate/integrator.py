@@ -14,8 +14,9 @@ The step hook (``mbs.SetPreStepUserFunction``; it receives the step's end time w
 the start of the step, i.e. the last converged state at ``t − h``) samples the sensor set and checks
 for non-finite or exploding velocities. Because Exudyn's time is already ``t`` there, samplers get the
 sample time as an argument and must not rely on time-dependent Exudyn outputs (see ``Drive.torque``).
-The hook also reads :attr:`Simulation.stop` (set by a signal handler, see :mod:`.interruption`) and then
-stops Exudyn after the step; the run raises :class:`~.interruption.Interrupted` once the samples are drained.
+While it integrates, SIGINT and SIGTERM only set :attr:`Simulation.stop` (:func:`.interruption.stop_after_step`);
+the hook reads it and stops Exudyn after the step, and the run raises :class:`~.interruption.Interrupted` once
+the samples are drained.
 
 Restart: :meth:`Simulation.state` at the end of a chunk is everything the next chunk starts from (ODE2
 coordinates, velocities, accelerations, generalized-alpha's algorithmic accelerations, algebraic, ODE1 and
@@ -39,7 +40,7 @@ import numpy as np
 from tqdm import tqdm
 
 from mbs_gearbox.mbs.sensors import SensorSet, Sink
-from mbs_gearbox.simulate.interruption import Interrupted, StopRequest
+from mbs_gearbox.simulate.interruption import Interrupted, StopRequest, stop_after_step
 from mbs_gearbox.threads import one_blas_thread
 
 LoadProbe = Callable[[exu.MainSystem], float]
@@ -360,7 +361,8 @@ class Simulation:
         raise SimulationFailure(msg, t, self.settings.step, name)
 
     def _advance(self, t_end: float, bar: tqdm | None) -> None:
-        with one_blas_thread():  # the drains' small products (see mbs_gearbox.threads)
+        # BLAS on one thread for the drains' small products (mbs_gearbox.threads); a signal stops after the step
+        with one_blas_thread(), stop_after_step(self.stop):
             self._chunks(t_end, bar)
 
     def _chunks(self, t_end: float, bar: tqdm | None) -> None:

@@ -31,7 +31,7 @@ from mbs_gearbox.parts.housing import surface_arrays
 from mbs_gearbox.record import Recorder, run_metadata
 from mbs_gearbox.simulate import restart
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation, SimulationFailure
-from mbs_gearbox.simulate.interruption import Interrupted, stop_after_step
+from mbs_gearbox.simulate.interruption import Interrupted, StopRequest, stop_after_step
 
 #: settling windows are this many periods of the slowest mesh
 SETTLE_MESH_PERIODS = 5
@@ -247,24 +247,35 @@ def _run(
     }
     status = "completed"
     sim = None
-    t_end = settle_time + record_time  # until the recorded part starts: its latest end
-    taken_over = resumed is None
+    phase: dict = {}  # of a resumed run: the recorded part's start and the settling outcome
+    t_end = settle_time + record_time  # until the recording starts, its latest end
     try:
         start = resumed.state if resumed is not None else None
         checkpoint = restart.checkpoint_writer(rec, sink, run)
         sim = Simulation(gb.mbs, settings, gb.sensors, sink, gb.load_probes, start=start, on_chunk=checkpoint)
-        with stop_after_step(sim.stop):
-            if resumed is not None:
-                phase = restart.take_over(resumed, rec, sink)
-                taken_over = True
-                summary.update({k: v for k, v in phase.items() if k != "t_record_start"})
-                t_rec0 = phase["t_record_start"]
-            else:
-                t_rec0 = _settle(sim, kind, settle_time, gb, f_mesh, ramp, step, summary)
-            t_end = t_rec0 + record_time
-            run.update(t_record_start=t_rec0, **{k: summary[k] for k in ("settled", "load_ramp") if k in summary})
-            if t_end - sim.time > 0.5 * step:
-                sim.run(t_end - sim.time)
+        if resumed is not None:
+            phase = restart.take_over(resumed, rec, sink)
+            summary.update(phase)
+            settle_time = 0.0  # the state is past the settling
+        if kind == "run-up" and settle_time > 0:
+            # unrecorded: the load ramp and the rest of the hold at the start speed, then the ramp
+            sim.settle(lambda m: 0.0, settle_time, rel_tol=1.0, max_time=settle_time)
+            summary["load_ramp"] = ramp
+        elif settle_time > 0 and gb.meshes:
+            window = max(SETTLE_MESH_PERIODS / f_mesh, 10 * step) if f_mesh > 0 else settle_time
+            window = min(window, settle_time)
+            first = next(iter(gb.meshes.values()))
+            if ramp > 0:  # the load ramp is part of the settling phase, not of the convergence check
+                sim.settle(lambda m: 0.0, ramp, rel_tol=1.0, max_time=ramp)
+            summary["load_ramp"] = ramp
+            summary["settled"] = sim.settle(
+                lambda m: first.evaluate(m, m.systemData.GetTime())[1], window, rel_tol=0.01, max_time=settle_time
+            )
+        t_rec0 = phase.get("t_record_start", sim.time)
+        t_end = t_rec0 + record_time
+        run.update(t_record_start=t_rec0, **{k: summary[k] for k in ("settled", "load_ramp") if k in summary})
+        if t_end - sim.time > 0.5 * step:  # (a resumed run killed while closing has nothing left to do)
+            sim.run(t_end - sim.time)
         summary["recorded_time"] = sim.time - t_rec0
     except SimulationFailure as exc:
         n = sim.summary.steps if sim is not None else 0
@@ -317,36 +328,16 @@ def _run(
                 )
             },
         )
-        rec.add_metadata("run", md)
-        rec.close()
+        with stop_after_step(StopRequest()):  # a signal now must not cut off the file's summary and footer
+            rec.add_metadata("run", md)
+            rec.close()
         if written != output:  # resumed from the output file itself: the joined file takes its place
-            if taken_over:
+            if phase:
                 os.replace(written, output)
-            else:
+            else:  # stopped before the recorded part was copied: the file resumed from stays
                 written.unlink(missing_ok=True)
         summary["total_wall_time"] = time.perf_counter() - wall0
     return RunResult(output, kind, summary)
-
-
-def _settle(
-    sim: Simulation, kind: str, settle_time: float, gb: Gearbox, f_mesh: float, ramp: float, step: float, summary: dict
-) -> float:
-    """The unrecorded phase before the recording; returns the time the recording starts."""
-    if kind == "run-up" and settle_time > 0:
-        # unrecorded: the load ramp and the rest of the hold at the start speed, then the ramp
-        sim.settle(lambda m: 0.0, settle_time, rel_tol=1.0, max_time=settle_time)
-        summary["load_ramp"] = ramp
-    elif settle_time > 0 and gb.meshes:
-        window = max(SETTLE_MESH_PERIODS / f_mesh, 10 * step) if f_mesh > 0 else settle_time
-        window = min(window, settle_time)
-        first = next(iter(gb.meshes.values()))
-        if ramp > 0:  # the load ramp is part of the settling phase, not of the convergence check
-            sim.settle(lambda m: 0.0, ramp, rel_tol=1.0, max_time=ramp)
-        summary["load_ramp"] = ramp
-        summary["settled"] = sim.settle(
-            lambda m: first.evaluate(m, m.systemData.GetTime())[1], window, rel_tol=0.01, max_time=settle_time
-        )
-    return sim.time
 
 
 def _default_op(model: GearboxModel):
