@@ -81,15 +81,25 @@ def interrupt(out: Path, sig: int) -> subprocess.CompletedProcess:
     return subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
 
 
-def assert_prefix_of_reference(path: Path, reference: Path, end: float) -> int:
-    """Every sample of ``path`` up to ``end`` [s] equals the reference's at the same time, and none of the
-    reference's samples up to ``end`` is missing; returns the samples compared."""
+def assert_prefix_of_reference(path: Path, reference: Path, end: float, exact_until: float) -> int:
+    """Every sample of ``path`` up to ``end`` [s] is the reference's at the same time, and none of the
+    reference's samples up to ``end`` is missing; returns the samples compared.
+
+    Up to ``exact_until`` (the last restart state: completed chunks) bit for bit. After it, the unfinished chunk
+    that a stop still writes was drained as a shorter batch, and the state groups' BLAS products round
+    differently for another batch size: there within 1e-9 of each channel's scale (a sample of the wrong time
+    or state differs by 1e-3 or more).
+    """
     got, ref = read_mcap(path, end=end + 1e-9), read_mcap(reference, end=end + 1e-9)
     assert sorted(got) == sorted(ref)
     n = 0
     for topic, g in got.items():
-        np.testing.assert_array_equal(g.time, ref[topic].time, err_msg=topic)
-        np.testing.assert_array_equal(g.values, ref[topic].values, err_msg=topic)
+        r = ref[topic]
+        np.testing.assert_array_equal(g.time, r.time, err_msg=topic)
+        done = g.time <= exact_until + 1e-12
+        np.testing.assert_array_equal(g.values[done], r.values[done], err_msg=topic)
+        scale = np.maximum(np.max(np.abs(r.values), axis=0), 1e-300)
+        assert np.all(np.abs(g.values[~done] - r.values[~done]) <= 1e-9 * scale), topic
         n += g.time.size
     return n
 
@@ -122,7 +132,7 @@ def test_signal_closes_the_recording_and_resume_completes_it(tmp_path, reference
     n = len(messages(out))  # the standard reader opens it as it is
     assert n == st.messages
     # nothing lost: every sample up to the last one recorded (the unfinished chunk included) is the reference's
-    compared = assert_prefix_of_reference(out, reference, st.end_time)
+    compared = assert_prefix_of_reference(out, reference, st.end_time, st.restart_time)
     print(f"{name}: stopped at {st.status}, {compared} samples up to t = {st.end_time:.6g} s kept, {n} messages")
 
     p = cli(*RUN, "--resume", out)  # the interrupted file itself becomes the joined recording
@@ -141,7 +151,8 @@ def test_sigkill_leaves_a_file_recover_completes_and_resume_finishes(tmp_path, r
     with pytest.raises(Exception):  # the defect of the issue: the standard reader cannot open a killed file
         messages(out)
     # nothing lost but the unfinished chunk: all samples up to the last flushed chunk are the reference's
-    compared = assert_prefix_of_reference(out, reference, st.end_time)
+    assert st.end_time == pytest.approx(st.restart_time, abs=1e-9)
+    compared = assert_prefix_of_reference(out, reference, st.end_time, st.restart_time)
 
     p = cli("recover", out)
     assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr
