@@ -218,6 +218,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
             rigid_housing=args.rigid_housing,
             time_step=args.step,
             progress=not args.quiet,
+            op_name=args.op,
+            settle_time=args.settle,
+            settle_tolerance=args.settle_tol,
             resume=resume,
         ),
     )
@@ -227,21 +230,25 @@ def _cmd_runup(args: argparse.Namespace) -> int:
     from .simulate.operating_point import run_runup
 
     output, resume = _sim_output(args)
-    if getattr(args, "from") == args.to:
-        raise UsageError(f"--from and --to must differ (a run-up changes the speed), both are {args.to:g} rpm")
+    start, end = getattr(args, "from"), args.to
+    if start is not None and start == end:
+        raise UsageError(f"--from and --to must differ (a run-up changes the speed), both are {end:g} rpm")
     model = _load(args)
     return _simulate(
         output,
         lambda: run_runup(
             model,
-            from_rpm=getattr(args, "from"),
-            to_rpm=args.to,
+            from_rpm=start,
+            to_rpm=end,
             ramp_time=args.time,
             torque=args.torque,
             output=output,
             rigid_housing=args.rigid_housing,
             time_step=args.step,
             progress=not args.quiet,
+            runup_name=args.runup,
+            settle_time=args.settle,
+            settle_tolerance=args.settle_tol,
             resume=resume,
         ),
     )
@@ -266,7 +273,7 @@ def _cmd_modes(args: argparse.Namespace) -> int:
         from .frequency import modal_table
 
         report = modal_table(model, speed_rpm=args.speed)
-    print(json.dumps(report.as_dict(), indent=2) if args.json else report.text())
+    print(json.dumps(report.as_dict(), indent=2) if args.json else report.describe())
     return 0
 
 
@@ -302,7 +309,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from .compare import compare_runs
+    from .compare import compare_runs, write_report
 
     out = _output_dir(args.output)
     _recording(args.sim, "compare")
@@ -311,13 +318,13 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         args.measured,
         args.map,
         compensation_path=args.compensation,
-        output_dir=out,
         fill_nan=args.fill_nan,
         remove_offset=args.remove_offset,
     )
+    files = write_report(result, out)
     for w in result.warnings:
         print(f"warning: {w}", file=sys.stderr)
-    for f in result.files:
+    for f in files:
         print(f)
     return 0
 
@@ -337,7 +344,7 @@ def _cmd_harmonic(args: argparse.Namespace) -> int:
         harmonics=args.harmonics,
         rigid_housing=args.rigid_housing,
     )
-    print(result.summary())
+    print(result.describe())
     return 0
 
 
@@ -416,6 +423,19 @@ def _parser() -> argparse.ArgumentParser:
             metavar="FILE.mcap",
             help="continue the interrupted or killed run recorded in FILE (same model and options)",
         )
+        s.add_argument(
+            "--settle",
+            type=_number("operating_points.settle_time"),
+            default=None,
+            help="longest unrecorded settling [s] (default: from the model)",
+        )
+        s.add_argument(
+            "--settle-tol",
+            type=_number("solver.settle_tolerance"),
+            default=None,
+            help="largest non-periodic residual of the steady state, a share of the fluctuation RMS "
+            "(default: solver.settle_tolerance, 0.01)",
+        )
 
     s = sub.add_parser("run", help="simulate an operating point (constant speed and torque)")
     model_options(s)
@@ -427,15 +447,23 @@ def _parser() -> argparse.ArgumentParser:
         default=None,
         help="recorded time [s] after settling",
     )
+    s.add_argument("--op", default=None, help="the model's operating point to run, by name (default: its first)")
     sim_options(s)
     s.set_defaults(func=_cmd_run)
 
     s = sub.add_parser("runup", help="simulate a speed ramp at constant torque")
     model_options(s)
-    s.add_argument("--from", type=_number("runups.from_rpm"), required=True, help="start speed [rpm]")
-    s.add_argument("--to", type=_number("runups.to_rpm"), required=True, help="end speed [rpm]")
-    s.add_argument("--time", type=_number("runups.time"), required=True, help="ramp duration [s]")
-    s.add_argument("--torque", type=_number("runups.torque"), default=None, help="output torque [N m]")
+    s.add_argument("--runup", default=None, help="the model's run-up to run, by name (default: its first)")
+    s.add_argument(
+        "--from", type=_number("runups.from_rpm"), default=None, help="start speed [rpm] (default: the run-up's)"
+    )
+    s.add_argument("--to", type=_number("runups.to_rpm"), default=None, help="end speed [rpm] (default: the run-up's)")
+    s.add_argument(
+        "--time", type=_number("runups.time"), default=None, help="ramp duration [s] (default: the run-up's)"
+    )
+    s.add_argument(
+        "--torque", type=_number("runups.torque"), default=None, help="output torque [N m] (default: the run-up's)"
+    )
     sim_options(s)
     s.set_defaults(func=_cmd_runup)
 

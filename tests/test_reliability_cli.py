@@ -90,9 +90,10 @@ def test_report_output_that_is_an_existing_file_is_refused(tmp_path, short_run):
 
 
 def test_simulation_failure_is_one_line_with_time_step_and_element(tmp_path):
-    """Before: an uncaught SimulationFailure. A 10 ms step on the quick start diverges in a few steps."""
+    """Before: an uncaught SimulationFailure. A 10 ms step on the quick start fails after a few steps (from its
+    steady start: at t = 0.05 s, so the run is made longer than that)."""
     out = tmp_path / "coarse.mcap"
-    p = cli("run", QUICK, "--rigid-housing", "--duration", "0.02", "--step", "0.01", "-o", out, "--quiet")
+    p = cli("run", QUICK, "--rigid-housing", "--duration", "0.1", "--step", "0.01", "-o", out, "--quiet")
     refused(p, 1, r"error: simulation failed at t = [0-9.e-]+ s \(last step size 0\.01 s\): .*most loaded element: \S+")
     assert out.is_file() and read_metadata(out)["run"]["status"].startswith("failed: simulation failed at t = ")
 

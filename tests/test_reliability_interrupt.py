@@ -2,12 +2,14 @@
 chunk, the standard MCAP reader reads what it recorded (directly, or after ``recover`` for SIGKILL), and
 ``--resume`` completes it into a recording equal to an uninterrupted run.
 
-The reference is the same run, uninterrupted (the quick start on the rigid housing, 0.06 s recorded in chunks
-of 0.01 s). "Equal" is checked twice: the issue's criterion (every bearing force within 1e-6 of the signal's
-scale) and the stronger one the restart state is built for, the same messages bit for bit (a resume that
-restored the accelerations but not generalized-alpha's algorithmic accelerations differs by ~3e-7 of the
-force scale: it would pass the first and fail the second). The moment of the signal is drawn by a seeded
-generator: after 1 to 3 restart states are on disk, plus up to one chunk's wall time.
+The reference is the same run, uninterrupted (the quick start on the rigid housing, 0.06 s recorded: the two
+steady settling windows of 10.7 ms, at whose end the first restart state is written, then chunks of 0.01 s;
+the resumed run neither solves the steady start nor settles again). "Equal" is checked twice: the issue's
+criterion (every bearing force within 1e-6 of the signal's scale) and the stronger one the restart state is
+built for, the same messages bit for bit (a resume that restored the accelerations but not generalized-alpha's
+algorithmic accelerations differs by ~3e-7 of the force scale: it would pass the first and fail the second).
+The moment of the signal is drawn by a seeded generator: after 1 to 3 restart states are on disk, plus up to one
+chunk's wall time.
 """
 
 from __future__ import annotations

@@ -4,9 +4,12 @@ Coordinates (all in the simulation frame of :mod:`mbs_gearbox.parts.frame`, shaf
 frame and reference points as the Exudyn assembly of :mod:`mbs_gearbox.mbs.assembly`):
 
 * 6 per rigid shaft ``[ux, uy, uz, phi_x, phi_y, phi_z]``: translation of the centre of mass and small
-  rotation; ``phi_z`` is the spin perturbation. The input shaft's spin is held by the stiff speed drive
-  (a constraint), so that coordinate is removed; the load torque adds nothing to ``K``. The torsional
-  chain is closed by the mesh stiffnesses (and engaged clutches).
+  rotation; ``phi_z`` is the spin perturbation. A kinematic drive holds the input shaft's spin (a
+  constraint), so that coordinate is removed; a motor drive adds its rotor (``motor.phz``) on its
+  coupling, and its PI speed controller as a torsional spring ``ki`` and damper ``kp`` to ground (on the
+  rotor, or on the input spin when the rotor sits on the shaft); a load machine adds ``load_machine.phz``
+  on its coupling (and its speed loop). The load torque adds nothing to ``K``. The torsional chain is
+  closed by the mesh stiffnesses (and engaged clutches).
 * 6 + m per flexible shaft: the 6 coordinates of its floating frame (translation of the shaft start,
   small rotation; ``phi_z`` the spin perturbation, as the Exudyn frame node) followed by its m reduced
   HCB coordinates, the reduced body in simulation axes as :mod:`mbs_gearbox.mbs.flex_shaft` builds it.
@@ -49,7 +52,7 @@ Example
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -57,12 +60,13 @@ from .. import gears
 from ..flex.checks import reduced_system
 from ..flex.reduced_body import ReducedBody
 from ..flex.superelement import interface_motion_map as marker_motion_map
-from ..model import GearboxModel
-from ..parts import GearboxParts, PreparedGearbox, bearing_frame, mesh_vectors, prepare
-from ..parts.drivetrain import CLUTCH_DAMPING_RATIO
+from ..model import Bearing, GearboxModel
+from ..parts import GearboxParts, PreparedGearbox, bearing_frame, mesh_tilt_vectors, mesh_vectors, prepare
+from ..parts.bearings import linear_coefficients
+from ..parts.drivetrain import CLUTCH_DAMPING_RATIO, controller_gains
 from ..parts.frame import Frame
 from ..parts.housing import housing_part, surface_arrays
-from ..parts.mass import gear_disc
+from ..parts.mass import disk_properties, gear_disc
 from ..parts.shaft import reduced_shaft
 from ..parts.statics import StaticSolution
 
@@ -108,7 +112,9 @@ def gyroscopic_block(polar: float, axis: np.ndarray = Z_AXIS) -> np.ndarray:
 class BearingLink:
     """A linearised bearing: relative motion ``B q`` (inner minus outer ring, simulation frame, at the
     bearing centre), stiffness ``K`` and damping ``C`` (6x6, simulation frame), ``to_gearbox`` (3x3)
-    turning simulation vectors into gearbox coordinates. Load on the outer ring = ``(K + i w C) B q``."""
+    turning simulation vectors into gearbox coordinates. Load on the outer ring = ``(K + i w C) B q``. A bearing
+    with a speed table (``table``) has ``K`` and ``C`` at the model's linearisation speed; :meth:`at_speed` gives
+    them at another (``rotation``: bearing frame -> simulation frame, ``ratio``: its shaft's speed per input)."""
 
     name: str
     B: np.ndarray
@@ -116,12 +122,26 @@ class BearingLink:
     C: np.ndarray
     outer: str
     to_gearbox: np.ndarray
+    table: Bearing | None = None
+    rotation: np.ndarray | None = None
+    ratio: float = 1.0
+
+    def at_speed(self, speed_rpm: float) -> tuple[np.ndarray, np.ndarray]:
+        """``K, C`` at the input speed ``speed_rpm`` (simulation frame): a speed table's, else the constant ones."""
+        if self.table is None:
+            return self.K, self.C
+        Kl, Cl = linear_coefficients(self.table, self.ratio * speed_rpm, f"bearing {self.name!r}")
+        return self.rotation @ Kl @ self.rotation.T, self.rotation @ Cl @ self.rotation.T
 
 
 @dataclass(frozen=True)
 class MeshLink:
-    """A linearised mesh: compression ``delta = D @ q`` along the transverse line of action,
-    stiffness ``k``, damping ``c``, static force, mesh order relative to the input shaft."""
+    """A linearised mesh: compression ``delta = D @ q`` along the transverse line of action at the face centre,
+    stiffness ``k``, damping ``c``, static force, mesh order relative to the input shaft; a sliced mesh adds the
+    relative tilt ``tau = Dz @ q`` (the slice at ``z`` is compressed by ``delta + z tau``) and the moments
+    ``k1 = sum k_g z_g``, ``k2 = sum k_g z_g^2`` of its slice stiffnesses: the mesh stiffness is
+    ``k D D^T + k1 (D Dz^T + Dz D^T) + k2 Dz Dz^T`` (damping likewise, ``c / k`` times it), and the load on the
+    gears is the normal force ``k delta + k1 tau`` and the tilting moment ``k1 delta + k2 tau``."""
 
     name: str
     D: np.ndarray
@@ -130,6 +150,23 @@ class MeshLink:
     m_eq: float
     static_force: float
     order: float
+    Dz: np.ndarray | None = None
+    k1: float = 0.0
+    k2: float = 0.0
+
+    def matrix(self) -> np.ndarray:
+        """Stiffness matrix of the mesh per unit ``k`` (damping: times ``c``)."""
+        out = np.outer(self.D, self.D)
+        if self.Dz is not None:
+            out = (
+                out
+                + (
+                    self.k1 * (np.outer(self.D, self.Dz) + np.outer(self.Dz, self.D))
+                    + self.k2 * np.outer(self.Dz, self.Dz)
+                )
+                / self.k
+            )
+        return out
 
 
 @dataclass(frozen=True)
@@ -204,8 +241,25 @@ class LinearModel:
         return self.M.shape[0]
 
     def damping(self, speed: float) -> np.ndarray:
-        """``D + Omega G1`` at the input speed ``speed`` [rad/s]."""
+        """``D + Omega G1`` at the input speed ``speed`` [rad/s] (speed-dependent bearings at the model's speed;
+        :meth:`at_speed` has them at any)."""
         return self.D + speed * self.G1
+
+    @property
+    def speed_rpm(self) -> float:
+        """Input speed [rpm] of the static state and of the bearing coefficients in ``K`` and ``D``."""
+        return self.prepared.speed
+
+    def at_speed(self, speed_rpm: float) -> tuple[np.ndarray, np.ndarray]:
+        """Stiffness and damping (gyroscopic terms included) at the input speed ``speed_rpm``: ``K``, ``D`` with
+        every speed-dependent bearing's coefficients taken at that speed."""
+        K, D = self.K.copy(), self.damping(speed_rpm * math.pi / 30)
+        for b in self.bearings.values():
+            if b.table is not None:
+                K1, C1 = b.at_speed(speed_rpm)
+                K += b.B.T @ (K1 - b.K) @ b.B
+                D += b.B.T @ (C1 - b.C) @ b.B
+        return K, D
 
     def shaft_point(self, shaft: str, point_sim: np.ndarray) -> np.ndarray:
         """(6, n): ``[u, phi]`` of a point of a shaft (simulation frame) from the coordinates.
@@ -310,6 +364,15 @@ def linear_model(
         nh = 6 + body.n_modes
         index["housing"] = np.arange(len(labels), len(labels) + nh)
         labels += [f"housing.frame.{d}" for d in DOF_NAMES] + [f"housing.q{i}" for i in range(body.n_modes)]
+    # the drive's motor rotor and the load machine, where couplings join them to their shafts
+    rotors = (
+        {"motor": model.drive.motor_inertia} if model.drive.kind == "motor" and model.drive.coupling_stiffness else {}
+    )
+    if model.load.coupling_stiffness > 0.0:
+        rotors["load_machine"] = model.load.machine_inertia
+    for name in rotors:
+        index[name] = np.array([len(labels)])
+        labels.append(f"{name}.phz")
     n = len(labels)
     M, D, K, G1 = (np.zeros((n, n)) for _ in range(4))
 
@@ -343,10 +406,11 @@ def linear_model(
             k[len("seat_") :]: (centres[s.name] + sb.interfaces[k].centre, marker_motion_map(sb, k) @ P)
             for k in sb.interfaces
         }
-        for g in model.gears_on(s.name):
-            m_g, polar, transverse = gear_disc(model, g)
-            c_seat, A = seat_maps[s.name][g.name]
-            T = point_map(frame.to_sim(model.shaft(s.name).point(g.axial_position)) - c_seat) @ A
+        seated = [(g.name, g.axial_position, *gear_disc(model, g)) for g in model.gears_on(s.name)]
+        seated += [(d.name, d.axial_position, *disk_properties(model, d)) for d in model.disks_on(s.name)]
+        for part, at, m_g, polar, transverse in seated:
+            c_seat, A = seat_maps[s.name][part]
+            T = point_map(frame.to_sim(model.shaft(s.name).point(at)) - c_seat) @ A
             M += T.T @ rigid_body_mass(m_g, np.diag([transverse, transverse, polar])) @ T
             G1 += parts.ratios[s.name] * (T.T @ gyroscopic_block(polar) @ T)
 
@@ -375,11 +439,16 @@ def linear_model(
 
     # --- bearings -----------------------------------------------------------------------------
     links: dict[str, BearingLink] = {}
-    for b in model.bearings:
+    for ib, b in enumerate(model.bearings):
         st = statics.bearings[b.name]
         Rs = R @ bearing_frame(model, b)
         Rb = np.kron(np.eye(2), Rs)
-        Kb = Rb @ st.stiffness @ Rb.T
+        if b.type == "linear":
+            Kl, Cl = linear_coefficients(b, abs(parts.ratios[b.shaft]) * prepared.speed, f"bearings[{ib}]")
+            Kb, Cb = Rb @ Kl @ Rb.T, Rb @ Cl @ Rb.T
+        else:
+            Kb = Rb @ st.stiffness @ Rb.T
+            Cb = b.damping_factor * Kb
         p = frame.to_sim(model.shaft(b.shaft).point(b.axial_position))
         Bq = station(b.shaft, b.name, p)
         if b.outer_shaft:
@@ -396,10 +465,10 @@ def linear_model(
             outer = "housing"
         else:
             outer = "ground"
-        Cb = b.damping_factor * Kb
         K += Bq.T @ Kb @ Bq
         D += Bq.T @ Cb @ Bq
-        links[b.name] = BearingLink(b.name, Bq, Kb, Cb, outer, R.T)
+        table = b if b.type == "linear" and b.coefficients.speed_rpm else None
+        links[b.name] = BearingLink(b.name, Bq, Kb, Cb, outer, R.T, table, Rb, abs(parts.ratios[b.shaft]))
 
     # --- mounts -------------------------------------------------------------------------------
     mounts: dict[str, MountLink] = {}
@@ -429,9 +498,17 @@ def linear_model(
         k = pp.mesh_stiffness(F0)
         m_eq = gears.equivalent_mass(parts.mass[pp.driving_shaft].polar, parts.mass[pp.driven_shaft].polar, rb1, rb2)
         c = 2.0 * pp.pair.damping_ratio * math.sqrt(k * m_eq)
-        K += k * np.outer(Dv, Dv)
-        D += c * np.outer(Dv, Dv)
-        meshes[pp.name] = MeshLink(pp.name, Dv, k, c, m_eq, F0, parts.mesh_order(pp.name))
+        link = MeshLink(pp.name, Dv, k, c, m_eq, F0, parts.mesh_order(pp.name))
+        if pp.slices > 1:
+            dz = mesh_tilt_vectors(model, parts.ratios, pp, d1)
+            Dz = dz @ station(g1.shaft, g1.name, centres[g1.shaft]) - dz @ station(g2.shaft, g2.name, centres[g2.shaft])
+            kg, zg = gears.slice_stiffness(pp.table, pp.slices, F0)
+            kg = kg * (k / kg.sum())
+            link = replace(link, Dz=Dz, k1=float(kg @ zg), k2=float(kg @ zg**2))
+        Km = link.matrix()
+        K += k * Km
+        D += c * Km
+        meshes[pp.name] = link
 
     # --- clutches -----------------------------------------------------------------------------
     for cl in model.clutches:
@@ -443,9 +520,39 @@ def linear_model(
             ja, jb = parts.mass[cl.shaft].polar, parts.mass[cl.shaft_b].polar
             D += 2 * CLUTCH_DAMPING_RATIO * math.sqrt(cl.torsional_stiffness * ja * jb / (ja + jb)) * np.outer(e, e)
 
-    # --- the drive holds the input spin: remove that coordinate --------------------------------
+    # --- driveline: motor rotor, load machine, their couplings and speed controllers -------------
+    def spin(shaft: str) -> int:
+        return int(index[shaft][3 + int(np.argmax(np.abs(spin_axis(model, frame, shaft))))])
+
+    def couple(a: int, b: int, k: float, c: float) -> None:
+        e = np.zeros(n)
+        e[a], e[b] = 1.0, -1.0
+        K[:] += k * np.outer(e, e)
+        D[:] += c * np.outer(e, e)
+
+    drv, ld = model.drive, model.load
+    gains = controller_gains(model, {s: parts.mass[s].polar for s in parts.mass}, parts.ratios)
+    for name, J in rotors.items():
+        i = int(index[name][0])
+        M[i, i] = J
+        if name == "motor":
+            couple(i, spin(drv.shaft), drv.coupling_stiffness, drv.coupling_damping)
+        else:
+            couple(spin(ld.shaft), i, ld.coupling_stiffness, ld.coupling_damping)
+    for who, target in (
+        ("drive", "motor" if "motor" in rotors else drv.shaft),
+        ("load", "load_machine" if "load_machine" in rotors else ld.shaft),
+    ):
+        if who in gains:  # a PI speed loop: ki on the angle, kp on the speed of its coordinate, to ground
+            i = int(index[target][0]) if target in rotors else spin(target)
+            kp, ki = gains[who]
+            K[i, i] += ki
+            D[i, i] += kp
+
+    # --- a kinematic drive holds the input spin: remove that coordinate -------------------------
     keep = np.ones(n, dtype=bool)
-    keep[index[model.drive.shaft][3 + int(np.argmax(np.abs(spin_axis(model, frame, model.drive.shaft))))]] = False
+    if drv.kind == "kinematic":
+        keep[spin(drv.shaft)] = False
     new = -np.ones(n, dtype=int)
     new[keep] = np.arange(keep.sum())
     cut = np.ix_(keep, keep)
@@ -457,8 +564,8 @@ def linear_model(
         G1[cut],
         [lab for lab, k_ in zip(labels, keep) if k_],
         {k: new[v][new[v] >= 0] for k, v in index.items()},
-        {k: BearingLink(v.name, v.B[:, keep], v.K, v.C, v.outer, v.to_gearbox) for k, v in links.items()},
-        {k: MeshLink(v.name, v.D[keep], v.k, v.c, v.m_eq, v.static_force, v.order) for k, v in meshes.items()},
+        {k: replace(v, B=v.B[:, keep]) for k, v in links.items()},
+        {k: replace(v, D=v.D[keep], Dz=None if v.Dz is None else v.Dz[keep]) for k, v in meshes.items()},
         {k: MountLink(v.name, v.H[:, keep], v.k, v.c) for k, v in mounts.items()},
         body,
         HousingSurface(surf.S[:, keep], surf.areas, surf.arrays) if surf is not None else None,

@@ -11,7 +11,7 @@ share no mass terms).
 Example
 -------
 >>> from mbs_gearbox.model import load
->>> print(modal_table(load("models/quickstart.toml"), n=5).text())   # doctest: +SKIP
+>>> print(modal_table(load("models/quickstart.toml"), n=5).describe())   # doctest: +SKIP
 """
 
 from __future__ import annotations
@@ -97,7 +97,8 @@ def complex_modes(
 
 def gearbox_modes(lm: LinearModel, speed: float = 0.0, n: int | None = None) -> Modes:
     """Modes of a linear model at the input speed ``speed`` [rad/s], energy per shaft and housing."""
-    return complex_modes(lm.M, lm.damping(speed), lm.K, lm.blocks, n)
+    K, D = lm.at_speed(speed * 30.0 / np.pi)
+    return complex_modes(lm.M, D, K, lm.blocks, n)
 
 
 @dataclass
@@ -115,7 +116,7 @@ class ModalResult:
     coupled: Modes
     notes: list[str] = field(default_factory=list)
 
-    def text(self) -> str:
+    def describe(self) -> str:
         """The side-by-side table with damping ratios and each coupled mode's dominant subsystem."""
         k = len(self.coupled.frequency_hz)
         head = (

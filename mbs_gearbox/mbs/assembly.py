@@ -31,11 +31,23 @@ import numpy as np
 
 from .. import gears
 from ..parts import PairPart, PreparedGearbox, constant_stiffness_table, static_ste
-from ..parts.bearings import map_mirror, time_domain_map
-from ..parts.drivetrain import CLUTCH_DAMPING_RATIO
-from ..parts.gearing import mesh_vectors, worm_normal_force
-from .bearing_element import MapLaw, add_linear_bearing, add_state_bearing
-from .drive import Drive, RoadLoad, SpeedProfile, add_road_load, add_speed_drive, add_torque_ripple
+from ..parts.bearings import linear_coefficients, map_mirror, time_domain_map
+from ..parts.drivetrain import CLUTCH_DAMPING_RATIO, controller_gains
+from ..parts.gearing import mesh_tilt_vectors, mesh_vectors, worm_normal_force
+from .bearing_element import LinearLaw, MapLaw, add_linear_bearing, add_state_bearing
+from .drive import (
+    Drive,
+    Motor,
+    RoadLoad,
+    Rotor,
+    SpeedProfile,
+    add_coupling,
+    add_road_load,
+    add_rotor,
+    add_speed_controller,
+    add_speed_drive,
+    add_torque_ripple,
+)
 from .excitations import add_harmonic_force, add_station_imbalance, harmonic_force
 from .flex_shaft import add_flexible_shaft
 from .force_bank import ForceBank, marker_point
@@ -47,9 +59,6 @@ from .mesh_law import MeshLaw
 from .nodes import add_rigid_body
 from .sensors import SensorSet
 from .worm import WORM_REFERENCE, add_worm_body, is_worm_shaft, to_node
-
-#: PI speed controller: integral corner frequency [Hz] (kp = kd 2 pi f)
-CONTROLLER_CORNER_HZ = 10.0
 
 
 @dataclass
@@ -69,10 +78,11 @@ class Assembly:
     force_bank: ForceBank | None
     shafts: dict[str, ShaftBody] = field(default_factory=dict)
     meshes: dict[str, GearMesh] = field(default_factory=dict)
-    laws: dict[str, MapLaw] = field(default_factory=dict)
+    laws: dict[str, MapLaw | LinearLaw] = field(default_factory=dict)
     housing: FlexHousing | None = None
     bearings: dict[str, GearboxBearing] = field(default_factory=dict)
-    drive: Drive | None = None
+    drive: Drive | Motor | None = None
+    load_machine: Rotor | None = None
     notes: list[str] = field(default_factory=list)
 
     @property
@@ -161,7 +171,10 @@ def mesh_table_and_law(
     (g1, s1), (g2, s2) = gear1, gear2
     series = pair.transmission_error
     if series.mode == "replace":
-        table = constant_stiffness_table(pp.mesh_stiffness(), (), pp.table.load, len(pp.table.position))
+        width = float(np.sum(pp.table.slice_width))
+        table = constant_stiffness_table(
+            pp.mesh_stiffness(), (), pp.table.load, len(pp.table.position), width, pp.table.n_slices
+        )
     else:
         table = pp.table
     harmonics = None
@@ -186,6 +199,7 @@ def mesh_table_and_law(
         ratio1=s1.ratio,
         series=harmonics,
         eccentricities=np.array(e_rows, float).reshape(-1, 4),
+        slices=pp.slices,
     )
     return table, law
 
@@ -204,6 +218,7 @@ def add_meshes(asm: Assembly) -> None:
         b2, r2 = s2.gear_body(g2.name)
         # about the node reference point (centre of mass of a rigid shaft, gear centre on a flexible one)
         d1, d2, sign = mesh_vectors(model, asm.parts.ratios, asm.frame, pp, r1, r2)
+        dz = mesh_tilt_vectors(model, asm.parts.ratios, pp, d1)
         F0 = forces[pair.name]
         if pp.geometry is None:  # worm pair: node coordinates of a worm body, normal force along the contact normal
             d1, d2 = to_node(d1, s1.worm), to_node(d2, s2.worm)
@@ -215,11 +230,11 @@ def add_meshes(asm: Assembly) -> None:
         table, law = mesh_table_and_law(pp, (g1, s1), (g2, s2), ecc, asm.profile, sign, m_eq)
         obj = None
         if asm.force_bank is not None:
-            asm.force_bank.add_mesh(pair.name, b1.node, b2.node, d1, d2, law)
+            asm.force_bank.add_mesh(pair.name, b1.node, b2.node, d1, d2, law, dz, dz)
         else:
-            obj = add_loa_mesh(mbs, b1, b2, d1, d2, law, name=pair.name).object_number
+            obj = add_loa_mesh(mbs, b1, b2, d1, d2, law, name=pair.name, dz1=dz, dz2=dz).object_number
         asm.meshes[pair.name] = GearMesh(
-            pair.name, pp, b1, b2, d1, d2, sign, law, table, m_eq, F0, static_ste(table, F0) if F0 > 0 else 0.0, obj
+            pair.name, pp, b1, b2, d1, d2, sign, law, table, m_eq, F0, static_ste(table, F0) if F0 > 0 else 0.0, obj, dz
         )
     if not asm.load_ramp > 0:
         _initial_angles(asm)
@@ -254,10 +269,12 @@ def _initial_angles(asm: Assembly) -> None:
 
 
 def _bearing_laws(asm: Assembly) -> None:
-    """The stiffness-map law of every rolling bearing, its grid covering the static state."""
+    """The law of every bearing: a rolling bearing's stiffness map (its grid covering the static state), a linear
+    bearing's stiffness and damping over the speeds of its table."""
     statics = asm.prepared.statics
-    for b in asm.model.bearings:
+    for i, b in enumerate(asm.model.bearings):
         if b.type == "linear":
+            asm.laws[b.name] = linear_law(b, f"bearings[{i}]")
             continue
         try:
             smap = time_domain_map(asm.model, b, None if statics is None else statics.bearings.get(b.name))
@@ -266,13 +283,19 @@ def _bearing_laws(asm: Assembly) -> None:
         asm.laws[b.name] = MapLaw(smap, b.damping_factor, map_mirror(b))
 
 
+def linear_law(b, key: str) -> LinearLaw:
+    """The :class:`LinearLaw` of a 'linear' bearing: its coefficients at every speed of its table (or constant)."""
+    rpm = list(b.coefficients.speed_rpm) or [0.0]
+    mats = [linear_coefficients(b, r, key) for r in rpm]
+    return LinearLaw(np.asarray(rpm) * math.pi / 30, [K for K, _ in mats], [C for _, C in mats])
+
+
 def _in_bank(asm: Assembly, b) -> bool:
-    """Whether the force bank can evaluate bearing ``b``: a map bearing whose shaft side is a node (rigid or
-    'linear' flexible shaft), not on a worm shaft (its frame is turned)."""
+    """Whether the force bank can evaluate bearing ``b``: its shaft side is a node (rigid or 'linear' flexible
+    shaft), not on a worm shaft (its frame is turned)."""
     shaft = asm.model.shaft(b.shaft)
     return (
         asm.force_bank is not None
-        and b.name in asm.laws
         and not is_worm_shaft(asm.model, b.shaft)
         and (not shaft.flexible or shaft.formulation == "linear")
     )
@@ -335,15 +358,6 @@ def add_bearings(asm: Assembly) -> None:
             outer, node = "ground", None
         # a worm shaft's bearing: J0 has z along global y; the worm marker's own axes already have z along its spin
         axes, shaft_axes = (WORM_REFERENCE, np.eye(3)) if sh.worm else (np.eye(3), None)
-        if b.type == "linear":
-            K = np.array(
-                [b.radial_stiffness, b.radial_stiffness, b.axial_stiffness, b.tilt_stiffness, b.tilt_stiffness, 0.0]
-            )
-            # tilt damping stays zero: the built-in damper acts on omega, which holds spin x tilt
-            D = b.damping_factor * np.array([K[0], K[1], K[2], 0.0, 0.0, 0.0])
-            el = add_linear_bearing(mbs, m_h, m_shaft, K, D, axis_rotation=axes, name=b.name, shaft_rotation=shaft_axes)
-            asm.bearings[b.name] = GearboxBearing(b.name, p, outer, el, node, axes=axes)
-            continue
         law = asm.laws[b.name]
         if _in_bank(asm, b):
             h = housing.bank_point(f"bore_{b.name}") if m_h is None else marker_point(mbs, m_h)
@@ -352,33 +366,73 @@ def add_bearings(asm: Assembly) -> None:
                 index = bank.add_bearing(b.name, h, s, law)
                 asm.bearings[b.name] = GearboxBearing(b.name, p, outer, None, node, law, index)
                 continue
-        el = add_state_bearing(
-            mbs, m_h, m_shaft, law.housing_load, axis_rotation=axes, name=b.name, shaft_rotation=shaft_axes
-        )
+        if isinstance(law, LinearLaw):
+            if len(law.speeds) > 1:
+                raise NotImplementedError(
+                    f"bearings: bearing {b.name!r} has speed-dependent coefficients on a shaft whose bearings the "
+                    "force bank cannot evaluate (a worm shaft or an 'ffrf' flexible shaft)"
+                )
+            # the built-in damper acts on omega, which holds spin x tilt: its tilt damping stays zero
+            K, C = law.stiffness[0], law.damping[0].copy()
+            C[3:5, :] = C[:, 3:5] = 0.0
+            el = add_linear_bearing(mbs, m_h, m_shaft, K, C, axis_rotation=axes, name=b.name, shaft_rotation=shaft_axes)
+        else:
+            el = add_state_bearing(
+                mbs, m_h, m_shaft, law.housing_load, axis_rotation=axes, name=b.name, shaft_rotation=shaft_axes
+            )
         asm.bearings[b.name] = GearboxBearing(b.name, p, outer, el, node, law, axes=axes)
 
 
 def add_drive_load(asm: Assembly) -> None:
-    """The speed drive on the input shaft and the road load on the output shaft (in the force bank when there
-    is one: one Python call less per residual)."""
-    model, mbs = asm.model, asm.mbs
-    inp = asm.shafts[model.drive.shaft]
-    ripple = model.excitations.torque_ripple
-    if model.drive.control == "controller" or any(r.shaft == model.drive.shaft for r in ripple):
-        kd = model.drive.controller_gain
-        # PD mode: a constraint would absorb the ripple in its reaction torque
-        asm.drive = add_speed_drive(
-            mbs, inp.body, asm.profile, mode="pd", kd=kd, kp=kd * 2 * np.pi * CONTROLLER_CORNER_HZ
-        )
+    """The drive on the input shaft and the load on the output shaft.
+
+    The drive is kinematic (the input spin follows the speed profile: a constraint) or a motor: a PI speed
+    controller on a rotor coupled to the input shaft (or on the input shaft, with the rotor's inertia in it). The
+    load is the road-load torque on the output shaft, or on a load machine coupled to it, or a PI speed controller
+    on that machine with the road load as feed-forward. Controllers and the road load are force-bank elements
+    when there is a bank (one Python call less per residual).
+    """
+    model, mbs, bank, profile = asm.model, asm.mbs, asm.force_bank, asm.profile
+    d, ld = model.drive, model.load
+    inp = asm.shafts[d.shaft]
+    gains = controller_gains(model, {n: s.polar for n, s in asm.shafts.items()}, asm.parts.ratios)
+
+    def controller(node: int, size: int, marker: int, kp: float, ki: float, ratio: float, feed: float, name: str):
+        if bank is not None:
+            bank.add_controller(node, size, kp, ki, ratio, profile, feed=feed)
+        else:
+            add_speed_controller(mbs, marker, kp, ki, ratio, profile, feed, name=name)
+
+    if d.kind == "kinematic":
+        asm.drive = add_speed_drive(mbs, inp.body, profile, mode="constraint")
     else:
-        asm.drive = add_speed_drive(mbs, inp.body, asm.profile, mode="constraint")
-    ld = model.load
+        kp, ki = gains["drive"]
+        rotor = None
+        if d.coupling_stiffness > 0.0:
+            rotor = add_rotor(mbs, d.motor_inertia, profile.speed(0.0), name="motor")
+            add_coupling(
+                mbs, rotor.spin_marker, inp.body.spin_marker, d.coupling_stiffness, d.coupling_damping, "motor_coupling"
+            )
+            controller(rotor.node, 1, rotor.spin_marker, kp, ki, 1.0, 0.0, "motor_controller")
+        else:
+            controller(inp.body.node, 6, inp.body.spin_marker, kp, ki, 1.0, 0.0, "motor_controller")
+        asm.drive = Motor(inp.body, profile, kp, ki, rotor, d.coupling_stiffness, d.coupling_damping)
+    out = asm.shafts[ld.shaft]
+    ratio = asm.parts.ratios[ld.shaft]
+    target, node, size, marker = out.body, out.body.node, 6, out.body.spin_marker
+    if ld.coupling_stiffness > 0.0:
+        asm.load_machine = target = add_rotor(mbs, ld.machine_inertia, ratio * profile.speed(0.0), name="load_machine")
+        add_coupling(mbs, marker, target.spin_marker, ld.coupling_stiffness, ld.coupling_damping, "load_coupling")
+        node, size, marker = target.node, 1, target.spin_marker
     road = RoadLoad(asm.prepared.torque, ld.linear_coefficient, ld.quadratic_coefficient)
-    out = asm.shafts[ld.shaft].body
-    if asm.force_bank is not None:
-        asm.force_bank.add_spin_torque(out.node, road, asm.load_ramp)
+    if ld.control == "speed":
+        kp, ki = gains["load"]
+        feed = road.torque(ratio * profile.speed(0.0))
+        controller(node, size, marker, kp, ki, ratio, feed, "load_controller")
+    elif bank is not None:
+        bank.add_spin_torque(node, road, asm.load_ramp, size=size)
     else:
-        add_road_load(mbs, out, road, asm.load_ramp)
+        add_road_load(mbs, target, road, asm.load_ramp)
 
 
 def add_excitations(asm: Assembly) -> None:
@@ -386,7 +440,9 @@ def add_excitations(asm: Assembly) -> None:
     model, mbs, profile = asm.model, asm.mbs, asm.profile
     for r in model.excitations.torque_ripple:
         ph = [math.radians(x) for x in r.phases_deg] or [0.0] * len(r.orders)
-        add_torque_ripple(mbs, asm.shafts[r.shaft].body, r.orders, r.amplitudes, ph)
+        # a motor's torque ripple acts on its rotor, where the air-gap torque acts
+        rotor = asm.drive.rotor if isinstance(asm.drive, Motor) and r.shaft == model.drive.shaft else None
+        add_torque_ripple(mbs, rotor or asm.shafts[r.shaft].body, r.orders, r.amplitudes, ph)
     for im in model.excitations.imbalance:
         sh = asm.shafts[im.shaft]
         p = asm.station(im.shaft, im.axial_position)
@@ -413,8 +469,9 @@ def add_excitations(asm: Assembly) -> None:
 
 
 def _seat_at(model, shaft: str, station: float) -> str | None:
-    """Name of the gear or bearing on ``shaft`` whose seat (face width / width) holds ``station``."""
-    items = [(g.name, g.axial_position, g.face_width) for g in model.gears_on(shaft)]
+    """Name of the gear, disk or bearing on ``shaft`` whose seat holds ``station``."""
+    items = [(g.name, g.axial_position, g.hub_length or g.face_width) for g in model.gears_on(shaft)]
+    items += [(d.name, d.axial_position, d.seat_width) for d in model.disks_on(shaft)]
     items += [(b.name, b.axial_position, b.width) for b in model.bearings if b.shaft == shaft]
     for name, x, w in items:
         if abs(station - x) <= w / 2 + 1e-12:
@@ -527,6 +584,12 @@ def build_gearbox(
         prepared.torque,
         asm.notes,
         force_bank=bank,
+        statics=prepared.statics,
+        rotors={
+            k: r
+            for k, r in (("motor", getattr(asm.drive, "rotor", None)), ("load_machine", asm.load_machine))
+            if r is not None
+        },
     )
     add_sensors(gb)
     mbs.Assemble()

@@ -35,16 +35,21 @@ from numba import njit
 
 from ..bearings import map_kernel
 from ..gears import mesh_kernel
-from .bearing_element import MapLaw
+from .bearing_element import LinearLaw, MapLaw
 from .drive import RoadLoad, ramped_road_torque
 from .mesh_law import MeshLaw
 
-#: one record per map bearing. Slots are the first bank coordinate of a side's node (-1: the ground); a
-#: housing side with ``n_phi`` > 0 is a modal interface (its motion ``phi[:, :n_phi] x``); the spline
-#: coefficients of all maps lie in one flat array, this bearing's at ``coef_offset`` with ``coef_shape``
-#: (n0, n1, n2, n3; 5 values each); ``geo`` per side the node reference (6) and marker offset (3).
+#: one record per bearing. Slots are the first bank coordinate of a side's node (-1: the ground); a
+#: housing side with ``n_phi`` > 0 is a modal interface (its motion ``phi[:, :n_phi] x``); ``geo`` per side the
+#: node reference (6) and marker offset (3). ``kind`` 0, a map bearing: the spline coefficients of all maps lie
+#: in one flat array, this bearing's at ``coef_offset`` with ``coef_shape`` (n0, n1, n2, n3; 5 values each);
+#: ``kind`` 1, a linear bearing: its ``n_speeds`` speeds [rad/s], then the 6x6 stiffness and damping at each,
+#: at ``lin_offset`` in the flat linear store (load ``K x + C x'``, interpolated in the shaft's spin speed).
 BEARING = np.dtype(
     [
+        ("kind", np.int64),
+        ("lin_offset", np.int64),
+        ("n_speeds", np.int64),
         ("housing_slot", np.int64),
         ("shaft_slot", np.int64),
         ("n_phi", np.int64),
@@ -56,19 +61,24 @@ BEARING = np.dtype(
         ("beta", np.float64),
     ]
 )
-#: one record per mesh: the bank coordinates of its two nodes (6 each) and their line-of-action vector
-#: ``D = [-d1, d2]``, the law's parameters (``mesh_kernel`` indices) and where its arrays lie in the flat
-#: mesh store (grid, STE rows, loads, transmission-error series, eccentricities).
+#: one record per mesh: the bank coordinates of its two nodes (6 each), their line-of-action vector
+#: ``D = [-d1, d2]`` and tilt vector ``Dz`` (compression of the slice at ``z``: ``-(D + z Dz)·q``), the law's
+#: parameters (``mesh_kernel`` indices) and where its arrays lie in the flat mesh store (grid, STE rows, loads,
+#: slice forces and centres, transmission-error series, eccentricities).
 MESH = np.dtype(
     [
         ("coords", np.int64, (12,)),
         ("D", np.float64, (12,)),
+        ("Dz", np.float64, (12,)),
         ("par", np.float64, (mesh_kernel.N_PAR,)),
         ("grid_offset", np.int64),
         ("n_grid", np.int64),
         ("rows_offset", np.int64),
         ("n_loads", np.int64),
         ("loads_offset", np.int64),
+        ("slices_offset", np.int64),
+        ("n_slices", np.int64),
+        ("z_offset", np.int64),
         ("series_offset", np.int64),
         ("n_series", np.int64),
         ("ecc_offset", np.int64),
@@ -78,16 +88,35 @@ MESH = np.dtype(
 #: one record per dense damper ``-D v`` on ``size`` coordinates from ``slot`` (its matrix at ``offset`` in
 #: the flat damper store)
 DAMPER = np.dtype([("slot", np.int64), ("size", np.int64), ("offset", np.int64)])
-#: one record per road-load torque on the spin of the Rxyz node at ``slot`` (its reference angle phi_y:
-#: a body-fixed torque acts on the angles as ``T (sin phi_y, 0, 1)``)
+#: one record per road-load torque on the bank coordinate ``spin``: the spin angle of an Rxyz node, where a
+#: body-fixed torque also acts on its angle phi_x (``moment``) as ``T sin(phi_y)`` (``tilt``: the phi_y
+#: coordinate, ``phi_y`` its reference value), or the coordinate of a 1-D rotor (``moment`` = ``tilt`` = -1)
 TORQUE = np.dtype(
     [
-        ("slot", np.int64),
+        ("spin", np.int64),
+        ("moment", np.int64),
+        ("tilt", np.int64),
         ("phi_y", np.float64),
         ("T0", np.float64),
         ("k1", np.float64),
         ("k2", np.float64),
         ("ramp", np.float64),
+    ]
+)
+#: one record per PI speed controller on the bank coordinate ``coord`` (a spin angle): the torque
+#: ``feed + ki (theta_ref - q) + kp (omega_ref - v)`` with the reference ``theta_ref = theta0 + ratio (omega0 t +
+#: alpha tau^2 / 2)``, ``omega_ref = ratio (omega0 + alpha tau)``, ``tau = max(t - hold, 0)`` (the speed profile)
+CONTROLLER = np.dtype(
+    [
+        ("coord", np.int64),
+        ("kp", np.float64),
+        ("ki", np.float64),
+        ("feed", np.float64),
+        ("ratio", np.float64),
+        ("theta0", np.float64),
+        ("omega0", np.float64),
+        ("alpha", np.float64),
+        ("hold", np.float64),
     ]
 )
 
@@ -188,23 +217,14 @@ def _relative(A: np.ndarray, a: np.ndarray, b: np.ndarray, out: np.ndarray) -> N
 
 
 @njit(cache=True)
-def _bearing(
-    coef: np.ndarray,
-    box: np.ndarray,
-    mirror: np.ndarray,
-    beta: float,
-    geo: np.ndarray,
-    u: np.ndarray,
-    g: np.ndarray,
-    load: np.ndarray,
-) -> bool:
-    """One map bearing from the motion of its two sides; returns the out-of-map flag.
+def _bearing(rec, coef: np.ndarray, lin: np.ndarray, u: np.ndarray, g: np.ndarray, load: np.ndarray) -> bool:
+    """One bearing (its :data:`BEARING` record; ``coef`` its map's spline coefficients, ``lin`` the flat linear
+    store) from the motion of its two sides; returns the out-of-map flag of a map bearing.
 
-    ``u`` (24): housing-side node motion (6), shaft side (6), their rates (6, 6); ``geo`` (2, 9): node
-    reference (6) and marker offset (3) per side; ``mirror`` (6) and the damping factor ``beta`` of the
-    map law. Writes the generalized forces on the two nodes' coordinates into ``g`` (12) and the load on
-    the housing (global axes) into ``load`` (6).
+    ``u`` (24): housing-side node motion (6), shaft side (6), their rates (6, 6). Writes the generalized forces
+    on the two nodes' coordinates into ``g`` (12) and the load on the housing (global axes) into ``load`` (6).
     """
+    geo = rec.geo
     # a few blocks instead of one array per quantity: each allocation costs ~20 ns, the whole bearing ~3 µs
     m33 = np.empty((5, 3, 3))
     x0, x1 = np.empty((5, 3)), np.empty((5, 3))
@@ -224,7 +244,11 @@ def _bearing(
     state[3] = math.atan2(-R[1, 2], R[2, 2])
     state[4] = math.atan2(R[0, 2], math.sqrt(abs(1.0 - R[0, 2] * R[0, 2])))
     state[5] = math.atan2(-R[0, 1], R[0, 0])
-    outside = map_kernel.housing_load(coef, box, mirror, beta, state, out)
+    if rec.kind == 0:
+        outside = map_kernel.housing_load(coef, rec.box, rec.mirror, rec.beta, state, out)
+    else:
+        outside = False
+        _linear_load(rec, lin, state, out)
     F, M = load[:3], load[3:]
     for i in range(3):
         F[i] = A0[i, 0] * out[0] + A0[i, 1] * out[1] + A0[i, 2] * out[2]
@@ -232,6 +256,41 @@ def _bearing(
     _generalized(1.0, G0, x0[1], F, M, g[0:6])
     _generalized(-1.0, G1, x1[1], F, M, g[6:12])
     return outside
+
+
+@njit(cache=True)
+def _linear_load(rec, lin: np.ndarray, state: np.ndarray, out: np.ndarray) -> None:
+    """Load ``K x + C x'`` (6, J0) of a linear bearing from the connector state (as
+    :func:`~mbs_gearbox.bearings.map_kernel.housing_load`: the spin dropped, the tilt rates solved from the angular
+    velocity), ``K`` and ``C`` interpolated linearly at the shaft's spin speed (held at the table's ends)."""
+    a0, a1 = state[3], state[4]
+    w0, w1, w2 = state[9], state[10], state[11]
+    s0, c0 = math.sin(a0), math.cos(a0)
+    spin_t = (-s0 * w1 + c0 * w2) / math.cos(a1)
+    x = np.empty(6)
+    xt = np.empty(6)
+    x[0], x[1], x[2], x[3], x[4], x[5] = state[0], state[1], state[2], a0, a1, 0.0
+    xt[0], xt[1], xt[2] = state[6], state[7], state[8]
+    xt[3], xt[4], xt[5] = w0 - math.sin(a1) * spin_t, c0 * w1 + s0 * w2, 0.0
+    o, n = rec.lin_offset, rec.n_speeds
+    speeds = lin[o : o + n]
+    i, w = 0, 0.0
+    if n > 1:
+        sp = min(max(abs(spin_t), speeds[0]), speeds[n - 1])
+        while i < n - 2 and speeds[i + 1] < sp:
+            i += 1
+        w = (sp - speeds[i]) / (speeds[i + 1] - speeds[i])
+    K0, C0 = o + n + 36 * i, o + n + 36 * n + 36 * i
+    for r in range(6):
+        acc = 0.0
+        for c in range(6):
+            k = lin[K0 + 6 * r + c]
+            d = lin[C0 + 6 * r + c]
+            if w > 0.0:
+                k += w * (lin[K0 + 36 + 6 * r + c] - k)
+                d += w * (lin[C0 + 36 + 6 * r + c] - d)
+            acc += k * x[c] + d * xt[c]
+        out[r] = acc
 
 
 @njit(cache=True)
@@ -279,42 +338,62 @@ def _coef(coef: np.ndarray, rec) -> np.ndarray:
 
 @njit(cache=True)
 def _bearing_at(
-    rec, phi: np.ndarray, coef: np.ndarray, q: np.ndarray, v: np.ndarray, u: np.ndarray, g: np.ndarray, load: np.ndarray
+    rec,
+    phi: np.ndarray,
+    coef: np.ndarray,
+    lin: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    u: np.ndarray,
+    g: np.ndarray,
+    load: np.ndarray,
 ) -> bool:
     """A bearing (its :data:`BEARING` record, interface map ``phi``) at the bank state ``q``, ``v``: its side
     motions into ``u``, then :func:`_bearing` (generalized forces ``g``, ``load``); returns the out-of-map flag."""
     _gather(rec.housing_slot, rec.n_phi, phi, q, v, u, 0)
     _gather(rec.shaft_slot, 0, phi, q, v, u, 1)
-    return _bearing(_coef(coef, rec), rec.box, rec.mirror, rec.beta, rec.geo, u, g, load)
+    return _bearing(rec, _coef(coef, rec), lin, u, g, load)
 
 
 @njit(cache=True)
-def _mesh_force(rec, flat: np.ndarray, t: float, delta: float, delta_t: float, theta1: float) -> float:
-    """Normal force of a mesh (:func:`mesh_kernel.mesh_force` on its :data:`MESH` record's arrays)."""
+def _mesh_force(
+    rec, flat: np.ndarray, t: float, delta: float, tau: float, delta_t: float, tau_t: float, theta1: float
+) -> tuple[float, float]:
+    """Normal force and tilting moment of a mesh (:func:`mesh_kernel.mesh_force` on its :data:`MESH` record's
+    arrays)."""
     go, ng, ro, nl, lo = rec.grid_offset, rec.n_grid, rec.rows_offset, rec.n_loads, rec.loads_offset
     so, ns, eo, ne = rec.series_offset, rec.n_series, rec.ecc_offset, rec.n_ecc
+    sl, nz, zo = rec.slices_offset, rec.n_slices, rec.z_offset
     return mesh_kernel.mesh_force(
         flat[go : go + ng],
         flat[ro : ro + ng * nl].reshape((ng, nl)),
         flat[lo : lo + nl],
+        flat[sl : sl + nz * ng * nl].reshape((nz, ng, nl)),
+        flat[zo : zo + nz],
         rec.par,
         flat[so : so + 2 * ns].reshape((ns, 2)),
         flat[eo : eo + 4 * ne].reshape((ne, 4)),
         t,
         delta,
+        tau,
         delta_t,
+        tau_t,
         theta1,
+        np.zeros(nz),
     )
 
 
 @njit(cache=True)
 def _mesh_state(rec, q: np.ndarray, v: np.ndarray):
-    """Compression ``-D·q``, its rate and the driving gear's spin angle of a mesh."""
-    d, d_t = 0.0, 0.0
+    """Compression ``-D·q``, relative tilt ``-Dz·q``, their rates and the driving gear's spin angle of a mesh."""
+    d, d_t, a, a_t = 0.0, 0.0, 0.0, 0.0
     for i in range(12):
-        d -= rec.D[i] * q[rec.coords[i]]
-        d_t -= rec.D[i] * v[rec.coords[i]]
-    return d, d_t, q[rec.coords[5]]
+        c = rec.coords[i]
+        d -= rec.D[i] * q[c]
+        d_t -= rec.D[i] * v[c]
+        a -= rec.Dz[i] * q[c]
+        a_t -= rec.Dz[i] * v[c]
+    return d, a, d_t, a_t, q[rec.coords[5]]
 
 
 @njit(cache=True)
@@ -325,11 +404,13 @@ def bank_forces(
     bearings: np.ndarray,
     b_phi: np.ndarray,
     coef: np.ndarray,
+    lin: np.ndarray,
     meshes: np.ndarray,
     m_flat: np.ndarray,
     dampers: np.ndarray,
     d_flat: np.ndarray,
     torques: np.ndarray,
+    controllers: np.ndarray,
     f: np.ndarray,
     loads: np.ndarray,
     counts: np.ndarray,
@@ -337,30 +418,42 @@ def bank_forces(
     """Add the generalized forces of every bank element at ``(t, q, v)`` to ``f``; bearing loads on the
     housing (global axes) into ``loads`` (nb, 6); counts (nb, 2): evaluations and out-of-map
     evaluations, incremented. The layout is that of :meth:`ForceBank.build` (records :data:`BEARING`,
-    :data:`MESH`, :data:`DAMPER`, :data:`TORQUE` and their flat stores)."""
+    :data:`MESH`, :data:`DAMPER`, :data:`TORQUE`, :data:`CONTROLLER` and their flat stores)."""
     u, g = np.empty(24), np.empty(12)
     for b in range(bearings.shape[0]):
         rec = bearings[b]
-        outside = _bearing_at(rec, b_phi[b], coef, q, v, u, g, loads[b])
+        outside = _bearing_at(rec, b_phi[b], coef, lin, q, v, u, g, loads[b])
         counts[b, 0] += 1
         counts[b, 1] += outside
         _scatter(rec.housing_slot, rec.n_phi, b_phi[b], g[0:6], f)
         _scatter(rec.shaft_slot, 0, b_phi[b], g[6:12], f)
     for m in range(meshes.shape[0]):
         rec = meshes[m]
-        d, d_t, th = _mesh_state(rec, q, v)
-        F = _mesh_force(rec, m_flat, t, d, d_t, th)
+        d, a, d_t, a_t, th = _mesh_state(rec, q, v)
+        F, M = _mesh_force(rec, m_flat, t, d, a, d_t, a_t, th)
         for i in range(12):
-            f[rec.coords[i]] += F * rec.D[i]
+            f[rec.coords[i]] += F * rec.D[i] + M * rec.Dz[i]
     for k in range(dampers.shape[0]):
         i0, n, o = dampers[k].slot, dampers[k].size, dampers[k].offset
         f[i0 : i0 + n] -= d_flat[o : o + n * n].reshape((n, n)) @ v[i0 : i0 + n]
     for k in range(torques.shape[0]):
         tr = torques[k]
-        i = tr.slot
-        tq = ramped_road_torque(tr.T0, tr.k1, tr.k2, tr.ramp, t, v[i + 5])
-        f[i + 3] += tq * math.sin(tr.phi_y + q[i + 4])
-        f[i + 5] += tq
+        i = tr.spin
+        tq = ramped_road_torque(tr.T0, tr.k1, tr.k2, tr.ramp, t, v[i])
+        if tr.moment >= 0:
+            f[tr.moment] += tq * math.sin(tr.phi_y + q[tr.tilt])
+        f[i] += tq
+    for k in range(controllers.shape[0]):
+        c = controllers[k]
+        theta, omega = _reference(c, t)
+        f[c.coord] += c.feed + c.ki * (theta - q[c.coord]) + c.kp * (omega - v[c.coord])
+
+
+@njit(cache=True)
+def _reference(c, t: float) -> tuple[float, float]:
+    """Reference angle and speed of a :data:`CONTROLLER` at time ``t``."""
+    tau = max(t - c.hold, 0.0)
+    return c.theta0 + c.ratio * (c.omega0 * t + 0.5 * c.alpha * tau * tau), c.ratio * (c.omega0 + c.alpha * tau)
 
 
 @njit(cache=True)
@@ -379,11 +472,13 @@ def bank_jacobian(
     bearings: np.ndarray,
     b_phi: np.ndarray,
     coef: np.ndarray,
+    lin: np.ndarray,
     meshes: np.ndarray,
     m_flat: np.ndarray,
     dampers: np.ndarray,
     d_flat: np.ndarray,
     torques: np.ndarray,
+    controllers: np.ndarray,
     J: np.ndarray,
 ) -> None:
     """``J`` (n, n) += ``-(fq ∂f/∂q + fv ∂f/∂v)`` of :func:`bank_forces` (Exudyn's left-hand-side
@@ -404,7 +499,7 @@ def bank_jacobian(
     for b in range(bearings.shape[0]):
         rec = bearings[b]
         c = _coef(coef, rec)
-        _bearing_at(rec, b_phi[b], coef, q, v, u, g0, load)
+        _bearing_at(rec, b_phi[b], coef, lin, q, v, u, g0, load)
         slots[0], slots[1] = rec.housing_slot, rec.shaft_slot
         sizes[0], sizes[1] = rec.n_phi, 0
         K[:, :] = 0.0
@@ -416,15 +511,15 @@ def bank_jacobian(
             if j < 12:  # positions: central differences
                 h = _step(u[j], 1e-9 if j % 6 < 3 else 1e-8)
                 up[j] = u[j] + h
-                _bearing(c, rec.box, rec.mirror, rec.beta, rec.geo, up, gp, load)
+                _bearing(rec, c, lin, up, gp, load)
                 up[j] = u[j] - h
-                _bearing(c, rec.box, rec.mirror, rec.beta, rec.geo, up, gm, load)
+                _bearing(rec, c, lin, up, gm, load)
                 for i in range(12):
                     K[i, j] = (gp[i] - gm[i]) / (2.0 * h)
             else:  # rates: the damping load is linear in them
                 h = _step(u[j], 1e-6)
                 up[j] = u[j] + h
-                _bearing(c, rec.box, rec.mirror, rec.beta, rec.geo, up, gp, load)
+                _bearing(rec, c, lin, up, gp, load)
                 for i in range(12):
                     K[i, j] = (gp[i] - g0[i]) / h
         for i in range(12):
@@ -439,19 +534,29 @@ def bank_jacobian(
                 _add_block(
                     J, W[6 * a : 6 * a + 6, 6 * cc : 6 * cc + 6], slots[a], sizes[a], slots[cc], sizes[cc], b_phi[b]
                 )
+    x, xp, xm = np.empty(5), np.empty(5), np.empty(5)
+    dF, dM = np.empty(5), np.empty(5)
     for m in range(meshes.shape[0]):
         rec = meshes[m]
-        d, d_t, th = _mesh_state(rec, q, v)
-        hd, hv, ht = _step(d, 1e-9), _step(d_t, 1e-6), _step(th, 1e-8)
-        F_d = (_mesh_force(rec, m_flat, t, d + hd, d_t, th) - _mesh_force(rec, m_flat, t, d - hd, d_t, th)) / (2.0 * hd)
-        F_v = (_mesh_force(rec, m_flat, t, d, d_t + hv, th) - _mesh_force(rec, m_flat, t, d, d_t - hv, th)) / (2.0 * hv)
-        F_t = (_mesh_force(rec, m_flat, t, d, d_t, th + ht) - _mesh_force(rec, m_flat, t, d, d_t, th - ht)) / (2.0 * ht)
+        x[0], x[1], x[2], x[3], x[4] = _mesh_state(rec, q, v)
+        for j in range(5):  # compression, tilt (positions), their rates, spin angle
+            h = _step(x[j], (1e-9, 1e-8, 1e-6, 1e-6, 1e-8)[j])
+            xp[:] = x
+            xm[:] = x
+            xp[j] += h
+            xm[j] -= h
+            Fp, Mp = _mesh_force(rec, m_flat, t, xp[0], xp[1], xp[2], xp[3], xp[4])
+            Fm, Mm = _mesh_force(rec, m_flat, t, xm[0], xm[1], xm[2], xm[3], xm[4])
+            dF[j], dM[j] = (Fp - Fm) / (2.0 * h), (Mp - Mm) / (2.0 * h)
         i5 = rec.coords[5]
+        # f = F D + M Dz with d(delta, tau)/dq = d(delta_t, tau_t)/dv = -(D, Dz)
         for i in range(12):
-            Di = rec.D[i]
-            for j in range(12):  # f_i = F D_i with dδ/dq_j = dδ_t/dv_j = -D_j
-                J[rec.coords[i], rec.coords[j]] += Di * (fq * F_d + fv * F_v) * rec.D[j]
-            J[rec.coords[i], i5] -= fq * Di * F_t
+            Di, Zi = rec.D[i], rec.Dz[i]
+            a0 = Di * (fq * dF[0] + fv * dF[2]) + Zi * (fq * dM[0] + fv * dM[2])
+            a1 = Di * (fq * dF[1] + fv * dF[3]) + Zi * (fq * dM[1] + fv * dM[3])
+            for j in range(12):
+                J[rec.coords[i], rec.coords[j]] += a0 * rec.D[j] + a1 * rec.Dz[j]
+            J[rec.coords[i], i5] -= fq * (Di * dF[4] + Zi * dM[4])
     for k in range(dampers.shape[0]):
         i0, n, o = dampers[k].slot, dampers[k].size, dampers[k].offset
         for i in range(n):
@@ -459,18 +564,22 @@ def bank_jacobian(
                 J[i0 + i, i0 + j] += fv * d_flat[o + i * n + j]
     for k in range(torques.shape[0]):
         tr = torques[k]
-        i = tr.slot
-        w = v[i + 5]
+        i = tr.spin
+        w = v[i]
         h = _step(w, 1e-6)
         tq = ramped_road_torque(tr.T0, tr.k1, tr.k2, tr.ramp, t, w)
         dtq = (
             ramped_road_torque(tr.T0, tr.k1, tr.k2, tr.ramp, t, w + h)
             - ramped_road_torque(tr.T0, tr.k1, tr.k2, tr.ramp, t, w - h)
         ) / (2 * h)
-        a = tr.phi_y + q[i + 4]
-        J[i + 3, i + 4] -= fq * tq * math.cos(a)
-        J[i + 3, i + 5] -= fv * dtq * math.sin(a)
-        J[i + 5, i + 5] -= fv * dtq
+        if tr.moment >= 0:
+            a = tr.phi_y + q[tr.tilt]
+            J[tr.moment, tr.tilt] -= fq * tq * math.cos(a)
+            J[tr.moment, i] -= fv * dtq * math.sin(a)
+        J[i, i] -= fv * dtq
+    for k in range(controllers.shape[0]):
+        c = controllers[k]
+        J[c.coord, c.coord] += fq * c.ki + fv * c.kp
 
 
 @njit(cache=True)
@@ -500,7 +609,7 @@ def _add_block(J: np.ndarray, W: np.ndarray, sa: int, na: int, sc: int, nc: int,
 
 
 class ForceBank:
-    """Map bearings, line-of-action meshes, dampers and road-load torques collected for one
+    """Map bearings, line-of-action meshes, dampers, road-load torques and speed controllers collected for one
     ``ObjectGenericODE2`` with compiled forces (:func:`bank_forces`) and Jacobian (:func:`bank_jacobian`).
 
     Add elements with the ``add_*`` methods, then :meth:`build` once all nodes exist.
@@ -509,38 +618,61 @@ class ForceBank:
     """
 
     def __init__(self) -> None:
-        self.bearings: list[tuple[str, MarkerPoint, MarkerPoint, MapLaw]] = []
-        self.meshes: list[tuple[str, int, int, np.ndarray, MeshLaw]] = []
+        self.bearings: list[tuple[str, MarkerPoint, MarkerPoint, MapLaw | LinearLaw]] = []
+        self.meshes: list[tuple[str, int, int, np.ndarray, MeshLaw]] = []  # D and Dz stacked (2, 12)
         self.dampers: list[tuple[int, np.ndarray]] = []
-        self.torques: list[tuple[int, RoadLoad, float]] = []
+        self.torques: list[tuple[int, int, RoadLoad, float]] = []
+        self.controllers: list[tuple[int, int, tuple]] = []
         self.object_number: int | None = None
 
     @property
     def empty(self) -> bool:
         """No element queued."""
-        return not (self.bearings or self.meshes or self.dampers or self.torques)
+        return not (self.bearings or self.meshes or self.dampers or self.torques or self.controllers)
 
-    def add_bearing(self, name: str, housing: MarkerPoint, shaft: MarkerPoint, law: MapLaw) -> int:
+    def add_bearing(self, name: str, housing: MarkerPoint, shaft: MarkerPoint, law: MapLaw | LinearLaw) -> int:
         """Queue a bearing; returns its index (for :meth:`bearing_load`)."""
         if shaft.phi is not None:
             raise ValueError(f"bearing {name!r}: a modal interface must be the housing side")
         self.bearings.append((name, housing, shaft, law))
         return len(self.bearings) - 1
 
-    def add_mesh(self, name: str, node1: int, node2: int, d1: np.ndarray, d2: np.ndarray, law: MeshLaw) -> None:
-        """Queue a mesh of :func:`~mbs_gearbox.mbs.mesh_element.add_loa_mesh` (same ``d1, d2``, law)."""
+    def add_mesh(
+        self,
+        name: str,
+        node1: int,
+        node2: int,
+        d1: np.ndarray,
+        d2: np.ndarray,
+        law: MeshLaw,
+        dz1: np.ndarray | None = None,
+        dz2: np.ndarray | None = None,
+    ) -> None:
+        """Queue a mesh of :func:`~mbs_gearbox.mbs.mesh_element.add_loa_mesh` (same ``d1, d2``, ``dz1, dz2``,
+        law)."""
         D = np.concatenate((-np.asarray(d1, float), np.asarray(d2, float)))
-        self.meshes.append((name, node1, node2, D, law))
+        Dz = np.zeros(12) if dz1 is None else np.concatenate((-np.asarray(dz1, float), np.asarray(dz2, float)))
+        self.meshes.append((name, node1, node2, np.stack((D, Dz)), law))
 
     def add_damping(self, node: int, damping: np.ndarray) -> None:
         """Queue the force ``-D ẋ`` on all coordinates ``x`` of ``node`` (a modal housing's dense damping)."""
         self.dampers.append((int(node), np.ascontiguousarray(damping, dtype=float)))
 
-    def add_spin_torque(self, node: int, road: RoadLoad, ramp: float) -> None:
+    def add_spin_torque(self, node: int, road: RoadLoad, ramp: float, size: int = 6) -> None:
         """Queue the road load ``road`` ramped in over ``ramp`` [s] (:func:`drive.ramped_road_torque` of the
-        spin speed φ̇z) about the body z axis of Rxyz node ``node``, as a body-fixed ``LoadTorqueVector``:
-        generalized force ``T (sin φy, 0, 1)`` on the angles."""
-        self.torques.append((int(node), road, float(ramp)))
+        spin speed): about the body z axis of Rxyz node ``node`` (``size`` 6), as a body-fixed
+        ``LoadTorqueVector``: generalized force ``T (sin φy, 0, 1)`` on the angles; or on the coordinate of a 1-D
+        rotor node (``size`` 1)."""
+        self.torques.append((int(node), int(size), road, float(ramp)))
+
+    def add_controller(
+        self, node: int, size: int, kp: float, ki: float, ratio: float, profile, theta0: float = 0.0, feed: float = 0.0
+    ) -> None:
+        """Queue a PI speed controller on the spin coordinate of ``node`` (an Rxyz node, ``size`` 6, or a 1-D rotor,
+        ``size`` 1): the torque ``feed + ki (θ_ref - θ) + kp (ω_ref - ω)`` [N m] that holds it on ``ratio`` times the
+        speed profile ``profile`` (``omega0``, ``alpha``, ``hold``), from the angle ``theta0`` at t = 0."""
+        par = (kp, ki, feed, ratio, theta0, profile.omega0, profile.alpha, profile.hold)
+        self.controllers.append((int(node), int(size), tuple(float(x) for x in par)))
 
     def build(self, mbs: exu.MainSystem) -> int:
         """Pack the elements into the kernels' layout and add the ``ObjectGenericODE2``; returns its number."""
@@ -550,14 +682,25 @@ class ForceBank:
         for _, n1, n2, _, _ in self.meshes:
             size.update({n1: 6, n2: 6})
         size.update({n: len(D) for n, D in self.dampers})
-        size.update({n: 6 for n, _, _ in self.torques})
+        size.update({n: sz for n, sz, _, _ in self.torques})
+        size.update({n: sz for n, sz, _ in self.controllers})
         nodes = list(size)
         slot = dict(zip(nodes, np.cumsum([0] + [size[n] for n in nodes[:-1]]).tolist()))
         self._n = int(sum(size.values()))
         torques = np.zeros(len(self.torques), TORQUE)
-        for k, (n, r, ramp) in enumerate(self.torques):
-            torques[k] = (slot[n], float(mbs.GetNode(n)["referenceCoordinates"][4]), r.T0, r.k1, r.k2, ramp)
-        self._layout = self._bearing_layout(slot) + self._mesh_layout(slot) + self._damper_layout(slot) + (torques,)
+        for k, (n, sz, r, ramp) in enumerate(self.torques):
+            i = slot[n]
+            if sz == 6:
+                phi_y = float(mbs.GetNode(n)["referenceCoordinates"][4])
+                torques[k] = (i + 5, i + 3, i + 4, phi_y, r.T0, r.k1, r.k2, ramp)
+            else:
+                torques[k] = (i, -1, -1, 0.0, r.T0, r.k1, r.k2, ramp)
+        controllers = np.zeros(len(self.controllers), CONTROLLER)
+        for k, (n, sz, par) in enumerate(self.controllers):
+            controllers[k] = (slot[n] + (5 if sz == 6 else 0), *par)
+        self._layout = (
+            self._bearing_layout(slot) + self._mesh_layout(slot) + self._damper_layout(slot) + (torques, controllers)
+        )
         self._loads = np.zeros((len(self.bearings), 6))
         self._ltg = None  # global coordinate indices, after Assemble(): see :meth:`assembled`
         self.object_number = int(
@@ -573,15 +716,16 @@ class ForceBank:
         )
         return self.object_number
 
-    def _bearing_layout(self, slot: dict[int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """:data:`BEARING` records, the interface maps (nb, 6, n_phi) and the flat spline coefficients."""
+    def _bearing_layout(self, slot: dict[int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """:data:`BEARING` records, the interface maps (nb, 6, n_phi), the flat spline coefficients of the map
+        bearings and the flat store of the linear bearings' speed tables."""
         nb = len(self.bearings)
         n_phi = max([h.size for _, h, _, _ in self.bearings if h.phi is not None], default=1)
         recs = np.zeros(nb, BEARING)
         phi = np.zeros((nb, 6, n_phi))
-        coefs = []
+        coefs, lins = [], []
         self._counts = np.zeros((nb, 2), np.int64)
-        offset = 0
+        offset, lin_offset = 0, 0
         for b, (_, h, sh, law) in enumerate(self.bearings):
             r = recs[b]
             r["housing_slot"] = -1 if h.node is None else slot[h.node]
@@ -592,6 +736,12 @@ class ForceBank:
             if h.phi is not None:
                 phi[b, :, : h.size] = h.phi
                 r["n_phi"] = h.size
+            if isinstance(law, LinearLaw):
+                r["kind"], r["lin_offset"], r["n_speeds"] = 1, lin_offset, len(law.speeds)
+                block = np.concatenate((law.speeds, law.stiffness.ravel(), law.damping.ravel()))
+                lins.append(block)
+                lin_offset += block.size
+                continue
             c = np.ascontiguousarray(law.stiffness_map.coef, dtype=float)
             r["coef_offset"] = offset
             r["coef_shape"] = c.shape[:4]
@@ -602,7 +752,8 @@ class ForceBank:
             r["beta"] = law.beta
             self._counts[b] = law.counts
             law.counts = self._counts[b]  # the law's counters now count the bank's evaluations
-        return recs, phi, np.concatenate(coefs) if coefs else np.zeros(0)
+        flat = np.concatenate(coefs) if coefs else np.zeros(0)
+        return recs, phi, flat, np.concatenate(lins) if lins else np.zeros(0)
 
     def _mesh_layout(self, slot: dict[int, int]) -> tuple[np.ndarray, np.ndarray]:
         """:data:`MESH` records and the flat store of their tables, series and eccentricities."""
@@ -612,15 +763,16 @@ class ForceBank:
         for m, (_, n1, n2, D, law) in enumerate(self.meshes):
             r = recs[m]
             r["coords"] = np.r_[slot[n1] : slot[n1] + 6, slot[n2] : slot[n2] + 6]
-            r["D"] = D
+            r["D"], r["Dz"] = D
             r["par"] = law.par
             f = law.fast
-            arrays = (f.grid, f.rows, f.loads, law.series, law.ecc)
+            arrays = (f.grid, f.rows, f.loads, f.slice_forces, f.z, law.series, law.ecc)
             starts = offset + np.cumsum([0] + [a.size for a in arrays[:-1]])
             r["grid_offset"], r["n_grid"] = starts[0], len(f.grid)
             r["rows_offset"], r["n_loads"], r["loads_offset"] = starts[1], len(f.loads), starts[2]
-            r["series_offset"], r["n_series"] = starts[3], len(law.series)
-            r["ecc_offset"], r["n_ecc"] = starts[4], len(law.ecc)
+            r["slices_offset"], r["n_slices"], r["z_offset"] = starts[3], f.n_slices, starts[4]
+            r["series_offset"], r["n_series"] = starts[5], len(law.series)
+            r["ecc_offset"], r["n_ecc"] = starts[6], len(law.ecc)
             offset += sum(a.size for a in arrays)
             flat += [a.ravel() for a in arrays]
         return recs, np.concatenate(flat) if flat else np.zeros(0)
@@ -662,7 +814,7 @@ class ForceBank:
         return bearing_load_series(
             np.ascontiguousarray(q[:, self._ltg]),
             np.ascontiguousarray(v[:, self._ltg]),
-            *self._layout[:3],
+            *self._layout[:4],
         )
 
     def bearing_load(self, mbs: exu.MainSystem, index: int) -> np.ndarray:
@@ -676,7 +828,7 @@ class ForceBank:
 
 @njit(cache=True)
 def bearing_load_series(
-    q: np.ndarray, v: np.ndarray, bearings: np.ndarray, b_phi: np.ndarray, coef: np.ndarray
+    q: np.ndarray, v: np.ndarray, bearings: np.ndarray, b_phi: np.ndarray, coef: np.ndarray, lin: np.ndarray
 ) -> np.ndarray:
     """Bearing loads on the housing (global axes), (n, nb, 6), at n states ``q``, ``v`` (n, bank size)."""
     nb = bearings.shape[0]
@@ -684,5 +836,5 @@ def bearing_load_series(
     u, g = np.empty(24), np.empty(12)
     for k in range(q.shape[0]):
         for b in range(nb):
-            _bearing_at(bearings[b], b_phi[b], coef, q[k], v[k], u, g, out[k, b])
+            _bearing_at(bearings[b], b_phi[b], coef, lin, q[k], v[k], u, g, out[k, b])
     return out

@@ -80,6 +80,21 @@ class Shaft:
         "cheaper per step).",
         choices=("ffrf", "linear"),
     )
+    element_order: int = key(
+        2,
+        doc="Order of the tetrahedra of a flexible shaft: 2 (quadratic; bending frequencies within 0.05 % of a "
+        "three times finer mesh at the default size) or 1 (linear tetrahedra lock in bending: 13-17 % too stiff).",
+        minimum=1,
+        maximum=2,
+    )
+    element_size: float = key(
+        0.0,
+        "m",
+        "Largest element of a flexible shaft's mesh (0: six elements per bending wavelength at "
+        "solver.max_frequency, between half the thinnest wall and half the thinnest diameter).",
+        minimum=0.0,
+        maximum=1.0,
+    )
     segments: tuple[Segment, ...] = key(doc="Stepped segments, from the start of the shaft.")
 
     @property
@@ -116,6 +131,16 @@ class Microgeometry:
         maximum=0.1,
     )
     crowning: float = key(0.0, "m", "Parabolic lead crowning height at the face ends.", minimum=0.0, maximum=1e-3)
+    lead_slope: float = key(
+        0.0,
+        "m",
+        "Lead slope (helix slope deviation f_Hbeta or a helix correction) across the face width: material removed "
+        "growing linearly from 0 at one face end; positive = more removed towards the end in the direction of the "
+        "gearbox's first shaft. "
+        "The pair's slopes add to its misalignment in the plane of action, seen by the sliced mesh.",
+        minimum=-1e-3,
+        maximum=1e-3,
+    )
 
 
 INVOLUTE_MIN_TEETH = 5
@@ -150,6 +175,19 @@ class Gear:
     )
     material: str = key("steel", doc=MATERIAL_DOC)
     microgeometry: Microgeometry = key(Microgeometry(), doc="Flank modifications.")
+    hub_length: float = key(
+        0.0,
+        "m",
+        "Axial length of the gear's seat on a flexible shaft, centred on axial_position (0: the face width).",
+        minimum=0.0,
+        maximum=1.0,
+    )
+    seat_coupling: str = key(
+        "RBE2",
+        doc="How the gear body holds a flexible shaft's seat: 'RBE2' (rigid over the hub: the seat cannot bend) "
+        "or 'RBE3' (the gear follows the seat's mean motion; the shaft bends freely under the hub).",
+        choices=("RBE2", "RBE3"),
+    )
 
     @property
     def normal_pressure_angle(self) -> float:
@@ -204,6 +242,74 @@ class TransmissionErrorSeries:
 
 
 @dataclass(frozen=True, kw_only=True)
+class Disk:
+    """A rigid disk on a shaft (a rotor's impeller, flywheel or coupling hub): its mass and inertias, or the
+    geometry they follow from (an annulus of outer_diameter, bore and thickness of a material)."""
+
+    name: str = key(doc="Unique name of the disk.")
+    shaft: str = key(doc="Name of the shaft the disk sits on.")
+    axial_position: float = key(unit="m", doc="Station of the disk's centre from the shaft start.", minimum=0.0)
+    mass: float = key(0.0, "kg", "Mass (0: from the geometry).", minimum=0.0, maximum=1e6)
+    polar_inertia: float = key(
+        0.0, "kg m^2", "Moment of inertia about the shaft axis (0: from the geometry).", minimum=0.0, maximum=1e6
+    )
+    diametral_inertia: float = key(
+        0.0,
+        "kg m^2",
+        "Moment of inertia about a diameter through the disk's centre (0: from the geometry).",
+        minimum=0.0,
+        maximum=1e6,
+    )
+    outer_diameter: float = key(0.0, "m", "Outer diameter of the disk's annulus.", minimum=0.0, maximum=10.0)
+    bore: float = key(
+        0.0, "m", "Bore of the annulus (0: the shaft diameter at the station).", minimum=0.0, maximum=10.0
+    )
+    thickness: float = key(0.0, "m", "Axial thickness of the annulus.", minimum=0.0, maximum=10.0)
+    material: str = key("steel", doc=MATERIAL_DOC)
+    hub_length: float = key(
+        0.0,
+        "m",
+        "Axial length of the disk's seat on a flexible shaft, centred on axial_position (0: the thickness, or 5 mm "
+        "for a disk given by its mass).",
+        minimum=0.0,
+        maximum=1.0,
+    )
+    seat_coupling: str = key(
+        "RBE2",
+        doc="How the disk holds a flexible shaft's seat: 'RBE2' (rigid over the hub) or 'RBE3' (the disk follows "
+        "the seat's mean motion).",
+        choices=("RBE2", "RBE3"),
+    )
+
+    @property
+    def seat_width(self) -> float:
+        """Width of the seat on a flexible shaft [m]."""
+        return self.hub_length or self.thickness or DISK_HUB
+
+
+#: seat width of a disk given by its mass and inertias only [m]
+DISK_HUB = 0.005
+
+
+@dataclass(frozen=True, kw_only=True)
+class BasicRack:
+    """The basic rack the gears of a pair are cut with (ISO 53), in multiples of the normal module; it sets the
+    root geometry (ISO 21771), the basic-rack factor C_B of the ISO 6336-1 stiffness and the root of the
+    loaded-tooth-contact teeth."""
+
+    addendum: float = key(1.0, doc="Addendum h_aP / m_n of the rack.", minimum=0.5, maximum=1.5)
+    dedendum: float = key(
+        1.25, doc="Dedendum h_fP / m_n of the rack (> addendum: the bottom clearance).", minimum=0.75, maximum=2.0
+    )
+    root_radius: float = key(
+        0.38,
+        doc="Root radius rho_fP / m_n of the rack; at most (dedendum - addendum) / (1 - sin alpha_n), the full radius.",
+        minimum=0.0,
+        maximum=1.0,
+    )
+
+
+@dataclass(frozen=True, kw_only=True)
 class GearPair:
     """Two meshing gears on parallel shafts (a cylindrical pair) or on crossed shafts (a worm pair)."""
 
@@ -246,6 +352,19 @@ class GearPair:
     transmission_error: TransmissionErrorSeries = key(
         TransmissionErrorSeries(), doc="Kinematic transmission error Fourier series."
     )
+    rack: BasicRack = key(BasicRack(), doc="Basic rack profile of both gears (ISO 53).")
+    slices: int = key(
+        0,
+        doc="Slices of the mesh across the face width, in the time and the frequency domain: each slice is "
+        "compressed by the mesh's compression plus the relative tilt of the gears about the normal of the plane of "
+        "action times its distance from the face centre, carries its own load from the loaded-tooth-contact table "
+        "and loses contact on its own, so the mesh resists tilt and its load moves across the face with shaft, "
+        "bearing and housing deflections. 1 = one-point mesh at the face centre; 0 = automatic: "
+        "11 (at most the table's slices), one point for a worm pair or a table without slices. At most "
+        "the table's slices (table.slices).",
+        minimum=0,
+        maximum=400,
+    )
 
 
 BEARING_TYPES = (
@@ -256,6 +375,23 @@ BEARING_TYPES = (
     "tapered_roller",
     "linear",
 )
+
+
+@dataclass(frozen=True, kw_only=True)
+class BearingCoefficients:
+    """Radial stiffness and damping of a 'linear' bearing over shaft speed, as fluid-film bearing tables come:
+    lists of one value per speed, interpolated linearly in speed; a coefficient not listed keeps its constant
+    value. A run whose speed leaves the table's range is refused."""
+
+    speed_rpm: tuple[float, ...] = key((), "rpm", "Shaft speeds of the table, ascending.", minimum=0.0)
+    kxx: tuple[float, ...] = key((), "N/m", "kxx at each speed.")
+    kxy: tuple[float, ...] = key((), "N/m", "kxy at each speed.")
+    kyx: tuple[float, ...] = key((), "N/m", "kyx at each speed.")
+    kyy: tuple[float, ...] = key((), "N/m", "kyy at each speed.")
+    cxx: tuple[float, ...] = key((), "N s/m", "cxx at each speed.")
+    cxy: tuple[float, ...] = key((), "N s/m", "cxy at each speed.")
+    cyx: tuple[float, ...] = key((), "N s/m", "cyx at each speed.")
+    cyy: tuple[float, ...] = key((), "N s/m", "cyy at each speed.")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -277,9 +413,49 @@ class Bearing:
         "the shaft's thrust.",
         choices=("positive", "negative"),
     )
-    radial_stiffness: float = key(0.0, "N/m", "Radial stiffness of a 'linear' bearing (journal, bushing).", minimum=0.0)
+    radial_stiffness: float = key(
+        0.0,
+        "N/m",
+        "Radial stiffness of a 'linear' bearing (journal, bushing): kxx and kyy where not given.",
+        minimum=0.0,
+    )
+    kxx: float = key(
+        0.0,
+        "N/m",
+        "Direct stiffness along the bearing frame's x of a 'linear' bearing (0: radial_stiffness).",
+        minimum=0.0,
+    )
+    kyy: float = key(0.0, "N/m", "Direct stiffness along y (0: radial_stiffness).", minimum=0.0)
+    kxy: float = key(
+        0.0, "N/m", "Cross-coupled stiffness: force along x per displacement along y (fluid-film bearings)."
+    )
+    kyx: float = key(0.0, "N/m", "Cross-coupled stiffness: force along y per displacement along x.")
+    cxx: float = key(
+        0.0, "N s/m", "Direct damping along x of a 'linear' bearing (added to damping_factor K).", minimum=0.0
+    )
+    cyy: float = key(0.0, "N s/m", "Direct damping along y.", minimum=0.0)
+    cxy: float = key(0.0, "N s/m", "Cross-coupled damping: force along x per velocity along y.")
+    cyx: float = key(0.0, "N s/m", "Cross-coupled damping: force along y per velocity along x.")
     axial_stiffness: float = key(0.0, "N/m", "Axial stiffness of a 'linear' bearing.", minimum=0.0)
+    axial_damping: float = key(0.0, "N s/m", "Axial damping of a 'linear' bearing.", minimum=0.0)
     tilt_stiffness: float = key(0.0, "N m/rad", "Tilt stiffness of a 'linear' bearing.", minimum=0.0)
+    tilt_damping: float = key(0.0, "N m s/rad", "Tilt damping of a 'linear' bearing.", minimum=0.0)
+    stiffness_matrix: tuple[float, ...] = key(
+        (),
+        "SI",
+        "Full 6x6 stiffness of a 'linear' bearing in the bearing frame, 36 values row by row over (dx, dy, dz, "
+        "rx, ry, rz) [N/m, N/rad, N m/m, N m/rad] (a manufacturer's matrix); replaces the coefficients above. "
+        "The spin row and column (rz) must be 0.",
+    )
+    damping_matrix: tuple[float, ...] = key(
+        (),
+        "SI",
+        "Full 6x6 damping of a 'linear' bearing, as stiffness_matrix [N s/m, ...]; replaces cxx...tilt_damping.",
+    )
+    coefficients: BearingCoefficients = key(
+        BearingCoefficients(),
+        doc="Speed-dependent radial coefficients of a 'linear' bearing (fluid-film bearing data).",
+    )
     bore: float = key(unit="m", doc="Bore diameter d of the inner ring.", greater_than=0.0, maximum=2.0)
     outer_diameter: float = key(unit="m", doc="Outside diameter D of the outer ring.", greater_than=0.0, maximum=3.0)
     width: float = key(unit="m", doc="Width of the bearing (of the pair for a pair).", greater_than=0.0, maximum=1.0)
@@ -523,27 +699,103 @@ class Clutch:
 
 @dataclass(frozen=True, kw_only=True)
 class Drive:
-    """The drive motor on the input shaft, as on a test rig."""
+    """The drive on the input shaft: a kinematic speed source, or a motor with its rotor, coupling and speed
+    controller as on a test rig or in a vehicle."""
 
     shaft: str = key(doc="Input shaft.")
     speed_rpm: float = key(unit="rpm", doc="Nominal input speed.", greater_than=0.0, maximum=1e5)
-    control: str = key(
-        "constraint",
-        doc="'constraint': the spin angle follows the speed profile exactly; 'controller': a stiff PI speed "
-        "controller torque.",
-        choices=("constraint", "controller"),
+    kind: str = key(
+        "kinematic",
+        doc="'kinematic': the input shaft's spin follows the speed profile exactly (a constraint: an infinitely "
+        "stiff drive that filters out all drive torsion and absorbs any torque ripple of the input); 'motor': a "
+        "motor rotor (motor_inertia) joined to the input shaft by a torsional coupling (coupling_stiffness, "
+        "coupling_damping), its speed held by a PI controller (controller_*) acting on the rotor.",
+        choices=("kinematic", "motor"),
     )
-    controller_gain: float = key(1e3, "N m s/rad", "Proportional gain of the speed controller.", greater_than=0.0)
+    motor_inertia: float = key(
+        0.0,
+        "kg m^2",
+        "Polar moment of inertia of the motor rotor (kind 'motor'). With coupling_stiffness 0 the rotor sits on "
+        "the input shaft and its inertia is added to it (0: the controller acts on the input shaft alone).",
+        minimum=0.0,
+        maximum=1e6,
+    )
+    coupling_stiffness: float = key(
+        0.0,
+        "N m/rad",
+        "Torsional stiffness of the coupling between the motor rotor and the input shaft (kind 'motor'; 0: a rigid "
+        "connection, the rotor on the input shaft).",
+        minimum=0.0,
+        maximum=1e12,
+    )
+    coupling_damping: float = key(
+        0.0, "N m s/rad", "Viscous damping of the motor coupling (kind 'motor').", minimum=0.0, maximum=1e9
+    )
+    controller_bandwidth: float = key(
+        10.0,
+        "Hz",
+        "Crossover frequency f_c of the PI speed loop (kind 'motor'), used where controller_kp or controller_ki "
+        "is 0: kp = 2 pi f_c J, ki = kp 2 pi f_c / 4, with J the inertia of the whole driveline referred to the "
+        "motor (a speed loop with its integral corner a quarter of its crossover).",
+        greater_than=0.0,
+        maximum=1e5,
+    )
+    controller_kp: float = key(
+        0.0,
+        "N m s/rad",
+        "Proportional gain of the PI speed controller: torque per speed error of the rotor (0: from "
+        "controller_bandwidth).",
+        minimum=0.0,
+    )
+    controller_ki: float = key(
+        0.0,
+        "N m/rad",
+        "Integral gain of the PI speed controller: torque per integrated speed error, i.e. per angle error of the "
+        "rotor against the speed profile (0: from controller_bandwidth).",
+        minimum=0.0,
+    )
 
 
 @dataclass(frozen=True, kw_only=True)
 class Load:
-    """The load on the output shaft: T = torque + c1 w + c2 w^2 (road load), opposing the rotation."""
+    """The load on the output shaft: T = torque + c1 w + c2 w^2 (road load), opposing the rotation; optionally
+    through a load machine (dynamometer, generator) with its own inertia and coupling."""
 
     shaft: str = key(doc="Output shaft.")
     torque: float = key(unit="N m", doc="Nominal load torque at the output.", minimum=0.0, maximum=1e7)
     linear_coefficient: float = key(0.0, "N m s/rad", "Speed-proportional part c1.", minimum=0.0)
     quadratic_coefficient: float = key(0.0, "N m s^2/rad^2", "Speed-squared part c2.", minimum=0.0)
+    machine_inertia: float = key(
+        0.0,
+        "kg m^2",
+        "Polar moment of inertia of a load machine joined to the output shaft by a torsional coupling "
+        "(coupling_stiffness > 0); the load torque then acts on the machine (0: on the output shaft).",
+        minimum=0.0,
+        maximum=1e6,
+    )
+    coupling_stiffness: float = key(
+        0.0,
+        "N m/rad",
+        "Torsional stiffness of the coupling between the output shaft and the load machine (0: no load machine).",
+        minimum=0.0,
+        maximum=1e12,
+    )
+    coupling_damping: float = key(0.0, "N m s/rad", "Viscous damping of the load coupling.", minimum=0.0, maximum=1e9)
+    control: str = key(
+        "torque",
+        doc="'torque': the load machine (or the output shaft) is loaded by the road-load torque; 'speed': a PI "
+        "controller holds the load machine at the output speed of the speed profile, with the road-load torque "
+        "as its feed-forward (a dynamometer in speed mode; needs a load machine).",
+        choices=("torque", "speed"),
+    )
+    controller_bandwidth: float = key(
+        10.0,
+        "Hz",
+        "Crossover frequency of the load machine's PI speed loop (control 'speed'), as drive.controller_bandwidth "
+        "with the machine's inertia.",
+        greater_than=0.0,
+        maximum=1e5,
+    )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -616,8 +868,22 @@ class OperatingPoint:
     name: str = key(doc="Unique name.")
     speed_rpm: float = key(unit="rpm", doc="Input speed.", greater_than=0.0, maximum=1e5)
     torque: float = key(unit="N m", doc="Output load torque.", minimum=0.0, maximum=1e7)
-    duration: float = key(0.1, "s", "Recorded duration after settling.", greater_than=0.0, maximum=3600.0)
-    settle_time: float = key(0.05, "s", "Maximum settling time before recording.", minimum=0.0, maximum=3600.0)
+    duration: float = key(
+        0.1,
+        "s",
+        "Recorded duration of the steady state (at least the two windows that show it steady, see "
+        "solver.settle_tolerance).",
+        greater_than=0.0,
+        maximum=3600.0,
+    )
+    settle_time: float = key(
+        0.05,
+        "s",
+        "Longest unrecorded settling before the recording starts; the run starts at its periodic steady state "
+        "(static equilibrium plus the linear steady-state response), so it is mostly not needed.",
+        minimum=0.0,
+        maximum=3600.0,
+    )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -632,7 +898,8 @@ class Runup:
     settle_time: float = key(
         0.02,
         "s",
-        "Unrecorded settling at the start speed before the ramp (the load comes on smoothly within it).",
+        "Unrecorded settling at the start speed before the ramp: at least two settling windows (whole periods of "
+        "the excitation, solver.settle_tolerance), to show the start steady.",
         minimum=0.0,
         maximum=3600.0,
     )
@@ -660,6 +927,14 @@ class Solver:
         "force error and the cost of each setting.",
         minimum=1e-10,
         maximum=0.1,
+    )
+    settle_tolerance: float = key(
+        0.01,
+        doc="Largest non-periodic residual of a steady state: the change of any band level (one-third octaves up to "
+        "max_frequency) of any bearing force or housing point velocity between two consecutive windows of whole "
+        "excitation periods, relative to that signal's fluctuation RMS. The recording starts when it is below this.",
+        greater_than=0.0,
+        maximum=1.0,
     )
 
     @property
@@ -704,6 +979,7 @@ class GearboxModel:
     shafts: tuple[Shaft, ...] = key(doc="Shafts.")
     gears: tuple[Gear, ...] = key((), doc="Gears.")
     gear_pairs: tuple[GearPair, ...] = key((), doc="Gear meshes.")
+    disks: tuple[Disk, ...] = key((), doc="Rigid disks on the shafts.")
     bearings: tuple[Bearing, ...] = key(doc="Bearings.")
     housing: Housing = key(Housing(), doc="Housing.")
     clutches: tuple[Clutch, ...] = key((), doc="Clutches.")
@@ -735,6 +1011,9 @@ class GearboxModel:
 
     def gears_on(self, shaft: str) -> tuple[Gear, ...]:
         return tuple(g for g in self.gears if g.shaft == shaft)
+
+    def disks_on(self, shaft: str) -> tuple[Disk, ...]:
+        return tuple(d for d in self.disks if d.shaft == shaft)
 
     def bearings_on(self, shaft: str) -> tuple[Bearing, ...]:
         return tuple(b for b in self.bearings if b.shaft == shaft)

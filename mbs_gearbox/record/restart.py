@@ -26,8 +26,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-#: Name prefix of restart-state attachments.
-RESTART_PREFIX = "restart/"
+from .topics import RESTART_ATTACHMENT_PREFIX
+
 #: Media type of a restart-state attachment.
 MEDIA_TYPE = "application/x-npz"
 
@@ -53,11 +53,11 @@ class RestartState:
 
 def restart_name(t: float) -> str:
     """Attachment name of the restart state at time ``t`` [s] (sorts by time)."""
-    return f"{RESTART_PREFIX}{int(round(t * 1e9)):020d}"
+    return f"{RESTART_ATTACHMENT_PREFIX}{int(round(t * 1e9)):020d}"
 
 
 def is_restart_name(name: str) -> bool:
-    return name.startswith(RESTART_PREFIX)
+    return name.startswith(RESTART_ATTACHMENT_PREFIX)
 
 
 def encode_restart(state: RestartState) -> bytes:

@@ -294,7 +294,7 @@ class Simulation:
         if len(c["data"]):
             sd.SetDataCoordinates(c["data"], configuration=current)
         self.time = float(start.time)
-        self.sensors._next = float(start.sensor_clock)  # SensorSet has no public clock setter (mbs/ is not ours)
+        self.sensors.clock = start.sensor_clock
         self.summary = RunSummary(**start.summary)
 
     def state(self) -> SolverState:
@@ -312,7 +312,7 @@ class Simulation:
         summary = {k: getattr(self.summary, k) for k in RunSummary.__dataclass_fields__}
         summary["settling"] = [list(x) for x in summary["settling"]]
         coords = {k: np.array(v, dtype=float) for k, v in coords.items()}
-        return SolverState(self.time, coords, float(self.sensors._next), summary)
+        return SolverState(self.time, coords, float(self.sensors.clock), summary)
 
     def _hook(self, mbs: exu.MainSystem, t: float) -> bool:
         h = self.settings.step
@@ -425,11 +425,12 @@ class Simulation:
             bar_format="{desc}: {n:.4f}/{total:.4f} s sim |{bar}| {elapsed}<{remaining} {postfix}",
         )
 
-    def run(self, duration: float) -> RunSummary:
-        """Integrate ``duration`` seconds further, recording the sensors; returns the summary."""
+    def run(self, duration: float, desc: str = "run") -> RunSummary:
+        """Integrate ``duration`` seconds further, recording the sensors; returns the summary. ``desc`` labels the
+        progress bar."""
         if not duration > 0:
             raise ValueError(f"duration must be > 0 s, got {duration}")
-        bar = self._bar(duration, "run")
+        bar = self._bar(duration, desc)
         try:
             self._advance(self.time + duration, bar)
         finally:

@@ -1,12 +1,22 @@
 """Operating points and run-ups of a whole gearbox, recorded to MCAP (layout: ``docs/recording.md``).
 
-:func:`run_operating_point` settles the gearbox at constant speed and load (unrecorded, until the RMS of
-the mesh force changes by < 1 % between windows of a few mesh periods, at most the operating point's
-``settle_time``) and then records ``duration`` seconds; :func:`run_runup` ramps the input speed and
-records throughout. On a solver failure the recording keeps everything flushed so far and its ``run``
-metadata says ``failed: <message>``; the :class:`SimulationFailure` is re-raised. SIGINT and SIGTERM stop
-the run after the current step (``interrupted at t = ... s of ... s``, :mod:`.interruption`); every recorded
-chunk leaves a restart state, from which ``resume`` continues (:mod:`.restart`).
+Both start on the periodic steady state at the (start) speed under full load
+(:func:`~mbs_gearbox.simulate.steady_state.steady_start`). :func:`run_operating_point` then checks that state
+on what it records: the band levels of every bearing force and housing point velocity over two consecutive
+windows of whole excitation periods (:func:`~mbs_gearbox.simulate.steady_state.settle`); when their non-periodic
+residual is below ``solver.settle_tolerance`` those windows are the start of the recording, else earlier
+windows are dropped (at most ``settle_time``) and a run that never got there says so. It records ``duration``
+seconds (at least the two windows). :func:`run_runup` shows its start steady the same way, unrecorded, then
+ramps the input speed and records the ramp. Where no static state can be solved, the load is ramped in instead
+and the run is marked as such. On a solver failure the recording keeps everything flushed so far and its
+``run`` metadata says ``failed: <message>``; the :class:`SimulationFailure` is re-raised. SIGINT and SIGTERM stop
+the run after the current step (``interrupted at t = ... s of ... s``, :mod:`.interruption`).
+
+From the moment the recording starts (an operating point's steady windows handed to the recorder, a run-up's
+start shown steady) every chunk leaves a restart state, from which ``resume`` continues (:mod:`.restart`). A
+resumed run neither solves the steady start nor settles again: its state lies inside the recorded part, and the
+steady start's and the settling's outcome come from the restart state. A run stopped before its recording
+started has no restart state and starts over.
 """
 
 from __future__ import annotations
@@ -23,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from mbs_gearbox.bearings import pass_frequencies
+from mbs_gearbox.gears.face_load import peak_line_load
 from mbs_gearbox.mbs import Gearbox, build_gearbox
 from mbs_gearbox.mbs.drive import SpeedProfile
 from mbs_gearbox.model import GearboxModel
@@ -32,17 +43,17 @@ from mbs_gearbox.record import Recorder, run_metadata
 from mbs_gearbox.simulate import restart
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation, SimulationFailure
 from mbs_gearbox.simulate.interruption import Interrupted, StopRequest, stop_after_step
+from mbs_gearbox.simulate.steady_state import HoldingSink, Settling, settle, settle_window, steady_start
 
-#: settling windows are this many periods of the slowest mesh
-SETTLE_MESH_PERIODS = 5
-#: operating points start unloaded and ramp the load torque up within the settling phase, over this
-#: fraction of settle_time but at most this many periods of the slowest mesh: the bearings then take
-#: their static deflection quasi-statically. (A sudden full load on unloaded ball bearings, whose
-#: stiffness is zero at zero load, threw the shafts of the tracked-vehicle model out of their seats.)
-LOAD_RAMP_FRACTION = 0.5
-#: settling time of a run-up (held at the start speed, load ramped) when the model gives none [s]
-RUNUP_SETTLE_TIME = 0.02
+#: where no static state is found, the run starts unloaded and ramps the load torque up over this many periods of
+#: the slowest mesh: the bearings then take their static deflection quasi-statically. (A sudden full load on
+#: unloaded ball bearings, whose stiffness is zero at zero load, threw the shafts of the tracked-vehicle model
+#: out of their seats.)
 LOAD_RAMP_MESH_PERIODS = 20
+#: settling time of a run-up when the model gives none [s]
+RUNUP_SETTLE_TIME = 0.02
+#: longest settling window [s]: a common period of the excitation beyond it is not waited for
+LONGEST_WINDOW = 0.5
 #: modified Newton: refresh the Jacobian after this many iterations. The bearings start unloaded (zero
 #: stiffness inside their clearance); with 8 the first Jacobian was kept for the whole run (~5.3
 #: iterations per step on the rigid-housing quick start), with 3 about 3.8 and 35 % less wall time. Since
@@ -62,8 +73,10 @@ class RunResult:
 
     def describe(self) -> str:
         s = self.summary
+        at = f" {s['name']!r}" if s.get("name") else ""
         parts = [
-            f"wrote {self.output} ({self.kind}, {s.get('housing', '?')} housing): "
+            f"wrote {self.output} ({self.kind}{at} at {s.get('speed_rpm', float('nan')):.6g} rpm, "
+            f"{s.get('torque', float('nan')):.6g} N m, {s.get('housing', '?')} housing): "
             f"{s.get('simulated_time', 0.0):.4g} s simulated ({s.get('recorded_time', 0.0):.4g} s recorded) "
             f"in {s.get('steps', 0)} steps of {s.get('step_size', 0.0):.3g} s, wall {s.get('wall_time', 0.0):.1f} s "
             f"({s.get('us_per_step', float('nan')):.0f} us/step, "
@@ -71,10 +84,17 @@ class RunResult:
         ]
         for name, v in s.get("mesh_force", {}).items():
             parts.append(f"mesh {name}: mean {v['mean']:.1f} N, peak {v['max']:.1f} N")
+        for name, v in s.get("face_load", {}).items():
+            parts.append(
+                f"mesh {name}: K_Hbeta {v.get('K_Hbeta', float('nan')):.3f} (instantaneous peak-to-mean up to "
+                f"{v.get('peak_to_mean_max', float('nan')):.3f}), dynamic misalignment "
+                f"{v.get('misalignment_mean_m', float('nan')) * 1e6:.2f} um over the face, load centre "
+                f"{v.get('load_centre_mean_m', float('nan')) * 1e3:+.2f} mm"
+            )
         if "drive_torque_mean" in s:
             parts.append(f"mean drive torque {s['drive_torque_mean']:.2f} N m")
-        if s.get("settled") is not None:
-            parts.append("settled" if s["settled"] else "settle_time reached before the mesh force settled")
+        if s.get("steady_state"):
+            parts.append(s["steady_state"])
         parts.append(f"status {s.get('status', '?')}")
         parts.extend(s.get("notes", []))
         return "; ".join(parts) + "."
@@ -90,6 +110,8 @@ def gearbox_kinematics(model: GearboxModel, gb: Gearbox) -> dict:
             "z_driving": p.z_driving,
             "z_driven": p.z_driven,
             "order": parts.mesh_order(p.name),
+            "slice_centres_m": gb.meshes[p.name].slice_positions()[0].tolist(),
+            "slice_widths_m": gb.meshes[p.name].slice_positions()[1].tolist(),
         }
         for p in parts.pairs
     }
@@ -192,25 +214,66 @@ def _run(
     progress: bool,
     record_time: float,
     settle_time: float,
+    settle_tolerance: float | None = None,
     resume: Path | None = None,
 ) -> RunResult:
     wall0 = time.perf_counter()
+    tol = model.solver.settle_tolerance if settle_tolerance is None else settle_tolerance
+    if not 0.0 < tol <= 1.0:
+        raise ValueError(f"the settle tolerance must be in (0, 1] (a share of the fluctuation RMS), got {tol}")
+    speed = abs(profile.speed(0.0))
+    f_max = model.solver.max_frequency
     step = float(time_step if time_step is not None else model.solver.step)
     housing = "flexible" if model.housing.flexible and not rigid_housing else "rigid"
-    run = {"model_hash": model.sha256, "operating_point": op, "step_size": step, "housing": housing}
-    resumed = restart.resume_from(resume, run) if resume is not None else None  # before the build: fail fast
     parts = derive(model, torque=torque)
+    prepared = prepare(model, torque, speed * 30 / math.pi, parts=parts, strict=False)
+    steady = prepared.statics is not None and speed > 0.0
+    window, whole = settle_window(model, parts, speed, f_max, max(LONGEST_WINDOW, record_time / 2))
     ramp = 0.0
-    f_mesh = 0.0
-    if settle_time > 0 and parts.pairs:
-        f_mesh = min(parts.mesh_frequency(p.name, abs(profile.speed(0.0)) * 30 / math.pi) for p in parts.pairs)
-        ramp = LOAD_RAMP_FRACTION * settle_time
-        if f_mesh > 0:
-            ramp = min(ramp, LOAD_RAMP_MESH_PERIODS / f_mesh)
-    if kind == "run-up" and settle_time > 0:
-        profile = replace(profile, hold=settle_time)  # hold the start speed while the load comes on
-    prepared = prepare(model, torque, abs(profile.omega0) * 30 / math.pi, parts=parts, strict=False)
+    if not steady and parts.pairs:
+        f_mesh = min(parts.mesh_frequency(p.name, speed * 30 / math.pi) for p in parts.pairs)
+        ramp = min(0.5 * max(settle_time, 2 * window), LOAD_RAMP_MESH_PERIODS / f_mesh if f_mesh > 0 else 1.0)
+    if kind == "run-up":
+        # hold the start speed while the start is shown steady (a ramp-in of the load, where there is one)
+        # (a whole number of steps: the kink of the speed profile then falls on a step)
+        hold = max(settle_time, 2 * window, 2 * ramp)
+        profile = replace(profile, hold=step * math.ceil(hold / step - 1e-9))
+        op = dict(op, hold=profile.hold)
+    run = {
+        "model_hash": model.sha256,
+        "operating_point": op,
+        "step_size": step,
+        "housing": housing,
+        "settling": {"settle_time": settle_time, "tolerance": tol},
+    }
+    resumed = restart.resume_from(resume, run) if resume is not None else None  # before the build: fail fast
     gb = build_gearbox(prepared, rigid_housing=rigid_housing, profile=profile, load_ramp=ramp)
+    summary: dict = {
+        "housing": housing,
+        "step_size": step,
+        "speed_rpm": speed * 30 / math.pi,
+        "torque": torque,
+        "name": op.get("name", ""),
+        "notes": gb.notes,
+    }
+    start_notes: list[str] = []  # what the steady start says (a resumed run's come with its restart state)
+    if not steady:
+        gb.notes.append(f"no static state: the load is ramped in over {ramp:.3g} s from rest")
+    elif resumed is None:  # (a resumed run starts from its restart state instead)
+        try:
+            start = steady_start(gb, step, f_max)
+        except (ValueError, np.linalg.LinAlgError) as exc:
+            start_notes.append(f"{exc}: the run starts from the kinematic state under full load")
+        else:
+            start_notes.extend(start.notes)
+            summary["steady_start"] = {
+                "static_residual_N": start.static_residual,
+                "newton_iterations": start.newton_iterations,
+                "harmonic_lines": len(start.frequencies),
+                "fit_share": start.fit_share,
+            }
+    gb.notes.extend(start_notes)
+    summary["build_time"] = time.perf_counter() - wall0
     rho = model.solver.spectral_radius
     if gb.has_constraints and rho >= 1.0:
         rho = 0.9  # the index-3 speed constraint needs numerical damping
@@ -239,41 +302,64 @@ def _run(
     rec = Recorder().open(written, base_md, attachments)
     rec.add_metadata("gearbox", {"json": json.dumps(gearbox_kinematics(model, gb))})
     sink = _Stats(rec)
-    summary: dict = {
-        "housing": housing,
-        "step_size": step,
-        "build_time": time.perf_counter() - wall0,
-        "notes": gb.notes,
-    }
+    hold = HoldingSink(sink)
     status = "completed"
     sim = None
-    phase: dict = {}  # of a resumed run: the recorded part's start and the settling outcome
-    t_end = settle_time + record_time  # until the recording starts, its latest end
+    settled: Settling | None = None
+    took_over = resumed is None  # the new file holds at least what the one resumed from holds
+    # until the recording starts, the latest end of the run
+    t_end = profile.hold + record_time if kind == "run-up" else ramp + settle_time + max(2 * window, record_time)
     try:
-        start = resumed.state if resumed is not None else None
         checkpoint = restart.checkpoint_writer(rec, sink, run)
-        sim = Simulation(gb.mbs, settings, gb.sensors, sink, gb.load_probes, start=start, on_chunk=checkpoint)
-        if resumed is not None:
-            phase = restart.take_over(resumed, rec, sink)
-            summary.update(phase)
-            settle_time = 0.0  # the state is past the settling
-        if kind == "run-up" and settle_time > 0:
-            # unrecorded: the load ramp and the rest of the hold at the start speed, then the ramp
-            sim.settle(lambda m: 0.0, settle_time, rel_tol=1.0, max_time=settle_time)
-            summary["load_ramp"] = ramp
-        elif settle_time > 0 and gb.meshes:
-            window = max(SETTLE_MESH_PERIODS / f_mesh, 10 * step) if f_mesh > 0 else settle_time
-            window = min(window, settle_time)
-            first = next(iter(gb.meshes.values()))
-            if ramp > 0:  # the load ramp is part of the settling phase, not of the convergence check
-                sim.settle(lambda m: 0.0, ramp, rel_tol=1.0, max_time=ramp)
-            summary["load_ramp"] = ramp
-            summary["settled"] = sim.settle(
-                lambda m: first.evaluate(m, m.systemData.GetTime())[1], window, rel_tol=0.01, max_time=settle_time
+        if resumed is None:
+            sim = Simulation(gb.mbs, settings, gb.sensors, hold, gb.load_probes)
+            if ramp > 0:  # the load ramp is not part of the steady-state check
+                sim.run(ramp, desc="load ramp")
+                hold.drop_before(sim.time)
+            longest = settle_time if kind == "operating point" else max(0.0, profile.hold - sim.time - 2 * window)
+            settled = settle(sim, hold, window, tol, longest, f_max, whole)
+            summary["settle"] = {
+                "settled": settled.settled,
+                "residual": settled.residual,
+                "band_Hz": settled.band_hz,
+                "window_s": settled.window,
+                "whole_periods": settled.whole_periods,
+                "discarded_s": settled.discarded,
+                "tolerance": tol,
+            }
+            summary["steady_state"] = settled.describe()
+            t_rec0 = None
+            run.update({k: summary[k] for k in ("steady_start", "settle", "steady_state") if k in summary})
+            with stop_after_step(sim.stop):  # writing: a signal stops the run after the next step
+                if kind == "operating point":
+                    t_rec0 = sim.time - min(2 * window, record_time)
+                    hold.drop_before(t_rec0 - 0.5 * step)
+                    hold.release()  # the steady windows (their last record_time) start the recording
+                else:
+                    hold.discard()  # recorded from here: the rest of the hold, then the ramp
+                run.update(start_notes=start_notes, t_record_start=t_rec0)
+                # restart states from the start of the recording on (one while settling would need the held
+                # samples): the first one here, at the end of the settling's last chunk
+                sim.on_chunk = checkpoint
+                checkpoint(sim)
+        else:
+            hold.discard()  # nothing is held: the state lies inside the recorded part
+            sim = Simulation(
+                gb.mbs, settings, gb.sensors, hold, gb.load_probes, start=resumed.state, on_chunk=checkpoint
             )
-        t_rec0 = phase.get("t_record_start", sim.time)
+            with stop_after_step(sim.stop):
+                phase = restart.take_over(resumed, rec, sink)
+            took_over = True
+            run.update(phase)
+            summary.update({k: v for k, v in phase.items() if k in ("steady_start", "settle", "steady_state")})
+            gb.notes.extend(phase.get("start_notes", []))
+            t_rec0 = phase.get("t_record_start")
+        if t_rec0 is None:  # a run-up before its ramp: the rest of the hold at the start speed
+            if profile.hold - sim.time > 0.5 * step:
+                sim.run(profile.hold - sim.time, desc="hold")
+            t_rec0 = sim.time
+            run["t_record_start"] = t_rec0
         t_end = t_rec0 + record_time
-        run.update(t_record_start=t_rec0, **{k: summary[k] for k in ("settled", "load_ramp") if k in summary})
         if t_end - sim.time > 0.5 * step:  # (a resumed run killed while closing has nothing left to do)
             sim.run(t_end - sim.time)
         summary["recorded_time"] = sim.time - t_rec0
@@ -287,6 +373,9 @@ def _run(
         signum = exc.signum if isinstance(exc, Interrupted) else signal.SIGINT
         raise Interrupted(signum, f"{signal.Signals(signum).name}: run {status}") from exc
     finally:
+        if hold.holding:  # a failure or a stop while settling: keep what was sampled
+            with stop_after_step(StopRequest()):  # (a signal now must not cut a message in half)
+                hold.release()
         if sim is not None:
             stats = sim.finalize()
             summary.update(stats)
@@ -302,11 +391,21 @@ def _run(
             mean = s / sink.n[topic]
             if topic == "/drive/torque":
                 summary["drive_torque_mean"] = float(mean[0])
-            else:
+            elif topic.endswith("/dte"):
                 summary.setdefault("mesh_force", {})[topic.split("/")[2]] = {
                     "mean": float(mean[1]),
                     "max": float(sink.max[topic][1]),
                 }
+            elif topic.endswith("/face_load"):  # dynamic misalignment and load of a sliced mesh
+                face = summary.setdefault("face_load", {}).setdefault(topic.split("/")[2], {})
+                face.update(
+                    misalignment_mean_m=float(mean[0]),
+                    load_centre_mean_m=float(mean[2]),
+                    peak_to_mean_max=float(sink.max[topic][3]),
+                )
+            elif topic.endswith("/slice_load"):  # K_Hbeta of the time-averaged distribution across the face
+                face = summary.setdefault("face_load", {}).setdefault(topic.split("/")[2], {})
+                face["K_Hbeta"] = float(peak_line_load(mean) / max(float(np.mean(mean)), 1e-300))
         md = dict(base_md)
         md.update(
             status=status,
@@ -322,17 +421,20 @@ def _run(
                     "simulated_time",
                     "us_per_step",
                     "newton_iterations_per_step",
-                    "settled",
                     "recorded_time",
                     "samples",
+                    "settle",
+                    "steady_start",
                 )
             },
         )
+        if "steady_state" in summary:
+            md["steady_state"] = summary["steady_state"]
         with stop_after_step(StopRequest()):  # a signal now must not cut off the file's summary and footer
             rec.add_metadata("run", md)
             rec.close()
-        if written != output:  # resumed from the output file itself: the joined file takes its place
-            if phase:
+        if written != output:  # resumed from the output file itself: the new file takes its place
+            if took_over:
                 os.replace(written, output)
             else:  # stopped before the recorded part was copied: the file resumed from stays
                 written.unlink(missing_ok=True)
@@ -340,8 +442,15 @@ def _run(
     return RunResult(output, kind, summary)
 
 
-def _default_op(model: GearboxModel):
-    return model.operating_points[0] if model.operating_points else None
+def named(items, name: str | None, what: str):
+    """The entry of ``items`` (operating points or run-ups) called ``name``, the first when ``name`` is None,
+    None when there are none; a ValueError naming the choices for an unknown name."""
+    if name is None:
+        return items[0] if items else None
+    for it in items:
+        if it.name == name:
+            return it
+    raise ValueError(f"no {what} named {name!r}; the model's: {', '.join(repr(i.name) for i in items) or 'none'}")
 
 
 def run_operating_point(
@@ -353,16 +462,19 @@ def run_operating_point(
     rigid_housing: bool = False,
     time_step: float | None = None,
     progress: bool = True,
+    op_name: str | None = None,
+    settle_time: float | None = None,
+    settle_tolerance: float | None = None,
     resume: Path | None = None,
 ) -> RunResult:
-    """Settle and record one steady operating point.
+    """Start one steady operating point on its steady state, show it steady and record it.
 
     Parameters
     ----------
     model : GearboxModel
     speed_rpm, torque, duration : float, optional
-        Input speed [rpm], output torque [N m], recorded duration [s]; None = the model's first
-        operating point (or its drive speed / load torque and 0.1 s).
+        Input speed [rpm], output torque [N m], recorded duration [s]; None = the operating point's (or the
+        model's drive speed / load torque and 0.1 s).
     output : Path
         MCAP file to write.
     rigid_housing : bool
@@ -371,20 +483,36 @@ def run_operating_point(
         Fixed step [s]; None = ``model.solver.step``.
     progress : bool
         tqdm bar on stderr.
+    op_name : str, optional
+        The model's operating point to run (default: its first).
+    settle_time : float, optional
+        Longest unrecorded settling [s] (default: the operating point's).
+    settle_tolerance : float, optional
+        Largest non-periodic residual of the recorded steady state (default ``solver.settle_tolerance``).
     resume : Path, optional
-        An interrupted or killed recording of this run to continue (:mod:`.restart`).
+        An interrupted or killed recording of this run (same model and options) to continue (:mod:`.restart`).
     """
-    op = _default_op(model)
+    op = named(model.operating_points, op_name, "operating point")
     speed_rpm = speed_rpm if speed_rpm is not None else (op.speed_rpm if op else model.drive.speed_rpm)
     torque = torque if torque is not None else (op.torque if op else model.load.torque)
     duration = duration if duration is not None else (op.duration if op else 0.1)
-    settle = op.settle_time if op else 0.05
-    if not (speed_rpm > 0 and duration > 0 and torque >= 0):
-        raise ValueError(
-            f"need speed_rpm > 0, duration > 0 s and torque >= 0 N m, got {speed_rpm}, {duration}, {torque}"
-        )
+    settle = settle_time if settle_time is not None else (op.settle_time if op else 0.05)
+    if not (math.isfinite(speed_rpm) and speed_rpm > 0):
+        raise ValueError(f"the speed must be a finite number > 0 rpm, got {speed_rpm}")
+    if not (math.isfinite(duration) and duration > 0):
+        raise ValueError(f"the recorded duration must be a finite number > 0 s, got {duration}")
+    if not (math.isfinite(torque) and torque >= 0):
+        raise ValueError(f"the torque must be a finite number >= 0 N m, got {torque}")
+    if not (math.isfinite(settle) and settle >= 0):
+        raise ValueError(f"the settle time must be a finite number >= 0 s, got {settle}")
     profile = SpeedProfile(speed_rpm * math.pi / 30.0)
-    opd = {"kind": "operating_point", "speed_rpm": speed_rpm, "torque": torque, "duration": duration}
+    opd = {
+        "kind": "operating_point",
+        "name": op.name if op else "",
+        "speed_rpm": speed_rpm,
+        "torque": torque,
+        "duration": duration,
+    }
     return _run(
         model,
         output,
@@ -397,6 +525,7 @@ def run_operating_point(
         progress,
         duration,
         settle,
+        settle_tolerance,
         resume,
     )
 
@@ -411,26 +540,37 @@ def run_runup(
     rigid_housing: bool = False,
     time_step: float | None = None,
     progress: bool = True,
+    runup_name: str | None = None,
+    settle_time: float | None = None,
+    settle_tolerance: float | None = None,
     resume: Path | None = None,
 ) -> RunResult:
-    """Ramp the input speed linearly from ``from_rpm`` to ``to_rpm`` over ``ramp_time`` [s], recording all of it.
+    """Ramp the input speed linearly from ``from_rpm`` to ``to_rpm`` over ``ramp_time`` [s], recording all of it,
+    after showing the start steady at ``from_rpm``.
 
-    None = the model's first run-up (``runups[0]``). ``resume``: as for :func:`run_operating_point`.
+    None = the run-up's (``runup_name``, default the model's first). ``resume``: as for
+    :func:`run_operating_point`.
     """
-    ru = model.runups[0] if model.runups else None
+    ru = named(model.runups, runup_name, "run-up")
     if ru is None and None in (from_rpm, to_rpm, ramp_time):
         raise ValueError("the model has no [[runups]]: give from_rpm, to_rpm and ramp_time")
     from_rpm = from_rpm if from_rpm is not None else ru.from_rpm
     to_rpm = to_rpm if to_rpm is not None else ru.to_rpm
     ramp_time = ramp_time if ramp_time is not None else ru.time
     torque = torque if torque is not None else (ru.torque if ru else model.load.torque)
-    if not ramp_time > 0:
-        raise ValueError(f"ramp_time must be > 0 s, got {ramp_time}")
+    for what, x in (("start speed", from_rpm), ("end speed", to_rpm)):
+        if not (math.isfinite(x) and x >= 0):
+            raise ValueError(f"the run-up {what} must be a finite number >= 0 rpm, got {x}")
+    if not (math.isfinite(ramp_time) and ramp_time > 0):
+        raise ValueError(f"the ramp time must be a finite number > 0 s, got {ramp_time}")
+    if not (math.isfinite(torque) and torque >= 0):
+        raise ValueError(f"the torque must be a finite number >= 0 N m, got {torque}")
     w0, w1 = from_rpm * math.pi / 30.0, to_rpm * math.pi / 30.0
     profile = SpeedProfile(w0, alpha=(w1 - w0) / ramp_time)
-    settle = ru.settle_time if ru is not None else RUNUP_SETTLE_TIME
+    settle = settle_time if settle_time is not None else (ru.settle_time if ru is not None else RUNUP_SETTLE_TIME)
     opd = {
         "kind": "runup",
+        "name": ru.name if ru else "",
         "from_rpm": from_rpm,
         "to_rpm": to_rpm,
         "time": ramp_time,
@@ -438,5 +578,17 @@ def run_runup(
         "settle_time": settle,
     }
     return _run(
-        model, output, "run-up", opd, profile, torque, rigid_housing, time_step, progress, ramp_time, settle, resume
+        model,
+        output,
+        "run-up",
+        opd,
+        profile,
+        torque,
+        rigid_housing,
+        time_step,
+        progress,
+        ramp_time,
+        settle,
+        settle_tolerance,
+        resume,
     )

@@ -2,9 +2,11 @@
 
 After every recorded chunk the run attaches one restart state to its MCAP (:mod:`mbs_gearbox.record.restart`):
 the integrator's :class:`~.integrator.SolverState` as arrays, and as ``info`` the run's identity (model hash,
-operating point, step size, housing), the recording's phase values (start of the recorded part, settling
-outcome), the recorder's per-topic state and the running statistics of the summary. Settling is not
-recorded and writes none: a run stopped while settling resumes from the start.
+operating point, step size, housing, settling options), the recording's phase values (start of the recorded
+part, the steady start's and the settling's outcome), the recorder's per-topic state and the running statistics
+of the summary. The first restart state is written where the recording starts (an operating point's two steady
+windows handed to the recorder, a run-up's start shown steady): while the run settles its samples are held
+back, not recorded, so a run stopped then has no restart state and starts over.
 
 Resuming (``--resume FILE``): the last restart state of ``FILE`` is checked against the run asked for (the
 same model file and options, else an error naming what differs), the system is built as before and the
@@ -32,9 +34,11 @@ from mbs_gearbox.record import (
 from mbs_gearbox.simulate.integrator import STATE_COORDINATES, Simulation, SolverState
 
 #: version of the restart ``info`` layout
-FORMAT = 1
+FORMAT = 2
 #: the keys of ``info`` that must match between the file and the resumed run
-IDENTITY = ("model_hash", "operating_point", "step_size", "housing")
+IDENTITY = ("model_hash", "operating_point", "step_size", "housing", "settling")
+#: the phase values of ``info`` a resumed run takes over (``t_record_start`` None: a run-up still in its hold)
+PHASE = ("t_record_start", "steady_start", "settle", "steady_state", "start_notes")
 
 
 class StatsSink(Protocol):
@@ -118,7 +122,7 @@ def resume_from(path: str | os.PathLike, identity: dict) -> Resume | None:
 
 def take_over(resume: Resume, rec: Recorder, sink: StatsSink) -> dict:
     """Copy the recorded part of ``resume.source`` into ``rec`` and restore the recorder's and the sink's state;
-    returns the run's phase values (``t_record_start``, ``settled``, ``load_ramp``)."""
+    returns the run's phase values (:data:`PHASE`)."""
     copied = 0
     for topic, item in iter_messages_in_file_order(resume.source):
         if topic:
@@ -130,7 +134,7 @@ def take_over(resume: Resume, rec: Recorder, sink: StatsSink) -> dict:
             break  # the state resumed from: everything recorded up to it is copied
     rec.restore_group_state(resume.info["recorder"])
     sink.restore(resume.info["stats"])
-    return {k: resume.info[k] for k in ("t_record_start", "settled", "load_ramp") if k in resume.info}
+    return {k: resume.info[k] for k in PHASE if k in resume.info}
 
 
 def writable_beside(target: Path, source: Path | None) -> Path:
