@@ -24,11 +24,14 @@ from ..flex.hcb import Interface
 from ..flex.mesh import FEModel, import_abaqus_inp, read_abaqus_node_sets, snap_points, transform
 from ..flex.reduced_body import ReducedBody
 from ..model import GearboxModel
-from ..model.errors import IssueList
+from ..model.errors import Issue, IssueList, ModelError
+from ..model.paths import read_referenced, referenced_path
 from .frame import Frame
 
 #: side of the square foot pad of a mount, as a fraction of the smallest box size
 FOOT_FRACTION = 0.25
+#: a box mount may lie at most this fraction of the smallest box size outside the box (its foot pad's length)
+MOUNT_REACH = 0.5
 
 
 @dataclass(frozen=True)
@@ -117,6 +120,7 @@ def housing_geometry(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry
             )
         )
     foot = FOOT_FRACTION * float(min(size))
+    _check_mount_positions(model, frame, centre, size)
     mounts = tuple(Mount(m.name, tuple(frame.to_sim(m.position) - centre), "foot", foot) for m in h.mounts)
     points = tuple(MeasurementPoint(p.name, tuple(frame.to_sim(p.position) - centre)) for p in h.points)
     geom = HousingGeometry(
@@ -131,6 +135,33 @@ def housing_geometry(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry
         mesh_order=h.box.element_order,
     )
     return geom, centre
+
+
+def _check_mount_positions(model: GearboxModel, frame: Frame, centre: np.ndarray, size: np.ndarray) -> None:
+    """A mount of the box housing grows a foot pad from the nearest box face to its position: refuse a position
+    farther out than ``MOUNT_REACH`` x the smallest box size (the pad would be a long beam that changes the mount
+    forces) or deeper inside than the wall (in the cavity)."""
+    h = model.housing
+    half = 0.5 * np.asarray(size, float)
+    reach = MOUNT_REACH * float(min(size))
+    issues = IssueList(model.path or "<model>")
+    for i, m in enumerate(h.mounts):
+        p = np.abs(frame.to_sim(m.position) - centre)
+        outside = float(np.linalg.norm(np.maximum(p - half, 0.0)))
+        depth = float(np.min(half - p))
+        if outside > reach:
+            issues.add(
+                f"housing.mounts[{i}].position",
+                f"lies {outside:.4g} m outside housing.box; allowed: at most {reach:.4g} m ({MOUNT_REACH} x the "
+                "smallest box size, the longest foot pad): place the mount on or near the box",
+            )
+        elif depth > h.box.wall_thickness:
+            issues.add(
+                f"housing.mounts[{i}].position",
+                f"lies {depth:.4g} m inside the box outline, in the cavity; allowed: on the outline, at most the "
+                f"wall thickness {h.box.wall_thickness:g} m inside, or outside it",
+            )
+    issues.raise_if_any()
 
 
 def reduced_housing(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry | None, np.ndarray, ReducedBody, bool]:
@@ -207,18 +238,20 @@ class FEHousing:
         h = model.housing
         fe = h.fe
         issues = IssueList(model.path or "<model>")
-        base = Path(model.path).parent if model.path else Path.cwd()
         files = {}
         for key in ("file", "mass_matrix", "stiffness_matrix"):
             name = getattr(fe, key)
-            f = Path(name) if Path(name).is_absolute() else base / name
             if not name:
                 issues.add(f"housing.fe.{key}", "kind = 'fe' needs this file")
-            elif not f.is_file():
-                issues.add(f"housing.fe.{key}", f"file {str(f)!r} does not exist")
-            files[key] = f
+                continue
+            try:
+                files[key] = referenced_path(model, f"housing.fe.{key}", name)
+            except ModelError as exc:
+                issues.issues.extend(exc.issues)
         issues.raise_if_any()
-        in_file = read_abaqus_node_sets(files["file"])
+        in_file = read_referenced(
+            model, "housing.fe.file", fe.file, read_abaqus_node_sets, "an Abaqus input file with *Nset blocks"
+        )
         given = dict(fe.node_sets)
         sets, owners = {}, {}
         available = ", ".join(repr(k) for k in sorted(in_file)) or "none"
@@ -281,9 +314,23 @@ class FEHousing:
         """Read, convert to SI, place in the flex frame and check each node set against its interface
         centre (``ModelError`` for a centroid farther than ``position_tolerance``)."""
         f = self.files
-        fe = import_abaqus_inp(
-            f["file"], list(self.sets.values()), f["mass_matrix"], f["stiffness_matrix"], length_unit=self.length_unit
-        )
+        try:
+            fe = import_abaqus_inp(
+                f["file"],
+                list(self.sets.values()),
+                f["mass_matrix"],
+                f["stiffness_matrix"],
+                length_unit=self.length_unit,
+            )
+        except (OSError, ValueError, RuntimeError) as exc:
+            # the three files are read together; the message names the one at fault but never quotes it
+            names = ", ".join(p.name for p in f.values())
+            own = str(exc).startswith("import_abaqus_inp")
+            reason = exc.strerror if isinstance(exc, OSError) else str(exc) if own else "not in the expected format"
+            raise ModelError(
+                self.model_path or "<model>",
+                [Issue("housing.fe", f"the FE housing ({names}) cannot be imported: {reason}")],
+            ) from exc
         fe.node_sets = {k: fe.node_sets[v] for k, v in self.sets.items()}
         transform(fe, self.rotation, -self.centre)
         issues = IssueList(self.model_path or "<model>")

@@ -96,7 +96,8 @@ class Run:
 
     @property
     def status(self) -> str | None:
-        """``run.status`` (``"completed"`` or ``"failed: <message>"``), ``None`` if not recorded."""
+        """``run.status`` (``"completed"``, ``"failed: <message>"``, ``"interrupted at t = ..."``, ``"recovered
+        (...)"``, ``"running"`` in a killed run's file), ``None`` if not recorded."""
         return self.records.get(T.RUN_RECORD, {}).get("status")
 
     @property

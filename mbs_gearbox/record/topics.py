@@ -49,6 +49,8 @@ MODEL_ATTACHMENT = "model.toml"
 SOLVER_SETTINGS_ATTACHMENT = "solver_settings.json"
 #: Attachment (flexible housing only): the radiating surface and its velocity maps (``.npz``).
 HOUSING_SURFACE_ATTACHMENT = "housing_surface.npz"
+#: Attachments ``restart/<time in ns, 20 digits>``: the restart state after each recorded chunk (:mod:`.restart`).
+RESTART_ATTACHMENT_PREFIX = "restart/"
 
 _LAYOUTS = ("fixed", "numbered", "lines", "lines+upper")
 #: Channel of a harmonic topic that holds the upper effective estimate over all lines.

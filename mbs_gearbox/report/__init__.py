@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis import power_level
-from ..record import Run
+from ..record import Run, partial_note
 from ..record import topics as T
 from . import figures as F
 from . import quantities as Q
@@ -245,9 +245,11 @@ def write_report(
     Returns
     -------
     ReportResult
+        A recording that is not a completed run (killed, interrupted, failed, recovered:
+        :func:`mbs_gearbox.record.partial_note`) gets that note at the top of ``summary.md``, under
+        ``warning`` in ``summary.json`` and in front of every figure title.
     """
     out = Path(output_dir)
-    out.mkdir(parents=True, exist_ok=True)
     run = Run(mcap_path, start=start)
     other = None
     if compare_with is not None:
@@ -255,9 +257,24 @@ def write_report(
         if other.label == run.label:
             other = Run(compare_with, label=f"{other.label} (compare)", start=start)
     figs, summary = build_report(run, other, erp_frequency)
+    note = partial_note(mcap_path)
+    if note:  # an interrupted, failed, killed or recovered run: say so wherever the report is looked at
+        summary["warning"] = note
+        for fig in figs.values():
+            _mark_partial(fig, note)
+    out.mkdir(parents=True, exist_ok=True)  # only now: a run that cannot be reported leaves no empty folder
     files = [F.save(fig, out / f"{name}.png") for name, fig in figs.items()]
     summary["files"] = [p.name for p in files] + ["summary.json", "summary.md"]
     js, md = out / "summary.json", out / "summary.md"
     js.write_text(json.dumps(summary, indent=2, allow_nan=False, default=str))
-    md.write_text(summary_markdown(summary))
+    md.write_text((f"> **Warning: {note}.**\n\n" if note else "") + summary_markdown(summary))
     return ReportResult(files + [js, md], summary)
+
+
+def _mark_partial(fig, note: str) -> None:
+    """Put ``note`` in front of the figure's title (its suptitle, else its first axes' title)."""
+    if fig.get_suptitle():
+        fig.suptitle(f"[{note}]\n{fig.get_suptitle()}")
+    elif fig.axes:
+        ax = fig.axes[0]
+        ax.set_title(f"[{note}]\n{ax.get_title()}")

@@ -9,7 +9,14 @@ windows are dropped (at most ``settle_time``) and a run that never got there say
 seconds (at least the two windows). :func:`run_runup` shows its start steady the same way, unrecorded, then
 ramps the input speed and records the ramp. Where no static state can be solved, the load is ramped in instead
 and the run is marked as such. On a solver failure the recording keeps everything flushed so far and its
-``run`` metadata says ``failed: <message>``; the :class:`SimulationFailure` is re-raised.
+``run`` metadata says ``failed: <message>``; the :class:`SimulationFailure` is re-raised. SIGINT and SIGTERM stop
+the run after the current step (``interrupted at t = ... s of ... s``, :mod:`.interruption`).
+
+From the moment the recording starts (an operating point's steady windows handed to the recorder, a run-up's
+start shown steady) every chunk leaves a restart state, from which ``resume`` continues (:mod:`.restart`). A
+resumed run neither solves the steady start nor settles again: its state lies inside the recorded part, and the
+steady start's and the settling's outcome come from the restart state. A run stopped before its recording
+started has no restart state and starts over.
 """
 
 from __future__ import annotations
@@ -17,6 +24,8 @@ from __future__ import annotations
 import io
 import json
 import math
+import os
+import signal
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -31,7 +40,9 @@ from mbs_gearbox.model import GearboxModel
 from mbs_gearbox.parts import bearing_geometry, derive, prepare
 from mbs_gearbox.parts.housing import surface_arrays
 from mbs_gearbox.record import Recorder, run_metadata
+from mbs_gearbox.simulate import restart
 from mbs_gearbox.simulate.integrator import IntegratorSettings, Simulation, SimulationFailure
+from mbs_gearbox.simulate.interruption import Interrupted, StopRequest, stop_after_step
 from mbs_gearbox.simulate.steady_state import HoldingSink, Settling, settle, settle_window, steady_start
 
 #: where no static state is found, the run starts unloaded and ramps the load torque up over this many periods of
@@ -175,6 +186,21 @@ class _Stats:
             m = v.max(0)
             self.max[topic] = np.maximum(self.max.get(topic, m), m)
 
+    def state(self) -> dict:
+        """The running values, for a restart state (floats as JSON numbers, exactly)."""
+        lists = {
+            k: {t: np.asarray(x, float).tolist() for t, x in d.items()}
+            for k, d in (("sum", self.sum), ("max", self.max))
+        }
+        first, last = (None if x is None else float(x) for x in (self.t_first, self.t_last))
+        return {**lists, "n": dict(self.n), "t_first": first, "t_last": last}
+
+    def restore(self, state: dict) -> None:
+        self.sum = {t: np.asarray(x) for t, x in state["sum"].items()}
+        self.max = {t: np.asarray(x) for t, x in state["max"].items()}
+        self.n = {t: int(x) for t, x in state["n"].items()}
+        self.t_first, self.t_last = state["t_first"], state["t_last"]
+
 
 def _run(
     model: GearboxModel,
@@ -189,6 +215,7 @@ def _run(
     record_time: float,
     settle_time: float,
     settle_tolerance: float | None = None,
+    resume: Path | None = None,
 ) -> RunResult:
     wall0 = time.perf_counter()
     tol = model.solver.settle_tolerance if settle_tolerance is None else settle_tolerance
@@ -196,7 +223,8 @@ def _run(
         raise ValueError(f"the settle tolerance must be in (0, 1] (a share of the fluctuation RMS), got {tol}")
     speed = abs(profile.speed(0.0))
     f_max = model.solver.max_frequency
-    step = float(time_step or model.solver.step)
+    step = float(time_step if time_step is not None else model.solver.step)
+    housing = "flexible" if model.housing.flexible and not rigid_housing else "rigid"
     parts = derive(model, torque=torque)
     prepared = prepare(model, torque, speed * 30 / math.pi, parts=parts, strict=False)
     steady = prepared.statics is not None and speed > 0.0
@@ -211,30 +239,40 @@ def _run(
         hold = max(settle_time, 2 * window, 2 * ramp)
         profile = replace(profile, hold=step * math.ceil(hold / step - 1e-9))
         op = dict(op, hold=profile.hold)
+    run = {
+        "model_hash": model.sha256,
+        "operating_point": op,
+        "step_size": step,
+        "housing": housing,
+        "settling": {"settle_time": settle_time, "tolerance": tol},
+    }
+    resumed = restart.resume_from(resume, run) if resume is not None else None  # before the build: fail fast
     gb = build_gearbox(prepared, rigid_housing=rigid_housing, profile=profile, load_ramp=ramp)
     summary: dict = {
-        "housing": "flexible" if gb.housing is not None else "rigid",
+        "housing": housing,
         "step_size": step,
         "speed_rpm": speed * 30 / math.pi,
         "torque": torque,
         "name": op.get("name", ""),
         "notes": gb.notes,
     }
-    if steady:
+    start_notes: list[str] = []  # what the steady start says (a resumed run's come with its restart state)
+    if not steady:
+        gb.notes.append(f"no static state: the load is ramped in over {ramp:.3g} s from rest")
+    elif resumed is None:  # (a resumed run starts from its restart state instead)
         try:
             start = steady_start(gb, step, f_max)
         except (ValueError, np.linalg.LinAlgError) as exc:
-            gb.notes.append(f"{exc}: the run starts from the kinematic state under full load")
+            start_notes.append(f"{exc}: the run starts from the kinematic state under full load")
         else:
-            gb.notes.extend(start.notes)
+            start_notes.extend(start.notes)
             summary["steady_start"] = {
                 "static_residual_N": start.static_residual,
                 "newton_iterations": start.newton_iterations,
                 "harmonic_lines": len(start.frequencies),
                 "fit_share": start.fit_share,
             }
-    else:
-        gb.notes.append(f"no static state: the load is ramped in over {ramp:.3g} s from rest")
+    gb.notes.extend(start_notes)
     summary["build_time"] = time.perf_counter() - wall0
     rho = model.solver.spectral_radius
     if gb.has_constraints and rho >= 1.0:
@@ -248,61 +286,96 @@ def _run(
     )
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
+    written = restart.writable_beside(output, resume)
     attachments = {
         "model.toml": (model.text or "").encode(),
         "solver_settings.json": json.dumps(_solver_settings(settings, gb.sensors.sample_period), indent=1).encode(),
     }
     if gb.housing is not None:
         attachments["housing_surface.npz"] = _npz_bytes(surface_arrays(gb.housing.part, gb.frame))
-    base_md = run_metadata(
-        model.sha256, step, op, status="running", housing="flexible" if gb.housing is not None else "rigid"
-    )
-    rec = Recorder().open(output, base_md, attachments)
+    if resumed is not None:
+        gb.notes.append(resumed.note)
+    elif resume is not None:
+        gb.notes.append(f"{resume.name} holds no restart state (stopped before recording): run from t = 0")
+    extra = {"resumed_from": resumed.note} if resumed is not None else {}
+    base_md = run_metadata(model.sha256, step, op, status="running", housing=housing, **extra)
+    rec = Recorder().open(written, base_md, attachments)
     rec.add_metadata("gearbox", {"json": json.dumps(gearbox_kinematics(model, gb))})
     sink = _Stats(rec)
     hold = HoldingSink(sink)
     status = "completed"
     sim = None
     settled: Settling | None = None
+    took_over = resumed is None  # the new file holds at least what the one resumed from holds
+    # until the recording starts, the latest end of the run
+    t_end = profile.hold + record_time if kind == "run-up" else ramp + settle_time + max(2 * window, record_time)
     try:
-        sim = Simulation(gb.mbs, settings, gb.sensors, hold, gb.load_probes)
-        if ramp > 0:  # the load ramp is not part of the steady-state check
-            sim.run(ramp, desc="load ramp")
-            hold.drop_before(sim.time)
-        longest = settle_time if kind == "operating point" else max(0.0, profile.hold - sim.time - 2 * window)
-        settled = settle(sim, hold, window, tol, longest, f_max, whole)
-        summary["settle"] = {
-            "settled": settled.settled,
-            "residual": settled.residual,
-            "band_Hz": settled.band_hz,
-            "window_s": settled.window,
-            "whole_periods": settled.whole_periods,
-            "discarded_s": settled.discarded,
-            "tolerance": tol,
-        }
-        summary["steady_state"] = settled.describe()
-        if kind == "operating point":
-            t_rec0 = sim.time - min(2 * window, record_time)
-            hold.drop_before(t_rec0 - 0.5 * step)
-            hold.release()  # the steady windows (their last record_time) start the recording
-            rest = record_time - (sim.time - t_rec0)
-            if rest > 0.5 * step:
-                sim.run(rest)
+        checkpoint = restart.checkpoint_writer(rec, sink, run)
+        if resumed is None:
+            sim = Simulation(gb.mbs, settings, gb.sensors, hold, gb.load_probes)
+            if ramp > 0:  # the load ramp is not part of the steady-state check
+                sim.run(ramp, desc="load ramp")
+                hold.drop_before(sim.time)
+            longest = settle_time if kind == "operating point" else max(0.0, profile.hold - sim.time - 2 * window)
+            settled = settle(sim, hold, window, tol, longest, f_max, whole)
+            summary["settle"] = {
+                "settled": settled.settled,
+                "residual": settled.residual,
+                "band_Hz": settled.band_hz,
+                "window_s": settled.window,
+                "whole_periods": settled.whole_periods,
+                "discarded_s": settled.discarded,
+                "tolerance": tol,
+            }
+            summary["steady_state"] = settled.describe()
+            t_rec0 = None
+            run.update({k: summary[k] for k in ("steady_start", "settle", "steady_state") if k in summary})
+            with stop_after_step(sim.stop):  # writing: a signal stops the run after the next step
+                if kind == "operating point":
+                    t_rec0 = sim.time - min(2 * window, record_time)
+                    hold.drop_before(t_rec0 - 0.5 * step)
+                    hold.release()  # the steady windows (their last record_time) start the recording
+                else:
+                    hold.discard()  # recorded from here: the rest of the hold, then the ramp
+                run.update(start_notes=start_notes, t_record_start=t_rec0)
+                # restart states from the start of the recording on (one while settling would need the held
+                # samples): the first one here, at the end of the settling's last chunk
+                sim.on_chunk = checkpoint
+                checkpoint(sim)
         else:
-            hold.discard()
+            hold.discard()  # nothing is held: the state lies inside the recorded part
+            sim = Simulation(
+                gb.mbs, settings, gb.sensors, hold, gb.load_probes, start=resumed.state, on_chunk=checkpoint
+            )
+            with stop_after_step(sim.stop):
+                phase = restart.take_over(resumed, rec, sink)
+            took_over = True
+            run.update(phase)
+            summary.update({k: v for k, v in phase.items() if k in ("steady_start", "settle", "steady_state")})
+            gb.notes.extend(phase.get("start_notes", []))
+            t_rec0 = phase.get("t_record_start")
+        if t_rec0 is None:  # a run-up before its ramp: the rest of the hold at the start speed
             if profile.hold - sim.time > 0.5 * step:
                 sim.run(profile.hold - sim.time, desc="hold")
             t_rec0 = sim.time
-            sim.run(record_time)
+            run["t_record_start"] = t_rec0
+        t_end = t_rec0 + record_time
+        if t_end - sim.time > 0.5 * step:  # (a resumed run killed while closing has nothing left to do)
+            sim.run(t_end - sim.time)
         summary["recorded_time"] = sim.time - t_rec0
     except SimulationFailure as exc:
         n = sim.summary.steps if sim is not None else 0
         err = SimulationFailure(f"{exc} (after {n} steps of the run)", exc.time, exc.step, exc.element)
         status = f"failed: {err}"
         raise err from exc
+    except KeyboardInterrupt as exc:  # Interrupted by SIGINT/SIGTERM, or a Ctrl+C without handler (library use)
+        status = f"interrupted at t = {sim.time if sim is not None else 0.0:.6g} s of {t_end:.6g} s"
+        signum = exc.signum if isinstance(exc, Interrupted) else signal.SIGINT
+        raise Interrupted(signum, f"{signal.Signals(signum).name}: run {status}") from exc
     finally:
-        if hold.holding:  # a failure during settling: keep what was sampled
-            hold.release()
+        if hold.holding:  # a failure or a stop while settling: keep what was sampled
+            with stop_after_step(StopRequest()):  # (a signal now must not cut a message in half)
+                hold.release()
         if sim is not None:
             stats = sim.finalize()
             summary.update(stats)
@@ -357,8 +430,14 @@ def _run(
         )
         if "steady_state" in summary:
             md["steady_state"] = summary["steady_state"]
-        rec.add_metadata("run", md)
-        rec.close()
+        with stop_after_step(StopRequest()):  # a signal now must not cut off the file's summary and footer
+            rec.add_metadata("run", md)
+            rec.close()
+        if written != output:  # resumed from the output file itself: the new file takes its place
+            if took_over:
+                os.replace(written, output)
+            else:  # stopped before the recorded part was copied: the file resumed from stays
+                written.unlink(missing_ok=True)
         summary["total_wall_time"] = time.perf_counter() - wall0
     return RunResult(output, kind, summary)
 
@@ -386,6 +465,7 @@ def run_operating_point(
     op_name: str | None = None,
     settle_time: float | None = None,
     settle_tolerance: float | None = None,
+    resume: Path | None = None,
 ) -> RunResult:
     """Start one steady operating point on its steady state, show it steady and record it.
 
@@ -409,6 +489,8 @@ def run_operating_point(
         Longest unrecorded settling [s] (default: the operating point's).
     settle_tolerance : float, optional
         Largest non-periodic residual of the recorded steady state (default ``solver.settle_tolerance``).
+    resume : Path, optional
+        An interrupted or killed recording of this run (same model and options) to continue (:mod:`.restart`).
     """
     op = named(model.operating_points, op_name, "operating point")
     speed_rpm = speed_rpm if speed_rpm is not None else (op.speed_rpm if op else model.drive.speed_rpm)
@@ -444,6 +526,7 @@ def run_operating_point(
         duration,
         settle,
         settle_tolerance,
+        resume,
     )
 
 
@@ -460,11 +543,13 @@ def run_runup(
     runup_name: str | None = None,
     settle_time: float | None = None,
     settle_tolerance: float | None = None,
+    resume: Path | None = None,
 ) -> RunResult:
     """Ramp the input speed linearly from ``from_rpm`` to ``to_rpm`` over ``ramp_time`` [s], recording all of it,
     after showing the start steady at ``from_rpm``.
 
-    None = the run-up's (``runup_name``, default the model's first).
+    None = the run-up's (``runup_name``, default the model's first). ``resume``: as for
+    :func:`run_operating_point`.
     """
     ru = named(model.runups, runup_name, "run-up")
     if ru is None and None in (from_rpm, to_rpm, ramp_time):
@@ -505,4 +590,5 @@ def run_runup(
         ramp_time,
         settle,
         settle_tolerance,
+        resume,
     )
