@@ -33,7 +33,7 @@ ALLOWED: dict[str, set[str]] = {
     "frequency": {"model", "gears", "bearings", "flex", "parts", "analysis", "record", "threads"},
     "compare": {"measured", "analysis", "record", "report"},
     # floor 3: time integration of operating points and run-ups
-    "simulate": {"model", "gears", "bearings", "flex", "parts", "mbs", "record", "analysis", "threads"},
+    "simulate": {"model", "gears", "bearings", "flex", "parts", "mbs", "frequency", "record", "analysis", "threads"},
     # floor 4: studies orchestrate simulate
     "studies": {"model", "parts", "flex", "simulate", "record", "analysis", "report", "threads"},
     # floor 5: the faces (command line, info table, part checks)

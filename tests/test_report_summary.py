@@ -16,7 +16,7 @@ from mbs_gearbox.record import Run
 from mbs_gearbox.record import topics as T
 from mbs_gearbox.report import build_report, write_report
 from mbs_gearbox.report.example import ExampleRun, write_example_run
-from mbs_gearbox.report.quantities import BLOCK_REVOLUTIONS, erp_spectrum, surface_spectrum
+from mbs_gearbox.report.quantities import MIN_POINTS, RPM_STEP, erp_spectrum, surface_spectrum
 
 TWO_PI = 2 * np.pi
 PLATE_AREA = 0.4 * 0.3  # plate_surface default size [m^2]
@@ -193,28 +193,31 @@ def _gain(rpm):
 
 
 def test_runup_detected_and_order_cut_maximum(runup):
+    """The rpm-step tracker finds a resonance of known speed and height: a wrong block speed (e.g. the
+    speed at the block start instead of its mean) shifts the maximum by up to half a block (23 rpm), a
+    wrong amplitude reading (no window correction, wrong order frequency) misses the height by far more
+    than 1 %."""
     spec, s = runup
     assert s["run"]["kind"] == "runup"
-    # a block of 8 revolutions at 2350 rpm lasts 0.204 s = 102 rpm of the ramp; blocks
-    # overlap by half, so block centres are 51 rpm apart: the best block is within 51 rpm
-    hop_rpm = 0.5 * BLOCK_REVOLUTIONS / (2350 / 60) * 500
+    # block centres every 25 rpm: the best block lies within half a step of the peak
     for b in spec.bearings:
         for ch in ("Fx", "Fy", "Fz"):
             d = s["order_cuts"][f"{b} {ch}"]["stage1 1x"]
-            assert abs(d["rpm_at_max"] - 2350.0) <= hop_rpm
-            # the block value is the Hann-weighted mean of the amplitude over the block:
-            # for a Gaussian of 200 rpm width over 102 rpm that is 0.8 % below its centre
-            # value; 1.5 % tolerance
-            assert d["max_N"] == pytest.approx(50.0 * _gain(d["rpm_at_max"]), rel=1.5e-2)
+            assert abs(d["rpm_at_max"] - 2350.0) <= 0.5 * RPM_STEP + 0.5
+            # a block spans 2 % of its speed (47 rpm at 2350 rpm): the Hann-weighted mean of a
+            # Gaussian of 200 rpm width over it lies 0.2 % below its centre value; 1 % tolerance
+            assert d["max_N"] == pytest.approx(50.0 * _gain(d["rpm_at_max"]), rel=1e-2)
+            # 1500 -> 3000 rpm every 25 rpm, less the half blocks at the ends: far more than 50 points
+            assert d["points"] >= MIN_POINTS
 
 
 def test_runup_erp_order_cut_maximum(runup):
     spec, s = runup
     d = s["erp_order_cuts"]["stage1 1x"]
-    assert abs(d["rpm_at_max"] - 2350.0) <= 0.5 * BLOCK_REVOLUTIONS / (2350 / 60) * 500
+    assert abs(d["rpm_at_max"] - 2350.0) <= 0.5 * RPM_STEP + 0.5
     v = 2e-3 * _gain(d["rpm_at_max"])  # piston mode 0, 2e-3 peak at order 21
-    # power ~ amplitude^2: twice the 1.5 % amplitude tolerance of the force cut
-    assert d["max_W"] == pytest.approx(0.5 * RHO_AIR * C_AIR * PLATE_AREA * v**2, rel=3e-2)
+    # power ~ amplitude^2: twice the 1 % amplitude tolerance of the force cut
+    assert d["max_W"] == pytest.approx(0.5 * RHO_AIR * C_AIR * PLATE_AREA * v**2, rel=2e-2)
 
 
 def test_rigid_housing_has_no_erp_and_bad_input(tmp_path):

@@ -376,3 +376,221 @@ def campbell(speed: np.ndarray, orders: np.ndarray, natural_frequencies: np.ndar
             if d[-1] == 0:
                 crossings.append((float(k), m, float(speed[-1]), float(fn2[m, -1])))
     return CampbellData(speed, orders, lines, fn, crossings)
+
+
+# -- rpm-step order tracking -------------------------------------------------------------
+#: Largest relative speed change across one block of :func:`rpm_step_blocks`: half the half-power width
+#: ``2 zeta`` of a resonance with ``zeta = 2 %`` damping, so that a block does not flatten such a peak.
+MAX_SPEED_CHANGE = 0.02
+#: Lines between DC and the lowest order a block must resolve (a Hann main lobe is 2 lines wide each side).
+MIN_ORDER_LINES = 2.0
+
+
+@dataclass(frozen=True)
+class RpmBlocks:
+    """Time blocks of a run-up, one per rpm step (as test software's rpm-step order tracking).
+
+    Attributes
+    ----------
+    start, stop : ndarray of int, shape (n_blocks,)
+        Sample index range ``[start, stop)`` of each block.
+    speed : ndarray, shape (n_blocks,)
+        Mean speed of each block (angle travelled / its duration) [rad/s].
+    time : ndarray, shape (n_blocks,)
+        Block centre times [s].
+    rpm_step : float
+        Spacing of the block centres [rpm].
+    speed_change : ndarray, shape (n_blocks,)
+        Relative speed change across each block [-].
+    resolution : ndarray, shape (n_blocks,)
+        Order resolution ``1 / revolutions`` of each block [-].
+    warnings : tuple of str
+        Why the blocks fall short of the stated resolution (empty when they do not).
+    """
+
+    start: np.ndarray
+    stop: np.ndarray
+    speed: np.ndarray
+    time: np.ndarray
+    rpm_step: float
+    speed_change: np.ndarray
+    resolution: np.ndarray
+    warnings: tuple[str, ...] = ()
+
+    @property
+    def rpm(self) -> np.ndarray:
+        """Block speeds in rev/min."""
+        return self.speed * 60.0 / TWO_PI
+
+    def __len__(self) -> int:
+        return int(self.start.size)
+
+
+def rpm_step_blocks(
+    t: np.ndarray,
+    angle: np.ndarray,
+    lowest_order: float,
+    rpm_step: float = 25.0,
+    min_points: int = 50,
+    max_revolutions: float = 8.0,
+    max_speed_change: float = MAX_SPEED_CHANGE,
+) -> RpmBlocks:
+    """Blocks of a run-up centred at regular speed steps, their length adapted to the ramp.
+
+    The block centres lie ``rpm_step`` apart, or closer so that the run gives at least ``min_points``.
+    Each block lasts as long as the ramp allows: at most ``max_revolutions`` revolutions and at most a
+    relative speed change of ``max_speed_change`` across it. The stated resolution is that the block
+    resolves ``lowest_order`` ``MIN_ORDER_LINES`` lines from DC (``revolutions >= 2 / lowest_order``);
+    blocks that cannot are kept, and :attr:`RpmBlocks.warnings` says where and why.
+
+    Parameters
+    ----------
+    t : ndarray, shape (n,)
+        Uniform sample times [s].
+    angle : ndarray, shape (n,)
+        Shaft angle [rad] (a run-up or run-down: the speed is monotonic).
+    lowest_order : float
+        The lowest order the blocks must resolve (e.g. the lowest mesh order).
+    rpm_step : float
+        Nominal speed step between block centres [rpm].
+    min_points : int
+        Least number of blocks over the run.
+    max_revolutions : float
+        Longest block [revolutions]: the order resolution wanted where the ramp allows it.
+    max_speed_change : float
+        Largest relative speed change across a block.
+
+    Examples
+    --------
+    >>> t = np.arange(0, 1.0, 1e-4)
+    >>> w0, a = 1000 * TWO_PI / 60, 2000 * TWO_PI / 60  # 1000 -> 3000 rpm in 1 s
+    >>> b = rpm_step_blocks(t, w0 * t + a * t**2 / 2, lowest_order=28.0)
+    >>> len(b) >= 50, bool(np.all(b.speed_change < 0.021)), b.warnings
+    (True, True, ())
+    """
+    t = np.asarray(t, dtype=float)
+    angle = np.asarray(angle, dtype=float)
+    if t.ndim != 1 or angle.shape != t.shape or t.size < 8:
+        raise ValueError(f"t {t.shape} and angle {angle.shape} must be 1-D of the same length >= 8")
+    if rpm_step <= 0 or min_points < 1 or max_revolutions <= 0 or not 0 < max_speed_change < 1 or lowest_order <= 0:
+        raise ValueError(
+            "rpm_step, min_points, max_revolutions and lowest_order must be > 0 and max_speed_change in (0, 1), got "
+            f"{rpm_step}, {min_points}, {max_revolutions}, {lowest_order}, {max_speed_change}"
+        )
+    dt = (t[-1] - t[0]) / (t.size - 1)
+    speed = np.gradient(angle, t)
+    if np.any(speed <= 0):
+        raise ValueError("the shaft must turn one way with speed > 0 throughout")
+    rpm = speed * 60.0 / TWO_PI
+    rising = rpm[-1] >= rpm[0]
+    mono = np.maximum.accumulate(rpm) if rising else np.minimum.accumulate(rpm)
+    ramp = abs(rpm[-1] - rpm[0]) / (t[-1] - t[0])  # [rpm/s]
+
+    def length(n_rpm: np.ndarray) -> np.ndarray:
+        """Block duration [s] at speed ``n_rpm``: revolutions and speed-change limits."""
+        by_rev = max_revolutions * 60.0 / n_rpm
+        by_ramp = max_speed_change * n_rpm / ramp if ramp > 0 else np.inf
+        return np.minimum(by_rev, by_ramp)
+
+    # the centres whose whole block fits inside the record
+    t_of = (lambda n: np.interp(n, mono, t)) if rising else (lambda n: np.interp(-n, -mono, t))
+    lo, hi = (rpm[0], rpm[-1]) if rising else (rpm[-1], rpm[0])
+    grid = np.linspace(lo, hi, 2001)
+    tc = t_of(grid)
+    half = 0.5 * length(grid)
+    inside = (tc - half >= t[0]) & (tc + half <= t[-1])
+    warnings: list[str] = []
+    if not inside.any():
+        warnings.append(
+            f"the record ({t[-1] - t[0]:.3g} s) is shorter than one block of the stated resolution "
+            f"({2 * half.min():.3g} s): no order cut"
+        )
+        e = np.zeros(0)
+        return RpmBlocks(e.astype(int), e.astype(int), e, e, float(rpm_step), e, e, tuple(warnings))
+    n0, n1 = grid[inside][0], grid[inside][-1]
+    span = n1 - n0
+    step = min(rpm_step, span / max(min_points - 1, 1)) if span > 0 else rpm_step
+    centres = n0 + step * np.arange(int(np.floor(span / step + 1e-9)) + 1) if span > 0 else np.array([n0])
+    if not rising:
+        centres = centres[::-1]
+    tcs = t_of(centres)
+    halves = 0.5 * length(centres)
+    start = np.clip(np.round((tcs - halves - t[0]) / dt).astype(int), 0, t.size - 2)
+    stop = np.clip(np.round((tcs + halves - t[0]) / dt).astype(int) + 1, start + 2, t.size)
+    dur = t[stop - 1] - t[start]
+    revs = (angle[stop - 1] - angle[start]) / TWO_PI
+    w = revs * TWO_PI / dur
+    change = np.abs(speed[stop - 1] - speed[start]) / w
+    resolution = 1.0 / revs
+    short = revs * lowest_order < MIN_ORDER_LINES
+    if short.any():
+        where = centres[short]
+        warnings.append(
+            f"the ramp ({ramp:.4g} rpm/s) is too fast for the stated resolution: between {where.min():.0f} and "
+            f"{where.max():.0f} rpm a block spanning at most {100 * max_speed_change:g} % of the speed holds "
+            f"{revs[short].min():.3g} revolutions, fewer than {MIN_ORDER_LINES:g} / order {lowest_order:g} "
+            f"(order {lowest_order:g} lies {revs[short].min() * lowest_order:.2g} lines from DC)"
+        )
+    return RpmBlocks(start, stop, w, 0.5 * (t[start] + t[stop - 1]), float(step), change, resolution, tuple(warnings))
+
+
+def block_spectra(x: np.ndarray, blocks: RpmBlocks, fs: float, window: str | tuple = "hann", scaling: str = "peak"):
+    """Amplitude spectrum of each block (a list of :class:`Spectrum`, their resolutions differ)."""
+    x = np.asarray(x, dtype=float)
+    return [amplitude_spectrum(x[a:b], fs, window, scaling) for a, b in zip(blocks.start, blocks.stop)]
+
+
+def track_orders(
+    t: np.ndarray,
+    x: np.ndarray,
+    angle: np.ndarray,
+    blocks: RpmBlocks,
+    orders: np.ndarray,
+    window: str | tuple = "hann",
+    scaling: str = "peak",
+) -> OrderCuts:
+    """Order cuts of ``x`` over the blocks of :func:`rpm_step_blocks`.
+
+    Each block is resampled onto a uniform grid of the shaft angle (as many samples as it has in time), so
+    that an order is a fixed line whatever the speed change across the block; the order ``k`` is read
+    there with the window's own response between lines (:func:`interpolate_peak`). Where a block cannot
+    resolve an order (fewer than ``MIN_ORDER_LINES`` lines from DC, or above the angle-domain Nyquist
+    order) its amplitude is NaN.
+
+    Parameters
+    ----------
+    t, x, angle : ndarray, shape (n,)
+        Uniform times [s], the signal (fluctuation) and the shaft angle [rad] of the blocks.
+    blocks : RpmBlocks
+    orders : array_like
+    window, scaling
+        As in :func:`~mbs_gearbox.analysis.spectra.amplitude_spectrum`.
+
+    Examples
+    --------
+    >>> fs = 10_000.0
+    >>> t = np.arange(0, 1.0, 1 / fs)
+    >>> w0, a = 1000 * TWO_PI / 60, 2000 * TWO_PI / 60
+    >>> ang = w0 * t + a * t**2 / 2
+    >>> cuts = track_orders(t, 3.0 * np.cos(28 * ang), ang, rpm_step_blocks(t, ang, 28.0), [28.0])
+    >>> bool(np.allclose(cuts.amplitude[:, 0], 3.0, rtol=2e-3))
+    True
+    """
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    angle = np.asarray(angle, dtype=float)
+    if x.ndim != 1 or x.shape != t.shape or angle.shape != t.shape:
+        raise ValueError(f"t {t.shape}, x {x.shape} and angle {angle.shape} must be 1-D of the same length")
+    orders = np.atleast_1d(np.asarray(orders, dtype=float))
+    amp = np.full((len(blocks), orders.size), np.nan)
+    for i, (a, b) in enumerate(zip(blocks.start, blocks.stop)):
+        n = b - a
+        ang = angle[a:b]
+        grid = np.linspace(ang[0], ang[-1], n)
+        x_a = CubicSpline(t[a:b], x[a:b])(np.clip(CubicSpline(ang, t[a:b])(grid), t[a], t[b - 1]))
+        revs = (ang[-1] - ang[0]) / TWO_PI
+        spec = amplitude_spectrum(x_a, (n - 1) / revs, window, scaling)  # "frequency" axis in orders
+        for j, k in enumerate(orders):
+            if k / spec.resolution >= MIN_ORDER_LINES and k < spec.frequency[-2]:
+                amp[i, j] = interpolate_peak(spec, k, n)[0]
+    return OrderCuts(orders, blocks.speed, blocks.time, amp, scaling)

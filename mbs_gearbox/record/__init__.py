@@ -14,6 +14,7 @@ It knows nothing of physics, the model or the engine: channels are arrays with u
 
 from . import topics
 from .kinematics import BearingInfo, Kinematics, MeshInfo
+from .modes import RecordedModes
 from .reader import RecordedGroup, TopicInfo, read_attachments, read_mcap, read_metadata, read_topics
 from .recorder import Recorder, encode_block, run_metadata
 from .run import Run
@@ -28,6 +29,7 @@ __all__ = [
     "MeshInfo",
     "BearingInfo",
     "Surface",
+    "RecordedModes",
     "Recorder",
     "run_metadata",
     "encode_block",

@@ -34,6 +34,10 @@ Shaft names, pair names, bearing names, mount names and point names are those of
   wall time).
 - `{gearbox}`: JSON under the key `{key}` describing the kinematics needed for order analysis:
   `{kinematics}`.
+- `{modes}` (runs, run-ups and harmonic sweeps): JSON under the key `{modes_key}`, the coupled natural
+  frequencies of the gearbox linearised at its static state, at the operating speed or at speeds over the
+  range: `{modes_layout}`; mode types `torsional`, `lateral`, `axial`, `housing panel`, `housing rigid`,
+  `shaft elastic`; whirl `forward`, `backward` or `""`. Read with `Run(path).modes`.
 
 ## Attachments
 
@@ -51,8 +55,8 @@ Shaft names, pair names, bearing names, mount names and point names are those of
 `mbs-gearbox harmonic` writes the steady-state response over a speed range in the same format. The
 log time of every message is the **input speed in rpm read as seconds** (1 s = 1 rpm). Amplitudes are
 peak amplitudes; a channel `<line>` holds one excitation line, `{upper}` the upper effective estimate
-over all lines. Metadata `{run}` (`operating_point` of kind `harmonic_sweep`) and `{harmonic}`
-(`speed_axis`, `lines`, `orders`, `amplitudes`); attachments `{model}` and, with a flexible housing,
+over all lines. Metadata `{run}` (`operating_point` of kind `harmonic_sweep`), `{harmonic}`
+(`speed_axis`, `lines`, `orders`, `amplitudes`) and `{modes}`; attachments `{model}` and, with a flexible housing,
 `{surface}`.
 
 """
@@ -64,6 +68,12 @@ _KINEMATICS = (
     '"meshes": {pair: {"driving_shaft", "driven_shaft", "z_driving", "z_driven", '
     '"order": mesh order of the input shaft}}, '
     '"bearings": {name: {"shaft", "orders": {"BPFO", "BPFI", "BSF", "FTF"} per revolution of its shaft}}}'
+)
+
+
+_MODES = (
+    '{"speeds_rpm": [...], "fmax_hz": the solver\'s max_frequency (modes at or below it), '
+    '"modes": [{"frequency_hz", "type", "whirl", "damping_ratio"} per speed], "note": why none were recorded}'
 )
 
 
@@ -105,6 +115,9 @@ def render() -> str:
         surface=T.HOUSING_SURFACE_ATTACHMENT,
         upper=T.UPPER,
         kinematics=_KINEMATICS,
+        modes=T.MODES_RECORD,
+        modes_key=T.MODES_KEY,
+        modes_layout=_MODES,
     )
     return (
         _INTRO.format(preview=T.PREVIEW_PREFIX)

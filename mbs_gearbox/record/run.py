@@ -33,6 +33,7 @@ import numpy as np
 
 from . import topics as T
 from .kinematics import Kinematics
+from .modes import RecordedModes
 from .reader import RecordedGroup, TopicInfo, is_finished, read_attachments, read_mcap, read_metadata, read_topics
 from .surface import Surface
 
@@ -143,6 +144,12 @@ class Run:
             return None
         nf = gb.get("natural_frequencies_hz", kin.get("natural_frequencies_hz", ()))
         return Kinematics.from_dict(kin, nf if isinstance(nf, list) else ())
+
+    @cached_property
+    def modes(self) -> RecordedModes | None:
+        """The coupled modes the result recorded (record ``modes``), ``None`` if it has none."""
+        rec = self.metadata.get(T.MODES_RECORD)
+        return None if rec is None else RecordedModes.from_record(rec)
 
     def require_kinematics(self) -> Kinematics:
         """:attr:`kinematics`, with a clear error when the run has no ``gearbox`` record."""

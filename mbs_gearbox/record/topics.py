@@ -42,6 +42,10 @@ GEARBOX_RECORD = "gearbox"
 GEARBOX_KEY = "json"
 #: Metadata record of a harmonic sweep (speed axis, lines and their orders).
 HARMONIC_RECORD = "harmonic"
+#: Metadata record of the coupled natural frequencies at the result's speeds (JSON under :data:`MODES_KEY`).
+MODES_RECORD = "modes"
+#: Key of the modes JSON in :data:`MODES_RECORD`.
+MODES_KEY = "json"
 
 #: Attachment: the model file as loaded.
 MODEL_ATTACHMENT = "model.toml"

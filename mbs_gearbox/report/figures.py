@@ -2,7 +2,9 @@
 
 Every function returns the Figure so that callers (and tests) can inspect titles, labels
 and legends; :func:`save` writes a PNG and releases it. Amplitudes are peak amplitudes of
-the Hann-windowed fluctuation (see :mod:`.quantities`); powers are in dB re 1 pW.
+the Hann-windowed fluctuation (see :mod:`.quantities`), in dB re :data:`REFERENCES` (forces
+re 1 N, velocities re 1e-9 m/s, accelerations re 1e-6 m/s²) or, with ``db=False``, linear on a
+logarithmic axis; powers are in dB re 1 pW.
 """
 
 from __future__ import annotations
@@ -17,12 +19,24 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from ..analysis import Spectrum, Waterfall, campbell, power_level
 from ..analysis.orders import OrderCuts
+from ..record import RecordedModes
 from .quantities import ErpOrderCuts, ErpSpectrum
 
 DPI = 110
 #: Dynamic range shown on logarithmic amplitude axes and dB axes.
 AMPLITUDE_RANGE = 1e-5
 DB_RANGE = 80.0
+#: Reference of the amplitude levels by unit (ISO 1683: 1e-9 m/s, 1e-6 m/s²).
+REFERENCES = {"N": 1.0, "N m": 1.0, "m/s": 1e-9, "m/s²": 1e-6, "m": 1e-12}
+#: Line styles of the mode types in the Campbell diagram.
+_TYPE_STYLE = {
+    "torsional": "C3",
+    "lateral": "C0",
+    "axial": "C2",
+    "housing panel": "C1",
+    "housing rigid": "C5",
+    "shaft elastic": "C4",
+}
 _FORCE_DIRECTIONS = ("Fx", "Fy", "Fz")
 _TWO_PI = 2.0 * np.pi
 #: 20 distinguishable colours (tab10 then the dark/light pairs of tab20).
@@ -66,9 +80,43 @@ def _mark(ax, marks: list[tuple[str, float]], x_max: float, labels: bool = True)
 
 
 def _log_limits(ax, arrays: list[np.ndarray]) -> None:
-    top = max(float(np.max(a)) for a in arrays if a.size) if arrays else 0.0
+    top = max((float(np.nanmax(a)) for a in arrays if a.size and np.isfinite(a).any()), default=0.0)
     if top > 0:
         ax.set_ylim(top * AMPLITUDE_RANGE, top * 3.0)
+
+
+def level(a: np.ndarray, unit: str) -> np.ndarray:
+    """Amplitude level ``20 log10(|a| / ref)`` [dB re :data:`REFERENCES` ``[unit]``]; -inf for 0."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return 20.0 * np.log10(np.abs(a) / REFERENCES[unit])
+
+
+def level_label(what: str, unit: str, db: bool) -> str:
+    """Axis label of an amplitude: ``"Fx level [dB re 1 N]"`` or ``"Fx amplitude [N]"``."""
+    ref = REFERENCES[unit]
+    return f"{what} level [dB re {ref:g} {unit}]" if db else f"{what} amplitude [{unit}]"
+
+
+def _plot_amplitude(ax, x: np.ndarray, a: np.ndarray, unit: str, db: bool, **kw):
+    """One amplitude curve in dB (``db``) or linear on a log axis."""
+    if db:
+        return ax.plot(x, level(a, unit), **kw)
+    return ax.semilogy(x, np.abs(a), **kw)
+
+
+def _limits(ax, arrays: list[np.ndarray], unit: str, db: bool) -> None:
+    if not db:
+        _log_limits(ax, arrays)
+        return
+    finite = [level(a, unit) for a in arrays if a.size]
+    top = max((float(np.nanmax(v[np.isfinite(v)])) for v in finite if np.isfinite(v).any()), default=None)
+    if top is not None:
+        ax.set_ylim(top - DB_RANGE, top + 8.0)
+
+
+def warn(fig: Figure, text: str) -> None:
+    """A warning in red at the foot of a figure (e.g. a run not settled, a run-up too short)."""
+    fig.text(0.005, 0.003, "warning: " + text, color="firebrick", fontsize=8, va="bottom", ha="left", wrap=True)
 
 
 def _finish(ax, xlabel: str | None, ylabel: str, legend: bool) -> None:
@@ -94,6 +142,7 @@ def bearing_spectra_figure(
     f_max: float,
     unit: str = "N",
     title_suffix: str = "",
+    db: bool = True,
 ) -> Figure:
     """Force spectra of one bearing: one panel per direction, one line per run.
 
@@ -108,6 +157,8 @@ def bearing_spectra_figure(
         Mesh harmonics, drawn as labelled vertical lines.
     f_max : float
         Upper frequency shown [Hz].
+    db : bool
+        Levels in dB re 1 ``unit`` (else linear amplitudes on a log axis).
     """
     fig, axes = _figure(len(channels), 1, (10.0, 2.6 * len(channels) + 1.0))
     several = len(spectra) > 1
@@ -116,33 +167,44 @@ def bearing_spectra_figure(
         for label, spec in spectra.items():
             keep = _cut(spec, f_max)
             a = np.abs(spec.values[keep, j])
-            ax.semilogy(spec.frequency[keep], a, lw=0.9, label=label)
+            _plot_amplitude(ax, spec.frequency[keep], a, unit, db, lw=0.9, label=label)
             shown.append(a[1:])
-        _log_limits(ax, shown)
+        _limits(ax, shown, unit, db)
         _mark(ax, marks, f_max, labels=(j == 0))
         ax.set_title(f"{ch}", loc="left", fontsize=10)
-        _finish(ax, "frequency [Hz]" if j == len(channels) - 1 else None, f"{ch} amplitude [{unit}]", several)
+        _finish(ax, "frequency [Hz]" if j == len(channels) - 1 else None, level_label(ch, unit, db), several)
         ax.set_xlim(0, f_max)
     fig.suptitle(f"Bearing {bearing}: force on the housing, amplitude spectrum (peak, Hann){title_suffix}")
     return fig
 
 
 def point_velocity_figure(
-    spec: Spectrum, channels: tuple[str, ...], point: str, marks: list[tuple[str, float]], f_max: float
+    spec: Spectrum,
+    channels: tuple[str, ...],
+    point: str,
+    marks: list[tuple[str, float]],
+    f_max: float,
+    db: bool = True,
 ) -> Figure:
-    """Velocity spectra of a named housing point (vx, vy, vz in one axes)."""
-    fig, (ax,) = _figure(1, 1, (10.0, 5.0))
+    """Velocity and acceleration spectra of a named housing point (vx, vy, vz; ``a = 2 pi f v``)."""
+    fig, axes = _figure(2, 1, (10.0, 7.5))
     keep = _cut(spec, f_max)
-    shown = []
-    for j, ch in enumerate(channels):
-        a = np.abs(spec.values[keep, j])
-        ax.semilogy(spec.frequency[keep], a, lw=0.9, label=ch)
-        shown.append(a[1:])
-    _log_limits(ax, shown)
-    _mark(ax, marks, f_max)
-    ax.set_xlim(0, f_max)
-    _finish(ax, "frequency [Hz]", "velocity amplitude [m/s]", True)
-    ax.set_title(f"Housing point {point}: surface velocity spectrum (peak, Hann)")
+    f = spec.frequency[keep]
+    for ax, unit, gain, what in (
+        (axes[0], "m/s", np.ones_like(f), "velocity"),
+        (axes[1], "m/s²", 2.0 * np.pi * f, "acceleration"),
+    ):
+        shown = []
+        for j, ch in enumerate(channels):
+            a = np.abs(spec.values[keep, j]) * gain
+            _plot_amplitude(ax, f, a, unit, db, lw=0.9, label=ch.replace("v", "a" if what == "acceleration" else "v"))
+            shown.append(a[1:])
+        _limits(ax, shown, unit, db)
+        _mark(ax, marks, f_max, labels=ax is axes[0])
+        ax.set_xlim(0, f_max)
+        ax.set_title(what, loc="left", fontsize=10)
+        _finish(ax, "frequency [Hz]" if ax is axes[1] else None, level_label(what, unit, db), True)
+    fig.suptitle(f"Housing point {point}: surface velocity and acceleration spectra (peak, Hann)")
     return fig
 
 
@@ -204,31 +266,48 @@ def surface_erp_figure(
 
 
 def waterfall_figure(
-    waterfalls: dict[str, Waterfall], name: str, orders: list[tuple[str, float]], f_max: float, unit: str = "N"
+    waterfalls: dict[str, Waterfall],
+    name: str,
+    orders: list[tuple[str, float]],
+    f_max: float,
+    unit: str = "N",
+    db: bool = True,
 ) -> Figure:
     """Colour-map waterfalls (frequency vs rpm, dB re 1 ``unit``), one panel per channel,
-    with the order lines ``f = order * rpm / 60``."""
+    with the order lines ``f = order * rpm / 60`` labelled where they leave the panel."""
     n = len(waterfalls)
     fig, axes = _figure(1, n, (5.2 * n + 1.0, 5.5), sharex=False)
     for ax, (ch, wf) in zip(axes, waterfalls.items()):
         keep = wf.axis <= f_max
-        db = 20.0 * np.log10(np.maximum(wf.amplitude[:, keep], 1e-300))
-        top = db.max()
-        mesh = ax.pcolormesh(wf.axis[keep], wf.rpm, db, shading="nearest", cmap="viridis", vmin=top - 60.0, vmax=top)
-        fig.colorbar(mesh, ax=ax, label=f"{ch} amplitude [dB re 1 {unit}]")
+        vals = level(np.maximum(wf.amplitude[:, keep], 1e-300), unit)
+        top = float(vals.max()) if vals.size else 0.0
+        if db:
+            mesh = ax.pcolormesh(
+                wf.axis[keep], wf.rpm, vals, shading="nearest", cmap="viridis", vmin=top - 60.0, vmax=top
+            )
+        else:
+            a = np.maximum(wf.amplitude[:, keep], 1e-300)
+            mesh = ax.pcolormesh(
+                wf.axis[keep], wf.rpm, a, shading="nearest", cmap="viridis", norm=LogNorm(a.max() * 1e-3, a.max())
+            )
+        fig.colorbar(mesh, ax=ax, label=level_label(ch, unit, db))
         rpm = np.array([wf.rpm.min(), wf.rpm.max()])
         for label, k in orders:
             f = k * rpm / 60.0
+            if f[0] > f_max:
+                continue
             ax.plot(f, rpm, color="w", lw=0.8, ls="--")
-            if f[1] <= f_max:
-                ax.text(f[1], rpm[1], label, color="w", fontsize=7, rotation=60, ha="right", va="top")
+            # label where the line leaves the panel: at the top, or at the right edge
+            y = rpm[1] if f[1] <= f_max else rpm[0] + (rpm[1] - rpm[0]) * (f_max - f[0]) / (f[1] - f[0])
+            x = min(f[1], f_max)
+            ax.text(x, y, label, color="w", fontsize=7, rotation=60, ha="right", va="top")
         ax.set_xlim(0, f_max)
         ax.set_ylim(rpm[0], rpm[1])
         ax.grid(True, color="w", alpha=0.25, lw=0.5)
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel("input speed [rpm]")
         ax.set_title(ch)
-    fig.suptitle(f"{name}: waterfall of the amplitude spectrum (peak, Hann), dashed: orders")
+    fig.suptitle(f"{name}: waterfall of the amplitude spectrum (peak, Hann, rpm-step blocks), dashed: orders")
     return fig
 
 
@@ -237,61 +316,141 @@ def campbell_figure(
     orders: list[tuple[str, float]],
     natural_frequencies: tuple[float, ...],
     f_max: float,
+    modes: RecordedModes | None = None,
+    speed_rpm: float | None = None,
 ) -> Figure:
-    """Campbell diagram: order lines vs input rpm, natural frequencies (if known) as
-    horizontal lines, crossings marked."""
+    """Campbell diagram: order lines vs input rpm, the recorded coupled natural frequencies coloured by
+    mode type (dashed: backward whirl), crossings marked.
+
+    Parameters
+    ----------
+    rpm_range : (float, float)
+    orders : list of (label, order)
+    natural_frequencies : tuple of float
+        Speed-independent frequencies [Hz] (used when ``modes`` is None).
+    f_max : float
+        Upper frequency [Hz], the solver's resolved maximum.
+    modes : RecordedModes, optional
+        Modes at one or several speeds; at one speed they are drawn as horizontal lines.
+    speed_rpm : float, optional
+        The operating speed, marked by a vertical line.
+    """
     fig, (ax,) = _figure(1, 1, (10.0, 6.0))
     rpm = np.linspace(max(rpm_range[0], 1e-3), rpm_range[1], 200)
     speed = rpm * _TWO_PI / 60.0
     for label, k in orders:
-        ax.plot(rpm, k * rpm / 60.0, lw=1.2, label=f"order {k:g} ({label})")
-    fn = [f for f in natural_frequencies if f <= f_max]
+        ax.plot(rpm, k * rpm / 60.0, lw=1.2, color="0.35", label=None)
+        f_end = k * rpm[-1] / 60.0
+        at = (rpm[-1], f_end) if f_end <= f_max else (60.0 * f_max / k, f_max)
+        ax.text(*at, f" {label}", fontsize=7, color="0.25", va="top", ha="right", rotation=30)
     tr = blended_transform_factory(ax.transAxes, ax.transData)
-    for i, f in enumerate(fn):
-        ax.axhline(f, color="0.3", ls="--", lw=1.0, label="natural frequencies" if i == 0 else None)
-        ax.text(0.005, f, f"{f:.0f} Hz", transform=tr, va="bottom", fontsize=8, color="0.2")
-    if fn:
-        c = campbell(speed, [k for _, k in orders], np.array(fn))
-        if c.crossings:
-            w = np.array([x[2] for x in c.crossings]) * 60.0 / _TWO_PI
-            ax.plot(w, [x[3] for x in c.crossings], "ko", ms=4, mfc="none", label="crossings")
+    n_modes = 0
+    if modes is not None and modes.frequency_hz and any(modes.frequency_hz):
+        fm = modes.frequency_matrix()
+        s_rpm = np.asarray(modes.speeds_rpm)
+        one = s_rpm.size == 1
+        seen: set[str] = set()
+        for i in range(fm.shape[0]):
+            types = [t[i] for t in modes.types if i < len(t)]
+            whirl = [w[i] for w in modes.whirl if i < len(w)]
+            kind = max(set(types), key=types.count)
+            back = whirl.count("backward") > whirl.count("forward")
+            x, y = (rpm[[0, -1]], np.repeat(fm[i, 0], 2)) if one else (s_rpm, fm[i])
+            if not np.any(y <= f_max):
+                continue
+            n_modes += 1
+            label = kind if kind not in seen else None
+            seen.add(kind)
+            ax.plot(
+                x,
+                y,
+                color=_TYPE_STYLE.get(kind, "k"),
+                ls="--" if back else "-",
+                lw=1.0,
+                marker=None if one else ".",
+                ms=4,
+                label=label,
+            )
+        fn = fm if not one else fm[:, 0]
+        if one:
+            c = campbell(speed, [k for _, k in orders], fn[np.isfinite(fn)])
+        else:
+            w = s_rpm * _TWO_PI / 60.0
+            rows = fm[np.all(np.isfinite(fm), axis=1)]
+            c = campbell(w, [k for _, k in orders], rows) if rows.size and w.size > 1 else None
+        if c is not None and c.crossings:
+            wx = np.array([x[2] for x in c.crossings]) * 60.0 / _TWO_PI
+            fx = np.array([x[3] for x in c.crossings])
+            ok = (fx <= f_max) & (wx >= rpm[0]) & (wx <= rpm[-1])
+            ax.plot(wx[ok], fx[ok], "ko", ms=5, mfc="none", label="crossings")
+        if any("backward" in w for w in modes.whirl):
+            ax.plot([], [], color="0.3", ls="--", label="backward whirl")
+    else:
+        fn = [f for f in natural_frequencies if f <= f_max]
+        for i, f in enumerate(fn):
+            ax.axhline(f, color="0.3", ls="--", lw=1.0, label="natural frequencies" if i == 0 else None)
+            ax.text(0.005, f, f"{f:.0f} Hz", transform=tr, va="bottom", fontsize=8, color="0.2")
+        n_modes = len(fn)
+        if fn:
+            c = campbell(speed, [k for _, k in orders], np.array(fn))
+            if c.crossings:
+                w = np.array([x[2] for x in c.crossings]) * 60.0 / _TWO_PI
+                ax.plot(w, [x[3] for x in c.crossings], "ko", ms=4, mfc="none", label="crossings")
+    if speed_rpm is not None:
+        ax.axvline(speed_rpm, color="k", lw=0.8, ls=":", label=f"operating speed {speed_rpm:.0f} rpm")
     ax.set_xlim(rpm[0], rpm[-1])
     ax.set_ylim(0, f_max)
-    _finish(ax, "input speed [rpm]", "frequency [Hz]", True)
-    ax.set_title("Campbell diagram" + ("" if fn else " (no natural frequencies recorded)"))
+    _finish(ax, "input speed [rpm]", "frequency [Hz]", bool(ax.get_legend_handles_labels()[0]))
+    note = "" if modes is None or not modes.note else f" ({modes.note})"
+    ax.set_title(f"Campbell diagram: mesh orders and {n_modes} coupled modes up to {f_max:.0f} Hz{note}")
     return fig
 
 
 def order_cuts_figure(
-    cuts: dict[str, dict[str, OrderCuts]], labels: tuple[str, ...], name: str, unit: str = "N"
+    cuts: dict[str, dict[str, OrderCuts]],
+    labels: tuple[str, ...],
+    name: str,
+    unit: str = "N",
+    db: bool = True,
+    resolution: str = "",
 ) -> Figure:
-    """Order cuts (peak amplitude vs rpm): one panel per channel, one line per order and
-    run. ``cuts`` maps run label -> channel -> OrderCuts (orders in ``labels`` order)."""
+    """Order cuts (peak amplitude vs rpm, one marker per rpm-step block): one panel per channel, one line
+    per order and run. ``cuts`` maps run label -> channel -> OrderCuts (orders in ``labels`` order)."""
     first = next(iter(cuts.values()))
     channels = tuple(first)
-    fig, axes = _figure(len(channels), 1, (11.0, 2.8 * len(channels) + 1.0))
+    fig, axes = _figure(len(channels), 1, (11.0, 2.8 * len(channels) + 1.2))
     styles = ("-", "--", ":", "-.")
+    markers = ("o", "s", "^", "D")
     for j, (ax, ch) in enumerate(zip(axes, channels)):
         shown = []
         for r, (run_label, per_channel) in enumerate(cuts.items()):
             oc = per_channel[ch]
             for i, lab in enumerate(labels):
                 name_i = lab if len(cuts) == 1 else f"{lab} ({run_label})"
-                # one colour per order; several runs differ by line style
-                ax.semilogy(
+                # one colour per order; several runs differ by line style and marker
+                _plot_amplitude(
+                    ax,
                     oc.rpm,
                     oc.amplitude[:, i],
+                    unit,
+                    db,
                     ls=styles[r % 4],
-                    lw=1.1,
+                    marker=markers[r % 4],
+                    ms=2.5,
+                    lw=0.9,
                     color=_COLOURS[i % len(_COLOURS)],
                     label=name_i,
                 )
                 shown.append(oc.amplitude[:, i])
-        _log_limits(ax, shown)
+        _limits(ax, shown, unit, db)
         ax.set_title(ch, loc="left", fontsize=10)
-        _finish(ax, "input speed [rpm]" if j == len(channels) - 1 else None, f"{ch} amplitude [{unit}]", False)
+        _finish(ax, "input speed [rpm]" if j == len(channels) - 1 else None, level_label(ch, unit, db), False)
     axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
-    fig.suptitle(f"{name}: order cuts (peak amplitude, {first[channels[0]].orders.size} orders of the input shaft)")
+    oc0 = first[channels[0]]
+    fig.suptitle(
+        f"{name}: order cuts (peak amplitude, {len(labels)} orders of the input shaft, {oc0.rpm.size} rpm steps)"
+        + (f"\n{resolution}" if resolution else "")
+    )
     return fig
 
 
@@ -302,29 +461,66 @@ def erp_order_cuts_figure(cuts: dict[str, ErpOrderCuts]) -> Figure:
     styles = ("-", "--", ":", "-.")
     tops = []
     for r, (run_label, c) in enumerate(cuts.items()):
-        total = power_level(np.maximum(c.erp.sum(axis=1), 1e-300))
+        total = power_level(np.maximum(np.nansum(c.erp, axis=1), 1e-300))
         ax.plot(
             c.rpm,
             total,
             ls=styles[r % 4],
             color="k",
             lw=2.0,
+            marker=".",
+            ms=3,
             label="sum of mesh harmonics" + ("" if len(cuts) == 1 else f" ({run_label})"),
         )
         tops.append(total.max())
         for i, lab in enumerate(c.labels):
-            lw = power_level(np.maximum(c.erp[:, i], 1e-300))
+            with np.errstate(invalid="ignore"):
+                lw = power_level(np.maximum(c.erp[:, i], 1e-300))
             ax.plot(
                 c.rpm,
                 lw,
                 ls=styles[r % 4],
                 color=f"C{i % 10}",
-                lw=1.2,
+                lw=1.0,
+                marker=".",
+                ms=3,
                 label=lab if len(cuts) == 1 else f"{lab} ({run_label})",
             )
-            tops.append(lw.max())
+            tops.append(np.nanmax(lw) if np.isfinite(lw).any() else -np.inf)
     top = max(tops)
     ax.set_ylim(top - DB_RANGE, top + 5.0)
     _finish(ax, "input speed [rpm]", "ERP [dB re 1 pW]", True)
     ax.set_title("Equivalent radiated power of the mesh harmonics vs speed (sigma = 1)")
     return fig
+
+
+def time_history_figure(
+    t: np.ndarray, series: dict[str, tuple[np.ndarray, str]], title: str, x_label: str = "time [s]"
+) -> Figure:
+    """Time histories, one panel per entry of ``series`` (label -> (values, unit)); long records are
+    drawn as their min/max envelope over at most 4000 columns, so that peaks stay visible."""
+    fig, axes = _figure(len(series), 1, (11.0, 2.1 * len(series) + 1.0))
+    for ax, (label, (v, unit)) in zip(axes, series.items()):
+        x, y = envelope(t, np.asarray(v, float))
+        ax.plot(x, y, lw=0.6, color="C0")
+        _finish(ax, None, f"{label} [{unit}]", False)
+    axes[-1].set_xlabel(x_label)
+    fig.suptitle(title)
+    return fig
+
+
+def envelope(t: np.ndarray, v: np.ndarray, columns: int = 4000) -> tuple[np.ndarray, np.ndarray]:
+    """Min/max envelope of a long record: 2 points per column (the record itself when short)."""
+    if v.size <= 2 * columns:
+        return t, v
+    k = v.size // columns
+    n = k * columns
+    vv = v[:n].reshape(columns, k)
+    tt = t[:n].reshape(columns, k)
+    lo, hi = vv.argmin(axis=1), vv.argmax(axis=1)
+    first = np.minimum(lo, hi)
+    second = np.maximum(lo, hi)
+    rows = np.arange(columns)
+    x = np.column_stack([tt[rows, first], tt[rows, second]]).ravel()
+    y = np.column_stack([vv[rows, first], vv[rows, second]]).ravel()
+    return x, y

@@ -12,8 +12,11 @@ Conventions (the "documented window" of the report):
   window spreads one tone over ``ENBW = 1.5`` lines, so powers (ERP total, ERP of one tone)
   are sums of line ERPs divided by ``ENBW`` in lines; one tone is the sum over
   ``TONE_HALF_WIDTH`` lines either side of its frequency (order).
-* Run-ups: order cuts over angle-domain blocks of ``BLOCK_REVOLUTIONS`` input revolutions
-  (50 % overlap) with :func:`analysis.order_cuts`; orders are per input-shaft revolution.
+* Run-ups: rpm-step order tracking (:func:`analysis.orders.rpm_step_blocks`): time blocks centred every
+  ``RPM_STEP`` rpm (closer where the run gives fewer than ``MIN_POINTS``), each as long as the ramp allows
+  (at most ``MAX_REVOLUTIONS`` revolutions and 2 % of its speed); orders are per input-shaft revolution and
+  read at the block's mean speed. A bearing order is shown only where it rises ``NOISE_MARGIN_DB`` above
+  the median line of its block.
 """
 
 from __future__ import annotations
@@ -22,24 +25,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis import (
-    Spectrum,
-    Waterfall,
-    amplitude_spectrum,
-    erp,
-    erp_density,
-    harmonic_amplitudes,
-    order_cuts,
-    resample_to_angle,
-    waterfall,
-)
-from ..analysis.orders import OrderCuts
+from ..analysis import Spectrum, Waterfall, amplitude_spectrum, erp, erp_density, harmonic_amplitudes
+from ..analysis.orders import MIN_ORDER_LINES, OrderCuts, RpmBlocks, block_spectra, rpm_step_blocks, track_orders
 from ..record import Run
 
 WINDOW = "hann"
 TONE_HALF_WIDTH = 2
-BLOCK_REVOLUTIONS = 8
-BLOCK_OVERLAP = 0.5
+#: rpm-step order tracking of run-ups: nominal step [rpm], least points per cut, longest block [rev]
+RPM_STEP = 25.0
+MIN_POINTS = 50
+MAX_REVOLUTIONS = 8.0
+#: a bearing order is shown where it rises this far above the median line of a block [dB]
+NOISE_MARGIN_DB = 20.0
 MESH_MULTIPLES = (1, 2, 3)
 #: Upper end of the displayed frequency range, as a multiple of the highest mesh
 #: frequency (shows the 3rd harmonic with margin).
@@ -76,14 +73,30 @@ def max_speed(run: Run) -> float:
     return float((ang[-1] - ang[0]) / (t[-1] - t[0]))
 
 
+def resolved_fmax(run: Run) -> float:
+    """The solver's resolved maximum frequency [Hz] as the run recorded it (record ``modes``), else inf."""
+    m = run.modes
+    return m.fmax_hz if m is not None and m.fmax_hz > 0 else float("inf")
+
+
 def useful_fmax(run: Run, fs: float) -> float:
-    """Upper displayed frequency [Hz]: ``F_MAX_FACTOR`` x the highest mesh frequency,
-    at most Nyquist (Nyquist when there are no meshes)."""
+    """Upper displayed frequency [Hz]: ``F_MAX_FACTOR`` x the highest mesh frequency, at most Nyquist
+    and the solver's resolved maximum (Nyquist when there are no meshes)."""
     h = mesh_harmonics(run, (1,))
+    top = min(fs / 2, resolved_fmax(run))
     if not h:
-        return fs / 2
+        return float(top)
     f = F_MAX_FACTOR * max(x.order for x in h) * max_speed(run) / _TWO_PI
-    return float(min(f, fs / 2))
+    return float(min(f, top))
+
+
+def harmonic_marks(run: Run, speed: float, f_max: float) -> list[tuple[str, float]]:
+    """``(label, frequency [Hz])`` of every mesh harmonic up to ``f_max`` at input speed ``speed`` [rad/s]."""
+    out = []
+    for m in run.kinematics.meshes.values() if run.kinematics is not None else ():
+        f1 = m.order * speed / _TWO_PI
+        out += [(f"{m.name} {k}x", k * f1) for k in range(1, int(f_max / f1) + 1)] if f1 > 0 else []
+    return out
 
 
 def fluctuation_spectrum(values: np.ndarray, fs: float) -> Spectrum:
@@ -226,42 +239,70 @@ def erp_density_of_tones(ss: SurfaceSpectrum, frequencies: list[float]) -> np.nd
 
 
 # -- run-ups ---------------------------------------------------------------------------
-def samples_per_rev(orders: list[float]) -> int:
-    """Angle-grid density: a power of two >= 256 and >= 4 x the highest order."""
-    top = max([1.0, *orders])
-    return int(max(256, 2 ** int(np.ceil(np.log2(4.0 * top)))))
+def lowest_mesh_order(run: Run) -> float:
+    """The lowest mesh order of the input shaft (1 without meshes): what order cuts must resolve."""
+    h = mesh_harmonics(run, (1,))
+    return min((x.order for x in h), default=1.0)
+
+
+def runup_blocks(run: Run, t: np.ndarray) -> RpmBlocks:
+    """rpm-step blocks (``RPM_STEP``, at least ``MIN_POINTS``) of a run-up on the time grid ``t``."""
+    _, ang = run.input_angle(t)
+    return rpm_step_blocks(t, ang, lowest_mesh_order(run), RPM_STEP, MIN_POINTS, MAX_REVOLUTIONS)
 
 
 def tracked_orders(run: Run, bearing: str | None = None) -> dict[str, float]:
-    """Orders tracked in run-ups (input-shaft orders): mesh 1x/2x/3x and the defect
-    orders of ``bearing``. Orders below ``2 / BLOCK_REVOLUTIONS`` (closer than two lines
-    to DC, e.g. a cage order) are left out: a block cannot separate them from the mean."""
+    """Orders tracked in run-ups (input-shaft orders): mesh 1x/2x/3x and the defect orders of ``bearing``."""
     out = {h.label: h.order for h in mesh_harmonics(run)}
     if run.kinematics is not None and bearing is not None:
         out.update({k: o for k, o in run.kinematics.bearing_orders().items() if k.startswith(f"{bearing} ")})
-    return {k: o for k, o in out.items() if o >= 2.0 / BLOCK_REVOLUTIONS}
+    return out
 
 
-def force_order_cuts(run: Run, topic: str, channels: tuple[str, ...], orders: dict[str, float]) -> dict[str, OrderCuts]:
-    """Order cuts of the fluctuation (mean removed) of channels of one group vs speed."""
+@dataclass(frozen=True)
+class ChannelCuts:
+    """Order cuts of one channel and the noise floor of its blocks.
+
+    Attributes
+    ----------
+    cuts : OrderCuts
+        Orders in the order of the labels they were asked for; NaN where a block cannot resolve one.
+    noise : ndarray, shape (n_blocks,)
+        Median line amplitude of each block up to the shown maximum frequency: the floor an order must
+        rise above to be shown.
+    """
+
+    cuts: OrderCuts
+    noise: np.ndarray
+
+    def shown(self) -> np.ndarray:
+        """Per order: True where it rises ``NOISE_MARGIN_DB`` above the noise floor in some block."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ratio = self.cuts.amplitude / self.noise[:, None]
+        return np.nanmax(np.where(np.isfinite(ratio), ratio, 0.0), axis=0, initial=0.0) >= 10 ** (NOISE_MARGIN_DB / 20)
+
+
+def force_order_cuts(
+    run: Run, topic: str, channels: tuple[str, ...], orders: dict[str, float], f_max: float | None = None
+) -> dict[str, ChannelCuts]:
+    """Order cuts of the fluctuation (mean removed) of channels of one group vs speed (rpm-step tracking)."""
     g = run.group(topic)
     _, ang = run.input_angle(g.time)
-    spr = samples_per_rev(list(orders.values()))
+    blocks = runup_blocks(run, g.time)
+    fs = g.sample_rate
     out = {}
     for c in channels:
         x = g.channel(c)
-        out[c] = order_cuts(
-            g.time,
-            x - x.mean(),
-            ang,
-            np.array(list(orders.values())),
-            BLOCK_REVOLUTIONS,
-            spr,
-            BLOCK_OVERLAP,
-            WINDOW,
-            "peak",
-        )
+        x = x - x.mean()
+        cuts = track_orders(g.time, x, ang, blocks, np.array(list(orders.values())), WINDOW, "peak")
+        noise = np.array([_median_line(sp, f_max) for sp in block_spectra(x, blocks, fs, WINDOW, "peak")])
+        out[c] = ChannelCuts(cuts, noise)
     return out
+
+
+def _median_line(spec: Spectrum, f_max: float | None) -> float:
+    keep = (spec.frequency > 0) & (spec.frequency <= (f_max or spec.frequency[-1]))
+    return float(np.median(np.abs(spec.values[keep]))) if keep.any() else float("nan")
 
 
 @dataclass(frozen=True)
@@ -275,7 +316,7 @@ class ErpOrderCuts:
     speed : ndarray, shape (n_blocks,)
         Mean input speed of each block [rad/s].
     erp : ndarray, shape (n_blocks, n_orders)
-        [W]
+        [W]; NaN where a block cannot resolve the order.
     """
 
     labels: tuple[str, ...]
@@ -288,79 +329,65 @@ class ErpOrderCuts:
         return self.speed * 60.0 / _TWO_PI
 
 
-def _surface_blocks(run: Run, orders: np.ndarray):
-    """Angle-domain blocks of the surface inputs: yields (speed [rad/s], block Spectrum).
-
-    The inputs ``[frame_velocity, qd]`` are resampled onto the input angle and cut into
-    blocks of ``BLOCK_REVOLUTIONS`` revolutions; the complex spectra keep the phases, so
-    that the faces' velocities add correctly.
-    """
+def _surface_blocks(run: Run):
+    """rpm-step blocks of the surface inputs: yields (speed [rad/s], block Spectrum of ``[frame_velocity,
+    qd]``); the complex spectra keep the phases, so that the faces' velocities add correctly."""
     t, z = run.surface_velocity_inputs()
-    _, ang = run.input_angle(t)
-    spr = samples_per_rev(list(orders))
-    sig = resample_to_angle(t, z, ang, spr)
-    size = BLOCK_REVOLUTIONS * spr
-    hop = int(round(size * (1.0 - BLOCK_OVERLAP)))
-    for s in range(0, sig.values.shape[0] - size + 1, hop):
-        speed = (size - 1) * _TWO_PI / spr / (sig.time[s + size - 1] - sig.time[s])
-        yield speed, fluctuation_spectrum(sig.values[s : s + size], float(spr))
+    blocks = runup_blocks(run, t)
+    fs = (t.size - 1) / (t[-1] - t[0])
+    for i, (a, b) in enumerate(zip(blocks.start, blocks.stop)):
+        yield float(blocks.speed[i]), fluctuation_spectrum(z[a:b], fs)
+
+
+def _tone_erp(spec: Spectrum, psi: np.ndarray, areas: np.ndarray, f: float) -> float:
+    if f / spec.resolution < MIN_ORDER_LINES or f >= spec.frequency[-2]:
+        return float("nan")
+    lines = _tone_lines(spec.frequency, spec.resolution, f)
+    return float(erp(spec.values[lines] @ psi.T, areas, "peak").sum() / spec.enbw_lines)
 
 
 def erp_order_cuts(run: Run, harmonics: list[Harmonic]) -> ErpOrderCuts | None:
-    """ERP of the tone at each mesh-harmonic order per block over a run-up (``None`` for
-    a rigid housing)."""
+    """ERP of the tone at each mesh-harmonic order per block over a run-up (``None`` for a rigid housing)."""
     if run.surface_velocity_inputs() is None or not harmonics:
         return None
     orders = np.array([h.order for h in harmonics])
     psi, areas = run.surface.face_matrix, run.surface.areas
     speeds, rows = [], []
-    for speed, spec in _surface_blocks(run, orders):
+    for speed, spec in _surface_blocks(run):
         speeds.append(speed)
-        rows.append(
-            [
-                erp(spec.values[_tone_lines(spec.frequency, spec.resolution, k)] @ psi.T, areas, "peak").sum()
-                / spec.enbw_lines
-                for k in orders
-            ]
-        )
+        rows.append([_tone_erp(spec, psi, areas, k * speed / _TWO_PI) for k in orders])
     return ErpOrderCuts(
         tuple(h.label for h in harmonics), orders, np.array(speeds), np.array(rows).reshape(len(speeds), orders.size)
     )
 
 
 def erp_density_at_speed(run: Run, orders: list[float], speed: float) -> tuple[np.ndarray, float]:
-    """ERP density per face [W/m^2] of the tones at ``orders`` in the run-up block whose
-    mean speed is nearest ``speed`` [rad/s]; returns the density and that block's speed."""
-    orders_a = np.asarray(orders, dtype=float)
+    """ERP density per face [W/m^2] of the tones at ``orders`` in the run-up block whose mean speed is
+    nearest ``speed`` [rad/s]; returns the density and that block's speed."""
     speed_b, spec = np.inf, None
-    for w, sp in _surface_blocks(run, orders_a):  # keep only the nearest block in memory
+    for w, sp in _surface_blocks(run):  # keep only the nearest block in memory
         if abs(w - speed) < abs(speed_b - speed):
             speed_b, spec = w, sp
     psi = run.surface.face_matrix
     dens = np.zeros(psi.shape[0])
-    for k in orders_a:
-        lines = _tone_lines(spec.frequency, spec.resolution, k)
-        dens += erp_density(spec.values[lines] @ psi.T, "peak").sum(axis=0) / spec.enbw_lines
+    for k in orders:
+        f = k * speed_b / _TWO_PI
+        if f / spec.resolution >= MIN_ORDER_LINES and f < spec.frequency[-2]:
+            lines = _tone_lines(spec.frequency, spec.resolution, f)
+            dens += erp_density(spec.values[lines] @ psi.T, "peak").sum(axis=0) / spec.enbw_lines
     return dens, float(speed_b)
 
 
-def waterfall_block_duration(run: Run) -> float:
-    """Block length of frequency waterfalls [s]: a tenth of the run, at most 0.2 s."""
-    return float(min(0.2, run.duration / 10.0))
-
-
-def force_waterfall(run: Run, topic: str, channel: str) -> Waterfall:
-    """Frequency waterfall (peak amplitude vs block speed) of one channel."""
+def force_waterfall(run: Run, topic: str, channel: str, f_max: float) -> Waterfall:
+    """Frequency waterfall (peak amplitude vs block speed) of one channel, from the rpm-step blocks; each
+    block's spectrum is interpolated onto the finest line grid up to ``f_max``."""
     g = run.group(topic)
-    _, ang = run.input_angle(g.time)
+    blocks = runup_blocks(run, g.time)
     x = g.channel(channel)
-    return waterfall(
-        g.time,
-        x - x.mean(),
-        ang,
-        "frequency",
-        block_duration=waterfall_block_duration(run),
-        overlap=BLOCK_OVERLAP,
-        window=WINDOW,
-        scaling="peak",
-    )
+    spectra = block_spectra(x - x.mean(), blocks, g.sample_rate, WINDOW, "peak")
+    if not spectra:
+        return Waterfall(blocks.speed, blocks.time, np.zeros(0), np.zeros((0, 0)), "frequency", "peak")
+    df = min(s.resolution for s in spectra)
+    axis = np.arange(0.0, f_max + 0.5 * df, df)
+    amp = np.array([np.interp(axis, s.frequency, np.abs(s.values)) for s in spectra])
+    return Waterfall(blocks.speed, blocks.time, axis, amp, "frequency", "peak")

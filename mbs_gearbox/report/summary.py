@@ -12,12 +12,14 @@ import math
 import numpy as np
 
 from ..analysis import C_AIR, RHO_AIR, band_table, fractional_octave_bands, power_level
-from ..analysis.orders import OrderCuts
+from ..analysis.orders import MAX_SPEED_CHANGE, OrderCuts
 from ..record import Run
 from ..record import topics as T
 from .quantities import (
-    BLOCK_OVERLAP,
-    BLOCK_REVOLUTIONS,
+    MAX_REVOLUTIONS,
+    MIN_POINTS,
+    NOISE_MARGIN_DB,
+    RPM_STEP,
     TONE_HALF_WIDTH,
     WINDOW,
     ErpOrderCuts,
@@ -67,6 +69,11 @@ def _run_info(run: Run) -> dict[str, object]:
         "analysed_from_s": run.start,
         "duration_s": run.duration,
     }
+    if rec.get("steady_state"):
+        info["steady_state"] = rec["steady_state"]
+    settle = run.solver.get("settle")
+    if isinstance(settle, dict):
+        info["settle"] = settle
     if run.kinematics is not None:
         g = run.group(run.input_topic)
         w = g.channel("speed")
@@ -158,8 +165,15 @@ def _order_cut_maxima(
         for ch, oc in per_ch.items():
             row = {}
             for i, lab in enumerate(labels[name]):
-                k = int(np.argmax(oc.amplitude[:, i]))
-                row[lab] = {f"max_{u}": float(oc.amplitude[k, i]), "rpm_at_max": float(oc.rpm[k])}
+                a = oc.amplitude[:, i]
+                if not np.isfinite(a).any():
+                    continue  # no block resolves this order
+                k = int(np.nanargmax(a))
+                row[lab] = {
+                    f"max_{u}": float(a[k]),
+                    "rpm_at_max": float(oc.rpm[k]),
+                    "points": int(np.isfinite(a).sum()),
+                }
             out[f"{name} {ch}"] = row
     return out
 
@@ -167,8 +181,41 @@ def _order_cut_maxima(
 def _erp_cut_maxima(c: ErpOrderCuts) -> dict[str, dict[str, float]]:
     out = {}
     for i, lab in enumerate(c.labels):
-        k = int(np.argmax(c.erp[:, i]))
-        out[lab] = {"max_W": float(c.erp[k, i]), "max_dB_re_1pW": _db(c.erp[k, i]), "rpm_at_max": float(c.rpm[k])}
+        a = c.erp[:, i]
+        if not np.isfinite(a).any():
+            continue
+        k = int(np.nanargmax(a))
+        out[lab] = {"max_W": float(a[k]), "max_dB_re_1pW": _db(a[k]), "rpm_at_max": float(c.rpm[k])}
+    return out
+
+
+def _modes(run: Run) -> dict[str, object] | None:
+    """The recorded coupled modes (record ``modes``) and their crossings with the mesh harmonics."""
+    m = run.modes
+    if m is None:
+        return None
+    out: dict[str, object] = {"fmax_Hz": m.fmax_hz, "speeds_rpm": list(m.speeds_rpm), "note": m.note}
+    if not m.frequency_hz:
+        return out
+    j = len(m.speeds_rpm) // 2  # the middle speed of a run-up, the speed of an operating point
+    out["at_rpm"] = m.speeds_rpm[j]
+    out["modes"] = [
+        {"frequency_Hz": f, "type": t, "whirl": w, "damping_ratio": z}
+        for f, t, w, z in zip(m.frequency_hz[j], m.types[j], m.whirl[j], m.damping_ratio[j])
+    ]
+    crossings = []
+    lo, hi = min(m.speeds_rpm), max(m.speeds_rpm)
+    if run.is_runup or lo == hi:
+        rpm = run.input_speed() * _RPM
+        lo, hi = (lo, hi) if run.is_runup else (0.5 * rpm, 1.5 * rpm)
+        for h in mesh_harmonics(run):
+            for i, f in enumerate(m.frequency_hz[j]):
+                at = 60.0 * f / h.order
+                if lo <= at <= hi:
+                    crossings.append(
+                        {"mode": i + 1, "frequency_Hz": f, "type": m.types[j][i], "harmonic": h.label, "rpm": at}
+                    )
+    out["crossings"] = sorted(crossings, key=lambda c: c["rpm"])
     return out
 
 
@@ -247,8 +294,10 @@ def build_summary(
             "erp": f"ERP = 1/2 rho c sigma sum(A |v_n|^2), sigma = 1, rho = {RHO_AIR} kg/m^3, "
             f"c = {C_AIR} m/s; tone ERP = sum of the lines within +-{TONE_HALF_WIDTH} "
             "of its frequency / ENBW (1.5 lines for Hann); total = all lines / ENBW",
-            "order_cuts": f"angle-domain blocks of {BLOCK_REVOLUTIONS} input revolutions, "
-            f"{int(BLOCK_OVERLAP * 100)} % overlap, window '{WINDOW}', peak",
+            "order_cuts": f"rpm-step tracking: time blocks every {RPM_STEP:g} rpm (at least {MIN_POINTS} "
+            f"per run-up), each at most {MAX_REVOLUTIONS:g} revolutions and {100 * MAX_SPEED_CHANGE:g} % of its "
+            f"speed long, window '{WINDOW}', peak; bearing orders shown {NOISE_MARGIN_DB:g} dB above the "
+            "median line of a block",
             "bands": "one-third-octave bands IEC 61260-1 from the FFT lines (spectral "
             "synthesis), unweighted RMS of the fluctuation",
         },
@@ -271,6 +320,9 @@ def build_summary(
     if erp_cuts is not None:
         s["erp_order_cuts"] = _erp_cut_maxima(erp_cuts)
     s["bands"] = _band_tables(run)
+    modes = _modes(run)
+    if modes is not None:
+        s["modes"] = modes
     return s
 
 
@@ -287,13 +339,24 @@ def _table(header: list[str], rows: list[list[object]]) -> list[str]:
 def summary_markdown(s: dict[str, object]) -> str:
     """Markdown rendering of :func:`build_summary`'s dict."""
     run = s["run"]
-    lines = [
-        f"# NVH report: {run['label']}",
-        "",
+    lines = [f"# NVH report: {run['label']}", ""]
+    settle = run.get("settle") or {}
+    if run.get("steady_state"):
+        lines.append(f"- **steady state**: {run['steady_state']}")
+    if settle:
+        flag = "" if settle.get("settled", True) else " — **not settled: the figures carry a warning**"
+        lines.append(
+            f"- settling: residual {_g(settle.get('residual'))} (tolerance {_g(settle.get('tolerance'))}), "
+            f"settled {settle.get('settled')}{flag}"
+        )
+    lines += [f"- **warning**: {w}" for w in s.get("warnings", [])]
+    lines += [
         f"- file: `{run['file']}`, kind: **{run['kind']}**, status: {run.get('status')}",
-        f"- operating point: `{run['operating_point']}`",
+        f"- operating point: {operating_point_text(run['operating_point'])}",
         f"- analysed from {run['analysed_from_s']:.4g} s, duration {run['duration_s']:.4g} s",
     ]
+    if s.get("order_cut_resolution"):
+        lines.append(f"- order cuts: {s['order_cut_resolution']}")
     if "input_speed_mean_rpm" in run:
         lines.append(
             f"- input shaft `{run['input_shaft']}`: mean "
@@ -343,14 +406,34 @@ def summary_markdown(s: dict[str, object]) -> str:
                 ["harmonic", "frequency [Hz]", "ERP [W]", "ERP [dB re 1 pW]"],
                 [[k, d["frequency_Hz"], d["erp_W"], d["erp_dB_re_1pW"]] for k, d in e["harmonics"].items()],
             )
+    if "modes" in s:
+        m = s["modes"]
+        lines += ["## Coupled modes", ""]
+        if m.get("note"):
+            lines += [f"- {m['note']}", ""]
+        if m.get("modes"):
+            lines += [f"At {m['at_rpm']:.0f} rpm, up to the solver's maximum frequency {m['fmax_Hz']:g} Hz:", ""]
+            lines += _table(
+                ["mode", "frequency [Hz]", "type", "whirl", "damping ratio [-]"],
+                [
+                    [i + 1, d["frequency_Hz"], d["type"], d["whirl"] or "-", d["damping_ratio"]]
+                    for i, d in enumerate(m["modes"])
+                ],
+            )
+            if m.get("crossings"):
+                lines += ["Crossings with the mesh harmonics:", ""]
+                lines += _table(
+                    ["mode", "frequency [Hz]", "type", "harmonic", "at [rpm]"],
+                    [[c["mode"], c["frequency_Hz"], c["type"], c["harmonic"], c["rpm"]] for c in m["crossings"]],
+                )
     if "order_cuts" in s:
         lines += ["## Order cut maxima (bearing forces)", ""]
         rows = []
         for sig, per in s["order_cuts"].items():
             for lab, d in per.items():
                 vals = list(d.values())
-                rows.append([sig, lab, vals[0], vals[1]])
-        lines += _table(["signal", "order", "max amplitude [N]", "at [rpm]"], rows)
+                rows.append([sig, lab, vals[0], vals[1], vals[2]])
+        lines += _table(["signal", "order", "max amplitude [N]", "at [rpm]", "points"], rows)
     if "erp_order_cuts" in s:
         lines += ["## ERP order cut maxima", ""]
         lines += _table(
@@ -364,3 +447,26 @@ def summary_markdown(s: dict[str, object]) -> str:
         rows.append(["overall"] + [t["signals"][k]["rms_fluctuation"] for k in names])
         lines += _table(["band [Hz]"] + names, rows)
     return "\n".join(lines) + "\n"
+
+
+def operating_point_text(op: object) -> str:
+    """The operating point in words.
+
+    >>> operating_point_text({"kind": "runup", "name": "ramp", "from_rpm": 1000.0, "to_rpm": 3000.0, "time": 0.5,
+    ...                       "torque": 100.0})
+    "run-up 'ramp' from 1000 to 3000 rpm in 0.5 s at 100 N m"
+    >>> operating_point_text({"kind": "operating_point", "speed_rpm": 2000.0, "torque": 100.0, "duration": 0.05})
+    'operating point at 2000 rpm, 100 N m, 0.05 s recorded'
+    """
+    if not isinstance(op, dict):
+        return str(op)
+    name = f" {op['name']!r}" if op.get("name") else ""
+    if op.get("kind") == "runup":
+        return (
+            f"run-up{name} from {op.get('from_rpm', float('nan')):g} to {op.get('to_rpm', float('nan')):g} rpm "
+            f"in {op.get('time', float('nan')):g} s at {op.get('torque', float('nan')):g} N m"
+        )
+    return (
+        f"operating point{name} at {op.get('speed_rpm', float('nan')):g} rpm, {op.get('torque', float('nan')):g} N m, "
+        f"{op.get('duration', float('nan')):g} s recorded"
+    )
