@@ -78,7 +78,7 @@ def _cmd_modes(args: argparse.Namespace) -> int:
     else:
         from .frequency import modal_table
 
-        report = modal_table(model, speed_rpm=args.speed)
+        report = modal_table(model, speed_rpm=args.speed, n=args.count or None, fmax=args.fmax)
     print(json.dumps(report.as_dict(), indent=2) if args.json else report.describe())
     return 0
 
@@ -87,7 +87,13 @@ def _cmd_report(args: argparse.Namespace) -> int:
     from .report import write_report
 
     result = write_report(
-        args.mcap, args.output, compare_with=args.compare, erp_frequency=args.erp_frequency, start=args.start
+        args.mcap,
+        args.output,
+        compare_with=args.compare,
+        erp_frequency=args.erp_frequency,
+        start=args.start,
+        db=not args.linear,
+        html=args.html,
     )
     for f in result.files:
         print(f)
@@ -128,6 +134,7 @@ def _cmd_harmonic(args: argparse.Namespace) -> int:
         harmonics=args.harmonics,
         rigid_housing=args.rigid_housing,
     )
+    result.write_csv(out / "harmonic.csv")
     print(result.describe())
     return 0
 
@@ -164,12 +171,29 @@ def _load(path: str):
     return load(path)
 
 
+_MODEL_HELP = "gearbox model file (TOML, see docs/model-format.md)"
+
+
+class _Help(argparse.ArgumentDefaultsHelpFormatter):
+    """Shows a default where there is one to show (not None, not a plain flag) and the help does not say it."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if "default" in text or action.default in (None, False, argparse.SUPPRESS):
+            return text
+        return super()._get_help_string(action)
+
+
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="mbs-gearbox", description=__doc__.splitlines()[0])
+    from .version import __version__
+
+    fmt = _Help
+    p = argparse.ArgumentParser(prog="mbs-gearbox", description=__doc__.splitlines()[0], formatter_class=fmt)
+    p.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
 
-    s = sub.add_parser("info", help="derived gear and bearing data of a model")
-    s.add_argument("model")
+    s = sub.add_parser("info", formatter_class=fmt, help="derived gear and bearing data of a model")
+    s.add_argument("model", help=_MODEL_HELP)
     s.add_argument("--json", action="store_true", help="print JSON instead of a table")
     s.set_defaults(func=_cmd_info)
 
@@ -189,8 +213,8 @@ def _parser() -> argparse.ArgumentParser:
             "(default: solver.settle_tolerance, 0.01)",
         )
 
-    s = sub.add_parser("run", help="simulate an operating point (constant speed and torque)")
-    s.add_argument("model")
+    s = sub.add_parser("run", formatter_class=fmt, help="simulate an operating point (constant speed and torque)")
+    s.add_argument("model", help=_MODEL_HELP)
     s.add_argument("--speed", type=float, default=None, help="input speed [rpm] (default: the model's drive)")
     s.add_argument("--torque", type=float, default=None, help="output torque [N m] (default: the model's load)")
     s.add_argument("--duration", type=float, default=None, help="recorded time [s] after settling")
@@ -198,8 +222,8 @@ def _parser() -> argparse.ArgumentParser:
     sim_options(s)
     s.set_defaults(func=_cmd_run)
 
-    s = sub.add_parser("runup", help="simulate a speed ramp at constant torque")
-    s.add_argument("model")
+    s = sub.add_parser("runup", formatter_class=fmt, help="simulate a speed ramp at constant torque")
+    s.add_argument("model", help=_MODEL_HELP)
     s.add_argument("--runup", default=None, help="the model's run-up to run, by name (default: its first)")
     s.add_argument("--from", type=float, default=None, help="start speed [rpm] (default: the run-up's)")
     s.add_argument("--to", type=float, default=None, help="end speed [rpm] (default: the run-up's)")
@@ -208,16 +232,31 @@ def _parser() -> argparse.ArgumentParser:
     sim_options(s)
     s.set_defaults(func=_cmd_runup)
 
-    s = sub.add_parser("report", help="figures and summary tables of a recorded run")
+    s = sub.add_parser("report", formatter_class=fmt, help="figures and summary tables of a recorded run")
     s.add_argument("mcap", help="MCAP file written by run or runup")
-    s.add_argument("--output", "-o", required=True, help="folder for the PNG figures and summary.json/.md")
+    s.add_argument(
+        "--output",
+        "-o",
+        default=None,
+        help="folder for the PNG figures and summary.json/.md (default: <mcap stem>_report)",
+    )
     s.add_argument("--compare", default=None, help="a second run to overlay (e.g. the rigid-housing run)")
     s.add_argument("--erp-frequency", type=float, default=None, help="frequency [Hz] of an extra ERP surface picture")
     s.add_argument("--start", type=float, default=None, help="analyse from this time [s] (skip a transient)")
+    s.add_argument(
+        "--html", action="store_true", help="also write report.html, one interactive page that opens offline"
+    )
+    s.add_argument(
+        "--linear", action="store_true", help="linear amplitudes instead of dB re 1 N, 1e-9 m/s and 1e-6 m/s²"
+    )
     s.set_defaults(func=_cmd_report)
 
-    s = sub.add_parser("sweep", help="operating-point grid and parameter variations, on a local or remote Dask cluster")
-    s.add_argument("model", nargs="?", default=None)
+    s = sub.add_parser(
+        "sweep",
+        formatter_class=fmt,
+        help="operating-point grid and parameter variations, on a local or remote Dask cluster",
+    )
+    s.add_argument("model", nargs="?", default=None, help=_MODEL_HELP + "; not needed with --study")
     s.add_argument("--study", default=None, help="study file (TOML, see docs/studies.md) instead of the options")
     s.add_argument("--speeds", default=None, help="input speeds: FROM:TO:STEP or a comma list [rpm]")
     s.add_argument("--torques", default=None, help="output torques: FROM:TO:STEP or a comma list [N m]")
@@ -228,26 +267,37 @@ def _parser() -> argparse.ArgumentParser:
         metavar="KEY=V1,V2",
         help="parameter variation by model key path, e.g. gear_pairs[0].damping_ratio=0.03,0.1",
     )
-    s.add_argument("--design", default="factorial", choices=("factorial", "one_at_a_time"))
+    s.add_argument(
+        "--design",
+        default="factorial",
+        choices=("factorial", "one_at_a_time"),
+        help="variations: every combination, or one key at a time from the model's values",
+    )
     s.add_argument("--duration", type=float, default=None, help="recorded time per point [s]")
-    s.add_argument("--rigid-housing", action="store_true")
+    s.add_argument("--rigid-housing", action="store_true", help="replace the housing by a rigid one")
     s.add_argument("--step", type=float, default=None, help="fixed time step [s]")
     s.add_argument("--scheduler", default=None, help="address of a running Dask scheduler (default: local cluster)")
     s.add_argument("--workers", type=int, default=None, help="local workers (default: one per core)")
     s.add_argument("--output", "-o", default=None, help="study folder (one MCAP per point, index.csv/json)")
-    s.add_argument("--quiet", action="store_true")
+    s.add_argument("--quiet", action="store_true", help="no progress bar")
     s.set_defaults(func=_cmd_sweep)
 
-    s = sub.add_parser("harmonic", help="steady-state response to the mesh excitation over a speed range")
-    s.add_argument("model")
-    s.add_argument("--speeds", required=True, help="input speeds FROM:TO:STEP [rpm]")
+    s = sub.add_parser(
+        "harmonic", formatter_class=fmt, help="steady-state response to the mesh excitation over a speed range"
+    )
+    s.add_argument("model", help=_MODEL_HELP)
+    s.add_argument("--speeds", required=True, help="input speeds: FROM:TO:STEP or a comma list [rpm]")
     s.add_argument("--torque", type=float, default=None, help="output torque [N m] (default: the model's load)")
     s.add_argument("--harmonics", type=int, default=3, help="mesh harmonics of the transmission error")
     s.add_argument("--rigid-housing", action="store_true", help="replace the housing by a rigid one")
-    s.add_argument("--output", "-o", default="out/harmonic", help="folder for harmonic.mcap and the PNG plots")
+    s.add_argument(
+        "--output", "-o", default="out/harmonic", help="folder for harmonic.mcap, harmonic.csv and the PNG plots"
+    )
     s.set_defaults(func=_cmd_harmonic)
 
-    s = sub.add_parser("compare", help="compare a simulated run with measured bearing forces / accelerations")
+    s = sub.add_parser(
+        "compare", formatter_class=fmt, help="compare a simulated run with measured bearing forces / accelerations"
+    )
     s.add_argument("sim", help="simulation MCAP")
     s.add_argument("measured", help="measured data: CSV, UFF 58/58b or MCAP")
     s.add_argument("--map", required=True, help="channel map (TOML, see docs/measured-data.md)")
@@ -259,12 +309,16 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--remove-offset", action="store_true", help="remove the mean of every measured channel")
     s.set_defaults(func=_cmd_compare)
 
-    s = sub.add_parser("modes", help="coupled modes of the gearbox, or full FE vs reduced modes of one part")
-    s.add_argument("model")
+    s = sub.add_parser(
+        "modes", formatter_class=fmt, help="coupled modes of the gearbox, or full FE vs reduced modes of one part"
+    )
+    s.add_argument("model", help=_MODEL_HELP)
     s.add_argument("--part", default=None, help="'housing' or a shaft name: full FE vs reduced body and MAC")
     s.add_argument("--speed", type=float, default=None, help="speed [rpm] for the gyroscopic terms (coupled modes)")
+    s.add_argument("--count", type=int, default=10, help="modes per system (the lowest); 0 for all up to --fmax")
+    s.add_argument("--fmax", type=float, default=None, help="only modes up to this natural frequency [Hz]")
     s.add_argument("--convergence", action="store_true", help="with --part: also vary element size and mode count")
-    s.add_argument("--json", action="store_true")
+    s.add_argument("--json", action="store_true", help="print JSON instead of the tables")
     s.add_argument("--output", default=None, help="folder for the mode-shape PNG and the JSON")
     s.set_defaults(func=_cmd_modes)
     return p

@@ -20,10 +20,11 @@ ALLOWED: dict[str, set[str]] = {
     "model": set(),
     "gears": set(),
     "bearings": set(),
-    "flex": set(),
+    "flex": {"version"},
     "record": set(),
     "analysis": set(),
     "threads": set(),
+    "version": set(),
     # floor 1: the model turned into physics inputs; readers of recorded and measured data
     "parts": {"model", "gears", "bearings", "flex"},
     "measured": {"analysis", "record"},

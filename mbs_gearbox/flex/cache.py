@@ -33,12 +33,12 @@ def package_versions() -> dict[str, str]:
     import exudyn
     import ngsolve
 
-    import mbs_gearbox
+    from ..version import __version__
 
     return {
         "exudyn": exudyn.__version__,
         "ngsolve": ngsolve.__version__,
-        "mbs_gearbox": mbs_gearbox.__version__,
+        "mbs_gearbox": __version__,
         "format": str(FORMAT_VERSION),
     }
 

@@ -51,8 +51,10 @@ import numpy as np
 
 from mbs_gearbox.analysis.surface import C_AIR, RHO_AIR, erp, power_level
 from mbs_gearbox.frequency.linear_model import LinearModel, linear_model, spin_axis
+from mbs_gearbox.frequency.modes import RECORDED_SPEEDS, recorded_modes
 from mbs_gearbox.model import GearboxModel
 from mbs_gearbox.parts import constant_stiffness_table
+from mbs_gearbox.record.modes import RecordedModes
 from mbs_gearbox.threads import one_blas_thread
 
 #: default number of transmission-error harmonics per mesh (paper 000 uses three)
@@ -77,21 +79,58 @@ class Line:
 
 
 def parse_speeds(text: str) -> np.ndarray:
-    """Speeds [rpm] from the CLI form ``FROM:TO:STEP`` (``TO`` included when on the grid).
+    """Speeds [rpm] from the CLI form ``FROM:TO:STEP`` (``TO`` included when on the grid) or a comma list.
 
     Examples
     --------
     >>> parse_speeds("1000:2000:250").tolist()
     [1000.0, 1250.0, 1500.0, 1750.0, 2000.0]
+    >>> parse_speeds("800, 2000,3500").tolist()
+    [800.0, 2000.0, 3500.0]
     """
+    if ":" not in text:
+        try:
+            v = np.array([float(x) for x in text.split(",") if x.strip()])
+        except ValueError:
+            raise ValueError(f"--speeds: give FROM:TO:STEP or a comma list of speeds in rpm, got {text!r}") from None
+        if v.size == 0 or not np.all(np.isfinite(v) & (v > 0)):
+            raise ValueError(f"--speeds: every speed must be a finite number > 0 rpm, got {text!r}")
+        return v
     try:
         lo, hi, step = (float(v) for v in text.split(":"))
     except ValueError:
-        raise ValueError(f"speeds must be FROM:TO:STEP in rpm (three numbers), got {text!r}") from None
+        raise ValueError(f"--speeds: a range is FROM:TO:STEP in rpm (three numbers), got {text!r}") from None
     if not (0 < lo <= hi and step > 0):
-        raise ValueError(f"speeds must satisfy 0 < FROM <= TO and STEP > 0 rpm, got {text!r}")
+        raise ValueError(f"--speeds: a range needs 0 < FROM <= TO and STEP > 0 rpm, got {text!r}")
     n = int(math.floor((hi - lo) / step + 1e-9)) + 1
     return lo + step * np.arange(n)
+
+
+def line_label(name: str) -> str:
+    """The reader's label of an excitation line: ``"mesh.h2"`` -> ``"mesh 2x"``.
+
+    Examples
+    --------
+    >>> [line_label(n) for n in ("mesh.h1", "ecc_pinion", "imbalance_input", "mesh.h2+ecc_pinion")]
+    ['mesh 1x', 'eccentricity pinion', 'imbalance input', 'mesh 2x + eccentricity pinion']
+    >>> line_label("ripple_input@6")
+    'torque ripple input order 6'
+    """
+    out = []
+    for part in name.split("+"):
+        head, dot, tail = part.rpartition(".h")
+        if dot and tail.isdigit():
+            out.append(f"{head} {tail}x")
+        elif part.startswith("ecc_"):
+            out.append(f"eccentricity {part[4:]}")
+        elif part.startswith("imbalance_"):
+            out.append(f"imbalance {part[10:]}")
+        elif part.startswith("ripple_"):
+            shaft, _, order = part[7:].partition("@")
+            out.append(f"torque ripple {shaft} order {order}")
+        else:
+            out.append(part.replace("@", " at "))
+    return " + ".join(out)
 
 
 def fourier_coefficients(values: np.ndarray, harmonics: int) -> tuple[np.ndarray, np.ndarray]:
@@ -261,6 +300,7 @@ class HarmonicResult:
     surface: dict | None = None
     timing: dict = field(default_factory=dict)
     outputs: list[str] = field(default_factory=list)
+    modes: RecordedModes | None = None
 
     @staticmethod
     def upper(a: np.ndarray) -> np.ndarray:
@@ -286,7 +326,7 @@ class HarmonicResult:
         s = [
             f"harmonic sweep of {self.model.meta.name!r}: {len(self.speeds_rpm)} speeds "
             f"{self.speeds_rpm[0]:g}-{self.speeds_rpm[-1]:g} rpm, output torque {self.torque:g} N m, "
-            f"{len(self.lines)} lines ({', '.join(self.lines)})"
+            f"{len(self.lines)} lines ({', '.join(line_label(ln) for ln in self.lines)})"
         ]
         if self.erp.size and self.face_velocity.size:
             s.append(
@@ -307,6 +347,7 @@ class HarmonicResult:
     def write_mcap(self, path: str | Path) -> Path:
         """Write the sweep to MCAP (layout in the module docstring)."""
         from mbs_gearbox.record import Recorder, run_metadata
+        from mbs_gearbox.record import topics as T
 
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -332,6 +373,8 @@ class HarmonicResult:
             np.savez(buf, **self.surface)
             att["housing_surface.npz"] = buf.getvalue()
         rec = Recorder().open(path, md, att)
+        if self.modes is not None:
+            rec.add_metadata(T.MODES_RECORD, self.modes.to_record())
         rec.add_metadata(
             "harmonic",
             {
@@ -387,6 +430,39 @@ class HarmonicResult:
         self.outputs.append(str(path))
         return path
 
+    def write_csv(self, path: str | Path) -> Path:
+        """One row per speed: the upper-estimate ERP [W and dB re 1 pW], and per line the excitation
+        frequency [Hz], the ERP [dB re 1 pW], every mesh force and bearing-force magnitude [N]."""
+        import csv
+
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        labels = [line_label(ln) for ln in self.lines]
+        head = ["speed [rpm]"]
+        cols: list[np.ndarray] = [self.speeds_rpm]
+        if self.face_velocity.size:
+            head += ["ERP upper [W]", "ERP upper [dB re 1 pW]"]
+            cols += [self.erp_upper, power_level(self.erp_upper)]
+        for i, lab in enumerate(labels):
+            head.append(f"{lab}: frequency [Hz]")
+            cols.append(self.frequency_hz[i])
+            if self.face_velocity.size:
+                head.append(f"{lab}: ERP [dB re 1 pW]")
+                cols.append(power_level(np.maximum(self.erp[i], 1e-300)))
+            for name, f in self.mesh_force.items():
+                head.append(f"{lab}: mesh {name} force [N]")
+                cols.append(f[i])
+            for name, f in self.bearing_force.items():
+                head.append(f"{lab}: bearing {name} |F| [N]")
+                cols.append(np.linalg.norm(f[i], axis=-1))
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(head)
+            for row in np.column_stack(cols):
+                w.writerow([f"{x:.6g}" for x in row])
+        self.outputs.append(str(path))
+        return path
+
     def plot(self, directory: str | Path) -> list[Path]:
         """PNG figures: ERP per line and upper estimate vs rpm; bearing-force amplitudes vs rpm."""
         import matplotlib
@@ -400,7 +476,7 @@ class HarmonicResult:
         if self.face_velocity.size:
             fig, ax = plt.subplots(figsize=(8, 4.5))
             for i, ln in enumerate(self.lines):
-                ax.plot(self.speeds_rpm, power_level(self.erp[i]), lw=1, label=ln)
+                ax.plot(self.speeds_rpm, power_level(self.erp[i]), lw=1, marker=".", label=line_label(ln))
             ax.plot(self.speeds_rpm, power_level(self.erp_upper), "k", lw=2, label="upper estimate")
             ax.set(
                 xlabel="input speed [rpm]",
@@ -418,7 +494,7 @@ class HarmonicResult:
             fig, axes = plt.subplots(nb, 1, figsize=(8, 2.2 * nb), sharex=True, squeeze=False)
             for ax, (name, f) in zip(axes[:, 0], self.bearing_force.items()):
                 for i, ln in enumerate(self.lines):
-                    ax.semilogy(self.speeds_rpm, np.linalg.norm(f[i], axis=-1), lw=1, label=ln)
+                    ax.semilogy(self.speeds_rpm, np.linalg.norm(f[i], axis=-1), lw=1, marker=".", label=line_label(ln))
                 ax.semilogy(self.speeds_rpm, np.linalg.norm(self.upper(f), axis=-1), "k", lw=2, label="upper")
                 ax.set_ylabel(f"{name}\n|F| [N]", fontsize=8)
                 ax.grid(alpha=0.3)
@@ -559,6 +635,12 @@ def harmonic_sweep(
         surface,
         {"linear_model": t1 - t0, "solve": t2 - t1, "post": t3 - t2},
     )
+    at = (
+        speeds_rpm
+        if speeds_rpm.size <= RECORDED_SPEEDS
+        else np.linspace(speeds_rpm[0], speeds_rpm[-1], RECORDED_SPEEDS)
+    )
+    res.modes = recorded_modes(lm, at, float(model.solver.max_frequency))
     if output is not None:
         res.write_mcap(output)
     if plot_dir is not None:

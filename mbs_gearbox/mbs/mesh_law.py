@@ -14,9 +14,10 @@ import math
 
 import numpy as np
 
-from mbs_gearbox import gears
 from mbs_gearbox.gears import mesh_kernel as mk
 from mbs_gearbox.gears.mesh_kernel import normal_force as mesh_normal_force
+
+from .. import gears
 
 
 class FastMeshForce:
