@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..record import Recorder, run_metadata
+from ..record import RecordedModes, Recorder, run_metadata
 from ..record import topics as T
 
 _TWO_PI = 2.0 * np.pi
@@ -131,6 +131,8 @@ class ExampleRun:
         ``0.1 + exp(-((rpm - resonance_rpm) / width)^2)`` (maximum 1.1 at resonance_rpm).
     natural_frequencies_hz : tuple of float
     points : tuple of str
+    modes : RecordedModes, optional
+        Written as the ``modes`` metadata record (the coupled modes a simulated run records).
     """
 
     kind: str = "operating_point"
@@ -155,6 +157,7 @@ class ExampleRun:
     resonance_width_rpm: float = 200.0
     natural_frequencies_hz: tuple[float, ...] = ()
     points: tuple[str, ...] = ("P1",)
+    modes: RecordedModes | None = None
 
 
 def _angle_speed(spec: ExampleRun, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -258,6 +261,8 @@ def write_example_run(path: str | os.PathLike, spec: ExampleRun = ExampleRun(), 
         if spec.natural_frequencies_hz:
             gb["natural_frequencies_hz"] = json.dumps(list(spec.natural_frequencies_hz))
         rec.add_metadata(T.GEARBOX_RECORD, gb)
+        if spec.modes is not None:
+            rec.add_metadata(T.MODES_RECORD, spec.modes.to_record())
         for s, d in gearbox["shafts"].items():
             group(T.SHAFT_SPEED, s, np.column_stack([d["ratio"] * angle, d["ratio"] * speed]))
         for name, (mean, amp) in spec.mesh_dte.items():
