@@ -168,8 +168,43 @@ def test_preview_topic_decimated_with_named_fields(tmp_path):
     name, m = msgs[7]
     assert name.startswith("mbs_gearbox.record.preview.")
     i = int(round(m.t / 1e-5))
-    assert m.t == t[i] and m.omega == v[i, 0] and m.theta == v[i, 1]
+    # the slow signal passes the anti-alias filter (cut-off 50 Hz) delayed by its group delay (~12 ms)
+    assert m.t == t[i] and abs(m.omega - v[i, 0]) < 0.02 and abs(m.theta - v[i, 1]) < 0.02
     assert 7 * 4e-3 <= m.t < 8 * 4e-3
+
+
+def _preview_values(path, topic):
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        return np.array([(m.t, m.x) for _, _, _, m in reader.iter_decoded_messages(topics=[topic])])
+
+
+@pytest.mark.parametrize("per_sample", [False, True])
+def test_preview_is_low_pass_filtered_before_decimation(tmp_path, per_sample):
+    """A tone just above the preview rate (275 Hz at 250 Hz) folds to 25 Hz at full amplitude under plain
+    decimation; the anti-alias filter takes it down by more than 60 dB, while a 10 Hz tone passes within
+    1 dB. Both the block path (arrays) and the one-sample path."""
+    fs, rate = 20_000.0, 250.0
+    t = np.arange(int(2.0 * fs)) / fs
+    path = tmp_path / "aa.mcap"
+    with Recorder(block_size=4000).open(path) as rec:
+        for name, f in (("/hi", 275.0), ("/lo", 10.0)):
+            rec.add_group(name, ["x"], ["N"], "", preview_rate=rate)
+            x = np.cos(2 * np.pi * f * t)[:, None]
+            if per_sample:
+                for k in range(0, t.size, 7):  # every 7th sample one at a time, the rest as arrays
+                    rec.append(name, float(t[k]), x[k])
+                    rec.append(name, t[k + 1 : k + 7], x[k + 1 : k + 7])
+            else:
+                rec.append(name, t, x)
+    for name, limit in (("/hi", 1e-3), ("/lo", None)):
+        tv = _preview_values(path, f"/preview{name}")
+        steady = tv[tv[:, 0] > 0.5, 1]  # after the filter's start
+        amp = np.sqrt(2) * steady.std()
+        if limit is not None:
+            assert amp < limit, amp
+        else:
+            assert 20 * np.log10(amp) > -1.0, amp
 
 
 WRITER = textwrap.dedent("""

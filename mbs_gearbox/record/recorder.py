@@ -3,7 +3,9 @@
 Each signal group (a topic) gets a fixed-size block buffer; when it is full one
 ``SampleBlock`` message is written, so memory stays flat however long the run is. A
 decimated preview topic per group (``/preview`` + topic, one message per sample with
-named fields) lets Foxglove plot the run directly.
+named fields) lets Foxglove plot the run directly; it is low-pass filtered before the
+decimation (:data:`PREVIEW_CUTOFF`), so that content above its rate is removed instead of
+aliased into it.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from typing import IO
 
 import numpy as np
 from mcap.writer import CompressionType, Writer
+from scipy import signal
 
 from .schema import (
     SAMPLE_BLOCK_NAME,
@@ -29,6 +32,10 @@ from .schema import (
 from .topics import PREVIEW_PREFIX, is_preview, preview
 
 _COMPRESSION = {"none": CompressionType.NONE, "zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4}
+#: Cut-off of the preview's anti-alias filter as a share of the preview rate (its Nyquist frequency is 0.5):
+#: a 6th-order Butterworth low-pass, -60 dB an octave above the cut-off, where the preview rate folds back.
+PREVIEW_CUTOFF = 0.2
+PREVIEW_FILTER_ORDER = 6
 
 
 def _varint(n: int) -> bytes:
@@ -95,6 +102,8 @@ class _Group:
     preview_step: float = 0.0
     preview_last_key: int = -1
     last_time: float = -np.inf
+    preview_sos: np.ndarray | None = None
+    preview_zi: np.ndarray | None = None
 
 
 def run_metadata(
@@ -237,8 +246,9 @@ class Recorder:
         description : str
         preview_rate : float or None
             Rate [Hz] of the preview topic ``/preview<topic>``; ``None`` for no preview.
-            The preview keeps the first sample in each ``1/preview_rate`` interval (plain
-            decimation without low-pass filter: it is for looking, not for analysis).
+            The preview keeps the first sample in each ``1/preview_rate`` interval of the
+            signal low-pass filtered at ``PREVIEW_CUTOFF * preview_rate`` (causal, so it lags
+            a little: it is for looking, not for analysis).
         """
         writer = self._require_open()
         if not topic.startswith("/") or is_preview(topic):
@@ -295,9 +305,9 @@ class Recorder:
             raise ValueError(f"times of topic {topic!r} must be non-decreasing")
         if times.size == 0:
             return
-        g.last_time = times[-1]
         if g.preview_id is not None:
-            self._preview(g, times, vals)
+            self._preview(g, times, self._lowpass(g, times, vals))
+        g.last_time = times[-1]
         pos = 0
         while pos < times.shape[0]:
             k = min(self.block_size - g.fill, times.shape[0] - pos)
@@ -315,12 +325,14 @@ class Recorder:
             raise ValueError(f"values must have shape ({len(g.channels)},) for topic {g.topic!r}, got {v.shape}")
         if t < g.last_time:
             raise ValueError(f"times of topic {g.topic!r} must be non-decreasing")
-        g.last_time = t
         if g.preview_id is not None:
+            # the filter state must see every sample; the message only the first of each interval
+            p = self._lowpass(g, np.array([t]), v[None, :])[0]
             key = math.floor(t / g.preview_step)
             if key > g.preview_last_key:
                 g.preview_last_key = key
-                self._preview_message(g, t, v)
+                self._preview_message(g, t, p)
+        g.last_time = t
         g.times[g.fill] = t
         g.values[g.fill] = v
         g.fill += 1
@@ -335,6 +347,24 @@ class Recorder:
         self._require_open().add_message(g.channel_id, log_time=ns, data=data, publish_time=ns)
         self.payload_bytes += len(data)
         g.fill = 0
+
+    @staticmethod
+    def _lowpass(g: _Group, times: np.ndarray, vals: np.ndarray) -> np.ndarray:
+        """The anti-alias filter of the preview, its state carried from one append to the next. The filter
+        is designed for the sample rate of the first append that shows one (two samples, or one after an
+        earlier sample); until then, and where the samples come slower than the cut-off needs, the values
+        pass unfiltered."""
+        if g.preview_sos is None:
+            steps = np.diff(times) if times.size > 1 else times[:1] - g.last_time
+            dt = float(np.median(steps)) if steps.size and np.all(np.isfinite(steps)) else 0.0
+            cutoff = PREVIEW_CUTOFF / g.preview_step
+            if dt <= 0 or cutoff >= 0.45 / dt:
+                return vals
+            g.preview_sos = signal.butter(PREVIEW_FILTER_ORDER, cutoff, fs=1.0 / dt, output="sos")
+            # start on the first value, as if the signal had stood there: no start-up transient
+            g.preview_zi = signal.sosfilt_zi(g.preview_sos)[:, :, None] * vals[0][None, None, :]
+        out, g.preview_zi = signal.sosfilt(g.preview_sos, vals, axis=0, zi=g.preview_zi)
+        return out
 
     def _preview(self, g: _Group, times: np.ndarray, vals: np.ndarray) -> None:
         keys = np.floor(times / g.preview_step).astype(np.int64)
