@@ -174,11 +174,13 @@ def report(
     *,
     compare_with: str | os.PathLike | None = None,
     html: bool = False,
+    foxglove: bool = False,
     db: bool = True,
     start: float | None = None,
 ) -> ReportResult:
     """The NVH report of a recording (``mbs-gearbox report``): PNG figures, ``summary.json``/``.md`` and, with
-    ``html``, ``report.html``; into ``output_dir`` (default ``<stem>_report`` beside the recording)."""
+    ``html``, ``report.html``, with ``foxglove`` the 3-D scene ``scene.mcap``; into ``output_dir`` (default
+    ``<stem>_report`` beside the recording)."""
     from .report import write_report
 
-    return write_report(path, output_dir, compare_with, start=start, db=db, html=html)
+    return write_report(path, output_dir, compare_with, start=start, db=db, html=html, foxglove=foxglove)

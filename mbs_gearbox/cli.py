@@ -94,6 +94,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
         start=args.start,
         db=not args.linear,
         html=args.html,
+        foxglove=args.foxglove,
     )
     for f in result.files:
         print(f)
@@ -248,6 +249,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     s.add_argument(
         "--linear", action="store_true", help="linear amplitudes instead of dB re 1 N, 1e-9 m/s and 1e-6 m/s²"
+    )
+    s.add_argument(
+        "--foxglove",
+        action="store_true",
+        help="also write scene.mcap: the housing in 3-D for docs/foxglove-layout.json",
     )
     s.set_defaults(func=_cmd_report)
 

@@ -353,6 +353,7 @@ def write_report(
     start: float | None = None,
     db: bool = True,
     html: bool = False,
+    foxglove: bool = False,
 ) -> ReportResult:
     """Write the NVH report of one recorded run.
 
@@ -377,6 +378,9 @@ def write_report(
         Amplitude levels in dB (re 1 N, 1e-9 m/s, 1e-6 m/s²); ``False`` for linear amplitudes.
     html : bool
         Also write ``report.html``: one self-contained interactive page (:mod:`.html`).
+    foxglove : bool
+        Also write ``scene.mcap`` (a flexible housing only): the housing as a Foxglove 3-D scene and the
+        signals to plot beside it, for ``docs/foxglove-layout.json`` (:mod:`mbs_gearbox.record.foxglove`).
 
     Returns
     -------
@@ -393,7 +397,8 @@ def write_report(
     figs, summary = build_report(run, other, erp_frequency, db=db, html=html)
     views = summary.pop("_views", None)
     files = [F.save(fig, out / f"{name}.png") for name, fig in figs.items()]
-    summary["files"] = [p.name for p in files] + ["summary.json", "summary.md"] + (["report.html"] if html else [])
+    extra = (["report.html"] if html else []) + (["scene.mcap"] if foxglove else [])
+    summary["files"] = [p.name for p in files] + ["summary.json", "summary.md"] + extra
     js, md = out / "summary.json", out / "summary.md"
     js.write_text(json.dumps(summary, indent=2, allow_nan=False, default=str))
     md.write_text(summary_markdown(summary))
@@ -402,6 +407,12 @@ def write_report(
         from .html import write_page
 
         written.append(write_page(out / "report.html", views, summary))
+    if foxglove:
+        if run.surface is None:
+            raise ValueError(f"{run.path.name} has no flexible housing: no Foxglove scene to write")
+        from ..record.foxglove import write_scene
+
+        written.append(write_scene(run, out / "scene.mcap"))
     return ReportResult(written, summary)
 
 
