@@ -4,8 +4,9 @@
 reduces it by Hurty–Craig–Bampton (from the on-disk cache when it is there) and compares the
 natural frequencies of the full FE model and of the reduced body side by side, with the relative
 error and the MAC matrix: mounted (mount interfaces clamped) for the housing, free–free for a shaft.
-A convergence table shows how the first frequencies move with the element size and the number of
-fixed-interface modes.
+Each full FE mode is paired with the reduced mode of the largest MAC (an assignment, so that a pair of
+close modes that swap order between the two models is still compared mode with mode). A convergence table
+shows how the first frequencies move with the element size and the number of fixed-interface modes.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from functools import partial
 from pathlib import Path
 
 import numpy as np
+from scipy.optimize import linear_sum_assignment
 
 from .flex import build, checks, mesh
 from .flex.reduced_body import ReducedBody
@@ -26,9 +28,29 @@ from .parts.housing import FEHousing, housing_geometry, housing_interface_kinds,
 from .parts.shaft import shaft_geometry
 
 
+def pair_by_mac(mac: np.ndarray) -> np.ndarray:
+    """For each row (full FE mode) the column (reduced mode) it is paired with: the one-to-one assignment of
+    the largest total MAC (Hungarian method), ``-1`` for a row left without a partner.
+
+    Examples
+    --------
+    A pair of modes swapped in order: the diagonal reads 0.03, the pairing 0.99 each.
+
+    >>> mac = np.array([[0.03, 0.99, 0.0], [0.99, 0.03, 0.0], [0.0, 0.0, 0.97]])
+    >>> pair_by_mac(mac).tolist()
+    [1, 0, 2]
+    """
+    mac = np.asarray(mac, float)
+    rows, cols = linear_sum_assignment(-mac)
+    out = np.full(mac.shape[0], -1)
+    out[rows] = cols
+    return out
+
+
 @dataclass
 class PartModes:
-    """Result of :func:`part_modes_report`."""
+    """Result of :func:`part_modes_report`; ``pairs[i]`` is the reduced mode paired with full mode ``i``
+    (:func:`pair_by_mac`)."""
 
     part: str
     condition: str
@@ -43,8 +65,25 @@ class PartModes:
     files: list[str] = field(default_factory=list)
 
     @property
+    def pairs(self) -> np.ndarray:
+        return pair_by_mac(self.mac)
+
+    @property
+    def paired_hz(self) -> np.ndarray:
+        """Frequency of the reduced mode paired with each full mode (NaN without a partner)."""
+        p = self.pairs
+        return np.where(p >= 0, self.reduced_hz[np.maximum(p, 0)], np.nan)
+
+    @property
+    def paired_mac(self) -> np.ndarray:
+        """MAC of each full mode with its paired reduced mode (0 without a partner)."""
+        p = self.pairs
+        return np.where(p >= 0, self.mac[np.arange(len(p)), np.maximum(p, 0)], 0.0)
+
+    @property
     def relative_error(self) -> np.ndarray:
-        return (self.reduced_hz - self.full_hz) / self.full_hz
+        """Of each full mode's paired reduced frequency."""
+        return (self.paired_hz - self.full_hz) / self.full_hz
 
     def as_dict(self) -> dict:
         return {
@@ -56,6 +95,9 @@ class PartModes:
             "full_Hz": self.full_hz.tolist(),
             "reduced_Hz": self.reduced_hz.tolist(),
             "relative_error": self.relative_error.tolist(),
+            "paired_reduced_mode": (self.pairs + 1).tolist(),
+            "paired_reduced_Hz": self.paired_hz.tolist(),
+            "paired_mac": self.paired_mac.tolist(),
             "mac_diagonal": np.diag(self.mac).tolist(),
             "mac": self.mac.tolist(),
             "timings_s": self.timings_s,
@@ -67,12 +109,13 @@ class PartModes:
         lines = [
             f"{self.part}: {self.condition} natural frequencies, full FE ({self.n_nodes} nodes) vs reduced "
             f"body ({self.n_modes} coordinates; highest fixed-interface mode {self.cutoff_hz:.0f} Hz)",
-            "mode   full [Hz]  reduced [Hz]  error [%]   MAC",
+            "modes paired by MAC (the reduced mode of the largest MAC, one to one)",
+            "mode   full [Hz]  paired reduced mode [Hz]  error [%]   MAC",
         ]
-        for i, (a, r, e, c) in enumerate(
-            zip(self.full_hz, self.reduced_hz, 100 * self.relative_error, np.diag(self.mac))
+        for i, (a, j, r, e, c) in enumerate(
+            zip(self.full_hz, self.pairs, self.paired_hz, 100 * self.relative_error, self.paired_mac)
         ):
-            lines.append(f"{i + 1:4d} {a:11.2f} {r:13.2f} {e:10.4f} {c:6.4f}")
+            lines.append(f"{i + 1:4d} {a:11.2f} {j + 1:>8d} {r:16.2f} {e:10.4f} {c:6.4f}")
         n = min(len(self.mac), 12)
         lines += ["", f"MAC matrix (first {n} modes; rows full FE, columns reduced)"]
         lines += ["     " + "".join(f"{j + 1:6d}" for j in range(n))]

@@ -196,11 +196,9 @@ def _whirl(lm: LinearModel, phi: np.ndarray) -> np.ndarray:
         e = spin_axis(model, frame, s.name)
         idx = {lm.labels[k].split(".", 1)[1]: k for k in lm.blocks[s.name]}
         for names in (("ux", "uy", "uz"), ("phx", "phy", "phz")):
-            if not all(n in idx for n in names):
-                continue  # the spin held by a kinematic drive: no tilt triple to read (translations stay)
-            rows = [idx[n] for n in names]
-            weight = np.mean(np.diag(lm.M)[rows])
-            u = phi[rows]
+            # a coordinate held by the drive (the input spin) is zero in every mode
+            u = np.array([phi[idx[n]] if n in idx else np.zeros(phi.shape[1]) for n in names])
+            weight = np.mean([lm.M[idx[n], idx[n]] for n in names if n in idx and lm.M[idx[n], idx[n]] > 0] or [0.0])
             u_perp = u - np.outer(e, e @ u)
             sense = np.imag(np.cross(u_perp.T, u_perp.conj().T)) @ e
             num += weight * np.sign(ratio) * sense
