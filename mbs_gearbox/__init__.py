@@ -168,19 +168,14 @@ def read(path: str | os.PathLike, start: float | None = None) -> Run:
     return Run(path, start=start)
 
 
-def report(
-    path: str | os.PathLike,
-    output_dir: str | os.PathLike | None = None,
-    *,
-    compare_with: str | os.PathLike | None = None,
-    html: bool = False,
-    foxglove: bool = False,
-    db: bool = True,
-    start: float | None = None,
-) -> ReportResult:
+def report(path: str | os.PathLike, output_dir: str | os.PathLike | None = None, **options) -> ReportResult:
     """The NVH report of a recording (``mbs-gearbox report``): PNG figures, ``summary.json``/``.md`` and, with
-    ``html``, ``report.html``, with ``foxglove`` the 3-D scene ``scene.mcap``; into ``output_dir`` (default
-    ``<stem>_report`` beside the recording)."""
-    from .report import write_report
+    ``html=True``, ``report.html``, with ``foxglove=True`` the 3-D scene ``scene.mcap``; into ``output_dir``
+    (default ``<stem>_report`` beside the recording). Keywords: ``compare_with``, ``html``, ``foxglove``,
+    ``db``, ``start`` (:func:`mbs_gearbox.report.report`).
 
-    return write_report(path, output_dir, compare_with, start=start, db=db, html=html, foxglove=foxglove)
+    Importing the package ``mbs_gearbox.report`` binds it to this name; the package is callable the same way.
+    """
+    from .report import report as _report
+
+    return _report(path, output_dir, **options)

@@ -11,6 +11,8 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from .model import ModelError
 
 
@@ -21,6 +23,16 @@ def _cmd_info(args: argparse.Namespace) -> int:
     parts = derive(_load(args.model))
     table = info_table(parts)
     print(json.dumps(table, indent=2) if args.json else info_text(table))
+    if args.plot:
+        from .report.figures import save, ste_figure
+
+        out = Path(args.plot)
+        out.mkdir(parents=True, exist_ok=True)
+        for p in parts.pairs:
+            t = p.table
+            curves = {f"{f:.0f} N": (np.asarray(t.position), t.ste_at_load(f), t.stiffness_at_load(f)) for f in t.load}
+            title = f"Gear pair {p.name}: static transmission error and mesh stiffness at the table loads"
+            print(save(ste_figure(curves, title), out / f"ste_{p.name}.png"))
     return 0
 
 
@@ -196,6 +208,7 @@ def _parser() -> argparse.ArgumentParser:
     s = sub.add_parser("info", formatter_class=fmt, help="derived gear and bearing data of a model")
     s.add_argument("model", help=_MODEL_HELP)
     s.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    s.add_argument("--plot", default=None, metavar="DIR", help="also plot each pair's STE and mesh stiffness into DIR")
     s.set_defaults(func=_cmd_info)
 
     def sim_options(s: argparse.ArgumentParser) -> None:

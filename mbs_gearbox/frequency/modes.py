@@ -551,3 +551,29 @@ def modes_record(prepared, op: dict, rigid_housing: bool) -> tuple[str, dict[str
     except (ValueError, NotImplementedError, np.linalg.LinAlgError) as exc:
         rec = RecordedModes(tuple(speeds.tolist()), fmax, (), (), (), (), note=f"no modes: {exc}")
     return T.MODES_RECORD, rec.to_record()
+
+
+def mesh_ste_record(prepared) -> tuple[str, dict[str, str]]:
+    """Name and content of the metadata record ``mesh_ste`` (``docs/recording.md``): every mesh's static
+    transmission error and mesh stiffness over one mesh cycle at its static force, as the force law reads its
+    table (empty without a static state)."""
+    import json
+
+    out = {}
+    statics = prepared.statics
+    for pp in prepared.parts.pairs if statics is not None else ():
+        table = pp.table
+        F0 = float(np.clip(statics.mesh_forces[pp.name], table.load[0], table.load[-1]))
+        out[pp.name] = {
+            "position": np.asarray(table.position, float).tolist(),
+            "ste_m": table.ste_at_load(F0).tolist(),
+            "stiffness_N_per_m": table.stiffness_at_load(F0).tolist(),
+            "static_force_N": F0,
+        }
+    return T.MESH_STE_RECORD, {T.MESH_STE_KEY: json.dumps(out)}
+
+
+def run_records(prepared, op: dict, rigid_housing: bool) -> dict[str, dict[str, str]]:
+    """The metadata records a time-domain result adds for its report: ``modes`` (:func:`modes_record`) and
+    ``mesh_ste`` (:func:`mesh_ste_record`), by name."""
+    return dict([modes_record(prepared, op, rigid_housing), mesh_ste_record(prepared)])

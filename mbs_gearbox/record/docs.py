@@ -38,6 +38,9 @@ Shaft names, pair names, bearing names, mount names and point names are those of
   frequencies of the gearbox linearised at its static state, at the operating speed or at speeds over the
   range: `{modes_layout}`; mode types `torsional`, `lateral`, `axial`, `housing panel`, `housing rigid`,
   `shaft elastic`; whirl `forward`, `backward` or `""`. Read with `Run(path).modes`.
+- `{ste}` (runs and run-ups): JSON under the key `{ste_key}`, per gear pair the table the mesh force law
+  interpolates at its static force: `{{pair: {{"position": mesh position [0, 1), "ste_m", "stiffness_N_per_m",
+  "static_force_N"}}}}`. Read with `Run(path).mesh_ste`.
 
 ## Attachments
 
@@ -118,6 +121,8 @@ def render() -> str:
         modes=T.MODES_RECORD,
         modes_key=T.MODES_KEY,
         modes_layout=_MODES,
+        ste=T.MESH_STE_RECORD,
+        ste_key=T.MESH_STE_KEY,
     )
     return (
         _INTRO.format(preview=T.PREVIEW_PREFIX)

@@ -19,7 +19,6 @@ from typing import IO
 
 import numpy as np
 from mcap.writer import CompressionType, Writer
-from scipy import signal
 
 from .schema import (
     SAMPLE_BLOCK_NAME,
@@ -360,10 +359,14 @@ class Recorder:
             cutoff = PREVIEW_CUTOFF / g.preview_step
             if dt <= 0 or cutoff >= 0.45 / dt:
                 return vals
+            from scipy import signal  # on use: importing scipy.signal costs ~1 s
+
             g.preview_sos = signal.butter(PREVIEW_FILTER_ORDER, cutoff, fs=1.0 / dt, output="sos")
             # start on the first value, as if the signal had stood there: no start-up transient
             g.preview_zi = signal.sosfilt_zi(g.preview_sos)[:, :, None] * vals[0][None, None, :]
-        out, g.preview_zi = signal.sosfilt(g.preview_sos, vals, axis=0, zi=g.preview_zi)
+        from scipy.signal import sosfilt
+
+        out, g.preview_zi = sosfilt(g.preview_sos, vals, axis=0, zi=g.preview_zi)
         return out
 
     def _preview(self, g: _Group, times: np.ndarray, vals: np.ndarray) -> None:

@@ -151,6 +151,19 @@ class Run:
         rec = self.metadata.get(T.MODES_RECORD)
         return None if rec is None else RecordedModes.from_record(rec)
 
+    @cached_property
+    def mesh_ste(self) -> dict[str, dict[str, np.ndarray | float]]:
+        """Per gear pair the static transmission error and mesh stiffness over one mesh cycle at its static
+        force (record ``mesh_ste``: ``position``, ``ste_m``, ``stiffness_N_per_m`` arrays, ``static_force_N``);
+        empty if the run has none."""
+        raw = self.metadata.get(T.MESH_STE_RECORD, {}).get(T.MESH_STE_KEY)
+        if not isinstance(raw, dict):
+            return {}
+        return {
+            pair: {k: (np.asarray(v, float) if isinstance(v, list) else float(v)) for k, v in d.items()}
+            for pair, d in raw.items()
+        }
+
     def require_kinematics(self) -> Kinematics:
         """:attr:`kinematics`, with a clear error when the run has no ``gearbox`` record."""
         if self.kinematics is None:

@@ -46,6 +46,11 @@ HARMONIC_RECORD = "harmonic"
 MODES_RECORD = "modes"
 #: Key of the modes JSON in :data:`MODES_RECORD`.
 MODES_KEY = "json"
+#: Metadata record of every mesh's static transmission error and stiffness over one mesh cycle at its static
+#: force (JSON under :data:`MESH_STE_KEY`).
+MESH_STE_RECORD = "mesh_ste"
+#: Key of the STE JSON in :data:`MESH_STE_RECORD`.
+MESH_STE_KEY = "json"
 
 #: Attachment: the model file as loaded.
 MODEL_ATTACHMENT = "model.toml"

@@ -14,6 +14,8 @@ from __future__ import annotations
 import json
 import os
 import re
+import sys
+import types
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -93,6 +95,20 @@ def _settle_warning(run: Run) -> str:
             + f" of the fluctuation RMS > tolerance {100 * settle.get('tolerance', float('nan')):.2g} %)"
         )
     return ""
+
+
+def _mesh_tables(run: Run, w: _Figures, H) -> None:
+    """Each mesh's static transmission error and stiffness at its static force, with the run's DTE over the
+    mesh cycle."""
+    for p, d in run.mesh_ste.items():
+        curve = {f"static force {d['static_force_N']:.0f} N": (d["position"], d["ste_m"], d["stiffness_N_per_m"])}
+        dte = None
+        if run.has(T.mesh_dte(p)):
+            g = run.group(T.mesh_dte(p))
+            dte = (g.channel("position"), g.channel("dte"))
+        title = f"Gear pair {p}: static transmission error and mesh stiffness over one mesh cycle"
+        w.figure(F.ste_figure(curve, title, dte), f"mesh_{p}_ste")
+        w.view(H.ste_view, curve, title, dte)
 
 
 def _time_histories(run: Run, w: _Figures, H) -> None:
@@ -186,6 +202,7 @@ def _operating_point(run: Run, other: Run | None, w: _Figures, erp_frequency: fl
             w.figure(F.surface_erp_figure(run.surface.nodes, run.surface.faces, dens, title), name)
             w.view(H.surface_view, run.surface.nodes, run.surface.faces, dens, title)
     _time_histories(run, w, H)
+    _mesh_tables(run, w, H)
     if run.modes is not None:
         f_top = min(Q.useful_fmax(run, run.group(run.input_topic).sample_rate), Q.resolved_fmax(run))
         _campbell(run, w, H, (0.0, 1.5 * rpm), f_top, rpm)
@@ -262,6 +279,7 @@ def _runup(run: Run, other: Run | None, w: _Figures) -> dict:
             )
             w.view(H.surface_view, run.surface.nodes, run.surface.faces, dens, title)
     _time_histories(run, w, H)
+    _mesh_tables(run, w, H)
     s = build_summary(run, None, cuts, labels, erp_cuts)
     s["order_cut_resolution"] = _resolution(Q.runup_blocks(run, g0.time)) if len(g0.time) >= 8 else ""
     s["warnings"] = s.get("warnings", []) + warnings
@@ -420,3 +438,30 @@ def default_output(mcap_path: str | os.PathLike) -> Path:
     """The report folder when none is given: ``<stem>_report`` beside the recording."""
     p = Path(mcap_path)
     return p.with_name(f"{p.stem}_report")
+
+
+def report(
+    path: str | os.PathLike,
+    output_dir: str | os.PathLike | None = None,
+    *,
+    compare_with: str | os.PathLike | None = None,
+    html: bool = False,
+    foxglove: bool = False,
+    db: bool = True,
+    start: float | None = None,
+) -> ReportResult:
+    """The NVH report of a recording (``mbs-gearbox report``), :func:`mbs_gearbox.report`: PNG figures,
+    ``summary.json``/``.md`` and, with ``html``, ``report.html``, with ``foxglove`` the 3-D scene
+    ``scene.mcap``; into ``output_dir`` (default ``<stem>_report`` beside the recording)."""
+    return write_report(path, output_dir, compare_with, start=start, db=db, html=html, foxglove=foxglove)
+
+
+class _CallableModule(types.ModuleType):
+    """This package is bound to the name ``mbs_gearbox.report`` once imported, where the API function of that
+    name was: calling the package is calling :func:`report`, so ``mbs_gearbox.report(...)`` works either way."""
+
+    def __call__(self, *args, **kwargs) -> ReportResult:
+        return report(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule

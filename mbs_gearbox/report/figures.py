@@ -524,3 +524,35 @@ def envelope(t: np.ndarray, v: np.ndarray, columns: int = 4000) -> tuple[np.ndar
     x = np.column_stack([tt[rows, first], tt[rows, second]]).ravel()
     y = np.column_stack([vv[rows, first], vv[rows, second]]).ravel()
     return x, y
+
+
+def ste_figure(
+    curves: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
+    title: str,
+    dte: tuple[np.ndarray, np.ndarray] | None = None,
+) -> Figure:
+    """Static transmission error and mesh stiffness over one mesh cycle.
+
+    Parameters
+    ----------
+    curves : dict of str to (position, ste [m], stiffness [N/m])
+        One curve per label (e.g. per table load, or the static force of a run).
+    title : str
+    dte : (position, dte [m]), optional
+        The dynamic transmission error a run recorded, drawn about its mean over the STE about its mean.
+    """
+    fig, (a1, a2) = _figure(2, 1, (10.0, 6.5))
+    for i, (label, (pos, ste, k)) in enumerate(curves.items()):
+        c = _COLOURS[i % len(_COLOURS)]
+        a1.plot(pos, (ste - ste.mean()) * 1e6, color=c, lw=1.2, marker=".", ms=3, label=f"STE, {label}")
+        a2.plot(pos, k, color=c, lw=1.2, marker=".", ms=3, label=label)
+    if dte is not None:
+        pos, d = dte
+        a1.plot(pos, (d - d.mean()) * 1e6, ",", color="0.3", alpha=0.4, label="DTE of the run (about its mean)")
+    a1.set_title("transmission error about its mean", loc="left", fontsize=10)
+    a2.set_title("mesh stiffness", loc="left", fontsize=10)
+    _finish(a1, None, "transmission error [µm]", True)
+    _finish(a2, "mesh position [mesh cycles]", "stiffness [N/m]", len(curves) > 1)
+    a2.set_xlim(0.0, 1.0)
+    fig.suptitle(title)
+    return fig

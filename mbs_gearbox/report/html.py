@@ -210,6 +210,39 @@ def time_history_view(t: np.ndarray, series: dict[str, tuple[np.ndarray, str]], 
     return View(title, fig)
 
 
+def ste_view(
+    curves: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]], title: str, dte: tuple[np.ndarray, np.ndarray] | None
+) -> View:
+    """Static transmission error (and the run's DTE) and mesh stiffness over one mesh cycle."""
+    fig = make_subplots(
+        rows=2, cols=1, shared_xaxes=True, subplot_titles=("transmission error about its mean", "mesh stiffness")
+    )
+    if dte is not None:
+        pos, d = dte
+        k = np.linspace(0, pos.size - 1, min(pos.size, 5000)).astype(int)
+        fig.add_trace(
+            go.Scattergl(
+                x=pos[k],
+                y=(d[k] - d.mean()) * 1e6,
+                mode="markers",
+                name="DTE of the run",
+                marker=dict(size=2, color="grey"),
+            ),
+            row=1,
+            col=1,
+        )
+    for label, (p, ste, stiff) in curves.items():
+        fig.add_trace(
+            go.Scatter(x=p, y=(ste - ste.mean()) * 1e6, mode="lines+markers", name=f"STE, {label}"), row=1, col=1
+        )
+        fig.add_trace(go.Scatter(x=p, y=stiff, mode="lines+markers", name=f"stiffness, {label}"), row=2, col=1)
+    fig.update_yaxes(title_text="transmission error [µm]", row=1, col=1)
+    fig.update_yaxes(title_text="stiffness [N/m]", row=2, col=1)
+    fig.update_xaxes(title_text="mesh position [mesh cycles]", range=[0, 1], row=2, col=1)
+    fig.update_layout(title=title, height=600, **_LAYOUT)
+    return View(title, fig)
+
+
 def campbell_view(
     rpm_range: tuple[float, float],
     orders: list[tuple[str, float]],

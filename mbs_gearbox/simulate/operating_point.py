@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from mbs_gearbox.bearings import pass_frequencies
-from mbs_gearbox.frequency.modes import modes_record
+from mbs_gearbox.frequency.modes import run_records
 from mbs_gearbox.mbs import Gearbox, build_gearbox
 from mbs_gearbox.mbs.drive import SpeedProfile
 from mbs_gearbox.model import GearboxModel
@@ -250,7 +250,8 @@ def _run(
     )
     rec = Recorder().open(output, base_md, attachments)
     rec.add_metadata("gearbox", {"json": json.dumps(gearbox_kinematics(model, gb))})
-    rec.add_metadata(*modes_record(prepared, op, rigid_housing=gb.housing is None))
+    for name, record in run_records(prepared, op, rigid_housing=gb.housing is None).items():
+        rec.add_metadata(name, record)
     sink = _Stats(rec)
     hold = HoldingSink(sink)
     status = "completed"
