@@ -136,9 +136,11 @@ def _time_histories(run: Run, w: _Figures, H) -> None:
 
 
 def _campbell(run: Run, w: _Figures, H, rpm_range, f_max: float, speed_rpm: float | None) -> None:
-    orders = [(h.label, h.order) for h in Q.mesh_harmonics(run, tuple(range(1, 9)))]
-    # order lines of the mesh harmonics that reach the shown range
-    orders = [(lab, k) for lab, k in orders if k * rpm_range[0] / 60.0 <= f_max]
+    """Campbell diagram over ``rpm_range`` up to ``f_max``: the mesh harmonics that reach ``f_max`` inside
+    the range (an operating point: those at or below ``f_max`` at its speed) and the recorded modes."""
+    harm = Q.mesh_harmonics(run, tuple(range(1, 13)))
+    top = rpm_range[0] if speed_rpm is None else speed_rpm
+    orders = [(h.label, h.order) for h in harm if h.order * top / 60.0 <= f_max]
     nf = run.kinematics.natural_frequencies_hz
     w.figure(F.campbell_figure(rpm_range, orders, nf, f_max, run.modes, speed_rpm), "campbell")
     w.view(H.campbell_view, rpm_range, orders, nf, f_max, run.modes, speed_rpm)
@@ -204,8 +206,9 @@ def _operating_point(run: Run, other: Run | None, w: _Figures, erp_frequency: fl
     _time_histories(run, w, H)
     _mesh_tables(run, w, H)
     if run.modes is not None:
-        f_top = min(Q.useful_fmax(run, run.group(run.input_topic).sample_rate), Q.resolved_fmax(run))
-        _campbell(run, w, H, (0.0, 1.5 * rpm), f_top, rpm)
+        fs = run.group(run.input_topic).sample_rate
+        f_top = min(Q.resolved_fmax(run), fs / 2)
+        _campbell(run, w, H, (0.5 * rpm, 1.5 * rpm), f_top, rpm)
     return build_summary(run, erp_spec)
 
 

@@ -115,8 +115,13 @@ def _limits(ax, arrays: list[np.ndarray], unit: str, db: bool) -> None:
 
 
 def warn(fig: Figure, text: str) -> None:
-    """A warning in red at the foot of a figure (e.g. a run not settled, a run-up too short)."""
-    fig.text(0.005, 0.003, "warning: " + text, color="firebrick", fontsize=8, va="bottom", ha="left", wrap=True)
+    """A warning in red at the foot of a figure (e.g. a run not settled, a run-up too short), in a strip the
+    layout keeps free for it."""
+    n = sum(1 for t in fig.texts if t.get_text().startswith("warning: ")) + 1
+    strip = 0.012 + 0.03 * n * 8.0 / fig.get_figheight()
+    fig.get_layout_engine().set(rect=(0.0, strip, 1.0, 1.0 - strip / 4))
+    y = 0.004 + 0.03 * (n - 1) * 8.0 / fig.get_figheight()
+    fig.text(0.005, y, "warning: " + text, color="firebrick", fontsize=8, va="bottom", ha="left", wrap=True)
 
 
 def _finish(ax, xlabel: str | None, ylabel: str, legend: bool) -> None:
@@ -548,7 +553,7 @@ def ste_figure(
         a2.plot(pos, k, color=c, lw=1.2, marker=".", ms=3, label=label)
     if dte is not None:
         pos, d = dte
-        a1.plot(pos, (d - d.mean()) * 1e6, ",", color="0.3", alpha=0.4, label="DTE of the run (about its mean)")
+        a1.plot(pos, (d - d.mean()) * 1e6, ".", ms=1.0, color="0.3", alpha=0.5, label="DTE of the run (about its mean)")
     a1.set_title("transmission error about its mean", loc="left", fontsize=10)
     a2.set_title("mesh stiffness", loc="left", fontsize=10)
     _finish(a1, None, "transmission error [µm]", True)
