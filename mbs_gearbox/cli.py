@@ -133,7 +133,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_harmonic(args: argparse.Namespace) -> int:
-    from .frequency.harmonic import harmonic_sweep, parse_speeds
+    from .frequency.harmonic import harmonic_sweep, line_label, parse_speeds
 
     model = _load(args.model)
     out = Path(args.output)
@@ -148,6 +148,13 @@ def _cmd_harmonic(args: argparse.Namespace) -> int:
         rigid_housing=args.rigid_housing,
     )
     result.write_csv(out / "harmonic.csv")
+    if result.modes is not None and result.modes.frequency_hz:
+        from .report.figures import campbell_figure, save
+
+        orders = [(line_label(n), float(o)) for n, o in zip(result.lines, result.orders) if o > 0]
+        rpm = (float(result.speeds_rpm[0]), float(result.speeds_rpm[-1]))
+        fig = campbell_figure(rpm, orders, (), result.modes.fmax_hz, result.modes)
+        result.outputs.append(str(save(fig, out / "campbell.png")))
     print(result.describe())
     return 0
 

@@ -133,3 +133,23 @@ def test_modes_record_of_a_run_and_without_static_state():
     _, rec = modes_record(replace(prepared, statics=None), {"kind": "operating_point", "speed_rpm": 2000.0}, True)
     m = RecordedModes.from_record(rec)
     assert m.frequency_hz == () and "no static state" in m.note
+
+
+def test_harmonic_sweep_records_modes_and_writes_csv(tmp_path):
+    """A harmonic sweep records the coupled modes at its speeds (here both) in its MCAP, and its CSV has one
+    row per speed with the labelled lines (``mesh 1x``, not ``mesh.h1``)."""
+    import csv
+
+    from mbs_gearbox.frequency import harmonic_sweep
+    from mbs_gearbox.record import Run
+
+    model = load(QUICKSTART)
+    r = harmonic_sweep(model, [1000.0, 2000.0], rigid_housing=True, output=tmp_path / "h.mcap")
+    m = Run(tmp_path / "h.mcap").modes
+    assert m.speeds_rpm == (1000.0, 2000.0)
+    ref = modal_table(model, speed_rpm=2000.0, n=None, fmax=model.solver.max_frequency)
+    np.testing.assert_allclose(m.frequency_hz[1], ref.shafts.frequency_hz, rtol=1e-9)
+    rows = list(csv.reader(open(r.write_csv(tmp_path / "h.csv"))))
+    assert len(rows) == 3 and rows[0][0] == "speed [rpm]"
+    assert any(h.startswith("mesh 1x: ") for h in rows[0]) and not any(".h1" in h for h in rows[0])
+    assert float(rows[2][0]) == 2000.0
