@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from .spectra import Spectrum, amplitude_spectrum, interpolate_peak
+from .spectra import Spectrum, amplitude_spectrum, get_window, interpolate_peak
 
 TWO_PI = 2.0 * np.pi
 
@@ -552,10 +552,11 @@ def track_orders(
     """Order cuts of ``x`` over the blocks of :func:`rpm_step_blocks`.
 
     Each block is resampled onto a uniform grid of the shaft angle (as many samples as it has in time), so
-    that an order is a fixed line whatever the speed change across the block; the order ``k`` is read
-    there with the window's own response between lines (:func:`interpolate_peak`). Where a block cannot
-    resolve an order (fewer than ``MIN_ORDER_LINES`` lines from DC, or above the angle-domain Nyquist
-    order) its amplitude is NaN.
+    that an order is a tone of fixed "frequency" whatever the speed change across the block; the order ``k``
+    is read at exactly ``k`` cycles per revolution, a single-line DFT of the windowed block
+    ``2 |sum(w x e^{-i k phi})| / sum(w)`` (``phi`` the angle from the block start), which has no scalloping
+    loss between lines. Where a block cannot resolve an order (fewer than ``MIN_ORDER_LINES`` lines from DC,
+    or above the angle-domain Nyquist order) its amplitude is NaN.
 
     Parameters
     ----------
@@ -581,16 +582,21 @@ def track_orders(
     angle = np.asarray(angle, dtype=float)
     if x.ndim != 1 or x.shape != t.shape or angle.shape != t.shape:
         raise ValueError(f"t {t.shape}, x {x.shape} and angle {angle.shape} must be 1-D of the same length")
+    if scaling not in ("peak", "rms"):
+        raise ValueError(f"scaling must be 'peak' or 'rms', got {scaling!r}")
     orders = np.atleast_1d(np.asarray(orders, dtype=float))
     amp = np.full((len(blocks), orders.size), np.nan)
+    gain = 1.0 if scaling == "peak" else 1.0 / np.sqrt(2.0)
     for i, (a, b) in enumerate(zip(blocks.start, blocks.stop)):
         n = b - a
         ang = angle[a:b]
         grid = np.linspace(ang[0], ang[-1], n)
         x_a = CubicSpline(t[a:b], x[a:b])(np.clip(CubicSpline(ang, t[a:b])(grid), t[a], t[b - 1]))
         revs = (ang[-1] - ang[0]) / TWO_PI
-        spec = amplitude_spectrum(x_a, (n - 1) / revs, window, scaling)  # "frequency" axis in orders
-        for j, k in enumerate(orders):
-            if k / spec.resolution >= MIN_ORDER_LINES and k < spec.frequency[-2]:
-                amp[i, j] = interpolate_peak(spec, k, n)[0]
+        ok = (orders * revs >= MIN_ORDER_LINES) & (orders < 0.45 * (n - 1) / revs)
+        if not ok.any():
+            continue
+        w = get_window(window, n)
+        phase = np.outer(orders[ok], grid - grid[0])
+        amp[i, ok] = gain * 2.0 * np.abs(np.exp(-1j * phase) @ (w * x_a)) / np.sum(w)
     return OrderCuts(orders, blocks.speed, blocks.time, amp, scaling)

@@ -19,6 +19,7 @@ can be converted (power in a band = sum of ``|X_rms|^2`` over its lines / ENBW i
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -80,9 +81,15 @@ class Spectrum:
 
 
 def get_window(window: str | tuple, n: int) -> np.ndarray:
-    """Periodic window of length ``n`` (``scipy.signal.get_window``)."""
+    """Periodic window of length ``n`` (``scipy.signal.get_window``), a fresh copy of a cached one (the rpm-step
+    blocks of a run-up ask for the same few lengths thousands of times)."""
     if n < 1:
         raise ValueError(f"window length n must be >= 1, got {n}")
+    return _window(window, n).copy()
+
+
+@functools.lru_cache(maxsize=256)
+def _window(window: str | tuple, n: int) -> np.ndarray:
     return signal.get_window(window, n, fftbins=True)
 
 
