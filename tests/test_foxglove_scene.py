@@ -31,7 +31,8 @@ def _decoded(path, topics=None):
 
 
 def test_piston_plate_scene_moves_every_node_by_q0(tmp_path):
-    """Each node of a flat plate in a uniform normal mode moves by ``scale * q0(t)`` along z and keeps x, y;
+    """Each node of a flat plate in a uniform normal mode moves by ``scale * (q0(t) - mean)`` along z (the
+    vibration about the mean over the frames) and keeps x, y;
     the triangles are the surface's faces; all nodes take one colour, the brightest where |qd0| is largest.
     Catches a wrong sign or axis of the displacement, faces out of order, a scale not the one stated, and
     frames out of step with the modal coordinates."""
@@ -44,6 +45,9 @@ def test_piston_plate_scene_moves_every_node_by_q0(tmp_path):
     s = run.surface
     q = run.group(T.HOUSING_MODAL_COORDINATES.topic())
     qd = run.group(T.HOUSING_MODAL_VELOCITIES.topic())
+    times = [m.entities[0].timestamp.ToNanoseconds() * 1e-9 for _, _, m in msgs]
+    frames = [int(np.argmin(np.abs(q.time - t))) for t in times]
+    q_mean = q.values[frames, 0].mean()
     brightest = []
     for _, _, m in msgs:
         (ent,) = m.entities
@@ -55,10 +59,10 @@ def test_piston_plate_scene_moves_every_node_by_q0(tmp_path):
         k = int(np.argmin(np.abs(q.time - t)))
         np.testing.assert_array_equal(np.array(tri.indices), s.faces.ravel())
         np.testing.assert_allclose(p[:, :2], s.nodes[:, :2], atol=1e-15)
-        np.testing.assert_allclose(p[:, 2], scale * q.values[k, 0], rtol=1e-6, atol=1e-12 * scale)
+        np.testing.assert_allclose(p[:, 2], scale * (q.values[k, 0] - q_mean), rtol=1e-6, atol=1e-12 * scale)
         c = np.array([(a.r, a.g, a.b) for a in tri.colors])
         assert np.ptp(c, axis=0).max() < 1e-12  # one colour on a piston plate
-        brightest.append((abs(qd.values[k, 0]), c[0].sum(), abs(q.values[k, 0])))
+        brightest.append((abs(qd.values[k, 0]), c[0].sum(), abs(q.values[k, 0] - q_mean)))
     # the largest normal velocity of the frames takes the top of the colour map (viridis: yellow, brightest)
     v, bright, q0 = np.array(brightest).T
     assert bright[np.argmax(v)] == pytest.approx(bright.max())

@@ -4,14 +4,15 @@ beside it, in one MCAP file that Foxglove opens with the layout ``docs/foxglove-
 :func:`write_scene` reads a run (:class:`Run`) and writes, with the published Foxglove schemas
 (``foxglove-schemas-protobuf``, protobuf encoding, decoded by any standard MCAP reader):
 
-* ``/housing/scene`` (``foxglove.SceneUpdate``, frame ``gearbox``): the radiating surface of the housing as one
-  indexed triangle list (the recording's ``housing_surface.npz`` nodes and faces), deformed by its modal
+* ``/housing/scene`` (``foxglove.SceneUpdate``, frame ``gearbox``): the radiating surface of the housing as
+  one indexed triangle list (the recording's ``housing_surface.npz`` nodes and faces), deformed by its modal
   coordinates and coloured by the surface normal velocity, one message per frame. The deformation is the
-  elastic one (the floating frame's rigid motion is left out) and is magnified by the scale in the entity's
-  metadata ``scale`` (the largest node displacement of the frames then is ``SCENE_SIZE_SHARE`` of the
-  housing's size). A node moves along the mean of its faces' normals times their normal displacement
-  ``face_modes @ q``, and takes the mean normal velocity of its faces ``face_rigid @ v_frame + face_modes @ qd``
-  as its colour: ``SCENE_COLOURMAP`` over ``SCENE_RANGE_DB`` dB below the largest level re 1e-9 m/s.
+  elastic vibration: the modal coordinates about their mean over the frames (the static deflection under
+  load and the floating frame's rigid motion are left out), magnified by the scale in the entity's metadata
+  ``scale`` (the largest node displacement of the frames then is ``SCENE_SIZE_SHARE`` of the housing's
+  size). A node moves along the mean of its faces' normals times their normal displacement
+  ``face_modes @ q``, and takes the mean normal velocity of its faces ``face_rigid @ v_frame + face_modes @
+  qd`` as its colour: ``SCENE_COLOURMAP`` over ``SCENE_RANGE_DB`` dB below the largest level re 1e-9 m/s.
 * ``/bearing/<bearing>/force``, ``/housing/point/<point>/velocity``, ``/shaft/<input>/speed``: the run's signals
   low-pass filtered (zero phase) at the highest frequency of interest and decimated to 2.5 times it, one message
   per sample with a field per channel (plus ``rpm`` on the speed), for Foxglove's plot panel.
@@ -212,7 +213,8 @@ def write_scene(
     _, z = inputs
     z = z[np.clip(np.searchsorted(inputs[0], t), 0, inputs[0].size - 1)]
     A = node_average(surface)
-    disp = node_displacements(surface, q.values[idx], A)
+    qv = q.values[idx]
+    disp = node_displacements(surface, qv - qv.mean(axis=0), A)
     vn = np.abs(z @ surface.face_matrix.T) @ A.T  # (frames, nodes): mean |normal velocity| of the faces
     with np.errstate(divide="ignore"):
         lv = 20.0 * np.log10(np.maximum(vn, 1e-300) / _V_REF)
