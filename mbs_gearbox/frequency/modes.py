@@ -516,7 +516,8 @@ def modes_record(prepared, op: dict, rigid_housing: bool) -> tuple[str, dict[str
     """Name and content of the metadata record ``modes`` of a time-domain result (``docs/recording.md``):
     the coupled modes at the operating point's speed, or at :data:`RECORDED_SPEEDS` speeds over a run-up's
     range, at or below the solver's ``max_frequency``. Where the gearbox cannot be linearised (no static
-    state, a part the linear model does not support) the record says why instead.
+    state, a part the linear model does not support, any error on the way) the record says why instead, so
+    that the run it belongs to goes on.
 
     Parameters
     ----------
@@ -548,8 +549,8 @@ def modes_record(prepared, op: dict, rigid_housing: bool) -> tuple[str, dict[str
             raise ValueError("no static state to linearise about")
         lm = linear_model(model, rigid_housing=rigid_housing, prepared=prepared)
         rec = recorded_modes(lm, speeds, fmax)
-    except (ValueError, NotImplementedError, np.linalg.LinAlgError) as exc:
-        rec = RecordedModes(tuple(speeds.tolist()), fmax, (), (), (), (), note=f"no modes: {exc}")
+    except Exception as exc:  # the run is the product; its record says why it has no modes
+        rec = RecordedModes(tuple(speeds.tolist()), fmax, (), (), (), (), note=f"no modes: {type(exc).__name__}: {exc}")
     return T.MODES_RECORD, rec.to_record()
 
 
