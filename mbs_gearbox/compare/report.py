@@ -88,6 +88,26 @@ def markdown(result: ComparisonResult) -> str:
     return "\n".join(lines) + "\n"
 
 
+WATERFALL_RANGE_DB = 50.0  # colour range below the highest level of a waterfall
+WATERFALL_HOLD_ORDERS = 0.5  # half-width of the display hold: an order line 1/8 order wide is a hairline
+
+
+def _legible(axis: np.ndarray, level_db: np.ndarray, half_width: float) -> np.ndarray:
+    """Each line's level replaced by the maximum within ``half_width`` of it along ``axis``, so that a line
+    of one bin shows a few pixels wide; the peak levels are kept.
+
+    Examples
+    --------
+    >>> _legible(np.arange(5.0), np.array([[0.0, 0.0, 9.0, 0.0, 0.0]]), 1.0)
+    array([[0., 9., 9., 9., 0.]])
+    """
+    from scipy.ndimage import maximum_filter1d
+
+    step = float(np.median(np.diff(axis))) if axis.size > 1 else 1.0
+    size = 2 * int(round(half_width / step)) + 1
+    return maximum_filter1d(level_db, size=size, axis=-1, mode="nearest")
+
+
 def _figures(result: ComparisonResult, out: Path) -> dict[str, str]:
     import matplotlib
 
@@ -138,17 +158,22 @@ def _figures(result: ComparisonResult, out: Path) -> dict[str, str]:
 
         if result.mode == "runup":
             wf = [c["waterfall_sim"], c["waterfall_meas"]]
-            lv = [db(w.amplitude, s.reference) for w in wf]
-            top = max(float(np.nanmax(v)) for v in lv)
-            fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+            x_max = 1.5 * max(result.orders)
+            lv = [_legible(w.axis, db(w.amplitude, s.reference), WATERFALL_HOLD_ORDERS) for w in wf]
+            top = max(float(np.nanmax(v[:, w.axis <= x_max])) for w, v in zip(wf, lv))
+            fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
             for ax, w, v, name in zip(axes, wf, lv, ("simulation", "measurement")):
-                m = ax.pcolormesh(w.axis, w.rpm, v, vmin=top - 60, vmax=top, shading="auto")
-                ax.set_xlim(0, 1.5 * max(result.orders))
+                # light floor: the order lines and resonances stand out dark on white, not as hairlines on black
+                m = ax.pcolormesh(
+                    w.axis, w.rpm, v, vmin=top - WATERFALL_RANGE_DB, vmax=top, cmap="magma_r", shading="nearest"
+                )
+                ax.set_xlim(0, x_max)
                 ax.set_xlabel(f"order of shaft {result.shaft} [-]")
                 ax.set_title(f"{name}")
+                ax.grid(True, alpha=0.3)
             axes[0].set_ylabel(f"speed of shaft {result.shaft} [rpm]")
             fig.colorbar(m, ax=axes, label=f"peak amplitude [{unit}]")
-            fig.suptitle(f"Waterfall, {s.label}")
+            fig.suptitle(f"Waterfall, {s.label} (levels held over ±{WATERFALL_HOLD_ORDERS:g} order for legibility)")
             name = f"waterfall_{_slug(s.label)}.png"
             fig.savefig(out / name, dpi=110)
             plt.close(fig)
