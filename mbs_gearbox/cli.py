@@ -108,8 +108,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
         html=args.html,
         foxglove=args.foxglove,
     )
-    for f in result.files:
-        print(f)
+    print(result.describe())
     return 0
 
 

@@ -49,6 +49,17 @@ class ReportResult:
     files: list[Path]
     summary: dict
 
+    def describe(self) -> str:
+        """The warnings of the report, then the files it wrote, one a line.
+
+        Examples
+        --------
+        >>> print(ReportResult([Path("r/summary.md")], {"warnings": ["run not settled"]}).describe())
+        warning: run not settled
+        r/summary.md
+        """
+        return "\n".join([f"warning: {w}" for w in self.summary.get("warnings", [])] + [str(f) for f in self.files])
+
 
 def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", name)

@@ -407,7 +407,8 @@ def campbell_figure(
     ax.set_ylim(0, f_max)
     _finish(ax, "input speed [rpm]", "frequency [Hz]", bool(ax.get_legend_handles_labels()[0]))
     note = "" if modes is None or not modes.note else f" ({modes.note})"
-    ax.set_title(f"Campbell diagram: mesh orders and {n_modes} coupled modes up to {f_max:.0f} Hz{note}")
+    what = f"mesh orders and {n_modes} coupled modes" if n_modes else "mesh orders"
+    ax.set_title(f"Campbell diagram: {what} up to {f_max:.0f} Hz{note}")
     return fig
 
 
