@@ -11,6 +11,8 @@ from .geometry import HousingGeometry, ShaftGeometry
 from .hcb import Interface
 from .mesh import FEModel, mesh_housing, mesh_shaft
 from .reduced_body import ReducedBody, build_reduced_body
+from .shell import SplitShellGeometry, mesh_split_shell
+from .step import StepHousing
 
 
 def housing_interfaces(
@@ -31,9 +33,18 @@ def housing_interfaces(
     ]
 
 
-def shaft_interfaces(geom: ShaftGeometry, kind: str = "RBE2") -> list[Interface]:
-    """One interface per seat, centred on the axis at the seat middle."""
-    return [Interface(s.face_name, kind, (s.start + 0.5 * s.width, 0.0, 0.0)) for s in geom.seats]
+def shaft_interfaces(
+    geom: ShaftGeometry, kind: str = "RBE2", kinds: Mapping[str, str] | None = None
+) -> list[Interface]:
+    """One interface per seat, centred on the axis at the seat middle; ``kinds`` (seat face name -> 'RBE2'/'RBE3')
+    overrides ``kind`` per seat."""
+    kinds = dict(kinds or {})
+    unknown = sorted(set(kinds) - {s.face_name for s in geom.seats})
+    if unknown:
+        raise ValueError(f"kinds: no seat named {unknown}; the shaft's seats: {[s.face_name for s in geom.seats]}")
+    return [
+        Interface(s.face_name, kinds.get(s.face_name, kind), (s.start + 0.5 * s.width, 0.0, 0.0)) for s in geom.seats
+    ]
 
 
 def _reduce(geom, mesher, interfaces, n_modes, f_cutoff, marker_nodes, use_cache, directory):
@@ -80,10 +91,12 @@ def reduce_shaft(
     marker_nodes: int = 6,
     use_cache: bool = True,
     directory: str | Path | None = None,
+    kinds: Mapping[str, str] | None = None,
 ) -> tuple[ReducedBody, bool]:
-    """Mesh, reduce and cache a shaft; returns (body, cache_hit)."""
+    """Mesh, reduce and cache a shaft; returns (body, cache_hit). ``kinds``: coupling per seat
+    (:func:`shaft_interfaces`)."""
     return _reduce(
-        geom, mesh_shaft, shaft_interfaces(geom, kind), n_modes, f_cutoff, marker_nodes, use_cache, directory
+        geom, mesh_shaft, shaft_interfaces(geom, kind, kinds), n_modes, f_cutoff, marker_nodes, use_cache, directory
     )
 
 
@@ -128,3 +141,46 @@ def reduce_imported(
         marker_nodes=marker_nodes,
     )
     return cached_body(key, build, Path(directory) if directory else None)
+
+
+def reduce_step(
+    housing: StepHousing,
+    n_modes: int | None = None,
+    f_cutoff: float | None = None,
+    kind: str = "RBE2",
+    kinds: Mapping[str, str] | None = None,
+    marker_nodes: int = 6,
+    use_cache: bool = True,
+    directory: str | Path | None = None,
+) -> tuple[ReducedBody, bool]:
+    """Mesh (on a cache miss), reduce and cache a STEP housing; the key holds the SHA-256 of the STEP
+    file's contents and every setting of ``housing`` (:attr:`StepHousing.settings`)."""
+    return reduce_imported(
+        housing.load,
+        [housing.file],
+        housing.interfaces(kind, kinds),
+        n_modes=n_modes,
+        f_cutoff=f_cutoff,
+        marker_nodes=marker_nodes,
+        settings=housing.settings,
+        use_cache=use_cache,
+        directory=directory,
+    )
+
+
+def reduce_shell(
+    geom: SplitShellGeometry,
+    n_modes: int | None = None,
+    f_cutoff: float | None = None,
+    kind: str = "RBE2",
+    kinds: Mapping[str, str] | None = None,
+    marker_nodes: int = 6,
+    use_cache: bool = True,
+    directory: str | Path | None = None,
+) -> tuple[ReducedBody, bool]:
+    """Mesh, join, reduce and cache a two-part shell; the key holds the whole geometry (bolts, joint)."""
+
+    def mesher(g: SplitShellGeometry) -> FEModel:
+        return mesh_split_shell(g).model
+
+    return _reduce(geom, mesher, geom.interfaces(kind, kinds), n_modes, f_cutoff, marker_nodes, use_cache, directory)

@@ -142,17 +142,20 @@ def complex_modes(
     return Modes(np.abs(lam) / (2 * np.pi), -lam.real / np.abs(lam), phi, energy, names)
 
 
-def stiffness_parts(lm: LinearModel) -> dict[str, np.ndarray]:
+def stiffness_parts(lm: LinearModel, speed_rpm: float | None = None) -> dict[str, np.ndarray]:
     """The stiffness matrix split into parts whose sum is ``lm.K`` (module docstring): ``mesh <pair>``,
-    ``bearing <name>``, ``mounts``, ``housing``, ``shaft <name>`` (flexible shafts) and ``driveline``."""
+    ``bearing <name>``, ``mounts``, ``housing``, ``shaft <name>`` (flexible shafts) and ``driveline``; with
+    ``speed_rpm`` the parts of ``lm.at_speed(speed_rpm)``'s stiffness (speed-dependent bearings at that speed)."""
+    K = lm.K if speed_rpm is None else lm.at_speed(speed_rpm)[0]
     parts: dict[str, np.ndarray] = {}
     for name, m in lm.meshes.items():
-        parts[f"mesh {name}"] = m.k * np.outer(m.D, m.D)
+        parts[f"mesh {name}"] = m.k * m.matrix()  # with the tilt terms of a sliced mesh
     for name, b in lm.bearings.items():
-        parts[f"bearing {name}"] = b.B.T @ b.K @ b.B
+        Kb = b.K if speed_rpm is None else b.at_speed(speed_rpm)[0]
+        parts[f"bearing {name}"] = b.B.T @ Kb @ b.B
     if lm.mounts:
         parts["mounts"] = sum(mt.H.T @ np.diag(mt.k) @ mt.H for mt in lm.mounts.values())
-    rest = lm.K - sum(parts.values()) if parts else lm.K.copy()
+    rest = K - sum(parts.values()) if parts else K.copy()
     elastic = {"housing": lm.blocks["housing"]} if "housing" in lm.blocks else {}
     elastic.update({f"shaft {s}": lm.blocks[s] for s in lm.shaft_bodies})
     for name, i in elastic.items():
@@ -207,13 +210,16 @@ def _whirl(lm: LinearModel, phi: np.ndarray) -> np.ndarray:
 
 
 def gearbox_modes(lm: LinearModel, speed: float = 0.0, n: int | None = None) -> Modes:
-    """Modes of a linear model at the input speed ``speed`` [rad/s]: kinetic energy per shaft and housing,
-    strain energy per mesh, bearing, mounts, housing and flexible shaft, mode type and whirl."""
-    md = complex_modes(lm.M, lm.damping(speed), lm.K, lm.blocks, n)
+    """Modes of a linear model at the input speed ``speed`` [rad/s] (speed-dependent bearings at that speed):
+    kinetic energy per shaft and housing, strain energy per mesh, bearing, mounts, housing and flexible shaft,
+    mode type and whirl."""
+    speed_rpm = speed * 30.0 / np.pi
+    K, D = lm.at_speed(speed_rpm)
+    md = complex_modes(lm.M, D, K, lm.blocks, n)
     phi = md.shapes
-    parts = stiffness_parts(lm)
-    total = np.real(np.einsum("ik,ij,jk->k", phi.conj(), lm.K, phi))
-    strain = np.array([np.real(np.einsum("ik,ij,jk->k", phi.conj(), K, phi)) for K in parts.values()]).T
+    parts = stiffness_parts(lm, speed_rpm)
+    total = np.real(np.einsum("ik,ij,jk->k", phi.conj(), K, phi))
+    strain = np.array([np.real(np.einsum("ik,ij,jk->k", phi.conj(), Kp, phi)) for Kp in parts.values()]).T
     strain = strain / np.maximum(total, 1e-300)[:, None]
     kinetic = np.real(phi.conj() * (lm.M @ phi))  # (n, k): each coordinate's share, summing to 1
     cls = _coordinate_classes(lm)
