@@ -49,10 +49,10 @@ from pathlib import Path
 
 import numpy as np
 
-from mbs_gearbox import gears
 from mbs_gearbox.analysis.surface import C_AIR, RHO_AIR, erp, power_level
 from mbs_gearbox.frequency.linear_model import LinearModel, linear_model, spin_axis
 from mbs_gearbox.frequency.modes import RECORDED_SPEEDS, recorded_modes
+from mbs_gearbox.gears import moment_harmonics
 from mbs_gearbox.model import GearboxModel
 from mbs_gearbox.parts import constant_stiffness_table
 from mbs_gearbox.record.modes import RecordedModes
@@ -182,7 +182,7 @@ def moment_fluctuations(lm: LinearModel, harmonics: int = DEFAULT_HARMONICS) -> 
     for pp in lm.parts.pairs:
         m = lm.meshes[pp.name]
         if m.Dz is not None:
-            out[pp.name] = gears.moment_harmonics(pp.table, pp.slices, m.static_force, harmonics)
+            out[pp.name] = moment_harmonics(pp.table, pp.slices, m.static_force, harmonics)
     return out
 
 
