@@ -154,8 +154,10 @@ def test_page_loads_without_errors_and_plots_render_data(page, tmp_path):
 
 
 def test_screenshot_has_non_blank_plot_areas(page, tmp_path):
-    """The first two plots (a waterfall and the order cuts of bearing B1) are drawn: many non-white pixels and
-    many distinct colours inside their boxes, against a blank box of the same page, which has none."""
+    """The first two plots (a waterfall and the order cuts of bearing B1) are drawn: coloured pixels (traces,
+    colour maps) and many distinct colours inside their boxes. Axes, tick labels and the page's tables are grey
+    or black and have none (the summary tables above ink ~5 % of their area, none of it coloured), so an empty
+    plot frame fails; the page margin right of the plots is blank."""
     from PIL import Image
 
     browser = _browser()
@@ -183,9 +185,9 @@ def test_screenshot_has_non_blank_plot_areas(page, tmp_path):
     for p in plots[:2]:
         box = img[int(p["y"]) : int(p["y"] + p["h"]), int(p["x"]) : int(p["x"] + p["w"])]
         assert box.size, p
-        ink = np.any(box < 235, axis=2).mean()
+        coloured = (np.ptp(box, axis=2) > 40).mean()  # seven line traces: ~4 %, a colour map: ~50 %
         colours = len(np.unique(box.reshape(-1, 3) // 16, axis=0))
-        assert ink > 0.05 and colours > 20, (p["title"], ink, colours)
+        assert coloured > 0.01 and colours > 20, (p["title"], coloured, colours)
     # the page margin right of the plots is white: the measure tells drawn from blank
     margin = img[: height - 10, 1265:1280]
     assert np.any(margin < 235, axis=2).mean() < 0.01
