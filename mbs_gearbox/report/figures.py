@@ -119,7 +119,7 @@ def warn(fig: Figure, text: str) -> None:
     layout keeps free for it."""
     n = sum(1 for t in fig.texts if t.get_text().startswith("warning: ")) + 1
     strip = 0.012 + 0.03 * n * 8.0 / fig.get_figheight()
-    fig.get_layout_engine().set(rect=(0.0, strip, 1.0, 1.0 - strip / 4))
+    fig.get_layout_engine().set(rect=(0.0, strip, 1.0, 1.0 - strip))  # (left, bottom, width, height)
     y = 0.004 + 0.03 * (n - 1) * 8.0 / fig.get_figheight()
     fig.text(0.005, y, "warning: " + text, color="firebrick", fontsize=8, va="bottom", ha="left", wrap=True)
 
