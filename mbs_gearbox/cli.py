@@ -18,6 +18,8 @@ import warnings
 from pathlib import Path
 from typing import Callable
 
+import numpy as np
+
 from .model import ModelError
 
 #: set to 1 to see the traceback of an internal error
@@ -165,6 +167,16 @@ def _cmd_info(args: argparse.Namespace) -> int:
     parts = derive(_load(args))
     table = info_table(parts)
     print(json.dumps(table, indent=2) if args.json else info_text(table))
+    if args.plot:
+        from .report.figures import save, ste_figure
+
+        out = Path(args.plot)
+        out.mkdir(parents=True, exist_ok=True)
+        for p in parts.pairs:
+            t = p.table
+            curves = {f"{f:.0f} N": (np.asarray(t.position), t.ste_at_load(f), t.stiffness_at_load(f)) for f in t.load}
+            title = f"Gear pair {p.name}: static transmission error and mesh stiffness at the table loads"
+            print(save(ste_figure(curves, title), out / f"ste_{p.name}.png"))
     return 0
 
 
@@ -272,7 +284,7 @@ def _cmd_modes(args: argparse.Namespace) -> int:
     else:
         from .frequency import modal_table
 
-        report = modal_table(model, speed_rpm=args.speed)
+        report = modal_table(model, speed_rpm=args.speed, n=args.count or None, fmax=args.fmax)
     print(json.dumps(report.as_dict(), indent=2) if args.json else report.describe())
     return 0
 
@@ -292,9 +304,9 @@ def _recording(path: str, option: str) -> None:
 
 def _cmd_report(args: argparse.Namespace) -> int:
     from .record import partial_note
-    from .report import write_report
+    from .report import default_output, write_report
 
-    out = _output_dir(args.output)
+    out = _output_dir(args.output if args.output is not None else str(default_output(args.mcap)))
     _recording(args.mcap, "report")
     if args.compare:
         _recording(args.compare, "--compare")
@@ -302,9 +314,17 @@ def _cmd_report(args: argparse.Namespace) -> int:
         note = partial_note(path)
         if note:
             print(f"warning: {Path(path).name}: {note}", file=sys.stderr)
-    result = write_report(args.mcap, out, compare_with=args.compare, erp_frequency=args.erp_frequency, start=args.start)
-    for f in result.files:
-        print(f)
+    result = write_report(
+        args.mcap,
+        out,
+        compare_with=args.compare,
+        erp_frequency=args.erp_frequency,
+        start=args.start,
+        db=not args.linear,
+        html=args.html,
+        foxglove=args.foxglove,
+    )
+    print(result.describe())
     return 0
 
 
@@ -330,7 +350,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_harmonic(args: argparse.Namespace) -> int:
-    from .frequency.harmonic import harmonic_sweep, parse_speeds
+    from .frequency.harmonic import harmonic_sweep, line_label, parse_speeds
 
     out = _output_dir(args.output)
     model = _load(args)
@@ -344,6 +364,14 @@ def _cmd_harmonic(args: argparse.Namespace) -> int:
         harmonics=args.harmonics,
         rigid_housing=args.rigid_housing,
     )
+    result.write_csv(out / "harmonic.csv")
+    if result.modes is not None and result.modes.frequency_hz:
+        from .report.figures import campbell_figure, save
+
+        orders = [(line_label(n), float(o)) for n, o in zip(result.lines, result.orders) if o > 0]
+        rpm = (float(result.speeds_rpm[0]), float(result.speeds_rpm[-1]))
+        fig = campbell_figure(rpm, orders, (), result.modes.fmax_hz, result.modes)
+        result.outputs.append(str(save(fig, out / "campbell.png")))
     print(result.describe())
     return 0
 
@@ -386,15 +414,32 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n{self.format_usage()}")
 
 
+_MODEL_HELP = "gearbox model file (TOML, see docs/model-format.md)"
+
+
+class _Help(argparse.ArgumentDefaultsHelpFormatter):
+    """Shows a default where there is one to show (not None, not a plain flag) and the help does not say it."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if "default" in text or action.default in (None, False, argparse.SUPPRESS):
+            return text
+        return super()._get_help_string(action)
+
+
 def _parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="mbs-gearbox", description=__doc__.splitlines()[0])
+    from .version import __version__
+
+    fmt = _Help
+    p = _Parser(prog="mbs-gearbox", description=__doc__.splitlines()[0], formatter_class=fmt)
+    p.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     speed = _number("operating_points.speed_rpm")
     torque = _number("operating_points.torque")
     step = _number("solver.time_step", positive=True)
 
     def model_options(s: argparse.ArgumentParser) -> None:
-        s.add_argument("model")
+        s.add_argument("model", help=_MODEL_HELP)
         s.add_argument(
             "--allow-path",
             action="append",
@@ -403,13 +448,16 @@ def _parser() -> argparse.ArgumentParser:
             help="a folder besides the model file's where the files it names may lie (repeatable)",
         )
 
-    s = sub.add_parser("check", help="validate a model file and the files it names (no physics, no simulation)")
+    s = sub.add_parser(
+        "check", formatter_class=fmt, help="validate a model file and the files it names (no physics, no simulation)"
+    )
     model_options(s)
     s.set_defaults(func=_cmd_check)
 
-    s = sub.add_parser("info", help="derived gear and bearing data of a model")
+    s = sub.add_parser("info", formatter_class=fmt, help="derived gear and bearing data of a model")
     model_options(s)
     s.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    s.add_argument("--plot", default=None, metavar="DIR", help="also plot each pair's STE and mesh stiffness into DIR")
     s.set_defaults(func=_cmd_info)
 
     def sim_options(s: argparse.ArgumentParser) -> None:
@@ -437,7 +485,7 @@ def _parser() -> argparse.ArgumentParser:
             "(default: solver.settle_tolerance, 0.01)",
         )
 
-    s = sub.add_parser("run", help="simulate an operating point (constant speed and torque)")
+    s = sub.add_parser("run", formatter_class=fmt, help="simulate an operating point (constant speed and torque)")
     model_options(s)
     s.add_argument("--speed", type=speed, default=None, help="input speed [rpm] (default: the model's drive)")
     s.add_argument("--torque", type=torque, default=None, help="output torque [N m] (default: the model's load)")
@@ -451,7 +499,7 @@ def _parser() -> argparse.ArgumentParser:
     sim_options(s)
     s.set_defaults(func=_cmd_run)
 
-    s = sub.add_parser("runup", help="simulate a speed ramp at constant torque")
+    s = sub.add_parser("runup", formatter_class=fmt, help="simulate a speed ramp at constant torque")
     model_options(s)
     s.add_argument("--runup", default=None, help="the model's run-up to run, by name (default: its first)")
     s.add_argument(
@@ -467,14 +515,21 @@ def _parser() -> argparse.ArgumentParser:
     sim_options(s)
     s.set_defaults(func=_cmd_runup)
 
-    s = sub.add_parser("recover", help="rewrite the readable part of a killed run's MCAP as a complete file")
+    s = sub.add_parser(
+        "recover", formatter_class=fmt, help="rewrite the readable part of a killed run's MCAP as a complete file"
+    )
     s.add_argument("mcap", help="the partial MCAP file")
     s.add_argument("--output", "-o", default=None, help="file to write (default: replace the partial file)")
     s.set_defaults(func=_cmd_recover)
 
-    s = sub.add_parser("report", help="figures and summary tables of a recorded run")
+    s = sub.add_parser("report", formatter_class=fmt, help="figures and summary tables of a recorded run")
     s.add_argument("mcap", help="MCAP file written by run or runup")
-    s.add_argument("--output", "-o", required=True, help="folder for the PNG figures and summary.json/.md")
+    s.add_argument(
+        "--output",
+        "-o",
+        default=None,
+        help="folder for the PNG figures and summary.json/.md (default: <mcap stem>_report)",
+    )
     s.add_argument("--compare", default=None, help="a second run to overlay (e.g. the rigid-housing run)")
     s.add_argument(
         "--erp-frequency",
@@ -485,10 +540,25 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--start", type=_bounded(0.0, 1e6, "s"), default=None, help="analyse from this time [s] (skip a transient)"
     )
+    s.add_argument(
+        "--html", action="store_true", help="also write report.html, one interactive page that opens offline"
+    )
+    s.add_argument(
+        "--linear", action="store_true", help="linear amplitudes instead of dB re 1 N, 1e-9 m/s and 1e-6 m/s²"
+    )
+    s.add_argument(
+        "--foxglove",
+        action="store_true",
+        help="also write scene.mcap: the housing in 3-D for docs/foxglove-layout.json",
+    )
     s.set_defaults(func=_cmd_report)
 
-    s = sub.add_parser("sweep", help="operating-point grid and parameter variations, on a local or remote Dask cluster")
-    s.add_argument("model", nargs="?", default=None)
+    s = sub.add_parser(
+        "sweep",
+        formatter_class=fmt,
+        help="operating-point grid and parameter variations, on a local or remote Dask cluster",
+    )
+    s.add_argument("model", nargs="?", default=None, help=_MODEL_HELP + "; not needed with --study")
     s.add_argument("--study", default=None, help="study file (TOML, see docs/studies.md) instead of the options")
     s.add_argument("--speeds", default=None, help="input speeds: FROM:TO:STEP or a comma list [rpm]")
     s.add_argument("--torques", default=None, help="output torques: FROM:TO:STEP or a comma list [N m]")
@@ -499,11 +569,16 @@ def _parser() -> argparse.ArgumentParser:
         metavar="KEY=V1,V2",
         help="parameter variation by model key path, e.g. gear_pairs[0].damping_ratio=0.03,0.1",
     )
-    s.add_argument("--design", default="factorial", choices=("factorial", "one_at_a_time"))
+    s.add_argument(
+        "--design",
+        default="factorial",
+        choices=("factorial", "one_at_a_time"),
+        help="variations: every combination, or one key at a time from the model's values",
+    )
     s.add_argument(
         "--duration", type=_number("operating_points.duration"), default=None, help="recorded time per point [s]"
     )
-    s.add_argument("--rigid-housing", action="store_true")
+    s.add_argument("--rigid-housing", action="store_true", help="replace the housing by a rigid one")
     s.add_argument("--step", type=step, default=None, help="fixed time step [s]")
     s.add_argument("--scheduler", default=None, help="address of a running Dask scheduler (default: local cluster)")
     s.add_argument(
@@ -513,12 +588,14 @@ def _parser() -> argparse.ArgumentParser:
         help="local workers (default: one per core)",
     )
     s.add_argument("--output", "-o", default=None, help="study folder (one MCAP per point, index.csv/json)")
-    s.add_argument("--quiet", action="store_true")
+    s.add_argument("--quiet", action="store_true", help="no progress bar")
     s.set_defaults(func=_cmd_sweep)
 
-    s = sub.add_parser("harmonic", help="steady-state response to the mesh excitation over a speed range")
+    s = sub.add_parser(
+        "harmonic", formatter_class=fmt, help="steady-state response to the mesh excitation over a speed range"
+    )
     model_options(s)
-    s.add_argument("--speeds", required=True, help="input speeds FROM:TO:STEP [rpm]")
+    s.add_argument("--speeds", required=True, help="input speeds: FROM:TO:STEP or a comma list [rpm]")
     s.add_argument("--torque", type=torque, default=None, help="output torque [N m] (default: the model's load)")
     s.add_argument(
         "--harmonics",
@@ -527,10 +604,14 @@ def _parser() -> argparse.ArgumentParser:
         help="mesh harmonics of the transmission error",
     )
     s.add_argument("--rigid-housing", action="store_true", help="replace the housing by a rigid one")
-    s.add_argument("--output", "-o", default="out/harmonic", help="folder for harmonic.mcap and the PNG plots")
+    s.add_argument(
+        "--output", "-o", default="out/harmonic", help="folder for harmonic.mcap, harmonic.csv and the PNG plots"
+    )
     s.set_defaults(func=_cmd_harmonic)
 
-    s = sub.add_parser("compare", help="compare a simulated run with measured bearing forces / accelerations")
+    s = sub.add_parser(
+        "compare", formatter_class=fmt, help="compare a simulated run with measured bearing forces / accelerations"
+    )
     s.add_argument("sim", help="simulation MCAP")
     s.add_argument("measured", help="measured data: CSV, UFF 58/58b or MCAP")
     s.add_argument("--map", required=True, help="channel map (TOML, see docs/measured-data.md)")
@@ -542,7 +623,9 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--remove-offset", action="store_true", help="remove the mean of every measured channel")
     s.set_defaults(func=_cmd_compare)
 
-    s = sub.add_parser("modes", help="coupled modes of the gearbox, or full FE vs reduced modes of one part")
+    s = sub.add_parser(
+        "modes", formatter_class=fmt, help="coupled modes of the gearbox, or full FE vs reduced modes of one part"
+    )
     model_options(s)
     s.add_argument("--part", default=None, help="'housing' or a shaft name: full FE vs reduced body and MAC")
     s.add_argument(
@@ -551,8 +634,17 @@ def _parser() -> argparse.ArgumentParser:
         default=None,
         help="speed [rpm] for the gyroscopic terms (coupled modes)",
     )
+    s.add_argument(
+        "--count",
+        type=_bounded(0, 100000, "", integer=True),
+        default=10,
+        help="modes per system (the lowest); 0 for all up to --fmax",
+    )
+    s.add_argument(
+        "--fmax", type=_bounded(0.0, 1e7, "Hz"), default=None, help="only modes up to this natural frequency [Hz]"
+    )
     s.add_argument("--convergence", action="store_true", help="with --part: also vary element size and mode count")
-    s.add_argument("--json", action="store_true")
+    s.add_argument("--json", action="store_true", help="print JSON instead of the tables")
     s.add_argument("--output", default=None, help="folder for the mode-shape PNG and the JSON")
     s.set_defaults(func=_cmd_modes)
     return p

@@ -16,6 +16,7 @@ It knows nothing of physics, the model or the engine: channels are arrays with u
 
 from . import topics
 from .kinematics import BearingInfo, Kinematics, MeshInfo
+from .modes import RecordedModes
 from .partial import RecordingState, iter_messages_in_file_order, last_restart, partial_note, recording_state, recover
 from .reader import RecordedGroup, TopicInfo, read_attachments, read_mcap, read_metadata, read_topics
 from .recorder import Recorder, encode_block, open_output, run_metadata
@@ -32,6 +33,7 @@ __all__ = [
     "MeshInfo",
     "BearingInfo",
     "Surface",
+    "RecordedModes",
     "Recorder",
     "run_metadata",
     "encode_block",

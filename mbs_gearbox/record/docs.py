@@ -38,6 +38,13 @@ Shaft names, pair names, bearing names, mount names and point names are those of
   last.
 - `{gearbox}`: JSON under the key `{key}` describing the kinematics needed for order analysis:
   `{kinematics}`.
+- `{modes}` (runs, run-ups and harmonic sweeps): JSON under the key `{modes_key}`, the coupled natural
+  frequencies of the gearbox linearised at its static state, at the operating speed or at speeds over the
+  range: `{modes_layout}`; mode types `torsional`, `lateral`, `axial`, `housing panel`, `housing rigid`,
+  `shaft elastic`; whirl `forward`, `backward` or `""`. Read with `Run(path).modes`.
+- `{ste}` (runs and run-ups): JSON under the key `{ste_key}`, per gear pair the table the mesh force law
+  interpolates at its static force: `{{pair: {{"position": mesh position [0, 1), "ste_m", "stiffness_N_per_m",
+  "static_force_N"}}}}`. Read with `Run(path).mesh_ste`.
 
 ## Attachments
 
@@ -83,8 +90,8 @@ then is kept, but without a restart state) starts over.
 `mbs-gearbox harmonic` writes the steady-state response over a speed range in the same format. The
 log time of every message is the **input speed in rpm read as seconds** (1 s = 1 rpm). Amplitudes are
 peak amplitudes; a channel `<line>` holds one excitation line, `{upper}` the upper effective estimate
-over all lines. Metadata `{run}` (`operating_point` of kind `harmonic_sweep`) and `{harmonic}`
-(`speed_axis`, `lines`, `orders`, `amplitudes`); attachments `{model}` and, with a flexible housing,
+over all lines. Metadata `{run}` (`operating_point` of kind `harmonic_sweep`), `{harmonic}`
+(`speed_axis`, `lines`, `orders`, `amplitudes`) and `{modes}`; attachments `{model}` and, with a flexible housing,
 `{surface}`.
 
 """
@@ -96,6 +103,12 @@ _KINEMATICS = (
     '"meshes": {pair: {"driving_shaft", "driven_shaft", "z_driving", "z_driven", '
     '"order": mesh order of the input shaft}}, '
     '"bearings": {name: {"shaft", "orders": {"BPFO", "BPFI", "BSF", "FTF"} per revolution of its shaft}}}'
+)
+
+
+_MODES = (
+    '{"speeds_rpm": [...], "fmax_hz": the solver\'s max_frequency (modes at or below it), '
+    '"modes": [{"frequency_hz", "type", "whirl", "damping_ratio"} per speed], "note": why none were recorded}'
 )
 
 
@@ -138,6 +151,11 @@ def render() -> str:
         restart=T.RESTART_ATTACHMENT_PREFIX,
         upper=T.UPPER,
         kinematics=_KINEMATICS,
+        modes=T.MODES_RECORD,
+        modes_key=T.MODES_KEY,
+        modes_layout=_MODES,
+        ste=T.MESH_STE_RECORD,
+        ste_key=T.MESH_STE_KEY,
     )
     return (
         _INTRO.format(preview=T.PREVIEW_PREFIX)

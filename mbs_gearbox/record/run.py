@@ -33,6 +33,7 @@ import numpy as np
 
 from . import topics as T
 from .kinematics import Kinematics
+from .modes import RecordedModes
 from .reader import RecordedGroup, TopicInfo, is_finished, read_attachments, read_mcap, read_metadata, read_topics
 from .surface import Surface
 
@@ -144,6 +145,25 @@ class Run:
             return None
         nf = gb.get("natural_frequencies_hz", kin.get("natural_frequencies_hz", ()))
         return Kinematics.from_dict(kin, nf if isinstance(nf, list) else ())
+
+    @cached_property
+    def modes(self) -> RecordedModes | None:
+        """The coupled modes the result recorded (record ``modes``), ``None`` if it has none."""
+        rec = self.metadata.get(T.MODES_RECORD)
+        return None if rec is None else RecordedModes.from_record(rec)
+
+    @cached_property
+    def mesh_ste(self) -> dict[str, dict[str, np.ndarray | float]]:
+        """Per gear pair the static transmission error and mesh stiffness over one mesh cycle at its static
+        force (record ``mesh_ste``: ``position``, ``ste_m``, ``stiffness_N_per_m`` arrays, ``static_force_N``);
+        empty if the run has none."""
+        raw = self.metadata.get(T.MESH_STE_RECORD, {}).get(T.MESH_STE_KEY)
+        if not isinstance(raw, dict):
+            return {}
+        return {
+            pair: {k: (np.asarray(v, float) if isinstance(v, list) else float(v)) for k, v in d.items()}
+            for pair, d in raw.items()
+        }
 
     def require_kinematics(self) -> Kinematics:
         """:attr:`kinematics`, with a clear error when the run has no ``gearbox`` record."""

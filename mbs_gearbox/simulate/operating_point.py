@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from mbs_gearbox.bearings import pass_frequencies
+from mbs_gearbox.frequency.modes import run_records
 from mbs_gearbox.gears.face_load import peak_line_load
 from mbs_gearbox.mbs import Gearbox, build_gearbox
 from mbs_gearbox.mbs.drive import SpeedProfile
@@ -301,6 +302,8 @@ def _run(
     base_md = run_metadata(model.sha256, step, op, status="running", housing=housing, **extra)
     rec = Recorder().open(written, base_md, attachments)
     rec.add_metadata("gearbox", {"json": json.dumps(gearbox_kinematics(model, gb))})
+    for name, record in run_records(prepared, op, rigid_housing=gb.housing is None).items():
+        rec.add_metadata(name, record)
     sink = _Stats(rec)
     hold = HoldingSink(sink)
     status = "completed"
