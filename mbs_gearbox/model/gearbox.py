@@ -896,10 +896,11 @@ class Runup:
     time: float = key(unit="s", doc="Ramp duration.", greater_than=0.0, maximum=3600.0)
     torque: float = key(unit="N m", doc="Output load torque.", minimum=0.0, maximum=1e7)
     settle_time: float = key(
-        0.02,
+        0.1,
         "s",
-        "Unrecorded settling at the start speed before the ramp: at least two settling windows (whole periods of "
-        "the excitation, solver.settle_tolerance), to show the start steady.",
+        "Longest unrecorded settling at the start speed before the ramp: at least two settling windows (whole "
+        "periods of the excitation, solver.settle_tolerance), to show the start steady; it ends as soon as the "
+        "start is steady (the sliced meshes' lightly damped tilt modes took 0.08 s on the quick start).",
         minimum=0.0,
         maximum=3600.0,
     )
