@@ -100,3 +100,5 @@ def test_rotated_body_matches_exudyn_integrals_of_the_rotated_mesh():
             # round-off of sums over ~1e3 nodes
             np.testing.assert_allclose(rb.ffrf[k], ref, atol=1e-12 * np.abs(ref).max(), err_msg=k)
         np.testing.assert_allclose(rb.positions, (fe.positions @ c.T)[body.node_ids], atol=1e-15)
+        # the kept nodes' mode rows turned node by node: kron(I, C) @ rows
+        np.testing.assert_allclose(rb.modes, np.kron(np.eye(len(body.positions)), c) @ body.modes, atol=1e-15)

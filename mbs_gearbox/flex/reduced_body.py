@@ -146,21 +146,26 @@ class ReducedBody:
         if c.shape != (3, 3) or not np.allclose(c @ c.T, np.eye(3), atol=1e-12) or np.linalg.det(c) < 0:
             raise ValueError("rotation must be a proper 3x3 rotation matrix (C C^T = I, det C = +1)")
 
-        def blocks(n: int) -> np.ndarray:
-            return np.kron(np.eye(n), c)
+        def turn_rows(a: np.ndarray) -> np.ndarray:
+            """``kron(I_n, C) @ a`` for ``a`` of 3n rows, without forming the (3n, 3n) block matrix (the mode
+            rows of a shaft's kept surface nodes make n ~ 1e4: the dense product took seconds and gigabytes)."""
+            a = np.asarray(a, float)
+            return np.einsum("ij,kj...->ki...", c, a.reshape(a.shape[0] // 3, 3, *a.shape[1:])).reshape(a.shape)
 
-        k, m = len(self.positions), self.n_modes
+        def turn_columns(a: np.ndarray) -> np.ndarray:
+            """``a @ kron(I_n, C).T`` for ``a`` of 3n columns."""
+            return turn_rows(np.asarray(a, float).T).T
+
         f = self.ffrf
-        bm = blocks(m)
         ffrf = {
             "inertiaLocal": c @ f["inertiaLocal"] @ c.T,
             "chiU": c @ f["chiU"],
-            "mPsiTildePsi": bm @ f["mPsiTildePsi"],
-            "mPsiTildePsiTilde": bm @ f["mPsiTildePsiTilde"] @ bm.T,
+            "mPsiTildePsi": turn_rows(f["mPsiTildePsi"]),
+            "mPsiTildePsiTilde": turn_columns(turn_rows(f["mPsiTildePsiTilde"])),
             "mPhitTPsi": c @ f["mPhitTPsi"],
-            "mPhitTPsiTilde": c @ f["mPhitTPsiTilde"] @ bm.T,
+            "mPhitTPsiTilde": turn_columns(c @ f["mPhitTPsiTilde"]),
             "mXRefTildePsi": c @ f["mXRefTildePsi"],
-            "mXRefTildePsiTilde": c @ f["mXRefTildePsiTilde"] @ bm.T,
+            "mXRefTildePsiTilde": turn_columns(c @ f["mXRefTildePsiTilde"]),
         }
         itfs = {
             n: InterfaceData(i.name, i.kind, i.marker_nodes, i.weights, c @ np.asarray(i.centre, float))
@@ -169,7 +174,7 @@ class ReducedBody:
         return ReducedBody(
             node_ids=self.node_ids,
             positions=self.positions @ c.T,
-            modes=blocks(k) @ self.modes,
+            modes=turn_rows(self.modes),
             mass_matrix=self.mass_matrix,
             stiffness_matrix=self.stiffness_matrix,
             n_static=self.n_static,
