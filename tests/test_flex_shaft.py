@@ -102,3 +102,29 @@ def test_rotated_body_matches_exudyn_integrals_of_the_rotated_mesh():
         np.testing.assert_allclose(rb.positions, (fe.positions @ c.T)[body.node_ids], atol=1e-15)
         # the kept nodes' mode rows turned node by node: kron(I, C) @ rows
         np.testing.assert_allclose(rb.modes, np.kron(np.eye(len(body.positions)), c) @ body.modes, atol=1e-15)
+
+
+def test_rigid_seat_marker_moves_with_the_seat_centre(shaft):
+    """The linearised ``MarkerSuperElementRigid`` of every RBE2 seat (:func:`interface_motion_map`, also what
+    the time domain's marker does) moves as the rigid seat face does at the seat centre, in every HCB mode:
+    the reference is the least-squares rigid motion of the marker nodes about the centre (exact for a rigid
+    face).
+
+    Catches marker weights whose mean lies off the seat centre: the marker's offset then turns with the
+    frame only, so the seat's elastic rotation (torsion about the axis above all) leaks into its
+    translation (uniform weights on 6 spread nodes: means 0.3-5 mm off the axis of a 50 mm shaft, which
+    pulled one plane's second bending mode of a pinned shaft down by 3.4 %).
+    """
+    from mbs_gearbox.flex.superelement import interface_motion_map
+
+    _, _, interfaces, body = shaft
+    _, _, b = checks.reduced_system(body)
+    for itf in interfaces:
+        data = body.interfaces[itf.name]
+        mean = data.weights @ body.positions[data.marker_nodes]
+        np.testing.assert_allclose(mean, data.centre, atol=1e-12)
+        assert np.all(data.weights > 0)
+        rigid = checks.interface_motion_map(body, itf.name, b)
+        marker = interface_motion_map(body, itf.name)
+        scale = np.abs(rigid[:3]).max()
+        np.testing.assert_allclose(marker[:3], rigid[:3], atol=1e-9 * scale, err_msg=itf.name)

@@ -21,7 +21,7 @@ import numpy as np
 
 from .reduced_body import ReducedBody
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 
 
 def cache_dir() -> Path:

@@ -83,6 +83,39 @@ def marker_subset(positions: np.ndarray, nodes: np.ndarray, count: int = 6) -> n
     return nodes[np.array(chosen)]
 
 
+def centred_weights(points: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    """Weights ``w`` closest to uniform with ``sum w = 1`` and the weighted mean ``sum w_i x_i`` nearest ``centre``.
+
+    A ``MarkerSuperElementRigid`` moves with the weighted mean of its nodes plus an offset to the
+    interface centre that turns with the floating frame only, so its translation is off by the face's
+    elastic rotation x (node mean - centre). A spread subset of a seat's nodes has its mean millimetres
+    off the axis, which couples the seat's torsion into its lateral translation (a pinned stocky shaft:
+    the second bending mode in one plane 3.4 % low, pulled down by the torsion mode). With the weighted
+    mean on the centre the marker moves as the rigid face's centre. A centre off the nodes' plane (a
+    mount point beside a flat face) is met as far as it can be: the mean goes to its projection. Some
+    weights are negative when the centre lies outside the points' convex hull.
+
+    Examples
+    --------
+    Three points on a line, centre 0.5 instead of their mean 1: the change is along ``x - mean`` (the
+    least-norm one), ``1/3 + (-1, 0, 1) c`` with ``2 c = -0.5``; a centre off the line is met at its
+    projection:
+
+    >>> points = np.array([[0.0, 0, 0], [1.0, 0, 0], [2.0, 0, 0]])
+    >>> np.round(centred_weights(points, np.array([0.5, 0, 0])), 4).tolist()
+    [0.5833, 0.3333, 0.0833]
+    >>> np.round(centred_weights(points, np.array([0.5, 0.3, 0])), 4).tolist()
+    [0.5833, 0.3333, 0.0833]
+    """
+    x = np.asarray(points, float)
+    mean = x.mean(axis=0)
+    spread = x - mean
+    # the least-norm change lies in the span of the centred positions' columns, each summing to zero, so the
+    # weights keep their sum 1 exactly
+    change = np.linalg.lstsq(spread.T, np.asarray(centre, float) - mean, rcond=1e-10)[0]
+    return 1.0 / len(x) + change
+
+
 def _interface_sets(model: FEModel, interfaces: Sequence[Interface]) -> tuple[list[np.ndarray], list[np.ndarray]]:
     """Node set and normalised surface-area weights of every interface (checked: known, >= 3 nodes,
     disjoint, unique names)."""

@@ -15,7 +15,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .hcb import HCBModes, Interface, compute_hcb_modes, marker_subset
+from .hcb import HCBModes, Interface, centred_weights, compute_hcb_modes, marker_subset
 from .mesh import FEModel
 
 FFRF_TERMS = (
@@ -235,6 +235,31 @@ class ReducedBody:
         )
 
 
+def rigid_marker(
+    positions: np.ndarray, nodes: np.ndarray, centre: np.ndarray, count: int, name: str = ""
+) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes and weights of an RBE2 marker: ``count`` spread nodes of the face (more if needed), weighted so
+    that their weighted mean is the interface centre (:func:`~mbs_gearbox.flex.hcb.centred_weights`) with all
+    weights positive.
+
+    Raises
+    ------
+    ValueError
+        The centre lies outside the face's convex hull (no positive weights with all its nodes).
+    """
+    while True:
+        sub = marker_subset(positions, nodes, count)
+        w = centred_weights(positions[sub], centre)
+        if w.min() > 0.0:
+            return sub, w
+        if len(sub) == len(nodes):
+            raise ValueError(
+                f"interface {name!r}: its centre {np.round(centre, 6).tolist()} lies outside its face; "
+                "an RBE2 marker needs the centre inside the face nodes' convex hull"
+            )
+        count *= 2
+
+
 def build_reduced_body(
     model: FEModel,
     interfaces: Sequence[Interface],
@@ -251,7 +276,8 @@ def build_reduced_body(
     interfaces : sequence of Interface (first = floating-frame reference)
     n_modes, f_cutoff : fixed-interface mode count or cut-off (Hz), exactly one
     marker_nodes : int
-        Nodes per RBE2 marker (a spread subset; the HCB static modes still use the whole face).
+        Nodes per RBE2 marker (a spread subset, weighted to have its mean at the interface centre, more nodes
+        where that needs it; the HCB static modes still use the whole face).
         RBE3 markers use all face nodes with their area weights (the average is their definition).
     extra_nodes : full-mesh node indices to keep in addition
 
@@ -271,8 +297,7 @@ def build_reduced_body(
     for itf, nodes, w in zip(interfaces, hcb.node_sets, hcb.weights):
         centre = np.asarray(itf.centre) if itf.centre is not None else w @ pos[nodes]
         if itf.kind == "RBE2":
-            sub = marker_subset(pos, nodes, marker_nodes)
-            chosen[itf.name] = (sub, np.full(len(sub), 1.0 / len(sub)), centre)
+            chosen[itf.name] = (*rigid_marker(pos, nodes, centre, marker_nodes, itf.name), centre)
         else:
             chosen[itf.name] = (nodes, w / w.sum(), centre)
     keep = set(np.unique(model.radiating_trigs).tolist()) | set(model.points.values()) | set(map(int, extra_nodes))
