@@ -331,6 +331,68 @@ def overhang_tip_stiffness(
     return np.linalg.inv(beam + support)
 
 
+def overhang_tip_stiffness_timoshenko(
+    span: float,
+    overhang: float,
+    E: float,
+    G: float,
+    kappa: float,
+    area: float,
+    second_moment: float,
+    bearing_near: float = np.inf,
+    bearing_far: float = np.inf,
+) -> np.ndarray:
+    """:func:`overhang_tip_stiffness` of a massless Timoshenko shaft: ``[w, psi] -> [F, M]`` at the free end.
+
+    ``psi`` is the section rotation (the one a disk on the section turns with). The static field matrices
+    of :func:`timoshenko_field_matrix` (``omega = 0``) carry ``[w, psi, M, Q]`` from the free end at the far
+    support (z = 0, ``M = Q = 0``) over the span and the overhang; each support is a radial spring whose
+    reaction ``R = -k w`` drops the shear force by ``R`` (or a pin, ``w = 0``, ``inf``); at the free end
+    ``M`` and ``Q`` are the applied moment and force (Pestel & Leckie 1963). Shear adds
+    ``a (L + a) / (L kappa G A)`` to the tip's translational flexibility on pinned supports (the overhang's
+    shear force ``F`` over ``a``, and the span's ``F a / L`` turning the overhang about the near support).
+
+    Examples
+    --------
+    Without shear flexibility it is the Euler-Bernoulli result:
+
+    >>> A, I = circular_section(0.03)
+    >>> eb = overhang_tip_stiffness(0.4, 0.15, 210e9, I, 5e6, 5e6)
+    >>> np.allclose(overhang_tip_stiffness_timoshenko(0.4, 0.15, 210e9, 1e30, 1.0, A, I, 5e6, 5e6), eb, rtol=1e-9)
+    True
+    >>> kga = 0.9 * 80e9 * A
+    >>> f_t = np.linalg.inv(overhang_tip_stiffness_timoshenko(0.4, 0.15, 210e9, 80e9, 0.9, A, I))
+    >>> f_eb = np.linalg.inv(overhang_tip_stiffness(0.4, 0.15, 210e9, I))
+    >>> round(float((f_t - f_eb)[0, 0] * kga / (0.15 * 0.55 / 0.4)), 9)
+    1.0
+    """
+    L, a = span, overhang
+    field_span = timoshenko_field_matrix(0.0, L, E, G, kappa, 1.0, area, second_moment)
+    field_overhang = timoshenko_field_matrix(0.0, a, E, G, kappa, 1.0, area, second_moment)
+    # unknowns x = [w(0), psi(0), R_far, R_near] (support reactions on the shaft); states are linear in x
+    start = np.zeros((4, 4))
+    start[0, 0] = start[1, 1] = 1.0
+    start[3, 2] = -1.0
+    near = field_span @ start  # just before the near support
+    reaction = np.zeros((4, 4))
+    reaction[3, 3] = -1.0
+    tip = field_overhang @ (near + reaction)
+
+    def support(k: float, w_row: np.ndarray, r_index: int) -> np.ndarray:
+        if np.isinf(k):
+            return w_row
+        row = k * w_row
+        row[r_index] += 1.0
+        return row
+
+    equations = np.vstack([support(bearing_far, start[0], 2), support(bearing_near, near[0], 3), tip[2], tip[3]])
+    # right-hand sides: a unit tip force (Q = 1), a unit tip moment (M = 1)
+    loads = np.zeros((4, 2))
+    loads[3, 0] = loads[2, 1] = 1.0
+    flexibility = tip[:2] @ np.linalg.solve(equations, loads)
+    return np.linalg.inv(flexibility)
+
+
 def overhung_disk_whirl(
     mass: float, diametral_inertia: float, polar_inertia: float, tip_stiffness: np.ndarray, speed: float
 ) -> tuple[np.ndarray, np.ndarray]:
