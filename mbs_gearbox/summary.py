@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 
 from .parts import GearboxParts, solve_statics
+from .parts.frame import model_frame
+from .parts.gearing import static_face_load
 
 
 def info_table(parts: GearboxParts) -> dict:
@@ -54,6 +56,14 @@ def info_table(parts: GearboxParts) -> dict:
                     "length_of_path_of_contact_m": g.g_alpha,
                     "tip_diameters_m": [g.d_a1, g.d_a2],
                     "root_diameters_m": [g.d_f1, g.d_f2],
+                    "basic_rack": {
+                        "addendum_h_aP_m": p.pair.rack.addendum * g.m_n,
+                        "dedendum_h_fP_m": g.h_fP,
+                        "root_radius_rho_fP_m": g.rho_fP,
+                        "in_normal_modules": [p.pair.rack.addendum, g.h_fP / g.m_n, g.rho_fP / g.m_n],
+                    },
+                    "iso6336_line_load_N_per_m": p.iso_line_load,
+                    "iso6336_theoretical_single_stiffness_N_per_mm_um": p.iso.c_th_prime / 1e9,
                     "iso6336_single_stiffness_N_per_mm_um": p.iso.c_prime / 1e9,
                     "iso6336_mesh_stiffness_c_gamma_alpha_N_per_mm_um": p.iso.c_gamma_alpha / 1e9,
                     "iso6336_mesh_stiffness_total_N_per_m": p.iso.mesh_total,
@@ -65,6 +75,19 @@ def info_table(parts: GearboxParts) -> dict:
     except ValueError as exc:
         out["warnings"].append(f"bearing static loads: {exc}")
         return out
+    frame = model_frame(m)
+    for p in parts.pairs:
+        if p.slices > 1:
+            rot = tuple(statics.shafts[sh][3:6] for sh in (p.driving_shaft, p.driven_shaft))
+            face = static_face_load(m, parts.ratios, frame, p, rot)
+            out["gear_pairs"][p.name].update(
+                {
+                    "slices": p.slices,
+                    "static_misalignment_m": face.misalignment,
+                    "static_K_Hbeta": face.k_h_beta,
+                    "static_load_centre_m": face.load_centre,
+                }
+            )
     for name, s in statics.bearings.items():
         out["bearings"][name] = {
             "type": m.bearing(name).type,
@@ -96,6 +119,9 @@ def info_text(table: dict) -> str:
                 f"    working pressure angle      {e['working_transverse_pressure_angle_deg']:10.4f} deg (transverse)",
                 f"    contact ratios              eps_alpha {e['transverse_contact_ratio']:.4f}  eps_beta "
                 f"{e['overlap_ratio']:.4f}  eps_gamma {e['total_contact_ratio']:.4f}",
+                f"    basic rack                  h_aP {e['basic_rack']['in_normal_modules'][0]:g}  h_fP "
+                f"{e['basic_rack']['in_normal_modules'][1]:g}  rho_fP {e['basic_rack']['in_normal_modules'][2]:g} "
+                f"(x m_n)",
                 f"    ISO 6336-1 c'               {e['iso6336_single_stiffness_N_per_mm_um']:10.3f} N/(mm um)",
                 "    ISO 6336-1 c_gamma_alpha    "
                 f"{e['iso6336_mesh_stiffness_c_gamma_alpha_N_per_mm_um']:10.3f} N/(mm um)"
@@ -107,6 +133,12 @@ def info_text(table: dict) -> str:
             f"    table STE peak-to-peak      {e['table_ste_peak_to_peak_m'] * 1e6:10.3f} um",
             f"    mesh frequency              {e['mesh_frequency_Hz']:10.2f} Hz (order {e['mesh_order_of_input']:.4g})",
         ]
+        if "static_K_Hbeta" in e:
+            lines.append(
+                f"    face load (static, {e['slices']} slices) K_Hbeta {e['static_K_Hbeta']:.3f}, misalignment "
+                f"{e['static_misalignment_m'] * 1e6:.2f} um over the face, load centre "
+                f"{e['static_load_centre_m'] * 1e3:+.2f} mm"
+            )
     if table["bearings"]:
         lines += [
             "",
