@@ -513,9 +513,10 @@ def test_ross_rotor_at_rest(name, rotors):
     ``no_shaft_gyroscopics`` and ``reference`` variants attach disks and bearings at one node. A rigid ring
     on the surface of a 3-D shaft stiffens it less than a beam made rigid over the ring's length (the core
     under a 10 mm ring on a 65 mm shaft is not held), and the more so the shorter the mode's half-wavelength:
-    measured, the first four pairs are -1.6..+0.7 % from the rigid-seat picture and 0.4-2.9 % above the
-    point one; the higher modes (1000-2900 Hz) lie 1-3.9 % below the rigid-seat picture and inside the band
-    or within 1.8 % of it (the stepped rotor's 2432 Hz axial mode -1.7 %). Catches a wrong bearing
+    measured at rest, the first four lateral pairs are -1.6..+0.7 % from the rigid-seat picture and
+    0.5-2.2 % above the point one (the first axial mode within 0.1 % of both); the higher modes (1050-2900 Hz)
+    lie 0.9-3.9 % below the rigid-seat picture and 0.4-4.2 % above the point one, all inside the band but for
+    0.71 % above it (the speed-dependent rotor's 413 Hz mode, a strict one). Catches a wrong bearing
     orientation (x and y swapped), cross-coupled terms of the wrong sign, missing disk inertias, and the seat
     torsion-bending coupling of uneven marker weights.
     """
@@ -537,9 +538,10 @@ def test_ross_campbell_diagram(name, rotors):
     turning the same way, and the lines of :func:`campbell_diagram` through the paired frequencies.
 
     The speed moves modes by up to -2.5..+5 % (gyroscopics) on the disk rotors and by +30..+100 % (the
-    bearing tables) on the third. Catches a gyroscopic term of the wrong sign or missing (the whirl
-    senses reversed, the split absent), bearing tables read at the wrong speed or not at all, and a spin
-    sense opposite to ROSS's.
+    bearing tables) on the third. Measured over 1000-6000 rpm: the strictly compared modes -1.85..+0.96 %
+    from the rigid-seat picture, the others -3.9..-0.9 %, at most 0.96 % outside the band. Catches a
+    gyroscopic term of the wrong sign or missing (the whirl senses reversed, the split absent), bearing
+    tables read at the wrong speed or not at all, and a spin sense opposite to ROSS's.
     """
     _, lm = rotors(name)
     speeds = [r["speed_rpm"] for r in REF["rotors"][name]["variants"][MATCHING_VARIANT]["campbell"]]
