@@ -215,7 +215,7 @@ def test_uniform_shaft_first_three_bending_modes_vs_timoshenko(name, rotors):
     (transfer-matrix roots, Hutchinson's shear coefficient): slender (L/d = 30) and stocky (L/d = 10),
     simply supported and free-free.
 
-    Measured: slender +0.01..+0.21 %, stocky +0.01..+0.56 % (the stocky free-free third mode highest).
+    Measured: slender -0.00..+0.18 %, stocky -0.17..+0.33 % (the stocky free-free third mode highest).
     Catches an Euler-Bernoulli-like solid (no shear or rotary inertia: the stocky shaft 1.2-13 % high),
     linear tetrahedra (13-17 % stiff), a torsion-bending coupling at the seats (it pulled one plane's second
     mode of the pinned stocky shaft 3.4 % low), supports that are not at the ends (a pin 2.5 mm inside
@@ -234,9 +234,9 @@ def test_slender_shaft_vs_euler_bernoulli(ends, rotors):
     within 1 % of the exact Timoshenko beam (the first two of both supports).
 
     The third modes lie below Euler-Bernoulli by the shear and rotary-inertia correction of a shaft 30
-    diameters long: Timoshenko's theory puts them 1.2 % (pinned) and 1.6 % (free) lower, the model -1.07 %
+    diameters long: Timoshenko's theory puts them 1.2 % (pinned) and 1.6 % (free) lower, the model -1.13 %
     and -1.40 %; they are checked against Timoshenko (1 %) in the test above. Measured on the first two:
-    pinned -0.06 %, -0.51 %, free -0.27 %, -0.70 %. Catches a wrong flexural rigidity E I or mass per
+    pinned -0.13 %, -0.51 %, free -0.28 %, -0.70 %. Catches a wrong flexural rigidity E I or mass per
     length (both enter Euler-Bernoulli alone).
     """
     name = f"beam_slender_{ends.replace('-', '_')}"
@@ -323,7 +323,7 @@ def test_jeffcott_rotor(name, speed_rpm, rotors):
     the Euler-Bernoulli shaft stiffness is within 1 % as well. The midspan disk does not tilt, so the speed
     does not move them.
 
-    Measured: rigid +0.02 / +0.04 %, anisotropic +0.01 / +0.01 % (Timoshenko). Catches bearings in parallel
+    Measured: rigid +0.03 / +0.02 %, anisotropic +0.01 / +0.01 % (Timoshenko). Catches bearings in parallel
     with the shaft instead of in series (a factor 2-2.6 on the flexible case), x and y swapped (1.25), one
     bearing acting instead of two, a disk seat that stiffens the shaft (a rigid 10 mm hub: +2.2 %), and a
     gyroscopic term that moves a non-tilting mode.
@@ -399,11 +399,11 @@ def test_overhung_disk_forward_and_backward_whirl(name, rotors):
     backward whirl frequencies (sense from the mode shapes: forward turns x -> y with the spin) within 1 %
     of the gyroscopic two-degree-of-freedom model of the disk on the massless Timoshenko overhang.
 
-    The split is large (the tilt pair 2.1x on pins, 3.5x on springs at 10000 rpm). Measured: see the
-    report of tests/test_rotor_model_files.py; Euler-Bernoulli's overhang (L/d = 5) is 0.3-1.4 % stiffer.
-    Catches a missing gyroscopic moment of the disk (no split), one of the wrong sign or spin sense
-    (forward and backward swapped), the disk's polar and diametral inertia swapped, a wrong overhang
-    flexibility, and a rigid bearing seat at the near support (5 mm wide: +1.1 % on the lower pair).
+    The split is large (the tilt pair 2.1x on pins, 3.5x on springs at 10000 rpm). Measured: pinned
+    -0.15..+0.43 %, flexible supports -0.13..+0.38 % (the lower pair highest); Euler-Bernoulli's overhang
+    (L/d = 5) is 0.3-1.4 % stiffer. Catches a missing gyroscopic moment of the disk (no split), one of the
+    wrong sign or spin sense (forward and backward swapped), the disk's polar and diametral inertia swapped,
+    a wrong overhang flexibility, and a rigid bearing seat at the near support (5 mm wide: +1.1 % on the lower pair).
     """
     _, lm = rotors(name)
     o = CHECKS["overhung_disk"]
