@@ -5,6 +5,8 @@
 - ``surface``: face normal velocities from modal velocities, ERP, spatial-average
   mean-square velocity and its level, transmitted mount force and its level.
 - ``bands``: A-weighting, octave / one-third-octave bands, band levels and tables.
+- ``transfer_paths``: operational transfer-path analysis: path loads from indicator responses (truncated
+  pseudo-inverse), path contributions.
 """
 
 from .bands import Bands, BandTable, a_weighting, band_power, band_table, fractional_octave_bands, level
@@ -37,6 +39,7 @@ from .surface import (
     transmitted_force_level,
     velocity_level,
 )
+from .transfer_paths import LoadIdentification, PathContributions, identify_loads, path_contributions, truncated_pinv
 
 __all__ = [
     "Spectrum",
@@ -77,4 +80,9 @@ __all__ = [
     "level",
     "BandTable",
     "band_table",
+    "LoadIdentification",
+    "PathContributions",
+    "identify_loads",
+    "path_contributions",
+    "truncated_pinv",
 ]
