@@ -10,9 +10,11 @@ housing on four feet. The script
 2. simulates a run-up 1000 -> 3500 rpm and order-tracks it from a 21-pulse tacho on the input shaft
    (the paper's single-stage set-up had a 21-tooth tacho gear and tracked orders 21 and 42); our mesh
    orders are 28 (stage 1) and 21.49 (stage 2, 33 x 28/43) with their second harmonics;
-3. does the operational transfer path synthesis of paper eq. (6), ``v_k = sum_i H_ki F_i``, with
-   ``H`` from the linearised housing on its mounts (unit force/moment at each bore -> point velocity)
-   and ``F_i`` the simulated bearing forces, and compares it with the simulated point velocity.
+3. does the operational transfer-path analysis of paper sect. 6.2.2 at 2000 rpm: the loads of the four
+   housing bearings (forces and moments) identified from 48 velocity channels at housing nodes near the
+   bores with the FRFs of the housing alone on its mounts (``frequency.housing_frf``,
+   ``analysis.identify_loads``), compared with the recorded bearing loads (direct vs indirect) at the
+   mesh tones, and the path contributions to the housing point 'top' (paper eq. (6)).
 
 Run: ``python scripts/seed_001_two_stage.py [--quick] [--output DIR]``
 """
@@ -53,6 +55,154 @@ def tacho_angle(t: np.ndarray, angle: np.ndarray, pulses: int) -> tuple[np.ndarr
     pulse_t = np.interp(marks * 2 * np.pi / pulses, a, t)
     inside = (t >= pulse_t[0]) & (t <= pulse_t[-1])
     return inside, angle_from_tacho(pulse_t, pulses, t[inside])
+
+
+#: OTPA target point (paper eq. (6): contributions of the paths to one response)
+OTPA_TARGET = "top"
+#: OTPA indicators: surface nodes per housing bore on the wall's outer face, at this distance from its axis
+OTPA_PER_BORE, OTPA_RADIUS = 4, 0.04
+
+
+def otpa_two_stage(lm, data, tones: dict[str, float], target: str, fig_path: Path) -> tuple[dict, list, list]:
+    """Operational TPA of one operating point (seed 001 sect. 6.2.2): the bearing loads on the housing
+    identified from housing indicator velocities with the housing's FRFs, against the recorded loads;
+    the contributions of each bearing to the target point's velocity. Returns the numbers for
+    results.json and the rows of the two results.md tables."""
+    import matplotlib.pyplot as plt
+
+    from mbs_gearbox.analysis import amplitude_spectrum, identify_loads, path_contributions
+    from mbs_gearbox.frequency import bearing_load_inputs, housing_bearings, housing_frf, housing_node_outputs
+    from mbs_gearbox.record import topics as T
+
+    names = housing_bearings(lm)
+    body = lm.housing
+    nodes = sc.indicator_nodes(lm, names, OTPA_RADIUS, OTPA_PER_BORE)
+    t, v_ind = sc.housing_node_velocity(lm, data, [i for n in names for i in nodes[n]])
+    # the node-velocity recovery at the named points against their recorded velocities (same kinematics)
+    pts = sorted(body.points)
+    _, v_pts = sc.housing_node_velocity(lm, data, [body.points[p] for p in pts])
+    rec = np.hstack([data.group(T.housing_point_velocity(p)).values for p in pts])
+    kin_err = float(np.abs(v_pts - rec).max() / np.abs(rec).max())
+    groups = [data.group(T.bearing_force(n)) for n in names]
+    if not all(np.array_equal(g.time, t) for g in groups):
+        raise ValueError("bearing forces and housing state are not sampled at the same times")
+    fs = sc.sample_rate(t)
+
+    def spectrum(x: np.ndarray):
+        return amplitude_spectrum(x - x.mean(0), fs, "hann", "peak")
+
+    Y = spectrum(v_ind)
+    F_all = spectrum(np.hstack([g.values for g in groups])).values  # 6 load components per bearing
+    V = spectrum(data.group(T.housing_point_velocity(target)).values).values
+    keep = (Y.frequency > 0) & (Y.frequency <= 3000.0)
+    freq = Y.frequency[keep]
+    A, labels = bearing_load_inputs(lm, names, ("Fx", "Fy", "Fz", "Mx", "My", "Mz"))
+    H_ind = housing_frf(lm, freq, housing_node_outputs(lm, [i for n in names for i in nodes[n]]), A)
+    H_tgt = housing_frf(lm, freq, housing_node_outputs(lm, [body.points[target]]), A)
+    y, F, v = Y.values[keep], F_all[keep], V[keep]
+    full = identify_loads(H_ind, y, paths=labels, frequency=freq, direct=F)
+    force_cols = [k for k, lab in enumerate(labels) if lab.rsplit(".", 1)[1].startswith("F")]
+    forces_only = identify_loads(
+        H_ind[:, :, force_cols], y, paths=[labels[k] for k in force_cols], frequency=freq, direct=F[:, force_cols]
+    )
+    c_id = path_contributions(H_tgt, full.loads, labels)
+    c_dir = path_contributions(H_tgt, F, labels)
+
+    def per_bearing(x: np.ndarray, comps: slice) -> np.ndarray:
+        """(n_lines, n_bearings) vector norm of the components ``comps`` of each bearing."""
+        return np.linalg.norm(x.reshape(len(x), len(names), 6)[:, :, comps], axis=2)
+
+    f_err = per_bearing(full.loads - F, slice(0, 3)) / per_bearing(F, slice(0, 3))
+    m_err = per_bearing(full.loads - F, slice(3, 6)) / per_bearing(F, slice(3, 6))
+    fo = forces_only.loads.reshape(len(freq), len(names), 3)
+    fo_err = np.linalg.norm(fo - F.reshape(len(freq), len(names), 6)[:, :, :3], axis=2) / per_bearing(F, slice(0, 3))
+    consistency = np.linalg.norm(y - np.einsum("fip,fp->fi", H_ind, F), axis=1) / np.linalg.norm(y, axis=1)
+
+    def by_bearing(c) -> np.ndarray:  # (n_lines, n_bearings) |sum of a bearing's six contributions|
+        return np.linalg.norm(c.contributions.reshape(len(freq), 3, len(names), 6).sum(axis=3), axis=1)
+
+    tone_res, rows, tone_rows = {}, [], []
+    for h, ft in tones.items():
+        j = int(np.argmin(np.abs(freq - ft)))  # the line nearest to the tone
+        tgt_err = float(np.linalg.norm(c_id.total[j] - v[j]) / np.linalg.norm(v[j]))
+        tgt_err_dir = float(np.linalg.norm(c_dir.total[j] - v[j]) / np.linalg.norm(v[j]))
+        tone_res[h] = {
+            "f_hz": float(freq[j]),
+            "condition": float(full.condition[j]),
+            "consistency": float(consistency[j]),
+            "force_error": dict(zip(names, f_err[j].tolist())),
+            "moment_error": dict(zip(names, m_err[j].tolist())),
+            "force_error_forces_only": dict(zip(names, fo_err[j].tolist())),
+            "target_sum_error": tgt_err,
+            "target_sum_error_direct_loads": tgt_err_dir,
+            "contribution_identified": dict(zip(names, by_bearing(c_id)[j].tolist())),
+            "contribution_direct": dict(zip(names, by_bearing(c_dir)[j].tolist())),
+            "target": float(np.linalg.norm(v[j])),
+        }
+        tone_rows.append(
+            [
+                f"{h} ({freq[j]:.0f} Hz)",
+                f"{full.condition[j]:.3g}",
+                f"{100 * consistency[j]:.1f}",
+                f"{100 * tgt_err_dir:.1f}",
+                f"{100 * tgt_err:.1f}",
+                f"{np.linalg.norm(v[j]) * 1e3:.4f}",
+            ]
+            + [f"{1e3 * by_bearing(c_id)[j, i]:.4f} ({1e3 * by_bearing(c_dir)[j, i]:.4f})" for i in range(len(names))]
+        )
+        for i, n in enumerate(names):
+            d = np.linalg.norm(F[j].reshape(len(names), 6)[i, :3])
+            e = np.linalg.norm(full.loads[j].reshape(len(names), 6)[i, :3])
+            rows.append(
+                [
+                    f"{h} ({freq[j]:.0f} Hz)",
+                    n,
+                    f"{d:.3g}",
+                    f"{e:.3g}",
+                    f"{100 * f_err[j, i]:.1f}",
+                    f"{20 * np.log10(f_err[j, i]):.1f}",
+                    f"{np.linalg.norm(F[j].reshape(len(names), 6)[i, 3:]):.3g}",
+                    f"{100 * m_err[j, i]:.1f}",
+                    f"{100 * fo_err[j, i]:.0f}",
+                ]
+            )
+    ok = [h for h, r in tone_res.items() if r["consistency"] < 0.1]
+    best = min(tone_res, key=lambda h: tone_res[h]["consistency"])
+    res = {
+        "paths": len(labels),
+        "indicators": full.n_indicators,
+        "overdetermination": full.overdetermination,
+        "indicator_nodes": nodes,
+        "kinematics_error": kin_err,
+        "tones": tone_res,
+        "consistent_tones": ok,
+        "worst_force_error_consistent": max((max(tone_res[h]["force_error"].values()) for h in ok), default=None),
+        "best_tone": best,
+        "best_tone_worst_force_error": max(tone_res[best]["force_error"].values()),
+        "best_tone_best_forces_only_error": min(tone_res[best]["force_error_forces_only"].values()),
+    }
+
+    fig, axs = plt.subplots(1, 2, figsize=(12, 4.5))
+    for i, n in enumerate(names):
+        (ln,) = axs[0].semilogy(freq, per_bearing(F, slice(0, 3))[:, i], lw=1, label=f"{n} direct")
+        axs[0].semilogy(freq, per_bearing(full.loads, slice(0, 3))[:, i], "o", ms=3, color=ln.get_color())
+    for ft in tones.values():
+        axs[0].axvline(ft, color="0.7", ls=":", lw=0.8)
+    axs[0].set_xlabel("frequency [Hz]")
+    axs[0].set_ylabel("|F| bearing force on the housing [N]")
+    axs[0].set_title("direct (lines) vs identified from 48 housing indicators (dots)", fontsize=9)
+    axs[0].legend(fontsize=7)
+    axs[0].grid(alpha=0.3, which="both")
+    x = np.arange(len(tones))
+    for i, n in enumerate(names):
+        axs[1].bar(x + (i - 2) * 0.16, [1e3 * tone_res[h]["contribution_identified"][n] for h in tones], 0.16, label=n)
+    axs[1].plot(x - 0.08, [1e3 * tone_res[h]["target"] for h in tones], "k_", ms=30, mew=2, label="simulated |v|")
+    axs[1].set_xticks(x, [f"{h}\n{tone_res[h]['f_hz']:.0f} Hz" for h in tones], fontsize=8)
+    axs[1].set_ylabel(f"|v| at '{target}' [mm/s]")
+    axs[1].set_title("path contributions (identified loads x FRF), seed 001 eq. (6)", fontsize=9)
+    axs[1].legend(fontsize=7)
+    sc.save_fig(fig, fig_path)
+    return res, rows, tone_rows
 
 
 def main() -> None:
@@ -145,72 +295,9 @@ def main() -> None:
     data = Run(runs[rpm_otpa].output)
     f_mesh = {"stage_1 1x": 28 * rpm_otpa / 60, "stage_2 1x": ORDERS["21.49 stage 2"] * rpm_otpa / 60}
     f_mesh.update({"stage_1 2x": 2 * f_mesh["stage_1 1x"], "stage_2 2x": 2 * f_mesh["stage_2 1x"]})
-    otpa_rows, otpa_res, syn = [], {}, {}
-    for p in model.housing.points:
-        tp = sc.otpa_time(lm, data, p.name)  # exact superposition, time domain
-        ps = sc.otpa(lm, data, p.name, f_max=3000.0)  # paper style: windowed spectra x FRF
-        syn[p.name] = tp
-        fs = sc.sample_rate(tp.time)
-        direct_tone = {
-            h: np.linalg.norm([sc.tone_amplitude(tp.direct[:, c], fs, f) for c in range(3)]) for h, f in f_mesh.items()
-        }
-        share = {
-            b: float(
-                np.linalg.norm([sc.tone_amplitude(y[:, c], fs, f_mesh["stage_1 1x"]) for c in range(3)])
-                / direct_tone["stage_1 1x"]
-            )
-            for b, y in tp.paths.items()
-        }
-        mag_d = np.linalg.norm(ps.direct, axis=1)
-        mag_e = np.linalg.norm(ps.direct - ps.synthesised, axis=1)
-        freq_err = {}
-        for h, f in f_mesh.items():  # at the largest line within +-1 line of each mesh tone
-            j = int(np.argmin(np.abs(ps.frequency - f)))
-            j = j - 1 + int(np.argmax(mag_d[max(j - 1, 0) : j + 2]))
-            freq_err[h] = float(mag_e[j] / mag_d[j])
-        err_all = tp.relative_error()
-        err_late = tp.relative_error(skip=0.5 * (tp.time[-1] - tp.time[0]))
-        free_share = float(np.sqrt(np.sum(tp.free**2) / np.sum((tp.direct - tp.direct.mean(0)) ** 2)))
-        otpa_res[p.name] = {
-            "time_rel_error": err_all,
-            "time_rel_error_2nd_half": err_late,
-            "free_response_share": free_share,
-            "freq_tone_rel_error": freq_err,
-            "share_stage_1": share,
-        }
-        otpa_rows.append(
-            [p.name, f"{100 * err_all:.2f}", f"{100 * err_late:.2f}", f"{100 * free_share:.0f}"]
-            + [f"{100 * freq_err[h]:.0f}" for h in f_mesh]
-        )
+    otpa_res, otpa_rows, tone_rows = otpa_two_stage(lm, data, f_mesh, OTPA_TARGET, out / "otpa_top.png")
     res["otpa"] = otpa_res
-    timer.lap("OTPA (linearised housing x simulated bearing forces)")
-
-    pt = "top"
-    tp = syn[pt]
-    fig, axs = plt.subplots(1, 2, figsize=(12, 4.5))
-    axs[0].plot(tp.time, tp.direct[:, 1], "k", lw=1.5, label="simulated vy (direct)")
-    axs[0].plot(tp.time, tp.synthesised[:, 1], "r--", lw=1, label="sum of paths + free response")
-    axs[0].plot(tp.time, tp.free[:, 1], color="0.6", lw=0.8, label="free response (initial state)")
-    axs[0].set_xlabel("time [s]")
-    axs[0].set_ylabel("velocity [m/s]")
-    axs[0].legend(fontsize=7)
-    axs[0].set_title(f"housing point '{pt}', {rpm_otpa:.0f} rpm / {torque:.0f} N m", fontsize=9)
-    from mbs_gearbox.analysis import amplitude_spectrum
-
-    fs = sc.sample_rate(tp.time)
-    for lab, y, sty in [
-        ("direct", tp.direct, dict(color="k", lw=1.5)),
-        ("sum of paths + free", tp.synthesised, dict(color="r", ls="--", lw=1)),
-    ] + [(f"path {b}", y, dict(lw=0.6)) for b, y in tp.paths.items()]:
-        sp = amplitude_spectrum(y - y.mean(0), fs, "hann", "peak")
-        m = sp.frequency <= 3000
-        axs[1].semilogy(sp.frequency[m], np.linalg.norm(sp.values[m], axis=1) + 1e-12, label=lab, **sty)
-    axs[1].set_xlabel("frequency [Hz]")
-    axs[1].set_ylabel("|v| amplitude [m/s]")
-    axs[1].set_title("path contributions (seed 001 eq. 6)", fontsize=9)
-    axs[1].legend(fontsize=7, ncol=2)
-    axs[1].grid(alpha=0.3, which="both")
-    sc.save_fig(fig, out / "otpa_top.png")
+    timer.lap("OTPA (loads from housing indicators, housing FRFs on the mounts)")
 
     # --- run-up and order tracking -------------------------------------------------------------
     ru_path = work / "runup.mcap"
@@ -295,8 +382,8 @@ def main() -> None:
     mesh_orders = max(top["28 stage 1"], top["21.49 stage 2"])
     tacho_orders = max(top["21 (paper tacho)"], top["42 (paper tacho)"])
     res["orders_mesh_over_tacho"] = mesh_orders / tacho_orders
-    worst = max(v["time_rel_error"] for v in otpa_res.values())
-    res["otpa_worst_time_error"] = worst
+    ok, best = otpa_res["consistent_tones"], otpa_res["best_tone"]
+    worst = otpa_res["worst_force_error_consistent"]
     res["wall_s"] = timer.total
     L = [
         "# Seed 001 (ISMA 2018): two-stage helical test gearbox, flexible housing",
@@ -328,26 +415,74 @@ def main() -> None:
     L += ["Equivalent radiated power (ERP, sigma = 1) of the housing surface:", ""]
     L += sc.md_table(["rpm", "total [dB re 1 pW]", "stage 1 1x", "stage 2 1x", "stage 1 2x", "stage 2 2x"], erp_rows)
     L += [
-        f"## Operational transfer path synthesis ({rpm_otpa:.0f} rpm)",
+        f"## Operational transfer path analysis ({rpm_otpa:.0f} rpm)",
         "",
-        "Paths: the four housing bearings (6 force/moment components each; the pilot bearing B2 joins two "
-        "shafts and is no housing path). Transfer model: the linearised housing on its mounts. (a) exact "
-        "superposition in the time domain, `v_k(t) = sum_i (h_ki * F_i)(t) + v_free(t)`, with the recorded load "
-        "fluctuations and the recorded housing state at the start of the record (free response); (b) the "
-        "paper's frequency-domain form `sum_i H_ki(w) F_i(w)` with Hann-windowed spectra of a finite record "
-        "(error grows where the window smears the lightly damped FRF and where the free response is still "
-        "present).",
+        "Seed 001 sect. 6.2.2 / eq. (6): the path loads are identified from indicator responses with FRFs and "
+        "compared with the directly measured (here: recorded) bearing forces; the contributions `H_ki F_i` of the "
+        "paths to a target response add up to it.",
+        "",
+        f"- Paths: the {len(otpa_res['indicator_nodes'])} bearings seated in the housing with all six load "
+        f"components each ({otpa_res['paths']} paths; the pilot bearing B2 joins two shafts and is no housing "
+        "path). The angular-contact pairs carry tilting moments into their bores, so the moments are paths of "
+        "their own: the forces-only identification (last column) leaves them out and fails.",
+        f"- Indicators: {OTPA_PER_BORE} surface nodes per bore on the wall's outer face, {1e3 * OTPA_RADIUS:.0f} mm "
+        f"from the bore axis, 3 velocity components each ({otpa_res['indicators']} channels, "
+        f"{otpa_res['overdetermination']:.1f}x over-determined). The model's four named points are too few (12 "
+        "channels) for 24 paths; the indicator velocities are recovered from the recorded housing state (mode rows "
+        "x modal velocities plus the frame motion), which reproduces the recorded named points to "
+        f"{otpa_res['kinematics_error']:.1e} (relative).",
+        "- FRFs: the housing alone on its mounts (`frequency.housing_frf`, the decoupled receiver: the "
+        "convention under which `y = H F` holds with the coupled bearing loads the time domain records; the "
+        "assembled gearbox's FRFs would need blocked forces instead). Spectra: Hann window over the whole record "
+        "for loads and responses alike; loads per line by the pseudo-inverse (`analysis.identify_loads`, no "
+        "truncation: the condition numbers stay moderate and the data hold no measurement noise).",
+        "- Consistency `||y - H F_direct|| / ||y||`: how far the windowed spectra of this finite record satisfy "
+        "`y = H F` at the line (window smearing of the lightly damped FRFs, the decaying start transient, the "
+        "FFRF housing's non-linear terms). It is the floor of the identification error at that line.",
+        "",
+        "Direct vs identified bearing forces (force vector of each bearing, peak amplitudes) at the mesh tones:",
         "",
     ]
     L += sc.md_table(
-        ["point", "(a) RMS error [%]", "(a) 2nd half [%]", "free response / direct [%]"]
-        + [f"(b) {h} ({f:.0f} Hz) [%]" for h, f in f_mesh.items()],
+        [
+            "tone",
+            "bearing",
+            "|F| direct [N]",
+            "|F| identified [N]",
+            "force error [%]",
+            "[dB]",
+            "|M| direct [N m]",
+            "moment error [%]",
+            "forces-only paths: force error [%]",
+        ],
         otpa_rows,
     )
-    sh = otpa_res["top"]["share_stage_1"]
     L += [
-        "Path contributions |y_ki| / |y_k| at the stage-1 mesh tone, point 'top' (they add as vectors, "
-        "with phase): " + ", ".join(f"{b} {v:.2f}" for b, v in sh.items()) + ".",
+        f"Contributions of each bearing (its six components) to the velocity of point '{OTPA_TARGET}' [mm/s, "
+        "peak], from the identified loads (in brackets: from the direct loads); the contributions add as complex "
+        "vectors, with phase:",
+        "",
+    ]
+    L += sc.md_table(
+        [
+            "tone",
+            "condition",
+            "consistency [%]",
+            "sum of contributions (direct loads) vs simulated [%]",
+            "sum (identified loads) vs simulated [%]",
+            f"simulated |v_{OTPA_TARGET}|",
+        ]
+        + list(otpa_res["indicator_nodes"]),
+        tone_rows,
+    )
+    L += [
+        "Errors are relative to each bearing's own load: the cylindrical roller bearing B4 carries small tilting "
+        "moments, so its relative moment error is large while its force is identified.",
+        "",
+        "What the check catches: wrong FRFs (input map, axes, mounts, damping), wrong indicator kinematics, a path "
+        "left out (the forces-only column), a wrong pseudo-inverse, or recorded loads that are not the loads on the "
+        "housing: each breaks the agreement of identified and recorded loads at the consistent lines "
+        f"(consistency < 10 %: {', '.join(ok) if ok else 'none in this record'}).",
         "",
     ]
     L += [
@@ -380,11 +515,21 @@ def main() -> None:
         f"- The housing response and bearing forces are dominated by the mesh orders (28, 21.49 and harmonics): "
         f"the strongest mesh order is {mesh_orders / tacho_orders:.1f}x the paper's tacho orders 21/42 in our "
         "run-up, as the paper's order tracking picks the orders set by the tooth numbers.",
-        f"- The bearing forces are the complete transfer paths into the housing: the sum of the path "
-        f"contributions (plus the decaying free response) reproduces the simulated point velocities within "
-        f"{100 * worst:.1f} % RMS (worst point), as the paper's eq. (6) states for complete paths; the "
-        "remainder is the time integration (generalized-alpha numerical damping and period error against the "
-        "continuous impulse responses of the paths): the housing is the same linear superelement in both.",
+        f"- The bearing loads are the complete transfer paths into the housing: identified from "
+        f"{otpa_res['indicators']} housing indicator channels with the housing's FRFs, they match the recorded "
+        f"bearing forces within {100 * otpa_res['best_tone_worst_force_error']:.1f} % (worst bearing) at the "
+        f"cleanest mesh tone of the record ({best}, consistency "
+        f"{100 * otpa_res['tones'][best]['consistency']:.0f} %)"
+        + (
+            f" and within {100 * worst:.0f} % at every tone where the record satisfies `y = H F` within 10 % "
+            f"({', '.join(ok)})"
+            if ok
+            else "; the other tones are limited by the short record"
+        )
+        + ". Their path contributions add up to the simulated target velocity as the paper's eq. (6) states "
+        "for complete paths. Leaving the bearing moments out (forces-only paths) breaks the identification "
+        f"(at best {100 * otpa_res['best_tone_best_forces_only_error']:.0f} % error at that tone): the tilting "
+        "moments of the angular-contact pairs are paths of their own.",
         "",
         "## Did not match / why",
         "",

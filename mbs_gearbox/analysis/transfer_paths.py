@@ -10,7 +10,9 @@ truncation (matrix-inversion TPA); the contribution of path ``i`` to a target ``
 Truncation rule (per line): of the singular values ``s_1 >= s_2 >= ...`` of ``H_ind``, keep those with
 ``s_j > rcond * s_1`` and, if ``rank`` is given, at most the first ``rank`` of them. The discarded
 directions carry the noise that a small ``s_j`` would amplify by ``1 / s_j``; the price is that the
-load components along them are set to zero (a bias). Indicators must be at least as many as the paths
+load components along them are set to zero (a bias). The singular values depend on the units of the
+columns: with loads of mixed units (forces in N, moments in N m) scale the columns to comparable sizes
+before truncating (or truncate by ``rank``). Indicators must be at least as many as the paths
 for a unique solution; 1.5-2x over-determination is the usual practice, so that the least-squares fit
 averages the noise.
 

@@ -12,6 +12,19 @@ Conventions: loads and motions in gearbox coordinates (the model file's axes); a
 moment [N m] on the outer ring at the bearing centre, components ``Fx Fy Fz Mx My Mz``; a node is a
 kept node of the housing's reduced body (local index: surface nodes, interface nodes, measurement
 points), its motion the rigid motion of the floating frame plus the elastic modes, to first order.
+
+Example
+-------
+Velocity FRFs from the forces on the housing bearings to the named points of the quick-start housing
+(needs the reduced housing, as ``linear_model`` does):
+
+>>> from mbs_gearbox.frequency import linear_model
+>>> from mbs_gearbox.model import load
+>>> lm = linear_model(load("models/quickstart.toml"))                              # doctest: +SKIP
+>>> A, paths = bearing_load_inputs(lm)                                             # doctest: +SKIP
+>>> C = housing_node_outputs(lm, list(lm.housing.points.values()))                 # doctest: +SKIP
+>>> housing_frf(lm, np.array([500.0, 1000.0]), C, A).shape, paths[0]               # doctest: +SKIP
+((2, 6, 12), 'in_front.Fx')
 """
 
 from __future__ import annotations
