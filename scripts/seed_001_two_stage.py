@@ -61,6 +61,8 @@ def tacho_angle(t: np.ndarray, angle: np.ndarray, pulses: int) -> tuple[np.ndarr
 OTPA_TARGET = "top"
 #: OTPA indicators: surface nodes per housing bore on the wall's outer face, at this distance from its axis
 OTPA_PER_BORE, OTPA_RADIUS = 4, 0.04
+#: the truncated identification shown beside the full one (singular values below 1 % of the largest dropped)
+OTPA_RCOND = 1e-2
 
 
 def otpa_two_stage(lm, data, tones: dict[str, float], target: str, fig_path: Path) -> tuple[dict, list, list]:
@@ -105,6 +107,7 @@ def otpa_two_stage(lm, data, tones: dict[str, float], target: str, fig_path: Pat
     forces_only = identify_loads(
         H_ind[:, :, force_cols], y, paths=[labels[k] for k in force_cols], frequency=freq, direct=F[:, force_cols]
     )
+    truncated = identify_loads(H_ind, y, rcond=OTPA_RCOND, paths=labels, frequency=freq, direct=F)
     c_id = path_contributions(H_tgt, full.loads, labels)
     c_dir = path_contributions(H_tgt, F, labels)
 
@@ -114,6 +117,7 @@ def otpa_two_stage(lm, data, tones: dict[str, float], target: str, fig_path: Pat
 
     f_err = per_bearing(full.loads - F, slice(0, 3)) / per_bearing(F, slice(0, 3))
     m_err = per_bearing(full.loads - F, slice(3, 6)) / per_bearing(F, slice(3, 6))
+    tr_err = per_bearing(truncated.loads - F, slice(0, 3)) / per_bearing(F, slice(0, 3))
     fo = forces_only.loads.reshape(len(freq), len(names), 3)
     fo_err = np.linalg.norm(fo - F.reshape(len(freq), len(names), 6)[:, :, :3], axis=2) / per_bearing(F, slice(0, 3))
     consistency = np.linalg.norm(y - np.einsum("fip,fp->fi", H_ind, F), axis=1) / np.linalg.norm(y, axis=1)
@@ -133,6 +137,8 @@ def otpa_two_stage(lm, data, tones: dict[str, float], target: str, fig_path: Pat
             "force_error": dict(zip(names, f_err[j].tolist())),
             "moment_error": dict(zip(names, m_err[j].tolist())),
             "force_error_forces_only": dict(zip(names, fo_err[j].tolist())),
+            "force_error_truncated": dict(zip(names, tr_err[j].tolist())),
+            "kept_truncated": int(truncated.kept[j]),
             "target_sum_error": tgt_err,
             "target_sum_error_direct_loads": tgt_err_dir,
             "contribution_identified": dict(zip(names, by_bearing(c_id)[j].tolist())),
@@ -164,6 +170,7 @@ def otpa_two_stage(lm, data, tones: dict[str, float], target: str, fig_path: Pat
                     f"{np.linalg.norm(F[j].reshape(len(names), 6)[i, 3:]):.3g}",
                     f"{100 * m_err[j, i]:.1f}",
                     f"{100 * fo_err[j, i]:.0f}",
+                    f"{100 * tr_err[j, i]:.0f} ({truncated.kept[j]} of {len(labels)})",
                 ]
             )
     ok = [h for h, r in tone_res.items() if r["consistency"] < 0.1]
@@ -435,7 +442,9 @@ def main() -> None:
         "convention under which `y = H F` holds with the coupled bearing loads the time domain records; the "
         "assembled gearbox's FRFs would need blocked forces instead). Spectra: Hann window over the whole record "
         "for loads and responses alike; loads per line by the pseudo-inverse (`analysis.identify_loads`, no "
-        "truncation: the condition numbers stay moderate and the data hold no measurement noise).",
+        "truncation: the condition numbers stay moderate and the data hold no measurement noise). The last column "
+        "drops the singular values below 1 % of the largest: the weak directions carry real load content here "
+        "(the record's error is not noise-like), so truncation only adds a bias.",
         "- Consistency `||y - H F_direct|| / ||y||`: how far the windowed spectra of this finite record satisfy "
         "`y = H F` at the line (window smearing of the lightly damped FRFs, the decaying start transient, the "
         "FFRF housing's non-linear terms). It is the floor of the identification error at that line.",
@@ -454,6 +463,7 @@ def main() -> None:
             "|M| direct [N m]",
             "moment error [%]",
             "forces-only paths: force error [%]",
+            f"truncated (rcond {OTPA_RCOND:g}): force error [%] (singular values kept)",
         ],
         otpa_rows,
     )
