@@ -160,3 +160,25 @@ def test_full_size_operating_point_report_time(tmp_path):
     elapsed = time.perf_counter() - t0
     print(f"\nfull-size operating-point report: {elapsed:.1f} s, {len(res.files)} files")
     assert res.summary["erp"]["faces"] == 2028
+
+
+def test_face_load_figure_bins_the_line_load_over_the_mesh_cycle():
+    """A line load ``w(z, p) = w0 (1 + z / b) (1 + 0.2 sin 2 pi p)`` sampled at random mesh positions: the
+    map's cell of each mesh-position bin holds the mean of its samples (within the variation across the bin),
+    and the right panel's mean and envelope are those of the samples. Catches a map transposed (face and mesh
+    cycle swapped), a bin that mixes samples of other positions, and the load drawn in N/m instead of N/mm."""
+    from mbs_gearbox.report.figures import face_load_figure
+
+    rng = np.random.default_rng(3)
+    z = np.linspace(-9e-3, 9e-3, 7)
+    p = rng.uniform(0.0, 5.0, 4000)
+    w = 2e5 * (1 + z / 0.02)[None, :] * (1 + 0.2 * np.sin(2 * np.pi * p))[:, None]
+    fig = face_load_figure(z, p, w, "synthetic", bins=20)
+    check_readable("face_load", fig)
+    grid = np.asarray(fig.axes[0].collections[0].get_array()).reshape(20, 7)
+    centres = (np.arange(20) + 0.5) / 20
+    expected = 200.0 * (1 + z / 0.02)[None, :] * (1 + 0.2 * np.sin(2 * np.pi * centres))[:, None]
+    np.testing.assert_allclose(grid, expected, rtol=0.02)
+    right = [ax for ax in fig.axes if ax.get_title(loc="left") == "line load across the face"][0]
+    mean = [ln for ln in right.get_lines() if ln.get_label() == "mean"][0]
+    np.testing.assert_allclose(mean.get_ydata(), w.mean(axis=0) / 1e3)

@@ -23,7 +23,8 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class MeshInfo:
-    """One gear pair: shafts, tooth numbers and mesh order (per input revolution)."""
+    """One gear pair: shafts, tooth numbers, mesh order (per input revolution) and, for a sliced mesh, the
+    centres and widths of its slices across the face [m] (in the order of its ``slice_load`` channels)."""
 
     name: str
     driving_shaft: str
@@ -31,6 +32,8 @@ class MeshInfo:
     z_driving: int
     z_driven: int
     order: float
+    slice_centres: tuple[float, ...] = ()
+    slice_widths: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -69,7 +72,14 @@ class Kinematics:
         try:
             meshes = {
                 p: MeshInfo(
-                    p, m["driving_shaft"], m["driven_shaft"], int(m["z_driving"]), int(m["z_driven"]), float(m["order"])
+                    p,
+                    m["driving_shaft"],
+                    m["driven_shaft"],
+                    int(m["z_driving"]),
+                    int(m["z_driven"]),
+                    float(m["order"]),
+                    tuple(float(z) for z in m.get("slice_centres_m", ())),
+                    tuple(float(b) for b in m.get("slice_widths_m", ())),
                 )
                 for p, m in d.get("meshes", {}).items()
             }

@@ -122,6 +122,29 @@ def _mesh_tables(run: Run, w: _Figures, H) -> None:
         w.view(H.ste_view, curve, title, dte)
 
 
+def _face_loads(run: Run, w: _Figures) -> None:
+    """The load distribution over the face and the mesh cycle of every sliced mesh."""
+    meshes = run.kinematics.meshes if run.kinematics is not None else {}
+    for p in run.items(T.MESH_SLICE_LOAD):
+        info = meshes.get(p)
+        if info is None or len(info.slice_centres) < 2 or not run.has(T.mesh_dte(p)):
+            continue
+        lines, dte = run.group(T.mesh_slice_load(p)), run.group(T.mesh_dte(p))
+        n = min(lines.time.size, dte.time.size)
+        mean = lines.values[:n].mean(axis=0)
+        b = np.array(info.slice_widths)
+        k_h_beta = mean.max() / (mean @ b / b.sum()) if b.size == mean.size and mean @ b > 0 else float("nan")
+        title = (
+            f"Gear pair {p}: load distribution across the face ({len(info.slice_centres)} slices); "
+            f"K_Hbeta of the mean distribution {k_h_beta:.3f}"
+        )
+        if run.has(T.mesh_face_load(p)):
+            k = run.group(T.mesh_face_load(p)).channel("peak_to_mean")
+            title += f", instantaneous peak-to-mean up to {np.max(k):.3f}"
+        face = F.face_load_figure(np.array(info.slice_centres), dte.channel("position")[:n], lines.values[:n], title)
+        w.figure(face, f"mesh_{p}_face_load")
+
+
 def _time_histories(run: Run, w: _Figures, H) -> None:
     """Mesh force and DTE of every pair, and the bearing forces, over time."""
     for p in run.items(T.MESH_DTE):
@@ -216,6 +239,7 @@ def _operating_point(run: Run, other: Run | None, w: _Figures, erp_frequency: fl
             w.view(H.surface_view, run.surface.nodes, run.surface.faces, dens, title)
     _time_histories(run, w, H)
     _mesh_tables(run, w, H)
+    _face_loads(run, w)
     if run.modes is not None:
         fs = run.group(run.input_topic).sample_rate
         f_top = min(Q.resolved_fmax(run), fs / 2)
@@ -294,6 +318,7 @@ def _runup(run: Run, other: Run | None, w: _Figures) -> dict:
             w.view(H.surface_view, run.surface.nodes, run.surface.faces, dens, title)
     _time_histories(run, w, H)
     _mesh_tables(run, w, H)
+    _face_loads(run, w)
     s = build_summary(run, None, cuts, labels, erp_cuts)
     s["order_cut_resolution"] = _resolution(Q.runup_blocks(run, g0.time)) if len(g0.time) >= 8 else ""
     s["warnings"] = s.get("warnings", []) + warnings

@@ -532,6 +532,49 @@ def envelope(t: np.ndarray, v: np.ndarray, columns: int = 4000) -> tuple[np.ndar
     return x, y
 
 
+def face_load_figure(z: np.ndarray, position: np.ndarray, lines: np.ndarray, title: str, bins: int = 40) -> Figure:
+    """Load distribution across the face width: the line load over the face and the mesh cycle (mean of the
+    samples in each of ``bins`` mesh-position bins), and its mean, minimum and maximum over the record.
+
+    Parameters
+    ----------
+    z : ndarray, shape (N,)
+        Slice centres across the face from its centre [m].
+    position : ndarray, shape (n,)
+        Mesh position of each sample [mesh cycles].
+    lines : ndarray, shape (n, N)
+        Line load of each slice at each sample [N/m].
+    title : str
+    bins : int
+    """
+    fig, (a1, a2) = _figure(1, 2, (12.0, 4.8))
+    zz = np.asarray(z, float) * 1e3
+    w = np.asarray(lines, float) / 1e3
+    p = np.mod(np.asarray(position, float), 1.0)
+    k = np.minimum((p * bins).astype(int), bins - 1)
+    counts = np.bincount(k, minlength=bins)
+    grid = np.full((bins, zz.size), np.nan)
+    for j in range(zz.size):
+        sums = np.bincount(k, weights=w[:, j], minlength=bins)
+        grid[:, j] = np.where(counts > 0, sums / np.maximum(counts, 1), np.nan)
+    edges = np.linspace(0.0, 1.0, bins + 1)
+    dz = np.diff(zz)
+    z_edges = np.concatenate(([zz[0] - dz[0] / 2], zz[:-1] + dz / 2, [zz[-1] + dz[-1] / 2])) if zz.size > 1 else zz
+    mesh = a1.pcolormesh(z_edges, edges, grid, cmap="viridis", shading="flat")
+    fig.colorbar(mesh, ax=a1, label="line load [N/mm]")
+    a1.set_xlabel("position across the face [mm]")
+    a1.set_ylabel("mesh position [mesh cycles]")
+    a1.set_title("line load over the face and the mesh cycle", loc="left", fontsize=10)
+    a1.grid(True, color="w", alpha=0.3, lw=0.5)
+    a2.fill_between(zz, w.min(axis=0), w.max(axis=0), color="C0", alpha=0.25, label="min-max over the record")
+    a2.plot(zz, w.mean(axis=0), color="C0", marker=".", lw=1.5, label="mean")
+    a2.set_title("line load across the face", loc="left", fontsize=10)
+    _finish(a2, "position across the face [mm]", "line load [N/mm]", True)
+    a2.set_ylim(bottom=min(0.0, float(np.nanmin(w))))
+    fig.suptitle(title)
+    return fig
+
+
 def ste_figure(
     curves: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
     title: str,
