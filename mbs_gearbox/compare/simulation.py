@@ -31,6 +31,8 @@ class SimulatedSignals:
     angle : ndarray, shape (n,)
         Angle of the compared shaft [rad].
     shaft : str
+    source : str
+        The recording read (for messages).
     """
 
     time: np.ndarray
@@ -39,6 +41,7 @@ class SimulatedSignals:
     quantities: dict[str, str]
     angle: np.ndarray
     shaft: str
+    source: str = ""
 
     @property
     def speed(self) -> np.ndarray:
@@ -97,4 +100,5 @@ def simulated_signals(run: Run, cmap: ChannelMap) -> SimulatedSignals:
         g = groups[_topic(e)]
         signals[e.label] = on_grid(g.time, g.channel(_DIRECTION_CHANNEL[e.direction]))
         quantities[e.label] = "force" if e.kind == "bearing" else "velocity"
-    return SimulatedSignals(grid, 1.0 / step, signals, quantities, on_grid(t, sh.channel("angle")), cmap.tacho.shaft)
+    angle = on_grid(t, sh.channel("angle"))
+    return SimulatedSignals(grid, 1.0 / step, signals, quantities, angle, cmap.tacho.shaft, str(run.path))

@@ -15,7 +15,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .hcb import HCBModes, Interface, compute_hcb_modes, marker_subset
+from .hcb import HCBModes, Interface, centred_weights, compute_hcb_modes, marker_subset
 from .mesh import FEModel
 
 FFRF_TERMS = (
@@ -146,21 +146,26 @@ class ReducedBody:
         if c.shape != (3, 3) or not np.allclose(c @ c.T, np.eye(3), atol=1e-12) or np.linalg.det(c) < 0:
             raise ValueError("rotation must be a proper 3x3 rotation matrix (C C^T = I, det C = +1)")
 
-        def blocks(n: int) -> np.ndarray:
-            return np.kron(np.eye(n), c)
+        def turn_rows(a: np.ndarray) -> np.ndarray:
+            """``kron(I_n, C) @ a`` for ``a`` of 3n rows, without forming the (3n, 3n) block matrix (the mode
+            rows of a shaft's kept surface nodes make n ~ 1e4: the dense product took seconds and gigabytes)."""
+            a = np.asarray(a, float)
+            return np.einsum("ij,kj...->ki...", c, a.reshape(a.shape[0] // 3, 3, *a.shape[1:])).reshape(a.shape)
 
-        k, m = len(self.positions), self.n_modes
+        def turn_columns(a: np.ndarray) -> np.ndarray:
+            """``a @ kron(I_n, C).T`` for ``a`` of 3n columns."""
+            return turn_rows(np.asarray(a, float).T).T
+
         f = self.ffrf
-        bm = blocks(m)
         ffrf = {
             "inertiaLocal": c @ f["inertiaLocal"] @ c.T,
             "chiU": c @ f["chiU"],
-            "mPsiTildePsi": bm @ f["mPsiTildePsi"],
-            "mPsiTildePsiTilde": bm @ f["mPsiTildePsiTilde"] @ bm.T,
+            "mPsiTildePsi": turn_rows(f["mPsiTildePsi"]),
+            "mPsiTildePsiTilde": turn_columns(turn_rows(f["mPsiTildePsiTilde"])),
             "mPhitTPsi": c @ f["mPhitTPsi"],
-            "mPhitTPsiTilde": c @ f["mPhitTPsiTilde"] @ bm.T,
+            "mPhitTPsiTilde": turn_columns(c @ f["mPhitTPsiTilde"]),
             "mXRefTildePsi": c @ f["mXRefTildePsi"],
-            "mXRefTildePsiTilde": c @ f["mXRefTildePsiTilde"] @ bm.T,
+            "mXRefTildePsiTilde": turn_columns(c @ f["mXRefTildePsiTilde"]),
         }
         itfs = {
             n: InterfaceData(i.name, i.kind, i.marker_nodes, i.weights, c @ np.asarray(i.centre, float))
@@ -169,7 +174,7 @@ class ReducedBody:
         return ReducedBody(
             node_ids=self.node_ids,
             positions=self.positions @ c.T,
-            modes=blocks(k) @ self.modes,
+            modes=turn_rows(self.modes),
             mass_matrix=self.mass_matrix,
             stiffness_matrix=self.stiffness_matrix,
             n_static=self.n_static,
@@ -230,6 +235,31 @@ class ReducedBody:
         )
 
 
+def rigid_marker(
+    positions: np.ndarray, nodes: np.ndarray, centre: np.ndarray, count: int, name: str = ""
+) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes and weights of an RBE2 marker: ``count`` spread nodes of the face (more if needed), weighted so
+    that their weighted mean is the interface centre (:func:`~mbs_gearbox.flex.hcb.centred_weights`) with all
+    weights positive.
+
+    Raises
+    ------
+    ValueError
+        The centre lies outside the face's convex hull (no positive weights with all its nodes).
+    """
+    while True:
+        sub = marker_subset(positions, nodes, count)
+        w = centred_weights(positions[sub], centre)
+        if w.min() > 0.0:
+            return sub, w
+        if len(sub) == len(nodes):
+            raise ValueError(
+                f"interface {name!r}: its centre {np.round(centre, 6).tolist()} lies outside its face; "
+                "an RBE2 marker needs the centre inside the face nodes' convex hull"
+            )
+        count *= 2
+
+
 def build_reduced_body(
     model: FEModel,
     interfaces: Sequence[Interface],
@@ -246,7 +276,8 @@ def build_reduced_body(
     interfaces : sequence of Interface (first = floating-frame reference)
     n_modes, f_cutoff : fixed-interface mode count or cut-off (Hz), exactly one
     marker_nodes : int
-        Nodes per RBE2 marker (a spread subset; the HCB static modes still use the whole face).
+        Nodes per RBE2 marker (a spread subset, weighted to have its mean at the interface centre, more nodes
+        where that needs it; the HCB static modes still use the whole face).
         RBE3 markers use all face nodes with their area weights (the average is their definition).
     extra_nodes : full-mesh node indices to keep in addition
 
@@ -266,8 +297,7 @@ def build_reduced_body(
     for itf, nodes, w in zip(interfaces, hcb.node_sets, hcb.weights):
         centre = np.asarray(itf.centre) if itf.centre is not None else w @ pos[nodes]
         if itf.kind == "RBE2":
-            sub = marker_subset(pos, nodes, marker_nodes)
-            chosen[itf.name] = (sub, np.full(len(sub), 1.0 / len(sub)), centre)
+            chosen[itf.name] = (*rigid_marker(pos, nodes, centre, marker_nodes, itf.name), centre)
         else:
             chosen[itf.name] = (nodes, w / w.sum(), centre)
     keep = set(np.unique(model.radiating_trigs).tolist()) | set(model.points.values()) | set(map(int, extra_nodes))

@@ -142,6 +142,26 @@ class SensorSet:
         """Samples held for the next drain (live groups and the state buffer)."""
         return max([len(self._state[0])] + [len(g._t) for g in self.groups.values() if isinstance(g, SensorGroup)])
 
+    @property
+    def clock(self) -> float:
+        """Time of the next sample [s] (-inf: the next call of :meth:`maybe_sample` samples). A run continued from
+        a saved state sets it back to the saved value, so that it samples at the same times.
+
+        Examples
+        --------
+        >>> s = SensorSet(sample_period=1e-3)
+        >>> s.clock
+        -inf
+        >>> s.clock = 0.25
+        >>> s.clock
+        0.25
+        """
+        return self._next
+
+    @clock.setter
+    def clock(self, t: float) -> None:
+        self._next = float(t)
+
     def reset_clock(self) -> None:
         """Forget the last sample time (after a settling phase that was not recorded)."""
         self._next = -np.inf

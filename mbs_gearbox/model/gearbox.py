@@ -493,7 +493,8 @@ class Bearing:
     preload: float = key(
         0.0,
         "N",
-        "Axial preload of the two rows of an 'angular_contact_pair'; the other types model no preload and ignore it.",
+        "Axial preload of the two rows of an 'angular_contact_pair' (only that type: a single bearing's preload "
+        "needs its counterpart).",
         minimum=0.0,
         maximum=1e6,
     )
@@ -1104,10 +1105,11 @@ class Runup:
     time: float = key(unit="s", doc="Ramp duration.", greater_than=0.0, maximum=3600.0)
     torque: float = key(unit="N m", doc="Output load torque.", minimum=0.0, maximum=1e7)
     settle_time: float = key(
-        0.02,
+        0.1,
         "s",
-        "Unrecorded settling at the start speed before the ramp: at least two settling windows (whole periods of "
-        "the excitation, solver.settle_tolerance), to show the start steady.",
+        "Longest unrecorded settling at the start speed before the ramp: at least two settling windows (whole "
+        "periods of the excitation, solver.settle_tolerance), to show the start steady; it ends as soon as the "
+        "start is steady (the sliced meshes' lightly damped tilt modes took 0.08 s on the quick start).",
         minimum=0.0,
         maximum=3600.0,
     )
@@ -1173,6 +1175,9 @@ class GearboxModel:
         Hash of the file's bytes, carried into every result.
     text : str
         The model file's text, attached to recordings.
+    allowed_paths : tuple of str
+        Folders besides the model file's own folder tree where files the model names may lie (the
+        command line's ``--allow-path``; see :mod:`mbs_gearbox.model.paths`).
     """
 
     meta: Meta = key(doc="Name and description.")
@@ -1197,6 +1202,7 @@ class GearboxModel:
     path: str = field(default="")
     sha256: str = field(default="")
     text: str = field(default="")
+    allowed_paths: tuple[str, ...] = field(default=())
 
     def material(self, name: str) -> Material:
         return _by_name(self.materials, name, "material")

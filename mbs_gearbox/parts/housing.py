@@ -41,13 +41,16 @@ from ..flex.selection import FaceSelector
 from ..flex.shell import Bolt, BoltJoint, SplitShellGeometry, bolt_positions, mesh_split_shell
 from ..flex.step import BoreSpec, StepHousing
 from ..model import GearboxModel
-from ..model.errors import IssueList
+from ..model.errors import Issue, IssueList, ModelError
+from ..model.paths import referenced_path
 from .frame import Frame
 
 #: side of the square foot pad of a mount, as a fraction of the smallest box size
 FOOT_FRACTION = 0.25
 #: diameter of the spot face under a mount of a shell on a base flange, as a fraction of the flange width
 SPOT_FACE_FRACTION = 0.5
+#: a box mount may lie at most this fraction of the smallest box size outside the box (its foot pad's length)
+MOUNT_REACH = 0.5
 
 
 @dataclass(frozen=True)
@@ -136,6 +139,7 @@ def housing_geometry(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry
             )
         )
     foot = FOOT_FRACTION * float(min(size))
+    _check_mount_positions(model, frame, centre, size)
     mounts = tuple(Mount(m.name, tuple(frame.to_sim(m.position) - centre), "foot", foot) for m in h.mounts)
     points = tuple(MeasurementPoint(p.name, tuple(frame.to_sim(p.position) - centre)) for p in h.points)
     geom = HousingGeometry(
@@ -150,6 +154,33 @@ def housing_geometry(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry
         mesh_order=h.box.element_order,
     )
     return geom, centre
+
+
+def _check_mount_positions(model: GearboxModel, frame: Frame, centre: np.ndarray, size: np.ndarray) -> None:
+    """A mount of the box housing grows a foot pad from the nearest box face to its position: refuse a position
+    farther out than ``MOUNT_REACH`` x the smallest box size (the pad would be a long beam that changes the mount
+    forces) or deeper inside than the wall (in the cavity)."""
+    h = model.housing
+    half = 0.5 * np.asarray(size, float)
+    reach = MOUNT_REACH * float(min(size))
+    issues = IssueList(model.path or "<model>")
+    for i, m in enumerate(h.mounts):
+        p = np.abs(frame.to_sim(m.position) - centre)
+        outside = float(np.linalg.norm(np.maximum(p - half, 0.0)))
+        depth = float(np.min(half - p))
+        if outside > reach:
+            issues.add(
+                f"housing.mounts[{i}].position",
+                f"lies {outside:.4g} m outside housing.box; allowed: at most {reach:.4g} m ({MOUNT_REACH} x the "
+                "smallest box size, the longest foot pad): place the mount on or near the box",
+            )
+        elif depth > h.box.wall_thickness:
+            issues.add(
+                f"housing.mounts[{i}].position",
+                f"lies {depth:.4g} m inside the box outline, in the cavity; allowed: on the outline, at most the "
+                f"wall thickness {h.box.wall_thickness:g} m inside, or outside it",
+            )
+    issues.raise_if_any()
 
 
 def _material(model: GearboxModel) -> Material:
@@ -285,8 +316,7 @@ def step_housing(model: GearboxModel, frame: Frame) -> tuple[StepHousing, np.nda
     bearings = [b for b in model.bearings if b.in_housing]
     stations = [frame.to_sim(model.shaft(b.shaft).point(b.axial_position)) for b in bearings]
     centre = np.mean(stations or [frame.to_sim(m.position) for m in h.mounts], axis=0)
-    base = Path(model.path).parent if model.path else Path.cwd()
-    file = Path(st.file) if Path(st.file).is_absolute() else base / st.file
+    file = referenced_path(model, "housing.step.file", st.file)
 
     def selector(name: str, position, sel) -> FaceSelector:
         if sel.radius > 0:
@@ -367,15 +397,15 @@ class FEHousing:
         h = model.housing
         fe = h.fe
         issues = IssueList(model.path or "<model>")
-        base = Path(model.path).parent if model.path else Path.cwd()
         files = {}
         for key, name in fe.files.items():
-            f = Path(name) if Path(name).is_absolute() else base / name
             if not name:
                 issues.add(f"housing.fe.{key}", f"format = {fe.format!r} needs this file")
-            elif not f.is_file():
-                issues.add(f"housing.fe.{key}", f"file {str(f)!r} does not exist")
-            files[key] = f
+                continue
+            try:
+                files[key] = referenced_path(model, f"housing.fe.{key}", name)
+            except ModelError as exc:
+                issues.issues.extend(exc.issues)
         issues.raise_if_any()
         with _model_errors(model.path, _fe_key):
             files = fe_files(fe.format, files)
@@ -442,8 +472,19 @@ class FEHousing:
     def load(self) -> FEModel:
         """Read, convert to SI, place in the flex frame and check each node set against its interface
         centre (``ModelError`` for a centroid farther than ``position_tolerance``)."""
-        with _model_errors(self.model_path, _fe_key):
-            fe = import_fe(self.format, self.files, list(self.sets.values()), length_unit=self.length_unit)
+        try:
+            with _model_errors(self.model_path, _fe_key):
+                fe = import_fe(self.format, self.files, list(self.sets.values()), length_unit=self.length_unit)
+        except ModelError:  # a flex InputError, already named by its key
+            raise
+        except (OSError, ValueError, RuntimeError) as exc:
+            # the files are read together; the message names the one at fault but never quotes it
+            names = ", ".join(p.name for p in self.files.values())
+            reason = exc.strerror if isinstance(exc, OSError) else "not in the expected format"
+            raise ModelError(
+                self.model_path or "<model>",
+                [Issue("housing.fe", f"the FE housing ({names}) cannot be imported: {reason}")],
+            ) from exc
         fe.node_sets = {k: fe.node_sets[v] for k, v in self.sets.items()}
         transform(fe, self.rotation, -self.centre)
         issues = IssueList(self.model_path or "<model>")

@@ -29,11 +29,22 @@ Shaft names, pair names, bearing names, mount names and point names are those of
 
 - `{run}`: `model_hash` (SHA-256 of the model file), `step_size_s`, `operating_point` (JSON:
   `{{"kind": "operating_point", "speed_rpm", "torque", "duration"}}` or
-  `{{"kind": "runup", "from_rpm", "to_rpm", "time", "torque"}}`), package versions, `status`
-  (`completed` or `failed: <message>`), solver statistics (steps, Newton iterations, Jacobian updates,
-  wall time).
+  `{{"kind": "runup", "from_rpm", "to_rpm", "time", "torque"}}`), package versions, `status`, solver
+  statistics (steps, Newton iterations, Jacobian updates, wall time), and `resumed_from` for a resumed run.
+  `status` is `running` while the run records (a file left so by a killed process is partial, see below),
+  then `completed`, `failed: <message>` or `interrupted at t = <time> s of <end> s` (SIGINT or SIGTERM);
+  `recover` writes `recovered (process ended at t = <last sample> s)` and keeps the old one under
+  `status_before_recovery`. The file holds two `{run}` records, at the start and at the end; readers take the
+  last.
 - `{gearbox}`: JSON under the key `{key}` describing the kinematics needed for order analysis:
   `{kinematics}`.
+- `{modes}` (runs, run-ups and harmonic sweeps): JSON under the key `{modes_key}`, the coupled natural
+  frequencies of the gearbox linearised at its static state, at the operating speed or at speeds over the
+  range: `{modes_layout}`; mode types `torsional`, `lateral`, `axial`, `housing panel`, `housing rigid`,
+  `shaft elastic`; whirl `forward`, `backward` or `""`. Read with `Run(path).modes`.
+- `{ste}` (runs and run-ups): JSON under the key `{ste_key}`, per gear pair the table the mesh force law
+  interpolates at its static force: `{{pair: {{"position": mesh position [0, 1), "ste_m", "stiffness_N_per_m",
+  "static_force_N"}}}}`. Read with `Run(path).mesh_ste`.
 
 ## Attachments
 
@@ -45,14 +56,42 @@ Shaft names, pair names, bearing names, mount names and point names are those of
   face per unit frame velocity `[vx, vy, vz, wx, wy, wz]`, so that the surface normal velocity is
   `v_n = face_rigid @ frame_velocity + face_modes @ qd` (small rotations); `point_names` (n_p,),
   `point_modes` (n_p, 3, m) and `point_rigid` (n_p, 3, 6) for the named points likewise.
+- `{restart}<time in ns, 20 digits>` (media type `application/x-npz`), one per recorded chunk: the state a
+  resumed run continues from (`mbs_gearbox.record.restart`; arrays `a_ode2`, `a_ode2_t`, `a_ode2_tt`,
+  `a_a_algorithmic`, `a_ae`, `a_ode1`, `a_data`, the time, and an `info` JSON with the run's model hash,
+  operating point, step size, housing and settling options, the start of the recorded part, the steady start's
+  and the settling's outcome, the sensor clock, the solver statistics, the recorder's per-topic state and the
+  summary's running statistics). It is written right after the chunk's samples are on disk, so the messages
+  before it in file order are the whole recording up to its time. `read_attachments` leaves these out unless
+  called with `restart_states=True`.
+
+## Partial recordings, recovery, resume
+
+A run flushes its samples and writes a restart state after every recorded chunk (`{solver}`: `chunk`),
+from the moment its recording starts: an operating point's two steady windows handed to the recorder, a
+run-up's start shown steady (the first restart state lies there). Stopped by SIGINT or SIGTERM, it completes
+the current time step, writes what it sampled, closes the file (summary and footer) and sets
+`status = "interrupted at t = ... s of ... s"`. A killed process (SIGKILL, a crash) leaves the file without
+summary and footer: the standard reader's `make_reader(f).iter_messages()` refuses it,
+`mbs_gearbox.record.read_mcap` reads it front to back up to the last complete record, and
+`mbs-gearbox recover FILE.mcap` rewrites that readable part as a complete, indexed file. Either way only the
+chunk that was being computed is lost. `report` and `compare` warn on such files (`report` at the top of
+`summary.md`, under `warning` in `summary.json` and in every figure title).
+
+`mbs-gearbox run ... --resume FILE.mcap` (or `runup`) with the model and options of the stopped run checks
+them against the file's last restart state (an error names what differs), builds the system as before,
+copies the file's messages up to that state and continues; it neither solves the steady start nor settles
+again (the state lies inside the recorded part). The result is the recording an uninterrupted run would have
+written, message for message. A run stopped before its recording started (while it settles; what it sampled
+then is kept, but without a restart state) starts over.
 
 ## Harmonic sweep
 
 `mbs-gearbox harmonic` writes the steady-state response over a speed range in the same format. The
 log time of every message is the **input speed in rpm read as seconds** (1 s = 1 rpm). Amplitudes are
 peak amplitudes; a channel `<line>` holds one excitation line, `{upper}` the upper effective estimate
-over all lines. Metadata `{run}` (`operating_point` of kind `harmonic_sweep`) and `{harmonic}`
-(`speed_axis`, `lines`, `orders`, `amplitudes`); attachments `{model}` and, with a flexible housing,
+over all lines. Metadata `{run}` (`operating_point` of kind `harmonic_sweep`), `{harmonic}`
+(`speed_axis`, `lines`, `orders`, `amplitudes`) and `{modes}`; attachments `{model}` and, with a flexible housing,
 `{surface}`.
 
 """
@@ -64,6 +103,12 @@ _KINEMATICS = (
     '"meshes": {pair: {"driving_shaft", "driven_shaft", "z_driving", "z_driven", '
     '"order": mesh order of the input shaft}}, '
     '"bearings": {name: {"shaft", "orders": {"BPFO", "BPFI", "BSF", "FTF"} per revolution of its shaft}}}'
+)
+
+
+_MODES = (
+    '{"speeds_rpm": [...], "fmax_hz": the solver\'s max_frequency (modes at or below it), '
+    '"modes": [{"frequency_hz", "type", "whirl", "damping_ratio"} per speed], "note": why none were recorded}'
 )
 
 
@@ -103,8 +148,14 @@ def render() -> str:
         model=T.MODEL_ATTACHMENT,
         solver=T.SOLVER_SETTINGS_ATTACHMENT,
         surface=T.HOUSING_SURFACE_ATTACHMENT,
+        restart=T.RESTART_ATTACHMENT_PREFIX,
         upper=T.UPPER,
         kinematics=_KINEMATICS,
+        modes=T.MODES_RECORD,
+        modes_key=T.MODES_KEY,
+        modes_layout=_MODES,
+        ste=T.MESH_STE_RECORD,
+        ste_key=T.MESH_STE_KEY,
     )
     return (
         _INTRO.format(preview=T.PREVIEW_PREFIX)

@@ -42,6 +42,15 @@ GEARBOX_RECORD = "gearbox"
 GEARBOX_KEY = "json"
 #: Metadata record of a harmonic sweep (speed axis, lines and their orders).
 HARMONIC_RECORD = "harmonic"
+#: Metadata record of the coupled natural frequencies at the result's speeds (JSON under :data:`MODES_KEY`).
+MODES_RECORD = "modes"
+#: Key of the modes JSON in :data:`MODES_RECORD`.
+MODES_KEY = "json"
+#: Metadata record of every mesh's static transmission error and stiffness over one mesh cycle at its static
+#: force (JSON under :data:`MESH_STE_KEY`).
+MESH_STE_RECORD = "mesh_ste"
+#: Key of the STE JSON in :data:`MESH_STE_RECORD`.
+MESH_STE_KEY = "json"
 
 #: Attachment: the model file as loaded.
 MODEL_ATTACHMENT = "model.toml"
@@ -49,6 +58,8 @@ MODEL_ATTACHMENT = "model.toml"
 SOLVER_SETTINGS_ATTACHMENT = "solver_settings.json"
 #: Attachment (flexible housing only): the radiating surface and its velocity maps (``.npz``).
 HOUSING_SURFACE_ATTACHMENT = "housing_surface.npz"
+#: Attachments ``restart/<time in ns, 20 digits>``: the restart state after each recorded chunk (:mod:`.restart`).
+RESTART_ATTACHMENT_PREFIX = "restart/"
 
 _LAYOUTS = ("fixed", "numbered", "lines", "lines+upper")
 #: Channel of a harmonic topic that holds the upper effective estimate over all lines.
