@@ -11,7 +11,7 @@ four variants, at the model's first operating point:
 
 Prints one table per model (markdown) and writes ``scripts/sliced_mesh_study.json``.
 
-    python3 scripts/sliced_mesh_study.py [--models two_stage_helical tracked_vehicle] [--duration 0.05]
+    python3 scripts/sliced_mesh_study.py [--models two_stage_helical tracked_vehicle_6th] [--duration 0.05]
 """
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ def _harmonic(model, rigid: bool) -> dict:
 
 def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--models", nargs="+", default=["two_stage_helical", "tracked_vehicle"])
+    ap.add_argument("--models", nargs="+", default=["two_stage_helical", "tracked_vehicle_6th"])
     ap.add_argument("--duration", type=float, default=0.05, help="recorded seconds of each time-domain run")
     ap.add_argument("--no-time-domain", action="store_true")
     args = ap.parse_args(argv)
