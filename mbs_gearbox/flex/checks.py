@@ -123,9 +123,31 @@ class FrequencyComparison:
         return "\n".join(lines)
 
 
-def _mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Modal assurance criterion ``MAC[i, j]`` between the columns ``a[:, i]`` and ``b[:, j]`` (real shapes).
+
+    Examples
+    --------
+    >>> mac(np.array([[1.0, 0.0], [0.0, 1.0]]), np.array([[2.0], [2.0]])).round(2).tolist()
+    [[0.5], [0.5]]
+    """
     num = np.abs(a.T @ b) ** 2
     return num / np.outer(np.sum(a * a, axis=0), np.sum(b * b, axis=0))
+
+
+def reduced_modes(body: ReducedBody, fixed: Sequence[str] = (), n: int = 10) -> tuple[np.ndarray, np.ndarray]:
+    """Natural frequencies (Hz) and kept-node displacements (3k, n) of the lowest ``n`` elastic modes of a
+    reduced body, free-free (``fixed=()``, the six rigid-body modes dropped) or with the named interfaces
+    clamped."""
+    mass, stiff, b = reduced_system(body)
+    if fixed:
+        nsp = null_space(np.vstack([interface_motion_map(body, k, b) for k in fixed]))
+    else:
+        nsp = np.eye(mass.shape[0])
+    n_rigid = 0 if fixed else 6
+    w2, v = eigh(nsp.T @ stiff @ nsp, nsp.T @ mass @ nsp)
+    idx = np.argsort(w2)[n_rigid : n_rigid + n]
+    return np.sqrt(np.abs(w2[idx])) / (2 * np.pi), b @ nsp @ v[:, idx]
 
 
 def compare_frequencies(
@@ -133,17 +155,8 @@ def compare_frequencies(
 ) -> FrequencyComparison:
     """Natural frequencies (Hz) and MAC of full vs reduced model, free-free (``fixed=()``, rigid
     modes dropped) or mounted (the named interfaces clamped)."""
-    mass, stiff, b = reduced_system(body)
-    if fixed:
-        g = np.vstack([interface_motion_map(body, k, b) for k in fixed])
-        nsp = null_space(g)
-    else:
-        nsp = np.eye(mass.shape[0])
+    red_hz, red_shapes = reduced_modes(body, fixed, n_compare)
     n_rigid = 0 if fixed else 6
-    w2r, vr = eigh(nsp.T @ stiff @ nsp, nsp.T @ mass @ nsp)
-    idx = np.argsort(w2r)[n_rigid : n_rigid + n_compare]
-    red_hz = np.sqrt(np.abs(w2r[idx])) / (2 * np.pi)
-    red_shapes = b @ nsp @ vr[:, idx]
 
     p, masters = _full_transform(model, interfaces, body, fixed)
     kf = (p.T @ model.fem.GetStiffnessMatrix() @ p).tocsc()
@@ -152,13 +165,13 @@ def compare_frequencies(
     # order of the first elastic eigenvalue: with sigma = -1 a stiff part (shaft, omega^2 ~ 1e8)
     # leaves K - sigma M singular to round-off and ARPACK returned wrong free-free modes (an extra
     # zero mode, frequencies 10 % off, MAC < 0.3). The reduced model bounds omega_1^2 from above.
-    sigma = -0.25 * max(float(w2r[idx[0]]), 1.0)
+    sigma = -0.25 * max(float((2 * np.pi * red_hz[0]) ** 2), 1.0)
     w2, vec = eigsh(kf, k=n_compare + n_rigid, M=mf, sigma=sigma, which="LM")
     order = np.argsort(w2)[n_rigid:]
     full_hz = np.sqrt(np.abs(w2[order])) / (2 * np.pi)
     dofs = (3 * body.node_ids[:, None] + np.arange(3)).ravel()
     full_shapes = (p @ vec[:, order])[dofs]
-    return FrequencyComparison(full_hz, red_hz, _mac(full_shapes, red_shapes), red_shapes)
+    return FrequencyComparison(full_hz, red_hz, mac(full_shapes, red_shapes), red_shapes)
 
 
 def static_interface_check(

@@ -3,7 +3,8 @@
 A key path names one value of the model file the way the loader's error messages do:
 ``housing.box.wall_thickness``, ``gear_pairs[stage_1].damping_ratio`` (an array entry by its
 ``name``) or ``gear_pairs[0].damping_ratio`` (by index), ``bearings[B1_input_front].preload``,
-``gears[pinion].microgeometry.tip_relief``. The path is checked against the model schema, so a
+``gears[pinion].microgeometry.tip_relief``, ``materials.aluminium.youngs_modulus`` (a named table
+such as a material by its name; a predefined material the file does not define is copied into it). The path is checked against the model schema, so a
 key that the file leaves at its default can be varied too, and a wrong path is an error naming
 the path and what exists there. The varied dict is validated by
 :func:`mbs_gearbox.model.from_dict` like a file, so a value out of range is the loader's
@@ -98,12 +99,19 @@ def schema_field(path: str):
     'm'
     """
     table, done, f = ROOT, "", None
+    named = False
     for step in parse_key_path(path):
         if table is None:
             raise ValueError(f"key path {path!r}: {done} is a value, not a table")
+        if named:  # the name of an entry of a named table: its layout is the named table's
+            done, named = f"{done}.{step.key}", False
+            continue
         f = _field(table, step.key, done, path)
         done = f"{done}.{step.key}" if done else step.key
         table = f.table
+        named = f.kind == "named_tables"
+    if named:
+        raise ValueError(f"key path {path!r} ends at the named tables {done}; name an entry and a key inside it")
     return f
 
 
@@ -114,14 +122,27 @@ def get_value(data: dict[str, Any], path: str) -> Any:
     --------
     >>> get_value({"gear_pairs": [{"name": "mesh"}]}, "gear_pairs[mesh].damping_ratio")
     0.05
+    >>> get_value({}, "materials.aluminium.youngs_modulus")
+    70000000000.0
     """
+    field = schema_field(path)
     node: Any = data
     done = ""
-    for step in parse_key_path(path):
+    table, predefined = ROOT, None
+    steps = parse_key_path(path)
+    for i, step in enumerate(steps):
         done = f"{done}.{step.key}" if done else step.key
+        f = table.field(step.key) if table is not None else None
+        table = f.table if f is not None else None
+        if predefined is not None:
+            predefined = predefined.get(step.key) if isinstance(predefined, dict) else None
+        elif f is not None and f.kind == "named_tables":
+            predefined = f.default  # the predefined entries (materials) hold the defaults of their keys
         node = node.get(step.key) if isinstance(node, dict) else None
         if node is None:
-            return schema_field(path).default
+            for rest in steps[i + 1 :]:
+                predefined = predefined.get(rest.key) if isinstance(predefined, dict) else None
+            return field.default if predefined is None or isinstance(predefined, dict) else predefined
         if step.entry is not None:
             node = node[_entry_index(node, step.entry, done, path)]
     return node
@@ -155,16 +176,31 @@ def set_value(data: dict[str, Any], path: str, value: Any) -> dict[str, Any]:
     >>> d = {"gear_pairs": [{"name": "mesh", "damping_ratio": 0.05}]}
     >>> set_value(d, "gear_pairs[mesh].damping_ratio", 0.1)["gear_pairs"][0]["damping_ratio"]
     0.1
+    >>> set_value({}, "materials.aluminium.density", 2650.0)
+    {'materials': {'aluminium': {'youngs_modulus': 70000000000.0, 'poisson_ratio': 0.33, 'density': 2650.0}}}
     """
     steps = parse_key_path(path)
     out = copy.deepcopy(data)
     node: dict[str, Any] = out
     table = ROOT
     done = ""
+    named = None
     for i, step in enumerate(steps):
+        last = i == len(steps) - 1
+        if named is not None:  # the entry's name; a predefined entry the file lacks starts as its copy
+            done = f"{done}.{step.key}"
+            if last:
+                raise ValueError(f"key path {path!r} ends at the table {done}; name a key inside it")
+            node = node.setdefault(step.key, copy.deepcopy(named.default.get(step.key, {})))
+            table, named = named.table, None
+            continue
         f = _field(table, step.key, done, path)
         done = f"{done}.{step.key}" if done else step.key
-        last = i == len(steps) - 1
+        if f.kind == "named_tables":
+            if last or step.entry is not None:
+                raise ValueError(f"key path {path!r}: name an entry of {done} as {done}.<name>.<key>")
+            node, named = node.setdefault(step.key, {}), f
+            continue
         if f.kind == "tables":
             if step.entry is None:
                 raise ValueError(
