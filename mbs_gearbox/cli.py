@@ -158,6 +158,35 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0 if not result.failed else 1
 
 
+def _cmd_update(args: argparse.Namespace) -> int:
+    from .measured.modes import read_modes
+    from .studies.updating import update_housing, updated_model_text
+
+    if args.part != "housing":
+        raise ValueError(f"--part {args.part!r}: model updating is implemented for the housing only")
+    _load(args.model)
+    measured = read_modes(args.modes)
+    result = update_housing(
+        args.model,
+        measured.frequency_hz,
+        args.vary,
+        shapes=measured.shapes,
+        dofs=measured.dofs,
+        weights=measured.weights,
+        condition=args.condition,
+        count=args.count,
+        measured_source=measured.source,
+        max_evaluations=args.max_evaluations,
+    )
+    print(json.dumps(result.as_dict(), indent=2) if args.json else result.describe())
+    if args.output:
+        text = Path(args.model).read_text()
+        values = {p.path: float(v) for p, v in zip(result.parameters, result.values)}
+        Path(args.output).write_text(updated_model_text(text, values))
+        print(f"wrote {args.output}", file=sys.stderr if args.json else sys.stdout)
+    return 0
+
+
 def _load(path: str):
     from .model import load
 
@@ -267,6 +296,27 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true")
     s.add_argument("--output", default=None, help="folder for the mode-shape PNG and the JSON")
     s.set_defaults(func=_cmd_modes)
+
+    s = sub.add_parser("update", help="update housing keys of a model to measured natural frequencies (and shapes)")
+    s.add_argument("model")
+    s.add_argument("--modes", required=True, help="measured modes: CSV or UFF 55 (see docs/measured-data.md)")
+    s.add_argument(
+        "--vary",
+        action="append",
+        required=True,
+        metavar="KEY[=LO:HI]",
+        help="model key to update, e.g. housing.box.wall_thickness=0.006:0.012 or "
+        "materials.aluminium.youngs_modulus (default bounds: half to double the start value)",
+    )
+    s.add_argument("--count", type=int, default=None, help="use the first N measured modes")
+    s.add_argument(
+        "--condition", default="free", choices=("free", "mounted"), help="free-free (hanging) or mounts clamped"
+    )
+    s.add_argument("--part", default="housing", help="the part to update (only 'housing' so far)")
+    s.add_argument("--max-evaluations", type=int, default=40, help="most model evaluations of the solver")
+    s.add_argument("--json", action="store_true")
+    s.add_argument("--output", "-o", default=None, help="updated model file (TOML, comments kept)")
+    s.set_defaults(func=_cmd_update)
     return p
 
 
