@@ -11,7 +11,7 @@ step of a geometric key is a relative change of :data:`RELATIVE_STEP`, large eno
 geometry's noise does not swamp it.
 
 Young's modulus and density of the housing's material do not change the mesh: the body is reduced at
-the start material and its frequencies scaled by ``sqrt(E rho_0 / (E_0 rho))`` (exact for a homogeneous
+a reference material (E_0, rho_0) and its frequencies scaled by ``sqrt(E rho_0 / (E_0 rho))`` (exact for a homogeneous
 linear-elastic body, shapes unchanged), so only geometric keys cost a new reduction, and their Jacobian
 columns are exact.
 
@@ -281,13 +281,20 @@ def _columns(c: Comparison):
 
 
 class _Evaluator:
-    """Model modes for key values; material E and density scale a body reduced at the start material."""
+    """Model modes for key values; material E and density scale a body reduced at a reference material."""
 
     def __init__(self, data, path, parameters, condition, n, dofs, source):
         self.data, self.path, self.parameters = data, path, parameters
         self.condition, self.n, self.dofs, self.source = condition, n, dofs, source
         material = get_value(data, "housing.material")
         self.scales = {f"materials.{material}.youngs_modulus": 0.5, f"materials.{material}.density": -0.5}
+        # the body is reduced at the predefined material of that name where there is one (any reference
+        # is exact; a fixed one lets every start value reuse the cached bodies), else at the start values
+        self.reference = {}
+        for p in parameters:
+            if p.path in self.scales:
+                ref = get_value({}, p.path)
+                self.reference[p.path] = float(ref) if isinstance(ref, (int, float)) else p.start
         self.memo: dict[tuple, ModelModes] = {}
         self.count = 0
 
@@ -298,14 +305,14 @@ class _Evaluator:
         return d
 
     def __call__(self, values: np.ndarray) -> ModelModes:
-        geometric = tuple(float(v) if p.path not in self.scales else p.start for p, v in zip(self.parameters, values))
+        geometric = tuple(self.reference.get(p.path, float(v)) for p, v in zip(self.parameters, values))
         if geometric not in self.memo:
             model = from_dict(self.model_data(np.array(geometric)), self.path)
             self.memo[geometric] = housing_modes(model, self.condition, self.n, self.dofs, self.source)
             self.count += 1
         modes = self.memo[geometric]
         factor = math.prod(
-            (float(v) / p.start) ** self.scales[p.path]
+            (float(v) / self.reference[p.path]) ** self.scales[p.path]
             for p, v in zip(self.parameters, values)
             if p.path in self.scales
         )
