@@ -4,11 +4,11 @@ A key path names one value of the model file the way the loader's error messages
 ``housing.box.wall_thickness``, ``gear_pairs[stage_1].damping_ratio`` (an array entry by its
 ``name``) or ``gear_pairs[0].damping_ratio`` (by index), ``bearings[B1_input_front].preload``,
 ``gears[pinion].microgeometry.tip_relief``, ``materials.aluminium.youngs_modulus`` (a named table
-such as a material by its name; a predefined material the file does not define is copied into it). The path is checked against the model schema, so a
-key that the file leaves at its default can be varied too, and a wrong path is an error naming
-the path and what exists there. The varied dict is validated by
-:func:`mbs_gearbox.model.from_dict` like a file, so a value out of range is the loader's
-:class:`~mbs_gearbox.model.ModelError`.
+such as a material by its name; a predefined material the file does not define is copied into it).
+The path is checked against the model schema, so a key that the file leaves at its default can be
+varied too, and a wrong path is an error naming the path and what exists there. The varied dict is
+validated by :func:`mbs_gearbox.model.from_dict` like a file, so a value out of range is the
+loader's :class:`~mbs_gearbox.model.ModelError`.
 """
 
 from __future__ import annotations
