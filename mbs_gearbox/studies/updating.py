@@ -435,14 +435,14 @@ def _identifiability(jac: np.ndarray, res: np.ndarray) -> tuple[np.ndarray, np.n
     _, s, vt = np.linalg.svd(jac, full_matrices=False)
     keep = s > RANK_TOLERANCE * s[0] if len(s) and s[0] > 0 else np.zeros(len(s), dtype=bool)
     sigma2 = float(res @ res) / max(m - p, 1)
-    # covariance along the determined directions; undetermined ones get a unit prior to read correlation
-    inv = np.where(keep, 1.0 / np.maximum(s, 1e-300) ** 2, 0.0)
+    # covariance along the determined directions; a key with a share in an undetermined one has none
+    inv = np.where(keep, 1.0 / np.maximum(s, 1e-150) ** 2, 0.0)
     cov = (vt.T * inv) @ vt * sigma2
     std = np.sqrt(np.diag(cov))
     if not keep.all():
         std = np.where(np.abs(vt[~keep]).max(axis=0) > 1e-6, np.inf, std)
     # correlation from the normal matrix's inverse, an exactly undetermined direction floored at round-off
-    full = (vt.T / np.maximum(s, 1e-12 * max(s[0], 1e-300)) ** 2) @ vt
+    full = (vt.T / np.maximum(s, max(1e-12 * s[0], 1e-150)) ** 2) @ vt
     d = np.sqrt(np.abs(np.diag(full)))
     corr = full / np.outer(d, d)
     return s, std, corr
