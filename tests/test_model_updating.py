@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mbs_gearbox.cli import main
 from mbs_gearbox.measured.modes import read_modes
 from mbs_gearbox.model import from_dict, load
 from mbs_gearbox.studies.updating import housing_modes, pair_modes, update_housing, updated_model_text
@@ -43,6 +44,12 @@ def _start_model(tmp_path: Path, values: dict[str, float]) -> Path:
 
 def _run(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "mbs_gearbox.cli", *args], capture_output=True, text=True)
+
+
+def _main(capsys, *args: str) -> tuple[int, str]:
+    """The command line in this process (what ``python -m mbs_gearbox.cli`` runs): exit code and stderr."""
+    code = main(list(args))
+    return code, capsys.readouterr().err
 
 
 @pytest.mark.slow
@@ -92,7 +99,7 @@ def test_youngs_modulus_and_density_together_are_not_identifiable(tmp_path: Path
     assert "NOT IDENTIFIABLE" in r.describe()
 
 
-def test_cli_update_writes_the_model_with_comments_and_the_fitted_modulus(tmp_path: Path, truth) -> None:
+def test_cli_update_writes_the_model_with_comments_and_the_fitted_modulus(tmp_path: Path, capsys, truth) -> None:
     """A housing 10 % stiffer than the model rings sqrt(1.1) higher in every mode (f ~ sqrt(E) for one
     homogeneous material): the command fits E = 1.1 E0 to 0.1 %, prints the table and writes a model file
     that keeps the comments and loads with the new E. A wrong exponent of the material scaling would fit
@@ -101,9 +108,12 @@ def test_cli_update_writes_the_model_with_comments_and_the_fitted_modulus(tmp_pa
     f = truth.frequency_hz[:N_MEASURED] * np.sqrt(1.1)
     csv.write_text("# synthetic\nfrequency_hz\n" + "\n".join(f"{x:.6f}" for x in f) + "\n")
     out = tmp_path / "updated.toml"
-    res = _run("update", str(BOX), "--modes", str(csv), "--vary", "materials.aluminium.youngs_modulus", "-o", str(out))
-    assert res.returncode == 0, res.stderr
-    assert "error [%]" in res.stdout and "materials.aluminium.youngs_modulus" in res.stdout
+    assert (
+        main(["update", str(BOX), "--modes", str(csv), "--vary", "materials.aluminium.youngs_modulus", "-o", str(out)])
+        == 0
+    )
+    printed = capsys.readouterr().out
+    assert "error [%]" in printed and "materials.aluminium.youngs_modulus" in printed
     text = out.read_text()
     assert "# Synthetic housing for model-updating tests" in text
     assert load(out).material("aluminium").youngs_modulus == pytest.approx(1.1 * E_TRUE, rel=1e-3)
@@ -118,23 +128,25 @@ def test_cli_update_writes_the_model_with_comments_and_the_fitted_modulus(tmp_pa
         ("housing.box.wall_thickness=0.006:0.008", "start value 0.005"),
     ],
 )
-def test_cli_update_bad_key_or_bounds_is_a_clear_error(tmp_path: Path, vary: str, expected: str) -> None:
+def test_cli_update_bad_key_or_bounds_is_a_clear_error(tmp_path: Path, capsys, vary: str, expected: str) -> None:
     """Unknown key, bounds outside the key's range, a key that is not a float, bounds not around the start:
-    exit code 2 with a message naming the key and the range, no traceback."""
+    exit code 2 with a message naming the model file, the key and the range."""
     csv = tmp_path / "ema.csv"
     csv.write_text("frequency_hz\n5000\n6000\n")
-    res = _run("update", str(BOX), "--modes", str(csv), "--vary", vary)
-    assert res.returncode == 2 and expected in res.stderr and "Traceback" not in res.stderr, res.stderr
+    code, err = _main(capsys, "update", str(BOX), "--modes", str(csv), "--vary", vary)
+    assert code == 2 and expected in err, err
+    assert "coarse_box.toml" in err
 
 
-def test_cli_update_unreadable_measured_file_is_a_clear_error(tmp_path: Path) -> None:
-    """A missing file and a CSV with an unknown column name the file (and the column)."""
+def test_cli_update_unreadable_measured_file_is_a_clear_error(tmp_path: Path, capsys) -> None:
+    """A missing file (in a subprocess: no traceback) and a CSV with an unknown column name the file (and
+    the column)."""
     res = _run("update", str(BOX), "--modes", str(tmp_path / "none.csv"), "--vary", "housing.box.wall_thickness")
     assert res.returncode == 2 and "none.csv" in res.stderr and "Traceback" not in res.stderr
     bad = tmp_path / "bad.csv"
     bad.write_text("frequency_hz,damping\n5000,0.01\n")
-    res = _run("update", str(BOX), "--modes", str(bad), "--vary", "housing.box.wall_thickness")
-    assert res.returncode == 2 and "bad.csv" in res.stderr and "'damping'" in res.stderr
+    code, err = _main(capsys, "update", str(BOX), "--modes", str(bad), "--vary", "housing.box.wall_thickness")
+    assert code == 2 and "bad.csv" in err and "'damping'" in err
 
 
 def test_uff55_modes_read_back_as_written_by_pyuff(tmp_path: Path) -> None:

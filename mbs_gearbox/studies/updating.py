@@ -78,7 +78,10 @@ def parse_vary(spec: str, data: dict[str, Any], source: str = "<model>") -> Para
     if m is None:
         raise ValueError(f"--vary {spec!r}: write KEY or KEY=LO:HI, e.g. housing.box.wall_thickness=0.006:0.01")
     path = m.group("key").strip()
-    f = schema_field(path)
+    try:
+        f = schema_field(path)
+    except ValueError as exc:
+        raise ValueError(f"{source}: --vary: {exc}") from None
     if f.kind != "float":
         raise ValueError(f"{source}: --vary {path}: only float keys can be updated, {path} is {f.kind}")
     start = get_value(data, path)
@@ -319,8 +322,17 @@ class _Evaluator:
         return ModelModes(modes.frequency_hz * factor, modes.shapes)
 
 
-def _compare(measured_hz, measured_shapes, modes: ModelModes) -> Comparison:
-    idx, macs = pair_modes(measured_hz, modes, measured_shapes)
+def _compare(measured_hz, measured_shapes, modes: ModelModes, pairs: np.ndarray | None = None) -> Comparison:
+    """Pair (or keep the model modes ``pairs``) and compare."""
+    if pairs is None:
+        idx, macs = pair_modes(measured_hz, modes, measured_shapes)
+    else:
+        idx = pairs
+        macs = (
+            np.full(len(idx), np.nan)
+            if measured_shapes is None or modes.shapes is None
+            else np.diag(mac(measured_shapes.T, modes.shapes[:, idx]))
+        )
     f = modes.frequency_hz[idx]
     return Comparison(idx, f, (f - measured_hz) / measured_hz, macs)
 
@@ -386,7 +398,8 @@ def update_housing(
 
     def jacobian(u: np.ndarray) -> np.ndarray:
         # material keys: d ln f / d ln E = 1/2, d ln f / d ln rho = -1/2 exactly; others forward differences
-        # of RELATIVE_STEP, backwards at an upper bound
+        # of RELATIVE_STEP (backwards at an upper bound) of the same model modes: re-pairing at the step
+        # could swap a weakly paired mode and make a jump of its frequency look like a derivative
         c = _compare(f_meas, shapes, evaluate(start * np.exp(u)))
         r0 = w * c.error
         jac = np.empty((len(f_meas), len(params)))
@@ -397,7 +410,7 @@ def update_housing(
             h = RELATIVE_STEP if u[j] + RELATIVE_STEP <= upper[j] else -RELATIVE_STEP
             du = np.zeros_like(u)
             du[j] = h
-            jac[:, j] = (residual(u + du) - r0) / h
+            jac[:, j] = (w * _compare(f_meas, shapes, evaluate(start * np.exp(u + du)), c.model_mode).error - r0) / h
         return jac
 
     before = _compare(f_meas, shapes, evaluate(start))
