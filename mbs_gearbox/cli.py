@@ -404,6 +404,36 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0 if not result.failed else 1
 
 
+def _cmd_update(args: argparse.Namespace) -> int:
+    from .measured.modes import read_modes
+    from .studies.updating import update_housing, updated_model_text
+
+    if args.part != "housing":
+        raise ValueError(f"--part {args.part!r}: model updating is implemented for the housing only")
+    _load(args)
+    measured = read_modes(args.modes)
+    result = update_housing(
+        args.model,
+        measured.frequency_hz,
+        args.vary,
+        shapes=measured.shapes,
+        dofs=measured.dofs,
+        weights=measured.weights,
+        condition=args.condition,
+        count=args.count,
+        measured_source=measured.source,
+        max_evaluations=args.max_evaluations,
+    )
+    print(json.dumps(result.as_dict(), indent=2) if args.json else result.describe())
+    if args.output:
+        out = _output_file(args.output)
+        text = Path(args.model).read_text()
+        values = {p.path: float(v) for p, v in zip(result.parameters, result.values)}
+        out.write_text(updated_model_text(text, values))
+        print(f"wrote {args.output}", file=sys.stderr if args.json else sys.stdout)
+    return 0
+
+
 # --- parser -----------------------------------------------------------------------------------------------
 
 
@@ -647,6 +677,38 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true", help="print JSON instead of the tables")
     s.add_argument("--output", default=None, help="folder for the mode-shape PNG and the JSON")
     s.set_defaults(func=_cmd_modes)
+
+    s = sub.add_parser(
+        "update",
+        formatter_class=fmt,
+        help="update housing keys of a model to measured natural frequencies (and shapes)",
+    )
+    model_options(s)
+    s.add_argument("--modes", required=True, help="measured modes: CSV or UFF 55 (see docs/measured-data.md)")
+    s.add_argument(
+        "--vary",
+        action="append",
+        required=True,
+        metavar="KEY[=LO:HI]",
+        help="model key to update, e.g. housing.box.wall_thickness=0.006:0.012 or "
+        "materials.aluminium.youngs_modulus (default bounds: half to double the start value)",
+    )
+    s.add_argument(
+        "--count", type=_bounded(1, 10000, "", integer=True), default=None, help="use the first N measured modes"
+    )
+    s.add_argument(
+        "--condition", default="free", choices=("free", "mounted"), help="free-free (hanging) or mounts clamped"
+    )
+    s.add_argument("--part", default="housing", help="the part to update (only 'housing' so far)")
+    s.add_argument(
+        "--max-evaluations",
+        type=_bounded(1, 10000, "", integer=True),
+        default=40,
+        help="most model evaluations of the solver",
+    )
+    s.add_argument("--json", action="store_true", help="print JSON instead of the table")
+    s.add_argument("--output", "-o", default=None, help="updated model file (TOML, comments kept)")
+    s.set_defaults(func=_cmd_update)
     return p
 
 
