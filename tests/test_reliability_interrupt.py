@@ -30,7 +30,9 @@ from mbs_gearbox.record import read_mcap, read_metadata, recording_state
 pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parents[1]
-RUN = ["run", str(ROOT / "models" / "quickstart.toml"), "--rigid-housing", "--duration", "0.06", "--quiet"]
+# 0.3 s recorded (30 chunks, ~3 s of solver time on the rigid housing): the signal, sent after 1-3 restart
+# states and up to 0.4 s more, must land inside the recorded part even on an idle machine
+RUN = ["run", str(ROOT / "models" / "quickstart.toml"), "--rigid-housing", "--duration", "0.3", "--quiet"]
 RNG = np.random.default_rng(1818)
 
 
@@ -185,20 +187,30 @@ def test_resume_refuses_other_options_and_a_completed_run(tmp_path, reference):
 
 
 def test_interrupt_while_the_housing_is_reduced_stops_at_once_and_leaves_no_cache_entry(tmp_path):
-    """SIGINT during the housing reduction (a cold cache: meshing and Craig-Bampton take tens of seconds here):
+    """SIGINT during the housing reduction (a cold cache: meshing and Craig-Bampton take a minute here):
     one line, exit 130, no recording, no half-written cache entry."""
     cache = tmp_path / "cache"
     env = {**os.environ, "MBS_GEARBOX_CACHE": str(cache)}
     out = tmp_path / "flex.mcap"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "mbs_gearbox.cli", "run", str(ROOT / "models" / "quickstart.toml"), "-o", str(out)],
+        [
+            sys.executable,
+            "-m",
+            "mbs_gearbox.cli",
+            "run",
+            str(ROOT / "models" / "two_stage_helical.toml"),
+            "-o",
+            str(out),
+        ],
         cwd=ROOT,
         env=env,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(15.0)  # loading and deriving take ~5 s; the reduction of the quick-start housing ~40 s
+    # loading and deriving take ~5-10 s; the cold reduction of the two-stage housing takes over a minute (the
+    # quick start's, ~15 s on an idle machine, could end before the signal)
+    time.sleep(15.0)
     assert proc.poll() is None
     t0 = time.monotonic()
     proc.send_signal(signal.SIGINT)

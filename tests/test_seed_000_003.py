@@ -50,6 +50,13 @@ def test_seed_000_coupled_frequencies_fall_below_the_subsystems(tmp_path):
     for png in ("acoustic_power_vs_speed.png", "power_density_upper.png", "power_density_h1.png"):
         assert (tmp_path / png).stat().st_size > 10_000
     assert 200.0 < data["resonance_rpm"] < 5000.0
+    # issue 21: results.md opens with paper | project | tolerance | pass for every number of Table 1 and the
+    # resonance; each verdict recomputed here from the printed values (a table that says "pass" for a miss fails)
+    rows = data["paper_rows"]
+    assert len(rows) == 31 and text.index("## Paper against project") < text.index("## Table 1")
+    for row in rows:
+        assert row["pass"] == (abs(row["project"] / row["paper"] - 1) <= row["tolerance"]), row
+    assert rows[-1]["paper"] == 2350.0 and rows[0]["paper"] == 104.0
 
 
 def test_seed_003_sidebands_need_the_mesh_stiffness_fluctuation(tmp_path):

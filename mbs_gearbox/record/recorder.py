@@ -421,11 +421,20 @@ class Recorder:
         self._require_open().add_message(cid, log_time=log_time, data=bytes(data), publish_time=publish_time)
 
     def group_state(self) -> dict[str, dict[str, float]]:
-        """Per topic, what the next appended sample depends on besides the data (the last sample time and the
-        preview's last decimation slot); all partial blocks must have been written (after :meth:`flush`)."""
+        """Per topic, what the next appended sample depends on besides the data (the last sample time, the
+        preview's last decimation slot, its low-pass filter and the filter's state; JSON floats round-trip exactly); all
+        partial blocks must have been written (after :meth:`flush`)."""
         if any(g.fill for g in self._groups.values()):
             raise ValueError("group_state needs every block written: call flush() first")
-        return {t: {"last_time": g.last_time, "preview_last_key": g.preview_last_key} for t, g in self._groups.items()}
+        return {
+            t: {
+                "last_time": g.last_time,
+                "preview_last_key": g.preview_last_key,
+                "preview_sos": None if g.preview_sos is None else g.preview_sos.tolist(),
+                "preview_zi": None if g.preview_zi is None else g.preview_zi.tolist(),
+            }
+            for t, g in self._groups.items()
+        }
 
     def restore_group_state(self, state: dict[str, dict[str, float]]) -> None:
         """Continue from :meth:`group_state` of the recording this one takes over."""
@@ -435,6 +444,9 @@ class Recorder:
         for topic, st in state.items():
             g = self._groups[topic]
             g.last_time, g.preview_last_key = float(st["last_time"]), int(st["preview_last_key"])
+            sos, zi = st.get("preview_sos"), st.get("preview_zi")
+            g.preview_sos = None if sos is None else np.asarray(sos, float)
+            g.preview_zi = None if zi is None else np.asarray(zi, float)
 
     # -- durability -----------------------------------------------------------------
     def flush(self, fsync: bool = False) -> None:
