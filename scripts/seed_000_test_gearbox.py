@@ -27,6 +27,36 @@ PAPER_TABLE = {
     "coupled": [104, 193, 310, 382, 402, 454, 455, 462, 483, 515],
 }
 PAPER_RESONANCE_RPM = 2350.0
+#: issue 21's goals: Table 1 within 10 % for the first 10 modes of each column, the resonance within 5 %
+FREQUENCY_TOLERANCE, RESONANCE_TOLERANCE = 0.10, 0.05
+
+
+def paper_rows(tab: dict, resonance_rpm: float) -> list[tuple[str, float, float, float, bool]]:
+    """(quantity, paper, project, tolerance, pass) for every number of paper 000 the model produces: Table 1's
+    three columns (modes 1-10) and the resonant speed.
+
+    >>> rows = paper_rows({k: type("M", (), {"frequency_hz": [1.05 * f for f in v]}) for k, v in PAPER_TABLE.items()},
+    ...                   2400.0)
+    >>> len(rows), all(ok for *_, ok in rows)
+    (31, True)
+    """
+    names = {"shafts": "shafts on a rigid frame", "housing": "housing", "coupled": "whole gearbox"}
+    rows = []
+    for key, label in names.items():
+        for i, f_paper in enumerate(PAPER_TABLE[key]):
+            f = float(tab[key].frequency_hz[i])
+            rows.append(
+                (
+                    f"{label}, mode {i + 1} [Hz]",
+                    float(f_paper),
+                    f,
+                    FREQUENCY_TOLERANCE,
+                    abs(f / f_paper - 1.0) <= FREQUENCY_TOLERANCE,
+                )
+            )
+    ok = abs(resonance_rpm / PAPER_RESONANCE_RPM - 1.0) <= RESONANCE_TOLERANCE
+    rows.append(("resonance of the acoustic power [rpm]", PAPER_RESONANCE_RPM, resonance_rpm, RESONANCE_TOLERANCE, ok))
+    return rows
 
 
 def run(quick: bool, out: Path) -> dict:
@@ -118,8 +148,24 @@ def figures(out: Path, res, i_res: int) -> list[str]:
 
 def write_results(out: Path, r: dict, quick: bool, wall: float) -> None:
     res, tab = r["res"], r["table"]
+    rows = paper_rows(tab, float(r["n_res"]))
+    passed = sum(ok for *_, ok in rows)
     lines = [
         "# Seed paper 000 — test gearbox excited by the kinematic transmission error",
+        "",
+        f"## Paper against project: {passed} of {len(rows)} within tolerance",
+        "",
+        "| quantity | paper | project | tolerance | pass |",
+        "|---|---|---|---|---|",
+        *[
+            f"| {q} | {a:.0f} | {b:.0f} | {100 * tol:.0f} % | {'pass' if ok else 'FAIL'} ({100 * (b / a - 1):+.0f} %) |"
+            for q, a, b, tol, ok in rows
+        ],
+        "",
+        "Why they miss: the paper gives no dimensions, so shafts, bearings and box are assumptions (the model "
+        "header says which); the first two modes of our shafts column are axial rigid-body modes of spur gears on "
+        "unloaded deep-groove bearings, and the paper's 104 Hz is most likely the torsional mode of the drive "
+        "couplings, which this model does not have (issue 21: a driveline and a model update to the table).",
         "",
         f"Command: `python3 scripts/seed_000_test_gearbox.py{' --quick' if quick else ''}`; wall time {wall:.1f} s ("
         + ", ".join(f"{k} {v:.1f} s" for k, v in r["timings"].items())
@@ -147,8 +193,10 @@ def write_results(out: Path, r: dict, quick: bool, wall: float) -> None:
         "Physics (paper 000: 'the housing is relatively compliant and due to this fact the first eigenfrequencies "
         f"of the whole gearbox are relatively low'): every coupled eigenfrequency nu = 1..10 lies at or below the "
         f"shafts-on-rigid-frame one: **{below_shafts}**; the first coupled one lies below the first housing one: "
-        f"**{below_housing}**. (The rigid frame is the coupled system with the housing coordinates held, so by "
-        "the Rayleigh constraint theorem each of its eigenfrequencies is >= the coupled one of the same index.)",
+        f"**{below_housing}**. This is a consistency check, not a validation: the rigid frame is the coupled "
+        "system with the housing coordinates held, so by the Rayleigh constraint theorem each of its "
+        "eigenfrequencies is >= the coupled one of the same index. It would catch a rigid-frame model that is not "
+        "the coupled model constrained (other bearing or mesh stiffness), never a wrong gearbox.",
         "",
         "## Acoustic power over speed (harmonic sweep, upper effective estimate, eq. 19/22, sigma = 1)",
         "",
@@ -186,6 +234,9 @@ def write_results(out: Path, r: dict, quick: bool, wall: float) -> None:
                 "coupled_below_shafts": below_shafts,
                 "coupled_first_below_housing": below_housing,
                 "resonance_rpm": r["n_res"],
+                "paper_rows": [
+                    {"quantity": q, "paper": a, "project": b, "tolerance": t, "pass": ok} for q, a, b, t, ok in rows
+                ],
                 "flexible_shafts": bool(r["flexible"]),
                 "table": {k: [round(float(x), 2) for x in v.frequency_hz[:10]] for k, v in tab.items()},
             }

@@ -251,16 +251,18 @@ def test_runup_follows_the_ramp_and_records_throughout(tmp_path):
     g = read_mcap(res.output)["/shaft/input/speed"]
     op = json.loads(read_metadata(res.output)["run"]["operating_point"])
     assert op["kind"] == "runup"
-    hold = op["hold"]  # unrecorded: the start speed held while the start is shown steady
+    hold = op["hold"]  # the start speed held while the start is shown steady (at most settle_time)
     assert hold >= op["settle_time"] > 0
-    # the speed constraint prescribes theta(t) = w0 t + alpha (t - hold)^2 / 2 (tracked to the Newton
+    # the speed constraint prescribes theta(t) = w0 t + alpha max(t - hold, 0)^2 / 2 (tracked to the Newton
     # tolerance); generalized-alpha gives the velocity of an index-3 constraint with an O(h) error
     # (measured 6e-6 relative at h = 12.5 us, alpha = 5236 rad/s^2), hence 2e-5 on the speed
     w0, alpha = 1000.0 * math.pi / 30, 500.0 * math.pi / 30 / 0.01
-    tau = g.time - hold
+    tau = np.maximum(g.time - hold, 0.0)
     np.testing.assert_allclose(g.channel("angle"), w0 * g.time + 0.5 * alpha * tau**2, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(g.channel("speed"), w0 + alpha * tau, rtol=2e-5)
-    assert tau[0] == pytest.approx(0.0, abs=2e-5) and tau[-1] == pytest.approx(0.01)
+    # recorded from the moment the start is shown steady (the rest of the hold, then the whole ramp)
+    assert g.time[0] <= hold + 2e-5 and g.time[-1] - hold == pytest.approx(0.01)
+    assert g.time[0] >= hold - op["settle_time"]
 
 
 def test_newton_tolerance_key_reaches_the_solver_and_changes_the_iterations(tmp_path, rigid_run):
