@@ -92,3 +92,25 @@ def test_force_and_flag_is_elastic_force_minus_beta_k_v(smap):
     # finite-difference K: relative error ~1e-6 (as in test_bearings_map); the damping part is small
     np.testing.assert_allclose(F[:5], ref, rtol=0, atol=1e-6 * np.abs(ref).max())
     np.testing.assert_allclose(law.force(q, v), F, rtol=0, atol=0)
+
+
+def test_kernel_reads_no_coefficient_past_the_array_at_the_upper_edge(smap):
+    """A point clamped onto the box's upper edge uses the last interval's four coefficients, n - 2 .. n + 1 of
+    n + 2. The coefficients are passed as a view whose memory is followed by NaN: a kernel that reads one past
+    the array (the clamp at shape - 2 did) returns NaN here instead of the Python reference's force."""
+    from mbs_gearbox.bearings import map_kernel
+
+    big = np.full((smap.coef.shape[0] + 1,) + smap.coef.shape[1:], np.nan)
+    big[:-1] = smap.coef
+    coef = big[:-1]
+    assert coef.flags.c_contiguous and np.isfinite(coef).all()
+    for q in (
+        [1.4 * U, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 1.4 * U, 1.4 * U, 1.4 * T, 1.4 * T],
+        [2 * U, 2 * U, 2 * U, 2 * T, 2 * T],
+    ):
+        q = np.asarray(q, float)
+        out = np.empty(10)
+        assert map_kernel.force_and_rate(coef, smap.box, q, np.zeros(5), out)
+        F0, _, _ = smap.evaluate(q)
+        np.testing.assert_allclose(out[:5], F0, rtol=1e-12, atol=1e-12 * np.abs(smap.values).max())

@@ -50,25 +50,25 @@ def test_mac_pairing_of_a_swapped_pair() -> None:
     """Two close modes that swap order between the full and the reduced model: the diagonal MAC reads ~0,
     the pairing finds each mode's partner (MAC 1) and compares the right frequencies. Shapes built so that
     the swap is known: reduced modes 1 and 2 are full modes 2 and 1."""
-    from mbs_gearbox.flex.checks import _mac
+    from mbs_gearbox.flex.checks import mac
     from mbs_gearbox.part_modes import PartModes
 
     rng = np.random.default_rng(3)
     full = np.linalg.qr(rng.normal(size=(30, 4)))[0]
     reduced = full[:, [1, 0, 2, 3]] * np.array([1.0, -2.0, 0.5, 1.0])  # swapped, rescaled, one sign flipped
-    mac = _mac(full, reduced)
+    mac_matrix = mac(full, reduced)
     r = PartModes(
         "housing",
         "test",
         np.array([100.0, 101.0, 200.0, 300.0]),
         np.array([100.5, 100.8, 201.0, 301.0]),
-        mac,
+        mac_matrix,
         10,
         100,
         {},
         500.0,
     )
-    assert np.diag(mac)[:2] == pytest.approx([0.0, 0.0], abs=1e-12)
+    assert np.diag(mac_matrix)[:2] == pytest.approx([0.0, 0.0], abs=1e-12)
     assert r.pairs.tolist() == [1, 0, 2, 3]
     np.testing.assert_allclose(r.paired_mac, 1.0, rtol=1e-12)
     np.testing.assert_allclose(r.paired_hz, [100.8, 100.5, 201.0, 301.0])

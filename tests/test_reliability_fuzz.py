@@ -54,8 +54,8 @@ def _walk(data: dict, table: Table, path: tuple = (), read: bool = True):
         yield Leaf(here, f, read)
         used = read
         if f.used_when is not None:
-            sibling, value = f.used_when
-            used = read and data.get(sibling, table.field(sibling).default) == value
+            sibling, *values = f.used_when
+            used = read and data.get(sibling, table.field(sibling).default) in values
         if f.kind == "table" and isinstance(v, dict):
             yield from _walk(v, f.table, here, used)
         elif f.kind == "tables" and isinstance(v, list):

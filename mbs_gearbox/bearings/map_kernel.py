@@ -41,7 +41,10 @@ def _spline(
     for a in range(4):
         sa = (p[a] - lo[a]) / hl[a]
         i = int(math.floor(sa))
-        i = min(max(i, 0), coef.shape[a] - 2)
+        # the last interval of n grid nodes starts at node n - 2, and its four coefficients are i .. i + 3 of
+        # the n + 2 per axis: clamp to shape - 4 (shape - 2 read one coefficient past the array at the box's
+        # upper edge, where every point clamped from outside lands: garbage, at times NaN)
+        i = min(max(i, 0), coef.shape[a] - 4)
         idx[a] = i
         _basis(sa - i, ih[a], W[a], D[a])
     f[:] = 0.0
@@ -109,8 +112,9 @@ def map_point(q: np.ndarray, p: np.ndarray) -> None:
 
 
 #: the compiled twin of :func:`map_point`, for the kernels only: one source, and the Python path calls the
-#: plain function. (numba 0.68.1: once a callee of ``force_and_rate`` had been called from Python in a
-#: process, ``force_and_rate`` returned NaN there; calling it only from compiled code avoids that.)
+#: plain function. (It was split off when ``force_and_rate`` returned NaN after a callee had been called from
+#: Python; that NaN was most likely the read past the coefficients that :func:`_spline` had at the box's upper
+#: edge, which depends on the memory after the array.)
 _map_point = njit(cache=True)(map_point)
 _map_point.__doc__ = None  # not a doctest: see above
 
