@@ -131,11 +131,12 @@ def _sliced_flank(
         F_el += f
     if F_el <= 0.0:
         return 0.0, 0.0
-    # The mesh stiffness F_el / d_eff with the force-weighted compression d_eff = W / F_el, and the damping
-    # shared by force: both are the one-point law's for an aligned mesh, and both stay continuous when a
-    # slice comes into contact (the sum of the slices' secant stiffnesses jumps there, and with it a
-    # damping force: Newton then cycled on the tracked-vehicle seed at 2e-5 s steps).
-    c = 2.0 * zeta * math.sqrt(F_el * F_el / W * m_eq) / F_el if W > 0.0 else 0.0
+    # The mesh stiffness k = F_el / d_eff with the force-weighted compression d_eff = W / F_el, and the damping
+    # 2 zeta sqrt(k m_eq) shared by force, c F_g with c = 2 zeta sqrt(m_eq / W): both are the one-point law's
+    # for an aligned mesh, and both stay continuous when a slice comes into contact (the sum of the slices'
+    # secant stiffnesses jumps there, and with it a damping force: Newton then cycled on the tracked-vehicle
+    # seed at 2e-5 s steps).
+    c = 2.0 * zeta * math.sqrt(m_eq / W) if W > 0.0 else 0.0
     F = 0.0
     for g in range(N):
         f = a[L + g]

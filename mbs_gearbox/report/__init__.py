@@ -131,18 +131,16 @@ def _face_loads(run: Run, w: _Figures) -> None:
             continue
         lines, dte = run.group(T.mesh_slice_load(p)), run.group(T.mesh_dte(p))
         n = min(lines.time.size, dte.time.size)
-        mean = lines.values[:n].mean(axis=0)
-        b = np.array(info.slice_widths)
-        k_h_beta = mean.max() / (mean @ b / b.sum()) if b.size == mean.size and mean @ b > 0 else float("nan")
-        title = (
-            f"Gear pair {p}: load distribution across the face ({len(info.slice_centres)} slices); "
-            f"K_Hbeta of the mean distribution {k_h_beta:.3f}"
-        )
+        title = f"Gear pair {p}: load distribution across the face ({len(info.slice_centres)} slices)"
+        face = run.solver.get("face_load")
+        k_h_beta = face.get(p, {}).get("K_Hbeta") if isinstance(face, dict) else None
+        if isinstance(k_h_beta, (int, float)):  # the run summary's: one definition of K_Hbeta
+            title += f"; K_Hbeta of the mean distribution {k_h_beta:.3f}"
         if run.has(T.mesh_face_load(p)):
             k = run.group(T.mesh_face_load(p)).channel("peak_to_mean")
             title += f", instantaneous peak-to-mean up to {np.max(k):.3f}"
-        face = F.face_load_figure(np.array(info.slice_centres), dte.channel("position")[:n], lines.values[:n], title)
-        w.figure(face, f"mesh_{p}_face_load")
+        fig = F.face_load_figure(np.array(info.slice_centres), dte.channel("position")[:n], lines.values[:n], title)
+        w.figure(fig, f"mesh_{p}_face_load")
 
 
 def _time_histories(run: Run, w: _Figures, H) -> None:

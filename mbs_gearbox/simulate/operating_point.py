@@ -428,6 +428,7 @@ def _run(
                     "samples",
                     "settle",
                     "steady_start",
+                    "face_load",
                 )
             },
         )
