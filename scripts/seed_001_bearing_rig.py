@@ -3,8 +3,9 @@
 A shaft on a B71907 angular-contact pair (in the strain-gauge force sensor) and a support bearing
 turns at 1000 rpm while a shaker pushes at 350 Hz and its six first multiples (the mesh of a
 21-tooth gear, 21 x 1000/60 Hz). The script simulates ``models/bearing_test_rig.toml``, takes the
-spectrum of the sensor-bearing force along the shaker and writes ``results.md`` (our tone amplitudes
-beside the shaker amplitudes, the paper's qualitative findings) and ``bearing_force_spectrum.png``.
+spectrum of the sensor-bearing force along the shaker and writes ``results.md`` (opening with the table of
+the paper's findings the model can produce, as numbers with criteria; ``seed_001_table``; then our tone
+amplitudes beside the shaker amplitudes) and ``bearing_force_spectrum.png``.
 
 Run: ``python scripts/seed_001_bearing_rig.py [--quick] [--output DIR]``
 """
@@ -17,11 +18,14 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import seed_001_table as st  # noqa: E402
 import seeds_common as sc  # noqa: E402
 
 SENSOR, SUPPORT = "sensor_B71907", "support"
 #: the first part of the record is the start transient (the shaker switches on at t = 0 from rest)
 SKIP = 0.02
+#: ranges of the strain-gauge sensor (sect. 3.1): radial, axial [N]
+SENSOR_RADIAL_N, SENSOR_AXIAL_N = 2000.0, 1000.0
 
 
 def main() -> None:
@@ -77,6 +81,75 @@ def main() -> None:
     floor = float(np.median(a[band]))
     ratio = tones[SENSOR] / a_sh
     k_small = int(np.argmin(ratio))
+    top5 = sorted(peaks, key=lambda i: -a[i])[:5]
+    n5 = sum(bool(np.min(np.abs(f_sh - sens.frequency[i])) <= 1.5 * df) for i in top5)
+    i1750, i2100 = list(f_sh).index(1750.0), list(f_sh).index(2100.0)
+    db_1750 = 20 * np.log10(ratio[i1750] / np.median(np.delete(ratio, i1750)))
+    db_2100 = 20 * np.log10(ratio[i2100] / np.median(ratio))
+    g = d.group(T.bearing_force(SENSOR))
+    keep = g.time >= g.time[0] + SKIP
+    f_radial = float(np.hypot(g.values[keep, 0], g.values[keep, 1]).max())
+    f_axial = float(np.abs(g.values[keep, 2]).max())
+    rpm = float(np.abs(d.group(T.shaft_speed("rotor")).channel("speed")).mean()) * 30 / np.pi
+    paper_rows = [
+        st.Row(
+            "shaft speed (measured mean) [rpm]",
+            "1000",
+            f"{rpm:.1f}",
+            "± 1",
+            catches="a drive that does not hold the test speed",
+        ),
+        st.Row(
+            "peaks at the shaker frequencies: of the 5 largest peaks of the sensor force (200-2600 Hz), those at "
+            "shaker lines (within 1.5 lines)",
+            "yes (Fig. 10)",
+            f"{n5} of 5",
+            ">= 5",
+            catches="a force path that makes lines of its own (rattling in a clearance, impacts, numerical noise), "
+            "or the spectrum of the wrong channel",
+        ),
+        st.Row(
+            "no significant peak at 1750 Hz (simulation): sensor/shaker at 1750 Hz vs the median of the other "
+            "lines [dB]",
+            "no peak (Fig. 10)",
+            f"{db_1750:.1f}",
+            "<= -20",
+            catches="a rotor without the sensor-bearing anti-resonance near 1750 Hz (other dimensions or bearing "
+            "stiffness); our reason differs from the paper's (see below)",
+        ),
+        st.Row(
+            "small response at 2100 Hz despite the excitation: sensor/shaker at 2100 Hz vs the median of all lines "
+            "[dB]",
+            "small (Fig. 10)",
+            f"{db_2100:.1f}",
+            "<= 0",
+            catches="a transmissibility that rises at 2100 Hz (a rotor mode there); weak: below the median only",
+        ),
+        st.Row(
+            "largest radial force on the sensor bearing [N]",
+            "±2000 (sensor range, sect. 3.1)",
+            f"{f_radial:.0f}",
+            f"<= {SENSOR_RADIAL_N:.0f}",
+            catches="a shaker force or lever ratio wrong by a factor",
+        ),
+        st.Row(
+            "largest axial force on the sensor bearing [N]",
+            "±1000 (sensor range, sect. 3.1)",
+            f"{f_axial:.0f}",
+            f"<= {SENSOR_AXIAL_N:.0f}",
+            catches="the pair's internal preload leaking into the force on the housing",
+        ),
+        st.Row(
+            "simulated peaks higher than measured",
+            "yes (default damping, Fig. 10)",
+            why="no measurement; the shaker force the paper applied is not given (ours is assumed)",
+        ),
+        st.Row(
+            "compensation matrix K of the strain-gauge sensor, noise ±2 N above 3000 Hz",
+            "eq. (1), sect. 3.1",
+            why="sensor calibration and amplifier: the model records the bearing force itself",
+        ),
+    ]
 
     fig, ax = plt.subplots(figsize=(9, 4.5))
     for b in (SENSOR, SUPPORT):
@@ -96,6 +169,13 @@ def main() -> None:
     lines = [
         "# Seed 001 (ISMA 2018), sect. 6.1: bearing test rig under a shaker",
         "",
+        "The paper's findings for the rig (Fig. 10 is a picture; the criteria turn its statements into numbers: "
+        "`± t` on the difference, `<=`/`>=` on the project value; the verdicts follow from the printed cells):",
+        "",
+        *st.paper_table(paper_rows),
+        "What each check would catch:",
+        "",
+        *st.catches_list(paper_rows),
         f"Mode: {'quick' if args.quick else 'full'}; command: `python scripts/seed_001_bearing_rig.py"
         f"{' --quick' if args.quick else ''}`; model `models/bearing_test_rig.toml` "
         f"(sha256 {model.sha256[:12]}).",
@@ -140,26 +220,7 @@ def main() -> None:
         f"{', '.join(f'{f:.0f}' for f in modes.coupled.frequency_hz)} Hz.",
         "",
         "",
-        "Paper (Fig. 10, qualitative) beside ours:",
-        "",
     ]
-    i1750, i2100 = list(f_sh).index(1750.0), list(f_sh).index(2100.0)
-    lines += sc.md_table(
-        ["finding of the paper", "ours"],
-        [
-            ["peaks at the shaker frequencies", f"{matched} of the {len(f_sh)} largest peaks at shaker lines"],
-            [
-                "no significant peak at 1750 Hz (simulation)",
-                f"sensor/shaker {ratio[i1750]:.3f} at 1750 Hz, rank {int(np.argsort(np.argsort(ratio))[i1750]) + 1} "
-                f"of {len(f_sh)} (1 = smallest)",
-            ],
-            [
-                "small bearing response at 2100 Hz despite high excitation",
-                f"sensor/shaker {ratio[i2100]:.3f} at 2100 Hz (median of all lines {np.median(ratio):.3f})",
-            ],
-            ["simulated peaks higher than measured (default damping)", "no measurement to compare"],
-        ],
-    )
     lines += [
         "## Physics conclusion",
         "",
@@ -204,6 +265,7 @@ def main() -> None:
             "top_peaks_hz": top_f,
             "matched_of_top": matched,
             "top5_at_shaker": bool(top5_at_shaker),
+            "paper_table": [{"quantity": x.quantity, "verdict": x.verdict} for x in paper_rows],
             "floor_n": floor,
             "wall_s": timer.total,
         },

@@ -1,26 +1,32 @@
 """Seed paper 001 (ISMA 2018): the two-stage helical test gearbox in its flexible housing.
 
-``models/two_stage_helical.toml``: 28/43 and 33/38 helical stages (m_n 2.5 mm, beta 20 deg), B71907
-angular-contact pairs and roller bearings as stiffness maps, DTE-table meshes, the reduced FE box
-housing on four feet. The script
+``models/two_stage_helical.toml``: 28/43 and 33/38 helical stages (m_n 2.5 mm, beta 20 deg) with assumed
+lead corrections, B71907 angular-contact pairs and roller bearings as stiffness maps, sliced DTE-table
+meshes, the reduced FE box housing on four feet. The script
 
-1. simulates operating points between 800 and 3500 rpm at 120 N m and writes the NVH report of each
-   (bearing forces of all bearings in the frequency domain, surface velocities, ERP; ``report``
-   package), with the bearing-force and ERP tone levels gathered in ``results.md``;
-2. simulates a run-up 1000 -> 3500 rpm and order-tracks it from a 21-pulse tacho on the input shaft
-   (the paper's single-stage set-up had a 21-tooth tacho gear and tracked orders 21 and 42); our mesh
-   orders are 28 (stage 1) and 21.49 (stage 2, 33 x 28/43) with their second harmonics;
-3. does the operational transfer-path analysis of paper sect. 6.2.2 at 2000 rpm: the loads of the four
+1. opens results.md with the table of every number of the paper the model can produce (paper, project,
+   tolerance, verdict; ``seed_001_table``);
+2. simulates operating points between 800 and 3500 rpm at 120 N m and writes the NVH report of each
+   (bearing forces, surface velocities, ERP; ``report`` package);
+3. simulates the 2000 rpm point once more without the lead corrections and compares K_Hbeta and the
+   mesh-order levels (mesh force, bearing force and housing velocity at the mesh tones);
+4. does the operational transfer-path analysis of paper sect. 6.2.2 at 2000 rpm: the loads of the four
    housing bearings (forces and moments) identified from 48 velocity channels at housing nodes near the
    bores with the FRFs of the housing alone on its mounts (``frequency.housing_frf``,
    ``analysis.identify_loads``), compared with the recorded bearing loads (direct vs indirect) at the
-   mesh tones, and the path contributions to the housing point 'top' (paper eq. (6)).
+   mesh tones, and the path contributions to the housing point 'top' (paper eq. (6));
+5. simulates a run-up from 1000 rpm at the paper's 125 rpm/s (1000 -> 3500 rpm in 20 s) and order-tracks
+   it from a 21-pulse tacho on the input shaft (the paper's tacho gear had 21 teeth) at the mesh orders
+   28 (stage 1) and 21.49 (stage 2, 33 x 28/43) and their second harmonics.
 
-Run: ``python scripts/seed_001_two_stage.py [--quick] [--output DIR]``
+Run: ``python scripts/seed_001_two_stage.py [--quick] [--runup-time S] [--output DIR]``; the full mode's
+run-up is the paper's 20 s (1000 -> 3500 rpm, about 20 min on one core); ``--runup-time 2`` runs its
+first 2 s (1000 -> 1250 rpm) at the same acceleration.
 """
 
 from __future__ import annotations
 
+import argparse
 import shutil
 import sys
 from pathlib import Path
@@ -28,20 +34,38 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import seed_001_table as st  # noqa: E402
 import seeds_common as sc  # noqa: E402
 
 TACHO_PULSES = 21
-#: run-up orders: the paper's tacho orders and our mesh orders (input shaft) with 2nd harmonics
-ORDERS = {
-    "21 (paper tacho)": 21.0,
-    "42 (paper tacho)": 42.0,
-    "28 stage 1": 28.0,
-    "56 stage 1 2x": 56.0,
-    "21.49 stage 2": 33 * 28 / 43,
-    "42.98 stage 2 2x": 2 * 33 * 28 / 43,
-}
+#: the paper's run-up: 1000 -> 3500 rpm in 20 s
+RUNUP_FROM, RUNUP_TO, RUNUP_TIME = 1000.0, 3500.0, 20.0
+RUNUP_RATE = (RUNUP_TO - RUNUP_FROM) / RUNUP_TIME
+#: bearings of the paper's type B71907 (all its force sensors carry one) and the sensors' ranges (sect. 3.1)
+SENSOR_BEARINGS = ("B1_input_front", "B3_counter_front", "B5_output_rear")
+SENSOR_RADIAL_N, SENSOR_AXIAL_N = 2000.0, 1000.0
+#: gears whose lead corrections the comparison run removes
+CORRECTED = ("pinion_1", "pinion_2")
 #: report figures kept for the 2000 rpm point (the others are summarised in results.md only)
 KEEP_FIGURES = ("erp_spectrum.png", "bearing_B3_counter_front_spectrum.png", "point_top_velocity_spectrum.png")
+
+
+def parse_args() -> argparse.Namespace:
+    """``--quick`` (short runs for the tests), ``--runup-time`` and ``--output DIR``."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="short runs (minutes), for tests and development")
+    ap.add_argument(
+        "--runup-time",
+        type=float,
+        default=None,
+        help=f"run-up length [s] at {RUNUP_RATE:g} rpm/s from {RUNUP_FROM:g} rpm (default: the paper's "
+        f"{RUNUP_TIME:g} s, 0.08 s with --quick)",
+    )
+    ap.add_argument("--output", default=str(sc.ROOT / "results/seed_001/two_stage"), help="folder for results.md")
+    a = ap.parse_args()
+    if a.runup_time is not None and not 0.0 < a.runup_time <= RUNUP_TIME:
+        ap.error(f"--runup-time must lie in (0, {RUNUP_TIME:g}] s, got {a.runup_time}")
+    return a
 
 
 def tacho_angle(t: np.ndarray, angle: np.ndarray, pulses: int) -> tuple[np.ndarray, np.ndarray]:
@@ -55,6 +79,58 @@ def tacho_angle(t: np.ndarray, angle: np.ndarray, pulses: int) -> tuple[np.ndarr
     pulse_t = np.interp(marks * 2 * np.pi / pulses, a, t)
     inside = (t >= pulse_t[0]) & (t <= pulse_t[-1])
     return inside, angle_from_tacho(pulse_t, pulses, t[inside])
+
+
+def mean_speed_hz(data, shaft: str) -> float:
+    """Mean spin speed of ``shaft`` over the record [rev/s] (absolute value)."""
+    from mbs_gearbox.record import topics as T
+
+    return float(abs(np.mean(data.group(T.shaft_speed(shaft)).channel("speed")))) / (2 * np.pi)
+
+
+def mesh_order(data, pair: str, shaft: str = "input") -> float:
+    """Mesh cycles of ``pair`` per revolution of ``shaft`` over the record: the recorded mesh-cycle position
+    (the one the transmission-error table is read at) unwrapped, against the shaft's spin angle."""
+    from mbs_gearbox.record import topics as T
+
+    g = data.group(T.mesh_dte(pair))
+    cycles = np.unwrap(2 * np.pi * g.channel("position")) / (2 * np.pi)
+    sp = data.group(T.shaft_speed(shaft))
+    angle = np.interp(g.time, sp.time, sp.channel("angle"))
+    return float(abs((cycles[-1] - cycles[0]) / ((angle[-1] - angle[0]) / (2 * np.pi))))
+
+
+def mesh_levels(data, tones: dict[str, float]) -> dict[str, float]:
+    """Mesh-order levels of one operating point at the tones ``tones`` [Hz]: the line-of-action force of the
+    tone's own mesh, the force vector of bearing B3 and the velocity vector of housing point 'top' (peak
+    amplitudes, vector norm of the components' tone amplitudes)."""
+    from mbs_gearbox.record import topics as T
+
+    out = {}
+    for label, f in tones.items():
+        pair = label.split()[0]
+        g = data.group(T.mesh_dte(pair))
+        out[f"{label} mesh force [N]"] = sc.tone_amplitude(g.channel("force"), g.sample_rate, f)
+        for what, topic, unit in (
+            ("B3 |F|", T.bearing_force("B3_counter_front"), "N"),
+            ("top |v|", T.housing_point_velocity("top"), "mm/s"),
+        ):
+            g = data.group(topic)
+            a = [sc.tone_amplitude(g.values[:, j], g.sample_rate, f) for j in range(3)]
+            out[f"{label} {what} [{unit}]"] = float(np.linalg.norm(a)) * (1e3 if unit == "mm/s" else 1.0)
+    return out
+
+
+def bearing_force_extremes(data) -> tuple[float, float]:
+    """Largest radial and axial force [N] over the record of the B71907 bearings (shafts along z)."""
+    from mbs_gearbox.record import topics as T
+
+    radial = axial = 0.0
+    for b in SENSOR_BEARINGS:
+        F = data.group(T.bearing_force(b)).values
+        radial = max(radial, float(np.hypot(F[:, 0], F[:, 1]).max()))
+        axial = max(axial, float(np.abs(F[:, 2]).max()))
+    return radial, axial
 
 
 #: OTPA target point (paper eq. (6): contributions of the paths to one response)
@@ -212,8 +288,89 @@ def otpa_two_stage(lm, data, tones: dict[str, float], target: str, fig_path: Pat
     return res, rows, tone_rows
 
 
+def otpa_markdown(o: dict, rows: list, tone_rows: list, rpm: float) -> list[str]:
+    """The OTPA section of results.md from :func:`otpa_two_stage`'s results."""
+    L = [
+        f"## Operational transfer path analysis ({rpm:.0f} rpm)",
+        "",
+        "Seed 001 sect. 6.2.2 / eq. (6): the path loads are identified from indicator responses with FRFs and "
+        "compared with the directly measured (here: recorded) bearing forces; the contributions `H_ki F_i` of the "
+        "paths to a target response add up to it.",
+        "",
+        f"- Paths: the {len(o['indicator_nodes'])} bearings seated in the housing with all six load "
+        f"components each ({o['paths']} paths; the pilot bearing B2 joins two shafts and is no housing "
+        "path). The angular-contact pairs carry tilting moments into their bores, so the moments are paths of "
+        "their own: the forces-only identification (last but one column) leaves them out and fails.",
+        f"- Indicators: {OTPA_PER_BORE} surface nodes per bore on the wall's outer face, {1e3 * OTPA_RADIUS:.0f} mm "
+        f"from the bore axis, 3 velocity components each ({o['indicators']} channels, "
+        f"{o['overdetermination']:.1f}x over-determined). The model's four named points are too few (12 "
+        "channels) for 24 paths; the indicator velocities are recovered from the recorded housing state (mode rows "
+        "x modal velocities plus the frame motion), which reproduces the recorded named points to "
+        f"{o['kinematics_error']:.1e} (relative).",
+        "- FRFs: the housing alone on its mounts (`frequency.housing_frf`, the decoupled receiver: the "
+        "convention under which `y = H F` holds with the coupled bearing loads the time domain records; the "
+        "assembled gearbox's FRFs would need blocked forces instead). Spectra: Hann window over the whole record "
+        "for loads and responses alike; loads per line by the pseudo-inverse (`analysis.identify_loads`, no "
+        "truncation: the condition numbers stay moderate and the data hold no measurement noise). The last column "
+        "drops the singular values below 1 % of the largest: the weak directions carry real load content here "
+        "(the record's error is not noise-like), so truncation only adds a bias.",
+        "- Consistency `||y - H F_direct|| / ||y||`: how far the windowed spectra of this finite record satisfy "
+        "`y = H F` at the line (window smearing of the lightly damped FRFs, the decaying start transient, the "
+        "FFRF housing's non-linear terms). It is the floor of the identification error at that line; the table "
+        "at the top takes the line where it is smallest.",
+        "",
+        "Direct vs identified bearing forces (force vector of each bearing, peak amplitudes) at the mesh tones:",
+        "",
+    ]
+    L += sc.md_table(
+        [
+            "tone",
+            "bearing",
+            "|F| direct [N]",
+            "|F| identified [N]",
+            "force error [%]",
+            "[dB]",
+            "|M| direct [N m]",
+            "moment error [%]",
+            "forces-only paths: force error [%]",
+            f"truncated (rcond {OTPA_RCOND:g}): force error [%] (singular values kept)",
+        ],
+        rows,
+    )
+    L += [
+        f"Contributions of each bearing (its six components) to the velocity of point '{OTPA_TARGET}' [mm/s, "
+        "peak], from the identified loads (in brackets: from the direct loads); the contributions add as complex "
+        "vectors, with phase:",
+        "",
+    ]
+    L += sc.md_table(
+        [
+            "tone",
+            "condition",
+            "consistency [%]",
+            "sum of contributions (direct loads) vs simulated [%]",
+            "sum (identified loads) vs simulated [%]",
+            f"simulated |v_{OTPA_TARGET}|",
+        ]
+        + list(o["indicator_nodes"]),
+        tone_rows,
+    )
+    ok = o["consistent_tones"]
+    L += [
+        "Errors are relative to each bearing's own load: the cylindrical roller bearing B4 carries small tilting "
+        "moments, so its relative moment error is large while its force is identified.",
+        "",
+        "What the check catches: wrong FRFs (input map, axes, mounts, damping), wrong indicator kinematics, a path "
+        "left out (the forces-only column), a wrong pseudo-inverse, or recorded loads that are not the loads on the "
+        "housing: each breaks the agreement of identified and recorded loads at the consistent lines "
+        f"(consistency < 10 %: {', '.join(ok) if ok else 'none in this record'}).",
+        "",
+    ]
+    return L
+
+
 def main() -> None:
-    args = sc.parse_args(__doc__.splitlines()[0], "results/seed_001/two_stage")
+    args = parse_args()
     import matplotlib
 
     matplotlib.use("Agg")
@@ -222,26 +379,37 @@ def main() -> None:
     from mbs_gearbox.analysis import order_cuts, waterfall
     from mbs_gearbox.frequency import linear_model
     from mbs_gearbox.model import load
+    from mbs_gearbox.parts import derive
     from mbs_gearbox.record import Run
     from mbs_gearbox.record import topics as T
     from mbs_gearbox.report import write_report
     from mbs_gearbox.simulate.operating_point import run_operating_point, run_runup
+    from mbs_gearbox.studies.variation import variant_model
+    from mbs_gearbox.summary import info_table
 
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     work = out / "_work"
     work.mkdir(exist_ok=True)
     timer = sc.Timer()
-    model = load(sc.MODELS / "two_stage_helical.toml")
+    path = sc.MODELS / "two_stage_helical.toml"
+    model = load(path)
+    bare = variant_model(
+        path, tuple((f"gears[{g}].microgeometry.{k}", 0.0) for g in CORRECTED for k in ("lead_slope", "crowning"))
+    )
     torque = 120.0
     if args.quick:
         points, duration, step = [2000.0], 0.01, 2e-5
-        ramp, ramp_step = 0.03, 2e-5
-        model = sc.with_settle_time(model, 0.02)
+        ramp, ramp_step = args.runup_time or 0.08, 2e-5  # 1.3 revolutions: the shortest record the order cuts take
+        model, bare = (sc.with_settle_time(m, 0.02) for m in (model, bare))
     else:
         points, duration, step = [800.0, 2000.0, 3500.0], 0.06, None
-        ramp, ramp_step = 20.0, 2e-5
+        ramp, ramp_step = args.runup_time or RUNUP_TIME, 2e-5
+    ramp_to = RUNUP_FROM + RUNUP_RATE * ramp
     res: dict = {"quick": args.quick, "points_rpm": points, "duration_s": duration, "ramp_s": ramp}
+    info = {k: info_table(derive(m)) for k, m in (("with", model), ("without", bare))}
+    pairs = info["with"]["gear_pairs"]
+    timer.lap("gear data and static face loads, with and without the lead corrections")
 
     # --- operating points + NVH report -----------------------------------------------------------
     op_rows, erp_rows, wall_op = [], [], {}
@@ -295,52 +463,103 @@ def main() -> None:
         )
         res.setdefault("erp_total_db", {})[f"{rpm:.0f}"] = e["total_dB_re_1pW"]
         res.setdefault("mesh_force", {})[f"{rpm:.0f}"] = s["meshes"]
+    rpm_ref = 2000.0 if 2000.0 in runs else points[0]
+    data = {rpm: Run(r.output) for rpm, r in runs.items()}
+    d_ref = data[rpm_ref]
+
+    # --- the same point without the lead corrections ----------------------------------------------
+    r_bare = run_operating_point(
+        bare,
+        speed_rpm=rpm_ref,
+        torque=torque,
+        duration=duration,
+        output=work / "op_without_lead_corrections.mcap",
+        time_step=step,
+        progress=False,
+    )
+    timer.lap(f"operating point {rpm_ref:.0f} rpm without the lead corrections")
+    f_in = mean_speed_hz(d_ref, "input")
+    orders = {p: pairs[p]["mesh_order_of_input"] for p in pairs}
+    tones = {f"{p} {h}x": h * o * f_in for h in (1, 2) for p, o in orders.items()}
+    levels = {"with": mesh_levels(d_ref, tones), "without": mesh_levels(Run(r_bare.output), tones)}
+    k_dyn = {"with": runs[rpm_ref].summary["face_load"], "without": r_bare.summary["face_load"]}
+    lead_rows = [
+        [
+            f"{p} K_Hbeta static (`mbs-gearbox info`)",
+            f"{info['without']['gear_pairs'][p]['static_K_Hbeta']:.3f}",
+            f"{info['with']['gear_pairs'][p]['static_K_Hbeta']:.3f}",
+            "",
+        ]
+        for p in pairs
+    ] + [
+        [
+            f"{p} K_Hbeta of the run (`solver.face_load`)",
+            f"{k_dyn['without'][p]['K_Hbeta']:.3f}",
+            f"{k_dyn['with'][p]['K_Hbeta']:.3f}",
+            "",
+        ]
+        for p in pairs
+    ]
+    lead_rows += [
+        [
+            k,
+            f"{levels['without'][k]:.4g}",
+            f"{levels['with'][k]:.4g}",
+            f"{20 * np.log10(v / levels['without'][k]):+.1f}",
+        ]
+        for k, v in levels["with"].items()
+    ]
+    res["lead_corrections"] = {"levels": levels, "face_load": k_dyn}
+    res["lead_corrections"]["static_K_Hbeta"] = {
+        w: {p: info[w]["gear_pairs"][p]["static_K_Hbeta"] for p in pairs} for w in info
+    }
 
     # --- OTPA at the 2000 rpm (or only) point ----------------------------------------------------
-    rpm_otpa = 2000.0 if 2000.0 in runs else points[0]
     lm = linear_model(model, torque=torque)
-    data = Run(runs[rpm_otpa].output)
-    f_mesh = {"stage_1 1x": 28 * rpm_otpa / 60, "stage_2 1x": ORDERS["21.49 stage 2"] * rpm_otpa / 60}
-    f_mesh.update({"stage_1 2x": 2 * f_mesh["stage_1 1x"], "stage_2 2x": 2 * f_mesh["stage_2 1x"]})
-    otpa_res, otpa_rows, tone_rows = otpa_two_stage(lm, data, f_mesh, OTPA_TARGET, out / "otpa_top.png")
+    otpa_res, otpa_rows, tone_rows = otpa_two_stage(lm, d_ref, tones, OTPA_TARGET, out / "otpa_top.png")
     res["otpa"] = otpa_res
     timer.lap("OTPA (loads from housing indicators, housing FRFs on the mounts)")
 
     # --- run-up and order tracking -------------------------------------------------------------
-    ru_path = work / "runup.mcap"
     r = run_runup(
         model,
-        from_rpm=1000.0,
-        to_rpm=3500.0,
+        from_rpm=RUNUP_FROM,
+        to_rpm=ramp_to,
         ramp_time=ramp,
         torque=torque,
-        output=ru_path,
+        output=work / "runup.mcap",
         time_step=ramp_step,
         progress=False,
+        settle_time=0.02 if args.quick else None,
     )
-    t_ru = timer.lap(f"run-up 1000 -> 3500 rpm in {ramp} s (step {ramp_step} s)")
+    t_ru = timer.lap(f"run-up {RUNUP_FROM:.0f} -> {ramp_to:.0f} rpm in {ramp} s (step {ramp_step} s)")
     d = Run(r.output)
     sp = d.group(T.shaft_speed("input"))
+    rpm_t = np.abs(sp.channel("speed")) * 30 / np.pi
+    # the record may begin with the rest of the hold at the start speed: the slope is fitted on the ramp
+    ramping = rpm_t > RUNUP_FROM + 0.1 * (ramp_to - RUNUP_FROM)
+    rate = float(np.polyfit(sp.time[ramping], rpm_t[ramping], 1)[0]) if ramping.sum() > 10 else float("nan")
     inside, ang = tacho_angle(sp.time, sp.channel("angle"), TACHO_PULSES)
     t = sp.time[inside]
     vel = d.group(T.housing_point_velocity("top"))
+    b3 = d.group(T.bearing_force("B3_counter_front"))
     sig = {
         "housing top vy [m/s]": np.interp(t, vel.time, vel.values[:, 1]),
-        "bearing B3 Fy [N]": np.interp(
-            t,
-            d.group(T.bearing_force("B3_counter_front")).time,
-            d.group(T.bearing_force("B3_counter_front")).values[:, 1],
-        ),
+        "bearing B3 Fy [N]": np.interp(t, b3.time, b3.values[:, 1]),
     }
+    ru_orders = {f"{p} {h}x": h * o for h in (1, 2) for p, o in orders.items()}
     n_rev = (ang[-1] - ang[0]) / (2 * np.pi)
-    block = min(8, max(1, int(n_rev // 3)))  # at least 3 blocks; quick runs hold a couple of revolutions only
+    block = min(8, max(1, int(n_rev // 3)))  # at least 3 blocks; quick runs hold a revolution only
     cuts, order_res = {}, {}
     for k, x in sig.items():
-        x = x - np.mean(x)
-        c = order_cuts(t, x, ang, list(ORDERS.values()), block_revolutions=block, samples_per_rev=256, overlap=0.75)
+        c = order_cuts(
+            t, x - x.mean(), ang, list(ru_orders.values()), block_revolutions=block, samples_per_rev=256, overlap=0.75
+        )
         cuts[k] = c
-        order_res[k] = {lab: float(np.max(c.amplitude[:, j])) for j, lab in enumerate(ORDERS)}
+        order_res[k] = {lab: float(np.max(c.amplitude[:, j])) for j, lab in enumerate(ru_orders)}
     res["runup"] = {
+        "to_rpm": ramp_to,
+        "rate_rpm_per_s": rate,
         "revolutions": n_rev,
         "block_revolutions": block,
         "max_order_amplitude": order_res,
@@ -359,22 +578,18 @@ def main() -> None:
     a = axs[0]
     m = wf.axis <= 70
     img = a.pcolormesh(
-        wf.axis[m],
-        wf.speed * 30 / np.pi,
-        20 * np.log10(np.abs(wf.amplitude[:, m]) + 1e-12),
-        shading="auto",
-        cmap="viridis",
+        wf.axis[m], wf.speed * 30 / np.pi, 20 * np.log10(np.abs(wf.amplitude[:, m]) + 1e-12), shading="auto"
     )
     fig.colorbar(img, ax=a, label="dB re 1 m/s")
-    for lab, o in ORDERS.items():
+    for o in ru_orders.values():
         a.axvline(o, color="w", ls=":", lw=0.6)
     a.set_xlabel("order of the input shaft (21-pulse tacho)")
     a.set_ylabel("input speed [rpm]")
     a.set_title("run-up waterfall, housing 'top' vy (cf. seed 001 Fig. 11)", fontsize=9)
     a = axs[1]
     c = cuts["housing top vy [m/s]"]
-    for j, lab in enumerate(ORDERS):
-        a.semilogy(c.speed * 30 / np.pi, c.amplitude[:, j] + 1e-12, label=f"order {lab}")
+    for j, lab in enumerate(ru_orders):
+        a.semilogy(c.speed * 30 / np.pi, c.amplitude[:, j] + 1e-12, label=f"order {ru_orders[lab]:.2f} ({lab})")
     a.set_xlabel("input speed [rpm]")
     a.set_ylabel("order amplitude [m/s]")
     a.set_title("order cuts", fontsize=9)
@@ -382,34 +597,201 @@ def main() -> None:
     a.grid(alpha=0.3, which="both")
     sc.save_fig(fig, out / "runup_orders.png")
     timer.lap("order tracking and figures")
+
+    # --- the paper's numbers ---------------------------------------------------------------------
+    ratio = mean_speed_hz(d_ref, "input") / mean_speed_hz(d_ref, "output")
+    t_out = runs[rpm_ref].summary["drive_torque_mean"] * ratio
+    meas_order = {p: mesh_order(d_ref, p) for p in pairs}
+    extremes = [bearing_force_extremes(x) for x in data.values()]
+    radial, axial = max(e[0] for e in extremes), max(e[1] for e in extremes)
+    best = otpa_res["best_tone"]
+    bt = otpa_res["tones"][best]
+    speeds = {rpm: 60 * mean_speed_hz(x, "input") for rpm, x in data.items()}
+    quick_why = "quick mode runs the 2000 rpm point only"
+    rows = [
+        st.Row(
+            "overall ratio (measured mean input / output speed, 2000 rpm)",
+            "1.768 (43/28 x 38/33)",
+            f"{ratio:.4f}",
+            "± 0.0005",
+            catches="wrong tooth numbers, gears on the wrong shafts, a kinematic chain that slips",
+        ),
+        *(
+            st.Row(
+                f"centre distance {p} [mm] (working, from the profile shifts)",
+                "95",
+                f"{1e3 * pairs[p]['working_centre_distance_m']:.3f}",
+                "± 0.5",
+                catches=f"profile shifts ignored (reference {1e3 * pairs[p]['reference_centre_distance_m']:.3f} mm) "
+                "or a wrong module or helix angle",
+            )
+            for p in pairs
+        ),
+        *(
+            st.Row(
+                f"mesh order {p} (simulated mesh cycles per input revolution, 2000 rpm)",
+                f"{orders[p]:.4f} (Table 1 teeth)",
+                f"{meas_order[p]:.4f}",
+                "± 0.01",
+                catches="a mesh law that reads its transmission-error table at a wrong tooth count or ratio "
+                "(orders 27/29, 20.84/22.0 for a tooth off by one)",
+            )
+            for p in pairs
+        ),
+        st.Row(
+            "output torque from the mean drive torque x measured ratio, 2000 rpm [N m]",
+            "120 (max. torque)",
+            f"{t_out:.2f}",
+            "± 0.6",
+            catches="load torque on the wrong shaft or scaled by a ratio, power created or lost in meshes or "
+            "bearings (the model has no friction losses, so the power balance is exact up to the vibration)",
+        ),
+        *(
+            st.Row(
+                f"operating range {lab} end: measured mean input speed [rpm]",
+                f"{rpm:.0f}",
+                f"{speeds[rpm]:.1f}" if rpm in speeds else "-",
+                "± 1" if rpm in speeds else None,
+                why=quick_why,
+                catches="a drive that does not hold the point's speed (controller, start)",
+            )
+            for lab, rpm in (("lower", 800.0), ("upper", 3500.0))
+        ),
+        st.Row(
+            "largest radial force on a B71907 bearing (B1, B3, B5; all points) [N]",
+            "±2000 (sensor range, sect. 3.1)",
+            f"{radial:.0f}",
+            f"<= {SENSOR_RADIAL_N:.0f}",
+            catches="bearing loads wrong by a lever or unit factor (the sensors were sized for these loads)",
+        ),
+        st.Row(
+            "largest axial force on a B71907 bearing [N]",
+            "±1000 (sensor range, sect. 3.1)",
+            f"{axial:.0f}",
+            f"<= {SENSOR_AXIAL_N:.0f}",
+            catches="helix hands that add the axial forces on a shaft instead of cancelling them, a wrong preload",
+        ),
+        st.Row(
+            "run-up acceleration (slope of the measured input speed) [rpm/s]",
+            f"{RUNUP_RATE:g} (1000 -> 3500 rpm in 20 s)",
+            f"{rate:.2f}",
+            f"± {0.01 * RUNUP_RATE:g}",
+            catches="a drive that lags the ramp or a ramp set up with the wrong time",
+        ),
+        st.Row(
+            "run-up end speed [rpm]",
+            f"{RUNUP_TO:.0f}",
+            f"{rpm_t[-1]:.0f}",
+            "± 10" if ramp >= RUNUP_TIME else None,
+            why=f"shortened run-up: {ramp:g} s, {RUNUP_FROM:.0f} -> {ramp_to:.0f} rpm (see Run-up)",
+            catches="a ramp that stops short",
+        ),
+        st.Row(
+            f"identified vs direct bearing forces, worst bearing, cleanest mesh tone ({best}) [%]",
+            "similar (sect. 6.2.2)",
+            f"{100 * otpa_res['best_tone_worst_force_error']:.1f}",
+            "<= 10",
+            catches="wrong housing FRFs, indicator kinematics or pseudo-inverse, a missing path",
+        ),
+        st.Row(
+            f"sum of path contributions vs response, direct loads ({best}) [%]",
+            "small (sect. 6.2.2, eq. (6))",
+            f"{100 * bt['target_sum_error_direct_loads']:.1f}",
+            "<= 10",
+            catches="paths that are not complete (a bearing or its moments left out), wrong target FRFs",
+        ),
+        st.Row(
+            f"sum of path contributions vs response, identified loads ({best}) [%]",
+            "small (sect. 6.2.2, eq. (6))",
+            f"{100 * bt['target_sum_error']:.1f}",
+            "<= 10",
+            catches="as above, through the identified loads",
+        ),
+        st.Row(
+            "tracked orders 21 and 42",
+            "21-tooth tacho gear (Fig. 11)",
+            why="the paper's single-stage set-up; this gearbox's mesh orders are 28 and 21.49 (tracked below)",
+        ),
+        st.Row(
+            "modal damping of the assembled gearbox vs the empty housing",
+            "about 10x (OBMA, sect. 6.2.1)",
+            why="the housing's modal damping is a model input (2 %); no measured run-up to identify it from",
+        ),
+        st.Row(
+            "housing: mean MAC, highest ERP peak",
+            "82.8 % (D30), 950 Hz (Table 2, Fig. 8)",
+            why="the housing is a closed box, not the ZF S 6-53 casting",
+        ),
+        st.Row(
+            "simulated vs measured bearing forces and surface velocities",
+            "planned (sect. 2)",
+            why="the paper's two-stage gearbox was not yet assembled: no measurement",
+        ),
+    ]
+    res["paper_table"] = [{"quantity": x.quantity, "verdict": x.verdict} for x in rows]
+    res["measured_mesh_order"] = meas_order
+    res["ratio"], res["output_torque"] = ratio, t_out
+    res["bearing_force_max"] = {"radial_N": radial, "axial_N": axial}
     shutil.rmtree(work)
 
     # --- results.md ----------------------------------------------------------------------------
-    top = order_res["housing top vy [m/s]"]
-    mesh_orders = max(top["28 stage 1"], top["21.49 stage 2"])
-    tacho_orders = max(top["21 (paper tacho)"], top["42 (paper tacho)"])
-    res["orders_mesh_over_tacho"] = mesh_orders / tacho_orders
-    ok, best = otpa_res["consistent_tones"], otpa_res["best_tone"]
-    worst = otpa_res["worst_force_error_consistent"]
-    res["wall_s"] = timer.total
+    mode = "quick" if args.quick else ("full" if ramp >= RUNUP_TIME else f"full with a {ramp:g} s run-up")
+    cmd = "--quick" if args.quick else ("" if ramp >= RUNUP_TIME else f"--runup-time {ramp:g}")
     L = [
         "# Seed 001 (ISMA 2018): two-stage helical test gearbox, flexible housing",
         "",
-        f"Mode: {'quick' if args.quick else 'full'}; command: `python scripts/seed_001_two_stage.py"
-        f"{' --quick' if args.quick else ''}`; model `models/two_stage_helical.toml` (sha256 {model.sha256[:12]}), "
-        f"{lm.housing.n_modes} housing coordinates, time step {step or model.solver.step:.3g} s (operating points), "
-        f"{ramp_step:.3g} s (run-up).",
+        "Every number the paper gives for this gearbox that the model can produce (criteria: `± t` on the "
+        "difference, `<=`/`>=` on the project value; the verdicts follow from the printed cells):",
+        "",
+    ]
+    L += st.paper_table(rows)
+    L += ["What each check would catch:", ""]
+    L += st.catches_list(rows)
+    L += [
+        f"Mode: {mode}; command: `python scripts/seed_001_two_stage.py{' ' + cmd if cmd else ''}` (full: no "
+        f"option); model `models/two_stage_helical.toml` (sha256 {model.sha256[:12]}), {lm.housing.n_modes} "
+        f"housing coordinates, time step {step or model.solver.step:.3g} s (operating points), {ramp_step:.3g} s "
+        "(run-up).",
         "",
         "## From the paper / assumed",
         "",
         "From the paper: gear data of Table 1 (28/43, 33/38, m_n 2.5 mm, beta 20 deg, profile shifts, face widths), "
-        "centre distance 95 mm, ratio 1.768, B71907 pairs in O arrangement, operating range 800-3500 rpm up to "
-        "120 N m, run-up 1000 -> 3500 rpm in 20 s, tacho gear with 21 teeth, OTPA eq. (6). Assumed (see the model "
-        "header): countershaft layout, pilot and NU-type bearings, B71907 internals and preload, shaft steps, the "
-        "housing as a closed 8 mm aluminium box (not the ZF S 6-53 casting) with 2 % modal damping, 20 deg "
-        "pressure angle. The paper gives no simulated or measured numbers for this gearbox (the assembly was not "
-        "built yet), so the comparison is of method and qualitative findings.",
+        "centre distance 95 mm, ratio 1.768, B71907 pairs in O arrangement, sensor ranges (sect. 3.1), operating "
+        "range 800-3500 rpm up to 120 N m, run-up 1000 -> 3500 rpm in 20 s, tacho gear with 21 teeth, OTPA eq. (6). "
+        "Assumed (see the model header): countershaft layout, pilot and NU-type bearings, B71907 internals and "
+        "preload, shaft steps, the housing as a closed 8 mm aluminium box (not the ZF S 6-53 casting) with 2 % "
+        "modal damping, 20 deg pressure angle, and the lead corrections below. The paper gives no simulated or "
+        "measured response of this gearbox (it was not yet assembled): the table holds its design data and "
+        "stated findings.",
         "",
+        "Derived gear data the paper does not give: "
+        + "; ".join(
+            f"{p}: eps_alpha {pairs[p]['transverse_contact_ratio']:.3f}, eps_beta {pairs[p]['overlap_ratio']:.3f}, "
+            f"working pressure angle {pairs[p]['working_transverse_pressure_angle_deg']:.2f} deg (transverse)"
+            for p in pairs
+        )
+        + ".",
+        "",
+        "## Lead corrections (assumed)",
+        "",
+        "The paper gives no microgeometry. Ground helical pinions of this kind carry a helix angle correction "
+        "matched to the deflection at the design load and a light crowning; the model's pinions get a lead slope "
+        "equal and opposite to the static misalignment of their mesh at 120 N m (`mbs-gearbox info` without "
+        "corrections: "
+        + ", ".join(f"{p} {1e6 * info['without']['gear_pairs'][p]['static_misalignment_m']:+.2f} um" for p in pairs)
+        + " over the face) and 3 um crowning: "
+        + ", ".join(
+            f"{g} lead_slope {1e6 * model.gear(g).microgeometry.lead_slope:+.0f} um, crowning "
+            f"{1e6 * model.gear(g).microgeometry.crowning:.0f} um"
+            for g in CORRECTED
+        )
+        + f". The {rpm_ref:.0f} rpm point is run once more without them (same start, record and step); the "
+        "mesh-order levels are peak tone amplitudes (Hann, read between lines), the bearing and point levels the "
+        "vector norm of the three components:",
+        "",
+    ]
+    L += sc.md_table(["quantity", "without corrections", "with corrections", "change [dB]"], lead_rows)
+    L += [
         f"## Operating points ({torque:.0f} N m, {duration} s recorded each)",
         "",
         "Bearing forces on the housing (mean, RMS of the fluctuation, amplitude at the 1x mesh tones); the full "
@@ -421,133 +803,71 @@ def main() -> None:
     )
     L += ["Equivalent radiated power (ERP, sigma = 1) of the housing surface:", ""]
     L += sc.md_table(["rpm", "total [dB re 1 pW]", "stage 1 1x", "stage 2 1x", "stage 1 2x", "stage 2 2x"], erp_rows)
+    L += otpa_markdown(otpa_res, otpa_rows, tone_rows, rpm_ref)
     L += [
-        f"## Operational transfer path analysis ({rpm_otpa:.0f} rpm)",
+        f"## Run-up {RUNUP_FROM:.0f} -> {ramp_to:.0f} rpm in {ramp:g} s",
         "",
-        "Seed 001 sect. 6.2.2 / eq. (6): the path loads are identified from indicator responses with FRFs and "
-        "compared with the directly measured (here: recorded) bearing forces; the contributions `H_ki F_i` of the "
-        "paths to a target response add up to it.",
-        "",
-        f"- Paths: the {len(otpa_res['indicator_nodes'])} bearings seated in the housing with all six load "
-        f"components each ({otpa_res['paths']} paths; the pilot bearing B2 joins two shafts and is no housing "
-        "path). The angular-contact pairs carry tilting moments into their bores, so the moments are paths of "
-        "their own: the forces-only identification (last column) leaves them out and fails.",
-        f"- Indicators: {OTPA_PER_BORE} surface nodes per bore on the wall's outer face, {1e3 * OTPA_RADIUS:.0f} mm "
-        f"from the bore axis, 3 velocity components each ({otpa_res['indicators']} channels, "
-        f"{otpa_res['overdetermination']:.1f}x over-determined). The model's four named points are too few (12 "
-        "channels) for 24 paths; the indicator velocities are recovered from the recorded housing state (mode rows "
-        "x modal velocities plus the frame motion), which reproduces the recorded named points to "
-        f"{otpa_res['kinematics_error']:.1e} (relative).",
-        "- FRFs: the housing alone on its mounts (`frequency.housing_frf`, the decoupled receiver: the "
-        "convention under which `y = H F` holds with the coupled bearing loads the time domain records; the "
-        "assembled gearbox's FRFs would need blocked forces instead). Spectra: Hann window over the whole record "
-        "for loads and responses alike; loads per line by the pseudo-inverse (`analysis.identify_loads`, no "
-        "truncation: the condition numbers stay moderate and the data hold no measurement noise). The last column "
-        "drops the singular values below 1 % of the largest: the weak directions carry real load content here "
-        "(the record's error is not noise-like), so truncation only adds a bias.",
-        "- Consistency `||y - H F_direct|| / ||y||`: how far the windowed spectra of this finite record satisfy "
-        "`y = H F` at the line (window smearing of the lightly damped FRFs, the decaying start transient, the "
-        "FFRF housing's non-linear terms). It is the floor of the identification error at that line.",
-        "",
-        "Direct vs identified bearing forces (force vector of each bearing, peak amplitudes) at the mesh tones:",
-        "",
-    ]
-    L += sc.md_table(
-        [
-            "tone",
-            "bearing",
-            "|F| direct [N]",
-            "|F| identified [N]",
-            "force error [%]",
-            "[dB]",
-            "|M| direct [N m]",
-            "moment error [%]",
-            "forces-only paths: force error [%]",
-            f"truncated (rcond {OTPA_RCOND:g}): force error [%] (singular values kept)",
-        ],
-        otpa_rows,
-    )
-    L += [
-        f"Contributions of each bearing (its six components) to the velocity of point '{OTPA_TARGET}' [mm/s, "
-        "peak], from the identified loads (in brackets: from the direct loads); the contributions add as complex "
-        "vectors, with phase:",
-        "",
-    ]
-    L += sc.md_table(
-        [
-            "tone",
-            "condition",
-            "consistency [%]",
-            "sum of contributions (direct loads) vs simulated [%]",
-            "sum (identified loads) vs simulated [%]",
-            f"simulated |v_{OTPA_TARGET}|",
-        ]
-        + list(otpa_res["indicator_nodes"]),
-        tone_rows,
-    )
-    L += [
-        "Errors are relative to each bearing's own load: the cylindrical roller bearing B4 carries small tilting "
-        "moments, so its relative moment error is large while its force is identified.",
-        "",
-        "What the check catches: wrong FRFs (input map, axes, mounts, damping), wrong indicator kinematics, a path "
-        "left out (the forces-only column), a wrong pseudo-inverse, or recorded loads that are not the loads on the "
-        "housing: each breaks the agreement of identified and recorded loads at the consistent lines "
-        f"(consistency < 10 %: {', '.join(ok) if ok else 'none in this record'}).",
-        "",
-    ]
-    L += [
-        f"## Run-up 1000 -> 3500 rpm in {ramp} s",
-        "",
-        f"Paper: 20 s. Ours: {ramp} s ({n_rev:.1f} input revolutions) at {t_ru / ramp:.0f} s wall per simulated "
-        f"second (step {ramp_step:g} s, every step recorded)"
+        f"Paper: 1000 -> 3500 rpm in 20 s ({RUNUP_RATE:g} rpm/s). Ours: {ramp:g} s at the same acceleration "
+        f"({n_rev:.1f} input revolutions) at {t_ru / ramp:.0f} s wall per simulated second (step {ramp_step:g} s, "
+        "every step recorded)"
         + (
             "."
-            if ramp >= 20
-            else f"; shortened for cost, so the sweep is {20 / ramp:.0f}x faster than the "
-            "paper's and resonance passages are smeared."
+            if ramp >= RUNUP_TIME
+            else f": {RUNUP_FROM:.0f} -> {ramp_to:.0f} rpm of the paper's {RUNUP_FROM:.0f} -> {RUNUP_TO:.0f} "
+            "rpm, shortened for the session's time (the full 20 s run-up is the script's default)."
         )
-        + " Tacho: the input angle rebuilt from 21 pulses/rev (the paper's 21-tooth tacho gear "
-        "was on the shaft of its single-stage set-up, whose mesh order was 21). In our two-stage model the input "
-        "shaft's mesh orders are 28 and 21.49 (33 x 28/43), so orders 21 and 42 carry no excitation of their own; "
-        f"they are tracked beside our mesh orders. Order cuts over blocks of {block} revolutions (75 % overlap).",
+        + " Tacho: the input angle rebuilt from 21 pulses/rev (the paper's 21-tooth tacho gear), order cuts of the "
+        f"mesh orders of the input shaft over blocks of {block} revolutions (75 % overlap).",
         "",
     ]
     L += sc.md_table(
         ["order", "max amplitude housing top vy [m/s]", "max amplitude bearing B3 Fy [N]"],
         [
-            [lab, f"{order_res['housing top vy [m/s]'][lab]:.3g}", f"{order_res['bearing B3 Fy [N]'][lab]:.3g}"]
-            for lab in ORDERS
+            [
+                f"{o:.2f} ({lab})",
+                f"{order_res['housing top vy [m/s]'][lab]:.3g}",
+                f"{order_res['bearing B3 Fy [N]'][lab]:.3g}",
+            ]
+            for lab, o in ru_orders.items()
         ],
     )
+    lv = levels
     L += [
         "## Physics conclusion",
         "",
-        f"- The housing response and bearing forces are dominated by the mesh orders (28, 21.49 and harmonics): "
-        f"the strongest mesh order is {mesh_orders / tacho_orders:.1f}x the paper's tacho orders 21/42 in our "
-        "run-up, as the paper's order tracking picks the orders set by the tooth numbers.",
-        f"- The bearing loads are the complete transfer paths into the housing: identified from "
-        f"{otpa_res['indicators']} housing indicator channels with the housing's FRFs, they match the recorded "
-        f"bearing forces within {100 * otpa_res['best_tone_worst_force_error']:.1f} % (worst bearing) at the "
-        f"cleanest mesh tone of the record ({best}, consistency "
-        f"{100 * otpa_res['tones'][best]['consistency']:.0f} %)"
-        + (
-            f" and within {100 * worst:.0f} % at every tone where the record satisfies `y = H F` within 10 % "
-            f"({', '.join(ok)})"
-            if ok
-            else "; the other tones are limited by the short record"
+        f"- The gear data of Table 1 give the paper's ratio and centre distance (the latter only with the profile "
+        f"shifts), and the simulated meshes run at the orders the tooth numbers set ({meas_order['stage_1']:.4f} "
+        f"and {meas_order['stage_2']:.4f} mesh cycles per input revolution). The loads stay inside the ranges the "
+        "paper's sensors were built for.",
+        "- Lead corrections matched to the deflection take the static K_Hbeta from "
+        + ", ".join(
+            f"{info['without']['gear_pairs'][p]['static_K_Hbeta']:.2f} to "
+            f"{info['with']['gear_pairs'][p]['static_K_Hbeta']:.2f}"
+            for p in pairs
         )
-        + ". Their path contributions add up to the simulated target velocity as the paper's eq. (6) states "
-        "for complete paths. Leaving the bearing moments out (forces-only paths) breaks the identification "
-        f"(at best {100 * otpa_res['best_tone_best_forces_only_error']:.0f} % error at that tone): the tilting "
-        "moments of the angular-contact pairs are paths of their own.",
+        + " and change the 1x mesh-force tones by "
+        + ", ".join(
+            f"{20 * np.log10(lv['with'][f'{p} 1x mesh force [N]'] / lv['without'][f'{p} 1x mesh force [N]']):+.1f} dB"
+            for p in pairs
+        )
+        + f" ({', '.join(pairs)}): the misaligned face of the uncorrected gears concentrates the load at one end, "
+        "where the transmission error fluctuates most.",
+        f"- OTPA: the bearing loads identified from {otpa_res['indicators']} housing indicator channels with the "
+        f"housing's FRFs match the recorded ones within {100 * otpa_res['best_tone_worst_force_error']:.1f} % "
+        f"(worst bearing) at the cleanest mesh tone ({best}, consistency {100 * bt['consistency']:.0f} %); leaving "
+        f"the bearing moments out breaks the identification ({100 * otpa_res['best_tone_best_forces_only_error']:.0f}"
+        " % at best): the tilting moments of the angular-contact pairs are paths of their own.",
         "",
         "## Did not match / why",
         "",
-        "- No numbers to compare: the paper's gearbox was not yet assembled; its Fig. 11 is from a single-stage "
-        "set-up. Our housing is a box, not the S 6-53 casting, so ERP levels and resonances are ours only.",
+        "- The paper's gearbox was not yet assembled: no measured response to compare; its Fig. 11 is from a "
+        "single-stage set-up. Our housing is a box, not the S 6-53 casting, so ERP levels and resonances are ours.",
         *(
-            ["- The run-up is shortened (cost above); order amplitudes at a given speed are not steady-state values."]
-            if ramp < 20
+            [
+                f"- The run-up is shortened to {ramp:g} s (cost above); order amplitudes cover {RUNUP_FROM:.0f}-"
+                f"{ramp_to:.0f} rpm only."
+            ]
+            if ramp < RUNUP_TIME
             else []
         ),
         "- The pilot bearing B2 runs partly outside its stiffness map (linear extrapolation, see the run notes).",
@@ -557,6 +877,7 @@ def main() -> None:
     ]
     L += timer.table()
     L += [f"- {k}: {r.summary.get('us_per_step', float('nan')):.0f} us/step" for k, r in zip(wall_op, runs.values())]
+    res["wall_s"] = timer.total
     (out / "results.md").write_text("\n".join(L) + "\n")
     sc.write_json(out / "results.json", res)
     print(f"wrote {out / 'results.md'}")

@@ -16,6 +16,7 @@ Each script runs in a subprocess into a temporary folder; the checks read its ``
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -38,40 +39,143 @@ def run_script(name: str, out: Path, timeout: float) -> dict:
     return json.loads((out / "results.json").read_text())
 
 
+#: a number as the seed-001 tables print it
+NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+PAPER_TABLE_HEADER = "| quantity | paper | project | tolerance | pass/fail |"
+
+
+def paper_table(md: str) -> dict[str, dict[str, str]]:
+    """The table results.md opens with: quantity -> its cells. It must be the file's first table."""
+    lines = md.splitlines()
+    i = lines.index(PAPER_TABLE_HEADER)
+    assert not any(line.startswith("|") for line in lines[:i]), "results.md must open with the paper table"
+    rows = {}
+    for line in lines[i + 2 :]:
+        if not line.startswith("|"):
+            break
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        assert len(cells) == 5, line
+        rows[cells[0]] = dict(zip(("paper", "project", "tolerance", "verdict"), cells[1:]))
+    return rows
+
+
+def recomputed_verdict(row: dict[str, str]) -> str:
+    """The verdict from the printed paper, project and tolerance cells: ``± t`` bounds the difference of the
+    cells' first numbers, ``<= x`` / ``>= x`` the project number; ``-`` is a row the model cannot produce."""
+
+    def num(cell: str) -> float:
+        return float(NUMBER.search(cell).group())
+
+    tol = row["tolerance"]
+    if tol == "-":
+        return "not produced"
+    if tol.startswith("±"):
+        ok = abs(num(row["project"]) - num(row["paper"])) <= num(tol)
+    elif tol.startswith("<="):
+        ok = num(row["project"]) <= num(tol)
+    elif tol.startswith(">="):
+        ok = num(row["project"]) >= num(tol)
+    else:
+        raise AssertionError(f"unknown criterion {tol!r}")
+    return "pass" if ok else "fail"
+
+
+def check_paper_table(md: str, must_pass: tuple[str, ...]) -> dict[str, dict[str, str]]:
+    """Every printed verdict equals the one recomputed from the printed values; a row that is not produced
+    says why; the rows whose quantity starts with one of ``must_pass`` pass."""
+    rows = paper_table(md)
+    for q, row in rows.items():
+        v = recomputed_verdict(row)
+        if v == "not produced":
+            assert row["verdict"].startswith("not produced: ") and len(row["verdict"]) > 20, (q, row)
+        else:
+            assert row["verdict"] == v, (q, row)
+    for prefix in must_pass:
+        hits = [q for q in rows if q.startswith(prefix)]
+        assert hits, f"no row {prefix!r}"
+        assert all(rows[q]["verdict"] == "pass" for q in hits), [(q, rows[q]) for q in hits]
+    return rows
+
+
+#: seed 001 two-stage rows that hold in every mode (design data, kinematics, power balance, loads, run-up rate)
+TWO_STAGE_MUST_PASS = (
+    "overall ratio",
+    "centre distance",
+    "mesh order",
+    "output torque",
+    "largest radial force",
+    "largest axial force",
+    "run-up acceleration",
+)
+#: seed 001 Fig. 10 findings the rig model reproduces (the 2100 Hz row is weak and not required)
+RIG_MUST_PASS = ("shaft speed", "peaks at the shaker frequencies", "no significant peak at 1750 Hz", "largest")
+
+
+def test_seed_001_committed_tables_verdicts():
+    """The committed seed-001 results open with the paper table and its verdicts follow from the printed values.
+    Catches a verdict printed from unrounded numbers that the table contradicts, a criterion the reader cannot
+    apply, a table that is not the file's first, and committed results where a required row fails."""
+    check_paper_table((ROOT / "results/seed_001/two_stage/results.md").read_text(), TWO_STAGE_MUST_PASS)
+    check_paper_table((ROOT / "results/seed_001/bearing_rig/results.md").read_text(), RIG_MUST_PASS)
+
+
+def test_recomputed_verdict_can_fail():
+    """The verdict rule itself: a value outside its tolerance fails, one inside passes (else the table check
+    above could not catch anything)."""
+    assert recomputed_verdict({"paper": "95", "project": "94.446", "tolerance": "± 0.5"}) == "fail"
+    assert recomputed_verdict({"paper": "95", "project": "95.000", "tolerance": "± 0.5"}) == "pass"
+    assert recomputed_verdict({"paper": "yes", "project": "4 of 5", "tolerance": ">= 5"}) == "fail"
+    assert recomputed_verdict({"paper": "±2000", "project": "2001", "tolerance": "<= 2000"}) == "fail"
+
+
 @pytest.mark.slow
 def test_bearing_rig_peaks_at_shaker_frequencies(tmp_path):
+    """Seed 001 sect. 6.1 / Fig. 10 (quick: 0.1 s at 1000 rpm). Catches: a bearing-force spectrum with lines of
+    its own (rattling in a clearance, impacts, numerical noise) instead of the shaker's; a rotor without the
+    sensor-bearing dip at 1750 Hz; forces outside the sensor range; verdicts that do not follow from the table."""
     r = run_script("seed_001_bearing_rig.py", tmp_path, timeout=300)
     md = (tmp_path / "results.md").read_text()
-    assert "Physics conclusion" in md and "sensor / shaker" in md
+    check_paper_table(md, RIG_MUST_PASS)
     assert (tmp_path / "bearing_force_spectrum.png").is_file()
-    # Fig. 10 of seed 001: the bearing-force spectrum peaks at the shaker lines. With a linear(ised)
-    # path the force holds no other lines, so the five largest peaks must all be shaker lines.
+    # With a linear(ised) path the force holds no other lines than the shaker's, so the five largest peaks must
+    # all be shaker lines; the floor between the lines is far below the strongest line (numerical noise and
+    # leakage of a Hann window are < 1e-3 of a line; 1 % leaves room for the start transient)
     assert r["top5_at_shaker"]
-    assert r["matched_of_top"] >= 5
-    # a clean line spectrum: the floor between the lines is far below the strongest line (numerical
-    # noise and leakage of a Hann window are < 1e-3 of a line; 1 % leaves room for the start transient)
     assert r["floor_n"] < 0.01 * max(r["sensor_tone_n"])
 
 
 @pytest.mark.slow
 def test_two_stage_otpa_and_orders(tmp_path):
+    """Seed 001 two-stage gearbox (quick: 0.01 s at 2000 rpm with and without lead corrections, a 0.08 s run-up
+    at the paper's 125 rpm/s). Catches: gear data, kinematics or torques that contradict Table 1 / sect. 3.2
+    (ratio 1.768, centre distance 95 mm only with the profile shifts, mesh orders 28 and 21.49, the power
+    balance at 120 N m, loads inside the sensor ranges, the run-up rate); OTPA that cannot tell complete paths
+    from incomplete ones; lead corrections that do not lower K_Hbeta; verdicts that do not follow from the
+    table."""
     r = run_script("seed_001_two_stage.py", tmp_path, timeout=600)
     md = (tmp_path / "results.md").read_text()
-    for section in ("Operating points", "Operational transfer path analysis", "Run-up", "Physics conclusion"):
-        assert section in md
+    for section in ("Lead corrections", "Operating points", "Operational transfer path analysis", "Run-up"):
+        assert f"## {section}" in md
+    check_paper_table(md, TWO_STAGE_MUST_PASS)
     # seed 001 sect. 6.2.2: the bearing loads identified from housing indicators with the housing's FRFs
     # equal the directly recorded ones when the paths are complete. The quick record is 0.01 s (100 Hz
     # lines): the Hann window smears the lightly damped FRFs and the start transient leaks in, so only its
-    # cleanest mesh tone (smallest ||y - H F_direct|| / ||y||, 15 % there) is held to 15 % per bearing; the
-    # full mode's 0.06 s record reached < 8 % at all four tones when this check was written. Leaving the bearing
+    # cleanest mesh tone (smallest ||y - H F_direct|| / ||y||) is held to 15 % per bearing. Leaving the bearing
     # moments out of the paths must fail (> 50 %): the check can tell complete paths from incomplete ones.
     o = r["otpa"]
     assert o["paths"] == 24 and o["overdetermination"] >= 1.5
     assert o["kinematics_error"] < 1e-9
     assert o["best_tone_worst_force_error"] < 0.15
     assert o["best_tone_best_forces_only_error"] > 0.5
-    # the operating point's ERP is finite and positive (report package ran)
-    assert all(v > 0 for v in r["erp_total_db"].values())
+    # lead slopes matched to the static misalignment bring the face-load factor near 1 (crowning 3 um keeps it
+    # above): without them the sliced mesh loads one end of the face (K_Hbeta 1.5-1.7 statically)
+    k = r["lead_corrections"]["static_K_Hbeta"]
+    for p in ("stage_1", "stage_2"):
+        assert k["without"][p] > 1.4 and k["with"][p] < 1.25
+        assert (
+            r["lead_corrections"]["face_load"]["with"][p]["K_Hbeta"]
+            < r["lead_corrections"]["face_load"]["without"][p]["K_Hbeta"]
+        )
 
 
 @pytest.mark.slow
