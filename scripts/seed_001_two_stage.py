@@ -831,27 +831,23 @@ def main() -> None:
             for lab, o in ru_orders.items()
         ],
     )
-    lv = levels
+    db_of = {k: 20 * np.log10(v / levels["without"][k]) for k, v in levels["with"].items()}
+    db = list(db_of.values())
     L += [
         "## Physics conclusion",
         "",
         f"- The gear data of Table 1 give the paper's ratio and centre distance (the latter only with the profile "
         f"shifts), and the simulated meshes run at the orders the tooth numbers set ({meas_order['stage_1']:.4f} "
-        f"and {meas_order['stage_2']:.4f} mesh cycles per input revolution). The loads stay inside the ranges the "
-        "paper's sensors were built for.",
-        "- Lead corrections matched to the deflection take the static K_Hbeta from "
-        + ", ".join(
-            f"{info['without']['gear_pairs'][p]['static_K_Hbeta']:.2f} to "
-            f"{info['with']['gear_pairs'][p]['static_K_Hbeta']:.2f}"
-            for p in pairs
-        )
-        + " and change the 1x mesh-force tones by "
-        + ", ".join(
-            f"{20 * np.log10(lv['with'][f'{p} 1x mesh force [N]'] / lv['without'][f'{p} 1x mesh force [N]']):+.1f} dB"
-            for p in pairs
-        )
-        + f" ({', '.join(pairs)}): the misaligned face of the uncorrected gears concentrates the load at one end, "
-        "where the transmission error fluctuates most.",
+        f"and {meas_order['stage_2']:.4f} mesh cycles per input revolution). The largest B71907 loads "
+        f"({radial:.0f} N radial, {axial:.0f} N axial) stay "
+        + ("inside" if radial <= SENSOR_RADIAL_N and axial <= SENSOR_AXIAL_N else "outside")
+        + " the ranges the paper's sensors were built for.",
+        "- Lead corrections matched to the deflection take K_Hbeta of the run from "
+        + ", ".join(f"{k_dyn['without'][p]['K_Hbeta']:.2f} to {k_dyn['with'][p]['K_Hbeta']:.2f} ({p})" for p in pairs)
+        + f" and change the {len(db)} mesh-order levels of the table by {min(db):+.1f} to {max(db):+.1f} dB "
+        f"(median {np.median(db):+.1f} dB; 1x mesh force "
+        + ", ".join(f"{db_of[f'{p} 1x mesh force [N]']:+.1f} dB ({p})" for p in pairs)
+        + ").",
         f"- OTPA: the bearing loads identified from {otpa_res['indicators']} housing indicator channels with the "
         f"housing's FRFs match the recorded ones within {100 * otpa_res['best_tone_worst_force_error']:.1f} % "
         f"(worst bearing) at the cleanest mesh tone ({best}, consistency {100 * bt['consistency']:.0f} %); leaving "
