@@ -75,14 +75,12 @@ def main() -> None:
     top = sorted(sorted(peaks, key=lambda i: -a[i])[: len(f_sh)], key=lambda i: sens.frequency[i])
     top_f = sens.frequency[top]
     matched = sum(bool(np.min(np.abs(f_sh - f)) <= 1.5 * df) for f in top_f)
-    top5_at_shaker = all(
-        np.min(np.abs(f_sh - f)) <= 1.5 * df for f in sens.frequency[sorted(peaks, key=lambda i: -a[i])[:5]]
-    )
     floor = float(np.median(a[band]))
     ratio = tones[SENSOR] / a_sh
     k_small = int(np.argmin(ratio))
     top5 = sorted(peaks, key=lambda i: -a[i])[:5]
     n5 = sum(bool(np.min(np.abs(f_sh - sens.frequency[i])) <= 1.5 * df) for i in top5)
+    top5_at_shaker = n5 == 5
     i1750, i2100 = list(f_sh).index(1750.0), list(f_sh).index(2100.0)
     db_1750 = 20 * np.log10(ratio[i1750] / np.median(np.delete(ratio, i1750)))
     db_2100 = 20 * np.log10(ratio[i2100] / np.median(ratio))
