@@ -7,7 +7,9 @@ Each script runs in a subprocess into a temporary folder; the checks read its ``
   the bearing force of the bearing test rig shows peaks at the shaker frequencies (350 Hz x k);
   sect. 6.2.2, eq. (6): with complete transfer paths the loads identified from indicator responses equal
   the direct ones and sum_i H_ki F_i equals the response y_k;
-  sect. 6.2.1: the orders to track are set by the tooth numbers.
+  sect. 6.2.1: the orders to track are set by the tooth numbers; Table 1 and sect. 3: ratio 1.768, centre
+  distance 95 mm, sensor ranges, operating range, run-up rate (each results.md opens with a paper table whose
+  verdicts the tests recompute from the printed cells).
 * seed 002 (Research on Dynamic Coupled Characteristics of A Tracked Vehicle Gearbox), sect. 7.1 and
   seed 004 (coupling of gear shafts and housing): housing flexibility leaves the output speed and the
   mesh force nearly unchanged (mean -0.84 %, peak -2.89 %) but amplifies the bearing-force fluctuation.
