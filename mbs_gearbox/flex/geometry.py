@@ -210,6 +210,26 @@ class MeasurementPoint:
 
 
 @dataclass(frozen=True)
+class AddedMass:
+    """A mass spread evenly over the mesh nodes inside the box ``low`` .. ``high`` (body frame, m) as lumped
+    translational masses: a heavy part the housing carries (a steel stator on a plastic housing)."""
+
+    name: str
+    low: tuple[float, float, float]
+    high: tuple[float, float, float]
+    mass: float
+
+    def __post_init__(self) -> None:
+        _name("AddedMass.name", self.name)
+        lo, hi = _vector3("AddedMass.low", self.low), _vector3("AddedMass.high", self.high)
+        if not all(b > a for a, b in zip(lo, hi)):
+            raise ValueError(f"AddedMass {self.name!r}: high must be > low in x, y and z, got {lo} .. {hi}")
+        object.__setattr__(self, "low", lo)
+        object.__setattr__(self, "high", hi)
+        _positive("AddedMass.mass", self.mass)
+
+
+@dataclass(frozen=True)
 class HousingGeometry:
     """Closed box housing, centred at the origin, with bosses, bores, mounts and ribs.
 
@@ -221,6 +241,8 @@ class HousingGeometry:
         m, < half of the smallest outer size.
     material : Material
     bores, mounts, ribs, points : tuples
+    masses : tuple of AddedMass
+        Heavy parts carried by the walls (distributed lumped masses).
     max_element_size : float or None
         m; None -> :meth:`default_element_size` for ``f_max``.
     f_max : float
@@ -239,6 +261,7 @@ class HousingGeometry:
     max_element_size: float | None = None
     f_max: float = DEFAULT_F_MAX
     mesh_order: int = 1
+    masses: tuple[AddedMass, ...] = ()
 
     def __post_init__(self) -> None:
         size = _vector3("HousingGeometry.size", self.size)
@@ -252,7 +275,7 @@ class HousingGeometry:
             )
         if not isinstance(self.material, Material):
             raise ValueError("HousingGeometry.material must be a Material")
-        for attr in ("bores", "mounts", "ribs", "points"):
+        for attr in ("bores", "mounts", "ribs", "points", "masses"):
             object.__setattr__(self, attr, tuple(getattr(self, attr)))
         names = [b.face_name for b in self.bores] + [m.face_name for m in self.mounts]
         if len(set(names)) != len(names):

@@ -17,7 +17,7 @@ from typing import Iterable, Mapping, Sequence
 import numpy as np
 
 from .errors import InputError
-from .geometry import HousingGeometry, Material, Mount, ShaftGeometry
+from .geometry import AddedMass, HousingGeometry, Material, Mount, ShaftGeometry
 
 RADIATING = "outer"
 
@@ -314,7 +314,7 @@ def mesh_housing(geom: HousingGeometry) -> FEModel:
     def outside_cavity(c: np.ndarray) -> np.ndarray:
         return ~np.all(np.abs(c) < cav - 1e-9, axis=1)
 
-    return fe_model_from_occ(
+    model = fe_model_from_occ(
         housing_shape(geom),
         geom.material,
         geom.element_size,
@@ -323,6 +323,44 @@ def mesh_housing(geom: HousingGeometry) -> FEModel:
         radiating_filter=outside_cavity,
         points={p.name: p.position for p in geom.points},
     )
+    for m in geom.masses:
+        add_region_mass(model, m)
+    return model
+
+
+def add_region_mass(model: FEModel, part: AddedMass) -> np.ndarray:
+    """Add ``part.mass`` to the mass matrix of ``model``, spread evenly as lumped translational masses over the
+    nodes inside its box (in place); returns those nodes.
+
+    Raises
+    ------
+    ValueError
+        No mesh node lies inside the box (names the part and the box).
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> import scipy.sparse as sp
+    >>> fem = SimpleNamespace(massMatrix=sp.csr_matrix((6, 6)), GetNodePositionsAsArray=lambda: [[0, 0, 0], [1, 0, 0]])
+    >>> nodes = add_region_mass(SimpleNamespace(fem=fem, positions=np.array([[0.0, 0, 0], [1, 0, 0]])),
+    ...                         AddedMass("stator", (0.5, -1, -1), (2, 1, 1), 3.0))
+    >>> nodes.tolist(), fem.massMatrix.diagonal().tolist()
+    ([1], [0.0, 0.0, 0.0, 3.0, 3.0, 3.0])
+    """
+    import scipy.sparse as sp
+
+    pos = np.asarray(model.positions, float)
+    inside = np.all((pos >= np.asarray(part.low)) & (pos <= np.asarray(part.high)), axis=1)
+    nodes = np.flatnonzero(inside)
+    if nodes.size == 0:
+        raise ValueError(
+            f"housing mass {part.name!r}: no mesh node inside its region {list(part.low)} .. {list(part.high)} m "
+            "(housing frame); the region must overlap the housing walls"
+        )
+    diag = np.zeros(3 * len(pos))
+    diag[(3 * nodes[:, None] + np.arange(3)).ravel()] = part.mass / nodes.size
+    model.fem.massMatrix = (sp.csr_matrix(model.fem.massMatrix) + sp.diags(diag, format="csr")).tocsr()
+    return nodes
 
 
 def shaft_shape(geom: ShaftGeometry):

@@ -355,22 +355,36 @@ def point_force_object(
     """A force ``force(t)`` (3, global = body axes) at a measurement point of the superelement.
 
     The point moves with ``[I, -[x]x, Φ_x] q`` (``x`` its position in the body frame), so the force
-    acts on ``p`` through ``Tᵀ [I, -[x]x, Φ_x]ᵀ``; applied by an ``ObjectGenericODE2`` user function
-    over the superelement's nodes (one Python call per Newton iteration).
+    acts on ``p`` through ``Tᵀ [I, -[x]x, Φ_x]ᵀ`` (:func:`generalised_force_object`).
     """
-    import exudyn.itemInterface as eii
-
     i = body.points[point]
     x = body.positions[i]
     B = np.hstack((np.eye(3), -_skew(x), body.node_modes(i)))
-    G = handle.T.T @ B.T  # (n_p, 3)
+    return generalised_force_object(mbs, handle, B.T, force, name)
+
+
+def generalised_force_object(
+    mbs,
+    handle: SuperelementHandle | ModalHandle,
+    G: np.ndarray,
+    value: Callable[[float], np.ndarray],
+    name: str = "",
+) -> int:
+    """A load ``G value(t)`` on the body coordinates ``[frame translation, frame rotation, modal]`` of
+    :func:`mbs_gearbox.flex.checks.reduced_system` (``G`` (6 + m, k), ``value(t)`` (k,)): a point force, a
+    distributed surface load. Mapped to the superelement's nodes by ``Tᵀ`` (and ``Vᵀ`` for a modal one),
+    applied by an ``ObjectGenericODE2`` user function (one Python call per Newton iteration).
+    """
+    import exudyn.itemInterface as eii
+
+    G = handle.T.T @ np.asarray(G, float)
     if isinstance(handle, ModalHandle):
         G, nodes = handle.V.T @ G, [handle.modal_node]
     else:
         nodes = list(handle.nodes.values()) + ([handle.modal_node] if handle.T.shape[1] > 6 * len(handle.nodes) else [])
 
     def uf(mbs_, t, item, q, q_t):
-        return G @ np.asarray(force(t), float)
+        return G @ np.asarray(value(t), float)
 
     return int(
         mbs.AddObject(

@@ -11,9 +11,13 @@ Excitation lines, each an order of the input speed (or a fixed frequency):
   alone (``mode = 'replace'``). Force ``f = (k_z + i w b_z) Delta_zk D_z`` (eq. 17);
 * gear eccentricities (an added transmission error ``e sin(theta_gear + phi)`` at the order of the
   gear's shaft) and shaft imbalances (``m e Omega_s^2`` rotating with the shaft) at the shaft orders;
-* harmonic forces of ``excitations.harmonic_force`` (orders of the input speed or fixed frequencies).
+* harmonic forces of ``excitations.harmonic_force`` (orders of the input speed or fixed frequencies);
+* Maxwell pressures of ``excitations.maxwell_pressure`` on the housing's stator region: the generalised
+  force of the distributed surface load (:func:`mbs_gearbox.parts.housing.pressure_load`) per order.
 
-Lines at the same order are superposed coherently; different lines are incoherent. Per line and speed
+Every excitation has its own line (its own label, so contributions can be ranked: imbalance, each TE harmonic,
+eccentricity, ripple, harmonic forces, Maxwell pressure). A total (:attr:`HarmonicResult.erp_upper`) adds the
+lines of one frequency coherently and different frequencies incoherently. Per line and speed
 ``x = Z^-1 f`` with ``Z = K - w^2 M + i w (D + Omega G1)`` (eqs. 15-16), solved densely (batched over
 the speeds): the reduced system has a few hundred coordinates at most, so one batched LU per line is
 faster than a modal projection and exact. Results per line: peak amplitudes of the dynamic mesh force
@@ -55,6 +59,7 @@ from mbs_gearbox.frequency.modes import RECORDED_SPEEDS, recorded_modes
 from mbs_gearbox.gears import moment_harmonics
 from mbs_gearbox.model import GearboxModel
 from mbs_gearbox.parts import constant_stiffness_table
+from mbs_gearbox.parts.housing import HousingPart, pressure_load
 from mbs_gearbox.record.modes import RecordedModes
 from mbs_gearbox.threads import one_blas_thread
 
@@ -195,17 +200,17 @@ def _rotating(sign: float, axis: np.ndarray = np.array([0.0, 0.0, 1.0])) -> np.n
 
 
 def excitation_lines(lm: LinearModel, harmonics: int = DEFAULT_HARMONICS) -> list[Line]:
-    """All excitation lines of the model, lines of equal order merged."""
+    """All excitation lines of the model, one per excitation and harmonic (lines of equal frequency stay apart;
+    :func:`coherent_groups` says which to add for a total)."""
     model, frame = lm.model, lm.frame
     n = lm.n
     lines: list[Line] = []
 
     def line(name: str, order: float = 0.0, frequency: float = 0.0) -> Line:
+        # one line per excitation (so contributions can be ranked); only the same excitation, e.g. an eccentric
+        # gear in two meshes, adds into one line
         for ln in lines:
-            if (order and math.isclose(ln.order, order, rel_tol=1e-12)) or (
-                frequency and math.isclose(ln.frequency, frequency, rel_tol=1e-12)
-            ):
-                ln.name += "+" + name
+            if ln.name == name:
                 return ln
         ln = Line(name, order, frequency, np.zeros(n, complex), np.zeros(n, complex))
         lines.append(ln)
@@ -284,7 +289,39 @@ def excitation_lines(lm: LinearModel, harmonics: int = DEFAULT_HARMONICS) -> lis
             # A sin(w t + phi) = Re(-i A e^{i phi} e^{i w t})
             ln = line(f"{hf.name}@{key:g}", **({"order": key} if hf.orders else {"frequency": key}))
             ln.f0 = ln.f0 + T.T @ (d * (-1j * a * np.exp(1j * math.radians(ph))))
+    if lm.housing is not None and model.excitations.maxwell_pressure:
+        part = HousingPart(None, lm.housing, lm.housing_centre, False)
+        for mp in model.excitations.maxwell_pressure:
+            g = np.zeros(n)
+            g[lm.blocks["housing"]] = pressure_load(part, frame, model, mp)
+            phases = mp.phases_deg or (0.0,) * len(mp.orders)
+            for o, a, ph in zip(mp.orders, mp.pressures, phases):
+                # P sin(o theta + phi): Re(-i P e^{i phi} e^{i o W t})
+                ln = line(f"{mp.name}@{o:g}", order=o)
+                ln.f0 = ln.f0 + g * (-1j * a * np.exp(1j * math.radians(ph)))
     return lines
+
+
+def coherent_groups(orders: np.ndarray, frequencies: np.ndarray) -> list[np.ndarray]:
+    """Indices of the lines that share one excitation frequency at every speed (equal order of the input speed,
+    or equal fixed frequency): their responses add coherently in a total.
+
+    Examples
+    --------
+    >>> [g.tolist() for g in coherent_groups(np.array([1.0, 10.0, 1.0, 0.0]), np.array([0.0, 0.0, 0.0, 50.0]))]
+    [[0, 2], [1], [3]]
+    """
+    groups: list[list[int]] = []
+    keys: list[tuple[float, float]] = []
+    for i, (o, f) in enumerate(zip(orders, frequencies)):
+        for k, (ko, kf) in zip(groups, keys):
+            if math.isclose(o, ko, rel_tol=1e-12, abs_tol=0.0) and math.isclose(f, kf, rel_tol=1e-12):
+                k.append(i)
+                break
+        else:
+            groups.append([i])
+            keys.append((float(o), float(f)))
+    return [np.array(g) for g in groups]
 
 
 @dataclass
@@ -302,6 +339,7 @@ class HarmonicResult:
     face_velocity : (l, s, faces) normal-velocity amplitude [m/s] (empty with a rigid housing)
     erp : (l, s) [W]
     areas : (faces,) [m^2]
+    erp_total : (s,) ERP of all lines, those of one frequency added coherently [W] (None: the sum of ``erp``)
     """
 
     model: GearboxModel
@@ -320,6 +358,7 @@ class HarmonicResult:
     timing: dict = field(default_factory=dict)
     outputs: list[str] = field(default_factory=list)
     modes: RecordedModes | None = None
+    erp_total: np.ndarray | None = None
 
     @staticmethod
     def upper(a: np.ndarray) -> np.ndarray:
@@ -328,8 +367,9 @@ class HarmonicResult:
 
     @property
     def erp_upper(self) -> np.ndarray:
-        """ERP of the upper effective estimate of the face velocities [W] (= sum of the lines' ERPs)."""
-        return self.erp.sum(axis=0)
+        """ERP of all lines together [W]: lines at one frequency (:func:`coherent_groups`) add their face
+        velocities coherently, different frequencies their ERPs (the upper effective estimate, eq. 19)."""
+        return self.erp.sum(axis=0) if self.erp_total is None else self.erp_total
 
     def power_density(
         self, speed_index: int, line: int | None = None, rho: float = RHO_AIR, c: float = C_AIR
@@ -642,11 +682,15 @@ def harmonic_sweep(
         u = np.array([x @ mt.H.T for x in xs]).reshape(nl, ns, 3)
         mount_force[name] = np.abs((mt.k + 1j * w[..., None] * mt.c) * u) @ np.abs(R)
     if lm.surface is not None:
-        v = np.abs(np.array([face_velocity(lm, x, wl) for x, wl in zip(xs, w)])).reshape(nl, ns, -1)
+        vc = np.array([face_velocity(lm, x, wl) for x, wl in zip(xs, w)]).reshape(nl, ns, -1)
+        v = np.abs(vc)
         e = np.array([erp(v[i], lm.surface.areas, rho=rho, c=c) for i in range(nl)]).reshape(nl, ns)
+        groups = coherent_groups(np.array([ln.order for ln in lines]), np.array([ln.frequency for ln in lines]))
+        total = sum(erp(np.abs(vc[g].sum(axis=0)), lm.surface.areas, rho=rho, c=c) for g in groups)
         areas, surface = lm.surface.areas, lm.surface.arrays
     else:
         v, e, areas, surface = np.zeros((nl, ns, 0)), np.zeros((nl, ns)), np.zeros(0), None
+        total = np.zeros(ns)
     t3 = time.perf_counter()
     res = HarmonicResult(
         model,
@@ -663,6 +707,7 @@ def harmonic_sweep(
         areas,
         surface,
         {"linear_model": t1 - t0, "solve": t2 - t1, "post": t3 - t2},
+        erp_total=np.asarray(total, float).reshape(ns),
     )
     at = (
         speeds_rpm

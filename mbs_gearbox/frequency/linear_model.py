@@ -219,6 +219,7 @@ class LinearModel:
     shaft_maps: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     seat_maps: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]] = field(default_factory=dict)
     shaft_bodies: dict[str, ReducedBody] = field(default_factory=dict)
+    housing_centre: np.ndarray | None = None  # origin of the housing body frame in the simulation frame
 
     @property
     def model(self) -> GearboxModel:
@@ -572,5 +573,6 @@ def linear_model(
         {s: (shaft_P[s][:, keep], centres[s]) for s in shaft_P},
         {s: {k: (c, A[:, keep]) for k, (c, A) in v.items()} for s, v in seat_maps.items()},
         shaft_bodies,
+        housing.centre if body is not None else None,
     )
     return lm

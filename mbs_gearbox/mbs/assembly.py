@@ -34,6 +34,7 @@ from ..parts import PairPart, PreparedGearbox, constant_stiffness_table, static_
 from ..parts.bearings import linear_coefficients, map_mirror, time_domain_map
 from ..parts.drivetrain import CLUTCH_DAMPING_RATIO, controller_gains
 from ..parts.gearing import mesh_tilt_vectors, mesh_vectors, worm_normal_force
+from ..parts.housing import pressure_load
 from .bearing_element import LinearLaw, MapLaw, add_linear_bearing, add_state_bearing
 from .drive import (
     Drive,
@@ -436,7 +437,8 @@ def add_drive_load(asm: Assembly) -> None:
 
 
 def add_excitations(asm: Assembly) -> None:
-    """Torque ripple, imbalance at shaft stations, and harmonic forces on shafts or housing points."""
+    """Torque ripple, imbalance at shaft stations, harmonic forces on shafts or housing points, and Maxwell
+    pressures as distributed loads on the stator region of a flexible housing."""
     model, mbs, profile = asm.model, asm.mbs, asm.profile
     for r in model.excitations.torque_ripple:
         ph = [math.radians(x) for x in r.phases_deg] or [0.0] * len(r.orders)
@@ -466,6 +468,17 @@ def add_excitations(asm: Assembly) -> None:
             asm.housing.add_point_force(mbs, hf.point, force, name=f"force_{hf.name}")
         else:
             asm.notes.append(f"harmonic force {hf.name!r} on housing point {hf.point!r} ignored: rigid housing")
+    for mp in model.excitations.maxwell_pressure:
+        if asm.housing is None:
+            asm.notes.append(f"Maxwell pressure {mp.name!r} on the stator ignored: rigid housing")
+            continue
+        g = pressure_load(asm.housing.part, asm.frame, model, mp)
+        o = np.asarray(mp.orders, float)
+        a = np.asarray(mp.pressures, float)
+        ph = np.radians(mp.phases_deg) if mp.phases_deg else np.zeros(len(o))
+        # p(t) = sum_k P_k sin(o_k theta_drive + phi_k), theta_drive follows a run-up
+        p = (lambda o_, a_, ph_: lambda t: [float(a_ @ np.sin(o_ * profile.angle(t) + ph_))])(o, a, ph)
+        asm.housing.add_generalised_force(mbs, g[:, None], p, name=f"maxwell_{mp.name}")
 
 
 def _seat_at(model, shaft: str, station: float) -> str | None:

@@ -21,6 +21,7 @@ from ..flex.superelement import (
     SuperelementHandle,
     add_modal_superelement,
     add_superelement,
+    generalised_force_object,
     point_force_object,
 )
 from ..model import GearboxModel
@@ -144,6 +145,21 @@ class FlexHousing:
         """The interface of a modal housing as a force-bank point (its motion ``V_i x``)."""
         ref = np.concatenate((self.centre + np.asarray(self.body.interfaces[interface].centre, float), np.zeros(3)))
         return MarkerPoint(self.handle.modal_node, np.zeros(3), ref, self.handle.interface_map(interface))
+
+    def add_generalised_force(self, mbs: exu.MainSystem, G: np.ndarray, value, name: str = "") -> int:
+        """Apply ``G value(t)`` on the body coordinates of :func:`mbs_gearbox.flex.checks.reduced_system` (a
+        distributed surface load; ``G`` (6 + m, k)) to a 'linear' housing.
+
+        Raises
+        ------
+        NotImplementedError
+            For ``housing.formulation = 'ffrf'``.
+        """
+        if not self.linear:
+            raise NotImplementedError(
+                f"{name or 'a surface load'}: distributed loads on the housing need housing.formulation = 'linear'"
+            )
+        return generalised_force_object(mbs, self.handle, G, value, name)
 
     def add_point_force(self, mbs: exu.MainSystem, point: str, force, name: str = "") -> int:
         """Apply ``force(t) -> (3,)`` [N, simulation axes] at a measurement point."""

@@ -825,6 +825,18 @@ class Point:
     position: Vec3 = key(unit="m", doc="Position in the gearbox frame (snapped to the nearest surface node).")
 
 
+@dataclass(frozen=True, kw_only=True)
+class HousingMass:
+    """A heavy part the housing carries without the mesh holding its geometry (a steel motor stator with its
+    magnets bolted to a plastic housing, a cover): its mass spread evenly over the housing mesh nodes inside an
+    axis-aligned box region, as lumped translational masses (it adds inertia, no stiffness). Box housings only."""
+
+    name: str = key(doc="Unique name of the part.")
+    region_min: Vec3 = key(unit="m", doc="Minimum corner of the region (gearbox frame) whose mesh nodes carry it.")
+    region_max: Vec3 = key(unit="m", doc="Maximum corner of the region (gearbox frame), > region_min in x, y and z.")
+    mass: float = key(unit="kg", doc="Mass of the part.", greater_than=0.0, maximum=1e4)
+
+
 INTERFACE_KINDS = ("RBE2", "RBE3")
 
 
@@ -877,6 +889,9 @@ class Housing:
     step: StepImport = key(StepImport(), doc="Housing from a STEP file.", used_when=("kind", "step"))
     mounts: tuple[Mount, ...] = key((), doc="Supports to ground.")
     points: tuple[Point, ...] = key((), doc="Named measurement points.")
+    masses: tuple[HousingMass, ...] = key(
+        (), doc="Heavy parts carried by the housing as distributed masses (kind = 'box' only)."
+    )
 
     @property
     def flexible(self) -> bool:
@@ -1061,13 +1076,46 @@ class HarmonicForce:
 
 
 @dataclass(frozen=True, kw_only=True)
+class MaxwellPressure:
+    """The radial electromagnetic (Maxwell) pressure of an electric motor on its stator, as a surface load on the
+    flexible housing: every outer-skin face of the housing whose centroid lies in the region and whose normal is
+    radial (less than 45 deg from the plane across the shaft axis: the stator's radial surface) carries
+    ``p(t) cos(m (theta - theta_0)) A n_in`` with ``p(t) = sum_k P_k sin(o_k theta_drive + phi_k)``, ``A`` the
+    face area, ``n_in`` its inward normal (a positive pressure pulls the wall toward the rotor), ``theta`` the
+    face centroid's angle about the shaft axis from ``reference_direction`` and ``m`` the circumferential order
+    (0: uniform, 2: the two-pole pattern of two ferrites). Ignored with a rigid housing."""
+
+    name: str = key(doc="Name of the pressure load.")
+    shaft: str = key(doc="The motor's rotor shaft: its axis is the axis of the pattern.")
+    region_min: Vec3 = key(unit="m", doc="Minimum corner of the stator region (gearbox frame).")
+    region_max: Vec3 = key(unit="m", doc="Maximum corner of the stator region (gearbox frame), > region_min.")
+    orders: tuple[float, ...] = key(doc="Orders o_k of the drive shaft speed (H10, H20, H30: 10, 20, 30).", minimum=0.0)
+    pressures: tuple[float, ...] = key(unit="Pa", doc="Pressure amplitudes P_k, one per order.", minimum=0.0)
+    phases_deg: tuple[float, ...] = key((), "deg", "Phases phi_k (default 0).")
+    circumferential_order: int = key(
+        0, doc="Circumferential order m of the pattern (0 = uniform).", minimum=0, maximum=64
+    )
+    reference_direction: Vec3 = key(
+        (0.0, 1.0, 0.0),
+        "-",
+        "Direction of theta = 0 (gearbox frame; its part across the shaft axis is used).",
+        normalise=True,
+    )
+    angle_deg: float = key(0.0, "deg", "Angle theta_0 of the pattern's maximum.")
+
+
+@dataclass(frozen=True, kw_only=True)
 class Excitations:
-    """Excitations beyond the mesh: torque ripple, imbalance, gear eccentricity, external harmonic forces."""
+    """Excitations beyond the mesh: torque ripple, imbalance, gear eccentricity, external harmonic forces, Maxwell
+    pressure on a stator."""
 
     torque_ripple: tuple[TorqueRipple, ...] = key((), doc="Torque ripple entries.")
     imbalance: tuple[Imbalance, ...] = key((), doc="Imbalance entries.")
     eccentricity: tuple[Eccentricity, ...] = key((), doc="Gear eccentricity entries.")
     harmonic_force: tuple[HarmonicForce, ...] = key((), doc="External harmonic forces.")
+    maxwell_pressure: tuple[MaxwellPressure, ...] = key(
+        (), doc="Radial electromagnetic pressure on the stator region of the housing."
+    )
 
 
 @dataclass(frozen=True, kw_only=True)

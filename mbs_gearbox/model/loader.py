@@ -378,6 +378,8 @@ def _check_references(v: dict[str, Any], issues: IssueList) -> None:
     _names(v["operating_points"], "operating_points", issues)
     _names(v["runups"], "runups", issues)
     _names(v["excitations"]["harmonic_force"], "excitations.harmonic_force", issues)
+    _names(v["excitations"]["maxwell_pressure"], "excitations.maxwell_pressure", issues)
+    _names(v["housing"]["masses"], "housing.masses", issues)
 
     length = {}
     for i, s in enumerate(v["shafts"]):
@@ -523,6 +525,10 @@ def _check_references(v: dict[str, Any], issues: IssueList) -> None:
     _check_interface_kinds(h, v["bearings"], issues)
     if h["kind"] != "rigid" and not h["mounts"]:
         issues.add("housing.mounts", "a flexible housing needs at least one mount to ground")
+    if h["masses"] and h["kind"] != "box":
+        issues.add("housing.masses", f"distributed masses need kind = 'box', got kind = {h['kind']!r}")
+    for i, m in enumerate(h["masses"]):
+        _check_region(m, f"housing.masses[{i}]", issues)
 
     for i, c in enumerate(v["clutches"]):
         if _ref(c["shaft"], shafts, f"clutches[{i}].shaft", "shaft", issues):
@@ -566,9 +572,29 @@ def _check_references(v: dict[str, Any], issues: IssueList) -> None:
             issues.add(f"{key}.orders", "give either orders or frequencies")
         elif len(f["amplitudes"]) != len(f["orders"] or f["frequencies"]):
             issues.add(f"{key}.amplitudes", "needs one amplitude per order or frequency")
+    for i, mp in enumerate(ex["maxwell_pressure"]):
+        key = f"excitations.maxwell_pressure[{i}]"
+        if _ref(mp["shaft"], shafts, f"{key}.shaft", "shaft", issues):
+            axis = v["shafts"][shafts[mp["shaft"]]]["direction"]
+            ref = mp["reference_direction"]
+            along = sum(a * r for a, r in zip(axis, ref)) / sum(a * a for a in axis)
+            if math.dist(ref, [along * a for a in axis]) < 1e-6:
+                issues.add(f"{key}.reference_direction", "must not be parallel to the shaft axis")
+        _check_region(mp, key, issues)
+        if len(mp["pressures"]) != len(mp["orders"]):
+            issues.add(f"{key}.pressures", "needs one pressure per order")
+        if mp["phases_deg"] and len(mp["phases_deg"]) != len(mp["orders"]):
+            issues.add(f"{key}.phases_deg", "needs one phase per order or none")
     for i, r in enumerate(v["runups"]):
         if r["from_rpm"] == r["to_rpm"]:
             issues.add(f"runups[{i}].to_rpm", "a run-up needs different start and end speeds")
+
+
+def _check_region(d: dict, key: str, issues: IssueList) -> None:
+    """An axis-aligned region ``region_min`` .. ``region_max``: the maximum corner above the minimum in x, y, z."""
+    lo, hi = list(d["region_min"]), list(d["region_max"])
+    if not all(b > a for a, b in zip(lo, hi)):
+        issues.add(f"{key}.region_max", f"must be > region_min in x, y and z, got region_min {lo} m, region_max {hi} m")
 
 
 def _check_pair(

@@ -23,6 +23,7 @@ Bad input of the flex layer (:class:`~mbs_gearbox.flex.errors.InputError`) reach
 from __future__ import annotations
 
 import contextlib
+import math
 from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
@@ -33,7 +34,7 @@ import numpy as np
 from ..flex.build import housing_interfaces, reduce_housing, reduce_imported, reduce_shell, reduce_step
 from ..flex.errors import InputError
 from ..flex.fe_import import FILE_KEYS, fe_files, import_fe, node_sets_in_file
-from ..flex.geometry import Bore, HousingGeometry, Material, MeasurementPoint, Mount
+from ..flex.geometry import AddedMass, Bore, HousingGeometry, Material, MeasurementPoint, Mount
 from ..flex.hcb import Interface
 from ..flex.mesh import FEModel, mesh_housing, snap_points, transform
 from ..flex.reduced_body import ReducedBody
@@ -142,6 +143,7 @@ def housing_geometry(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry
     _check_mount_positions(model, frame, centre, size)
     mounts = tuple(Mount(m.name, tuple(frame.to_sim(m.position) - centre), "foot", foot) for m in h.mounts)
     points = tuple(MeasurementPoint(p.name, tuple(frame.to_sim(p.position) - centre)) for p in h.points)
+    masses = tuple(AddedMass(m.name, *region_sim(frame, m.region_min, m.region_max, centre), m.mass) for m in h.masses)
     geom = HousingGeometry(
         tuple(size),
         t,
@@ -152,8 +154,17 @@ def housing_geometry(model: GearboxModel, frame: Frame) -> tuple[HousingGeometry
         max_element_size=h.box.element_size or None,
         f_max=model.solver.max_frequency,
         mesh_order=h.box.element_order,
+        masses=masses,
     )
     return geom, centre
+
+
+def region_sim(frame: Frame, low, high, centre: np.ndarray) -> tuple[tuple, tuple]:
+    """An axis-aligned region of the gearbox frame as ``(low, high)`` corners in the simulation frame relative
+    to ``centre`` (the housing body frame)."""
+    corners = np.array([[x, y, z] for x in (low[0], high[0]) for y in (low[1], high[1]) for z in (low[2], high[2])])
+    c = corners @ frame.rotation.T - centre
+    return tuple(c.min(axis=0).tolist()), tuple(c.max(axis=0).tolist())
 
 
 def _check_mount_positions(model: GearboxModel, frame: Frame, centre: np.ndarray, size: np.ndarray) -> None:
@@ -682,3 +693,53 @@ def surface_arrays(housing: HousingPart, frame: Frame) -> dict[str, np.ndarray]:
         "point_modes": np.array(pm).reshape(len(names), 3, m),
         "point_rigid": np.array(pr).reshape(len(names), 3, 6),
     }
+
+
+def pressure_faces(housing: HousingPart, frame: Frame, model: GearboxModel, load) -> tuple[np.ndarray, np.ndarray]:
+    """The outer-skin faces a :class:`~mbs_gearbox.model.gearbox.MaxwellPressure` loads and the force of each
+    per unit pressure amplitude [N/Pa, simulation axes]: ``cos(m (theta - theta_0)) A n_in`` (see the key), on
+    the radial surface (faces whose normal is less than 45 deg from the plane across the shaft axis).
+
+    Raises
+    ------
+    ValueError
+        No face centroid lies in the region (names the key and the region).
+    """
+    body = housing.body
+    faces = np.asarray(body.surface_trigs, int)
+    normals, areas = body.surface_normals_areas()
+    centroids = frame.to_gearbox(body.positions[faces].mean(axis=1) + housing.centre)
+    lo, hi = np.asarray(load.region_min), np.asarray(load.region_max)
+    shaft = model.shaft(load.shaft)
+    a = np.asarray(shaft.direction, float) / np.linalg.norm(shaft.direction)
+    # the radial surface only: faces whose normal is closer to the radial plane than to the axis
+    radial = np.abs(frame.to_gearbox(normals) @ a) < math.sqrt(0.5)
+    sel = np.flatnonzero(np.all((centroids >= lo) & (centroids <= hi), axis=1) & radial)
+    if sel.size == 0:
+        raise ValueError(
+            f"excitations.maxwell_pressure {load.name!r}: no outer-skin face of the housing with a radial normal "
+            f"has its centroid in region_min {lo.tolist()} .. region_max {hi.tolist()} m (gearbox frame)"
+        )
+    e1 = np.asarray(load.reference_direction, float)
+    e1 = e1 - (e1 @ a) * a
+    e1 /= np.linalg.norm(e1)
+    r = centroids[sel] - np.asarray(shaft.position, float)
+    theta = np.arctan2(r @ np.cross(a, e1), r @ e1)
+    w = np.cos(load.circumferential_order * (theta - math.radians(load.angle_deg)))
+    return sel, -(w * areas[sel])[:, None] * normals[sel]
+
+
+def pressure_load(housing: HousingPart, frame: Frame, model: GearboxModel, load) -> np.ndarray:
+    """Generalised force per unit pressure amplitude of a Maxwell pressure load [N/Pa] on the housing
+    coordinates ``[frame translation, frame rotation, modal]`` of
+    :func:`mbs_gearbox.flex.checks.reduced_system` (simulation axes about the body origin): each face's force
+    (:func:`pressure_faces`) shared equally by its three corner nodes (the consistent load of a constant
+    traction on a linear triangle), ``sum_nodes B_node^T f_node``. Entries 0-2 are the resultant force."""
+    body = housing.body
+    sel, f = pressure_faces(housing, frame, model, load)
+    nodal = np.zeros((len(body.positions), 3))
+    for j in range(3):
+        np.add.at(nodal, np.asarray(body.surface_trigs, int)[sel, j], f / 3.0)
+    return np.concatenate(
+        (nodal.sum(axis=0), np.cross(body.positions, nodal).sum(axis=0), body.modes.T @ nodal.ravel())
+    )
