@@ -373,7 +373,7 @@ def generalised_force_object(
     """A load ``G value(t)`` on the body coordinates ``[frame translation, frame rotation, modal]`` of
     :func:`mbs_gearbox.flex.checks.reduced_system` (``G`` (6 + m, k), ``value(t)`` (k,)): a point force, a
     distributed surface load. Mapped to the superelement's nodes by ``Tᵀ`` (and ``Vᵀ`` for a modal one),
-    applied by an ``ObjectGenericODE2`` user function (one Python call per Newton iteration).
+    applied by an ``ObjectGenericODE2`` user function (one Python call per residual) with a zero Jacobian.
     """
     import exudyn.itemInterface as eii
 
@@ -386,10 +386,21 @@ def generalised_force_object(
     def uf(mbs_, t, item, q, q_t):
         return G @ np.asarray(value(t), float)
 
+    # the load does not depend on the state: a zero Jacobian spares Exudyn the numerical one (a user-function call
+    # per coordinate of the superelement in every Jacobian)
+    zero = np.zeros((G.shape[0], G.shape[0]))
+
+    def jac(mbs_, t, item, q, q_t, fq, fv):
+        return zero
+
     return int(
         mbs.AddObject(
             eii.ObjectGenericODE2(
-                name=name, nodeNumbers=nodes, forceUserFunction=uf, visualization=eii.VObjectGenericODE2(show=False)
+                name=name,
+                nodeNumbers=nodes,
+                forceUserFunction=uf,
+                jacobianUserFunction=jac,
+                visualization=eii.VObjectGenericODE2(show=False),
             )
         )
     )
