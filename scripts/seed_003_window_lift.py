@@ -481,8 +481,8 @@ WHY = {
     "third mode (plastic part twist) [Hz]": "the stator is a mass on plastic walls, not a stiff steel pot: the walls "
     "round it carry its inertia with the plastic's bending stiffness, so the modes above the first one (stator "
     "rocking and twisting on the plastic part) crowd in at 300-700 Hz; with one modulus for the plastic part and one "
-    "stator mass, the 95 Hz and the 640 Hz cannot both be met (by hand: 4 GPa gave 162 Hz / 542 Hz, 1.4 GPa "
-    "96 Hz / 330 Hz; the modulus was set for the 95 Hz mode, which sets the imbalance resonance)",
+    "stator mass, the 95 Hz and the 640 Hz cannot both be met (by hand: 4 GPa put the first mode at 162 Hz; the "
+    "modulus was set to 1.4 GPa for the 95 Hz mode, which sets the imbalance resonance)",
     "meshing mode [Hz]": "the mesh stiffness 2e6 N/m of the POM wheel is assumed (the paper gives k(t) only as a "
     "figure) and acts in series with the plastic housing's bores; the meshing mode rises with the square root of "
     "the mesh stiffness",
@@ -599,7 +599,7 @@ def write_results(out: Path, fd: dict, tds: dict, sbs: dict, files: list[str], q
         "",
         "## 6500 rpm, time domain on the flexible housing (parametric mesh stiffness)",
         "",
-        f"Exactly {on['bins_per_wheel_order']} wheel revolutions recorded after settling (every line is a multiple "
+        f"Exactly {on['bins_per_wheel_order']} wheel revolution(s) recorded after settling (every line is a multiple "
         "of the wheel frequency 1.484 Hz: no leakage); step "
         f"{on['step'] * 1e6:.1f} us, {on['steps']} steps, {on['newton_per_step']:.2f} Newton iterations per step; "
         + ", ".join(f"{k} {td['wall']:.1f} s" for k, td in tds.items())
@@ -623,10 +623,14 @@ def write_results(out: Path, fd: dict, tds: dict, sbs: dict, files: list[str], q
         f"{SIDEBAND_MARGIN_DB:.0f} dB above it, absent = below it. Sidebands H1 +- 1/73 and H10 +- 1 present with "
         f"k(t): **{'yes' if present else 'NO'}**; absent without it: **{'yes' if absent else 'NO'}**; H10 +- 1 "
         f"still present with k(t) but without the ripple and the Maxwell pressure: **{'yes' if cascade else 'NO'}**. "
-        "H1 +- 1/73 is the product of k(t) with the eccentricity (paper sect. 5). H10 +- 1 is not, in this model, "
-        "the coupling of k(t) with the input torque: it stays when the EM sources are removed, so it comes from the "
-        "STE x k(t) cascade (k(t) H1-H5 times the STE H1-H5 and the response they produce, iterated by the "
-        "parametric term, fills the orders up to and past H10); the EM sources at H10 add to it.",
+        "H10 +- 1 is not, in this model, the coupling of k(t) with the input torque: it is 10-20 dB weaker without "
+        "k(t) and stays when the ripple and the Maxwell pressure are removed, so it comes from the STE x k(t) "
+        "cascade (k(t) H1-H5 times the STE H1-H5 and the response they produce, iterated by the parametric term, "
+        "fills the orders up to and past H10); the EM sources at H10 add to it. H1 +- 1/73 (paper sect. 5: k(t) x "
+        "eccentricity) is here as strong without k(t): the restrained wheel makes the eccentricity turn the rotor "
+        "back and forth at 1.48 Hz through the worm's small lead (40 um over about 0.16 mm/rad: some 0.25 rad), "
+        "which the soft 10 Hz motor loop allows, and that phase-modulates every rotor-order line (imbalance and "
+        "STE at H1); the paper's kinematic model holds the rotor angle and has no such path.",
         f"Sum over the mounts of the RMS dynamic fixation force (with k(t), incl. the eccentricity at 1.48 Hz): "
         f"{on['ft_rms']:.3g} N.",
         "",
@@ -655,9 +659,7 @@ def write_results(out: Path, fd: dict, tds: dict, sbs: dict, files: list[str], q
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument(
-        "--quick", action="store_true", help="coarser sweep and time step, shorter settling, no 10 kHz mode count"
-    )
+    ap.add_argument("--quick", action="store_true", help="coarser sweep, shorter settling, no 10 kHz mode count")
     ap.add_argument("--out", default=str(ROOT / "results" / "seed_003"))
     a = ap.parse_args(argv)
     out = Path(a.out)
@@ -670,8 +672,9 @@ def main(argv=None) -> int:
     timings["frequency domain"] = time.perf_counter() - t
     revs = 1
     t = time.perf_counter()
-    # samples per wheel revolution (the step is half the sample period): 1500 -> 225 us, 3370 -> 100 us
-    spr, settle = (1500, 0.2) if a.quick else (3370, 0.3)
+    # 2000 samples per wheel revolution, the step half the sample period: 169 us (H10 at 1083 Hz: 5.5 steps a
+    # period); 100 us and 225 us steps failed to converge in the first steps of the start
+    spr, settle = 2000, (0.15 if a.quick else 0.3)
     tds = {
         "with k(t)": time_domain(model, revs, settle, spr),
         "without k(t)": time_domain(load_model(stiffness_variation=False), revs, settle, spr),

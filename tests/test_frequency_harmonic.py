@@ -137,3 +137,27 @@ def test_sweep_writes_mcap_and_plots(tmp_path):
     assert (tmp_path / "harmonic_bearing_forces.png").stat().st_size > 0
     with pytest.raises(ValueError, match="speeds_rpm"):
         harmonic_sweep(model, [0.0, 100.0])
+
+
+def test_each_excitation_has_its_own_line_and_the_total_adds_them_coherently():
+    """Two equal harmonic forces at the same order (same station, direction and phase) stay two lines with the
+    same ERP, and the total is the ERP of the doubled force, 4 x one line, as superposition says (lines merged
+    into one would leave one line; lines added as incoherent would give 2 x); a third force in antiphase cancels
+    them to zero in the total."""
+    d = tomllib.loads(QUICKSTART.read_text())
+    force = {
+        "shaft": "input",
+        "axial_position": 0.06,
+        "direction": [0.0, 1.0, 0.0],
+        "orders": [1.0],
+        "amplitudes": [5.0],
+    }
+    d["excitations"] = {"harmonic_force": [{"name": "a", **force}, {"name": "b", **force}]}
+    rpm = np.array([1500.0, 3000.0])
+    r = harmonic_sweep(from_dict(d, str(QUICKSTART)), rpm)
+    assert r.lines == ["a@1", "b@1"]
+    np.testing.assert_allclose(r.erp[0], r.erp[1], rtol=1e-12)
+    np.testing.assert_allclose(r.erp_upper, 4 * r.erp[0], rtol=1e-9)
+    d["excitations"]["harmonic_force"].append({"name": "c", **force, "amplitudes": [10.0], "phases_deg": [180.0]})
+    r = harmonic_sweep(from_dict(d, str(QUICKSTART)), rpm)
+    assert r.erp_upper.max() < 1e-12 * r.erp[2].max()

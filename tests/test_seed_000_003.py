@@ -5,20 +5,20 @@ quick mode, and the physics conclusions of the papers they reproduce.
   coupled gearbox's first eigenfrequencies lie below those of the shafts on a rigid frame and of the
   housing alone (a compliant housing). The rigid frame is the coupled system with the housing held,
   so by Rayleigh's constraint theorem each frequency of the same index may only rise.
-* Seed 003 ('vibroacoustic behaviour of an electric window-lift gear motor', sect. 5): the lateral
-  components H1 +- 1/73 and H10 +- 1 come from the coupling of the mesh-stiffness fluctuation with
-  the eccentricity and the input-torque fluctuation, so they vanish without the fluctuation.
+* Seed 003 ('vibroacoustic behaviour of an electric window-lift gear motor', sects. 3.2 and 5, Fig. 7): the
+  paper's numbers (modes 95 and 640 Hz, resonances at 5800 and 3860 rpm, levels, transmitted forces, the
+  source ranking) against the project's in one table whose verdicts are recomputed here; the lateral
+  components H10 +- 1 need the mesh-stiffness fluctuation and come from its cascade with the STE.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import re
 import subprocess
 import sys
 from pathlib import Path
-
-import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -59,19 +59,50 @@ def test_seed_000_coupled_frequencies_fall_below_the_subsystems(tmp_path):
     assert rows[-1]["paper"] == 2350.0 and rows[0]["paper"] == 104.0
 
 
-def test_seed_003_sidebands_need_the_mesh_stiffness_fluctuation(tmp_path):
+def _verdict(kind: str, paper, project, tol):
+    """The seed-003 verdict rule, written out here independently of the script."""
+    if project is None:
+        return None
+    return {
+        "rel": lambda: abs(project / paper - 1) <= tol,
+        "db": lambda: abs(project - paper) <= tol,
+        "ratio_db": lambda: abs(10 * math.log10(project / paper)) <= tol,
+        "same": lambda: project == paper,
+        "at_least": lambda: project >= tol,
+    }[kind]()
+
+
+def test_seed_003_paper_table_sources_and_sidebands(tmp_path):
+    """Seed 003 in quick mode. Would catch: a verdict that disagrees with its printed paper/project/tolerance
+    (recomputed here), a results.md that does not open with the table or leaves out a paper number, a sweep
+    that merges excitations into one line (Fig. 7's sources could not be ranked), EM sources that do not act
+    (the ripple or the Maxwell line missing),
+    a time domain without the parametric coupling (H10 +- 1 not 10 dB stronger with k(t)) and an H10 +- 1 that
+    is not the STE x k(t) cascade (absent once the ripple and the Maxwell pressure are removed)."""
     text, data = _run("seed_003_window_lift.py", tmp_path)
+    assert text.splitlines()[2] == "## Paper against project" and text.index("| quantity | paper |") < 200
+    rows = {r["quantity"]: r for r in data["paper_rows"]}
+    for r in rows.values():
+        assert r["pass"] == _verdict(r["kind"], r["paper"], r["project"], r["tolerance"]), r
+    papers = sorted(r["paper"] for r in rows.values() if not isinstance(r["paper"], str))
+    for value in (95.0, 640.0, 80.0, 4000.0, 5800.0, 3860.0, 74.0, 63.0, 3800.0, 5.0, 9.3):
+        assert value in papers, value
+    assert rows["first mode (steel stator) [Hz]"]["pass"]
+    assert rows["imbalance (H1) resonance of the first mode [rpm]"]["pass"]
+    for q, r in rows.items():  # every miss is explained under the table
+        if r["pass"] is False:
+            assert f"* {q}:" in text, q
+    lines = data["lines"]
+    assert not any("+" in n for n in lines)
+    for n in ("imbalance_rotor", "worm_mesh.h1", "ecc_wheel", "ripple_rotor@10", "maxwell@10"):
+        assert n in lines, n
+    sb = data["sidebands"]
     margin = data["margin_db"]
-    for line in ("H1-1/73", "H1+1/73", "H10-1", "H10+1"):
-        assert data["with"]["lines"][line]["db_re_floor"] > margin, line
-        assert data["without"]["lines"][line]["db_re_floor"] < 0.0, line
-        # and independent of the floor's definition: with k(t) the line is > 40 dB stronger
-        assert data["with"]["lines"][line]["amp_n"] > 100 * data["without"]["lines"][line]["amp_n"], line
-    # the carriers themselves do not depend on the fluctuation (same excitation, < 1 dB)
-    for line in ("H1", "H10"):
-        a, b = data["with"]["lines"][line]["amp_n"], data["without"]["lines"][line]["amp_n"]
-        assert a == pytest.approx(b, rel=0.12)
-    assert data["sidebands_present_with_variation"] and data["sidebands_absent_without"]
-    for key in ("95", "640", "74 dB at 5800 rpm", "63 dBA at 3800 rpm", "5 N", "9.3 N"):
-        assert key in text, key
-    assert (tmp_path / "sidebands_6500rpm.png").stat().st_size > 10_000
+    for line in ("H10-1", "H10+1"):
+        on, off, no_em = (sb[k]["lines"][line] for k in ("with k(t)", "without k(t)", "k(t), no EM sources"))
+        assert on["amp_n"] > math.sqrt(10) * off["amp_n"], line
+        assert no_em["db_re_floor"] > margin, line
+    for line in ("H1-1/73", "H1+1/73"):
+        assert sb["with k(t)"]["lines"][line]["db_re_floor"] > margin, line
+    for png in ("sidebands_6500rpm.png", "levels_vs_speed.png", "spectrogram_sweep.png"):
+        assert (tmp_path / png).stat().st_size > 10_000

@@ -341,9 +341,9 @@ def add_region_mass(model: FEModel, part: AddedMass) -> np.ndarray:
     --------
     >>> from types import SimpleNamespace
     >>> import scipy.sparse as sp
-    >>> fem = SimpleNamespace(massMatrix=sp.csr_matrix((6, 6)), GetNodePositionsAsArray=lambda: [[0, 0, 0], [1, 0, 0]])
-    >>> nodes = add_region_mass(SimpleNamespace(fem=fem, positions=np.array([[0.0, 0, 0], [1, 0, 0]])),
-    ...                         AddedMass("stator", (0.5, -1, -1), (2, 1, 1), 3.0))
+    >>> fem = SimpleNamespace(massMatrix=sp.csr_matrix((6, 6)))
+    >>> model = SimpleNamespace(fem=fem, positions=np.array([[0.0, 0, 0], [1, 0, 0]]))
+    >>> nodes = add_region_mass(model, AddedMass("stator", (0.5, -1, -1), (2, 1, 1), 3.0))
     >>> nodes.tolist(), fem.massMatrix.diagonal().tolist()
     ([1], [0.0, 0.0, 0.0, 3.0, 3.0, 3.0])
     """
