@@ -155,9 +155,10 @@ def test_each_excitation_has_its_own_line_and_the_total_adds_them_coherently():
     d["excitations"] = {"harmonic_force": [{"name": "a", **force}, {"name": "b", **force}]}
     rpm = np.array([1500.0, 3000.0])
     r = harmonic_sweep(from_dict(d, str(QUICKSTART)), rpm)
-    assert r.lines == ["a@1", "b@1"]
-    np.testing.assert_allclose(r.erp[0], r.erp[1], rtol=1e-12)
-    np.testing.assert_allclose(r.erp_upper, 4 * r.erp[0], rtol=1e-9)
+    assert r.lines[-2:] == ["a@1", "b@1"] and not any("+" in n for n in r.lines)
+    other = r.erp[:-2].sum(axis=0)  # the mesh lines, at other frequencies: added as powers
+    np.testing.assert_allclose(r.erp[-2], r.erp[-1], rtol=1e-12)
+    np.testing.assert_allclose(r.erp_upper - other, 4 * r.erp[-1], rtol=1e-9)
     d["excitations"]["harmonic_force"].append({"name": "c", **force, "amplitudes": [10.0], "phases_deg": [180.0]})
     r = harmonic_sweep(from_dict(d, str(QUICKSTART)), rpm)
-    assert r.erp_upper.max() < 1e-12 * r.erp[2].max()
+    assert np.all(np.abs(r.erp_upper - r.erp[:-3].sum(axis=0)) < 1e-9 * r.erp[-1])
