@@ -131,3 +131,22 @@ def test_housing_mass_adds_its_mass_to_the_reduced_housing():
     )
     with pytest.raises(ValueError, match="housing mass 'stator': no mesh node inside its region"):
         _load(empty)
+
+
+def test_time_domain_pressure_is_carried_by_the_mounts(tmp_path):
+    """Time domain, order 1.2 of 2000 rpm (40 Hz, far below the housing's modes): the 40 Hz line of the summed
+    mount forces along y equals the wall's resultant ``P Lx Lz`` (quasi-static equilibrium; a load missing from
+    the time domain, on the wrong coordinates or with another amplitude would not match to 3 %)."""
+    from mbs_gearbox.record import read_mcap
+    from mbs_gearbox.simulate.operating_point import run_operating_point
+
+    P, order, rpm = 2000.0, 1.2, 2000.0
+    m = _model(pressure={**WALL, "orders": [order], "pressures": [P]})
+    r = run_operating_point(m, speed_rpm=rpm, torque=50.0, duration=0.05, output=tmp_path / "p.mcap", progress=False)
+    d = read_mcap(r.output)
+    f = order * rpm / 60.0
+    t = d["/mount/foot_1/force"].time
+    fy = sum(d[f"/mount/{n}/force"].channel("Fy") for n in ("foot_1", "foot_2", "foot_3", "foot_4"))
+    A = np.column_stack([np.ones_like(t), np.cos(2 * np.pi * f * t), np.sin(2 * np.pi * f * t), t - t.mean()])
+    c = np.linalg.lstsq(A, fy, rcond=None)[0]
+    assert math.hypot(c[1], c[2]) == pytest.approx(P * LX * LZ, rel=0.03)
