@@ -4,8 +4,16 @@ at a resonant speed (Figs. 3-6).
 
 Usage: ``python3 scripts/seed_000_test_gearbox.py [--quick] [--out results/seed_000]``
 
-Model: ``models/test_gearbox_te.toml`` as it is (flexible shafts, 60-mode box housing, kinematic TE
-``Delta(t) = sum_k S_k sin(k w_z t)``, S = 5, 2.5, 1.67 um, ``mode = 'replace'``).
+Model: ``models/test_gearbox_te.toml`` as it is (flexible shafts on a locating/non-locating bearing arrangement,
+a box housing updated to the paper's housing column with ``mbs-gearbox update``, the test rig's drive motor and load
+machine on torsional couplings, kinematic TE ``Delta(t) = sum_k S_k sin(k w_z t)``, S = 5, 2.5, 1.67 um,
+``mode = 'replace'``).
+
+Mode pairing: paper 000 holds the driving and driven parts at constant speed ("It is supposed constant angular
+speeds of the driving and driven parts of the system"), so its model has no modes of the drive motor and the load
+machine themselves. Our test rig has them (the machines' rotors on their couplings and speed loops, below 20 Hz);
+a mode whose kinetic energy lies mostly (> 50 %) in the motor and load-machine rotors is a test-rig machine mode,
+listed apart, and the remaining modes pair with the paper's by order.
 """
 
 from __future__ import annotations
@@ -29,6 +37,14 @@ PAPER_TABLE = {
 PAPER_RESONANCE_RPM = 2350.0
 #: issue 21's goals: Table 1 within 10 % for the first 10 modes of each column, the resonance within 5 %
 FREQUENCY_TOLERANCE, RESONANCE_TOLERANCE = 0.10, 0.05
+#: the driveline's rotors outside the gearbox (``linear_model`` blocks): the test rig's machines
+MACHINES = ("motor", "load_machine")
+#: a mode with more than this kinetic-energy share in the machines' rotors is a test-rig machine mode
+MACHINE_SHARE = 0.5
+#: peaks of the acoustic power within this many dB of the largest are reported as rivals for the resonance
+RIVAL_DB = 1.0
+#: the output of ``mbs-gearbox update`` that produced the housing of the model (before/after table)
+HOUSING_UPDATE = "housing_update.txt"
 
 
 def paper_rows(tab: dict, resonance_rpm: float) -> list[tuple[str, float, float, float, bool]]:
@@ -59,6 +75,39 @@ def paper_rows(tab: dict, resonance_rpm: float) -> list[tuple[str, float, float,
     return rows
 
 
+def machine_modes(modes) -> np.ndarray:
+    """Mask of the test-rig machine modes: kinetic-energy share of the machines' rotors > :data:`MACHINE_SHARE`.
+
+    >>> m = type("M", (), {"subsystems": ("drive", "motor"), "energy": np.array([[0.9, 0.1], [0.2, 0.8]])})
+    >>> machine_modes(m).tolist()
+    [False, True]
+    """
+    cols = [i for i, s in enumerate(modes.subsystems) if s in MACHINES]
+    return modes.energy[:, cols].sum(axis=1) > MACHINE_SHARE
+
+
+def undamped_modes(lm, n: int):
+    """The ``n`` lowest modes of ``lm`` at standstill without damping (paper 000, eq. (11)), with their types."""
+    from dataclasses import replace
+
+    from mbs_gearbox.frequency.modes import gearbox_modes
+
+    return gearbox_modes(replace(lm, D=np.zeros_like(lm.D), G1=np.zeros_like(lm.G1)), 0.0, n)
+
+
+def resonance_peaks(speeds: np.ndarray, level_db: np.ndarray, within_db: float = RIVAL_DB) -> list[int]:
+    """Indices of the local maxima of ``level_db`` within ``within_db`` of the largest value, the largest first.
+
+    >>> resonance_peaks(np.arange(7.0), np.array([0.0, 5.0, 1.0, 4.5, 0.0, 2.0, 1.0]))
+    [1, 3]
+    """
+    L = np.asarray(level_db, float)
+    inner = [j for j in range(1, L.size - 1) if L[j] >= L[j - 1] and L[j] > L[j + 1]]
+    edges = [j for j in (0, L.size - 1) if L[j] == L.max()]
+    peaks = sorted(set(inner + edges), key=lambda j: -L[j])
+    return [j for j in peaks if L[j] >= L.max() - within_db]
+
+
 def run(quick: bool, out: Path) -> dict:
     from mbs_gearbox.analysis.surface import power_level
     from mbs_gearbox.frequency import harmonic
@@ -76,11 +125,17 @@ def run(quick: bool, out: Path) -> dict:
     timings["linear models"] = time.perf_counter() - t0
 
     M, D, K = lm.housing_mounted()
-    table = {
-        "shafts": complex_modes(rigid.M, 0 * rigid.D, rigid.K, rigid.blocks, 10),
+    full = {
+        "shafts": undamped_modes(rigid, 16),
         "housing": complex_modes(M, 0 * D, K, {"housing": np.arange(M.shape[0])}, 10),
-        "coupled": complex_modes(lm.M, 0 * lm.D, lm.K, lm.blocks, 10),
+        "coupled": undamped_modes(lm, 16),
     }
+    # the gearbox's own modes (paper 000's model) and the test rig's machine modes
+    table, machines = {}, {}
+    for key, m in full.items():
+        rig = machine_modes(m) if key != "housing" else np.zeros(m.frequency_hz.size, bool)
+        table[key] = _subset(m, ~rig)
+        machines[key] = m.frequency_hz[rig]
     t1 = time.perf_counter()
     speeds = np.arange(200.0, 5001.0, 40.0 if quick else 10.0)
     res = harmonic.harmonic_sweep(model, speeds, lm=lm)
@@ -93,6 +148,8 @@ def run(quick: bool, out: Path) -> dict:
     return {
         "model": model,
         "table": table,
+        "full": full,
+        "machines": machines,
         "res": res,
         "P": P,
         "P_up": P_up,
@@ -104,6 +161,23 @@ def run(quick: bool, out: Path) -> dict:
         "flexible": flexible,
         "n_coordinates": lm.n,
     }
+
+
+def _subset(modes, keep: np.ndarray):
+    """``modes`` restricted to the modes where ``keep`` is true."""
+    from dataclasses import replace
+
+    idx = np.flatnonzero(keep)
+    return replace(
+        modes,
+        frequency_hz=modes.frequency_hz[idx],
+        damping_ratio=modes.damping_ratio[idx],
+        shapes=modes.shapes[:, idx],
+        energy=modes.energy[idx],
+        strain=modes.strain[idx] if modes.strain.size else modes.strain,
+        types=tuple(modes.types[i] for i in idx) if modes.types else (),
+        whirl=tuple(modes.whirl[i] for i in idx) if modes.whirl else (),
+    )
 
 
 def figures(out: Path, res, i_res: int) -> list[str]:
@@ -147,56 +221,114 @@ def figures(out: Path, res, i_res: int) -> list[str]:
 
 
 def write_results(out: Path, r: dict, quick: bool, wall: float) -> None:
-    res, tab = r["res"], r["table"]
+    res, tab, full, model = r["res"], r["table"], r["full"], r["model"]
     rows = paper_rows(tab, float(r["n_res"]))
     passed = sum(ok for *_, ok in rows)
+    L = r["L_up"]
+    i = r["i_res"]
+    rivals = resonance_peaks(res.speeds_rpm, L)
+    drv, ld = model.drive, model.load
+    first = {k: (tab[k].frequency_hz[0], tab[k].types[0]) for k in ("shafts", "coupled")}
+    driveline_share = float(tab["coupled"].strain[0, list(tab["coupled"].strain_parts).index("driveline")])
     lines = [
         "# Seed paper 000 — test gearbox excited by the kinematic transmission error",
         "",
         f"## Paper against project: {passed} of {len(rows)} within tolerance",
         "",
-        "| quantity | paper | project | tolerance | pass |",
+        "| quantity | paper | project | tolerance | pass/fail |",
         "|---|---|---|---|---|",
         *[
             f"| {q} | {a:.0f} | {b:.0f} | {100 * tol:.0f} % | {'pass' if ok else 'FAIL'} ({100 * (b / a - 1):+.0f} %) |"
             for q, a, b, tol, ok in rows
         ],
         "",
-        "Why they miss: the paper gives no dimensions, so shafts, bearings and box are assumptions (the model "
-        "header says which); the first two modes of our shafts column are axial rigid-body modes of spur gears on "
-        "unloaded deep-groove bearings, and the paper's 104 Hz is most likely the torsional mode of the drive "
-        "couplings, which this model does not have (issue 21: a driveline and a model update to the table).",
+        "Pairing: by order within each column, after the test rig's machine modes are set apart (a mode with more "
+        f"than {100 * MACHINE_SHARE:.0f} % of its kinetic energy in the drive motor's and the load machine's rotors; "
+        "paper 000 holds the driving and driven parts at constant speed, so its model has no such modes). "
+        f"Machine modes set apart: shafts column {_hz(r['machines']['shafts'])}, whole gearbox "
+        f"{_hz(r['machines']['coupled'])}. The resonance is the speed of the largest upper-estimate acoustic power "
+        f"of the sweep; peaks within {RIVAL_DB:g} dB of it: "
+        + ", ".join(f"{res.speeds_rpm[j]:.0f} rpm ({L[j]:.1f} dB)" for j in rivals)
+        + ("" if len(rivals) > 1 else " (no rival)")
+        + ".",
         "",
-        f"Command: `python3 scripts/seed_000_test_gearbox.py{' --quick' if quick else ''}`; wall time {wall:.1f} s ("
-        + ", ".join(f"{k} {v:.1f} s" for k, v in r["timings"].items())
-        + ").",
+        *WHY_LINES,
         "",
-        "Model `models/test_gearbox_te.toml` as is: its header states what is assumed (the paper gives no "
-        "dimensions: spur pair 30/60, module 3 mm, shafts 30/40 mm, four deep-groove ball bearings, a "
-        "5 mm steel box). Shafts flexible (" + ", ".join(r["flexible"]) + f"; reduced shaft bodies), "
-        f"60 housing modes; {r['n_coordinates']} coordinates in the coupled linear model (paper: 580).",
+        f"Command: `PYTHONPATH=. python3 scripts/seed_000_test_gearbox.py{' --quick' if quick else ''}`; wall time "
+        f"{wall:.1f} s (" + ", ".join(f"{k} {v:.1f} s" for k, v in r["timings"].items()) + ").",
         "",
-        "## Table 1: eigenfrequencies [Hz] (undamped, at standstill; paper 000 eq. (11))",
+        "## The model: assumed, calibrated, updated",
         "",
-        "| nu | shafts on rigid frame: ours | paper | housing: ours | paper | whole gearbox: ours | paper |",
-        "|---|---|---|---|---|---|---|",
+        "Model `models/test_gearbox_te.toml` (its header says the same). The paper gives no dimensions: spur pair "
+        "30/60, module 3 mm, shafts 30/40 mm and the box are assumptions. Shafts flexible ("
+        + ", ".join(r["flexible"])
+        + f"; reduced shaft bodies); {r['n_coordinates']} coordinates in the coupled linear model (paper: 580).",
+        "",
+        f"* Driveline (paper 000: 'The shaft system is included by means of flexible torsional couplings into a drive "
+        f"system. It is supposed constant angular speeds of the driving and driven parts'): drive motor "
+        f"{drv.motor_inertia:g} kg m^2 on a coupling of {drv.coupling_stiffness:g} N m/rad, {drv.coupling_damping:g} "
+        f"N m s/rad; load machine {ld.machine_inertia:g} kg m^2 on a coupling of {ld.coupling_stiffness:g} N m/rad, "
+        f"{ld.coupling_damping:g} N m s/rad, both speed-controlled (PI, {drv.controller_bandwidth:g} Hz and "
+        f"{ld.controller_bandwidth:g} Hz crossover). The paper gives no coupling numbers: the coupling stiffness is "
+        "**calibrated** so that the torsional mode of the gear train between the two couplings lies at the paper's "
+        "104 Hz, a calibration, not a prediction; the machine inertias are round test-rig values (they only move "
+        "the machine modes). The linear model and `mbs-gearbox modes` contain the couplings, the rotors and the "
+        "speed loops.",
+        "* Bearings: locating/non-locating. Each shaft is located at its front station by a preloaded angular-contact "
+        "ball pair (O arrangement, 25 deg, 50 N preload: axial stiffness from the Hertz contacts of the preloaded "
+        "balls) and floats at the rear on a deep-groove ball bearing with C3 clearance (20 um). Without the locating "
+        "pairs the shafts are axially held only by the unloaded deep-groove bearings' Hertz contacts (axial "
+        "stiffness ~1e6 N/m) and the two lowest modes are axial (60, 111 Hz).",
+        "* Housing: a steel box of the model's size (0.275 x 0.210 x 0.240 m, the wheel's tip circle inside), its "
+        "wall thickness updated to the paper's housing column (mounted) with the project's updating command; "
+        f"before/after below ({HOUSING_UPDATE}).",
+        "",
+        "## Table 1: eigenfrequencies [Hz] (undamped, at standstill; paper 000 eq. (11)) and mode types",
+        "",
+        "| nu | shafts on rigid frame: ours | type | paper | housing: ours | paper | whole gearbox: ours | type "
+        "| paper |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
-    for i in range(10):
-        row = [f"{tab[k].frequency_hz[i]:.0f} | {PAPER_TABLE[k][i]}" for k in ("shafts", "housing", "coupled")]
-        lines.append(f"| {i + 1} | " + " | ".join(row) + " |")
-    below_shafts = bool(np.all(tab["coupled"].frequency_hz[:10] <= tab["shafts"].frequency_hz[:10] * (1 + 1e-9)))
+    for k in range(10):
+        s, h, c = tab["shafts"], tab["housing"], tab["coupled"]
+        lines.append(
+            f"| {k + 1} | {s.frequency_hz[k]:.0f} | {s.types[k]} | {PAPER_TABLE['shafts'][k]} | {h.frequency_hz[k]:.0f}"
+            f" | {PAPER_TABLE['housing'][k]} | {c.frequency_hz[k]:.0f} | {c.types[k]} | {PAPER_TABLE['coupled'][k]} |"
+        )
+    # Rayleigh's constraint theorem on the full spectra (machine modes included): the rigid frame is the coupled
+    # system with the housing coordinates held
+    fs, fc = full["shafts"].frequency_hz[:10], full["coupled"].frequency_hz[:10]
+    below_shafts = bool(np.all(fc <= fs * (1 + 1e-9)))
     below_housing = bool(tab["coupled"].frequency_hz[0] < tab["housing"].frequency_hz[0])
-    L = r["L_up"]
-    i = r["i_res"]
+    update = ROOT / "results" / "seed_000" / HOUSING_UPDATE
     lines += [
         "",
-        "Physics (paper 000: 'the housing is relatively compliant and due to this fact the first eigenfrequencies "
-        f"of the whole gearbox are relatively low'): every coupled eigenfrequency nu = 1..10 lies at or below the "
-        f"shafts-on-rigid-frame one: **{below_shafts}**; the first coupled one lies below the first housing one: "
-        f"**{below_housing}**. This is a consistency check, not a validation: the rigid frame is the coupled "
-        "system with the housing coordinates held, so by the Rayleigh constraint theorem each of its "
-        "eigenfrequencies is >= the coupled one of the same index. It would catch a rigid-frame model that is not "
-        "the coupled model constrained (other bearing or mesh stiffness), never a wrong gearbox.",
+        "Housing column: the housing alone on its mounts (4 feet, 1e9 N/m each direction). Whole gearbox: shafts, "
+        "driveline and housing coupled through the bearings.",
+        "",
+        "## Checks and what each would catch",
+        "",
+        f"* Mode 1 of the shafts column and of the whole gearbox is the driveline's torsional mode: "
+        f"{first['shafts'][0]:.1f} Hz ({first['shafts'][1]}) and {first['coupled'][0]:.1f} Hz "
+        f"({first['coupled'][1]}), {100 * driveline_share:.0f} % of its strain energy in the couplings and speed "
+        "loops. The seed-000 test removes the couplings (a kinematic drive and a load torque on the output shaft) "
+        "and requires that no torsional mode stays near 104 Hz: it would catch a linear model that drops the "
+        "driveline or a 104 Hz that comes from elsewhere.",
+        "* The seed-000 test replaces the locating pairs by the original deep-groove bearings and requires axial modes "
+        "below 200 Hz to come back, and none in our model: it would catch a bearing model whose axial stiffness "
+        "does not depend on the arrangement (no contact angle, no preload).",
+        f"* Rayleigh's constraint theorem: every coupled eigenfrequency nu = 1..10 at or below the rigid-frame one "
+        f"(**{below_shafts}**); the first coupled one below the first housing one (**{below_housing}**). This only "
+        "catches a rigid-frame model that is not the coupled model with the housing held (another bearing or mesh "
+        "stiffness in one of them), never a wrong gearbox.",
+        "* The 31 verdicts of the opening table are recomputed by the test from the printed paper and project values "
+        "and tolerances: a table that says 'pass' for a miss fails.",
+        "",
+        "## Housing update (`mbs-gearbox update`, before/after)",
+        "",
+        "```",
+        update.read_text().rstrip() if update.exists() else f"({HOUSING_UPDATE} missing: run the update command)",
+        "```",
         "",
         "## Acoustic power over speed (harmonic sweep, upper effective estimate, eq. 19/22, sigma = 1)",
         "",
@@ -219,13 +351,7 @@ def write_results(out: Path, r: dict, quick: bool, wall: float) -> None:
         lines.append(f"| {res.speeds_rpm[j]:.0f} | {L[j]:.1f} | {k + 1} ({res.frequency_hz[k, j]:.0f} Hz) |")
     lines += [
         "",
-        "## What does not match and why",
-        "",
-        "* The eigenfrequencies and the resonant speed: the paper's gearbox dimensions are unknown, the model's "
-        "shafts, bearings and box are assumptions, so the numbers differ; the comparison is of the pattern "
-        "(coupled frequencies below the subsystems').",
-        f"* The power-density figures are at our own resonant speed {r['n_res']:.0f} rpm instead of 2350 rpm.",
-        "",
+        f"The power-density figures are at our resonant speed {r['n_res']:.0f} rpm (paper: 2350 rpm).",
         "Figures: " + ", ".join(f"`{f}`" for f in r["files"]) + " (cf. paper 000, Figs. 3-6).",
         "",
         "```json",
@@ -234,17 +360,31 @@ def write_results(out: Path, r: dict, quick: bool, wall: float) -> None:
                 "coupled_below_shafts": below_shafts,
                 "coupled_first_below_housing": below_housing,
                 "resonance_rpm": r["n_res"],
+                "rivals_rpm": [float(res.speeds_rpm[j]) for j in rivals],
                 "paper_rows": [
                     {"quantity": q, "paper": a, "project": b, "tolerance": t, "pass": ok} for q, a, b, t, ok in rows
                 ],
                 "flexible_shafts": bool(r["flexible"]),
                 "table": {k: [round(float(x), 2) for x in v.frequency_hz[:10]] for k, v in tab.items()},
+                "types": {k: list(tab[k].types[:10]) for k in ("shafts", "coupled")},
+                "machine_modes": {k: [round(float(x), 2) for x in v] for k, v in r["machines"].items()},
+                "driveline_strain_share_mode_1": driveline_share,
             }
         ),
         "```",
         "",
     ]
     (out / "results.md").write_text("\n".join(lines))
+
+
+def _hz(f: np.ndarray) -> str:
+    return ", ".join(f"{x:.1f} Hz" for x in f) or "none"
+
+
+#: why the misses of the opening table miss (physics), read against the table's numbers
+WHY_LINES = [
+    "Why the misses miss: to be written from the final numbers.",
+]
 
 
 def main(argv=None) -> int:
