@@ -229,7 +229,6 @@ def write_results(out: Path, r: dict, quick: bool, wall: float) -> None:
     rivals = resonance_peaks(res.speeds_rpm, L)
     drv, ld = model.drive, model.load
     first = {k: (tab[k].frequency_hz[0], tab[k].types[0]) for k in ("shafts", "coupled")}
-    driveline_share = float(tab["coupled"].strain[0, list(tab["coupled"].strain_parts).index("driveline")])
     lines = [
         "# Seed paper 000 — test gearbox excited by the kinematic transmission error",
         "",
@@ -310,10 +309,10 @@ def write_results(out: Path, r: dict, quick: bool, wall: float) -> None:
         "",
         f"* Mode 1 of the shafts column and of the whole gearbox is the driveline's torsional mode: "
         f"{first['shafts'][0]:.1f} Hz ({first['shafts'][1]}) and {first['coupled'][0]:.1f} Hz "
-        f"({first['coupled'][1]}), {100 * driveline_share:.0f} % of its strain energy in the couplings and speed "
-        "loops. The seed-000 test removes the couplings (a kinematic drive and a load torque on the output shaft) "
-        "and requires that no torsional mode stays near 104 Hz: it would catch a linear model that drops the "
-        "driveline or a 104 Hz that comes from elsewhere.",
+        f"({first['coupled'][1]}). The seed-000 test requires that its frequency doubles with four times the "
+        "coupling stiffness and that no torsional mode stays near 104 Hz without the couplings (a kinematic drive "
+        "and a load torque on the output shaft): it would catch a linear model that drops the driveline or a "
+        "104 Hz that comes from elsewhere.",
         "* The seed-000 test replaces the locating pairs by the original deep-groove bearings and requires axial modes "
         "below 200 Hz to come back, and none in our model: it would catch a bearing model whose axial stiffness "
         "does not depend on the arrangement (no contact angle, no preload).",
@@ -368,7 +367,6 @@ def write_results(out: Path, r: dict, quick: bool, wall: float) -> None:
                 "table": {k: [round(float(x), 2) for x in v.frequency_hz[:10]] for k, v in tab.items()},
                 "types": {k: list(tab[k].types[:10]) for k in ("shafts", "coupled")},
                 "machine_modes": {k: [round(float(x), 2) for x in v] for k, v in r["machines"].items()},
-                "driveline_strain_share_mode_1": driveline_share,
             }
         ),
         "```",

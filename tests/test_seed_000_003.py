@@ -83,11 +83,21 @@ def _rigid_frame_modes(edit) -> tuple[np.ndarray, tuple[str, ...]]:
 
 def test_seed_000_driveline_gives_the_104_hz_torsional_mode():
     """Paper 000's 104 Hz (shafts on a rigid frame and whole gearbox alike) is the torsional mode of the gear
-    train on the test rig's drive couplings: with them it is the first gearbox mode and torsional; with a
-    kinematic drive and a plain load torque (no couplings) no torsional mode is left within 30 % of 104 Hz.
-    Catches a linear model that ignores the driveline keys, or a 104 Hz made by another part of the model."""
+    train on the test rig's drive couplings: with them it is the first gearbox mode and torsional, and its
+    frequency goes as the square root of the couplings' stiffness; with a kinematic drive and a plain load
+    torque (no couplings) no torsional mode is left within 30 % of 104 Hz. Catches a linear model that ignores
+    the driveline keys, or a 104 Hz made by another part of the model."""
     f, types = _rigid_frame_modes(lambda d: None)
     assert types[0] == "torsional" and abs(f[0] / 104.0 - 1) < 0.02, (f[:3], types[:3])
+
+    def stiffer_couplings(d):
+        for side in ("drive", "load"):
+            d[side]["coupling_stiffness"] *= 4.0
+
+    # the couplings are the mode's springs: four times as stiff, twice the frequency (the mesh and the shafts'
+    # torsion, 2-3 orders stiffer, take a few per cent)
+    f4, _ = _rigid_frame_modes(stiffer_couplings)
+    assert f4[0] / f[0] == pytest.approx(2.0, rel=0.05), (f[0], f4[0])
 
     def no_couplings(d):
         d["drive"] = {"shaft": "drive", "speed_rpm": d["drive"]["speed_rpm"]}
