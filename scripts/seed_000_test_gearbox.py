@@ -379,9 +379,36 @@ def _hz(f: np.ndarray) -> str:
     return ", ".join(f"{x:.1f} Hz" for x in f) or "none"
 
 
-#: why the misses of the opening table miss (physics), read against the table's numbers
+#: why the misses of the opening table miss (physics), for the model as committed (numbers from its run)
 WHY_LINES = [
-    "Why the misses miss: to be written from the final numbers.",
+    "Why the misses miss (the model as committed):",
+    "",
+    "* Shafts on a rigid frame, modes 4-9 (+31 to +80 %, then -27 and -16 %): the paper's shaft system has seven "
+    "modes packed into 395-463 Hz and then nothing up to 1689 Hz, i.e. the lateral and axial modes of both shafts on "
+    "their bearings are nearly degenerate, which needs both shafts to have about the same bearing stiffness per "
+    "mass. Our assumed shafts do not: the wheel shaft is about three times as heavy as the pinion shaft and the "
+    "preloaded locating pairs are 3-7 times stiffer radially than the floating deep-groove bearings, so the same "
+    "modes spread over 382-833 Hz, and the shafts' bending modes on the bearings fall at 1233 and 1463 Hz, below "
+    "the paper's 1689 and 1737 Hz (our shafts are more slender or longer than the paper's). Matching this needs "
+    "the paper's shaft and bearing dimensions, which it does not give; we did not fit the bearings to these six "
+    "numbers.",
+    "* Housing, mode 5 (-11 %): one free parameter (the wall thickness of a box of fixed outer size) sets the "
+    "level of all ten modes; the spacing of the box's own panel modes differs from the paper's ANSYS housing "
+    "(its shape is not given). The update (mounts clamped) has every mode within 10 % (mode 5 at -9.8 %); the "
+    "table's housing stands on the model's 1e9 N/m mounts, as in the whole gearbox, and moves modes by a few per "
+    "cent (mode 1 351 Hz against 340 Hz clamped: the two conditions do not bracket each other as a softer support "
+    "would; reported to the lead).",
+    "* Whole gearbox, modes 2-3 (+37 %, +17 %) and 7-10 (+11 to +14 %): our mode 2 (265 Hz) is the wheel shaft moving "
+    "axially on its locating pair against the end wall's bending, mode 3 a lateral shaft mode on the compliant "
+    "housing. The paper's coupled modes lie lower: its shafts couple more strongly into the housing (the six "
+    "shaft modes near 400-460 Hz meet the housing modes at 335-583 Hz and split further down); ours start higher "
+    "(see the shafts column) and split less.",
+    "* Resonance (4350 rpm against 2350 rpm): our largest upper-estimate peaks (4180 and 4350 rpm, within 1 dB of "
+    "each other) are the second mesh harmonic at 4.2-4.4 kHz on the gear pair's mesh mode, above the housing's "
+    "60 fixed-interface modes (the highest mounted mode of the reduced housing is 3.8 kHz), so the housing's "
+    "response there is carried by its static modes only and is not converged; within the resolved range the "
+    "largest peak is 3630 rpm (first harmonic, 1815 Hz). The paper's resonance at 2350 rpm would need a strong "
+    "mode at 1175, 2350 or 3525 Hz, which follows from the unknown shaft and gear dimensions.",
 ]
 
 
