@@ -167,7 +167,16 @@ def test_rolling_bearings_keep_the_pinion_shaft_in_equilibrium() -> None:
 def test_static_loads_of_a_symmetric_spur_shaft_split_in_half() -> None:
     """Spur pair, gear centred between two equal bearings: each carries F_bt / 2 with
     F_bt = T2 / r_b2 (r_b2 = z2 m cos(alpha) / 2)."""
-    parts = derive(load(MODELS / "test_gearbox_te.toml"))
+    path = MODELS / "test_gearbox_te.toml"
+    data = tomllib.loads(path.read_text())
+    # the model locates each shaft with an angular-contact pair (tilt-stiff: the split would not be half);
+    # every bearing as the shaft's floating deep-groove bearing makes the shafts symmetric
+    for b in data["bearings"]:
+        twin = next(x for x in data["bearings"] if x["shaft"] == b["shaft"] and x["type"] == "deep_groove_ball")
+        b.update({k: v for k, v in twin.items() if k not in ("name", "axial_position")})
+        for k in ("arrangement", "contact_angle_deg", "preload"):
+            b.pop(k, None)
+    parts = derive(from_dict(data, str(path)))
     st = solve_statics(parts)
     F_bt = 50.0 / (60 * 0.003 * math.cos(math.radians(20)) / 2)
     for name in ("driven_front", "driven_rear", "drive_front", "drive_rear"):
