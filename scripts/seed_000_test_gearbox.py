@@ -404,11 +404,12 @@ WHY_LINES = [
     "shaft modes near 400-460 Hz meet the housing modes at 335-583 Hz and split further down); ours start higher "
     "(see the shafts column) and split less.",
     "* Resonance (4350 rpm against 2350 rpm): our largest upper-estimate peaks (4180 and 4350 rpm, within 1 dB of "
-    "each other) are the second mesh harmonic at 4.2-4.4 kHz on the gear pair's mesh mode, above the housing's "
-    "60 fixed-interface modes (the highest mounted mode of the reduced housing is 3.8 kHz), so the housing's "
-    "response there is carried by its static modes only and is not converged; within the resolved range the "
-    "largest peak is 3630 rpm (first harmonic, 1815 Hz). The paper's resonance at 2350 rpm would need a strong "
-    "mode at 1175, 2350 or 3525 Hz, which follows from the unknown shaft and gear dimensions.",
+    "each other) are the second mesh harmonic at 4.2-4.4 kHz, where the coupled model has a dense set of housing "
+    "panel modes and the drive shaft's bending modes (4265 and 4409 Hz). That is at the top of the housing's "
+    "reduction (60 fixed-interface modes; the 60th mode of the reduced housing with its mounts clamped is at "
+    "3.8 kHz), the least converged part of the model; below 3.8 kHz the largest peak is 3630 rpm (first harmonic, "
+    "1815 Hz). The paper's resonance at 2350 rpm would need a strong mode at 1175, 2350 or 3525 Hz, which follows "
+    "from the unknown shaft, gear and housing dimensions.",
 ]
 
 
