@@ -1,11 +1,14 @@
-"""Shared helpers of the time-domain benchmarks: model variants, timed runs, cost split, JSON output.
+"""Shared helpers of the time-domain benchmarks: model variants, timed windows, interleaving, cost split, JSON.
 
 Costs are CPU time of the benchmark process (``time.process_time``; Exudyn runs single-threaded here),
 which the other jobs on a shared machine disturb far less than wall time; wall time is reported too.
-Every timed run builds the gearbox with a short load ramp (as the operating points do), integrates an
-untimed warm-up (ramp + a few mesh periods, so the bearings are loaded and Newton is in its steady
-regime), then times ``duration`` seconds of simulated time. Figures are per step; longer runs are
-extrapolated from them (the step cost is stationary once loaded, see ``bench_memory.py``).
+:func:`build` makes a variant's gearbox with a short load ramp (as the operating points do) and integrates an
+untimed warm-up (ramp + a few mesh periods, so the bearings are loaded and Newton is in its steady regime);
+:meth:`TimedSimulation.window` then times a window of simulated time. Variants built once can be timed
+interleaved in one process (:func:`interleave`, A B A B …) and compared by the median and spread of their
+repeats (:func:`spread`, :func:`ratio`); :func:`timed_run` is build + consecutive windows for one variant.
+Figures are per step; longer runs are extrapolated from them (the step cost is stationary once loaded, see
+``bench_memory.py``).
 """
 
 from __future__ import annotations
@@ -63,7 +66,7 @@ def machine() -> dict:
 
 def legacy_map_call(self, q, v):
     """The bearing law as it was before the fast path (tangent stiffness every call, no cache)."""
-    S = self.S
+    S = self.mirror
     if S is not None:
         q, v = S * q, S * v
     F, _, _, out = self.law.force_and_jacobians(q, v)
@@ -71,11 +74,116 @@ def legacy_map_call(self, q, v):
     return S * F if S is not None else F
 
 
-def timed_run(
+class TimedSimulation:
+    """A benchmark simulation built by :func:`build` and warmed up; :meth:`window` times it further.
+
+    Every variant's patches of module globals are undone when :func:`build` returns (they act on the build, or
+    on the instances it made), so several of these can live in one process and be timed interleaved
+    (:func:`interleave`).
+    """
+
+    def __init__(self, gb, sim, *, step: float, build_time: float, modified_newton: bool, jacobian_every_step: bool):
+        self.gb, self.sim, self.step, self.build_time = gb, sim, step, build_time
+        self.modified_newton, self.jacobian_every_step = modified_newton, jacobian_every_step
+        self.bank_cpu: dict[str, float] | None = None
+
+    def window(self, duration: float, *, profile: bool = False, timers: bool = False) -> dict:
+        """Advance by ``duration`` seconds of simulated time; per-step cost (CPU and wall µs), Newton iterations,
+        Jacobian updates and residual evaluations (count and Exudyn's ODE2RHS time) of that window."""
+        import cProfile
+
+        from mbs_gearbox.simulate.integrator import IntegratorSettings
+
+        gb, sim, h = self.gb, self.sim, self.step
+        timer = sim._solver.timer
+        t0 = {k: getattr(timer, k) for k in _TIMER_KEYS}
+        b0 = dict(self.bank_cpu or {})
+        s0 = dict(sim.summary.as_dict())
+        calls0 = sum(getattr(b.law, "calls", 0) for b in gb.bearings.values())
+        pr = cProfile.Profile() if profile else None
+        wall, cpu = time.perf_counter(), time.process_time()
+        if pr:
+            pr.enable()
+        sim.run(duration)
+        if pr:
+            pr.disable()
+        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+        s1 = sim.summary.as_dict()
+        n = s1["steps"] - s0["steps"]
+        newton = (s1["newton_iterations"] - s0["newton_iterations"]) / n
+        out = {
+            "housing": "flexible" if gb.housing is not None else "rigid",
+            "modes": gb.housing.body.n_modes if gb.housing is not None else 0,
+            "step": h,
+            "duration": duration,
+            "steps": n,
+            "build_time_s": self.build_time,
+            # CPU time of this (single-threaded) process: robust against the other jobs on the machine
+            "us_per_step": 1e6 * cpu / n,
+            "wall_us_per_step": 1e6 * wall / n,
+            "sim_s_per_cpu_s": duration / cpu,
+            "sim_s_per_wall_s": duration / wall,
+            "newton_iterations_per_step": newton,
+            # one residual before the Newton loop, one per iteration (Newton's own count, not the user functions')
+            "residuals_per_step": newton + 1.0,
+            "jacobian_updates": s1["jacobian_updates"] - s0["jacobian_updates"],
+            "jacobians_per_step": (s1["jacobian_updates"] - s0["jacobian_updates"]) / n,
+            "bearing_law_evaluations_per_step": (sum(getattr(b.law, "calls", 0) for b in gb.bearings.values()) - calls0)
+            / n,
+            "map_bearings": sum(1 for b in gb.bearings.values() if b.law is not None),
+            "sensor_groups": len(gb.sensors.groups),
+            "record_period": gb.sensors.sample_period,
+            "ode2_coordinates": len(gb.mbs.systemData.GetODE2Coordinates()),
+        }
+        if self.bank_cpu is not None:  # time inside the force bank's user functions (Python side: call, kernels)
+            out["bank_forces_us_per_step"] = 1e6 * (self.bank_cpu["forces"] - b0["forces"]) / n
+            out["bank_jacobian_us_per_step"] = 1e6 * (self.bank_cpu["jacobian"] - b0["jacobian"]) / n
+        # Exudyn's own solver timers (CSolverTimer, on by default): ODE2RHS includes the Python connector and
+        # mesh user functions, 'python' the step hook (sensors), totalJacobian the numerical differentiation
+        tm = {k: 1e6 * (getattr(timer, k) - t0[k]) / n for k in _TIMER_KEYS}
+        out["rhs_us_per_residual"] = tm["ODE2RHS"] / out["residuals_per_step"]
+        if timers:
+            out["exudyn_timer_us_per_step"] = tm
+        # SolveSteps refreshes the Jacobian at every chunk start, so a short window holds one Jacobian per
+        # window while a production run has one per chunk (IntegratorSettings.chunk): report both parts and
+        # the per-step cost at the production chunking
+        jac = out["jacobian_updates"]
+        # a Jacobian update = its computation + the factorization of the system matrix
+        jac_window = tm["totalJacobian"] + tm["factorization"]
+        jac_us = jac_window * n / jac if jac else 0.0
+        per_chunk = max(1, int(round(IntegratorSettings.chunk / h)))
+        out["jacobian_ms"] = 1e-3 * jac_us
+        out["us_per_step_without_jacobians"] = out["us_per_step"] - jac_window
+        out["us_per_step_production"] = out["us_per_step_without_jacobians"] + (
+            jac_us / per_chunk if self.modified_newton and not self.jacobian_every_step else jac_window
+        )
+        if pr:
+            out["profile"] = _profile_split(pr, n)
+        return out
+
+    def close(self) -> None:
+        self.sim.finalize()
+
+
+_TIMER_KEYS = (
+    "factorization",
+    "newtonIncrement",
+    "integrationFormula",
+    "ODE2RHS",
+    "AERHS",
+    "totalJacobian",
+    "massMatrix",
+    "reactionForces",
+    "postNewton",
+    "python",
+    "overhead",
+)
+
+
+def build(
     model,
     *,
     rigid_housing: bool,
-    duration: float,
     warmup: float | None = None,
     sensors: bool = True,
     law: str = "fast",
@@ -83,17 +191,15 @@ def timed_run(
     modified_newton: bool = True,
     max_modified: int | None = None,
     step: float | None = None,
-    timers: bool = False,
-    profile: bool = False,
     speed_rpm: float | None = None,
     record_period: float | None = None,
     jacobian_every_step: bool = False,
     fuse: bool = True,
     modal_housing: bool = True,
-    windows: int = 1,
     bank_timer: bool = False,
-) -> dict:
-    """Build, warm up and time one run; returns per-step figures and Newton statistics.
+) -> TimedSimulation:
+    """Build the gearbox with a short load ramp, integrate the untimed warm-up and set the variant's Newton
+    settings; the returned simulation is ready for :meth:`TimedSimulation.window`.
 
     law : 'fast' (current), 'legacy' (full tangent stiffness per call, no cache), 'stub' (each map law
     replaced after the warm-up by its linearisation at the warm-up end state: same dynamics to first
@@ -106,12 +212,12 @@ def timed_run(
     production path) or one item per element. The other laws patch the per-element builders.
     modal_housing : with the bank, the linear housing in mounted eigen-coordinates (production) or on
     interface nodes (what the per-element and built-in variants need).
-    windows : time this many consecutive windows of ``duration`` and report the cheapest (the step cost
-    is stationary; on a shared machine other jobs only add time).
     bank_timer : also time the force bank's user functions (adds two clock reads per call).
-    """
-    import cProfile
 
+    The variants patch module globals only while the gearbox is built (the builders, and the methods the
+    built items bind); what acts at run time ('legacy', 'stub', ``mesh_stub``) is set on the law instances of
+    this gearbox, so variants built one after another in one process do not see each other's patches.
+    """
     from mbs_gearbox.mbs import assembly
     from mbs_gearbox.mbs.drive import SpeedProfile
     from mbs_gearbox.mbs.force_bank import ForceBank
@@ -120,19 +226,15 @@ def timed_run(
     from mbs_gearbox.simulate.operating_point import MAX_MODIFIED_NEWTON
 
     saved_state = assembly.MapLaw.housing_load
-    if law in ("legacy", "stub"):
-        # these variants patch the Python law: route the element through it
-        assembly.MapLaw.housing_load = _python_housing_load
-    saved_call = assembly.MapLaw.__call__
-    saved_mesh = assembly.MeshLaw.__call__
     saved_builders = (assembly.add_state_bearing, assembly.add_loa_mesh)
     saved_bank = (ForceBank._uf, ForceBank._jac)
     bank_cpu = {"forces": 0.0, "jacobian": 0.0}
-    if bank_timer:
+    if law in ("legacy", "stub"):
+        # these variants route the element through the Python law (the built element binds this method)
+        assembly.MapLaw.housing_load = _python_housing_load
+    if bank_timer:  # the bank's item binds these at build
         ForceBank._uf = _cpu_timed(saved_bank[0], bank_cpu, "forces")
         ForceBank._jac = _cpu_timed(saved_bank[1], bank_cpu, "jacobian")
-    if law == "legacy":
-        assembly.MapLaw.__call__ = legacy_map_call
     if law == "builtin":
         assembly.add_state_bearing = lambda mbs, mh, ms, load, name="bearing", **kw: _builtin_bearing(
             mbs, mh, ms, load.__self__, name=name
@@ -155,126 +257,109 @@ def timed_run(
             modal_housing=modal_housing,
         )
         t_build = time.perf_counter() - t_build
-        h = float(step or model.solver.step)
-        kind = "flexible" if gb.housing is not None else "rigid"
-        st = IntegratorSettings(
-            step=h,
-            spectral_radius=0.9,
-            progress=False,
-            relative_tolerance=model.solver.newton_tolerance,
-            max_modified_newton_iterations=MAX_MODIFIED_NEWTON,
-        )
-        if not sensors:
-            gb.sensors.groups.clear()
-        sim = Simulation(gb.mbs, st, gb.sensors, NullSink(), gb.load_probes)
-        warm = warmup if warmup is not None else ramp + 5.0 / f_mesh
-        sim.run(warm)
-        # the warm-up always runs with the production Newton settings; the variant applies to the timed part
-        # (SolveSteps reads the settings object at every chunk)
-        # (the solver keeps its own copy of the Newton settings from InitializeSolver: set that one)
-        newton = sim._solver.newton
-        newton.useModifiedNewton = modified_newton
-        newton.modifiedNewtonJacUpdatePerStep = jacobian_every_step
-        if max_modified:
-            newton.maxModifiedNewtonIterations = max_modified
-        if law == "stub":
-            for b in gb.bearings.values():
-                if b.law is not None:
-                    _linearise(b.law)
-        if mesh_stub:
-            assembly.MeshLaw.__call__ = _linear_mesh_call
-
-        def measure() -> dict:
-            timer = sim._solver.timer
-            keys = (
-                "factorization",
-                "newtonIncrement",
-                "integrationFormula",
-                "ODE2RHS",
-                "AERHS",
-                "totalJacobian",
-                "massMatrix",
-                "reactionForces",
-                "postNewton",
-                "python",
-                "overhead",
-            )
-            t0 = {k: getattr(timer, k) for k in keys}
-            b0 = dict(bank_cpu)
-            s0 = dict(sim.summary.as_dict())
-            calls0 = sum(getattr(b.law, "calls", 0) for b in gb.bearings.values())
-            pr = cProfile.Profile() if profile else None
-            wall, cpu = time.perf_counter(), time.process_time()
-            if pr:
-                pr.enable()
-            sim.run(duration)
-            if pr:
-                pr.disable()
-            wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-            s1 = sim.summary.as_dict()
-            n = s1["steps"] - s0["steps"]
-            out = {
-                "housing": kind,
-                "modes": gb.housing.body.n_modes if gb.housing is not None else 0,
-                "step": h,
-                "duration": duration,
-                "steps": n,
-                "build_time_s": t_build,
-                # CPU time of this (single-threaded) process: robust against the other jobs on the machine
-                "us_per_step": 1e6 * cpu / n,
-                "wall_us_per_step": 1e6 * wall / n,
-                "sim_s_per_cpu_s": duration / cpu,
-                "sim_s_per_wall_s": duration / wall,
-                "newton_iterations_per_step": (s1["newton_iterations"] - s0["newton_iterations"]) / n,
-                "jacobian_updates": s1["jacobian_updates"] - s0["jacobian_updates"],
-                "jacobians_per_step": (s1["jacobian_updates"] - s0["jacobian_updates"]) / n,
-                "bearing_law_evaluations_per_step": (
-                    sum(getattr(b.law, "calls", 0) for b in gb.bearings.values()) - calls0
-                )
-                / n,
-                "map_bearings": sum(1 for b in gb.bearings.values() if b.law is not None),
-                "sensor_groups": len(gb.sensors.groups),
-                "record_period": gb.sensors.sample_period,
-                "ode2_coordinates": len(gb.mbs.systemData.GetODE2Coordinates()),
-            }
-            if bank_timer:  # time inside the force bank's user functions (Python side: call, kernels)
-                out["bank_forces_us_per_step"] = 1e6 * (bank_cpu["forces"] - b0["forces"]) / n
-                out["bank_jacobian_us_per_step"] = 1e6 * (bank_cpu["jacobian"] - b0["jacobian"]) / n
-            # Exudyn's own solver timers (CSolverTimer, on by default): ODE2RHS includes the Python connector and
-            # mesh user functions, 'python' the step hook (sensors), totalJacobian the numerical differentiation
-            tm = {k: 1e6 * (getattr(timer, k) - t0[k]) / n for k in keys}
-            if timers:
-                out["exudyn_timer_us_per_step"] = tm
-            # SolveSteps refreshes the Jacobian at every chunk start, so a short window holds one Jacobian per
-            # window while a production run has one per chunk (IntegratorSettings.chunk): report both parts and
-            # the per-step cost at the production chunking
-            jac = out["jacobian_updates"]
-            # a Jacobian update = its computation + the factorization of the system matrix
-            jac_window = tm["totalJacobian"] + tm["factorization"]
-            jac_us = jac_window * n / jac if jac else 0.0
-            per_chunk = max(1, int(round(IntegratorSettings.chunk / h)))
-            out["jacobian_ms"] = 1e-3 * jac_us
-            out["us_per_step_without_jacobians"] = out["us_per_step"] - jac_window
-            out["us_per_step_production"] = out["us_per_step_without_jacobians"] + (
-                jac_us / per_chunk if modified_newton and not jacobian_every_step else jac_window
-            )
-            if pr:
-                out["profile"] = _profile_split(pr, n)
-            return out
-
-        # the window with the least CPU time: other jobs on the machine only ever add time
-        runs = [measure() for _ in range(max(1, windows))]
-        out = min(runs, key=lambda r: r["us_per_step_production"])
-        out["windows"] = len(runs)
-        out["us_per_step_production_all_windows"] = [r["us_per_step_production"] for r in runs]
-        sim.finalize()
-        return out
     finally:
         assembly.MapLaw.housing_load = saved_state
-        assembly.MapLaw.__call__ = saved_call
-        assembly.MeshLaw.__call__ = saved_mesh
         ForceBank._uf, ForceBank._jac = saved_bank
         assembly.add_state_bearing, assembly.add_loa_mesh = saved_builders
+    if law == "legacy":
+        for b in gb.bearings.values():
+            if isinstance(b.law, assembly.MapLaw):
+                _set_call(b.law, legacy_map_call)
+    h = float(step or model.solver.step)
+    st = IntegratorSettings(
+        step=h,
+        spectral_radius=0.9,
+        progress=False,
+        relative_tolerance=model.solver.newton_tolerance,
+        max_modified_newton_iterations=MAX_MODIFIED_NEWTON,
+    )
+    if not sensors:
+        gb.sensors.groups.clear()
+    sim = Simulation(gb.mbs, st, gb.sensors, NullSink(), gb.load_probes)
+    sim.run(warmup if warmup is not None else ramp + 5.0 / f_mesh)
+    # the warm-up always runs with the production Newton settings; the variant applies to the timed part
+    # (the solver keeps its own copy of the Newton settings from InitializeSolver: set that one)
+    newton = sim._solver.newton
+    newton.useModifiedNewton = modified_newton
+    newton.modifiedNewtonJacUpdatePerStep = jacobian_every_step
+    if max_modified:
+        newton.maxModifiedNewtonIterations = max_modified
+    if law == "stub":
+        for b in gb.bearings.values():
+            if b.law is not None:
+                _linearise(b.law)
+    if mesh_stub:
+        for m in gb.meshes.values():
+            _set_call(m.law, _linear_mesh_call)
+    out = TimedSimulation(
+        gb, sim, step=h, build_time=t_build, modified_newton=modified_newton, jacobian_every_step=jacobian_every_step
+    )
+    if bank_timer:
+        out.bank_cpu = bank_cpu
+    return out
+
+
+def timed_run(model, *, duration: float, windows: int = 1, profile: bool = False, timers: bool = False, **kw) -> dict:
+    """Build (:func:`build`, keywords ``kw``), warm up and time ``windows`` consecutive windows of ``duration``;
+    the window with the least production cost per step, with the costs of all windows."""
+    run = build(model, **kw)
+    try:
+        runs = [run.window(duration, profile=profile, timers=timers) for _ in range(max(1, windows))]
+    finally:
+        run.close()
+    # other jobs on the machine only ever add time
+    out = min(runs, key=lambda r: r["us_per_step_production"])
+    out["windows"] = len(runs)
+    out["us_per_step_production_all_windows"] = [r["us_per_step_production"] for r in runs]
+    return out
+
+
+def interleave(windows: dict, repeat: int) -> dict[str, list]:
+    """Call every ``windows[name]()`` once per round, in order, for ``repeat`` rounds (A B C A B C …), so that
+    a slower or faster phase of a shared machine falls on every variant alike; the results per name."""
+    out: dict[str, list] = {k: [] for k in windows}
+    for _ in range(repeat):
+        for k, w in windows.items():
+            out[k].append(w())
+    return out
+
+
+def spread(xs) -> dict:
+    """Median, minimum, maximum and relative spread ``(max - min) / median`` of repeated figures.
+
+    >>> spread([10.0, 12.0, 11.0])
+    {'median': 11.0, 'min': 10.0, 'max': 12.0, 'relative_spread': 0.18181818181818182}
+    """
+    xs = [float(x) for x in xs]
+    med = float(np.median(xs))
+    return {"median": med, "min": min(xs), "max": max(xs), "relative_spread": (max(xs) - min(xs)) / med}
+
+
+def ratio(a, b) -> dict:
+    """Ratio of the medians of repeated figures ``a`` and ``b`` with its noise: the sum of both relative spreads
+    (bounds how far the ratio of any two repeats can move); 'not resolved' when it is closer to 1 than that.
+
+    >>> r = ratio([12.0, 12.5, 11.5], [10.0, 10.2, 9.8])
+    >>> round(r["ratio"], 3), round(r["noise"], 3), r["resolved"]
+    (1.2, 0.123, True)
+    >>> ratio([10.5, 11.0, 9.5], [10.0, 10.4, 9.6])["resolved"]
+    False
+    """
+    sa, sb = spread(a), spread(b)
+    r = sa["median"] / sb["median"]
+    noise = sa["relative_spread"] + sb["relative_spread"]
+    return {"ratio": r, "noise": noise, "resolved": abs(r - 1.0) > noise}
+
+
+def ratio_text(r: dict) -> str:
+    """``1.07 ± 0.05`` and, inside the noise, ``(not resolved)``."""
+    return f"{r['ratio']:.2f} ± {r['noise']:.2f}" + ("" if r["resolved"] else " (not resolved)")
+
+
+def _set_call(law, call) -> None:
+    """Give this one law instance ``call`` as its ``__call__`` (a subclass of its own): a patch that no other
+    gearbox in the process sees."""
+    law.__class__ = type(f"Bench{type(law).__name__}", (type(law),), {"__call__": call})
 
 
 def _cpu_timed(method, acc: dict, key: str):
@@ -320,17 +405,18 @@ def _builtin_bearing(mbs, marker_housing, marker_shaft, maplaw, axis_rotation=No
     return add_linear_bearing(mbs, marker_housing, marker_shaft, K, D, axis_rotation, name=name)
 
 
-def _builtin_mesh(mbs, gear1, gear2, d1, d2, law, name="mesh"):
+def _builtin_mesh(mbs, gear1, gear2, d1, d2, law, name="mesh", **tilt):
     """Linear mesh ``k d dᵀ`` with the secant stiffness of ``law`` at 1 kN (floor variant); the
-    observer evaluates the same linear law (sensors stay in place)."""
+    observer evaluates the same linear law (sensors stay in place). The tilt vectors ``tilt`` (``dz1``,
+    ``dz2``) are left out: the floor's cost is that of a dense 12 x 12 matrix whatever it holds."""
     import exudyn.itemInterface as ei
 
     from mbs_gearbox.mbs.mesh_element import MeshElement
 
     delta = 1e-6
-    while law(0.0, delta, 0.0, 0.0) < 1e3 and delta < 1e-3:
+    while law(0.0, delta, 0.0, 0.0, 0.0, 0.0)[0] < 1e3 and delta < 1e-3:
         delta *= 1.2
-    k = law(0.0, delta, 0.0, 0.0) / delta
+    k = law(0.0, delta, 0.0, 0.0, 0.0, 0.0)[0] / delta
     c = 1e-5 * k
     D = np.concatenate((-np.asarray(d1), np.asarray(d2)))
     obj = int(
@@ -355,7 +441,7 @@ def _builtin_mesh(mbs, gear1, gear2, d1, d2, law, name="mesh"):
 def _linearise(maplaw) -> None:
     """Freeze a MapLaw to F(q0) - K (q - q0) - beta K v at its last evaluated state (benchmark stub)."""
     q0 = np.frombuffer(maplaw._key[0]) if maplaw._key else np.zeros(6)
-    S = maplaw.S if maplaw.S is not None else np.ones(6)
+    S = maplaw.mirror
     F0, K, C, _ = maplaw.law.force_and_jacobians(S * q0, np.zeros(6))
     F0, K, C = S * F0, S[:, None] * K * S[None, :], S[:, None] * C * S[None, :]
 
@@ -363,18 +449,18 @@ def _linearise(maplaw) -> None:
         maplaw.counts[0] += 1
         return F0 - K @ (q - q0) - C @ v
 
-    maplaw.__class__ = type("StubMapLaw", (maplaw.__class__,), {"__call__": lambda self, q, v: stub(q, v)})
+    _set_call(maplaw, lambda self, q, v: stub(q, v))
 
 
-def _linear_mesh_call(self, t, delta, delta_t, theta1):
+def _linear_mesh_call(self, t, delta, tau, delta_t, tau_t, theta1):
     """Linear mesh stub: secant stiffness at the last table load, no backlash logic, no transmission
-    error (benchmark only)."""
+    error, no tilting moment (benchmark only)."""
     f = self.fast
     k = getattr(self, "_k_stub", None)
     if k is None:
         L, row = f.loads, f.rows[0]
         k = self._k_stub = (L[-1] - L[0]) / (row[-1] - row[0])
-    return k * delta + 2.0 * f.zeta * math.sqrt(k * f.m_eq) * delta_t
+    return k * delta + 2.0 * f.zeta * math.sqrt(k * f.m_eq) * delta_t, 0.0
 
 
 def _profile_split(pr, steps: int) -> dict:

@@ -1,85 +1,134 @@
 """Force elements against the engine's floor and a plain-Python version, in the production models.
 
-For the two-stage gearbox (flexible housing at the model's modes) and the quick-start gearbox (rigid and
-flexible housing), the same topology and step with (a) our bearings and meshes (compiled laws, all in one
+For the two-stage gearbox (flexible housing at the model's modes) and the quick-start gearbox (flexible and
+rigid housing), the same topology and step with (a) our bearings and meshes (compiled laws, all in one
 Exudyn item with one user-function call per residual, ``mbs/force_bank.py``, and with it the linear housing
 in mounted eigen-coordinates), (a') the bank on the housing with interface nodes (the floor's housing
-coordinates: the force elements alone), (a'') one Exudyn item and call per element (the previous
-production path), (b) Exudyn's built-in linear connectors (``law='builtin'`` of ``_timedomain.timed_run``),
-(c) the straightforward per-connector Python version of the same map laws (``law='legacy'``: the map
-evaluated in Python with its full tangent stiffness at every call, per-call adapters, no cache), sensors
-off in all so only the force elements differ. Each run times three consecutive windows and keeps the
-cheapest (other jobs on a shared machine only add time). Usage::
+coordinates: the force elements alone), (a'') one Exudyn item and call per element, (b) Exudyn's built-in
+linear connectors (``law='builtin'`` of ``_timedomain.build``), (c) the straightforward per-connector Python
+version of the same map laws (``law='legacy'``: the map evaluated in Python with its full tangent stiffness at
+every call, per-call adapters, no cache), sensors off in all so only the force elements differ.
 
-    python3 scripts/bench/bench_force_floor.py [--duration 0.002]
+Method: every variant of a model is built and warmed up once, then all are timed interleaved in this one
+process (a a' a'' b c a a' a'' b c …) over ``--repeat`` windows of ``--window`` simulated seconds each. The
+figure is the **CPU time of this process** per step (Exudyn runs single-threaded here; other jobs on the
+shared machine disturb it far less than wall time), with the Jacobian updates counted at the production
+chunking (``_timedomain.TimedSimulation.window``). Per variant the median and the spread (min–max) of the
+repeats; every ratio is the ratio of medians next to its noise, the sum of both variants' relative spreads,
+and is printed "not resolved" when it is closer to 1 than that. The variants' patches act on the build or on
+their own law instances only, so all five interleave safely. Usage::
+
+    python3 scripts/bench/bench_force_floor.py [--window 0.02] [--repeat 5]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 
 import _timedomain as T
 
 CASES = (("two_stage_helical", False), ("quickstart", False), ("quickstart", True))
+# name: law, fuse, modal housing
+VARIANTS = {
+    "fast": ("fast", True, True),
+    "bank_node_housing": ("fast", True, False),
+    "separate": ("fast", False, False),
+    "builtin": ("builtin", True, False),
+    "legacy": ("legacy", True, False),
+}
+LABEL = {
+    "fast": "ours (bank, modal housing)",
+    "bank_node_housing": "bank on the node housing",
+    "separate": "one item per element",
+    "builtin": "built-in (floor)",
+    "legacy": "plain Python",
+}
+
+
+def run_case(name: str, rigid: bool, window: float, repeat: int) -> dict:
+    """Build every variant of one model, time them interleaved; figures, spreads and ratios."""
+    sims = {
+        k: T.build(
+            T.make_model(T.model_data(name)),
+            rigid_housing=rigid,
+            sensors=False,
+            law=law,
+            fuse=fuse,
+            modal_housing=modal,
+        )
+        for k, (law, fuse, modal) in VARIANTS.items()
+        if not (rigid and k == "bank_node_housing")  # no housing nodes to put the bank on
+    }
+    try:
+        runs = T.interleave({k: (lambda s=s: s.window(window)) for k, s in sims.items()}, repeat)
+    finally:
+        for s in sims.values():
+            s.close()
+
+    def figures(key: str) -> dict:
+        return {k: [r[key] for r in rs] for k, rs in runs.items()}
+
+    us, rhs = figures("us_per_step_production"), figures("rhs_us_per_residual")
+    wall, newton = figures("wall_us_per_step"), figures("newton_iterations_per_step")
+    ratios = {
+        "ours_over_builtin": T.ratio(us["fast"], us["builtin"]),
+        "ours_over_builtin_per_residual": T.ratio(rhs["fast"], rhs["builtin"]),
+        "python_over_ours": T.ratio(us["legacy"], us["fast"]),
+        "separate_over_bank": T.ratio(us["separate"], us["fast"]),
+    }
+    if "bank_node_housing" in us:  # the force elements alone, on the floor's housing coordinates
+        ratios["bank_on_node_housing_over_builtin"] = T.ratio(us["bank_node_housing"], us["builtin"])
+    return {
+        "us_per_step": {k: T.spread(x) for k, x in us.items()},
+        "wall_us_per_step": {k: T.spread(x) for k, x in wall.items()},
+        "rhs_us_per_residual": {k: T.spread(x) for k, x in rhs.items()},
+        "newton_iterations_per_step": {k: T.spread(x)["median"] for k, x in newton.items()},
+        "ratios": ratios,
+        # the plain figures, as the suite summary (run_all.py) reads them
+        **{k: r["ratio"] for k, r in ratios.items()},
+        "windows": runs,
+    }
+
+
+def report(key: str, c: dict) -> None:
+    print(f"{key}: CPU us/step, median [min-max] of the repeats; Newton it./step; ODE2RHS us per residual")
+    for k, s in c["us_per_step"].items():
+        r = c["rhs_us_per_residual"][k]
+        print(
+            f"  {LABEL[k]:28s} {s['median']:7.0f} [{s['min']:.0f}-{s['max']:.0f}] (spread {s['relative_spread']:5.1%})"
+            f"  Newton {c['newton_iterations_per_step'][k]:.2f}  residual {r['median']:5.1f} us"
+        )
+    text = {
+        "ours_over_builtin": "ours / floor",
+        "ours_over_builtin_per_residual": "ours / floor per residual",
+        "bank_on_node_housing_over_builtin": "bank on the node housing / floor",
+        "separate_over_bank": "one item per element / ours",
+        "python_over_ours": "plain Python / ours",
+    }
+    for k, label in text.items():
+        if k in c["ratios"]:
+            print(f"  {label:34s} {T.ratio_text(c['ratios'][k])}")
 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--duration", type=float, default=0.002)
-    p.add_argument("--windows", type=int, default=3, help="timed windows per run; the cheapest counts")
+    p.add_argument("--window", type=float, default=0.02, help="simulated seconds per timed window (>= 0.02)")
+    p.add_argument("--repeat", type=int, default=5, help="interleaved windows per variant (>= 5)")
+    p.add_argument("--cases", nargs="+", help="only these cases (e.g. quickstart_rigid)")
     a = p.parse_args()
-    res: dict = {"timed_duration": a.duration, "windows": a.windows, "cases": {}}
+    load0 = os.getloadavg()
+    print(f"load average at start {load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f}", flush=True)
+    res: dict = {"window_s": a.window, "repeat": a.repeat, "load_average_start": list(load0), "cases": {}}
     for name, rigid in CASES:
         key = f"{name}_{'rigid' if rigid else 'flexible'}"
-        runs = {}
-        for run, law, fuse, modal in (
-            ("fast", "fast", True, True),
-            ("bank_node_housing", "fast", True, False),
-            ("separate", "fast", False, False),
-            ("builtin", "builtin", True, False),
-            ("legacy", "legacy", True, False),
-        ):
-            if rigid and run == "bank_node_housing":
-                continue
-            runs[run] = T.timed_run(
-                T.make_model(T.model_data(name)),
-                rigid_housing=rigid,
-                duration=a.duration,
-                sensors=False,
-                law=law,
-                timers=True,
-                fuse=fuse,
-                modal_housing=modal,
-                windows=a.windows,
-            )
-        us = {k: r["us_per_step_production"] for k, r in runs.items()}
-        ratio = us["fast"] / us["builtin"]
-        naive = us["legacy"] / us["fast"]
-        # one residual evaluation (Exudyn's ODE2RHS timer over initial residual + Newton iterations): what
-        # the force elements cost per evaluation, apart from how many evaluations their laws need
-        rhs = {
-            k: r["exudyn_timer_us_per_step"]["ODE2RHS"] / (r["newton_iterations_per_step"] + 1) for k, r in runs.items()
-        }
-        res["cases"][key] = {
-            "runs": runs,
-            "ours_over_builtin": ratio,
-            "python_over_ours": naive,
-            "separate_over_bank": us["separate"] / us["fast"],
-            "rhs_us_per_residual": rhs,
-            "ours_over_builtin_per_residual": rhs["fast"] / rhs["builtin"],
-        }
-        if "bank_node_housing" in us:  # the force elements alone, on the floor's housing coordinates
-            res["cases"][key]["bank_on_node_housing_over_builtin"] = us["bank_node_housing"] / us["builtin"]
-        extra = f", bank on the node housing {us['bank_node_housing']:6.0f}" if "bank_node_housing" in us else ""
-        print(
-            f"{key:32s} ours {us['fast']:6.0f} us/step (one item per element: {us['separate']:6.0f}{extra})  built-in "
-            f"{us['builtin']:6.0f} us/step  ratio {ratio:.2f}  "
-            f"(Newton/step {runs['fast']['newton_iterations_per_step']:.2f} vs "
-            f"{runs['builtin']['newton_iterations_per_step']:.2f}); plain Python "
-            f"{us['legacy']:6.0f} us/step = {naive:.2f}x ours; per residual {rhs['fast']:.0f} vs "
-            f"{rhs['builtin']:.0f} us = {rhs['fast'] / rhs['builtin']:.2f}",
-            flush=True,
-        )
+        if a.cases and key not in a.cases:
+            continue
+        res["cases"][key] = run_case(name, rigid, a.window, a.repeat)
+        report(key, res["cases"][key])
+    load1 = os.getloadavg()
+    print(f"load average at end {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}")
+    res["load_average_end"] = list(load1)
     T.write_result("bench_force_floor", res)
 
 

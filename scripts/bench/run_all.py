@@ -30,7 +30,7 @@ SUITE = [
     ("bench_bearings", ["--duration", "0.004"]),
     ("bench_shafts", ["--duration", "0.004"]),
     ("bench_force_elements", ["--duration", "0.04", "--out", str(HERE / "bench_force_elements.json")]),
-    ("bench_force_floor", ["--duration", "0.002"]),
+    ("bench_force_floor", ["--window", "0.02", "--repeat", "5"]),
     ("bench_newton_tolerance", ["--duration", "0.03"]),
     ("bench_mcap", ["--slice", "0.2"]),
     ("bench_memory", ["--duration", "0.1"]),
