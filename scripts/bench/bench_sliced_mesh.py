@@ -4,8 +4,9 @@ mesh, side by side in one process.
 Each variant is built once (flexible housing, steady start), then timed over windows of ``--window`` seconds
 simulated (default 20 ms = 2000 steps), interleaved 1, 5, 11, 1, 5, 11, ... for ``--repeat`` rounds, CPU time of
 this process per step; the median and the spread (max - min) of each variant and the ratio to one slice are
-printed, and a ratio whose difference from 1 is inside the spread is "not resolved". Goal of issue 22: 11 slices
-at most 1.3 x one slice (the slices are one loop inside the compiled kernel).
+printed, and a ratio whose difference from 1 is inside the noise (the sum of both relative spreads,
+``_timedomain.ratio``) is "not resolved". Goal of issue 22: 11 slices at most 1.3 x one slice (the slices are
+one loop inside the compiled kernel).
 
     python3 scripts/bench/bench_sliced_mesh.py [--window 0.02] [--repeat 5] [--slices 1 5 11]
 """
@@ -16,9 +17,10 @@ import argparse
 import dataclasses
 import json
 import math
-import statistics
 import time
 from pathlib import Path
+
+import _timedomain as T
 
 ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
@@ -53,24 +55,21 @@ def main(argv: list[str] | None = None) -> dict:
     sims = {n: _simulation(n) for n in args.slices}
     for sim, _ in sims.values():  # compile and warm every variant before timing
         sim.run(0.002)
-    per_step: dict[int, list[float]] = {n: [] for n in args.slices}
-    for _ in range(args.repeat):
-        for n, (sim, step) in sims.items():
-            c0 = time.process_time()
-            sim.run(args.window)
-            per_step[n].append((time.process_time() - c0) / (args.window / step) * 1e6)
-    base = statistics.median(per_step[args.slices[0]])
-    spread0 = max(per_step[args.slices[0]]) - min(per_step[args.slices[0]])
+
+    def window(sim, step: float) -> float:
+        c0 = time.process_time()
+        sim.run(args.window)
+        return (time.process_time() - c0) / (args.window / step) * 1e6
+
+    per_step = T.interleave({n: (lambda s=s: window(*s)) for n, s in sims.items()}, args.repeat)
+    base = per_step[args.slices[0]]
     out = {"window_s": args.window, "repeat": args.repeat, "us_per_step": per_step}
     print(f"two_stage_helical, 800 rpm 60 N m, flexible housing: CPU per step over windows of {args.window * 1e3:g} ms")
     for n, xs in per_step.items():
-        med, spread = statistics.median(xs), max(xs) - min(xs)
-        ratio = med / base
-        noise = (spread + spread0) / base
-        verdict = "not resolved" if abs(ratio - 1.0) <= noise else "resolved"
-        print(f"  {n:3d} slices: {med:8.1f} us/step (spread {spread:6.1f}); / 1 slice = {ratio:.3f} "
-              f"(noise {noise:.3f}: {verdict})")  # fmt: skip
-        out[f"ratio_{n}"] = ratio
+        s, r = T.spread(xs), T.ratio(xs, base)
+        print(f"  {n:3d} slices: {s['median']:8.1f} us/step (spread {s['max'] - s['min']:6.1f}); "
+              f"/ 1 slice = {T.ratio_text(r)}")  # fmt: skip
+        out[f"ratio_{n}"] = r["ratio"]
     (HERE / "bench_sliced_mesh.json").write_text(json.dumps(out, indent=1))
     return out
 
