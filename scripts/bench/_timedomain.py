@@ -89,7 +89,8 @@ class TimedSimulation:
 
     def window(self, duration: float, *, profile: bool = False, timers: bool = False) -> dict:
         """Advance by ``duration`` seconds of simulated time; per-step cost (CPU and wall µs), Newton iterations,
-        Jacobian updates and residual evaluations (count and Exudyn's ODE2RHS time) of that window."""
+        Jacobian updates and residual evaluations (count; Exudyn's ODE2RHS time per residual, wall and CPU) of that
+        window."""
         import cProfile
 
         from mbs_gearbox.simulate.integrator import IntegratorSettings
@@ -141,7 +142,10 @@ class TimedSimulation:
         # Exudyn's own solver timers (CSolverTimer, on by default): ODE2RHS includes the Python connector and
         # mesh user functions, 'python' the step hook (sensors), totalJacobian the numerical differentiation
         tm = {k: 1e6 * (getattr(timer, k) - t0[k]) / n for k in _TIMER_KEYS}
-        out["rhs_us_per_residual"] = tm["ODE2RHS"] / out["residuals_per_step"]
+        # Exudyn's timers run on wall time: their ODE2RHS share of the window's wall time, applied to its CPU time,
+        # is the residuals' CPU cost (another job's preemption falls on every part of the step alike)
+        out["rhs_wall_us_per_residual"] = tm["ODE2RHS"] / out["residuals_per_step"]
+        out["rhs_us_per_residual"] = out["rhs_wall_us_per_residual"] * cpu / wall
         if timers:
             out["exudyn_timer_us_per_step"] = tm
         # SolveSteps refreshes the Jacobian at every chunk start, so a short window holds one Jacobian per

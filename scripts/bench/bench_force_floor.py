@@ -92,7 +92,7 @@ def run_case(name: str, rigid: bool, window: float, repeat: int) -> dict:
 
 
 def report(key: str, c: dict) -> None:
-    print(f"{key}: CPU us/step, median [min-max] of the repeats; Newton it./step; ODE2RHS us per residual")
+    print(f"{key}: CPU us/step, median [min-max] of the repeats; Newton it./step; ODE2RHS CPU us per residual")
     for k, s in c["us_per_step"].items():
         r = c["rhs_us_per_residual"][k]
         print(
