@@ -329,24 +329,26 @@ def interleave(windows: dict, repeat: int) -> dict[str, list]:
 
 
 def spread(xs) -> dict:
-    """Median, minimum, maximum and relative spread ``(max - min) / median`` of repeated figures.
+    """Median, minimum, maximum, quartiles and relative spread ``(q3 - q1) / median`` (the interquartile range:
+    one window that another job preempted more moves it less than the full range) of repeated figures.
 
-    >>> spread([10.0, 12.0, 11.0])
-    {'median': 11.0, 'min': 10.0, 'max': 12.0, 'relative_spread': 0.18181818181818182}
+    >>> s = spread([10.0, 12.0, 11.0, 10.5, 30.0])
+    >>> s["median"], s["min"], s["max"], s["q1"], s["q3"], round(s["relative_spread"], 3)
+    (11.0, 10.0, 30.0, 10.5, 12.0, 0.136)
     """
     xs = [float(x) for x in xs]
-    med = float(np.median(xs))
-    return {"median": med, "min": min(xs), "max": max(xs), "relative_spread": (max(xs) - min(xs)) / med}
+    q1, med, q3 = (float(x) for x in np.percentile(xs, [25, 50, 75]))
+    return {"median": med, "min": min(xs), "max": max(xs), "q1": q1, "q3": q3, "relative_spread": (q3 - q1) / med}
 
 
 def ratio(a, b) -> dict:
-    """Ratio of the medians of repeated figures ``a`` and ``b`` with its noise: the sum of both relative spreads
-    (bounds how far the ratio of any two repeats can move); 'not resolved' when it is closer to 1 than that.
+    """Ratio of the medians of repeated figures ``a`` and ``b`` with its noise, the sum of both relative spreads
+    (:func:`spread`); 'not resolved' when the ratio is closer to 1 than its noise.
 
-    >>> r = ratio([12.0, 12.5, 11.5], [10.0, 10.2, 9.8])
+    >>> r = ratio([12.0, 12.5, 11.5, 12.2, 11.8], [10.0, 10.2, 9.8, 10.1, 9.9])
     >>> round(r["ratio"], 3), round(r["noise"], 3), r["resolved"]
-    (1.2, 0.123, True)
-    >>> ratio([10.5, 11.0, 9.5], [10.0, 10.4, 9.6])["resolved"]
+    (1.2, 0.053, True)
+    >>> ratio([10.5, 11.0, 9.5, 10.0, 12.0], [10.0, 10.4, 9.6, 10.2, 9.8])["resolved"]
     False
     """
     sa, sb = spread(a), spread(b)

@@ -13,9 +13,11 @@ Method: every variant of a model is built and warmed up once, then all are timed
 process (a a' a'' b c a a' a'' b c …) over ``--repeat`` windows of ``--window`` simulated seconds each. The
 figure is the **CPU time of this process** per step (Exudyn runs single-threaded here; other jobs on the
 shared machine disturb it far less than wall time), with the Jacobian updates counted at the production
-chunking (``_timedomain.TimedSimulation.window``). Per variant the median and the spread (min–max) of the
-repeats; every ratio is the ratio of medians next to its noise, the sum of both variants' relative spreads,
-and is printed "not resolved" when it is closer to 1 than that. The variants' patches act on the build or on
+chunking (``_timedomain.TimedSimulation.window``). Per variant the median, the range (min–max) and the
+interquartile range of the repeats; every ratio is the ratio of medians next to its noise, the sum of both
+variants' relative interquartile ranges (``_timedomain.ratio``), and is printed "not resolved" when it is
+closer to 1 than that. The residual's cost is Exudyn's ODE2RHS timer (wall time) scaled to CPU time by the
+window's CPU / wall ratio. The load average is printed at the start and at the end. The variants' patches act on the build or on
 their own law instances only, so all five interleave safely. Usage::
 
     python3 scripts/bench/bench_force_floor.py [--window 0.02] [--repeat 5]
@@ -92,11 +94,11 @@ def run_case(name: str, rigid: bool, window: float, repeat: int) -> dict:
 
 
 def report(key: str, c: dict) -> None:
-    print(f"{key}: CPU us/step, median [min-max] of the repeats; Newton it./step; ODE2RHS CPU us per residual")
+    print(f"{key}: CPU us/step, median [min-max] (IQR / median) of the repeats; Newton it./step; CPU us per residual")
     for k, s in c["us_per_step"].items():
         r = c["rhs_us_per_residual"][k]
         print(
-            f"  {LABEL[k]:28s} {s['median']:7.0f} [{s['min']:.0f}-{s['max']:.0f}] (spread {s['relative_spread']:5.1%})"
+            f"  {LABEL[k]:28s} {s['median']:7.0f} [{s['min']:.0f}-{s['max']:.0f}] (IQR {s['relative_spread']:5.1%})"
             f"  Newton {c['newton_iterations_per_step'][k]:.2f}  residual {r['median']:5.1f} us"
         )
     text = {

@@ -4,7 +4,7 @@ mesh, side by side in one process.
 Each variant is built once (flexible housing, steady start), then timed over windows of ``--window`` seconds
 simulated (default 20 ms = 2000 steps), interleaved 1, 5, 11, 1, 5, 11, ... for ``--repeat`` rounds, CPU time of
 this process per step; the median and the spread (max - min) of each variant and the ratio to one slice are
-printed, and a ratio whose difference from 1 is inside the noise (the sum of both relative spreads,
+printed, and a ratio whose difference from 1 is inside the noise (the sum of both relative interquartile ranges,
 ``_timedomain.ratio``) is "not resolved". Goal of issue 22: 11 slices at most 1.3 x one slice (the slices are
 one loop inside the compiled kernel).
 
