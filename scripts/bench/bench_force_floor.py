@@ -17,8 +17,8 @@ chunking (``_timedomain.TimedSimulation.window``). Per variant the median, the r
 interquartile range of the repeats; every ratio is the ratio of medians next to its noise, the sum of both
 variants' relative interquartile ranges (``_timedomain.ratio``), and is printed "not resolved" when it is
 closer to 1 than that. The residual's cost is Exudyn's ODE2RHS timer (wall time) scaled to CPU time by the
-window's CPU / wall ratio. The load average is printed at the start and at the end. The variants' patches act on the build or on
-their own law instances only, so all five interleave safely. Usage::
+window's CPU / wall ratio. The load average is printed at the start and at the end. The variants' patches act
+on the build or on their own law instances only, so all five interleave safely. Usage::
 
     python3 scripts/bench/bench_force_floor.py [--window 0.02] [--repeat 5]
 """
