@@ -5,8 +5,11 @@ the V8, road load at the output) twice, with the flexible (reduced FE) housing a
 rigid, and puts side by side: output speed, mesh force mean and peak, bearing support forces, the
 response of the countershaft at the centre of gear b (the 26-tooth wheel driven by pair 1), the
 housing point displacement spectrum against the mesh frequencies, RMS normal accelerations at the
-housing points, and the housing's free-free modes against paper 004 Table 1. Writes
-``results.md``, ``results.json`` and a few PNGs.
+housing points, and the housing's free-free modes against paper 004 Table 1. ``results.md`` opens
+with one verdict table, quantity | paper | project | tolerance | verdict, for every number of the papers
+the model can produce (the housing updating of ``results/seed_002/housing_update.json``, written by
+``mbs-gearbox update --json``, is shown where it is there). Writes ``results.md``, ``results.json`` and a
+few PNGs.
 
 The shaft probe at gear b is an extra Exudyn body sensor added by wrapping the assembly's sensor
 set-up (the library records shaft spin only).
@@ -34,6 +37,21 @@ LOW_PASS = 2000.0
 PAPER_MESH_MEAN = (-17757.90, -17907.41)
 PAPER_MESH_PEAK = (40461.36, 41629.5)
 PAPER_BEARING_MEAN = (-12951.94, -18497.61)
+#: the bearing of the paper's support force: paper 004 names bearing 6 on the output shaft
+PAPER_BEARING = "bearing_6"
+#: paper 002 sect. 7.1.1: both output speeds deviate at most 4.61 % from the theoretical value
+PAPER_SPEED_DEV_PCT = 4.61
+#: paper 002 sect. 7.2 / Fig. 18: largest housing displacement 0.016 mm, peaks at ~1100 Hz and 1564.4 Hz
+PAPER_DISP_MAX_MM = 0.016
+PAPER_DISP_PEAKS_HZ = (1100.0, 1564.4)
+#: tolerances of the verdict table. Modes: paper 004's own FE-vs-EMA largest error (< 6 %). Responses (RMS
+#: acceleration, displacement): paper 004's own simulation-vs-road-test largest error (32.6 %, Table 4).
+#: Loads: 10 %, a third of the response tolerance (the paper's flexible-vs-rigid mesh-force changes are
+#: 0.84 % / 2.89 % and it calls them small). Mean mesh force: 2 %, it sets the load torque (an input).
+TOL_MODE = 0.06
+TOL_RESPONSE = 0.33
+TOL_LOAD = 0.10
+TOL_INPUT = 0.02
 #: paper 004 Table 1: housing free-free modes 1-20, experimental and FEM [Hz]
 PAPER_MODES_EXP = (
     367.2,
@@ -146,6 +164,184 @@ def wall_normal(model, position) -> np.ndarray:
     return n
 
 
+#: ``mbs-gearbox update`` of the housing to the EMA modes, written with --json (see results.md)
+UPDATE_JSON = Path(__file__).resolve().parents[1] / "results" / "seed_002" / "housing_update.json"
+
+
+def verdict(paper: str, project: str, tolerance: str) -> str:
+    """'pass' / 'FAIL' of printed numbers: |project - paper| within '±x %' of the paper or '±x abs'.
+
+    >>> verdict("367.2", "372", "±6 %"), verdict("0.84", "3.1", "±1 abs")
+    ('pass', 'FAIL')
+    """
+    p, q = float(paper), float(project)
+    x = float(tolerance.strip("±").split()[0])
+    limit = x / 100 * abs(p) if tolerance.endswith("%") else x
+    return "pass" if abs(q - p) <= limit + 1e-12 else "FAIL"
+
+
+def _row(quantity: str, paper: float, project: float, tolerance: str, digits: int) -> list[str]:
+    """A verdict row, judged on the numbers as printed (``digits`` decimals)."""
+    ps, qs = f"{paper:.{digits}f}", f"{project:.{digits}f}"
+    return [quantity, ps, qs, tolerance, verdict(ps, qs, tolerance)]
+
+
+def _na(quantity: str, paper: str, why: str) -> list[str]:
+    return [quantity, paper, f"not produced: {why}", "-", "n/a"]
+
+
+def verdict_rows(res, ff, speed, dspeed, mesh, dmean, dpeak, b6, b6_rise, rms, hot) -> list[list[str]]:
+    """One row per number of papers 002/004: quantity, paper, project, tolerance, verdict."""
+    rel = lambda x: f"±{100 * x:.0f} %"  # noqa: E731
+    m1 = mesh["pair_1"]
+    rows = [
+        _row(f"housing mode {i + 1}, free-free [Hz] (004 Table 1 EMA)", PAPER_MODES_EXP[i], ff[i], rel(TOL_MODE), 1)
+        for i in range(min(20, len(ff)))
+    ]
+    rows += [
+        _row(
+            "output speed max deviation from theory, rigid [%] (002 sect. 7.1.1)",
+            PAPER_SPEED_DEV_PCT,
+            speed["rigid"]["max_dev_pct"],
+            "±1 abs",
+            2,
+        ),
+        _row(
+            "output speed max deviation from theory, flexible [%]",
+            PAPER_SPEED_DEV_PCT,
+            speed["flexible"]["max_dev_pct"],
+            "±1 abs",
+            2,
+        ),
+        _row("output speed mean, flexible vs rigid [%] (002: curves consistent)", 0.0, dspeed, "±1 abs", 2),
+        _row(
+            "mesh force pair 1 mean, rigid [N] (002 sect. 7.1.2)",
+            abs(PAPER_MESH_MEAN[0]),
+            m1["rigid"]["mean"],
+            rel(TOL_INPUT),
+            0,
+        ),
+        _row(
+            "mesh force pair 1 mean, flexible [N]", abs(PAPER_MESH_MEAN[1]), m1["flexible"]["mean"], rel(TOL_INPUT), 0
+        ),
+        _row("mesh force pair 1 mean, flexible vs rigid [%]", 0.84, dmean, "±1 abs", 2),
+        _row("mesh force pair 1 peak, rigid [N]", PAPER_MESH_PEAK[0], m1["rigid"]["peak"], rel(TOL_LOAD), 0),
+        _row("mesh force pair 1 peak, flexible [N]", PAPER_MESH_PEAK[1], m1["flexible"]["peak"], rel(TOL_LOAD), 0),
+        _row("mesh force pair 1 peak, flexible vs rigid [%]", 2.89, dpeak, "±3 abs", 2),
+        _row(
+            "bearing 6 support force mean, rigid [N] (002 sect. 7.1.2, 004)",
+            abs(PAPER_BEARING_MEAN[0]),
+            abs(b6["rigid"]["Fy_mean"]),
+            rel(TOL_LOAD),
+            0,
+        ),
+        _row(
+            "bearing 6 support force mean, flexible [N]",
+            abs(PAPER_BEARING_MEAN[1]),
+            abs(b6["flexible"]["Fy_mean"]),
+            rel(TOL_LOAD),
+            0,
+        ),
+        _row(
+            "bearing 6 support force mean, flexible vs rigid [%]",
+            100 * (PAPER_BEARING_MEAN[1] / PAPER_BEARING_MEAN[0] - 1),
+            b6_rise,
+            "±10 abs",
+            1,
+        ),
+    ]
+    hp = res["housing_disp_peaks_hz"]
+    rows += [
+        _row(
+            f"housing displacement: largest peak in 1000-1300 Hz [Hz] (002 Fig. 18; our {hp['point']})",
+            PAPER_DISP_PEAKS_HZ[0],
+            hp["largest_1000_1300_hz"],
+            "±2 %",
+            0,
+        ),
+        _na(
+            "housing displacement peak [Hz] (002 Fig. 18)",
+            f"{PAPER_DISP_PEAKS_HZ[1]}",
+            "no mesh line or harmonic of pairs 1/2 there",
+        ),
+        _row(
+            f"housing displacement, largest [mm] (002 Fig. 18, node 23451; our {hot})",
+            PAPER_DISP_MAX_MM,
+            res["housing_disp_max_mm"][hot],
+            rel(TOL_RESPONSE),
+            4,
+        ),
+    ]
+    for n in PAPER_RMS_TEST:
+        q = f"RMS normal acceleration {n.replace('_', ' ')} [m/s^2] (004 Table 4, road test)"
+        if n in rms:
+            rows.append(_row(q, PAPER_RMS_TEST[n], rms[n], rel(TOL_RESPONSE), 1))
+        else:
+            rows.append(_na(q, f"{PAPER_RMS_TEST[n]}", "the papers give no position of this point"))
+    rows += [
+        _na(
+            "RMS normal acceleration, points 2-8 (002 Table 3)",
+            "35.2-98.6",
+            "4th gear, whose gear pairs the papers do not give",
+        ),
+        _na("mesh, bearing and clutch parameters (004 Tables 2, 3; 002 eq. 10)", "-", "inputs of the model file"),
+    ]
+    return rows
+
+
+def mode_summary(ff) -> str:
+    """Errors of the model's housing modes against paper 004 Table 1 (EMA)."""
+    n = min(20, len(ff))
+    e = 100 * (np.asarray(ff[:n]) / np.asarray(PAPER_MODES_EXP[:n]) - 1)
+    ok = int(np.sum(np.abs(e) <= 100 * TOL_MODE))
+    return (
+        f"{ok} of {n} within ±{100 * TOL_MODE:.0f} %, errors {e.min():+.1f} to {e.max():+.1f} % (rms "
+        f"{np.sqrt(np.mean(e**2)):.1f} %); the mode spread f_20 / f_1 is {ff[n - 1] / ff[0]:.2f} against the "
+        f"paper's {PAPER_MODES_EXP[n - 1] / PAPER_MODES_EXP[0]:.2f}"
+    )
+
+
+def load_update() -> dict | None:
+    """The saved ``mbs-gearbox update --json`` result, if the updating was run."""
+    import json
+
+    return json.loads(UPDATE_JSON.read_text()) if UPDATE_JSON.is_file() else None
+
+
+def update_text(update: dict | None) -> str:
+    if update is None:
+        return "The housing updating was not run (no results/seed_002/housing_update.json)."
+    e0 = [100 * m["before"]["error"] for m in update["modes"]]
+    e1 = [100 * m["after"]["error"] for m in update["modes"]]
+    keys = ", ".join(f"{p['key']} {p['start']:.4g} -> {p['updated']:.4g}" for p in update["parameters"])
+    return (
+        f"`mbs-gearbox update` ({update['command']}): {keys}; rms error {np.sqrt(np.mean(np.square(e0))):.1f} % "
+        f"before, {np.sqrt(np.mean(np.square(e1))):.1f} % after, largest {max(map(abs, e0)):.1f} % / "
+        f"{max(map(abs, e1)):.1f} %. {update.get('conclusion', '')}"
+    )
+
+
+def update_table(update: dict | None) -> list[str]:
+    if update is None:
+        return []
+    lines = ["", f"Updating, before and after (`{update['command']}`; no EMA shapes: MAC not available):", ""]
+    lines += sc.md_table(
+        ["mode", "EMA [Hz]", "before [Hz]", "error [%]", "after [Hz]", "error [%]"],
+        [
+            [
+                i + 1,
+                f"{m['measured_Hz']:.1f}",
+                f"{m['before']['Hz']:.1f}",
+                f"{100 * m['before']['error']:+.1f}",
+                f"{m['after']['Hz']:.1f}",
+                f"{100 * m['after']['error']:+.1f}",
+            ]
+            for i, m in enumerate(update["modes"])
+        ],
+    )
+    return lines
+
+
 def main() -> None:
     args = sc.parse_args(__doc__.splitlines()[0], "results/seed_002")
     import matplotlib
@@ -244,7 +440,7 @@ def main() -> None:
     # --- housing response ---------------------------------------------------------------------
     fl = data["flexible"]
     pts = {p.name: p for p in model.housing.points}
-    rms, disp_spec = {}, {}
+    rms, disp_spec, disp_max = {}, {}, {}
     for name, p in pts.items():
         g = fl.group(T.housing_point_velocity(name))
         fs = sc.sample_rate(g.time)
@@ -256,10 +452,14 @@ def main() -> None:
         A = 2j * np.pi * fv * V
         A[fv > LOW_PASS] = 0.0
         rms[name] = float(np.sqrt(np.sum(np.where(fv > 0, 2.0, 1.0) * np.abs(A) ** 2)) / len(vn))
+        # displacement = v / (i w) below the same low-pass: its largest excursion (paper 002 Fig. 18)
+        X = np.where((fv > 0) & (fv <= LOW_PASS), V / (2j * np.pi * np.where(fv > 0, fv, 1.0)), 0.0)
+        disp_max[name] = float(np.max(np.abs(np.fft.irfft(X, len(vn)))))
         s = amplitude_spectrum(vn, fs, "hann", "peak")
         with np.errstate(divide="ignore", invalid="ignore"):
             disp_spec[name] = (s.frequency, np.where(s.frequency > 0, np.abs(s.values) / (2 * np.pi * s.frequency), 0))
     res["rms_normal_acc"] = rms
+    res["housing_disp_max_mm"] = {n: 1e3 * v for n, v in disp_max.items()}
     hot = max(rms, key=rms.get)
     f_d, x_d = disp_spec[hot]
     band = (f_d > 50.0) & (f_d < 3000.0)
@@ -274,7 +474,7 @@ def main() -> None:
     df_sp = float(f_d[1] - f_d[0])
     lines_hz = {f"{n} mesh": f for n, f in mesh_hz.items()}
     lines_hz.update({f"{n} mesh 2x": 2 * f for n, f in mesh_hz.items()})
-    lines_hz.update({"engine order 4": 4 * f_in, "engine order 8": 8 * f_in})
+    lines_hz.update({f"engine order {o:g}": o * f_in for o in model.excitations.torque_ripple[0].orders})
 
     def tag(f: float) -> str:
         near = [n for n, fl in lines_hz.items() if abs(fl - f) <= 2 * df_sp]
@@ -288,6 +488,13 @@ def main() -> None:
         "tags": peak_tags,
         "resolution_hz": df_sp,
         "amplitude_at_lines_m": x_at,
+        # paper 002 Fig. 18: the largest peak near its 1100 Hz one
+        "largest_1000_1300_hz": float(
+            f_d[(f_d >= 1000.0) & (f_d <= 1300.0)][np.argmax(x_d[(f_d >= 1000.0) & (f_d <= 1300.0)])]
+        ),
+        # paper 002 sect. 7.2: the engine's peaks are apparently lower than the mesh peaks
+        "engine_to_mesh_line": max(v for n, v in x_at.items() if n.startswith("engine"))
+        / min(x_at[f"{n} mesh"] for n in mesh_hz),
     }
     timer.lap("housing response")
 
@@ -304,14 +511,14 @@ def main() -> None:
         axs[0, 0].plot(g.time, np.abs(g.channel("speed")) * 30 / np.pi, color=col[k], label=k, lw=0.8)
         g = d.group(T.mesh_dte("pair_1"))
         axs[0, 1].plot(g.time, g.channel("force") / 1e3, color=col[k], label=k, lw=0.6)
-        g = d.group(T.bearing_force("bearing_7"))
+        g = d.group(T.bearing_force(PAPER_BEARING))
         axs[1, 0].plot(g.time, g.values[:, 1] / 1e3, color=col[k], label=k, lw=0.6)
         g = d.group(PROBE)
         axs[1, 1].plot(g.time, 1e6 * (g.values[:, 1] - g.values[:, 1].mean()), color=col[k], label=k, lw=0.6)
     axs[0, 0].axhline(n_out_theory, color="k", ls="--", lw=0.8, label="theory")
     for ax, yl, ttl in zip(
         axs.flat,
-        ["output speed [rpm]", "mesh force pair 1 [kN]", "bearing 7 Fy [kN]", "gear b displacement y [um]"],
+        ["output speed [rpm]", "mesh force pair 1 [kN]", "bearing 6 Fy [kN]", "gear b displacement y [um]"],
         [
             "output speed (cf. 002 Fig. 13)",
             "mesh force (cf. 002 Fig. 14)",
@@ -357,39 +564,80 @@ def main() -> None:
     m1 = mesh["pair_1"]
     dmean = 100 * (m1["flexible"]["mean"] / m1["rigid"]["mean"] - 1)
     dpeak = 100 * (m1["flexible"]["peak"] / m1["rigid"]["peak"] - 1)
+    b6 = bear[PAPER_BEARING]
+    b6_rise = 100 * (abs(b6["flexible"]["Fy_mean"]) / abs(b6["rigid"]["Fy_mean"]) - 1)
     amplified = [b for b, v in bear.items() if v["std_ratio"] > 1.0]
     amplified_band = [b for b, v in bear.items() if v["high_ratio"] > 1.0]
     ratios = ", ".join(f"{b} {v['std_ratio']:.2f}" for b, v in bear.items())
     ratios_band = ", ".join(f"{b} {v['high_ratio']:.2f}" for b, v in bear.items())
+    loss = max(m[k]["loss_of_contact_pct"] for m in mesh.values() for k in m)
+    dspeed = 100 * (speed["flexible"]["mean"] / speed["rigid"]["mean"] - 1)
+    update = load_update()
+    hp = res["housing_disp_peaks_hz"]
+    verdicts = verdict_rows(res, ff, speed, dspeed, mesh, dmean, dpeak, b6, b6_rise, rms, hot)
+    n_pass = sum(r[-1] == "pass" for r in verdicts)
+    n_fail = sum(r[-1] == "FAIL" for r in verdicts)
     res.update(
         mesh_mean_change_pct=dmean,
         mesh_peak_change_pct=dpeak,
+        bearing_6_mean_rise_pct=b6_rise,
+        output_speed_change_pct=dspeed,
+        loss_of_contact_pct=loss,
         bearings_amplified=amplified,
         bearings_amplified_band=amplified_band,
+        verdicts={"pass": n_pass, "fail": n_fail, "na": len(verdicts) - n_pass - n_fail},
         wall_s=timer.total,
     )
+    ripple = model.excitations.torque_ripple[0]
     L = [
         "# Seed papers 002 / 004: tracked-vehicle gearbox in 6th gear, flexible vs rigid housing",
         "",
-        f"Mode: {'quick' if args.quick else 'full'}; command: `python scripts/seed_002_tracked_vehicle.py"
+        "Every number of papers 002 and 004 that the model can produce. Verdict: pass if |project - paper| <= "
+        "tolerance (relative '±x %' of the paper value, or absolute '±x abs'), judged on the printed numbers; "
+        "n/a where the model cannot produce the quantity (the project column says why). Tolerances: housing modes "
+        f"±{100 * TOL_MODE:.0f} % (paper 004's own FE-vs-EMA largest error); responses ±{100 * TOL_RESPONSE:.0f} % "
+        "(paper 004's own simulation-vs-road-test largest error, Table 4); loads "
+        f"±{100 * TOL_LOAD:.0f} %; the mean mesh force ±{100 * TOL_INPUT:.0f} % (it sets the load torque, "
+        "an input: the row checks the load path and the ratios). Paper bearing forces and their changes are "
+        "compared as magnitudes.",
+        "",
+    ]
+    L += sc.md_table(["quantity", "paper", "project", "tolerance", "verdict"], verdicts)
+    L += [
+        f"{n_pass} pass, {n_fail} fail, {len(verdicts) - n_pass - n_fail} n/a. Mode: "
+        f"{'quick' if args.quick else 'full'}; command: `python scripts/seed_002_tracked_vehicle.py"
         f"{' --quick' if args.quick else ''}`; model `models/tracked_vehicle_6th.toml` (sha256 "
         f"{model.sha256[:12]}). {op.speed_rpm:.0f} rpm input, road load T0 = {op.torque:.0f} N m + "
-        f"{model.load.quadratic_coefficient} w^2, engine ripple orders {model.excitations.torque_ripple[0].orders} "
-        f"with {model.excitations.torque_ripple[0].amplitudes} N m; {duration} s recorded after settling "
-        f"(paper: steady state, step 0.01 ms; our step {runs['flexible'].summary['step_size']:.3g} s).",
+        f"{model.load.quadratic_coefficient} w^2, engine ripple orders {ripple.orders} with {ripple.amplitudes} "
+        f"N m; {duration} s recorded after settling (paper: steady state, step 0.01 ms; our step "
+        f"{runs['flexible'].summary['step_size']:.3g} s).",
         "",
-        "## Assumed (not in the papers)",
+        "## Where the goals are missed, and why",
         "",
-        "Spur gears; bearing-to-shaft assignment and bearing bores/ODs from the pitch and ball diameters; shaft "
-        "steps; pair 2 placed 60 deg around the countershaft; the load torque from the paper's mean mesh force; "
-        "engine ripple 35 % of the mean input torque at order 4 (+ order 8); the housing is a closed aluminium "
-        f"box ({' x '.join(f'{1e3 * x:.0f}' for x in model.housing.box.size)} mm, "
-        f"{1e3 * model.housing.box.wall_thickness:.0f} mm walls chosen to match the first free mode of paper 004 "
-        f"Table 1, {len(model.housing.mounts)} stiff feet) instead of the paper's ribbed casting; modal damping "
-        f"{100 * model.housing.modal_damping:.0f} %; "
-        "profile shift of pair 2 as +0.3 on the 21-tooth pinion (-0.3 undercuts it).",
+        f"- **Housing modes** (rows 'housing mode'): {mode_summary(ff)}. {update_text(update)}",
+        f"- **Bearing 6 mean support force rise** (paper +42.8 %, ours {b6_rise:+.1f} %): each shaft of the "
+        "model sits on two bearings, so its mean bearing reactions follow from the mean mesh forces by statics "
+        "whatever the housing's stiffness; the housing can only change them through the mesh-force mean "
+        f"(pair 1 {dmean:+.2f} %) and the bearings' radial-axial coupling. The paper's rise needs a statically "
+        "indeterminate support (e.g. the paper's nine bearings with shafts on three supports) or a non-linear "
+        "bearing whose mean force follows the fluctuation; neither is in the papers' data for this gearbox.",
+        f"- **Peak mesh force** (rigid {m1['rigid']['peak']:.0f} N against 40461 N): our spur meshes have a large "
+        f"static transmission error; pair 1 loses contact {m1['rigid']['loss_of_contact_pct']:.2f} % (rigid) / "
+        f"{m1['flexible']['loss_of_contact_pct']:.2f} % (flexible) of the time with the ripple of the model file "
+        "(it was 2.3 % with the earlier 35 % ripple). The papers do not give the micro-geometry or say spur or "
+        "helical.",
+        "- **RMS accelerations** (Table 4): our housing is a plain closed box, not the ribbed casting with "
+        "covers, and our points sit at wall centres (the papers give no positions), so the point responses are "
+        "comparable in order of magnitude only; the box walls have no ribs and respond more to the mesh lines.",
+        f"- **Output speed deviation** (paper 4.61 %, ours {speed['rigid']['max_dev_pct']:.2f} %): the model holds "
+        "the input speed with a PI speed controller (a stand-in for the engine and its governor); the paper's "
+        "engine model with crankshaft and flexible supports lets the speed swing more. The flexible-vs-rigid "
+        "equality the paper reports is reproduced.",
+        "- **Housing peak at 1564.4 Hz** (paper 002 Fig. 18): not a mesh frequency or harmonic of the 33/26 and "
+        f"21/37 pairs at 2000 rpm ({', '.join(f'{f:.1f}' for f in mesh_hz.values())} Hz); paper 002 has more "
+        "gear pairs in its power flow than paper 004 tabulates.",
         "",
-        "## Side by side",
+        "## Flexible vs rigid housing, side by side",
         "",
     ]
     rows = [
@@ -400,25 +648,24 @@ def main() -> None:
             f"{speed['rigid']['mean']:.1f}",
             f"{speed['flexible']['mean']:.1f}",
         ],
-        [
-            "output speed max deviation from theory [%]",
-            "4.61",
-            "4.61",
-            f"{speed['rigid']['max_dev_pct']:.2f}",
-            f"{speed['flexible']['max_dev_pct']:.2f}",
-        ],
     ]
     for p in model.gear_pairs:
         m = mesh[p.name]
-        pm = [f"{abs(PAPER_MESH_MEAN[0]):.1f}", f"{abs(PAPER_MESH_MEAN[1]):.1f}"] if p.name == "pair_1" else ["-", "-"]
-        pk = [f"{PAPER_MESH_PEAK[0]:.0f}", f"{PAPER_MESH_PEAK[1]:.0f}"] if p.name == "pair_1" else ["-", "-"]
         rows += [
-            [f"mesh force {p.name} mean [N]"] + pm + [f"{m['rigid']['mean']:.1f}", f"{m['flexible']['mean']:.1f}"],
-            [f"mesh force {p.name} peak [N]"] + pk + [f"{m['rigid']['peak']:.0f}", f"{m['flexible']['peak']:.0f}"],
-            [f"mesh force {p.name} std [N]", "-", "-", f"{m['rigid']['std']:.0f}", f"{m['flexible']['std']:.0f}"],
+            [f"mesh force {p.name} {q} [N]", "-", "-", f"{m['rigid'][q]:.0f}", f"{m['flexible'][q]:.0f}"]
+            for q in ("mean", "peak", "std", "min")
         ]
+        rows.append(
+            [
+                f"mesh {p.name} contact lost [% of time]",
+                "-",
+                "-",
+                f"{m['rigid']['loss_of_contact_pct']:.2f}",
+                f"{m['flexible']['loss_of_contact_pct']:.2f}",
+            ]
+        )
     for b, v in bear.items():
-        pb = [f"{PAPER_BEARING_MEAN[0]:.1f}", f"{PAPER_BEARING_MEAN[1]:.1f}"] if b == "bearing_7" else ["-", "-"]
+        pb = [f"{PAPER_BEARING_MEAN[0]:.1f}", f"{PAPER_BEARING_MEAN[1]:.1f}"] if b == PAPER_BEARING else ["-", "-"]
         rows += [
             [f"{b} Fy mean [N]"] + pb + [f"{v['rigid']['Fy_mean']:.0f}", f"{v['flexible']['Fy_mean']:.0f}"],
             [
@@ -454,76 +701,57 @@ def main() -> None:
     ]
     L += sc.md_table(["quantity", "paper rigid", "paper flexible", "ours rigid", "ours flexible"], rows)
     L += [
-        f"Mesh force pair 1, flexible vs rigid: mean {dmean:+.2f} %, peak {dpeak:+.2f} % (paper 002: +0.84 %, "
-        "+2.89 %). The paper's bearing means are quoted for its 'bearing support force' (bearing 6 on the "
-        "output shaft in paper 004); we put them beside our output-shaft bearing 7.",
+        f"Housing flexibility leaves the mesh force nearly unchanged (pair 1 mean {dmean:+.2f} %, peak "
+        f"{dpeak:+.2f} %) while the radial bearing-force fluctuation (RMS) grows on {len(amplified)} of "
+        f"{len(bear)} bearings (flexible/rigid: {ratios}); in {HOUSING_BAND[0]:.0f}-{HOUSING_BAND[1]:.0f} Hz, the "
+        f"band of the housing modes, on {len(amplified_band)} of {len(bear)} ({ratios_band}). Papers 002/004: "
+        "mesh force unchanged, bearing-force fluctuation much larger with the flexible housing.",
         "",
         "### Housing response (flexible run)",
         "",
-        f"Mesh frequencies of the model at {op.speed_rpm:.0f} rpm: "
+        f"Mesh frequencies at {op.speed_rpm:.0f} rpm: "
         + ", ".join(f"{n} {f:.1f} Hz" for n, f in mesh_hz.items())
-        + f"; engine firing order 4: {4 * f_in:.1f} Hz. Paper 002 (Fig. 18): displacement peaks at ~1100 Hz "
-        f"and 1564.4 Hz, lower peaks below 500 Hz from the engine. Ours, point {hot} (largest RMS): five largest "
-        "peaks at "
-        + ", ".join(f"{f:.0f} Hz ({t})" for f, t in zip(peaks, peak_tags))
-        + f" (resolution {df_sp:.0f} Hz); displacement amplitude at the lines: "
+        + f"; engine firing order 4: {4 * f_in:.1f} Hz. Point {hot} (largest RMS), five largest displacement "
+        "peaks: "
+        + ", ".join(f"{f:.0f} Hz ({tg})" for f, tg in zip(peaks, peak_tags))
+        + f" (resolution {df_sp:.0f} Hz); amplitude at the lines: "
         + ", ".join(f"{n} {1e6 * v:.2f} um" for n, v in x_at.items())
-        + ".",
+        + f". Engine line / smaller mesh line = {hp['engine_to_mesh_line']:.2f} (paper 002 sect. 7.2: the engine "
+        "peaks are 'apparently lower' than the mesh peaks).",
         "",
-    ]
-    rows = [
-        [n, f"{rms[n]:.1f}", f"{PAPER_RMS_SIM.get(n, float('nan')):.1f}", f"{PAPER_RMS_TEST.get(n, float('nan')):.1f}"]
-        for n in rms
-    ]
-    L += [
-        f"RMS normal acceleration at the housing points (ours: flexible run, i w v of the recorded velocity "
-        f"below {LOW_PASS:.0f} Hz, the paper's test low-pass; our points sit at wall centres, not at the "
-        "paper's positions):",
-        "",
-    ]
-    L += sc.md_table(["point", "ours [m/s^2]", "paper 004 Table 4 sim.", "paper 004 Table 4 road test"], rows)
-    L += [
         "### Housing free-free modes",
         "",
-        f"Reduced box housing ({body.n_modes} HCB coordinates, interfaces free): modes 1-{len(ff)} at "
-        f"{ff[0]:.0f}-{ff[-1]:.0f} Hz; paper 004 Table 1: 367-849 Hz (EMA), 377-859 Hz (FEM).",
+        f"Reduced housing of the model ({body.n_modes} HCB coordinates, interfaces free), against paper 004 Table 1:",
         "",
     ]
     L += sc.md_table(
-        ["mode", "ours [Hz]", "paper EMA [Hz]", "paper FEM [Hz]"],
-        [[i + 1, f"{ff[i]:.0f}" if i < len(ff) else "-", PAPER_MODES_EXP[i], PAPER_MODES_FEM[i]] for i in range(20)],
+        ["mode", "ours [Hz]", "paper EMA [Hz]", "error vs EMA [%]", "paper FEM [Hz]"],
+        [
+            [i + 1, f"{ff[i]:.0f}", PAPER_MODES_EXP[i], f"{100 * (ff[i] / PAPER_MODES_EXP[i] - 1):+.1f}"]
+            + [PAPER_MODES_FEM[i]]
+            for i in range(min(20, len(ff)))
+        ],
     )
+    L += update_table(update)
     L += [
-        "## Physics conclusion",
+        "## What the checks catch",
         "",
-        f"Housing flexibility leaves the mesh force nearly unchanged (pair 1 mean {dmean:+.2f} %, peak "
-        f"{dpeak:+.2f} %; pair 2 mean "
-        f"{100 * (mesh['pair_2']['flexible']['mean'] / mesh['pair_2']['rigid']['mean'] - 1):+.2f} %) while the "
-        f"radial bearing-force fluctuation (RMS) grows on {len(amplified)} of {len(bear)} bearings "
-        f"(flexible/rigid: {ratios}); in the band of the housing modes, {HOUSING_BAND[0]:.0f}-"
-        f"{HOUSING_BAND[1]:.0f} Hz, on {len(amplified_band)} of {len(bear)} ({ratios_band}). Papers 002/004: "
-        "mesh force unchanged, bearing-force fluctuation much larger with the flexible housing. The mean bearing "
-        "forces are fixed by statics (the shafts' load balance) and "
-        "change little; the paper's 43 % change of the mean support force is not reproduced.",
+        "`tests/test_seed_scripts.py::test_tracked_vehicle_flexible_vs_rigid` runs the quick mode and checks:",
         "",
-        "## Did not match / why",
-        "",
-        "- Our housing is a plain box, not the ribbed casting, so its modes, the point responses and the RMS "
-        "accelerations are only comparable in order of magnitude; our point names follow the paper but not its "
-        "exact positions.",
-        f"- Mesh force peaks are higher than the paper's ({m1['rigid']['peak']:.0f} N vs 40461 N rigid) and "
-        f"the RMS accelerations several times the paper's: our spur meshes (the papers do not say spur or "
-        f"helical) have a large static transmission error, and with the 35 % engine ripple the teeth of pair 1 "
-        f"separate for {m1['rigid']['loss_of_contact_pct']:.1f} % (rigid) / "
-        f"{m1['flexible']['loss_of_contact_pct']:.1f} % (flexible) of the time (minimum mesh force "
-        f"{m1['rigid']['min']:.0f} N). Contact loss and re-impact raise the peaks and the broadband housing "
-        "response; a helical or lower-ripple variant was not run, so this explanation is not tested here. The "
-        "plain unribbed box is also softer locally than a ribbed casting.",
-        "- Paper 002's second housing peak at 1564.4 Hz is not a mesh frequency of the 33/26 and 21/37 pairs of "
-        "paper 004 at 2000 rpm (888.5 Hz for 21/37); the 1100 Hz peak is pair 1's mesh (33 x 33.3 Hz).",
-        "- The paper's mean bearing support force changes by 43 % with housing flexibility; in a model whose "
-        "shafts are statically determinate the mean reactions are set by the mean mesh force, so ours barely "
-        "move.",
+        "- the verdict column of the table above follows from its paper, project and tolerance columns (the "
+        "same recomputation on the committed full-mode results.md): catches a verdict written by hand or a "
+        "tolerance applied to other numbers than those printed;",
+        "- output speed flexible/rigid within 1 % (paper 002 sect. 7.1.1): catches a housing coupling that "
+        "slips or adds compliance in the drive path;",
+        "- mean mesh force flexible/rigid within 5 % and peak within 10 % (paper 002 sect. 7.1.2): catches a "
+        "housing whose bore motion enters the mesh as a transmission error;",
+        "- the radial bearing-force fluctuation larger with the flexible housing on at least 4 of 6 bearings "
+        "(papers 002/004): a housing that is not coupled (rigid in both runs) gives ratios of exactly 1;",
+        "- the countershaft displacement at gear b larger with the flexible housing (paper 002 Fig. 16);",
+        "- no loss of tooth contact with the ripple of the model file: catches a ripple or a load that lifts "
+        "the teeth off (the former 35 % ripple did, 2.3 % of the time);",
+        "- housing mode 1 within 10 % of 367.2 Hz (paper 004 Table 1): a boss that does not reach its wall "
+        "leaves zero-frequency free-free modes.",
         "",
         "## Run time",
         "",

@@ -16,6 +16,7 @@ Each script runs in a subprocess into a temporary folder; the checks read its ``
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -74,27 +75,56 @@ def test_two_stage_otpa_and_orders(tmp_path):
     assert all(v > 0 for v in r["erp_total_db"].values())
 
 
+def tracked_vehicle_verdicts(md: str) -> list[tuple[str, str]]:
+    """(printed verdict, verdict recomputed from the row's paper, project and tolerance) of every row of the
+    first table of a seed-002 results.md. Tolerance '±x %' is relative to the paper value, '±x abs' absolute."""
+    lines = md.split("\n\n|", 1)[1].split("\n\n", 1)[0].splitlines()
+    assert lines[0].strip("| ").startswith("quantity | paper | project | tolerance | verdict")
+    out = []
+    for line in lines[2:]:
+        _, paper, project, tol, printed = [c.strip() for c in line.strip().strip("|").split("|")]
+        if printed == "n/a":
+            assert tol == "-" and project.startswith("not produced:")
+            out.append((printed, "n/a"))
+            continue
+        p, q = float(paper), float(project)
+        m = re.fullmatch(r"±([0-9.]+) (%|abs)", tol)
+        assert m, tol
+        limit = float(m.group(1)) * (abs(p) / 100 if m.group(2) == "%" else 1.0)
+        out.append((printed, "pass" if abs(q - p) <= limit + 1e-12 else "FAIL"))
+    return out
+
+
 @pytest.mark.slow
 def test_tracked_vehicle_flexible_vs_rigid(tmp_path):
+    """Seed papers 002/004 in quick mode. Each check says what it would catch:
+
+    * the verdict table (here and the committed full-mode results.md) recomputed from its printed
+      numbers: a hand-written verdict or a tolerance applied to other numbers than those printed;
+    * output speed flexible vs rigid within 1 % (002 sect. 7.1.1): a housing coupling that slips;
+    * mesh force mean within 5 %, peak within 10 % between the housings (002 sect. 7.1.2: -0.84 %,
+      -2.89 %): bore motion entering the mesh as a transmission error;
+    * bearing-force fluctuation larger with the flexible housing on >= 4 of 6 bearings (002/004): an
+      uncoupled housing gives ratios of exactly 1;
+    * gear b displacement fluctuation larger with the flexible housing (002 Fig. 16);
+    * no loss of tooth contact with the ripple of the model file (the former 35 % ripple lost contact);
+    * housing mode 1 within 10 % of 367.2 Hz (004 Table 1): a boss that does not reach its wall leaves
+      zero-frequency free-free modes.
+    """
     r = run_script("seed_002_tracked_vehicle.py", tmp_path, timeout=900)
     md = (tmp_path / "results.md").read_text()
-    assert "paper rigid" in md and "Physics conclusion" in md
-    # seed 002 sect. 7.1.1: output speed unaffected by the housing; both within the papers' 4.61 %
+    for printed, recomputed in tracked_vehicle_verdicts(md):
+        assert printed == recomputed
+    committed = (ROOT / "results" / "seed_002" / "results.md").read_text()
+    v = tracked_vehicle_verdicts(committed)
+    assert len(v) >= 40 and all(p == q for p, q in v)
     sp = r["output_speed_rpm"]
     assert abs(sp["flexible"]["mean"] / sp["rigid"]["mean"] - 1) < 0.01
-    # seed 002 sect. 7.1.2: mesh force mean -0.84 %, peak -2.89 % between the housings; we allow 5 % / 10 %
-    # (our short quick record holds few ripple periods, so the peak is a short-sample statistic)
-    assert (
-        abs(r["mesh_force_n"]["pair_1"]["flexible"]["mean"] / r["mesh_force_n"]["pair_1"]["rigid"]["mean"] - 1) < 0.05
-    )
+    m = r["mesh_force_n"]["pair_1"]
+    assert abs(m["flexible"]["mean"] / m["rigid"]["mean"] - 1) < 0.05
     assert abs(r["mesh_peak_change_pct"]) < 10.0
-    # seed 002 sect. 7.1.2 / seed 004: the bearing-force fluctuation is larger with the flexible housing
-    # (on the majority of the six bearings: the papers show one output-shaft bearing)
     assert len(r["bearings_amplified"]) >= 4
-    # seed 002 sect. 7.1.3 / Fig. 16: the shaft's displacement fluctuation at gear b expands
     g = r["gear_b_response"]
     assert g["flexible"]["disp_std_um"] > g["rigid"]["disp_std_um"]
-    # seed 004 Table 1: mode 1 of the housing at 367 Hz (EMA) / 377 Hz (FEM). The box's wall thickness was
-    # chosen for it, so this is a consistency check (10 %) of the model file and of the reduced body: a boss
-    # that does not reach its wall (found in this model before) leaves zero-frequency free-free modes
+    assert r["loss_of_contact_pct"] == 0.0
     assert abs(r["housing_free_modes_hz"][0] / 367.2 - 1) < 0.10
