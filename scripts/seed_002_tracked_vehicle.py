@@ -309,16 +309,42 @@ def load_update() -> dict | None:
 
 
 def update_text(update: dict | None) -> str:
+    """What the saved housing updating did, and whether the model file took its result."""
     if update is None:
         return "The housing updating was not run (no results/seed_002/housing_update.json)."
-    e0 = [100 * m["before"]["error"] for m in update["modes"]]
-    e1 = [100 * m["after"]["error"] for m in update["modes"]]
+    e0 = 100 * np.array([m["before"]["error"] for m in update["modes"]])
+    e1 = 100 * np.array([m["after"]["error"] for m in update["modes"]])
     keys = ", ".join(f"{p['key']} {p['start']:.4g} -> {p['updated']:.4g}" for p in update["parameters"])
-    return (
-        f"`mbs-gearbox update` ({update['command']}): {keys}; rms error {np.sqrt(np.mean(np.square(e0))):.1f} % "
-        f"before, {np.sqrt(np.mean(np.square(e1))):.1f} % after, largest {max(map(abs, e0)):.1f} % / "
-        f"{max(map(abs, e1)):.1f} %. {update.get('conclusion', '')}"
+    text = (
+        f"`{update['command']}`: {keys}; rms error {np.sqrt(np.mean(e0**2)):.1f} % before, "
+        f"{np.sqrt(np.mean(e1**2)):.1f} % after, largest {np.abs(e0).max():.1f} % / {np.abs(e1).max():.1f} %"
+        + "".join(f"; {n}" for n in update["notes"])
+        + "."
     )
+    mc = update.get("mesh_check")
+    if mc is not None:
+        f0, f1 = np.array(mc["element_size_m"]["default"]), np.array(mc["element_size_m"]["0.04"])
+        e = 100 * (f1 / f0 - 1)
+        text += (
+            f" Mesh: element size 0.04 m moves modes 1-20 by {e.min():+.1f} to {e.max():+.1f} % against the "
+            f"default (0.019 m, 6 elements per bending wavelength at 6 kHz), so no coarser mesh keeps them within a "
+            f"few %; one default reduction took {mc['reduction_wall_s']['default']} s here "
+            f"({mc['reduction_note']})."
+        )
+    if all(p["key"].startswith("materials.") for p in update["parameters"]):
+        text += (
+            " A material key scales every housing frequency by the same factor (exact), so it cannot change the "
+            "spread of the modes: the optimum only trades the error of mode 1 against that of modes 12-20, and "
+            "wants a modulus far below the paper's ~70 GPa aluminium. The wall thickness scales the wall-bending "
+            "modes nearly alike (mode 1: 551 Hz at 12 mm, 372 Hz at 8 mm, the ratio of the thicknesses) and each "
+            "of its evaluations re-meshes; the box size (a vector) is no updatable key. The model file keeps E = "
+            "70 GPa and the 8 mm wall matched to mode 1. The two-part shell is no denser (8 modes in 391-849 Hz "
+            "against the box's 9, results/housing_shells/results.md; the paper's 19). The 6 % goal needs a "
+            "housing with more, and more elongated, wall panels (ribs, covers, compartments) than a box of six "
+            "walls: the count of a panel's modes between f_1 and 2.31 f_1 depends on its shape, not on its size "
+            "or thickness."
+        )
+    return text
 
 
 def update_table(update: dict | None) -> list[str]:
@@ -573,6 +599,7 @@ def main() -> None:
     loss = max(m[k]["loss_of_contact_pct"] for m in mesh.values() for k in m)
     dspeed = 100 * (speed["flexible"]["mean"] / speed["rigid"]["mean"] - 1)
     update = load_update()
+    acc_ratio = [rms[n] / PAPER_RMS_TEST[n] for n in rms if n in PAPER_RMS_TEST]
     hp = res["housing_disp_peaks_hz"]
     verdicts = verdict_rows(res, ff, speed, dspeed, mesh, dmean, dpeak, b6, b6_rise, rms, hot)
     n_pass = sum(r[-1] == "pass" for r in verdicts)
@@ -626,9 +653,11 @@ def main() -> None:
         f"{m1['flexible']['loss_of_contact_pct']:.2f} % (flexible) of the time with the ripple of the model file "
         "(it was 2.3 % with the earlier 35 % ripple). The papers do not give the micro-geometry or say spur or "
         "helical.",
-        "- **RMS accelerations** (Table 4): our housing is a plain closed box, not the ribbed casting with "
-        "covers, and our points sit at wall centres (the papers give no positions), so the point responses are "
-        "comparable in order of magnitude only; the box walls have no ribs and respond more to the mesh lines.",
+        f"- **RMS accelerations** (Table 4): ours are {min(acc_ratio):.1f}-{max(acc_ratio):.1f} x the road test at "
+        "the four points the model has. Our housing is a plain closed box, not the ribbed casting with covers, "
+        "its modes 12-20 lie above the paper's, near the mesh lines (888.5, 1100 Hz), and our points sit at wall "
+        "centres, where the wall modes have their largest amplitudes (the papers give no positions); which of "
+        "these dominates was not tested.",
         f"- **Output speed deviation** (paper 4.61 %, ours {speed['rigid']['max_dev_pct']:.2f} %): the model holds "
         "the input speed with a PI speed controller (a stand-in for the engine and its governor); the paper's "
         "engine model with crankshaft and flexible supports lets the speed swing more. The flexible-vs-rigid "
