@@ -338,13 +338,34 @@ def update_text(update: dict | None) -> str:
             "wants a modulus far below the paper's ~70 GPa aluminium. The wall thickness scales the wall-bending "
             "modes nearly alike (mode 1: 551 Hz at 12 mm, 372 Hz at 8 mm, the ratio of the thicknesses) and each "
             "of its evaluations re-meshes; the box size (a vector) is no updatable key. The model file keeps E = "
-            "70 GPa and the 8 mm wall matched to mode 1. The two-part shell is no denser (8 modes in 391-849 Hz "
-            "against the box's 9, results/housing_shells/results.md; the paper's 19). The 6 % goal needs a "
+            "70 GPa and the 8 mm wall matched to mode 1. " + shell_text() + " The 6 % goal needs a "
             "housing with more, and more elongated, wall panels (ribs, covers, compartments) than a box of six "
             "walls: the count of a panel's modes between f_1 and 2.31 f_1 depends on its shape, not on its size "
             "or thickness."
         )
     return text
+
+
+def shell_text() -> str:
+    """The two-part shell housing's mode spread, from the housing-shell comparison (scripts/seed_housing_shells.py)."""
+    import json
+
+    path = Path(__file__).resolve().parents[1] / "results" / "housing_shells" / "results.json"
+    if not path.is_file():
+        return "The two-part shell was not compared (no results/housing_shells/results.json)."
+    d = json.loads(path.read_text())
+    lo, hi = d["band_hz"]
+    parts = []
+    for name in ("tracked_vehicle_6th", "tracked_vehicle_shell"):
+        f = d[name]["free_free_hz"]
+        parts.append(
+            f"{name}: f_20 / f_1 = {f[19] / f[0]:.2f}, {sum(lo <= x <= hi for x in f)} modes in {lo:.0f}-{hi:.0f} Hz"
+        )
+    return (
+        "The two-part shell is no denser than the box (results/housing_shells/results.json: "
+        + "; ".join(parts)
+        + f"; paper {PAPER_MODES_EXP[19] / PAPER_MODES_EXP[0]:.2f} and {d['paper_004_in_band']['experiment']} modes)."
+    )
 
 
 def update_table(update: dict | None) -> list[str]:
