@@ -244,10 +244,11 @@ def _initial_angles(asm: Assembly) -> None:
     """Turn each driven shaft so that its mesh starts compressed by the static STE (spin coordinates only).
 
     ``delta = d1[5] theta1 - d2[5] theta2`` with zero translations, so ``theta2 = (d1[5] theta1 - ste) / d2[5]``;
-    shafts joined by engaged clutches take the angle of their partner.
+    shafts joined by engaged clutches take the angle of their partner. The input shaft starts at the speed
+    profile's ``theta0`` (a segment of a run-up starts where the whole run-up is at that time).
     """
     model, mbs = asm.model, asm.mbs
-    theta = {model.drive.shaft: 0.0}
+    theta = {model.drive.shaft: float(asm.profile.theta0)}
     links = [(c.shaft, c.shaft_b) for c in model.clutches if c.engaged and c.shaft_b]
     for _ in range(len(asm.shafts) + 1):
         for m in asm.meshes.values():
@@ -399,7 +400,7 @@ def add_drive_load(asm: Assembly) -> None:
 
     def controller(node: int, size: int, marker: int, kp: float, ki: float, ratio: float, feed: float, name: str):
         if bank is not None:
-            bank.add_controller(node, size, kp, ki, ratio, profile, feed=feed)
+            bank.add_controller(node, size, kp, ki, ratio, profile, theta0=ratio * profile.theta0, feed=feed)
         else:
             add_speed_controller(mbs, marker, kp, ki, ratio, profile, feed, name=name)
 
@@ -409,7 +410,7 @@ def add_drive_load(asm: Assembly) -> None:
         kp, ki = gains["drive"]
         rotor = None
         if d.coupling_stiffness > 0.0:
-            rotor = add_rotor(mbs, d.motor_inertia, profile.speed(0.0), name="motor")
+            rotor = add_rotor(mbs, d.motor_inertia, profile.speed(0.0), name="motor", angle=profile.theta0)
             add_coupling(
                 mbs, rotor.spin_marker, inp.body.spin_marker, d.coupling_stiffness, d.coupling_damping, "motor_coupling"
             )
@@ -421,7 +422,9 @@ def add_drive_load(asm: Assembly) -> None:
     ratio = asm.parts.ratios[ld.shaft]
     target, node, size, marker = out.body, out.body.node, 6, out.body.spin_marker
     if ld.coupling_stiffness > 0.0:
-        asm.load_machine = target = add_rotor(mbs, ld.machine_inertia, ratio * profile.speed(0.0), name="load_machine")
+        asm.load_machine = target = add_rotor(
+            mbs, ld.machine_inertia, ratio * profile.speed(0.0), name="load_machine", angle=ratio * profile.theta0
+        )
         add_coupling(mbs, marker, target.spin_marker, ld.coupling_stiffness, ld.coupling_damping, "load_coupling")
         node, size, marker = target.node, 1, target.spin_marker
     road = RoadLoad(asm.prepared.torque, ld.linear_coefficient, ld.quadratic_coefficient)

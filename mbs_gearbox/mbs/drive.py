@@ -138,11 +138,21 @@ class Rotor:
     inertia: float
 
 
-def add_rotor(mbs: exu.MainSystem, inertia: float, spin_speed: float = 0.0, name: str = "rotor") -> Rotor:
-    """A rotor of polar inertia ``inertia`` [kg m^2] spinning at ``spin_speed`` [rad/s]."""
+def add_rotor(
+    mbs: exu.MainSystem, inertia: float, spin_speed: float = 0.0, name: str = "rotor", angle: float = 0.0
+) -> Rotor:
+    """A rotor of polar inertia ``inertia`` [kg m^2] spinning at ``spin_speed`` [rad/s] from the angle ``angle``
+    [rad]."""
     if not inertia > 0:
         raise ValueError(f"{name}: the rotor inertia must be > 0 kg m^2, got {inertia}")
-    node = mbs.AddNode(ei.Node1D(name=f"{name}node", referenceCoordinates=[0.0], initialVelocities=[float(spin_speed)]))
+    node = mbs.AddNode(
+        ei.Node1D(
+            name=f"{name}node",
+            referenceCoordinates=[0.0],
+            initialCoordinates=[float(angle)],
+            initialVelocities=[float(spin_speed)],
+        )
+    )
     body = mbs.AddObject(
         ei.ObjectRotationalMass1D(
             name=name,

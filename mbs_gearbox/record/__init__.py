@@ -18,7 +18,15 @@ from . import topics
 from .kinematics import BearingInfo, Kinematics, MeshInfo
 from .modes import RecordedModes
 from .partial import RecordingState, iter_messages_in_file_order, last_restart, partial_note, recording_state, recover
-from .reader import RecordedGroup, TopicInfo, read_attachments, read_mcap, read_metadata, read_topics
+from .reader import (
+    RecordedGroup,
+    TopicInfo,
+    channel_metadata,
+    read_attachments,
+    read_mcap,
+    read_metadata,
+    read_topics,
+)
 from .recorder import Recorder, encode_block, open_output, run_metadata
 from .restart import RestartState, decode_restart, encode_restart
 from .run import Run
@@ -39,6 +47,7 @@ __all__ = [
     "encode_block",
     "read_mcap",
     "read_topics",
+    "channel_metadata",
     "read_metadata",
     "read_attachments",
     "RecordedGroup",

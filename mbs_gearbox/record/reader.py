@@ -222,6 +222,18 @@ def read_topics(path: str | os.PathLike) -> dict[str, TopicInfo]:
     return {c.topic: _topic_info(c, counts.get(i, 0)) for i, c in channels.items()}
 
 
+def channel_metadata(path: str | os.PathLike) -> dict[str, dict[str, str]]:
+    """The metadata of every channel (block and preview topics) by topic, as the recorder registered it
+    (description, channel names and units, block size, a preview's source topic and rate); a truncated file is
+    scanned up to its last complete record."""
+    if _is_complete(path):
+        with open(path, "rb") as f:
+            summary = make_reader(f).get_summary()
+        if summary is not None:
+            return {c.topic: dict(c.metadata) for c in summary.channels.values()}
+    return {r.topic: dict(r.metadata) for r in _stream_records(path) if isinstance(r, Channel)}
+
+
 def is_finished(path: str | os.PathLike) -> bool:
     """True if the writer closed the file (summary and footer written)."""
     return _is_complete(path)

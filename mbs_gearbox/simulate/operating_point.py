@@ -152,14 +152,37 @@ def _solver_settings(settings: IntegratorSettings, record_period: float | None) 
     return d
 
 
+#: the summary's entries the ``run`` metadata holds as ``solver.<key>`` (JSON)
+SOLVER_KEYS = (
+    "steps",
+    "newton_iterations",
+    "jacobian_updates",
+    "wall_time",
+    "simulated_time",
+    "us_per_step",
+    "newton_iterations_per_step",
+    "recorded_time",
+    "samples",
+    "settle",
+    "steady_start",
+    "face_load",
+)
+
+
+def solver_metadata(summary: dict) -> dict[str, str]:
+    """The ``solver.<key>`` entries of the ``run`` metadata record from a run's summary (:data:`SOLVER_KEYS`)."""
+    return {f"solver.{k}": json.dumps(v) for k, v in summary.items() if k in SOLVER_KEYS}
+
+
 def _npz_bytes(arrays: dict) -> bytes:
     buf = io.BytesIO()
     np.savez(buf, **arrays)
     return buf.getvalue()
 
 
-class _Stats:
-    """Running mean / max of the mesh forces and drive torque, fed from the recorder's append."""
+class RunningStats:
+    """Running mean / max of the mesh forces and drive torque, fed from the recorder's append (a sink in front
+    of the :class:`~mbs_gearbox.record.Recorder`); :meth:`figures` makes the summary's numbers of them."""
 
     def __init__(self, rec: Recorder):
         self.rec = rec
@@ -202,6 +225,49 @@ class _Stats:
         self.n = {t: int(x) for t, x in state["n"].items()}
         self.t_first, self.t_last = state["t_first"], state["t_last"]
 
+    def figures(self) -> dict:
+        """The summary's numbers of what was appended: mean drive torque, mean and peak mesh force, a sliced
+        mesh's dynamic misalignment, load centre, instantaneous peak-to-mean and K_Hbeta of its mean distribution."""
+        out: dict = {}
+        for topic, s in self.sum.items():
+            mean = s / self.n[topic]
+            if topic == "/drive/torque":
+                out["drive_torque_mean"] = float(mean[0])
+            elif topic.endswith("/dte"):
+                out.setdefault("mesh_force", {})[topic.split("/")[2]] = {
+                    "mean": float(mean[1]),
+                    "max": float(self.max[topic][1]),
+                }
+            elif topic.endswith("/face_load"):  # dynamic misalignment and load of a sliced mesh
+                face = out.setdefault("face_load", {}).setdefault(topic.split("/")[2], {})
+                face.update(
+                    misalignment_mean_m=float(mean[0]),
+                    load_centre_mean_m=float(mean[2]),
+                    peak_to_mean_max=float(self.max[topic][3]),
+                )
+            elif topic.endswith("/slice_load"):  # K_Hbeta of the time-averaged distribution across the face
+                face = out.setdefault("face_load", {}).setdefault(topic.split("/")[2], {})
+                face["K_Hbeta"] = float(peak_line_load(mean) / max(float(np.mean(mean)), 1e-300))
+        return out
+
+
+def start_phase(
+    model: GearboxModel, parts, speed: float, settle_time: float, record_time: float, step: float, steady: bool
+) -> tuple[float, bool, float, float]:
+    """How a run starts at the input speed ``speed`` [rad/s]: the settling window [s] and whether it spans whole
+    excitation periods (:func:`~.steady_state.settle_window`), the load ramp [s] (0 with a static state,
+    ``steady``) and a run-up's hold at the start speed [s] (a whole number of steps of ``step``: the kink of the
+    speed profile then falls on a step), for a run recording ``record_time`` [s] after ``settle_time`` [s]."""
+    f_max = model.solver.max_frequency
+    window, whole = settle_window(model, parts, speed, f_max, max(LONGEST_WINDOW, record_time / 2))
+    ramp = 0.0
+    if not steady and parts.pairs:
+        f_mesh = min(parts.mesh_frequency(p.name, speed * 30 / math.pi) for p in parts.pairs)
+        ramp = min(0.5 * max(settle_time, 2 * window), LOAD_RAMP_MESH_PERIODS / f_mesh if f_mesh > 0 else 1.0)
+    # a run-up holds the start speed while the start is shown steady (and the load ramps in, where it does)
+    hold = max(settle_time, 2 * window, 2 * ramp)
+    return window, whole, ramp, step * math.ceil(hold / step - 1e-9)
+
 
 def _run(
     model: GearboxModel,
@@ -217,6 +283,7 @@ def _run(
     settle_time: float,
     settle_tolerance: float | None = None,
     resume: Path | None = None,
+    ramp_angle: float | None = None,
 ) -> RunResult:
     wall0 = time.perf_counter()
     tol = model.solver.settle_tolerance if settle_tolerance is None else settle_tolerance
@@ -229,16 +296,10 @@ def _run(
     parts = derive(model, torque=torque)
     prepared = prepare(model, torque, speed * 30 / math.pi, parts=parts, strict=False)
     steady = prepared.statics is not None and speed > 0.0
-    window, whole = settle_window(model, parts, speed, f_max, max(LONGEST_WINDOW, record_time / 2))
-    ramp = 0.0
-    if not steady and parts.pairs:
-        f_mesh = min(parts.mesh_frequency(p.name, speed * 30 / math.pi) for p in parts.pairs)
-        ramp = min(0.5 * max(settle_time, 2 * window), LOAD_RAMP_MESH_PERIODS / f_mesh if f_mesh > 0 else 1.0)
+    window, whole, ramp, hold = start_phase(model, parts, speed, settle_time, record_time, step, steady)
     if kind == "run-up":
-        # hold the start speed while the start is shown steady (a ramp-in of the load, where there is one)
-        # (a whole number of steps: the kink of the speed profile then falls on a step)
-        hold = max(settle_time, 2 * window, 2 * ramp)
-        profile = replace(profile, hold=step * math.ceil(hold / step - 1e-9))
+        theta0 = profile.theta0 if ramp_angle is None else ramp_angle - profile.omega0 * hold
+        profile = replace(profile, hold=hold, theta0=theta0)
         op = dict(op, hold=profile.hold)
     run = {
         "model_hash": model.sha256,
@@ -304,7 +365,7 @@ def _run(
     rec.add_metadata("gearbox", {"json": json.dumps(gearbox_kinematics(model, gb))})
     for name, record in run_records(prepared, op, rigid_housing=gb.housing is None).items():
         rec.add_metadata(name, record)
-    sink = _Stats(rec)
+    sink = RunningStats(rec)
     hold = HoldingSink(sink)
     status = "completed"
     sim = None
@@ -390,48 +451,9 @@ def _run(
                     f"bearing {b.name}: {100.0 * law.outside / law.calls:.1f} % of the force evaluations "
                     "lay outside its stiffness map (linear extrapolation)"
                 )
-        for topic, s in sink.sum.items():
-            mean = s / sink.n[topic]
-            if topic == "/drive/torque":
-                summary["drive_torque_mean"] = float(mean[0])
-            elif topic.endswith("/dte"):
-                summary.setdefault("mesh_force", {})[topic.split("/")[2]] = {
-                    "mean": float(mean[1]),
-                    "max": float(sink.max[topic][1]),
-                }
-            elif topic.endswith("/face_load"):  # dynamic misalignment and load of a sliced mesh
-                face = summary.setdefault("face_load", {}).setdefault(topic.split("/")[2], {})
-                face.update(
-                    misalignment_mean_m=float(mean[0]),
-                    load_centre_mean_m=float(mean[2]),
-                    peak_to_mean_max=float(sink.max[topic][3]),
-                )
-            elif topic.endswith("/slice_load"):  # K_Hbeta of the time-averaged distribution across the face
-                face = summary.setdefault("face_load", {}).setdefault(topic.split("/")[2], {})
-                face["K_Hbeta"] = float(peak_line_load(mean) / max(float(np.mean(mean)), 1e-300))
+        summary.update(sink.figures())
         md = dict(base_md)
-        md.update(
-            status=status,
-            **{
-                f"solver.{k}": json.dumps(v)
-                for k, v in summary.items()
-                if k
-                in (
-                    "steps",
-                    "newton_iterations",
-                    "jacobian_updates",
-                    "wall_time",
-                    "simulated_time",
-                    "us_per_step",
-                    "newton_iterations_per_step",
-                    "recorded_time",
-                    "samples",
-                    "settle",
-                    "steady_start",
-                    "face_load",
-                )
-            },
-        )
+        md.update(status=status, **solver_metadata(summary))
         if "steady_state" in summary:
             md["steady_state"] = summary["steady_state"]
         with stop_after_step(StopRequest()):  # a signal now must not cut off the file's summary and footer
@@ -548,13 +570,53 @@ def run_runup(
     settle_time: float | None = None,
     settle_tolerance: float | None = None,
     resume: Path | None = None,
+    ramp_angle: float | None = None,
 ) -> RunResult:
     """Ramp the input speed linearly from ``from_rpm`` to ``to_rpm`` over ``ramp_time`` [s], recording all of it,
     after showing the start steady at ``from_rpm``.
 
     None = the run-up's (``runup_name``, default the model's first). ``resume``: as for
-    :func:`run_operating_point`.
+    :func:`run_operating_point`. ``ramp_angle`` [rad]: the input shaft's angle where the ramp starts (None: the
+    angle the shaft reaches from 0 at t = 0 over the hold), so that a segment of a longer run-up
+    (:mod:`mbs_gearbox.studies.segmented_runup`) turns its shafts as the whole run-up does; it is part of the
+    recorded operating point.
     """
+    opd = runup_operating_point(model, from_rpm, to_rpm, ramp_time, torque, runup_name, settle_time)
+    if ramp_angle is not None:
+        if not math.isfinite(ramp_angle):
+            raise ValueError(f"the ramp start angle must be a finite number of rad, got {ramp_angle}")
+        opd["ramp_angle"] = ramp_angle
+    w0, w1 = opd["from_rpm"] * math.pi / 30.0, opd["to_rpm"] * math.pi / 30.0
+    profile = SpeedProfile(w0, alpha=(w1 - w0) / opd["time"])
+    return _run(
+        model,
+        output,
+        "run-up",
+        opd,
+        profile,
+        opd["torque"],
+        rigid_housing,
+        time_step,
+        progress,
+        opd["time"],
+        opd["settle_time"],
+        settle_tolerance,
+        resume,
+        ramp_angle,
+    )
+
+
+def runup_operating_point(
+    model: GearboxModel,
+    from_rpm: float | None = None,
+    to_rpm: float | None = None,
+    ramp_time: float | None = None,
+    torque: float | None = None,
+    runup_name: str | None = None,
+    settle_time: float | None = None,
+) -> dict:
+    """The recorded ``operating_point`` of a run-up (without its ``hold``): the arguments of :func:`run_runup`,
+    None taken from the model's run-up ``runup_name`` (default its first), checked."""
     ru = named(model.runups, runup_name, "run-up")
     if ru is None and None in (from_rpm, to_rpm, ramp_time):
         raise ValueError("the model has no [[runups]]: give from_rpm, to_rpm and ramp_time")
@@ -569,10 +631,8 @@ def run_runup(
         raise ValueError(f"the ramp time must be a finite number > 0 s, got {ramp_time}")
     if not (math.isfinite(torque) and torque >= 0):
         raise ValueError(f"the torque must be a finite number >= 0 N m, got {torque}")
-    w0, w1 = from_rpm * math.pi / 30.0, to_rpm * math.pi / 30.0
-    profile = SpeedProfile(w0, alpha=(w1 - w0) / ramp_time)
     settle = settle_time if settle_time is not None else (ru.settle_time if ru is not None else RUNUP_SETTLE_TIME)
-    opd = {
+    return {
         "kind": "runup",
         "name": ru.name if ru else "",
         "from_rpm": from_rpm,
@@ -581,18 +641,3 @@ def run_runup(
         "torque": torque,
         "settle_time": settle,
     }
-    return _run(
-        model,
-        output,
-        "run-up",
-        opd,
-        profile,
-        torque,
-        rigid_housing,
-        time_step,
-        progress,
-        ramp_time,
-        settle,
-        settle_tolerance,
-        resume,
-    )

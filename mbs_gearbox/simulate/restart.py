@@ -42,7 +42,7 @@ PHASE = ("t_record_start", "steady_start", "settle", "steady_state", "start_note
 
 
 class StatsSink(Protocol):
-    """A sink whose running statistics go into the restart state (``operating_point._Stats``)."""
+    """A sink whose running statistics go into the restart state (``operating_point.RunningStats``)."""
 
     def state(self) -> dict: ...
 

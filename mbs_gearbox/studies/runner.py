@@ -332,6 +332,32 @@ def _shared_cache_dir() -> str:
     return str(cache_dir().expanduser().resolve())
 
 
+def dask_client(scheduler: str | None = None, n_workers: int | None = None) -> tuple[Any, Callable[[], None]]:
+    """A Dask client and the function that closes it (and the cluster it started).
+
+    With ``scheduler`` (``tcp://host:8786``) the client connects to it and waits until ``n_workers`` workers are
+    connected (when given); without, a :class:`distributed.LocalCluster` of ``n_workers`` processes (default one
+    per core) with one thread each is started.
+    """
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        client = Client(scheduler)
+        if n_workers:
+            client.wait_for_workers(n_workers, timeout=120)
+        return client, client.close
+    cluster = LocalCluster(
+        n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    client = Client(cluster)
+
+    def close() -> None:
+        client.close()
+        cluster.close()
+
+    return client, close
+
+
 def run_study(
     spec: StudySpec,
     scheduler: str | None = None,
@@ -367,7 +393,7 @@ def run_study(
     -------
     StudyResult
     """
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import as_completed
 
     t_start = time.perf_counter()
     point_function = point_function or simulate_point
@@ -413,17 +439,8 @@ def run_study(
 
     cache_dir = _shared_cache_dir()
     options = {"duration": spec.duration, "rigid_housing": spec.rigid_housing, "time_step": spec.time_step}
-    cluster = None
     t_cluster = time.perf_counter()
-    if scheduler:
-        client = Client(scheduler)
-        if n_workers:
-            client.wait_for_workers(n_workers, timeout=120)
-    else:
-        cluster = LocalCluster(
-            n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1, processes=True, dashboard_address=None
-        )
-        client = Client(cluster)
+    client, close = dask_client(scheduler, n_workers)
     timings = {"cluster_start_s": time.perf_counter() - t_cluster}
     t_points = time.perf_counter()
     try:
@@ -500,7 +517,5 @@ def run_study(
                 )
         timings["points_s"] = time.perf_counter() - t_points
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        close()
     return StudyResult(out_dir, [rows[i] for i in order], time.perf_counter() - t_start, skipped, timings)

@@ -1,0 +1,580 @@
+"""A run-up in segments that run at the same time, joined into one recording.
+
+A run-up at a moderate acceleration is quasi-stationary: what happened more than a few decay times of the
+slowest-decaying mode ago no longer shows in the response. :func:`plan_segments` splits the speed ramp of a
+run-up into ``n`` intervals of ramp time ``[tau_i, tau_{i+1}]`` (whole steps). Segment 0 is the run-up's own start
+(steady start at the start speed, the hold, the ramp up to ``tau_1``). Segment ``i > 0`` starts steady
+(:func:`~.steady_state.steady_start`, through :func:`~.operating_point.run_runup`) at the speed of the ramp at
+``tau_i - overlap``, holds it and ramps with the same acceleration up to ``tau_{i+1}``; its first ``overlap`` of
+ramp, where its start transient decays, is not part of the joined result. Its shafts turn as the whole run-up's
+do: the input shaft's angle at the segment's ramp start is the run-up's angle at that time (``ramp_angle`` of
+:func:`~.operating_point.run_runup`), so the mesh phase, the ripple orders and an imbalance carry on.
+
+**Overlap rule**: ``overlap = ln(1 / tol) / (zeta omega)`` of the slowest-decaying elastic mode of the coupled
+linear model at the start speed below ``solver.max_frequency`` (modes below :data:`RIGID_HZ` are rigid-body
+modes and left out), ``tol = solver.settle_tolerance``: a start transient of that mode has fallen to ``tol`` of
+its start amplitude when the segment's part of the result begins.
+
+:func:`join_segments` writes the joined recording through the :class:`~mbs_gearbox.record.Recorder`: the topics,
+channel metadata, preview topics, attachments and metadata records of a sequential run-up, the global times and
+the global operating point, the summary statistics of the joined samples. Each join is checked on the overlap,
+which both neighbouring segments record (:class:`JoinCheck`): the shaft angles, and the band levels of every
+bearing force and housing point velocity (:func:`~mbs_gearbox.analysis.stationarity.band_residual`) over the
+last whole excitation periods before the join. The checks go into the ``run`` metadata (``segments``,
+``overlap``, ``joins``), a jump above the tolerance as such.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from mbs_gearbox.frequency.modes import run_records
+from mbs_gearbox.model import GearboxModel
+from mbs_gearbox.parts import derive, prepare
+from mbs_gearbox.record import Recorder, channel_metadata, read_attachments, read_mcap, read_metadata, recording_state
+from mbs_gearbox.record import topics as T
+from mbs_gearbox.simulate.operating_point import (
+    LONGEST_WINDOW,
+    RunningStats,
+    RunResult,
+    run_runup,
+    runup_operating_point,
+    solver_metadata,
+    start_phase,
+)
+from mbs_gearbox.simulate.steady_state import residual_channels, settle_window
+
+#: modes below this natural frequency [Hz] are rigid-body (or controller) modes, not elastic ones
+RIGID_HZ = 1.0
+#: largest difference of a shaft angle between two segments on their overlap, in samples of its rotation
+#: (|d theta| <= ANGLE_SAMPLES |omega| dt): a time offset of one sample shows as one
+ANGLE_SAMPLES = 0.1
+
+
+@dataclass(frozen=True)
+class Overlap:
+    """The overlap of a segmented run-up and the mode that sets it.
+
+    Attributes
+    ----------
+    seconds : float
+        ``ln(1 / tolerance) / (zeta omega)`` [s].
+    mode : int
+        Index of the mode among the coupled modes (sorted by frequency).
+    frequency_hz, damping_ratio : float
+    tolerance : float
+    """
+
+    seconds: float
+    mode: int
+    frequency_hz: float
+    damping_ratio: float
+    tolerance: float
+
+    def describe(self) -> str:
+        return (
+            f"overlap {1e3 * self.seconds:.4g} ms = ln(1/{self.tolerance:g}) / (zeta omega) of mode {self.mode + 1} "
+            f"({self.frequency_hz:.1f} Hz, zeta {self.damping_ratio:.3g}), the slowest-decaying elastic mode"
+        )
+
+
+def decay_overlap(frequency_hz: np.ndarray, damping_ratio: np.ndarray, tolerance: float, f_max: float) -> Overlap:
+    """The overlap after which every elastic mode up to ``f_max`` [Hz] has decayed to ``tolerance`` of its start
+    amplitude: ``ln(1 / tolerance) / min(zeta omega)`` over the modes in ``[RIGID_HZ, f_max]``.
+
+    Raises
+    ------
+    ValueError
+        No elastic mode in range, or one without damping (its start transient never decays).
+
+    Examples
+    --------
+    A 2 % mode at 420 Hz decays with 1 / (zeta omega) = 19 ms; to 1 % in 4.6 of those:
+
+    >>> o = decay_overlap(np.array([0.0, 420.0, 900.0]), np.array([0.0, 0.02, 0.01]), 0.01, 4000.0)
+    >>> o.mode, round(o.seconds, 4)
+    (1, 0.0873)
+    """
+    f, z = np.asarray(frequency_hz, float), np.asarray(damping_ratio, float)
+    elastic = np.flatnonzero((f >= RIGID_HZ) & (f <= f_max))
+    if not elastic.size:
+        raise ValueError(f"no elastic mode between {RIGID_HZ} Hz and max_frequency {f_max} Hz to set the overlap")
+    rate = z[elastic] * 2 * np.pi * f[elastic]
+    k = int(elastic[np.argmin(rate)])
+    if not z[k] > 0:
+        raise ValueError(
+            f"mode {k + 1} ({f[k]:.1f} Hz) has no damping (zeta {z[k]:g}): a segment's start transient never decays"
+        )
+    return Overlap(math.log(1.0 / tolerance) / (z[k] * 2 * np.pi * f[k]), k, float(f[k]), float(z[k]), tolerance)
+
+
+def coupled_overlap(prepared, speed_rpm: float, tolerance: float, rigid_housing: bool) -> Overlap:
+    """:func:`decay_overlap` of the coupled modes of the linear model at ``speed_rpm``."""
+    from mbs_gearbox.frequency.linear_model import linear_model
+    from mbs_gearbox.frequency.modes import gearbox_modes
+
+    lm = linear_model(prepared.model, rigid_housing=rigid_housing, prepared=prepared)
+    modes = gearbox_modes(lm, speed_rpm * math.pi / 30.0)
+    return decay_overlap(modes.frequency_hz, modes.damping_ratio, tolerance, prepared.model.solver.max_frequency)
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One segment of a run-up; times are ramp times of the whole run-up [s] (0 = where its ramp starts).
+
+    Attributes
+    ----------
+    index : int
+    ramp_start : float
+        Where the segment's own ramp starts (``begin - overlap``, 0 for segment 0).
+    begin, end : float
+        The interval of the ramp the segment gives the joined result.
+    from_rpm, to_rpm : float
+        Its speed at ``ramp_start`` and ``end``.
+    ramp_angle : float or None
+        The input shaft's angle at ``ramp_start`` (None for segment 0: the run-up's own start).
+    """
+
+    index: int
+    ramp_start: float
+    begin: float
+    end: float
+    from_rpm: float
+    to_rpm: float
+    ramp_angle: float | None
+
+    @property
+    def ramp_time(self) -> float:
+        return self.end - self.ramp_start
+
+
+@dataclass(frozen=True)
+class SegmentPlan:
+    """A run-up split into segments (:func:`plan_segments`).
+
+    Attributes
+    ----------
+    op : dict
+        The whole run-up's recorded operating point (with its ``hold`` [s]).
+    step : float
+        Time step [s].
+    segments : tuple of Segment
+    overlap : Overlap
+    rigid_housing : bool
+    """
+
+    op: dict
+    step: float
+    segments: tuple[Segment, ...]
+    overlap: Overlap
+    rigid_housing: bool
+
+    @property
+    def hold(self) -> float:
+        return float(self.op["hold"])
+
+    def speed_rpm(self, tau: float) -> float:
+        """Input speed [rpm] at ramp time ``tau`` (the run-up's start and end speed exactly at 0 and its end)."""
+        a, b, T_ramp = self.op["from_rpm"], self.op["to_rpm"], self.op["time"]
+        return b if tau >= T_ramp else a + (b - a) * (tau / T_ramp)
+
+    def speed(self, tau: float) -> float:
+        """Input speed [rad/s] at ramp time ``tau``."""
+        return self.speed_rpm(tau) * math.pi / 30.0
+
+    def angle(self, tau: float) -> float:
+        """Input shaft angle [rad] at ramp time ``tau`` of a run-up that starts at angle 0 at t = 0."""
+        w0 = self.op["from_rpm"] * math.pi / 30.0
+        return w0 * (self.hold + tau) + 0.5 * (self.speed(tau) - w0) * tau
+
+    def segment_paths(self, output: Path) -> list[Path]:
+        """The segment files beside ``output``: ``<stem>.seg00.mcap``, ..."""
+        output = Path(output)
+        return [output.with_name(f"{output.stem}.seg{s.index:02d}{output.suffix}") for s in self.segments]
+
+
+def plan_segments(
+    model: GearboxModel,
+    n: int,
+    from_rpm: float | None = None,
+    to_rpm: float | None = None,
+    ramp_time: float | None = None,
+    torque: float | None = None,
+    runup_name: str | None = None,
+    settle_time: float | None = None,
+    settle_tolerance: float | None = None,
+    rigid_housing: bool = False,
+    time_step: float | None = None,
+    overlap: float | None = None,
+) -> tuple[SegmentPlan, object]:
+    """Split a run-up (the arguments of :func:`~.operating_point.run_runup`) into ``n`` segments.
+
+    The boundaries lie on whole steps (every step is recorded, so on whole samples too). ``overlap`` [s]
+    overrides the rule (module docstring). Returns the plan and the :class:`~mbs_gearbox.parts.PreparedGearbox`
+    at the start speed (for :func:`join_segments`).
+
+    Raises
+    ------
+    ValueError
+        ``n`` < 1; a model that records every n-th step only, has worm pairs or no static state; segments
+        shorter than the overlap.
+    """
+    if not (isinstance(n, int) and n >= 1):
+        raise ValueError(f"the number of segments must be an integer >= 1, got {n!r}")
+    op = runup_operating_point(model, from_rpm, to_rpm, ramp_time, torque, runup_name, settle_time)
+    step = float(time_step if time_step is not None else model.solver.step)
+    if model.solver.record_rate > 0 and 1.0 / model.solver.record_rate > step * (1 + 1e-9):
+        raise ValueError(
+            f"{model.path or 'model'}: solver.record_rate = {model.solver.record_rate:g} Hz records less than every "
+            f"step ({step:g} s); a segmented run-up needs solver.record_rate = 0, so that the samples of all "
+            "segments lie on one time grid"
+        )
+    tol = model.solver.settle_tolerance if settle_tolerance is None else settle_tolerance
+    parts = derive(model, torque=op["torque"])
+    if any(p.geometry is None for p in parts.pairs):
+        raise ValueError("a segmented run-up needs spur or helical gear pairs (the model has worm pairs)")
+    prepared = prepare(model, op["torque"], op["from_rpm"], parts=parts, strict=False)
+    if prepared.statics is None or op["from_rpm"] <= 0:
+        raise ValueError("a segmented run-up needs a static state at a start speed > 0 to start each segment steady")
+    T_ramp = float(op["time"])
+    bounds = [step * round(i * T_ramp / n / step) for i in range(n)] + [T_ramp]
+    w0 = op["from_rpm"] * math.pi / 30.0
+    hold = start_phase(model, parts, w0, op["settle_time"], bounds[1], step, True)[3]
+    op = dict(op, hold=hold)
+    if overlap is None:
+        ov = coupled_overlap(prepared, op["from_rpm"], tol, rigid_housing)
+    else:
+        if not (math.isfinite(overlap) and overlap >= 0):
+            raise ValueError(f"the overlap must be a finite number >= 0 s, got {overlap}")
+        ov = Overlap(float(overlap), -1, float("nan"), float("nan"), tol)
+    plan = SegmentPlan(op, step, (), ov, rigid_housing)
+    segments = []
+    for i in range(n):
+        start = 0.0 if i == 0 else step * math.floor((bounds[i] - ov.seconds) / step + 1e-9)
+        if start < 0:
+            raise ValueError(
+                f"segments of {bounds[1]:.4g} s of ramp are shorter than the overlap {ov.seconds:.4g} s: "
+                f"use fewer than {n} segments or a longer ramp"
+            )
+        segments.append(
+            Segment(
+                i,
+                start,
+                bounds[i],
+                bounds[i + 1],
+                plan.speed_rpm(start),
+                plan.speed_rpm(bounds[i + 1]),
+                None if i == 0 else plan.angle(start),
+            )
+        )
+    return SegmentPlan(op, step, tuple(segments), ov, rigid_housing), prepared
+
+
+def run_segment(
+    model: GearboxModel,
+    plan: SegmentPlan,
+    index: int,
+    output: Path,
+    time_step: float | None = None,
+    settle_tolerance: float | None = None,
+    progress: bool = False,
+) -> RunResult:
+    """Run segment ``index`` of ``plan`` into ``output``; a partial recording of it there (a lost worker's) is
+    resumed."""
+    s = plan.segments[index]
+    output = Path(output)
+    resume = output if output.is_file() and _resumable(output) else None
+    return run_runup(
+        model,
+        from_rpm=s.from_rpm,
+        to_rpm=s.to_rpm,
+        ramp_time=s.ramp_time,
+        torque=plan.op["torque"],
+        output=output,
+        rigid_housing=plan.rigid_housing,
+        time_step=time_step,
+        progress=progress,
+        runup_name=plan.op["name"] or None,
+        settle_time=plan.op["settle_time"],
+        settle_tolerance=settle_tolerance,
+        resume=resume,
+        ramp_angle=s.ramp_angle,
+    )
+
+
+def runup_records(prepared, plan: SegmentPlan) -> dict[str, dict[str, str]]:
+    """The metadata records of the whole run-up for the joined file (the modes over its speed range), by name."""
+    return run_records(prepared, plan.op, rigid_housing=plan.rigid_housing)
+
+
+def _resumable(path: Path) -> bool:
+    st = recording_state(path)
+    return not (st.complete and st.status == "completed")
+
+
+def segment_completed(path: Path, plan: SegmentPlan, index: int) -> bool:
+    """``path`` holds segment ``index`` of ``plan``, completed (closed, status ``completed``, its operating
+    point the segment's)."""
+    path = Path(path)
+    if not path.is_file():
+        return False
+    st = recording_state(path)
+    if not (st.complete and st.status == "completed"):
+        return False
+    op = json.loads(read_metadata(path).get(T.RUN_RECORD, {}).get("operating_point", "{}"))
+    s = plan.segments[index]
+    want = {"from_rpm": s.from_rpm, "to_rpm": s.to_rpm, "time": s.ramp_time, "torque": plan.op["torque"]}
+    same = all(op.get(k) == v for k, v in want.items()) and op.get("ramp_angle") == s.ramp_angle
+    return same
+
+
+@dataclass(frozen=True)
+class JoinCheck:
+    """The comparison of two neighbouring segments on the last window of their overlap before a join.
+
+    Attributes
+    ----------
+    join : int
+        Between segments ``join - 1`` and ``join``.
+    time : float
+        Global time of the join [s].
+    speed_rpm : float
+    window : float
+        Compared window before the join [s].
+    whole_periods : bool
+        The window spans whole periods of the excitation.
+    residual : float
+        Largest change of a band level of a bearing force or housing point velocity between the two segments,
+        a share of the fluctuation RMS (:func:`~mbs_gearbox.analysis.stationarity.band_residual`).
+    band_hz : float
+        Centre of the band where it occurred.
+    angle_jump_rad : float
+        Largest difference of a shaft angle between the two segments on the window.
+    angle_limit_rad : float
+        :data:`ANGLE_SAMPLES` samples of that shaft's rotation.
+    tolerance : float
+    """
+
+    join: int
+    time: float
+    speed_rpm: float
+    window: float
+    whole_periods: bool
+    residual: float
+    band_hz: float
+    angle_jump_rad: float
+    angle_limit_rad: float
+    tolerance: float
+
+    @property
+    def continuous(self) -> bool:
+        return self.residual <= self.tolerance and self.angle_jump_rad <= self.angle_limit_rad
+
+    def describe(self) -> str:
+        head = f"join {self.join} at t = {self.time:.6g} s ({self.speed_rpm:.6g} rpm)"
+        levels = (
+            f"band levels differ by {100 * self.residual:.2g} % of the fluctuation RMS ({self.band_hz:g} Hz band, "
+            f"{1e3 * self.window:.4g} ms{'' if self.whole_periods else ', not whole periods'})"
+        )
+        angles = f"shaft angles differ by up to {self.angle_jump_rad:.3g} rad (limit {self.angle_limit_rad:.3g} rad)"
+        if self.continuous:
+            return f"{head}: continuous; {levels}; {angles}"
+        return f"{head}: JUMP above the settling tolerance {100 * self.tolerance:g} %: {levels}; {angles}"
+
+
+def _check_join(
+    join: int, t_join: float, prev: dict, nxt: dict, window: float, whole: bool, speed: float, plan: SegmentPlan, f_max
+) -> JoinCheck:
+    """Compare the samples of two segments (global times) on ``[t_join - window, t_join)``."""
+    from mbs_gearbox.analysis.stationarity import band_residual
+
+    step = plan.step
+
+    def on_window(g):
+        k = np.rint(g.time / step).astype(np.int64)
+        keep = (k >= round((t_join - window) / step)) & (k < round(t_join / step))
+        return k[keep], g.values[keep]
+
+    def pair(topic):
+        (ka, va), (kb, vb) = on_window(prev[topic]), on_window(nxt[topic])
+        common, ia, ib = np.intersect1d(ka, kb, return_indices=True)
+        return va[ia], vb[ib]
+
+    jump, limit = 0.0, float("inf")
+    for topic in prev:
+        if T.SHAFT_SPEED.item_of(topic) is None or topic not in nxt:
+            continue
+        a, b = pair(topic)
+        if len(a):
+            d = float(np.abs(a[:, 0] - b[:, 0]).max())
+            lim = ANGLE_SAMPLES * float(np.abs(a[:, 1]).mean()) * step
+            if d / lim > jump / limit:
+                jump, limit = d, lim
+    A, B = [], []
+    for topic, cols in residual_channels([t for t in prev if t in nxt]):
+        a, b = pair(topic)
+        A.append(a[:, cols])
+        B.append(b[:, cols])
+    n = min(len(x) for x in A + B) if A else 0
+    if n >= 16:
+        r, band = band_residual(np.hstack([x[:n] for x in A]), np.hstack([x[:n] for x in B]), 1.0 / step, f_max)
+    else:
+        r, band = float("inf"), float("nan")
+    tol = plan.overlap.tolerance
+    return JoinCheck(join, t_join, speed * 30 / math.pi, window, whole, float(r), float(band), jump, limit, tol)
+
+
+def _shift(path: Path, plan: SegmentPlan, index: int) -> float:
+    """Global minus local time of a segment's samples [s] (whole steps)."""
+    op = json.loads(read_metadata(path)[T.RUN_RECORD]["operating_point"])
+    s = plan.segments[index]
+    return plan.step * round((plan.hold + s.ramp_start - float(op["hold"])) / plan.step)
+
+
+def join_segments(
+    plan: SegmentPlan,
+    paths: list[Path],
+    output: Path,
+    prepared,
+    records: dict[str, dict[str, str]] | None = None,
+    wall_time: float | None = None,
+) -> RunResult:
+    """Join the completed segment recordings ``paths`` of ``plan`` into the run-up recording ``output``.
+
+    ``records`` replace metadata records of segment 0 by name (the ``modes`` over the whole run-up's speed
+    range); ``wall_time`` [s] of the whole segmented run is recorded. Returns the joined run's result; its notes
+    hold the overlap rule and every join's check.
+    """
+    wall0 = time.perf_counter()
+    model = prepared.model
+    f_max = model.solver.max_frequency
+    output = Path(output)
+    layout = channel_metadata(paths[0])
+    blocks = [t for t, m in layout.items() if "source_topic" not in m]
+    previews = {m["source_topic"]: float(m["preview_rate_hz"]) for m in layout.values() if "source_topic" in m}
+    meta0 = read_metadata(paths[0])
+    run0 = meta0[T.RUN_RECORD]
+    base = {k: v for k, v in run0.items() if not k.startswith("solver.") and k not in ("steady_state", "resumed_from")}
+    base.update(operating_point=json.dumps(plan.op, sort_keys=True), status="running")
+    rec = Recorder(block_size=int(layout[blocks[0]]["block_size"])).open(output, base, read_attachments(paths[0]))
+    for name, record in meta0.items():
+        if name != T.RUN_RECORD:
+            rec.add_metadata(name, (records or {}).get(name, record))
+    sink = RunningStats(rec)
+    for topic in blocks:
+        m = layout[topic]
+        sink.add_group(
+            topic,
+            json.loads(m["channel_names"]),
+            json.loads(m["units"]),
+            m.get("description", ""),
+            preview_rate=previews.get(topic),
+        )
+    parts = prepared.parts
+    checks: list[JoinCheck] = []
+    segments_md, totals = [], {"steps": 0, "newton_iterations": 0, "jacobian_updates": 0, "wall_time": 0.0}
+    simulated, t0_joined, t_last, samples, tail = 0.0, None, None, 0, None
+    n = len(plan.segments)
+    try:
+        for s, path in zip(plan.segments, paths):
+            shift = _shift(path, plan, s.index)
+            data = {t: replace(g, time=g.time + shift) for t, g in read_mcap(path, topics=blocks).items()}
+            md = read_metadata(path)[T.RUN_RECORD]
+            solver = {k: json.loads(md[f"solver.{k}"]) for k in (*totals, "simulated_time") if f"solver.{k}" in md}
+            t_begin = plan.hold + s.begin
+            if s.index > 0:
+                w = _join_window(model, parts, plan, s.begin, f_max)
+                checks.append(_check_join(s.index, t_begin, tail, data, *w, plan.speed(s.begin), plan, f_max))
+            lo = -math.inf if s.index == 0 else t_begin - 0.5 * plan.step
+            hi = math.inf if s.index == n - 1 else plan.hold + s.end - 0.5 * plan.step
+            for topic in blocks:
+                g = data.get(topic)
+                if g is None:
+                    continue
+                keep = (g.time >= lo) & (g.time < hi)
+                sink.append(topic, g.time[keep], g.values[keep])
+                if topic == blocks[0] and keep.any():
+                    samples += int(keep.sum())
+                    t0_joined = g.time[keep][0] if t0_joined is None else t0_joined
+                    t_last = g.time[keep][-1]
+            if s.index < n - 1:  # what the next join compares: the window before it
+                w_next = _join_window(model, parts, plan, plan.segments[s.index + 1].begin, f_max)[0]
+                t_next = plan.hold + s.end
+                tail = {}
+                for topic, g in data.items():
+                    keep = (g.time >= t_next - w_next - plan.step) & (g.time < t_next)
+                    tail[topic] = replace(g, time=g.time[keep], values=g.values[keep])
+            for k in totals:
+                totals[k] += solver.get(k, 0)
+            simulated += solver.get("simulated_time", 0.0)
+            segments_md.append(
+                {
+                    "index": s.index,
+                    "file": path.name,
+                    "from_rpm": s.from_rpm,
+                    "to_rpm": s.to_rpm,
+                    "ramp_start_s": plan.hold + s.ramp_start,
+                    "joined_from_s": t_begin if s.index else None,
+                    "joined_to_s": plan.hold + s.end,
+                    "steps": solver.get("steps", 0),
+                    "wall_time_s": solver.get("wall_time", 0.0),
+                }
+            )
+            del data
+        status = "completed"
+    except BaseException:
+        status = "failed: the join did not finish"
+        raise
+    finally:
+        summary: dict = dict(totals)
+        summary.update(
+            simulated_time=simulated,
+            recorded_time=float(t_last - t0_joined) if t_last is not None else 0.0,
+            samples=samples,
+            us_per_step=1e6 * totals["wall_time"] / max(totals["steps"], 1),
+            newton_iterations_per_step=totals["newton_iterations"] / max(totals["steps"], 1),
+        )
+        for k in ("settle", "steady_start"):
+            if f"solver.{k}" in run0:
+                summary[k] = json.loads(run0[f"solver.{k}"])
+        summary.update(sink.figures())
+        md = dict(base, status=status, **solver_metadata(summary))
+        if "steady_state" in run0:
+            md["steady_state"] = run0["steady_state"]
+        md.update(
+            segments=json.dumps(segments_md),
+            overlap=json.dumps({"rule": "ln(1/tol) / (zeta omega)", **asdict(plan.overlap)}),
+            joins=json.dumps([dict(asdict(c), continuous=c.continuous) for c in checks]),
+        )
+        if wall_time is not None:
+            md["segmented_wall_time_s"] = repr(float(wall_time))
+        rec.add_metadata(T.RUN_RECORD, md)
+        rec.close()
+    summary.update(
+        name=plan.op["name"],
+        speed_rpm=plan.op["from_rpm"],
+        torque=plan.op["torque"],
+        housing=run0.get("housing", "?"),
+        step_size=plan.step,
+        status=status,
+        steady_state=run0.get("steady_state", ""),
+        notes=[plan.overlap.describe()] + [c.describe() for c in checks],
+        joins=checks,
+        join_wall_time=time.perf_counter() - wall0,
+    )
+    return RunResult(output, "run-up", summary)
+
+
+def _join_window(model, parts, plan: SegmentPlan, tau: float, f_max: float) -> tuple[float, bool]:
+    """The compared window before the join at ramp time ``tau``: whole periods of the excitation at its speed
+    (:func:`~.steady_state.settle_window`), at most the overlap (where both segments record the ramp)."""
+    window, whole = settle_window(model, parts, plan.speed(tau), f_max, LONGEST_WINDOW)
+    if window > plan.overlap.seconds:
+        return plan.overlap.seconds, False
+    return window, whole

@@ -1,0 +1,217 @@
+"""A run-up in time-parallel segments on the Dask cluster of the studies (:func:`.runner.dask_client`).
+
+The plan, the segments and the join are :mod:`mbs_gearbox.simulate.segments`; this module runs the segments at
+the same time, one task each, and joins them. The segment files ``<output stem>.segNN.mcap`` stay beside the
+output until the join has succeeded. A segment whose worker is lost is run again (Dask ``retries``; it resumes
+from its partial file, :func:`~mbs_gearbox.simulate.segments.run_segment`); ``resume`` runs only the segments
+whose files are missing or not completed. One line per finished segment goes to stderr.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..model import GearboxModel
+from ..simulate.operating_point import RunResult
+from ..simulate.segments import (
+    SegmentPlan,
+    join_segments,
+    plan_segments,
+    run_segment,
+    runup_records,
+    segment_completed,
+)
+from .runner import _CACHE_ENV, RETRIES, _prepare_task, _shared_cache_dir, dask_client, warm_caches
+
+
+@dataclass
+class SegmentedResult:
+    """A joined segmented run-up.
+
+    Attributes
+    ----------
+    run : RunResult
+        The joined recording (its summary's ``notes`` hold the overlap rule and the join checks).
+    plan : SegmentPlan
+    ran : list of int
+        The segments simulated now (the others were complete from before, ``resume``).
+    segments : list of dict
+        Per segment simulated now: ``index``, ``status``, ``wall_time_s`` (its task), ``simulated_time_s``,
+        ``build_time_s``.
+    wall_time : float
+        Of the whole call [s].
+    timings : dict
+        ``plan_s``, ``cluster_start_s``, ``segments_s``, ``join_s``.
+    """
+
+    run: RunResult
+    plan: SegmentPlan
+    ran: list[int]
+    segments: list[dict] = field(default_factory=list)
+    wall_time: float = 0.0
+    timings: dict[str, float] = field(default_factory=dict)
+
+    def describe(self) -> str:
+        return (
+            f"{len(self.plan.segments)} segments ({len(self.ran)} run now) joined in {self.wall_time:.1f} s wall; "
+            + self.run.describe()
+        )
+
+
+def _segment_task(
+    model: GearboxModel, plan: SegmentPlan, index: int, output: str, cache_dir: str, warm: Any = None, **options
+) -> dict[str, Any]:
+    """Run one segment on a worker (after ``warm``, the reduced housing in the shared cache); a failure of the
+    segment is returned, not raised (Dask retries only a lost worker's segment, not a deterministic error)."""
+    os.environ[_CACHE_ENV] = cache_dir
+    t0 = time.perf_counter()
+    try:
+        r = run_segment(model, plan, index, Path(output), **options)
+    except Exception as exc:  # noqa: BLE001 - reported with the segment, the join is not attempted
+        return {
+            "index": index,
+            "status": f"failed: {type(exc).__name__}: {exc}",
+            "error": traceback.format_exc(limit=4),
+            "wall_time_s": time.perf_counter() - t0,
+        }
+    s = r.summary
+    return {
+        "index": index,
+        "status": s.get("status", "?"),
+        "wall_time_s": time.perf_counter() - t0,
+        "simulated_time_s": s.get("simulated_time", 0.0),
+        "build_time_s": s.get("build_time", 0.0),
+        "steps": s.get("steps", 0),
+    }
+
+
+def run_segmented_runup(
+    model: GearboxModel,
+    output: Path,
+    segments: int,
+    *,
+    from_rpm: float | None = None,
+    to_rpm: float | None = None,
+    ramp_time: float | None = None,
+    torque: float | None = None,
+    runup_name: str | None = None,
+    settle_time: float | None = None,
+    settle_tolerance: float | None = None,
+    rigid_housing: bool = False,
+    time_step: float | None = None,
+    scheduler: str | None = None,
+    n_workers: int | None = None,
+    resume: bool = False,
+    keep_segments: bool = False,
+    overlap: float | None = None,
+    retries: int = RETRIES,
+    progress: bool = True,
+) -> SegmentedResult:
+    """Run a run-up (the arguments of :func:`~mbs_gearbox.simulate.operating_point.run_runup`) as ``segments``
+    segments at the same time and join them into ``output``.
+
+    Parameters
+    ----------
+    scheduler, n_workers
+        A Dask scheduler's address, or a local cluster of ``n_workers`` processes (default: one per segment, at
+        most one per core), see :func:`.runner.dask_client`.
+    resume : bool
+        Keep the segment files that hold their segment completed; run only the others.
+    keep_segments : bool
+        Keep the segment files after the join.
+    overlap : float, optional
+        The overlap [s] instead of the decay rule (:mod:`mbs_gearbox.simulate.segments`).
+    retries : int
+        Extra attempts of a segment whose worker was lost.
+
+    Raises
+    ------
+    RuntimeError
+        A segment did not complete (its file is kept; the message names it and why).
+    """
+    from distributed import as_completed
+
+    t_start = time.perf_counter()
+    output = Path(output).resolve()  # workers may run in another directory
+    output.parent.mkdir(parents=True, exist_ok=True)
+    plan, prepared = plan_segments(
+        model,
+        segments,
+        from_rpm,
+        to_rpm,
+        ramp_time,
+        torque,
+        runup_name,
+        settle_time,
+        settle_tolerance,
+        rigid_housing,
+        time_step,
+        overlap,
+    )
+    timings = {"plan_s": time.perf_counter() - t_start}
+    if progress:
+        print(f"{segments} segments; {plan.overlap.describe()}", file=sys.stderr)
+    paths = plan.segment_paths(output)
+    todo = [s.index for s in plan.segments if not (resume and segment_completed(paths[s.index], plan, s.index))]
+    for i in todo:
+        paths[i].unlink(missing_ok=True)  # a stale or foreign file: the segment starts over
+    rows: list[dict] = []
+    if todo:
+        t_cluster = time.perf_counter()
+        client, close = dask_client(scheduler, n_workers or min(len(todo), os.cpu_count() or 1))
+        timings["cluster_start_s"] = time.perf_counter() - t_cluster
+        t_run = time.perf_counter()
+        try:
+            cache_dir = _shared_cache_dir()
+            warm = client.submit(_prepare_task, model, rigid_housing, cache_dir, warm_caches, retries=retries)
+            options = {"time_step": time_step, "settle_tolerance": settle_tolerance}
+            futures = [
+                client.submit(
+                    _segment_task,
+                    model,
+                    plan,
+                    i,
+                    str(paths[i]),
+                    cache_dir,
+                    warm,
+                    retries=retries,
+                    pure=False,
+                    **options,
+                )
+                for i in todo
+            ]
+            records = runup_records(prepared, plan)  # on this process while the segments run
+            for fut in as_completed(futures):
+                row = fut.result()
+                rows.append(row)
+                if progress:
+                    sim, wall = row.get("simulated_time_s", 0.0), row["wall_time_s"]
+                    print(
+                        f"[{len(rows)}/{len(todo)}] segment {row['index']}: {row['status']}, {sim:.4g} s simulated "
+                        f"in {wall:.1f} s ({sim / wall if wall > 0 else 0.0:.3g} s/s)",
+                        file=sys.stderr,
+                    )
+        finally:
+            close()
+        timings["segments_s"] = time.perf_counter() - t_run
+    else:
+        records = runup_records(prepared, plan)
+    failed = [r for r in rows if r["status"] != "completed"]
+    if failed:
+        raise RuntimeError(
+            "segments did not complete (their files are kept; rerun with --resume): "
+            + "; ".join(f"segment {r['index']} ({paths[r['index']].name}): {r['status']}" for r in failed)
+        )
+    t_join = time.perf_counter()
+    run = join_segments(plan, paths, output, prepared, records, wall_time=time.perf_counter() - t_start)
+    timings["join_s"] = time.perf_counter() - t_join
+    if not keep_segments:
+        for p in paths:
+            p.unlink(missing_ok=True)
+    return SegmentedResult(run, plan, sorted(r["index"] for r in rows), rows, time.perf_counter() - t_start, timings)
