@@ -241,10 +241,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_runup(args: argparse.Namespace) -> int:
     from .simulate.operating_point import run_runup
 
-    output, resume = _sim_output(args)
     start, end = getattr(args, "from"), args.to
     if start is not None and start == end:
         raise UsageError(f"--from and --to must differ (a run-up changes the speed), both are {end:g} rpm")
+    if args.segments is not None:
+        return _segmented_runup(args, start, end)
+    given = [f"--{o}" for o in ("workers", "scheduler", "overlap") if getattr(args, o) is not None]
+    if given or args.keep_segments:
+        raise UsageError(f"{', '.join(given + ['--keep-segments'] * args.keep_segments)} need --segments N")
+    output, resume = _sim_output(args)
     model = _load(args)
     return _simulate(
         output,
@@ -264,6 +269,45 @@ def _cmd_runup(args: argparse.Namespace) -> int:
             resume=resume,
         ),
     )
+
+
+def _segmented_runup(args: argparse.Namespace, start: float | None, end: float | None) -> int:
+    """``runup --segments N``: the segments on a Dask cluster, joined (``--resume FILE``: the joined output
+    whose segment files are beside it)."""
+    from .studies.segmented_runup import run_segmented_runup
+
+    if args.output is None and args.resume is None:
+        raise UsageError("--output FILE.mcap is required (or --resume FILE.mcap, which then is the output)")
+    output = _output_file(args.output if args.output is not None else args.resume)
+    if args.resume is not None and Path(args.resume).resolve() != output.resolve():
+        raise UsageError(f"--resume {args.resume}: with --segments, resume the output ({output}) itself")
+    model = _load(args)
+    try:
+        result = run_segmented_runup(
+            model,
+            output,
+            args.segments,
+            from_rpm=start,
+            to_rpm=end,
+            ramp_time=args.time,
+            torque=args.torque,
+            runup_name=args.runup,
+            settle_time=args.settle,
+            settle_tolerance=args.settle_tol,
+            rigid_housing=args.rigid_housing,
+            time_step=args.step,
+            scheduler=args.scheduler,
+            n_workers=args.workers,
+            resume=args.resume is not None,
+            keep_segments=args.keep_segments,
+            overlap=args.overlap,
+            progress=not args.quiet,
+        )
+    except RuntimeError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    print(result.describe())
+    return 0
 
 
 def _cmd_recover(args: argparse.Namespace) -> int:
@@ -543,6 +587,44 @@ def _parser() -> argparse.ArgumentParser:
         "--torque", type=_number("runups.torque"), default=None, help="output torque [N m] (default: the run-up's)"
     )
     sim_options(s)
+    g = s.add_argument_group(
+        "time-parallel run-up",
+        "--segments N splits the ramp into N segments that run at the same time on a Dask cluster and are joined "
+        "into one recording like a sequential run-up's. Each segment after the first starts steady at the speed "
+        "of the ramp one overlap before its part, with the shafts at the run-up's angles; the overlap is "
+        "ln(1/settle_tolerance) / (zeta omega) of the slowest-decaying elastic mode. Each join is checked (shaft "
+        "angles, band levels) and reported in the run metadata. The segment files (out.seg00.mcap, ... for -o "
+        "out.mcap) stay until the join succeeds; --resume out.mcap runs only the segments whose files are missing "
+        "or not completed.",
+    )
+    g.add_argument(
+        "--segments",
+        type=_bounded(1, 4096, "", integer=True),
+        default=None,
+        metavar="N",
+        help="number of segments (time-parallel)",
+    )
+    g.add_argument(
+        "--workers",
+        type=_bounded(1, 1024, "", integer=True),
+        default=None,
+        metavar="K",
+        help="local Dask workers (default: one per segment, at most one per core)",
+    )
+    g.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="address of a running Dask scheduler (default: local cluster)",
+    )
+    g.add_argument(
+        "--overlap",
+        type=_bounded(0.0, 3600.0, "s"),
+        default=None,
+        metavar="S",
+        help="overlap of the segments [s] (default: from the slowest-decaying mode)",
+    )
+    g.add_argument("--keep-segments", action="store_true", help="keep the segment files after the join")
     s.set_defaults(func=_cmd_runup)
 
     s = sub.add_parser(

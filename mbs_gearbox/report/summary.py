@@ -74,6 +74,8 @@ def _run_info(run: Run) -> dict[str, object]:
     settle = run.solver.get("settle")
     if isinstance(settle, dict):
         info["settle"] = settle
+    if isinstance(rec.get("joins"), list):  # a segmented run-up (mbs_gearbox.simulate.segments)
+        info["segmented"] = {"segments": rec.get("segments"), "overlap": rec.get("overlap"), "joins": rec["joins"]}
     if run.kinematics is not None:
         g = run.group(run.input_topic)
         w = g.channel("speed")
@@ -336,6 +338,27 @@ def _table(header: list[str], rows: list[list[object]]) -> list[str]:
     return out + [""]
 
 
+def _segmented_lines(seg: dict | None) -> list[str]:
+    """A segmented run-up's overlap and its joins' checks, a jump above the tolerance in bold."""
+    if not seg:
+        return []
+    ov = seg.get("overlap") or {}
+    mode = f" of mode {ov['mode'] + 1} ({_g(ov.get('frequency_hz'))} Hz, zeta {_g(ov.get('damping_ratio'))})"
+    lines = [
+        f"- segmented run-up: {len(seg.get('segments') or [])} segments joined, overlap {_g(ov.get('seconds'))} s "
+        f"= {ov.get('rule', '?')}" + (mode if ov.get("mode", -1) >= 0 else " (given)")
+    ]
+    for j in seg["joins"]:
+        what = "continuous" if j.get("continuous") else "**JUMP above the settling tolerance**"
+        lines.append(
+            f"  - join {j['join']} at {_g(j['time'])} s ({_g(j['speed_rpm'])} rpm): {what}; band levels differ by "
+            f"{_g(100 * j['residual'])} % of the fluctuation RMS ({_g(j['band_hz'])} Hz band, tolerance "
+            f"{_g(100 * j['tolerance'])} %), shaft angles by {_g(j['angle_jump_rad'])} rad (limit "
+            f"{_g(j['angle_limit_rad'])} rad)"
+        )
+    return lines
+
+
 def summary_markdown(s: dict[str, object]) -> str:
     """Markdown rendering of :func:`build_summary`'s dict."""
     run = s["run"]
@@ -349,6 +372,7 @@ def summary_markdown(s: dict[str, object]) -> str:
             f"- settling: residual {_g(settle.get('residual'))} (tolerance {_g(settle.get('tolerance'))}), "
             f"settled {settle.get('settled')}{flag}"
         )
+    lines += _segmented_lines(run.get("segmented"))
     lines += [f"- **warning**: {w}" for w in s.get("warnings", [])]
     lines += [
         f"- file: `{run['file']}`, kind: **{run['kind']}**, status: {run.get('status')}",

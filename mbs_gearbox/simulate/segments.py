@@ -10,10 +10,13 @@ ramp, where its start transient decays, is not part of the joined result. Its sh
 do: the input shaft's angle at the segment's ramp start is the run-up's angle at that time (``ramp_angle`` of
 :func:`~.operating_point.run_runup`), so the mesh phase, the ripple orders and an imbalance carry on.
 
-**Overlap rule**: ``overlap = ln(1 / tol) / (zeta omega)`` of the slowest-decaying elastic mode of the coupled
+**Overlap rule**: ``overlap = ln(A / tol) / (zeta omega)`` of the slowest-decaying elastic mode of the coupled
 linear model at the start speed below ``solver.max_frequency`` (modes below :data:`RIGID_HZ` are rigid-body
-modes and left out), ``tol = solver.settle_tolerance``: a start transient of that mode has fallen to ``tol`` of
-its start amplitude when the segment's part of the result begins.
+modes and left out), ``tol = solver.settle_tolerance``, ``A =`` :data:`START_AMPLITUDE`: a start transient of that
+mode up to ``A`` times the steady fluctuation has fallen to ``tol`` of the fluctuation when the segment's part of
+the result begins. (With ``A = 1`` the quick start's join at 4000 rpm/s differed by 2.1 % in the 500 Hz band,
+above its 1 % tolerance: the kink where a segment's ramp starts rings the 450 Hz mode at about twice the
+steady level; with ``A = 10`` by 0.2 %, as the decay predicts.)
 
 :func:`join_segments` writes the joined recording through the :class:`~mbs_gearbox.record.Recorder`: the topics,
 channel metadata, preview topics, attachments and metadata records of a sequential run-up, the global times and
@@ -52,6 +55,9 @@ from mbs_gearbox.simulate.steady_state import residual_channels, settle_window
 
 #: modes below this natural frequency [Hz] are rigid-body (or controller) modes, not elastic ones
 RIGID_HZ = 1.0
+#: a segment's start transient (the steady start's remainder, the kink where its ramp starts) as a multiple of the
+#: steady fluctuation in a band, that the overlap lets decay to the settling tolerance
+START_AMPLITUDE = 10.0
 #: largest difference of a shaft angle between two segments on their overlap, in samples of its rotation
 #: (|d theta| <= ANGLE_SAMPLES |omega| dt): a time offset of one sample shows as one
 ANGLE_SAMPLES = 0.1
@@ -64,7 +70,7 @@ class Overlap:
     Attributes
     ----------
     seconds : float
-        ``ln(1 / tolerance) / (zeta omega)`` [s].
+        ``ln(START_AMPLITUDE / tolerance) / (zeta omega)`` [s].
     mode : int
         Index of the mode among the coupled modes (sorted by frequency).
     frequency_hz, damping_ratio : float
@@ -79,14 +85,17 @@ class Overlap:
 
     def describe(self) -> str:
         return (
-            f"overlap {1e3 * self.seconds:.4g} ms = ln(1/{self.tolerance:g}) / (zeta omega) of mode {self.mode + 1} "
-            f"({self.frequency_hz:.1f} Hz, zeta {self.damping_ratio:.3g}), the slowest-decaying elastic mode"
+            f"overlap {1e3 * self.seconds:.4g} ms = ln({START_AMPLITUDE:g}/{self.tolerance:g}) / (zeta omega) of mode "
+            f"{self.mode + 1} ({self.frequency_hz:.1f} Hz, zeta {self.damping_ratio:.3g}), the slowest-decaying "
+            "elastic mode"
+            if self.mode >= 0
+            else f"overlap {1e3 * self.seconds:.4g} ms (given)"
         )
 
 
 def decay_overlap(frequency_hz: np.ndarray, damping_ratio: np.ndarray, tolerance: float, f_max: float) -> Overlap:
-    """The overlap after which every elastic mode up to ``f_max`` [Hz] has decayed to ``tolerance`` of its start
-    amplitude: ``ln(1 / tolerance) / min(zeta omega)`` over the modes in ``[RIGID_HZ, f_max]``.
+    """The overlap after which every elastic mode up to ``f_max`` [Hz] has decayed from :data:`START_AMPLITUDE` to
+    ``tolerance``: ``ln(START_AMPLITUDE / tolerance) / min(zeta omega)`` over the modes in ``[RIGID_HZ, f_max]``.
 
     Raises
     ------
@@ -95,11 +104,11 @@ def decay_overlap(frequency_hz: np.ndarray, damping_ratio: np.ndarray, tolerance
 
     Examples
     --------
-    A 2 % mode at 420 Hz decays with 1 / (zeta omega) = 19 ms; to 1 % in 4.6 of those:
+    A 2 % mode at 420 Hz decays with 1 / (zeta omega) = 19 ms; from 10 to 0.01 in ln(1000) = 6.9 of those:
 
     >>> o = decay_overlap(np.array([0.0, 420.0, 900.0]), np.array([0.0, 0.02, 0.01]), 0.01, 4000.0)
     >>> o.mode, round(o.seconds, 4)
-    (1, 0.0873)
+    (1, 0.1309)
     """
     f, z = np.asarray(frequency_hz, float), np.asarray(damping_ratio, float)
     elastic = np.flatnonzero((f >= RIGID_HZ) & (f <= f_max))
@@ -111,7 +120,8 @@ def decay_overlap(frequency_hz: np.ndarray, damping_ratio: np.ndarray, tolerance
         raise ValueError(
             f"mode {k + 1} ({f[k]:.1f} Hz) has no damping (zeta {z[k]:g}): a segment's start transient never decays"
         )
-    return Overlap(math.log(1.0 / tolerance) / (z[k] * 2 * np.pi * f[k]), k, float(f[k]), float(z[k]), tolerance)
+    rate = z[k] * 2 * np.pi * f[k]
+    return Overlap(float(math.log(START_AMPLITUDE / tolerance) / rate), k, float(f[k]), float(z[k]), tolerance)
 
 
 def coupled_overlap(prepared, speed_rpm: float, tolerance: float, rigid_housing: bool) -> Overlap:
@@ -549,7 +559,7 @@ def join_segments(
             md["steady_state"] = run0["steady_state"]
         md.update(
             segments=json.dumps(segments_md),
-            overlap=json.dumps({"rule": "ln(1/tol) / (zeta omega)", **asdict(plan.overlap)}),
+            overlap=json.dumps({"rule": f"ln({START_AMPLITUDE:g}/tol) / (zeta omega)", **asdict(plan.overlap)}),
             joins=json.dumps([dict(asdict(c), continuous=c.continuous) for c in checks]),
         )
         if wall_time is not None:
