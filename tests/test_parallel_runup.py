@@ -29,8 +29,9 @@ from mbs_gearbox.simulate.segments import (
 )
 from mbs_gearbox.studies.segmented_runup import run_segmented_runup
 
-#: the quick start's acceleration (1000 -> 3000 rpm in 0.5 s) over 0.15 s of ramp, rigid housing (cheap)
-RAMP = {"from_rpm": 1000.0, "to_rpm": 1600.0, "ramp_time": 0.15}
+#: the quick start's acceleration (1000 -> 3000 rpm in 0.5 s) over 0.2 s of ramp (two segments of 0.1 s, longer
+#: than the 87 ms overlap), rigid housing (cheap)
+RAMP = {"from_rpm": 1000.0, "to_rpm": 1800.0, "ramp_time": 0.2}
 
 
 @pytest.fixture(scope="module")

@@ -328,20 +328,23 @@ def _resumable(path: Path) -> bool:
     return not (st.complete and st.status == "completed")
 
 
-def segment_completed(path: Path, plan: SegmentPlan, index: int) -> bool:
-    """``path`` holds segment ``index`` of ``plan``, completed (closed, status ``completed``, its operating
-    point the segment's)."""
+def segment_state(path: Path, plan: SegmentPlan, index: int) -> str:
+    """What ``path`` holds of segment ``index`` of ``plan``: ``"completed"`` (closed, status completed),
+    ``"partial"`` (interrupted, failed or killed: a run resumes it), ``"other"`` (another run, or unreadable) or
+    ``"missing"``."""
     path = Path(path)
     if not path.is_file():
-        return False
-    st = recording_state(path)
-    if not (st.complete and st.status == "completed"):
-        return False
-    op = json.loads(read_metadata(path).get(T.RUN_RECORD, {}).get("operating_point", "{}"))
+        return "missing"
+    try:
+        st = recording_state(path)
+        op = json.loads(read_metadata(path).get(T.RUN_RECORD, {}).get("operating_point", "{}"))
+    except (ValueError, OSError):
+        return "other"
     s = plan.segments[index]
     want = {"from_rpm": s.from_rpm, "to_rpm": s.to_rpm, "time": s.ramp_time, "torque": plan.op["torque"]}
-    same = all(op.get(k) == v for k, v in want.items()) and op.get("ramp_angle") == s.ramp_angle
-    return same
+    if not (all(op.get(k) == v for k, v in want.items()) and op.get("ramp_angle") == s.ramp_angle):
+        return "other"
+    return "completed" if st.complete and st.status == "completed" else "partial"
 
 
 @dataclass(frozen=True)
@@ -494,6 +497,8 @@ def join_segments(
     try:
         for s, path in zip(plan.segments, paths):
             shift = _shift(path, plan, s.index)
+            if s.index == 0 and shift != 0.0:
+                raise ValueError(f"{path.name}: segment 0 holds its start speed {shift:+.6g} s longer than planned")
             data = {t: replace(g, time=g.time + shift) for t, g in read_mcap(path, topics=blocks).items()}
             md = read_metadata(path)[T.RUN_RECORD]
             solver = {k: json.loads(md[f"solver.{k}"]) for k in (*totals, "simulated_time") if f"solver.{k}" in md}

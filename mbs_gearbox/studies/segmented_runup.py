@@ -9,6 +9,7 @@ whose files are missing or not completed. One line per finished segment goes to 
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 import time
@@ -18,6 +19,8 @@ from pathlib import Path
 from typing import Any
 
 from ..model import GearboxModel
+from ..record import read_metadata
+from ..record import topics as T
 from ..simulate.operating_point import RunResult
 from ..simulate.segments import (
     SegmentPlan,
@@ -25,7 +28,7 @@ from ..simulate.segments import (
     plan_segments,
     run_segment,
     runup_records,
-    segment_completed,
+    segment_state,
 )
 from .runner import _CACHE_ENV, RETRIES, _prepare_task, _shared_cache_dir, dask_client, warm_caches
 
@@ -43,7 +46,7 @@ class SegmentedResult:
         The segments simulated now (the others were complete from before, ``resume``).
     segments : list of dict
         Per segment simulated now: ``index``, ``status``, ``wall_time_s`` (its task), ``simulated_time_s``,
-        ``build_time_s``.
+        ``build_time_s`` (build and steady start), ``solver_wall_s`` (time integration), ``hold_s``, ``steps``.
     wall_time : float
         Of the whole call [s].
     timings : dict
@@ -81,12 +84,15 @@ def _segment_task(
             "wall_time_s": time.perf_counter() - t0,
         }
     s = r.summary
+    op = json.loads(read_metadata(r.output)[T.RUN_RECORD]["operating_point"])
     return {
         "index": index,
         "status": s.get("status", "?"),
         "wall_time_s": time.perf_counter() - t0,
         "simulated_time_s": s.get("simulated_time", 0.0),
         "build_time_s": s.get("build_time", 0.0),
+        "solver_wall_s": s.get("wall_time", 0.0),
+        "hold_s": op["hold"],
         "steps": s.get("steps", 0),
     }
 
@@ -122,7 +128,8 @@ def run_segmented_runup(
         A Dask scheduler's address, or a local cluster of ``n_workers`` processes (default: one per segment, at
         most one per core), see :func:`.runner.dask_client`.
     resume : bool
-        Keep the segment files that hold their segment completed; run only the others.
+        Keep the segment files that hold their segment completed and run only the others (a partial one from
+        where it stopped).
     keep_segments : bool
         Keep the segment files after the join.
     overlap : float, optional
@@ -158,9 +165,11 @@ def run_segmented_runup(
     if progress:
         print(f"{segments} segments; {plan.overlap.describe()}", file=sys.stderr)
     paths = plan.segment_paths(output)
-    todo = [s.index for s in plan.segments if not (resume and segment_completed(paths[s.index], plan, s.index))]
+    state = [segment_state(paths[s.index], plan, s.index) if resume else "missing" for s in plan.segments]
+    todo = [i for i, st in enumerate(state) if st != "completed"]
     for i in todo:
-        paths[i].unlink(missing_ok=True)  # a stale or foreign file: the segment starts over
+        if state[i] != "partial":  # a file of an earlier run or of another one: the segment starts over
+            paths[i].unlink(missing_ok=True)
     rows: list[dict] = []
     if todo:
         t_cluster = time.perf_counter()
