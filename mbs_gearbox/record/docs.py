@@ -31,6 +31,12 @@ Shaft names, pair names, bearing names, mount names and point names are those of
   `{{"kind": "operating_point", "speed_rpm", "torque", "duration"}}` or
   `{{"kind": "runup", "from_rpm", "to_rpm", "time", "torque"}}`), package versions, `status`, solver
   statistics (steps, Newton iterations, Jacobian updates, wall time), and `resumed_from` for a resumed run.
+  A run-up segment (`runup --segments`) has `ramp_angle` (input shaft angle where its ramp starts [rad]) in its
+  `operating_point`; the joined run-up has the whole run-up's, and `segments` (JSON list: per segment its speeds,
+  global ramp start and joined interval [s], steps, wall time), `overlap` (JSON: the rule, `seconds`, the `mode`
+  that sets it with `frequency_hz`, `damping_ratio`, `tolerance`) and `joins` (JSON list: per join its `time`
+  [s], `speed_rpm`, compared `window` [s], band-level `residual` and `band_hz`, `angle_jump_rad` against
+  `angle_limit_rad`, `tolerance`, `continuous`) and `segmented_wall_time_s` (of the whole segmented run).
   `status` is `running` while the run records (a file left so by a killed process is partial, see below),
   then `completed`, `failed: <message>` or `interrupted at t = <time> s of <end> s` (SIGINT or SIGTERM);
   `recover` writes `recovered (process ended at t = <last sample> s)` and keeps the old one under

@@ -421,7 +421,7 @@ def _check_join(
 
     jump, limit = 0.0, float("inf")
     for topic in prev:
-        if T.SHAFT_SPEED.item_of(topic) is None or topic not in nxt:
+        if (T.SHAFT_SPEED.item_of(topic) is None and T.ROTOR_SPEED.item_of(topic) is None) or topic not in nxt:
             continue
         a, b = pair(topic)
         if len(a):
