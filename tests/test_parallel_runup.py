@@ -191,3 +191,32 @@ def test_join_check_reports_a_time_offset():
     assert same.continuous and same.angle_jump_rad == 0.0
     assert not shifted.continuous and "JUMP" in shifted.describe()
     assert math.isclose(shifted.angle_jump_rad, w * step, rel_tol=1e-6)
+
+
+def test_plan_segments_boundaries_and_angles():
+    """The segments tile the ramp on whole steps, each starts one overlap (rounded down to a step) before its
+    part at the ramp's speed there, and its ramp angle is the sequential run-up's drive angle at that time
+    (``SpeedProfile.angle`` of the sequential profile, an independent formula); more segments than the overlap
+    allows is an error naming the fix.
+
+    Catches: a ramp angle that forgets the hold (off by omega0 H), boundaries off the step grid (samples of two
+    segments on different grids), a segment that starts after its part begins (no overlap), gaps between parts."""
+    from mbs_gearbox.mbs.drive import SpeedProfile
+    from mbs_gearbox.simulate.segments import plan_segments
+
+    model = load("models/quickstart.toml")
+    plan, _ = plan_segments(model, 3, rigid_housing=True, from_rpm=1000.0, to_rpm=3000.0, ramp_time=0.5)
+    w0, alpha = 1000.0 * math.pi / 30, 2000.0 * math.pi / 30 / 0.5
+    sequential = SpeedProfile(w0, alpha, hold=plan.hold)
+    segs = plan.segments
+    assert segs[0].begin == 0.0 and segs[-1].end == 0.5 and segs[0].ramp_angle is None
+    for a, b in zip(segs, segs[1:]):
+        assert a.end == b.begin
+    for s in segs[1:]:
+        for x in (s.begin, s.end, s.ramp_start):
+            assert abs(x / plan.step - round(x / plan.step)) < 1e-6
+        assert 0.0 <= s.begin - s.ramp_start - plan.overlap.seconds < plan.step + 1e-12
+        assert math.isclose(s.from_rpm * math.pi / 30, sequential.speed(plan.hold + s.ramp_start), rel_tol=1e-12)
+        assert math.isclose(s.ramp_angle, sequential.angle(plan.hold + s.ramp_start), rel_tol=1e-12)
+    with pytest.raises(ValueError, match="shorter than the overlap"):
+        plan_segments(model, 8, rigid_housing=True, from_rpm=1000.0, to_rpm=3000.0, ramp_time=0.5)

@@ -232,8 +232,8 @@ def plan_segments(
     Raises
     ------
     ValueError
-        ``n`` < 1; a model that records every n-th step only, has worm pairs or no static state; segments
-        shorter than the overlap.
+        ``n`` < 1; a model that records every n-th step only, has worm pairs, harmonic forces at fixed
+        frequencies or no static state; segments shorter than the overlap.
     """
     if not (isinstance(n, int) and n >= 1):
         raise ValueError(f"the number of segments must be an integer >= 1, got {n!r}")
@@ -244,6 +244,12 @@ def plan_segments(
             f"{model.path or 'model'}: solver.record_rate = {model.solver.record_rate:g} Hz records less than every "
             f"step ({step:g} s); a segmented run-up needs solver.record_rate = 0, so that the samples of all "
             "segments lie on one time grid"
+        )
+    fixed = [h.name for h in model.excitations.harmonic_force if h.frequencies]
+    if fixed:
+        raise ValueError(
+            f"{model.path or 'model'}: harmonic forces {fixed} at fixed frequencies: their phase runs with each "
+            "segment's own time, so a segmented run-up would restart it at every segment; run this model sequentially"
         )
     tol = model.solver.settle_tolerance if settle_tolerance is None else settle_tolerance
     parts = derive(model, torque=op["torque"])
