@@ -284,6 +284,7 @@ def _run(
     settle_tolerance: float | None = None,
     resume: Path | None = None,
     ramp_angle: float | None = None,
+    records: bool = True,
 ) -> RunResult:
     wall0 = time.perf_counter()
     tol = model.solver.settle_tolerance if settle_tolerance is None else settle_tolerance
@@ -363,7 +364,7 @@ def _run(
     base_md = run_metadata(model.sha256, step, op, status="running", housing=housing, **extra)
     rec = Recorder().open(written, base_md, attachments)
     rec.add_metadata("gearbox", {"json": json.dumps(gearbox_kinematics(model, gb))})
-    for name, record in run_records(prepared, op, rigid_housing=gb.housing is None).items():
+    for name, record in (run_records(prepared, op, rigid_housing=gb.housing is None) if records else {}).items():
         rec.add_metadata(name, record)
     sink = RunningStats(rec)
     hold = HoldingSink(sink)
@@ -571,6 +572,7 @@ def run_runup(
     settle_tolerance: float | None = None,
     resume: Path | None = None,
     ramp_angle: float | None = None,
+    records: bool = True,
 ) -> RunResult:
     """Ramp the input speed linearly from ``from_rpm`` to ``to_rpm`` over ``ramp_time`` [s], recording all of it,
     after showing the start steady at ``from_rpm``.
@@ -579,7 +581,9 @@ def run_runup(
     :func:`run_operating_point`. ``ramp_angle`` [rad]: the input shaft's angle where the ramp starts (None: the
     angle the shaft reaches from 0 at t = 0 over the hold), so that a segment of a longer run-up
     (:mod:`mbs_gearbox.studies.segmented_runup`) turns its shafts as the whole run-up does; it is part of the
-    recorded operating point.
+    recorded operating point. ``records`` False leaves out the coupled modes and the mesh tables
+    (``frequency.modes.run_records``, the costliest part of a short run's set-up): a segment's joined file takes
+    the whole run-up's.
     """
     opd = runup_operating_point(model, from_rpm, to_rpm, ramp_time, torque, runup_name, settle_time)
     if ramp_angle is not None:
@@ -603,6 +607,7 @@ def run_runup(
         settle_tolerance,
         resume,
         ramp_angle,
+        records,
     )
 
 

@@ -321,6 +321,7 @@ def run_segment(
         settle_tolerance=settle_tolerance,
         resume=resume,
         ramp_angle=s.ramp_angle,
+        records=False,  # the joined file records the whole run-up's modes (runup_records)
     )
 
 
@@ -466,9 +467,9 @@ def join_segments(
 ) -> RunResult:
     """Join the completed segment recordings ``paths`` of ``plan`` into the run-up recording ``output``.
 
-    ``records`` replace metadata records of segment 0 by name (the ``modes`` over the whole run-up's speed
-    range); ``wall_time`` [s] of the whole segmented run is recorded. Returns the joined run's result; its notes
-    hold the overlap rule and every join's check.
+    ``records`` replace or add metadata records of segment 0 by name (the ``modes`` over the whole run-up's
+    speed range and the ``mesh_ste``, which the segments leave out); ``wall_time`` [s] of the whole segmented
+    run is recorded. Returns the joined run's result; its notes hold the overlap rule and every join's check.
     """
     wall0 = time.perf_counter()
     model = prepared.model
@@ -482,9 +483,13 @@ def join_segments(
     base = {k: v for k, v in run0.items() if not k.startswith("solver.") and k not in ("steady_state", "resumed_from")}
     base.update(operating_point=json.dumps(plan.op, sort_keys=True), status="running")
     rec = Recorder(block_size=int(layout[blocks[0]]["block_size"])).open(output, base, read_attachments(paths[0]))
+    records = records or {}
     for name, record in meta0.items():
         if name != T.RUN_RECORD:
-            rec.add_metadata(name, (records or {}).get(name, record))
+            rec.add_metadata(name, records.get(name, record))
+    for name, record in records.items():
+        if name not in meta0:
+            rec.add_metadata(name, record)
     sink = RunningStats(rec)
     for topic in blocks:
         m = layout[topic]
