@@ -172,7 +172,6 @@ def test_window_lift_worm_runs_with_the_worm_ratio():
     """Seed paper 003 model (rigid housing): the wheel turns at z1/z2 of the rotor speed and the mean
     mesh normal force carries the 3 N m output torque: F_n = T / (r2 cos(a_n) cos(gamma))."""
     from mbs_gearbox.mbs import build_gearbox
-    from mbs_gearbox.model import load
     from mbs_gearbox.parts import prepare
 
     class Mem(_Sink):
@@ -182,7 +181,7 @@ def test_window_lift_worm_runs_with_the_worm_ratio():
         def append(self, topic, t, v):
             self.d.setdefault(topic, []).append(np.atleast_2d(v))
 
-    m = load(MODELS / "window_lift_worm.toml")
+    m = _window_lift()
     gb = build_gearbox(prepare(m), rigid_housing=True, record_period=1e-4)
     sink = Mem()
     sim = Simulation(gb.mbs, IntegratorSettings(step=5e-5, spectral_radius=0.8, progress=False), gb.sensors, sink)
@@ -197,15 +196,33 @@ def test_window_lift_worm_runs_with_the_worm_ratio():
     assert np.mean(mesh) == pytest.approx(g.normal_force(3.0), rel=0.01)
 
 
-def _window_lift(stiffness_variation: bool = True):
+#: a stiff PI speed loop on the rotor (the seed model's 10 Hz loop stands for the DC motor's torque-speed slope and
+#: lets the rotor lag while it spins up from the kinematic start): these tests check the worm mechanism at 6500 rpm
+STIFF_DRIVE = {
+    "shaft": "rotor",
+    "speed_rpm": 6500.0,
+    "kind": "motor",
+    "controller_kp": 1000.0,
+    "controller_ki": 62831.9,
+}
+
+
+def _window_lift_dict(stiffness_variation: bool = True, imbalance: bool = True) -> dict:
     import tomllib
 
-    from mbs_gearbox.model import from_dict
-
     d = tomllib.loads((MODELS / "window_lift_worm.toml").read_text())
+    d["drive"] = dict(STIFF_DRIVE)
     if not stiffness_variation:
         d["gear_pairs"][0]["stiffness_variation"] = []
-    return from_dict(d, str(MODELS / "window_lift_worm.toml"))
+    if not imbalance:
+        d["excitations"].pop("imbalance", None)
+    return d
+
+
+def _window_lift(stiffness_variation: bool = True, imbalance: bool = True):
+    from mbs_gearbox.model import from_dict
+
+    return from_dict(_window_lift_dict(stiffness_variation, imbalance), str(MODELS / "window_lift_worm.toml"))
 
 
 def test_statics_wheel_bearing_carries_the_worm_force_components():
@@ -228,9 +245,10 @@ def test_statics_wheel_bearing_carries_the_worm_force_components():
 
 def test_time_domain_matches_the_harmonic_sweep_on_the_worm_model():
     """Two independent solvers of the same linear dynamics: the Exudyn run (worm node turned by
-    Rx(-90 deg), bearing frames J0 = A0, body-fixed imbalance) and the linearised harmonic solution
-    (crossed axes, no turned nodes). Without the stiffness fluctuation the system is linear and time
-    invariant, so the H1 (STE + imbalance, coherent) and H2 (STE) lines of every bearing force must
+    Rx(-90 deg), bearing frames J0 = A0) and the linearised harmonic solution (crossed axes, no turned nodes).
+    Without the stiffness fluctuation the system is linear and time invariant, so the H1 and H2 lines of the STE
+    (the imbalance left out: the sweep keeps it on a line of its own, without its phase to the STE's, while
+    the time domain adds the two) of every bearing force must
     agree. Exactly 2 wheel revolutions after 0.3 s settling: every line falls on a DFT bin (no leakage).
     1 % covers the generalized-alpha amplitude error (92 steps per H2 period, rho_inf 0.8: < 0.1 %) and
     the decayed start transient; measured agreement 0.1 %."""
@@ -245,7 +263,7 @@ def test_time_domain_matches_the_harmonic_sweep_on_the_worm_model():
         def append(self, topic, t, v):
             self.d.setdefault(topic, []).append(np.atleast_2d(v))
 
-    m = _window_lift(stiffness_variation=False)
+    m = _window_lift(stiffness_variation=False, imbalance=False)
     T_w = 60 * 73 / 6500
     per_rev = 6740
     dt = T_w / per_rev
@@ -272,15 +290,11 @@ def _window_lift_in_a_box(housing: str):
     """The window-lift gear motor with the rotor on two journals in the end walls of a closed box and the
     wheel shaft's bearing in the box's bottom wall (the seed model's three journals do not all sit in
     walls of a plain box), ``housing`` = 'rigid' or 'box'."""
-    import tomllib
-
     from mbs_gearbox.model import from_dict
 
-    d = tomllib.loads((MODELS / "window_lift_worm.toml").read_text())
-    rear, centre, front, wheel = d["bearings"]
-    front["axial_stiffness"] = centre["axial_stiffness"]
+    d = _window_lift_dict()
+    rear, front, wheel = d["bearings"]  # the rotor on two journals, the axial pads on the front one
     wheel["axial_position"] = 0.0
-    d["bearings"] = [rear, front, wheel]
     d["excitations"] = {}
     box = {"origin": [0.001, -0.02, -0.0105], "size": [0.085, 0.11, 0.04], "wall_thickness": 0.0015}
     d["housing"] = {
