@@ -134,7 +134,7 @@ def run(quick: bool, out: Path) -> dict:
     table, machines = {}, {}
     for key, m in full.items():
         rig = machine_modes(m) if key != "housing" else np.zeros(m.frequency_hz.size, bool)
-        table[key] = _subset(m, ~rig)
+        table[key] = m.select(keep=~rig)
         machines[key] = m.frequency_hz[rig]
     t1 = time.perf_counter()
     speeds = np.arange(200.0, 5001.0, 40.0 if quick else 10.0)
@@ -161,23 +161,6 @@ def run(quick: bool, out: Path) -> dict:
         "flexible": flexible,
         "n_coordinates": lm.n,
     }
-
-
-def _subset(modes, keep: np.ndarray):
-    """``modes`` restricted to the modes where ``keep`` is true."""
-    from dataclasses import replace
-
-    idx = np.flatnonzero(keep)
-    return replace(
-        modes,
-        frequency_hz=modes.frequency_hz[idx],
-        damping_ratio=modes.damping_ratio[idx],
-        shapes=modes.shapes[:, idx],
-        energy=modes.energy[idx],
-        strain=modes.strain[idx] if modes.strain.size else modes.strain,
-        types=tuple(modes.types[i] for i in idx) if modes.types else (),
-        whirl=tuple(modes.whirl[i] for i in idx) if modes.whirl else (),
-    )
 
 
 def figures(out: Path, res, i_res: int) -> list[str]:

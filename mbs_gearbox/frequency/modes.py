@@ -81,9 +81,11 @@ class Modes:
         """Name of the stiffness part with the largest strain energy in each mode (empty if not computed)."""
         return [self.strain_parts[i] for i in np.argmax(self.strain, axis=1)] if self.strain.size else []
 
-    def select(self, count: int | None = None, fmax: float | None = None) -> "Modes":
-        """The first ``count`` modes at or below ``fmax`` [Hz]."""
-        keep = np.ones(self.frequency_hz.size, bool) if fmax is None else self.frequency_hz <= fmax
+    def select(self, count: int | None = None, fmax: float | None = None, keep: np.ndarray | None = None) -> "Modes":
+        """The first ``count`` modes at or below ``fmax`` [Hz] among those where the mask ``keep`` is true."""
+        keep = np.ones(self.frequency_hz.size, bool) if keep is None else np.asarray(keep, bool)
+        if fmax is not None:
+            keep = keep & (self.frequency_hz <= fmax)
         idx = np.flatnonzero(keep)[:count]
 
         def pick(t: tuple) -> tuple:
