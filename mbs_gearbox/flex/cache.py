@@ -1,6 +1,7 @@
-"""On-disk cache of reduced bodies keyed by a SHA-256 of everything that determines them.
+"""On-disk cache of computed arrays (reduced bodies, bearing stiffness maps) keyed by a SHA-256 of everything
+that determines them.
 
-Entry = ``<key>.npz`` (the body's arrays) + ``<key>.json`` (format version, package versions,
+Entry = ``<key>.npz`` (the arrays) + ``<key>.json`` (format version, package versions,
 SHA-256 of the npz bytes). A missing, truncated, corrupt or stale entry is reported (warning),
 removed and rebuilt, never used. Files are written to a temporary name and renamed (atomic on
 POSIX), so an interrupted run leaves no half entry.
@@ -86,14 +87,14 @@ def _atomic_write(path: Path, data: bytes) -> None:
         raise
 
 
-def save_body(body: ReducedBody, key: str, directory: Path | None = None) -> Path:
-    """Write ``body`` as cache entry ``key``; returns the npz path."""
+def save_arrays(arrays: dict[str, np.ndarray], key: str, directory: Path | None = None) -> Path:
+    """Write ``arrays`` as cache entry ``key``; returns the npz path."""
     import io
 
     directory = Path(directory or cache_dir())
     directory.mkdir(parents=True, exist_ok=True)
     buf = io.BytesIO()
-    np.savez(buf, **body.to_arrays())
+    np.savez(buf, **arrays)
     data = buf.getvalue()
     npz = directory / f"{key}.npz"
     _atomic_write(npz, data)
@@ -102,12 +103,17 @@ def save_body(body: ReducedBody, key: str, directory: Path | None = None) -> Pat
     return npz
 
 
+def save_body(body: ReducedBody, key: str, directory: Path | None = None) -> Path:
+    """Write ``body`` as cache entry ``key``; returns the npz path."""
+    return save_arrays(body.to_arrays(), key, directory)
+
+
 class CacheEntryInvalid(Exception):
     """A cache entry exists but must not be used (reason in the message)."""
 
 
-def load_body(key: str, directory: Path | None = None) -> ReducedBody | None:
-    """Cached body or None if absent; raises :class:`CacheEntryInvalid` if present but bad."""
+def load_arrays(key: str, directory: Path | None = None) -> dict[str, np.ndarray] | None:
+    """Cached arrays or None if absent; raises :class:`CacheEntryInvalid` if present but bad."""
     directory = Path(directory or cache_dir())
     npz, js = directory / f"{key}.npz", directory / f"{key}.json"
     if not js.exists() and not npz.exists():
@@ -127,23 +133,55 @@ def load_body(key: str, directory: Path | None = None) -> ReducedBody | None:
 
     try:
         with np.load(io.BytesIO(data), allow_pickle=False) as arrays:
-            return ReducedBody.from_arrays({k: arrays[k] for k in arrays.files})
-    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
+            return {k: arrays[k] for k in arrays.files}
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as err:
+        raise CacheEntryInvalid(f"unreadable entry {key[:12]}: {type(err).__name__}: {err}") from err
+
+
+def load_body(key: str, directory: Path | None = None) -> ReducedBody | None:
+    """Cached body or None if absent; raises :class:`CacheEntryInvalid` if present but bad."""
+    arrays = load_arrays(key, directory)
+    if arrays is None:
+        return None
+    try:
+        return ReducedBody.from_arrays(arrays)
+    except (ValueError, KeyError) as err:
         # the checksum matched the JSON, yet the arrays do not make a body (an entry of another format)
         raise CacheEntryInvalid(f"unreadable entry {key[:12]}: {type(err).__name__}: {err}") from err
+
+
+def _cached(key: str, load: Callable[[], Any], build: Callable[[], Any], save: Callable[[Any], Any], directory: Path):
+    try:
+        got = load()
+        if got is not None:
+            return got, True
+    except CacheEntryInvalid as err:
+        warnings.warn(f"mbs_gearbox cache: {err}; rebuilding", RuntimeWarning, stacklevel=3)
+        for suffix in (".json", ".npz"):
+            (directory / f"{key}{suffix}").unlink(missing_ok=True)
+    got = build()
+    save(got)
+    return got, False
+
+
+def cached_arrays(
+    key: str, build: Callable[[], dict[str, np.ndarray]], directory: Path | None = None
+) -> tuple[dict[str, np.ndarray], bool]:
+    """Load entry ``key`` or build, store and return its arrays; second value True on a cache hit.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = Path(tempfile.mkdtemp())
+    >>> k = cache_key(what="example", n=3)
+    >>> cached_arrays(k, lambda: {"x": np.arange(3.0)}, d)[1], cached_arrays(k, lambda: {}, d)
+    (False, ({'x': array([0., 1., 2.])}, True))
+    """
+    directory = Path(directory or cache_dir())
+    return _cached(key, lambda: load_arrays(key, directory), build, lambda a: save_arrays(a, key, directory), directory)
 
 
 def cached_body(key: str, build: Callable[[], ReducedBody], directory: Path | None = None) -> tuple[ReducedBody, bool]:
     """Load entry ``key`` or build, store and return it; second value True on a cache hit."""
     directory = Path(directory or cache_dir())
-    try:
-        body = load_body(key, directory)
-        if body is not None:
-            return body, True
-    except CacheEntryInvalid as err:
-        warnings.warn(f"mbs_gearbox cache: {err}; rebuilding", RuntimeWarning, stacklevel=2)
-        for suffix in (".json", ".npz"):
-            (directory / f"{key}{suffix}").unlink(missing_ok=True)
-    body = build()
-    save_body(body, key, directory)
-    return body, False
+    return _cached(key, lambda: load_body(key, directory), build, lambda b: save_body(b, key, directory), directory)

@@ -9,12 +9,16 @@ interpolates a stiffness map whose grid covers the static state (:func:`time_dom
 
 from __future__ import annotations
 
+import functools
+import hashlib
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .. import bearings
+from ..flex.cache import cache_key, cached_arrays
 from ..model import Bearing, GearboxModel
 from ..model.paths import read_referenced
 
@@ -199,7 +203,41 @@ def time_domain_map(model: GearboxModel, b: Bearing, state: BearingState | None 
     axial = margin + 0.5 * bearings.axial_play(g)
     uz = (min(0.0, d[2]) - axial, max(0.0, d[2]) + axial)
     t_max = max(u_max / (0.5 * g.d_m), 2.0 * float(np.hypot(d[3], d[4])))
-    return bearings.StiffnessMap.from_bearing(g, u_max=u_max, uz_range=uz, t_max=t_max)
+    return generated_map(g, u_max, uz, t_max)
+
+
+@functools.cache
+def _map_source() -> str:
+    """SHA-256 of the source of the quasi-static bearing model, so that a cached map follows an edit of it."""
+    root = Path(bearings.__file__).parent
+    h = hashlib.sha256()
+    for name in ("geometry.py", "hertz.py", "rolling.py", "stiffness_map.py"):
+        h.update((root / name).read_bytes())
+    return h.hexdigest()
+
+
+def generated_map(
+    g: bearings.BearingGeometry, u_max: float, uz_range: tuple[float, float], t_max: float
+) -> bearings.StiffnessMap:
+    """:meth:`~mbs_gearbox.bearings.StiffnessMap.from_bearing` over the given box, from the on-disk cache of
+    :mod:`mbs_gearbox.flex.cache` when the same bearing and box were tabulated before (a map of a two-stage
+    gearbox's bearing takes about 1.5 s to tabulate, and every run, segment and test builds its maps); the key
+    holds the geometry, the box and the source of the bearing model."""
+    key = cache_key(
+        what="bearing stiffness map", geometry=g, u_max=u_max, uz_range=uz_range, t_max=t_max, source=_map_source()
+    )
+
+    def build() -> dict[str, np.ndarray]:
+        m = bearings.StiffnessMap.from_bearing(g, u_max=u_max, uz_range=uz_range, t_max=t_max)
+        return {
+            "lower": m.lower,
+            "upper": m.upper,
+            "values": m.values,
+            "provenance": np.array(json.dumps(m.provenance)),
+        }
+
+    a, _ = cached_arrays(key, build)
+    return bearings.StiffnessMap(a["lower"], a["upper"], a["values"], json.loads(str(a["provenance"])))
 
 
 #: coefficients of a speed table and their place in the 6x6 matrices (row, column)
