@@ -285,6 +285,7 @@ def _run(
     resume: Path | None = None,
     ramp_angle: float | None = None,
     records: bool = True,
+    hold: float | None = None,
 ) -> RunResult:
     wall0 = time.perf_counter()
     tol = model.solver.settle_tolerance if settle_tolerance is None else settle_tolerance
@@ -297,7 +298,11 @@ def _run(
     parts = derive(model, torque=torque)
     prepared = prepare(model, torque, speed * 30 / math.pi, parts=parts, strict=False)
     steady = prepared.statics is not None and speed > 0.0
-    window, whole, ramp, hold = start_phase(model, parts, speed, settle_time, record_time, step, steady)
+    window, whole, ramp, held = start_phase(model, parts, speed, settle_time, record_time, step, steady)
+    checked = hold is None  # a given hold starts the ramp unchecked (a segment, whose overlap is its settling)
+    if hold is not None and not (math.isfinite(hold) and hold >= 0 and steady):
+        raise ValueError(f"a given hold must be a finite number >= 0 s and needs a static start, got {hold}")
+    hold = held if hold is None else step * round(hold / step)
     if kind == "run-up":
         theta0 = profile.theta0 if ramp_angle is None else ramp_angle - profile.omega0 * hold
         profile = replace(profile, hold=hold, theta0=theta0)
@@ -381,18 +386,23 @@ def _run(
             if ramp > 0:  # the load ramp is not part of the steady-state check
                 sim.run(ramp, desc="load ramp")
                 hold.drop_before(sim.time)
-            longest = settle_time if kind == "operating point" else max(0.0, profile.hold - sim.time - 2 * window)
-            settled = settle(sim, hold, window, tol, longest, f_max, whole)
-            summary["settle"] = {
-                "settled": settled.settled,
-                "residual": settled.residual,
-                "band_Hz": settled.band_hz,
-                "window_s": settled.window,
-                "whole_periods": settled.whole_periods,
-                "discarded_s": settled.discarded,
-                "tolerance": tol,
-            }
-            summary["steady_state"] = settled.describe()
+            if checked:
+                longest = settle_time if kind == "operating point" else max(0.0, profile.hold - sim.time - 2 * window)
+                settled = settle(sim, hold, window, tol, longest, f_max, whole)
+                summary["settle"] = {
+                    "settled": settled.settled,
+                    "residual": settled.residual,
+                    "band_Hz": settled.band_hz,
+                    "window_s": settled.window,
+                    "whole_periods": settled.whole_periods,
+                    "discarded_s": settled.discarded,
+                    "tolerance": tol,
+                }
+                summary["steady_state"] = settled.describe()
+            else:
+                summary["steady_state"] = (
+                    f"not checked: the ramp starts {profile.hold:.4g} s after the steady start (a given hold)"
+                )
             t_rec0 = None
             run.update({k: summary[k] for k in ("steady_start", "settle", "steady_state") if k in summary})
             with stop_after_step(sim.stop):  # writing: a signal stops the run after the next step
@@ -573,6 +583,7 @@ def run_runup(
     resume: Path | None = None,
     ramp_angle: float | None = None,
     records: bool = True,
+    hold: float | None = None,
 ) -> RunResult:
     """Ramp the input speed linearly from ``from_rpm`` to ``to_rpm`` over ``ramp_time`` [s], recording all of it,
     after showing the start steady at ``from_rpm``.
@@ -583,7 +594,9 @@ def run_runup(
     (:mod:`mbs_gearbox.studies.segmented_runup`) turns its shafts as the whole run-up does; it is part of the
     recorded operating point. ``records`` False leaves out the coupled modes and the mesh tables
     (``frequency.modes.run_records``, the costliest part of a short run's set-up): a segment's joined file takes
-    the whole run-up's.
+    the whole run-up's. ``hold`` [s]: how long the start speed is held before the ramp (None: as long as showing
+    the start steady takes, :func:`start_phase`); a given hold is not checked for steadiness (a segment after
+    the first, whose overlap lets its start decay and whose join is checked).
     """
     opd = runup_operating_point(model, from_rpm, to_rpm, ramp_time, torque, runup_name, settle_time)
     if ramp_angle is not None:
@@ -608,6 +621,7 @@ def run_runup(
         resume,
         ramp_angle,
         records,
+        hold,
     )
 
 

@@ -3,10 +3,12 @@
 A run-up at a moderate acceleration is quasi-stationary: what happened more than a few decay times of the
 slowest-decaying mode ago no longer shows in the response. :func:`plan_segments` splits the speed ramp of a
 run-up into ``n`` intervals of ramp time ``[tau_i, tau_{i+1}]`` (whole steps). Segment 0 is the run-up's own start
-(steady start at the start speed, the hold, the ramp up to ``tau_1``). Segment ``i > 0`` starts steady
-(:func:`~.steady_state.steady_start`, through :func:`~.operating_point.run_runup`) at the speed of the ramp at
-``tau_i - overlap``, holds it and ramps with the same acceleration up to ``tau_{i+1}``; its first ``overlap`` of
-ramp, where its start transient decays, is not part of the joined result. Its shafts turn as the whole run-up's
+(steady start at the start speed, the hold that shows it steady, the ramp up to ``tau_1``). Segment ``i > 0``
+starts steady (:func:`~.steady_state.steady_start`, through :func:`~.operating_point.run_runup`) at the speed of
+the ramp at ``tau_i - overlap`` and ramps at once (no hold: its overlap is its settling, and its join is checked)
+with the same acceleration up to ``tau_{i+1}``; its first ``overlap`` of ramp, where its start transient decays,
+is not part of the joined result. The intervals give every segment the same simulated time (segment 0's hold and
+part, another's overlap and part), so that they finish together. Its shafts turn as the whole run-up's
 do: the input shaft's angle at the segment's ramp start is the run-up's angle at that time (``ramp_angle`` of
 :func:`~.operating_point.run_runup`), so the mesh phase, the ripple orders and an imbalance carry on.
 
@@ -259,24 +261,33 @@ def plan_segments(
     if prepared.statics is None or op["from_rpm"] <= 0:
         raise ValueError("a segmented run-up needs a static state at a start speed > 0 to start each segment steady")
     T_ramp = float(op["time"])
-    bounds = [step * round(i * T_ramp / n / step) for i in range(n)] + [T_ramp]
     w0 = op["from_rpm"] * math.pi / 30.0
-    hold = start_phase(model, parts, w0, op["settle_time"], bounds[1], step, True)[3]
-    op = dict(op, hold=hold)
     if overlap is None:
         ov = coupled_overlap(prepared, op["from_rpm"], tol, rigid_housing)
     else:
         if not (math.isfinite(overlap) and overlap >= 0):
             raise ValueError(f"the overlap must be a finite number >= 0 s, got {overlap}")
         ov = Overlap(float(overlap), -1, float("nan"), float("nan"), tol)
+    # equal simulated time per segment: segment 0 holds the start speed (its settling) and ramps to b1, every
+    # other one ramps its overlap and its part; segment 0's hold depends on its ramp time (the settling window)
+    hold = 0.0
+    for _ in range(5):
+        b1 = step * round(min(T_ramp, max(0.0, (T_ramp + (n - 1) * (ov.seconds - hold)) / n)) / step)
+        hold_b1 = start_phase(model, parts, w0, op["settle_time"], b1, step, True)[3]
+        if hold_b1 == hold:
+            break
+        hold = hold_b1
+    bounds = [0.0, b1] + [step * round((b1 + i * (T_ramp - b1) / (n - 1)) / step) for i in range(1, n - 1)]
+    bounds = (bounds if n > 1 else [0.0]) + [T_ramp]
+    op = dict(op, hold=hold)
     plan = SegmentPlan(op, step, (), ov, rigid_housing)
     segments = []
     for i in range(n):
         start = 0.0 if i == 0 else step * math.floor((bounds[i] - ov.seconds) / step + 1e-9)
-        if start < 0:
+        if start < 0 or bounds[i + 1] <= bounds[i]:
             raise ValueError(
-                f"segments of {bounds[1]:.4g} s of ramp are shorter than the overlap {ov.seconds:.4g} s: "
-                f"use fewer than {n} segments or a longer ramp"
+                f"{n} segments of a {T_ramp:.4g} s ramp leave segment {i} less ramp than the overlap "
+                f"{ov.seconds:.4g} s before its part: use fewer segments or a longer ramp"
             )
         segments.append(
             Segment(
@@ -322,6 +333,7 @@ def run_segment(
         resume=resume,
         ramp_angle=s.ramp_angle,
         records=False,  # the joined file records the whole run-up's modes (runup_records)
+        hold=None if index == 0 else 0.0,
     )
 
 
@@ -457,6 +469,179 @@ def _shift(path: Path, plan: SegmentPlan, index: int) -> float:
     return plan.step * round((plan.hold + s.ramp_start - float(op["hold"])) / plan.step)
 
 
+class SegmentJoin:
+    """The joined recording of a segmented run-up, written as its segments come in (in order): the join of
+    segment ``k`` runs while later segments are still simulated.
+
+    Opening takes the layout (topics, channel metadata, attachments, records) from segment 0's completed file;
+    ``records`` replace or add metadata records of it by name (the ``modes`` over the whole run-up's speed range
+    and the ``mesh_ste``, which the segments leave out). :meth:`add` appends the next segment's part and checks its
+    join (:class:`JoinCheck`); :meth:`close` writes the ``run`` metadata and returns the joined run's result (its
+    notes hold the overlap rule and every join's check). A join closed before its last segment is recorded as
+    failed, with everything added so far.
+    """
+
+    def __init__(
+        self,
+        plan: SegmentPlan,
+        paths: list[Path],
+        output: Path,
+        prepared,
+        records: dict[str, dict[str, str]] | None = None,
+    ):
+        self.wall = 0.0
+        wall0 = time.perf_counter()
+        self.plan, self.paths, self.prepared = plan, [Path(p) for p in paths], prepared
+        self.output = Path(output)
+        layout = channel_metadata(self.paths[0])
+        self.blocks = [t for t, m in layout.items() if "source_topic" not in m]
+        previews = {m["source_topic"]: float(m["preview_rate_hz"]) for m in layout.values() if "source_topic" in m}
+        meta0 = read_metadata(self.paths[0])
+        self.run0 = run0 = meta0[T.RUN_RECORD]
+        base = {
+            k: v for k, v in run0.items() if not k.startswith("solver.") and k not in ("steady_state", "resumed_from")
+        }
+        base.update(operating_point=json.dumps(plan.op, sort_keys=True), status="running")
+        self.base = base
+        block_size = int(layout[self.blocks[0]]["block_size"])
+        self.rec = Recorder(block_size=block_size).open(self.output, base, read_attachments(self.paths[0]))
+        records = records or {}
+        for name, record in meta0.items():
+            if name != T.RUN_RECORD:
+                self.rec.add_metadata(name, records.get(name, record))
+        for name, record in records.items():
+            if name not in meta0:
+                self.rec.add_metadata(name, record)
+        self.sink = RunningStats(self.rec)
+        for topic in self.blocks:
+            m = layout[topic]
+            self.sink.add_group(
+                topic,
+                json.loads(m["channel_names"]),
+                json.loads(m["units"]),
+                m.get("description", ""),
+                preview_rate=previews.get(topic),
+            )
+        self.checks: list[JoinCheck] = []
+        self.segments_md: list[dict] = []
+        self.totals = {"steps": 0, "newton_iterations": 0, "jacobian_updates": 0, "wall_time": 0.0}
+        self.simulated, self.samples = 0.0, 0
+        self.t_first: float | None = None
+        self.t_last: float | None = None
+        self.tail: dict | None = None
+        self.next = 0
+        self.closed = False
+        self.wall += time.perf_counter() - wall0
+
+    def add(self, index: int) -> JoinCheck | None:
+        """Append segment ``index`` (the next one, its file completed); returns the check of its join (None for
+        segment 0)."""
+        if index != self.next:
+            raise ValueError(f"segments join in order: the next is segment {self.next}, not {index}")
+        wall0 = time.perf_counter()
+        plan, model = self.plan, self.prepared.model
+        f_max = model.solver.max_frequency
+        s, path = plan.segments[index], self.paths[index]
+        n = len(plan.segments)
+        shift = _shift(path, plan, s.index)
+        if s.index == 0 and shift != 0.0:
+            raise ValueError(f"{path.name}: segment 0 holds its start speed {shift:+.6g} s longer than planned")
+        data = {t: replace(g, time=g.time + shift) for t, g in read_mcap(path, topics=self.blocks).items()}
+        md = read_metadata(path)[T.RUN_RECORD]
+        solver = {k: json.loads(md[f"solver.{k}"]) for k in (*self.totals, "simulated_time") if f"solver.{k}" in md}
+        t_begin = plan.hold + s.begin
+        check = None
+        if s.index > 0:
+            w = _join_window(model, self.prepared.parts, plan, s.begin, f_max)
+            check = _check_join(s.index, t_begin, self.tail, data, *w, plan.speed(s.begin), plan, f_max)
+            self.checks.append(check)
+        lo = -math.inf if s.index == 0 else t_begin - 0.5 * plan.step
+        hi = math.inf if s.index == n - 1 else plan.hold + s.end - 0.5 * plan.step
+        for topic in self.blocks:
+            g = data.get(topic)
+            if g is None:
+                continue
+            keep = (g.time >= lo) & (g.time < hi)
+            self.sink.append(topic, g.time[keep], g.values[keep])
+            if topic == self.blocks[0] and keep.any():
+                self.samples += int(keep.sum())
+                self.t_first = g.time[keep][0] if self.t_first is None else self.t_first
+                self.t_last = g.time[keep][-1]
+        if s.index < n - 1:  # what the next join compares: the window before it
+            w_next = _join_window(model, self.prepared.parts, plan, plan.segments[s.index + 1].begin, f_max)[0]
+            t_next = plan.hold + s.end
+            self.tail = {}
+            for topic, g in data.items():
+                keep = (g.time >= t_next - w_next - plan.step) & (g.time < t_next)
+                self.tail[topic] = replace(g, time=g.time[keep], values=g.values[keep])
+        for k in self.totals:
+            self.totals[k] += solver.get(k, 0)
+        self.simulated += solver.get("simulated_time", 0.0)
+        self.segments_md.append(
+            {
+                "index": s.index,
+                "file": path.name,
+                "from_rpm": s.from_rpm,
+                "to_rpm": s.to_rpm,
+                "ramp_start_s": plan.hold + s.ramp_start,
+                "joined_from_s": t_begin if s.index else None,
+                "joined_to_s": plan.hold + s.end,
+                "steps": solver.get("steps", 0),
+                "wall_time_s": solver.get("wall_time", 0.0),
+            }
+        )
+        self.next += 1
+        self.wall += time.perf_counter() - wall0
+        return check
+
+    def close(self, wall_time: float | None = None, status: str | None = None) -> RunResult:
+        """Write the ``run`` metadata (``status`` default: completed after the last segment, else failed) and
+        close the file; ``wall_time`` [s] of the whole segmented run is recorded."""
+        wall0 = time.perf_counter()
+        plan, run0 = self.plan, self.run0
+        if status is None:
+            status = "completed" if self.next == len(plan.segments) else "failed: the join did not finish"
+        summary: dict = dict(self.totals)
+        summary.update(
+            simulated_time=self.simulated,
+            recorded_time=float(self.t_last - self.t_first) if self.t_last is not None else 0.0,
+            samples=self.samples,
+            us_per_step=1e6 * self.totals["wall_time"] / max(self.totals["steps"], 1),
+            newton_iterations_per_step=self.totals["newton_iterations"] / max(self.totals["steps"], 1),
+        )
+        for k in ("settle", "steady_start"):
+            if f"solver.{k}" in run0:
+                summary[k] = json.loads(run0[f"solver.{k}"])
+        summary.update(self.sink.figures())
+        md = dict(self.base, status=status, **solver_metadata(summary))
+        if "steady_state" in run0:
+            md["steady_state"] = run0["steady_state"]
+        md.update(
+            segments=json.dumps(self.segments_md),
+            overlap=json.dumps({"rule": f"ln({START_AMPLITUDE:g}/tol) / (zeta omega)", **asdict(plan.overlap)}),
+            joins=json.dumps([dict(asdict(c), continuous=c.continuous) for c in self.checks]),
+        )
+        if wall_time is not None:
+            md["segmented_wall_time_s"] = repr(float(wall_time))
+        self.rec.add_metadata(T.RUN_RECORD, md)
+        self.rec.close()
+        self.closed = True
+        self.wall += time.perf_counter() - wall0
+        summary.update(
+            name=plan.op["name"],
+            speed_rpm=plan.op["from_rpm"],
+            torque=plan.op["torque"],
+            housing=run0.get("housing", "?"),
+            step_size=plan.step,
+            status=status,
+            steady_state=run0.get("steady_state", ""),
+            notes=[plan.overlap.describe()] + [c.describe() for c in self.checks],
+            joins=self.checks,
+            join_wall_time=self.wall,
+        )
+        return RunResult(self.output, "run-up", summary)
+
+
 def join_segments(
     plan: SegmentPlan,
     paths: list[Path],
@@ -465,136 +650,16 @@ def join_segments(
     records: dict[str, dict[str, str]] | None = None,
     wall_time: float | None = None,
 ) -> RunResult:
-    """Join the completed segment recordings ``paths`` of ``plan`` into the run-up recording ``output``.
-
-    ``records`` replace or add metadata records of segment 0 by name (the ``modes`` over the whole run-up's
-    speed range and the ``mesh_ste``, which the segments leave out); ``wall_time`` [s] of the whole segmented
-    run is recorded. Returns the joined run's result; its notes hold the overlap rule and every join's check.
-    """
-    wall0 = time.perf_counter()
-    model = prepared.model
-    f_max = model.solver.max_frequency
-    output = Path(output)
-    layout = channel_metadata(paths[0])
-    blocks = [t for t, m in layout.items() if "source_topic" not in m]
-    previews = {m["source_topic"]: float(m["preview_rate_hz"]) for m in layout.values() if "source_topic" in m}
-    meta0 = read_metadata(paths[0])
-    run0 = meta0[T.RUN_RECORD]
-    base = {k: v for k, v in run0.items() if not k.startswith("solver.") and k not in ("steady_state", "resumed_from")}
-    base.update(operating_point=json.dumps(plan.op, sort_keys=True), status="running")
-    rec = Recorder(block_size=int(layout[blocks[0]]["block_size"])).open(output, base, read_attachments(paths[0]))
-    records = records or {}
-    for name, record in meta0.items():
-        if name != T.RUN_RECORD:
-            rec.add_metadata(name, records.get(name, record))
-    for name, record in records.items():
-        if name not in meta0:
-            rec.add_metadata(name, record)
-    sink = RunningStats(rec)
-    for topic in blocks:
-        m = layout[topic]
-        sink.add_group(
-            topic,
-            json.loads(m["channel_names"]),
-            json.loads(m["units"]),
-            m.get("description", ""),
-            preview_rate=previews.get(topic),
-        )
-    parts = prepared.parts
-    checks: list[JoinCheck] = []
-    segments_md, totals = [], {"steps": 0, "newton_iterations": 0, "jacobian_updates": 0, "wall_time": 0.0}
-    simulated, t0_joined, t_last, samples, tail = 0.0, None, None, 0, None
-    n = len(plan.segments)
+    """Join the completed segment recordings ``paths`` of ``plan`` into the run-up recording ``output``
+    (:class:`SegmentJoin`, all segments at once); ``wall_time`` [s] of the whole segmented run is recorded."""
+    join = SegmentJoin(plan, paths, output, prepared, records)
     try:
-        for s, path in zip(plan.segments, paths):
-            shift = _shift(path, plan, s.index)
-            if s.index == 0 and shift != 0.0:
-                raise ValueError(f"{path.name}: segment 0 holds its start speed {shift:+.6g} s longer than planned")
-            data = {t: replace(g, time=g.time + shift) for t, g in read_mcap(path, topics=blocks).items()}
-            md = read_metadata(path)[T.RUN_RECORD]
-            solver = {k: json.loads(md[f"solver.{k}"]) for k in (*totals, "simulated_time") if f"solver.{k}" in md}
-            t_begin = plan.hold + s.begin
-            if s.index > 0:
-                w = _join_window(model, parts, plan, s.begin, f_max)
-                checks.append(_check_join(s.index, t_begin, tail, data, *w, plan.speed(s.begin), plan, f_max))
-            lo = -math.inf if s.index == 0 else t_begin - 0.5 * plan.step
-            hi = math.inf if s.index == n - 1 else plan.hold + s.end - 0.5 * plan.step
-            for topic in blocks:
-                g = data.get(topic)
-                if g is None:
-                    continue
-                keep = (g.time >= lo) & (g.time < hi)
-                sink.append(topic, g.time[keep], g.values[keep])
-                if topic == blocks[0] and keep.any():
-                    samples += int(keep.sum())
-                    t0_joined = g.time[keep][0] if t0_joined is None else t0_joined
-                    t_last = g.time[keep][-1]
-            if s.index < n - 1:  # what the next join compares: the window before it
-                w_next = _join_window(model, parts, plan, plan.segments[s.index + 1].begin, f_max)[0]
-                t_next = plan.hold + s.end
-                tail = {}
-                for topic, g in data.items():
-                    keep = (g.time >= t_next - w_next - plan.step) & (g.time < t_next)
-                    tail[topic] = replace(g, time=g.time[keep], values=g.values[keep])
-            for k in totals:
-                totals[k] += solver.get(k, 0)
-            simulated += solver.get("simulated_time", 0.0)
-            segments_md.append(
-                {
-                    "index": s.index,
-                    "file": path.name,
-                    "from_rpm": s.from_rpm,
-                    "to_rpm": s.to_rpm,
-                    "ramp_start_s": plan.hold + s.ramp_start,
-                    "joined_from_s": t_begin if s.index else None,
-                    "joined_to_s": plan.hold + s.end,
-                    "steps": solver.get("steps", 0),
-                    "wall_time_s": solver.get("wall_time", 0.0),
-                }
-            )
-            del data
-        status = "completed"
+        for s in plan.segments:
+            join.add(s.index)
     except BaseException:
-        status = "failed: the join did not finish"
+        join.close(wall_time)
         raise
-    finally:
-        summary: dict = dict(totals)
-        summary.update(
-            simulated_time=simulated,
-            recorded_time=float(t_last - t0_joined) if t_last is not None else 0.0,
-            samples=samples,
-            us_per_step=1e6 * totals["wall_time"] / max(totals["steps"], 1),
-            newton_iterations_per_step=totals["newton_iterations"] / max(totals["steps"], 1),
-        )
-        for k in ("settle", "steady_start"):
-            if f"solver.{k}" in run0:
-                summary[k] = json.loads(run0[f"solver.{k}"])
-        summary.update(sink.figures())
-        md = dict(base, status=status, **solver_metadata(summary))
-        if "steady_state" in run0:
-            md["steady_state"] = run0["steady_state"]
-        md.update(
-            segments=json.dumps(segments_md),
-            overlap=json.dumps({"rule": f"ln({START_AMPLITUDE:g}/tol) / (zeta omega)", **asdict(plan.overlap)}),
-            joins=json.dumps([dict(asdict(c), continuous=c.continuous) for c in checks]),
-        )
-        if wall_time is not None:
-            md["segmented_wall_time_s"] = repr(float(wall_time))
-        rec.add_metadata(T.RUN_RECORD, md)
-        rec.close()
-    summary.update(
-        name=plan.op["name"],
-        speed_rpm=plan.op["from_rpm"],
-        torque=plan.op["torque"],
-        housing=run0.get("housing", "?"),
-        step_size=plan.step,
-        status=status,
-        steady_state=run0.get("steady_state", ""),
-        notes=[plan.overlap.describe()] + [c.describe() for c in checks],
-        joins=checks,
-        join_wall_time=time.perf_counter() - wall0,
-    )
-    return RunResult(output, "run-up", summary)
+    return join.close(wall_time)
 
 
 def _join_window(model, parts, plan: SegmentPlan, tau: float, f_max: float) -> tuple[float, bool]:

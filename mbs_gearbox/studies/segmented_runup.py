@@ -23,8 +23,8 @@ from ..record import read_metadata
 from ..record import topics as T
 from ..simulate.operating_point import RunResult
 from ..simulate.segments import (
+    SegmentJoin,
     SegmentPlan,
-    join_segments,
     plan_segments,
     run_segment,
     runup_records,
@@ -50,7 +50,9 @@ class SegmentedResult:
     wall_time : float
         Of the whole call [s].
     timings : dict
-        ``plan_s``, ``cluster_start_s``, ``segments_s``, ``join_s``.
+        ``plan_s``, ``cluster_start_s``, ``segments_s``; ``join_s`` the join's own time (a segment is joined as soon as
+        it and those before it are complete, while later ones run), ``join_after_segments_s`` what was left of it
+        after the last segment.
     """
 
     run: RunResult
@@ -171,55 +173,79 @@ def run_segmented_runup(
         if state[i] != "partial":  # a file of an earlier run or of another one: the segment starts over
             paths[i].unlink(missing_ok=True)
     rows: list[dict] = []
-    if todo:
-        t_cluster = time.perf_counter()
-        client, close = dask_client(scheduler, n_workers or min(len(todo), os.cpu_count() or 1))
-        timings["cluster_start_s"] = time.perf_counter() - t_cluster
-        t_run = time.perf_counter()
-        try:
-            cache_dir = _shared_cache_dir()
-            warm = client.submit(_prepare_task, model, rigid_housing, cache_dir, warm_caches, retries=retries)
-            options = {"time_step": time_step, "settle_tolerance": settle_tolerance}
-            futures = [
-                client.submit(
-                    _segment_task,
-                    model,
-                    plan,
-                    i,
-                    str(paths[i]),
-                    cache_dir,
-                    warm,
-                    retries=retries,
-                    pure=False,
-                    **options,
-                )
-                for i in todo
-            ]
-            records = runup_records(prepared, plan)  # on this process while the segments run
-            for fut in as_completed(futures):
-                row = fut.result()
-                rows.append(row)
-                if progress:
-                    sim, wall = row.get("simulated_time_s", 0.0), row["wall_time_s"]
-                    print(
-                        f"[{len(rows)}/{len(todo)}] segment {row['index']}: {row['status']}, {sim:.4g} s simulated "
-                        f"in {wall:.1f} s ({sim / wall if wall > 0 else 0.0:.3g} s/s)",
-                        file=sys.stderr,
+    done = {i for i, st in enumerate(state) if st == "completed"}
+    join: SegmentJoin | None = None
+    records = None
+
+    def join_ready() -> None:
+        """Join the segments that are complete in order (segment k while later ones still run)."""
+        nonlocal join
+        while (join.next if join else 0) in done:
+            if join is None:
+                t0 = time.perf_counter()
+                join = SegmentJoin(plan, paths, output, prepared, records)
+                timings["join_open_s"] = time.perf_counter() - t0
+            join.add(join.next)
+
+    try:
+        if todo:
+            t_cluster = time.perf_counter()
+            client, close = dask_client(scheduler, n_workers or min(len(todo), os.cpu_count() or 1))
+            timings["cluster_start_s"] = time.perf_counter() - t_cluster
+            t_run = time.perf_counter()
+            try:
+                cache_dir = _shared_cache_dir()
+                warm = client.submit(_prepare_task, model, rigid_housing, cache_dir, warm_caches, retries=retries)
+                options = {"time_step": time_step, "settle_tolerance": settle_tolerance}
+                futures = [
+                    client.submit(
+                        _segment_task,
+                        model,
+                        plan,
+                        i,
+                        str(paths[i]),
+                        cache_dir,
+                        warm,
+                        retries=retries,
+                        pure=False,
+                        **options,
                     )
-        finally:
-            close()
-        timings["segments_s"] = time.perf_counter() - t_run
-    else:
-        records = runup_records(prepared, plan)
-    failed = [r for r in rows if r["status"] != "completed"]
-    if failed:
-        raise RuntimeError(
-            "segments did not complete (their files are kept; rerun with --resume): "
-            + "; ".join(f"segment {r['index']} ({paths[r['index']].name}): {r['status']}" for r in failed)
-        )
-    t_join = time.perf_counter()
-    run = join_segments(plan, paths, output, prepared, records, wall_time=time.perf_counter() - t_start)
-    timings["join_s"] = time.perf_counter() - t_join
+                    for i in todo
+                ]
+                records = runup_records(prepared, plan)  # on this process while the segments run
+                for fut in as_completed(futures):
+                    row = fut.result()
+                    rows.append(row)
+                    if progress:
+                        sim, wall = row.get("simulated_time_s", 0.0), row["wall_time_s"]
+                        print(
+                            f"[{len(rows)}/{len(todo)}] segment {row['index']}: {row['status']}, {sim:.4g} s "
+                            f"simulated in {wall:.1f} s ({sim / wall if wall > 0 else 0.0:.3g} s/s)",
+                            file=sys.stderr,
+                        )
+                    if row["status"] == "completed":
+                        done.add(row["index"])
+                        join_ready()
+            finally:
+                close()
+            timings["segments_s"] = time.perf_counter() - t_run
+        else:
+            records = runup_records(prepared, plan)
+        failed = [r for r in rows if r["status"] != "completed"]
+        if failed:
+            raise RuntimeError(
+                "segments did not complete (their files are kept; rerun with --resume): "
+                + "; ".join(f"segment {r['index']} ({paths[r['index']].name}): {r['status']}" for r in failed)
+            )
+        t_join = time.perf_counter()
+        join_ready()
+        run = join.close(wall_time=time.perf_counter() - t_start)
+        timings["join_after_segments_s"] = time.perf_counter() - t_join
+        timings["join_s"] = join.wall
+    except BaseException:
+        if join is not None and not join.closed:
+            join.close()
+        raise
     if not keep_segments:
         for p in paths:
             p.unlink(missing_ok=True)
