@@ -22,6 +22,7 @@ from mbs_gearbox.record.reader import RecordedGroup
 from mbs_gearbox.simulate.operating_point import run_runup
 from mbs_gearbox.simulate.segments import (
     ANGLE_SAMPLES,
+    JOIN_SHARE,
     START_AMPLITUDE,
     SegmentPlan,
     _check_join,
@@ -197,11 +198,12 @@ def test_plan_segments_boundaries_and_angles():
     """The segments tile the ramp on whole steps, each starts one overlap (rounded down to a step) before its
     part at the ramp's speed there, and its ramp angle is the sequential run-up's drive angle at that time
     (``SpeedProfile.angle`` of the sequential profile, an independent formula); more segments than the overlap
-    allows is an error naming the fix; the segments simulate equally long (they finish together).
+    allows is an error naming the fix; each segment simulates JOIN_SHARE of its part longer than the one before.
 
     Catches: a ramp angle that forgets the hold (off by omega0 H), boundaries off the step grid (samples of two
     segments on different grids), a segment that starts after its part begins (no overlap), gaps between parts,
-    an equal split of the ramp (the segments after the first would simulate one overlap longer)."""
+    an equal split of the ramp (the segments after the first would simulate one overlap longer and all wait for the
+    whole join at the end)."""
     from mbs_gearbox.mbs.drive import SpeedProfile
     from mbs_gearbox.simulate.segments import plan_segments
 
@@ -219,8 +221,10 @@ def test_plan_segments_boundaries_and_angles():
         assert 0.0 <= s.begin - s.ramp_start - plan.overlap.seconds < plan.step + 1e-12
         assert math.isclose(s.from_rpm * math.pi / 30, sequential.speed(plan.hold + s.ramp_start), rel_tol=1e-12)
         assert math.isclose(s.ramp_angle, sequential.angle(plan.hold + s.ramp_start), rel_tol=1e-12)
-    # every segment simulates as long: segment 0 its hold and part, another its overlap and part (no hold)
+    # segment 0 simulates its hold and part, another its overlap and part (no hold), each JOIN_SHARE of its part
+    # longer than the one before (it finishes when the join of the one before is done)
     simulated = [plan.hold + segs[0].end] + [s.ramp_time for s in segs[1:]]
-    assert max(simulated) - min(simulated) < 2 * plan.step + 1e-12, simulated
+    for a, b, s in zip(simulated, simulated[1:], segs):
+        assert abs(b - a - JOIN_SHARE * (s.end - s.begin)) < 2 * plan.step + 1e-12, simulated
     with pytest.raises(ValueError, match="less ramp than the overlap"):
         plan_segments(model, 8, rigid_housing=True, from_rpm=1000.0, to_rpm=3000.0, ramp_time=0.5)

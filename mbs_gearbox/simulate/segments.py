@@ -7,10 +7,13 @@ run-up into ``n`` intervals of ramp time ``[tau_i, tau_{i+1}]`` (whole steps). S
 starts steady (:func:`~.steady_state.steady_start`, through :func:`~.operating_point.run_runup`) at the speed of
 the ramp at ``tau_i - overlap`` and ramps at once (no hold: its overlap is its settling, and its join is checked)
 with the same acceleration up to ``tau_{i+1}``; its first ``overlap`` of ramp, where its start transient decays,
-is not part of the joined result. The intervals give every segment the same simulated time (segment 0's hold and
-part, another's overlap and part), so that they finish together. Its shafts turn as the whole run-up's
-do: the input shaft's angle at the segment's ramp start is the run-up's angle at that time (``ramp_angle`` of
-:func:`~.operating_point.run_runup`), so the mesh phase, the ripple orders and an imbalance carry on.
+is not part of the joined result. Each segment simulates (segment 0 its hold and part, another its overlap and
+part) :data:`JOIN_SHARE` of its part longer than the one before: a segment is joined as soon as it and those
+before it are complete (:class:`SegmentJoin`), while later ones still run, and the last join is short.
+
+A segment's shafts turn as the whole run-up's do: the input shaft's angle at the segment's ramp start is the
+run-up's angle at that time (``ramp_angle`` of :func:`~.operating_point.run_runup`), so the mesh phase, the ripple
+orders and an imbalance carry on.
 
 **Overlap rule**: ``overlap = ln(A / tol) / (zeta omega)`` of the slowest-decaying elastic mode of the coupled
 linear model at the start speed below ``solver.max_frequency`` (modes below :data:`RIGID_HZ` are rigid-body
@@ -60,6 +63,11 @@ RIGID_HZ = 1.0
 #: a segment's start transient (the steady start's remainder, the kink where its ramp starts) as a multiple of the
 #: steady fluctuation in a band, that the overlap lets decay to the settling tolerance
 START_AMPLITUDE = 10.0
+#: the join of a segment's part as a share of the time its worker took to simulate it (the two-stage gearbox,
+#: every step recorded: 2.8 s to read and write a recorded second, 46 s to simulate it on one of two busy cores,
+#: ``scripts/bench/bench_parallel_runup.py``); each segment simulates this share of its part longer than the one
+#: before, so that it finishes when the join of the earlier ones is done
+JOIN_SHARE = 0.06
 #: largest difference of a shaft angle between two segments on their overlap, in samples of its rotation
 #: (|d theta| <= ANGLE_SAMPLES |omega| dt): a time offset of one sample shows as one
 ANGLE_SAMPLES = 0.1
@@ -268,16 +276,21 @@ def plan_segments(
         if not (math.isfinite(overlap) and overlap >= 0):
             raise ValueError(f"the overlap must be a finite number >= 0 s, got {overlap}")
         ov = Overlap(float(overlap), -1, float("nan"), float("nan"), tol)
-    # equal simulated time per segment: segment 0 holds the start speed (its settling) and ramps to b1, every
-    # other one ramps its overlap and its part; segment 0's hold depends on its ramp time (the settling window)
+    # segment 0 holds the start speed (its settling) and ramps its part, every other one ramps its overlap and its
+    # part; each simulates JOIN_SHARE of its part longer than the one before, so that each is joined while the
+    # next still runs (segment 0's hold depends on its ramp time, the settling window)
+    q = 1.0 + JOIN_SHARE
+    S = sum(q**k for k in range(n - 1))  # sum of the parts after the first, per part of segment 1
     hold = 0.0
     for _ in range(5):
-        b1 = step * round(min(T_ramp, max(0.0, (T_ramp + (n - 1) * (ov.seconds - hold)) / n)) / step)
+        part0 = (T_ramp - S * (hold - ov.seconds)) / (1.0 + S * q)
+        b1 = step * round(min(T_ramp, max(0.0, part0)) / step)
         hold_b1 = start_phase(model, parts, w0, op["settle_time"], b1, step, True)[3]
         if hold_b1 == hold:
             break
         hold = hold_b1
-    bounds = [0.0, b1] + [step * round((b1 + i * (T_ramp - b1) / (n - 1)) / step) for i in range(1, n - 1)]
+    part1 = hold - ov.seconds + q * part0
+    bounds = [0.0, b1] + [step * round((b1 + part1 * sum(q**k for k in range(i))) / step) for i in range(1, n - 1)]
     bounds = (bounds if n > 1 else [0.0]) + [T_ramp]
     op = dict(op, hold=hold)
     plan = SegmentPlan(op, step, (), ov, rigid_housing)
