@@ -112,13 +112,41 @@ def runup(
     *,
     rigid_housing: bool = False,
     progress: bool = False,
+    segments: int = 1,
+    workers: int | None = None,
+    scheduler: str | None = None,
     **options,
 ) -> RunResult:
     """Simulate a linear speed ramp ``from_rpm`` -> ``to_rpm`` over ``time`` [s] and record it
     (``mbs-gearbox runup``); defaults from the model's run-up. ``**options`` as in :func:`run`
-    (``runup_name`` instead of ``op_name``)."""
+    (``runup_name`` instead of ``op_name``).
+
+    ``segments`` > 1 runs the ramp in that many time-parallel segments on a Dask cluster (``mbs-gearbox runup
+    --segments``: a local one of ``workers`` processes, or the one at ``scheduler``) and joins them into
+    ``output`` (:func:`mbs_gearbox.studies.segmented_runup.run_segmented_runup`, whose options ``overlap``,
+    ``keep_segments`` and ``resume`` (True: run only the segments whose files are not complete) it also takes);
+    the joined run's result is returned, its notes hold the overlap rule and every join's check."""
     from pathlib import Path
 
+    if segments != 1:
+        from .studies.segmented_runup import run_segmented_runup
+
+        return run_segmented_runup(
+            _model(model),
+            Path(output),
+            segments,
+            from_rpm=from_rpm,
+            to_rpm=to_rpm,
+            ramp_time=time,
+            torque=torque,
+            rigid_housing=rigid_housing,
+            scheduler=scheduler,
+            n_workers=workers,
+            progress=progress,
+            **options,
+        ).run
+    if workers is not None or scheduler is not None:
+        raise ValueError("workers and scheduler run the segments of a segmented run-up: give segments > 1")
     from .simulate.operating_point import run_runup
 
     return run_runup(

@@ -14,6 +14,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+import mbs_gearbox
 from mbs_gearbox.analysis.orders import order_cuts
 from mbs_gearbox.model import load
 from mbs_gearbox.record import Run, read_attachments, read_metadata
@@ -132,20 +133,22 @@ def test_resume_reruns_only_the_missing_segment(runs, tmp_path):
     paths = par.plan.segment_paths(par.run.output)
     kept = paths[0].stat().st_mtime_ns
     paths[1].unlink()
-    again = run_segmented_runup(
+    again = mbs_gearbox.runup(  # through the public API, as a user resumes
         model,
-        par.run.output,
-        2,
-        n_workers=1,
+        RAMP["from_rpm"],
+        RAMP["to_rpm"],
+        RAMP["ramp_time"],
+        output=par.run.output,
         rigid_housing=True,
+        segments=2,
+        workers=1,
         resume=True,
         keep_segments=True,
-        progress=False,
-        **RAMP,
     )
-    assert again.ran == [1]
-    assert paths[0].stat().st_mtime_ns == kept
-    assert json.loads(read_metadata(again.run.output)["run"]["joins"])[0]["continuous"]
+    assert paths[0].stat().st_mtime_ns == kept and paths[1].is_file()
+    md = read_metadata(again.output)["run"]
+    assert [s["index"] for s in json.loads(md["segments"])] == [0, 1]
+    assert json.loads(md["joins"])[0]["continuous"]
 
 
 def test_overlap_rule():
@@ -224,7 +227,12 @@ def test_plan_segments_boundaries_and_angles():
     # segment 0 simulates its hold and part, another its overlap and part (no hold), each JOIN_SHARE of its part
     # longer than the one before (it finishes when the join of the one before is done)
     simulated = [plan.hold + segs[0].end] + [s.ramp_time for s in segs[1:]]
+    assert plan.growth == 1 + JOIN_SHARE
     for a, b, s in zip(simulated, simulated[1:], segs):
         assert abs(b - a - JOIN_SHARE * (s.end - s.begin)) < 2 * plan.step + 1e-12, simulated
+    # many segments: the growth is halved until the first keeps half an equal share; parts still tile the ramp
+    many, _ = plan_segments(model, 5, rigid_housing=True, from_rpm=1000.0, to_rpm=3000.0, ramp_time=0.5)
+    assert 1.0 <= many.growth < 1 + JOIN_SHARE and many.segments[0].end >= 0.5 * 0.5 / 5 - many.step
+    assert all(a.end == b.begin for a, b in zip(many.segments, many.segments[1:]))
     with pytest.raises(ValueError, match="less ramp than the overlap"):
         plan_segments(model, 8, rigid_housing=True, from_rpm=1000.0, to_rpm=3000.0, ramp_time=0.5)

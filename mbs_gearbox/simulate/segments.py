@@ -187,6 +187,8 @@ class SegmentPlan:
     segments : tuple of Segment
     overlap : Overlap
     rigid_housing : bool
+    growth : float
+        Each segment's simulated time over the one before's, per part: ``1 + JOIN_SHARE`` (less for many segments).
     """
 
     op: dict
@@ -194,6 +196,7 @@ class SegmentPlan:
     segments: tuple[Segment, ...]
     overlap: Overlap
     rigid_housing: bool
+    growth: float = 1.0
 
     @property
     def hold(self) -> float:
@@ -278,12 +281,16 @@ def plan_segments(
         ov = Overlap(float(overlap), -1, float("nan"), float("nan"), tol)
     # segment 0 holds the start speed (its settling) and ramps its part, every other one ramps its overlap and its
     # part; each simulates JOIN_SHARE of its part longer than the one before, so that each is joined while the
-    # next still runs (segment 0's hold depends on its ramp time, the settling window)
-    q = 1.0 + JOIN_SHARE
-    S = sum(q**k for k in range(n - 1))  # sum of the parts after the first, per part of segment 1
-    hold = 0.0
-    for _ in range(5):
+    # next still runs (segment 0's hold depends on its ramp time, the settling window). Many segments would grow
+    # the parts geometrically out of proportion: the growth is halved until segment 0 keeps at least half an
+    # equal share and one overlap.
+    hold, q = 0.0, 1.0 + JOIN_SHARE
+    for _ in range(40):
+        S = sum(q**k for k in range(n - 1))  # sum of the parts after the first, per part of segment 1
         part0 = (T_ramp - S * (hold - ov.seconds)) / (1.0 + S * q)
+        if n > 1 and q > 1.0 and part0 < max(ov.seconds, 0.5 * T_ramp / n):
+            q = 1.0 + 0.5 * (q - 1.0) if q - 1.0 > 1e-4 else 1.0
+            continue
         b1 = step * round(min(T_ramp, max(0.0, part0)) / step)
         hold_b1 = start_phase(model, parts, w0, op["settle_time"], b1, step, True)[3]
         if hold_b1 == hold:
@@ -313,7 +320,7 @@ def plan_segments(
                 None if i == 0 else plan.angle(start),
             )
         )
-    return SegmentPlan(op, step, tuple(segments), ov, rigid_housing), prepared
+    return SegmentPlan(op, step, tuple(segments), ov, rigid_housing, q), prepared
 
 
 def run_segment(

@@ -173,6 +173,7 @@ def run_segmented_runup(
         if state[i] != "partial":  # a file of an earlier run or of another one: the segment starts over
             paths[i].unlink(missing_ok=True)
     rows: list[dict] = []
+    t_last_done = 0.0  # when the last segment completed
     done = {i for i, st in enumerate(state) if st == "completed"}
     join: SegmentJoin | None = None
     records = None
@@ -216,6 +217,7 @@ def run_segmented_runup(
                 for fut in as_completed(futures):
                     row = fut.result()
                     rows.append(row)
+                    t_last_done = time.perf_counter()
                     if progress:
                         sim, wall = row.get("simulated_time_s", 0.0), row["wall_time_s"]
                         print(
@@ -240,7 +242,7 @@ def run_segmented_runup(
         t_join = time.perf_counter()
         join_ready()
         run = join.close(wall_time=time.perf_counter() - t_start)
-        timings["join_after_segments_s"] = time.perf_counter() - t_join
+        timings["join_after_segments_s"] = time.perf_counter() - (t_last_done if rows else t_join)
         timings["join_s"] = join.wall
     except BaseException:
         if join is not None and not join.closed:

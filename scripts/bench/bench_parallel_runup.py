@@ -3,13 +3,23 @@
 The model's run-up ramps 1000 -> 3500 rpm in 20 s (125 rpm/s). The benchmark runs a stated part of it, ``--ramp``
 seconds from 1000 rpm at the same acceleration, both ways in one process, alternating the order over
 ``--repeats`` repeats, and prints the wall times and the speed-up (end to end: the parallel run includes its plan
-with the coupled modes, the cluster start, the segments and the join). Per segment it prints the cost split
-(build + steady start, the hold at its start speed, the overlap, the recorded part) and from the measured costs
-it projects the wall time of the full 20 s run-up on 16 and 64 workers of the same speed, with the overlap
-overhead (the hold and overlap every segment after the first simulates besides its part). On a machine shared
-with other jobs the wall times are disturbed by them; the load average is in the JSON.
+with the coupled modes, the cluster start, the segments and the join) as median and spread.
 
-    PYTHONPATH=. python3 scripts/bench/bench_parallel_runup.py [--ramp 2.0] [--repeats 2] [--rigid-housing]
+**The machine's own ceiling**, measured first: the same short run (``--ceiling-ramp`` s) on one worker alone, then
+two copies at once on the two workers. Two solver processes on this machine's two cores run slower each than one
+alone (shared caches and memory bandwidth of the virtual machine); ``2 x rate alone / rate of a pair`` is the most
+any two-process method gets here, and the segmented run-up's speed-up is printed as a share of it.
+
+Per segment it prints the cost split (build + steady start, the hold, the overlap, the recorded part, the task) and
+the join (its own time, mostly while later segments run, and what was left after the last segment). From the
+measured costs it projects the wall time of the full 20 s run-up on 16 and 64 workers of the speed of one process
+alone: the plan of :func:`~mbs_gearbox.simulate.segments.plan_segments` for that many segments (each its simulated
+time), every segment's build, the all-in cost per simulated second of the lone sequential run, and the join of
+each segment's part in order, as soon as it and those before it are complete; the overlap overhead (the overlap
+every segment after the first simulates besides its part) is printed. On a machine shared with other jobs the
+wall times are disturbed by them; the load average is in the output and the JSON.
+
+    PYTHONPATH=. python3 scripts/bench/bench_parallel_runup.py [--ramp 3.0] [--repeats 5] [--ceiling-ramp 0.5]
 """
 
 from __future__ import annotations
@@ -23,11 +33,12 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _timedomain import ROOT, table, write_result  # noqa: E402
+from _timedomain import ROOT, spread, table, write_result  # noqa: E402
 
 from mbs_gearbox.model import load  # noqa: E402
 from mbs_gearbox.simulate.operating_point import run_runup  # noqa: E402
-from mbs_gearbox.studies.runner import warm_caches  # noqa: E402
+from mbs_gearbox.simulate.segments import plan_segments  # noqa: E402
+from mbs_gearbox.studies.runner import dask_client, warm_caches  # noqa: E402
 from mbs_gearbox.studies.segmented_runup import run_segmented_runup  # noqa: E402
 
 MODEL = ROOT / "models" / "two_stage_helical.toml"
@@ -75,45 +86,79 @@ def _parallel(model, ramp: dict, out: Path, rigid: bool, workers: int) -> dict:
     }
 
 
-def _projection(seq: dict, par: dict, full_ramp: float, workers: int) -> dict:
-    """Wall time of the full run-up on ``workers`` workers (as many segments) from the measured costs."""
-    segs = par["segments"]
-    rate = sum(s["solver_wall_s"] for s in segs) / sum(s["simulated_time_s"] for s in segs)  # wall per simulated s
-    fixed = max(s["build_time_s"] for s in segs)
-    hold, overlap = par["hold_s"], par["overlap_s"]
-    part = full_ramp / workers
-    segment = fixed + rate * (hold + overlap + part)
+def _solver_rate(model, ramp: dict, out: str, rigid: bool) -> float:
+    """Solver wall time per simulated second [s/s] of a run-up (a worker task)."""
+    s = run_runup(model, output=Path(out), rigid_housing=rigid, progress=False, records=False, **ramp).summary
+    return s["wall_time"] / s["simulated_time"]
+
+
+def _ceiling(model, ramp: dict, rigid: bool, tmp: Path) -> dict:
+    """Solver rate of one run alone on a worker, then of two copies at once on two workers; the ceiling of a
+    two-process speed-up is ``2 x alone / pair``."""
+    client, close = dask_client(None, 2)
+    try:
+        alone = client.submit(_solver_rate, model, ramp, str(tmp / "alone.mcap"), rigid, pure=False).result()
+        pair = client.gather(
+            [client.submit(_solver_rate, model, ramp, str(tmp / f"pair{i}.mcap"), rigid, pure=False) for i in (0, 1)]
+        )
+    finally:
+        close()
+    return {"alone_s_per_s": alone, "pair_s_per_s": pair, "ceiling": 2 * alone / (sum(pair) / 2)}
+
+
+def _projection(model, seq: dict, par: dict, full: dict, workers: int) -> dict:
+    """Wall time of the full run-up in ``workers`` segments on as many workers of the speed of one lone process,
+    from the measured costs (module docstring)."""
+    plan, _ = plan_segments(model, workers, full["from_rpm"], full["to_rpm"], full["ramp_time"])
+    segs = plan.segments
+    simulated = [plan.hold + segs[0].end] + [s.ramp_time for s in segs[1:]]
+    parts = [s.end - s.begin for s in segs]
+    rate = (seq["wall_s"] - seq["build_s"]) / seq["simulated_s"]  # all-in wall per simulated s, one process
+    build = max(s["build_time_s"] for s in par["segments"])
     join_rate = par["timings"]["join_s"] / par["recorded_s"]
-    overhead = par["timings"]["plan_s"] + par["timings"].get("cluster_start_s", 0.0)
-    total = overhead + segment + join_rate * (hold + full_ramp)
-    simulated = hold + full_ramp + (workers - 1) * (hold + overlap)
+    start = par["timings"]["plan_s"] + par["timings"].get("cluster_start_s", 0.0)
+    joined = 0.0
+    for k, (sim, part) in enumerate(zip(simulated, parts)):
+        finished = start + build + rate * sim
+        joined = max(finished, joined) + join_rate * (part + (plan.hold if k == 0 else 0.0))
+    total_sim = sum(simulated)
     return {
         "workers": workers,
-        "wall_s": total,
-        "segment_s": segment,
-        "join_s": join_rate * (hold + full_ramp),
-        "plan_and_cluster_s": overhead,
-        "simulated_s": simulated,
-        "overlap_overhead": simulated / (hold + full_ramp) - 1.0,
-        "sequential_s": seq["build_s"] + seq["solver_wall_s"] / seq["simulated_s"] * (hold + full_ramp),
+        "wall_s": joined,
+        "longest_segment_s": build + rate * max(simulated),
+        "join_after_last_s": joined - (start + build + rate * simulated[-1]),
+        "plan_and_cluster_s": start,
+        "simulated_s": total_sim,
+        "overlap_overhead": total_sim / (plan.hold + full["ramp_time"]) - 1.0,
+        "sequential_s": seq["build_s"] + rate * (plan.hold + full["ramp_time"]),
     }
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--ramp", type=float, default=2.0, help="seconds of the 125 rpm/s ramp to run (default 2)")
-    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--ramp", type=float, default=3.0, help="seconds of the 125 rpm/s ramp to run (default 3)")
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--ceiling-ramp", type=float, default=0.5, help="seconds of ramp of the ceiling runs")
     ap.add_argument("--rigid-housing", action="store_true")
     args = ap.parse_args()
     model = load(MODEL)
     ru = model.runups[0]
     alpha = (ru.to_rpm - ru.from_rpm) / ru.time
     ramp = {"from_rpm": ru.from_rpm, "to_rpm": ru.from_rpm + alpha * args.ramp, "ramp_time": args.ramp}
+    full = {"from_rpm": ru.from_rpm, "to_rpm": ru.to_rpm, "ramp_time": ru.time}
     print(f"{MODEL.name}: {ru.from_rpm:g} -> {ramp['to_rpm']:g} rpm in {args.ramp:g} s ({alpha:g} rpm/s)")
     warm_caches(model, args.rigid_housing)  # the reduced housing in the cache: no run pays for it
     load1 = os.getloadavg()
     runs = []
     with tempfile.TemporaryDirectory() as tmp:
+        short = {"from_rpm": ru.from_rpm, "to_rpm": ru.from_rpm + alpha * args.ceiling_ramp}
+        ceiling = _ceiling(model, dict(short, ramp_time=args.ceiling_ramp), args.rigid_housing, Path(tmp))
+        print(
+            f"machine ceiling: solver {ceiling['alone_s_per_s']:.1f} s/s alone, "
+            f"{' and '.join(f'{x:.1f}' for x in ceiling['pair_s_per_s'])} s/s as a pair: "
+            f"two processes give at most {ceiling['ceiling']:.2f}x here",
+            flush=True,
+        )
         for rep in range(args.repeats):
             order = ("sequential", "parallel") if rep % 2 == 0 else ("parallel", "sequential")
             got = {}
@@ -123,10 +168,10 @@ def main() -> None:
                     got[kind] = _sequential(model, ramp, out, args.rigid_housing)
                 else:
                     got[kind] = _parallel(model, ramp, out, args.rigid_housing, 2)
+                out.unlink(missing_ok=True)
                 print(f"repeat {rep}: {kind} {got[kind]['wall_s']:.1f} s wall", flush=True)
             got["speedup"] = got["sequential"]["wall_s"] / got["parallel"]["wall_s"]
             runs.append(got)
-    last = runs[-1]
     table(
         [
             (i, f"{r['sequential']['wall_s']:.1f}", f"{r['parallel']['wall_s']:.1f}", f"{r['speedup']:.2f}")
@@ -134,6 +179,13 @@ def main() -> None:
         ],
         ("repeat", "sequential [s]", "2 segments [s]", "speed-up"),
     )
+    sp = spread([r["speedup"] for r in runs])
+    print(
+        f"speed-up on 2 workers: median {sp['median']:.2f} (quartiles {sp['q1']:.2f}-{sp['q3']:.2f}, "
+        f"{len(runs)} repeats) = {sp['median'] / ceiling['ceiling']:.0%} of the machine's ceiling "
+        f"{ceiling['ceiling']:.2f}x (goal 1.8x)"
+    )
+    last = runs[-1]
     par = last["parallel"]
     print(par["overlap"])
     table(
@@ -159,21 +211,30 @@ def main() -> None:
             "task [s]",
         ),
     )
-    print("plan / cluster / join:", {k: round(v, 1) for k, v in par["timings"].items()})
-    proj = [_projection(last["sequential"], par, ru.time, w) for w in (2, 16, 64)]
+    print("plan / cluster / segments / join:", {k: round(v, 1) for k, v in par["timings"].items()})
+    for j in par["joins"]:
+        print(j)
+    proj = [_projection(model, last["sequential"], par, full, w) for w in (2, 16, 64)]
     table(
         [
             (
                 p["workers"],
                 f"{p['wall_s']:.1f}",
-                f"{p['segment_s']:.1f}",
-                f"{p['join_s']:.1f}",
+                f"{p['longest_segment_s']:.1f}",
+                f"{p['join_after_last_s']:.1f}",
                 f"{100 * p['overlap_overhead']:.0f} %",
                 f"{p['sequential_s']:.0f}",
             )
             for p in proj
         ],
-        ("workers", "projected wall [s]", "segment [s]", "join [s]", "overlap overhead", "sequential [s]"),
+        (
+            "workers",
+            "projected wall [s]",
+            "longest segment [s]",
+            "join after the last [s]",
+            "overlap overhead",
+            "sequential [s]",
+        ),
     )
     print(f"load average before the runs {load1}, after {os.getloadavg()}")
     write_result(
@@ -182,10 +243,13 @@ def main() -> None:
             "model": MODEL.name,
             "ramp": ramp,
             "rigid_housing": args.rigid_housing,
+            "ceiling": ceiling,
             "runs": runs,
-            "mean_speedup": sum(r["speedup"] for r in runs) / len(runs),
+            "speedup": sp,
+            "share_of_ceiling": sp["median"] / ceiling["ceiling"],
             "projection_full_runup": proj,
             "load_average_before": load1,
+            "load_average_after": os.getloadavg(),
         },
     )
 
