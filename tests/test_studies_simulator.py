@@ -27,11 +27,17 @@ def test_prepare_builds_the_housing_body_the_simulator_then_loads(tmp_path, monk
     model = load(MODEL)
     info = warm_caches(model, rigid_housing=False)
     assert info["housing_cache_hit"] is False
-    entries = sorted((tmp_path / "cache").iterdir())
+    entries = {p: p.stat().st_mtime_ns for p in (tmp_path / "cache").iterdir()}
     assert len(entries) == 2  # <key>.npz + <key>.json
     gb = build_gearbox(prepare(model, 100.0, 2000.0), rigid_housing=False, profile=SpeedProfile(2000 * math.pi / 30))
     assert gb.housing.part.cache_hit, "the simulator must load the body the prepare task built"
-    assert sorted((tmp_path / "cache").iterdir()) == entries  # nothing rebuilt
+    assert all(p.stat().st_mtime_ns == t for p, t in entries.items())  # the body not rebuilt
+    # what the build added are the bearings' stiffness maps (they depend on the static state of the load)
+    added = [p for p in (tmp_path / "cache").glob("*.npz") if p not in entries]
+    assert len(added) == len(model.bearings)
+    for p in added:
+        with np.load(p) as a:
+            assert sorted(a.files) == ["lower", "provenance", "upper", "values"]
 
 
 def test_two_point_study_with_the_simulator(tmp_path, monkeypatch):

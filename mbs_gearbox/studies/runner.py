@@ -91,8 +91,9 @@ def warm_caches(model: GearboxModel, rigid_housing: bool) -> dict[str, Any]:
     Derives the parts (mesh tables; a geometric inconsistency fails here once for the variant) and,
     for a flexible housing (box, shell, imported FE or STEP), meshes or imports and reduces it into the shared
     on-disk cache exactly as :func:`mbs_gearbox.mbs.housing.add_flexible_housing` asks for it, so the points load
-    the reduced body instead of rebuilding it. Bearing stiffness maps are cached in memory per worker process
-    (``mbs.assembly``), so each worker builds them on its first point.
+    the reduced body instead of rebuilding it. Bearing stiffness maps depend on the static state of a point's load;
+    they are cached on disk by bearing and map box (:func:`mbs_gearbox.parts.bearings.generated_map`), so the
+    first point of a load tabulates them and the others read them.
     """
     from ..parts import derive
 

@@ -196,7 +196,12 @@ def run_segmented_runup(
             t_run = time.perf_counter()
             try:
                 cache_dir = _shared_cache_dir()
-                warm = client.submit(_prepare_task, model, rigid_housing, cache_dir, warm_caches, retries=retries)
+                # the plan reduced the housing into this machine's cache; a remote cluster's workers fill theirs once
+                warm = (
+                    None
+                    if scheduler is None
+                    else client.submit(_prepare_task, model, rigid_housing, cache_dir, warm_caches, retries=retries)
+                )
                 options = {"time_step": time_step, "settle_tolerance": settle_tolerance}
                 futures = [
                     client.submit(
