@@ -236,3 +236,35 @@ def test_plan_segments_boundaries_and_angles():
     assert all(a.end == b.begin for a, b in zip(many.segments, many.segments[1:]))
     with pytest.raises(ValueError, match="less ramp than the overlap"):
         plan_segments(model, 8, rigid_housing=True, from_rpm=1000.0, to_rpm=3000.0, ramp_time=0.5)
+
+
+def test_segmented_runup_with_a_record_rate(tmp_path):
+    """With ``solver.record_rate`` at every 2nd step, the joined run-up samples at exactly the sequential run-up's
+    times (one grid of multiples of the sample period, though segment 1 starts recording without settling), its
+    mesh-order cuts agree within 0.5 dB and its join is continuous; a rate that is no whole number of steps per
+    sample is refused naming the key.
+
+    Catches: segments whose sensor clocks start at their own first step (samples offset by a fraction of the
+    period: the join would hold samples between the sequential ones), a join check that takes the step for the
+    sample period (band levels at twice the frequency), a segment start off the sample grid."""
+    from mbs_gearbox.simulate.segments import plan_segments
+
+    model = load("models/quickstart.toml")
+    rate = 0.5 / model.solver.step
+    decimated = replace(model, solver=replace(model.solver, record_rate=rate))
+    seq = run_runup(decimated, output=tmp_path / "seq.mcap", rigid_housing=True, progress=False, **RAMP)
+    par = run_segmented_runup(
+        decimated, tmp_path / "par.mcap", 2, n_workers=2, rigid_housing=True, progress=False, **RAMP
+    )
+    a, b = Run(seq.output), Run(par.run.output)
+    topic = a.topics_of(T.BEARING_FORCE)[0]
+    ta, tb = a.group(topic).time, b.group(topic).time
+    assert np.allclose(np.diff(ta), 1 / rate) and len(ta) == len(tb)
+    np.testing.assert_allclose(tb, ta, rtol=0, atol=1e-3 * model.solver.step)
+    order = next(iter(a.require_kinematics().meshes.values())).order
+    ca, cb = _cuts(a, topic, 0, [order]), _cuts(b, topic, 0, [order])
+    assert float(np.abs(20 * np.log10(cb.amplitude / ca.amplitude)).max()) < 0.5
+    assert all(j.continuous for j in par.run.summary["joins"])
+    odd = replace(model, solver=replace(model.solver, record_rate=0.3 / model.solver.step))
+    with pytest.raises(ValueError, match="record_rate"):
+        plan_segments(odd, 2, rigid_housing=True, **RAMP)

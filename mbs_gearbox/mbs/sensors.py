@@ -14,6 +14,7 @@ drains (one state copy of ~2 µs against 5-40 µs per live group and sample).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Callable, Protocol, Sequence
 
@@ -172,9 +173,17 @@ class SensorSet:
             buf.clear()
 
     def maybe_sample(self, mbs: exu.MainSystem, t: float, h: float) -> None:
-        """Sample all groups if ``t`` reached the next sample time (tolerance h/2 for round-off)."""
+        """Sample all groups if ``t`` reached the next sample time (tolerance h/2 for round-off). With a
+        ``sample_period`` the samples lie on the multiples of it (the step nearest each), also after
+        :meth:`reset_clock`: two runs of one time grid sample at the same times wherever they start recording
+        (the segments of a run-up, :mod:`mbs_gearbox.simulate.segments`)."""
         if t < self._next - 0.5 * h:
             return
+        p = self.sample_period
+        if p is not None and self._next == -np.inf:
+            self._next = p * math.ceil((t - 0.5 * h) / p - 1e-9)
+            if t < self._next - 0.5 * h:
+                return
         state = False
         for g in self.groups.values():
             if isinstance(g, SensorGroup):
@@ -186,7 +195,7 @@ class SensorSet:
             self._state[0].append(t)
             self._state[1].append(np.asarray(sd.GetODE2Coordinates()))
             self._state[2].append(np.asarray(sd.GetODE2Coordinates_t()))
-        self._next = (t + self.sample_period) if self.sample_period is not None else t + h
+        self._next = p * (math.floor((t + 0.5 * h) / p) + 1) if p is not None else t + h
 
     def register(self, sink: Sink) -> None:
         for g in self.groups.values():

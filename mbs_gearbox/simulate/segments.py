@@ -189,6 +189,8 @@ class SegmentPlan:
     rigid_housing : bool
     growth : float
         Each segment's simulated time over the one before's, per part: ``1 + JOIN_SHARE`` (less for many segments).
+    sample_period : float
+        Of the recorded signals [s], a whole number of steps (the step when every step is recorded).
     """
 
     op: dict
@@ -197,6 +199,7 @@ class SegmentPlan:
     overlap: Overlap
     rigid_housing: bool
     growth: float = 1.0
+    sample_period: float = 0.0
 
     @property
     def hold(self) -> float:
@@ -238,7 +241,8 @@ def plan_segments(
 ) -> tuple[SegmentPlan, object]:
     """Split a run-up (the arguments of :func:`~.operating_point.run_runup`) into ``n`` segments.
 
-    The boundaries lie on whole steps (every step is recorded, so on whole samples too). ``overlap`` [s]
+    The boundaries lie on whole steps, and every segment starts on the run-up's sample grid (with
+    ``solver.record_rate``, its sample period must be a whole number of steps). ``overlap`` [s]
     overrides the rule (module docstring). Returns the plan and the :class:`~mbs_gearbox.parts.PreparedGearbox`
     at the start speed (for :func:`join_segments`).
 
@@ -252,12 +256,18 @@ def plan_segments(
         raise ValueError(f"the number of segments must be an integer >= 1, got {n!r}")
     op = runup_operating_point(model, from_rpm, to_rpm, ramp_time, torque, runup_name, settle_time)
     step = float(time_step if time_step is not None else model.solver.step)
+    period = step
     if model.solver.record_rate > 0 and 1.0 / model.solver.record_rate > step * (1 + 1e-9):
-        raise ValueError(
-            f"{model.path or 'model'}: solver.record_rate = {model.solver.record_rate:g} Hz records less than every "
-            f"step ({step:g} s); a segmented run-up needs solver.record_rate = 0, so that the samples of all "
-            "segments lie on one time grid"
-        )
+        period = 1.0 / model.solver.record_rate
+        m = round(period / step)
+        if abs(period / step - m) > 1e-6:
+            raise ValueError(
+                f"{model.path or 'model'}: solver.record_rate = {model.solver.record_rate:g} Hz samples every "
+                f"{period / step:.4g} steps of {step:g} s; a segmented run-up needs a whole number of steps per "
+                f"sample (record_rate = {1.0 / step:g} Hz / n, or 0 for every step), so that the samples of all "
+                "segments lie on one time grid"
+            )
+        period = m * step
     fixed = [h.name for h in model.excitations.harmonic_force if h.frequencies]
     if fixed:
         raise ValueError(
@@ -303,7 +313,9 @@ def plan_segments(
     plan = SegmentPlan(op, step, (), ov, rigid_housing)
     segments = []
     for i in range(n):
-        start = 0.0 if i == 0 else step * math.floor((bounds[i] - ov.seconds) / step + 1e-9)
+        # a segment starts on the sample grid of the whole run-up (multiples of the sample period from its t = 0)
+        start = 0.0 if i == 0 else period * math.floor((hold + bounds[i] - ov.seconds) / period + 1e-9) - hold
+        start = step * round(start / step)
         if start < 0 or bounds[i + 1] <= bounds[i]:
             raise ValueError(
                 f"{n} segments of a {T_ramp:.4g} s ramp leave segment {i} less ramp than the overlap "
@@ -320,7 +332,7 @@ def plan_segments(
                 None if i == 0 else plan.angle(start),
             )
         )
-    return SegmentPlan(op, step, tuple(segments), ov, rigid_housing, q), prepared
+    return SegmentPlan(op, step, tuple(segments), ov, rigid_housing, q, period), prepared
 
 
 def run_segment(
@@ -475,7 +487,8 @@ def _check_join(
         B.append(b[:, cols])
     n = min(len(x) for x in A + B) if A else 0
     if n >= 16:
-        r, band = band_residual(np.hstack([x[:n] for x in A]), np.hstack([x[:n] for x in B]), 1.0 / step, f_max)
+        fs = 1.0 / max(step, plan.sample_period)
+        r, band = band_residual(np.hstack([x[:n] for x in A]), np.hstack([x[:n] for x in B]), fs, min(f_max, 0.45 * fs))
     else:
         r, band = float("inf"), float("nan")
     tol = plan.overlap.tolerance
