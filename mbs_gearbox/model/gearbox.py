@@ -1177,7 +1177,13 @@ class Solver:
     spectral_radius: float = key(
         0.9, doc="Generalized-alpha spectral radius at infinity (1 = no numerical damping).", minimum=0.0, maximum=1.0
     )
-    record_rate: float = key(0.0, "Hz", "Sample rate of the recorded signals (0 = every step).", minimum=0.0)
+    record_rate: float = key(
+        0.0,
+        "Hz",
+        "Sample rate of the recorded signals (0 = every step); a segmented run-up needs a whole number of steps per "
+        "sample.",
+        minimum=0.0,
+    )
     newton_tolerance: float = key(
         1e-5,
         doc="Relative tolerance of the Newton iteration of each time step (reduction of the residual): smaller is "
