@@ -85,7 +85,7 @@ class TimedSimulation:
     def __init__(self, gb, sim, *, step: float, build_time: float, modified_newton: bool, jacobian_every_step: bool):
         self.gb, self.sim, self.step, self.build_time = gb, sim, step, build_time
         self.modified_newton, self.jacobian_every_step = modified_newton, jacobian_every_step
-        self.bank_cpu: dict[str, float] | None = None
+        self.bank_time: dict[str, float] | None = None  # seconds inside the bank's user functions
 
     def window(self, duration: float, *, profile: bool = False, timers: bool = False) -> dict:
         """Advance by ``duration`` seconds of simulated time; per-step cost (CPU and wall µs), Newton iterations,
@@ -98,7 +98,7 @@ class TimedSimulation:
         gb, sim, h = self.gb, self.sim, self.step
         timer = sim._solver.timer
         t0 = {k: getattr(timer, k) for k in _TIMER_KEYS}
-        b0 = dict(self.bank_cpu or {})
+        b0 = dict(self.bank_time or {})
         s0 = dict(sim.summary.as_dict())
         calls0 = sum(getattr(b.law, "calls", 0) for b in gb.bearings.values())
         pr = cProfile.Profile() if profile else None
@@ -136,9 +136,10 @@ class TimedSimulation:
             "record_period": gb.sensors.sample_period,
             "ode2_coordinates": len(gb.mbs.systemData.GetODE2Coordinates()),
         }
-        if self.bank_cpu is not None:  # time inside the force bank's user functions (Python side: call, kernels)
-            out["bank_forces_us_per_step"] = 1e6 * (self.bank_cpu["forces"] - b0["forces"]) / n
-            out["bank_jacobian_us_per_step"] = 1e6 * (self.bank_cpu["jacobian"] - b0["jacobian"]) / n
+        if self.bank_time is not None:  # time inside the force bank's user functions (Python side: call, kernels)
+            out["bank_clock"] = self.bank_time["clock"]
+            out["bank_forces_us_per_step"] = 1e6 * (self.bank_time["forces"] - b0["forces"]) / n
+            out["bank_jacobian_us_per_step"] = 1e6 * (self.bank_time["jacobian"] - b0["jacobian"]) / n
         # Exudyn's own solver timers (CSolverTimer, on by default): ODE2RHS includes the Python connector and
         # mesh user functions, 'python' the step hook (sensors), totalJacobian the numerical differentiation
         tm = {k: 1e6 * (getattr(timer, k) - t0[k]) / n for k in _TIMER_KEYS}
@@ -201,6 +202,7 @@ def build(
     fuse: bool = True,
     modal_housing: bool = True,
     bank_timer: bool = False,
+    bank_clock: str = "cpu",
 ) -> TimedSimulation:
     """Build the gearbox with a short load ramp, integrate the untimed warm-up and set the variant's Newton
     settings; the returned simulation is ready for :meth:`TimedSimulation.window`.
@@ -217,6 +219,9 @@ def build(
     modal_housing : with the bank, the linear housing in mounted eigen-coordinates (production) or on
     interface nodes (what the per-element and built-in variants need).
     bank_timer : also time the force bank's user functions (adds two clock reads per call).
+    bank_clock : their clock, 'cpu' (``time.process_time``, a system call: about 1 µs a read measured here, which
+    the bank's figure then partly includes) or 'wall' (``time.perf_counter``, tens of ns: the bank's share of a
+    window's wall time).
 
     The variants patch module globals only while the gearbox is built (the builders, and the methods the
     built items bind); what acts at run time ('legacy', 'stub', ``mesh_stub``) is set on the law instances of
@@ -232,13 +237,16 @@ def build(
     saved_state = assembly.MapLaw.housing_load
     saved_builders = (assembly.add_state_bearing, assembly.add_loa_mesh)
     saved_bank = (ForceBank._uf, ForceBank._jac)
-    bank_cpu = {"forces": 0.0, "jacobian": 0.0}
+    if bank_clock not in ("cpu", "wall"):
+        raise ValueError(f"bank_clock must be 'cpu' or 'wall', got {bank_clock!r}")
+    clock = time.process_time if bank_clock == "cpu" else time.perf_counter
+    bank_time = {"clock": bank_clock, "forces": 0.0, "jacobian": 0.0}
     if law in ("legacy", "stub"):
         # these variants route the element through the Python law (the built element binds this method)
         assembly.MapLaw.housing_load = _python_housing_load
     if bank_timer:  # the bank's item binds these at build
-        ForceBank._uf = _cpu_timed(saved_bank[0], bank_cpu, "forces")
-        ForceBank._jac = _cpu_timed(saved_bank[1], bank_cpu, "jacobian")
+        ForceBank._uf = _timed(saved_bank[0], bank_time, "forces", clock)
+        ForceBank._jac = _timed(saved_bank[1], bank_time, "jacobian", clock)
     if law == "builtin":
         assembly.add_state_bearing = lambda mbs, mh, ms, load, name="bearing", **kw: _builtin_bearing(
             mbs, mh, ms, load.__self__, name=name
@@ -299,7 +307,7 @@ def build(
         gb, sim, step=h, build_time=t_build, modified_newton=modified_newton, jacobian_every_step=jacobian_every_step
     )
     if bank_timer:
-        out.bank_cpu = bank_cpu
+        out.bank_time = bank_time
     return out
 
 
@@ -368,15 +376,15 @@ def _set_call(law, call) -> None:
     law.__class__ = type(f"Bench{type(law).__name__}", (type(law),), {"__call__": call})
 
 
-def _cpu_timed(method, acc: dict, key: str):
-    """``method`` that adds its CPU time to ``acc[key]``."""
+def _timed(method, acc: dict, key: str, clock):
+    """``method`` that adds its time on ``clock`` to ``acc[key]``."""
 
     def timed(self, *args):
-        t = time.process_time()
+        t = clock()
         try:
             return method(self, *args)
         finally:
-            acc[key] += time.process_time() - t
+            acc[key] += clock() - t
 
     return timed
 
