@@ -73,6 +73,10 @@ def goals(r: dict) -> dict:
             g[f"plain_python_over_ours ({case}, production laws; goal >= 5)"] = c["python_over_ours"]
             if "separate_over_bank" in c:
                 g[f"one_item_per_element_over_force_bank ({case})"] = c["separate_over_bank"]
+            if "ours_without_bank_over_builtin" in c:
+                g[f"step_without_the_force_bank's_calls_over_builtin ({case}; wall)"] = c[
+                    "ours_without_bank_over_builtin"
+                ]
             if "bank_on_node_housing_over_builtin" in c:
                 g[f"force_bank_on_the_floor's_node_housing_over_builtin ({case}; goal <= 1.25)"] = c[
                     "bank_on_node_housing_over_builtin"
