@@ -4,10 +4,12 @@ A stiffness-map bearing of the quick-start model at loaded states (60 % of the m
 tilts, random rates, as ``bench_bearing_law.py``), the connector state as ``force_bank._bearing`` hands it over.
 The kernel is called from a compiled loop, so the figure is the kernel alone (no Python call):
 
-- hot: ``--number`` states one after another (the map's coefficients stay in the caches);
-- cold: one state over and over (consecutive residuals evaluate the map at nearly the same point), and before
-  each call the loop reads ``--stream`` MB of other memory (one load per cache line), as the solver, the
-  interpreter and the other jobs on the machine do between two residuals; that loop timed alone is subtracted.
+- hot: ``--number`` states within 1e-6 of one loaded state, one after another (consecutive residuals evaluate
+  the map at nearly the same point, so its coefficients stay in the caches);
+- spread: ``--number`` loaded states scattered over the map (each call in other cells of the 2.5 MB map);
+- cold: the hot states, and before each call the loop reads ``--stream`` MB of other memory (one load per cache
+  line), as the solver, the interpreter and the other jobs on the machine do between two residuals; that loop
+  timed alone is subtracted.
 
 Median and quartiles over ``--repeat`` rounds (CPU time), the variants interleaved. Usage::
 
@@ -81,15 +83,17 @@ def main() -> None:
     S[:, 6:] = 1e-3 * rng.standard_normal((n, 6))
     out = np.empty((n, 6))
     print(f"map {smap.coef.shape}: {smap.coef.nbytes / 1e6:.1f} MB of coefficients")
-    hot = (smap.coef, smap.box, mirror, beta, S, out, np.zeros(8), False)
-    _loop(*hot)
-    t = [1e6 * _cpu(_loop, *hot) / n for _ in range(a.repeat)]
-    q1, med, q3 = np.percentile(t, [25, 50, 75])
-    print(f"hot:  {med:.3f} us/call (IQR {q1:.3f}-{q3:.3f}), {a.repeat} rounds of {n}")
+    near = S[:1] * (1 + 1e-6 * rng.standard_normal((n, 12)))
+    for label, states in (("hot", near), ("spread", S)):
+        args = (smap.coef, smap.box, mirror, beta, states, out, np.zeros(8), False)
+        _loop(*args)
+        t = [1e6 * _cpu(_loop, *args) / n for _ in range(a.repeat)]
+        q1, med, q3 = np.percentile(t, [25, 50, 75])
+        print(f"{label}: {med:.3f} us/call (IQR {q1:.3f}-{q3:.3f}), {a.repeat} rounds of {n}")
     m = max(n // 10, 1)  # the streaming makes a cold call ~100x longer
     for mb in a.stream:
         other = np.ones(int(mb * 2**20) // 8)
-        cold = (smap.coef, smap.box, mirror, beta, np.repeat(S[:1], m, axis=0), out[:m], other, True)
+        cold = (smap.coef, smap.box, mirror, beta, near[:m], out[:m], other, True)
         _loop(*cold)
         _stream_only(1, other)
         t = []
