@@ -11,7 +11,7 @@ The kernel is called from a compiled loop, so the figure is the kernel alone (no
   line), as the solver, the interpreter and the other jobs on the machine do between two residuals; that loop
   timed alone is subtracted.
 
-Median and quartiles over ``--repeat`` rounds (CPU time), the variants interleaved. Usage::
+Median and quartiles over ``--repeat`` rounds per variant (CPU time). Usage::
 
     python3 scripts/bench/bench_map_kernel.py [--number 20000] [--repeat 15] [--stream 0.25 1]
 """
