@@ -40,10 +40,17 @@ class SpeedProfile:
     hold: float = 0.0
 
     def angle(self, t: float) -> float:
-        tau = np.maximum(t - self.hold, 0.0)  # arrays of times too
+        """θ(t) [rad]; ``t`` a float (the solver's user functions: no numpy call, ~1 µs less each) or an array."""
+        if isinstance(t, float):
+            tau = t - self.hold if t > self.hold else 0.0
+        else:
+            tau = np.maximum(t - self.hold, 0.0)
         return self.theta0 + self.omega0 * t + 0.5 * self.alpha * tau * tau
 
     def speed(self, t: float) -> float:
+        """ω(t) [rad/s]; ``t`` a float or an array."""
+        if isinstance(t, float):
+            return self.omega0 + self.alpha * (t - self.hold if t > self.hold else 0.0)
         return self.omega0 + self.alpha * np.maximum(t - self.hold, 0.0)
 
 

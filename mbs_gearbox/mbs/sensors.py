@@ -172,8 +172,9 @@ class SensorSet:
         for buf in self._state:
             buf.clear()
 
-    def maybe_sample(self, mbs: exu.MainSystem, t: float, h: float) -> None:
-        """Sample all groups if ``t`` reached the next sample time (tolerance h/2 for round-off). With a
+    def maybe_sample(self, mbs: exu.MainSystem, t: float, h: float, velocities: np.ndarray | None = None) -> None:
+        """Sample all groups if ``t`` reached the next sample time (tolerance h/2 for round-off); ``velocities``:
+        the system's ODE2 velocities at ``t`` if the caller holds them already. With a
         ``sample_period`` the samples lie on the multiples of it (the step nearest each), also after
         :meth:`reset_clock`: two runs of one time grid sample at the same times wherever they start recording
         (the segments of a run-up, :mod:`mbs_gearbox.simulate.segments`)."""
@@ -194,7 +195,7 @@ class SensorSet:
             sd = mbs.systemData
             self._state[0].append(t)
             self._state[1].append(np.asarray(sd.GetODE2Coordinates()))
-            self._state[2].append(np.asarray(sd.GetODE2Coordinates_t()))
+            self._state[2].append(np.asarray(sd.GetODE2Coordinates_t() if velocities is None else velocities))
         self._next = p * (math.floor((t + 0.5 * h) / p) + 1) if p is not None else t + h
 
     def register(self, sink: Sink) -> None:

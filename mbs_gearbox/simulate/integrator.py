@@ -318,7 +318,7 @@ class Simulation:
         h = self.settings.step
         t0 = t - h  # the state is still the start of this step
         v = mbs.systemData.GetODE2Coordinates_t()
-        vmax = float(np.max(np.abs(v))) if len(v) else 0.0
+        vmax = float(np.abs(v).max()) if len(v) else 0.0  # (the method: ~2 µs a step less than np.max)
         if not np.isfinite(vmax):
             self._failure, self._failure_time = "non-finite state (NaN/inf velocities)", t0
             return False
@@ -329,7 +329,7 @@ class Simulation:
             self._failure_time = t0
             return False
         if self._recording:
-            self.sensors.maybe_sample(mbs, t0, h)
+            self.sensors.maybe_sample(mbs, t0, h, v)
         if self._monitor is not None:
             self._monitor_values.append(self._monitor(mbs))
         # a signal asked to stop: Exudyn completes this step and stops, _chunks raises Interrupted

@@ -176,14 +176,15 @@ def run_segmented_runup(
     t_last_done = 0.0  # when the last segment completed
     done = {i for i, st in enumerate(state) if st == "completed"}
     join: SegmentJoin | None = None
-    records = None
 
     def join_ready() -> None:
-        """Join the segments that are complete in order (segment k while later ones still run)."""
+        """Join the segments that are complete in order (segment k while later ones still run); the whole
+        run-up's records are computed when segment 0 is in, on the core its worker has left."""
         nonlocal join
         while (join.next if join else 0) in done:
             if join is None:
                 t0 = time.perf_counter()
+                records = runup_records(prepared, plan)
                 join = SegmentJoin(plan, paths, output, prepared, records)
                 timings["join_open_s"] = time.perf_counter() - t0
             join.add(join.next)
@@ -218,7 +219,6 @@ def run_segmented_runup(
                     )
                     for i in todo
                 ]
-                records = runup_records(prepared, plan)  # on this process while the segments run
                 for fut in as_completed(futures):
                     row = fut.result()
                     rows.append(row)
@@ -236,8 +236,6 @@ def run_segmented_runup(
             finally:
                 close()
             timings["segments_s"] = time.perf_counter() - t_run
-        else:
-            records = runup_records(prepared, plan)
         failed = [r for r in rows if r["status"] != "completed"]
         if failed:
             raise RuntimeError(
