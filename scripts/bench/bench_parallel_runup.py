@@ -6,9 +6,11 @@ seconds from 1000 rpm at the same acceleration, both ways in one process, altern
 with the coupled modes, the cluster start, the segments and the join) as median and spread.
 
 **The machine's own ceiling**, measured first: the same short run (``--ceiling-ramp`` s) on one worker alone, then
-two copies at once on the two workers. Two solver processes on this machine's two cores run slower each than one
-alone (shared caches and memory bandwidth of the virtual machine); ``2 x rate alone / rate of a pair`` is the most
-any two-process method gets here, and the segmented run-up's speed-up is printed as a share of it.
+two copies at once on the two workers, three rounds in turn. Two solver processes on this machine's two cores run
+slower each than one alone (shared caches and memory bandwidth of the virtual machine); ``2 x rate alone / rate
+of a pair`` (medians) is the most any two-process method gets here, and the segmented run-up's speed-up is printed
+as a share of it. Each repeat gives the same ratio in place: the lone sequential solver's rate against the two
+segments' (printed per repeat).
 
 Per segment it prints the cost split (build + steady start, the hold, the overlap, the recorded part, the task) and
 the join (its own time, mostly while later segments run, and what was left after the last segment). From the
@@ -92,18 +94,22 @@ def _solver_rate(model, ramp: dict, out: str, rigid: bool) -> float:
     return s["wall_time"] / s["simulated_time"]
 
 
-def _ceiling(model, ramp: dict, rigid: bool, tmp: Path) -> dict:
-    """Solver rate of one run alone on a worker, then of two copies at once on two workers; the ceiling of a
-    two-process speed-up is ``2 x alone / pair``."""
+def _ceiling(model, ramp: dict, rigid: bool, tmp: Path, rounds: int) -> dict:
+    """Solver rate of one run alone on a worker, then of two copies at once on two workers, ``rounds`` times in
+    turn; the ceiling of a two-process speed-up is ``2 x alone / pair`` of the medians."""
     client, close = dask_client(None, 2)
+    alone, pair = [], []
     try:
-        alone = client.submit(_solver_rate, model, ramp, str(tmp / "alone.mcap"), rigid, pure=False).result()
-        pair = client.gather(
-            [client.submit(_solver_rate, model, ramp, str(tmp / f"pair{i}.mcap"), rigid, pure=False) for i in (0, 1)]
-        )
+        for k in range(rounds):
+            alone.append(client.submit(_solver_rate, model, ramp, str(tmp / "a.mcap"), rigid, pure=False).result())
+            pair += client.gather(
+                [client.submit(_solver_rate, model, ramp, str(tmp / f"p{i}.mcap"), rigid, pure=False) for i in (0, 1)]
+            )
     finally:
         close()
-    return {"alone_s_per_s": alone, "pair_s_per_s": pair, "ceiling": 2 * alone / (sum(pair) / 2)}
+    a, p = spread(alone), spread(pair)
+    ceiling = 2 * a["median"] / p["median"]
+    return {"alone_s_per_s": alone, "pair_s_per_s": pair, "ceiling": ceiling, "alone": a, "pair": p}
 
 
 def _projection(model, seq: dict, par: dict, full: dict, workers: int) -> dict:
@@ -152,10 +158,11 @@ def main() -> None:
     runs = []
     with tempfile.TemporaryDirectory() as tmp:
         short = {"from_rpm": ru.from_rpm, "to_rpm": ru.from_rpm + alpha * args.ceiling_ramp}
-        ceiling = _ceiling(model, dict(short, ramp_time=args.ceiling_ramp), args.rigid_housing, Path(tmp))
+        ceiling = _ceiling(model, dict(short, ramp_time=args.ceiling_ramp), args.rigid_housing, Path(tmp), 3)
+        a, p = ceiling["alone"], ceiling["pair"]
         print(
-            f"machine ceiling: solver {ceiling['alone_s_per_s']:.1f} s/s alone, "
-            f"{' and '.join(f'{x:.1f}' for x in ceiling['pair_s_per_s'])} s/s as a pair: "
+            f"machine ceiling: solver {a['median']:.1f} s/s alone ({a['min']:.1f}-{a['max']:.1f}), "
+            f"{p['median']:.1f} s/s each of a pair ({p['min']:.1f}-{p['max']:.1f}), 3 rounds: "
             f"two processes give at most {ceiling['ceiling']:.2f}x here",
             flush=True,
         )
@@ -171,19 +178,31 @@ def main() -> None:
                 out.unlink(missing_ok=True)
                 print(f"repeat {rep}: {kind} {got[kind]['wall_s']:.1f} s wall", flush=True)
             got["speedup"] = got["sequential"]["wall_s"] / got["parallel"]["wall_s"]
+            # the same ceiling in this repeat: the segments' solver rate against the lone sequential run's
+            seq_rate = got["sequential"]["solver_wall_s"] / got["sequential"]["simulated_s"]
+            seg_rates = [g["solver_wall_s"] / g["simulated_time_s"] for g in got["parallel"]["segments"]]
+            got["in_run_ceiling"] = 2 * seq_rate / (sum(seg_rates) / len(seg_rates))
             runs.append(got)
     table(
         [
-            (i, f"{r['sequential']['wall_s']:.1f}", f"{r['parallel']['wall_s']:.1f}", f"{r['speedup']:.2f}")
+            (
+                i,
+                f"{r['sequential']['wall_s']:.1f}",
+                f"{r['parallel']['wall_s']:.1f}",
+                f"{r['speedup']:.2f}",
+                f"{r['in_run_ceiling']:.2f}",
+            )
             for i, r in enumerate(runs)
         ],
-        ("repeat", "sequential [s]", "2 segments [s]", "speed-up"),
+        ("repeat", "sequential [s]", "2 segments [s]", "speed-up", "solver rate lone / each segment x 2"),
     )
     sp = spread([r["speedup"] for r in runs])
+    inside = spread([r["in_run_ceiling"] for r in runs])
     print(
         f"speed-up on 2 workers: median {sp['median']:.2f} (quartiles {sp['q1']:.2f}-{sp['q3']:.2f}, "
         f"{len(runs)} repeats) = {sp['median'] / ceiling['ceiling']:.0%} of the machine's ceiling "
-        f"{ceiling['ceiling']:.2f}x (goal 1.8x)"
+        f"{ceiling['ceiling']:.2f}x, {sp['median'] / inside['median']:.0%} of the {inside['median']:.2f}x the two "
+        "segments' solvers ran at against the lone one (goal 1.8x)"
     )
     last = runs[-1]
     par = last["parallel"]
@@ -247,6 +266,7 @@ def main() -> None:
             "runs": runs,
             "speedup": sp,
             "share_of_ceiling": sp["median"] / ceiling["ceiling"],
+            "in_run_ceiling": inside,
             "projection_full_runup": proj,
             "load_average_before": load1,
             "load_average_after": os.getloadavg(),
