@@ -591,8 +591,9 @@ def _parser() -> argparse.ArgumentParser:
         "time-parallel run-up",
         "--segments N splits the ramp into N segments that run at the same time on a Dask cluster and are joined "
         "into one recording like a sequential run-up's. Each segment after the first starts steady at the speed "
-        "of the ramp one overlap before its part, with the shafts at the run-up's angles; the overlap is "
-        "ln(1/settle_tolerance) / (zeta omega) of the slowest-decaying elastic mode. Each join is checked (shaft "
+        "of the ramp one overlap before its part, with the shafts at the run-up's angles, and ramps at once; the "
+        "overlap is ln(10/settle_tolerance) / (zeta omega) of the slowest-decaying elastic mode. A segment is joined "
+        "as soon as it and those before it are complete. Each join is checked (shaft "
         "angles, band levels) and reported in the run metadata. The segment files (out.seg00.mcap, ... for -o "
         "out.mcap) stay until the join succeeds; --resume out.mcap runs only the segments whose files are missing "
         "or not completed.",
