@@ -372,7 +372,7 @@ def _run(
     for name, record in (run_records(prepared, op, rigid_housing=gb.housing is None) if records else {}).items():
         rec.add_metadata(name, record)
     sink = RunningStats(rec)
-    hold = HoldingSink(sink)
+    holding = HoldingSink(sink)
     status = "completed"
     sim = None
     settled: Settling | None = None
@@ -382,13 +382,13 @@ def _run(
     try:
         checkpoint = restart.checkpoint_writer(rec, sink, run)
         if resumed is None:
-            sim = Simulation(gb.mbs, settings, gb.sensors, hold, gb.load_probes)
+            sim = Simulation(gb.mbs, settings, gb.sensors, holding, gb.load_probes)
             if ramp > 0:  # the load ramp is not part of the steady-state check
                 sim.run(ramp, desc="load ramp")
-                hold.drop_before(sim.time)
+                holding.drop_before(sim.time)
             if checked:
                 longest = settle_time if kind == "operating point" else max(0.0, profile.hold - sim.time - 2 * window)
-                settled = settle(sim, hold, window, tol, longest, f_max, whole)
+                settled = settle(sim, holding, window, tol, longest, f_max, whole)
                 summary["settle"] = {
                     "settled": settled.settled,
                     "residual": settled.residual,
@@ -408,19 +408,19 @@ def _run(
             with stop_after_step(sim.stop):  # writing: a signal stops the run after the next step
                 if kind == "operating point":
                     t_rec0 = sim.time - min(2 * window, record_time)
-                    hold.drop_before(t_rec0 - 0.5 * step)
-                    hold.release()  # the steady windows (their last record_time) start the recording
+                    holding.drop_before(t_rec0 - 0.5 * step)
+                    holding.release()  # the steady windows (their last record_time) start the recording
                 else:
-                    hold.discard()  # recorded from here: the rest of the hold, then the ramp
+                    holding.discard()  # recorded from here: the rest of the hold, then the ramp
                 run.update(start_notes=start_notes, t_record_start=t_rec0)
                 # restart states from the start of the recording on (one while settling would need the held
                 # samples): the first one here, at the end of the settling's last chunk
                 sim.on_chunk = checkpoint
                 checkpoint(sim)
         else:
-            hold.discard()  # nothing is held: the state lies inside the recorded part
+            holding.discard()  # nothing is held: the state lies inside the recorded part
             sim = Simulation(
-                gb.mbs, settings, gb.sensors, hold, gb.load_probes, start=resumed.state, on_chunk=checkpoint
+                gb.mbs, settings, gb.sensors, holding, gb.load_probes, start=resumed.state, on_chunk=checkpoint
             )
             with stop_after_step(sim.stop):
                 phase = restart.take_over(resumed, rec, sink)
@@ -448,9 +448,9 @@ def _run(
         signum = exc.signum if isinstance(exc, Interrupted) else signal.SIGINT
         raise Interrupted(signum, f"{signal.Signals(signum).name}: run {status}") from exc
     finally:
-        if hold.holding:  # a failure or a stop while settling: keep what was sampled
+        if holding.holding:  # a failure or a stop while settling: keep what was sampled
             with stop_after_step(StopRequest()):  # (a signal now must not cut a message in half)
-                hold.release()
+                holding.release()
         if sim is not None:
             stats = sim.finalize()
             summary.update(stats)

@@ -23,7 +23,7 @@ the result begins. (With ``A = 1`` the quick start's join at 4000 rpm/s differed
 above its 1 % tolerance: the kink where a segment's ramp starts rings the 450 Hz mode at about twice the
 steady level; with ``A = 10`` by 0.2 %, as the decay predicts.)
 
-:func:`join_segments` writes the joined recording through the :class:`~mbs_gearbox.record.Recorder`: the topics,
+:class:`SegmentJoin` writes the joined recording through the :class:`~mbs_gearbox.record.Recorder`: the topics,
 channel metadata, preview topics, attachments and metadata records of a sequential run-up, the global times and
 the global operating point, the summary statistics of the joined samples. Each join is checked on the overlap,
 which both neighbouring segments record (:class:`JoinCheck`): the shaft angles, and the band levels of every
@@ -244,7 +244,7 @@ def plan_segments(
     The boundaries lie on whole steps, and every segment starts on the run-up's sample grid (with
     ``solver.record_rate``, its sample period must be a whole number of steps). ``overlap`` [s]
     overrides the rule (module docstring). Returns the plan and the :class:`~mbs_gearbox.parts.PreparedGearbox`
-    at the start speed (for :func:`join_segments`).
+    at the start speed (for :class:`SegmentJoin`).
 
     Raises
     ------
@@ -673,26 +673,6 @@ class SegmentJoin:
             join_wall_time=self.wall,
         )
         return RunResult(self.output, "run-up", summary)
-
-
-def join_segments(
-    plan: SegmentPlan,
-    paths: list[Path],
-    output: Path,
-    prepared,
-    records: dict[str, dict[str, str]] | None = None,
-    wall_time: float | None = None,
-) -> RunResult:
-    """Join the completed segment recordings ``paths`` of ``plan`` into the run-up recording ``output``
-    (:class:`SegmentJoin`, all segments at once); ``wall_time`` [s] of the whole segmented run is recorded."""
-    join = SegmentJoin(plan, paths, output, prepared, records)
-    try:
-        for s in plan.segments:
-            join.add(s.index)
-    except BaseException:
-        join.close(wall_time)
-        raise
-    return join.close(wall_time)
 
 
 def _join_window(model, parts, plan: SegmentPlan, tau: float, f_max: float) -> tuple[float, bool]:
