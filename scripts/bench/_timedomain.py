@@ -64,6 +64,23 @@ def machine() -> dict:
     }
 
 
+def loaded_bearing_states(smap, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` relative displacements (n, 6) and velocities (n, 6) of a loaded bearing inside its map ``smap``: 60 %
+    of the radial half-range (1 % scatter), a little cross-radial motion and small tilts.
+
+    >>> class M:
+    ...     upper = np.array([1e-5, 1e-5, 1e-3, 1e-3])
+    >>> Q, V = loaded_bearing_states(M, 3, np.random.default_rng(0))
+    >>> Q.shape, V.shape, bool(np.all(np.abs(Q[:, 0] / 6e-6 - 1) < 0.05))
+    ((3, 6), (3, 6), True)
+    """
+    Q = np.zeros((n, 6))
+    Q[:, 0] = 0.6 * smap.upper[0] * (1 + 0.01 * rng.standard_normal(n))
+    Q[:, 1] = 0.1 * smap.upper[0] * rng.standard_normal(n)
+    Q[:, 3:5] = 0.05 * smap.upper[2] * rng.standard_normal((n, 2))
+    return Q, 1e-3 * rng.standard_normal((n, 6))
+
+
 def legacy_map_call(self, q, v):
     """The bearing law as it was before the fast path (tangent stiffness every call, no cache)."""
     S = self.mirror

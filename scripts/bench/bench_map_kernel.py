@@ -76,11 +76,7 @@ def main() -> None:
     mirror, beta = np.ones(6), b.damping_factor
     rng = np.random.default_rng(0)
     n = a.number
-    S = np.zeros((n, 12))
-    S[:, 0] = 0.6 * smap.upper[0] * (1 + 0.01 * rng.standard_normal(n))
-    S[:, 1] = 0.1 * smap.upper[0] * rng.standard_normal(n)
-    S[:, 3:5] = 0.05 * smap.upper[2] * rng.standard_normal((n, 2))
-    S[:, 6:] = 1e-3 * rng.standard_normal((n, 6))
+    S = np.hstack(T.loaded_bearing_states(smap, n, rng))
     out = np.empty((n, 6))
     print(f"map {smap.coef.shape}: {smap.coef.nbytes / 1e6:.1f} MB of coefficients")
     near = S[:1] * (1 + 1e-6 * rng.standard_normal((n, 12)))
