@@ -35,23 +35,20 @@ def main() -> None:
     p.add_argument("--repeat", type=int, default=5)
     a = p.parse_args()
     from mbs_gearbox.mbs.bearing_element import MapLaw, inner_ring_law, tilt_rates
-    from mbs_gearbox.parts import derive, solve_statics
+    from mbs_gearbox.parts import derive, solve_statics, time_domain_map
+    from mbs_gearbox.parts.bearings import map_mirror
 
     model = T.make_model(T.model_data("quickstart"))
     parts = derive(model, torque=model.load.torque)
     statics = solve_statics(parts, model.load.torque)
     b = model.bearings[0]
-    law = MapLaw(model, b, statics.bearings.get(b.name))
+    law = MapLaw(time_domain_map(model, b, statics.bearings.get(b.name)), b.damping_factor, map_mirror(b))
     smap = law.law.stiffness_map
     beta = law.law.beta
     # a loaded state inside the map: 60 % of the map's radial half-range, small tilts
     rng = np.random.default_rng(0)
     n = a.number
-    Q = np.zeros((n, 6))
-    Q[:, 0] = 0.6 * smap.upper[0] * (1 + 0.01 * rng.standard_normal(n))
-    Q[:, 1] = 0.1 * smap.upper[0] * rng.standard_normal(n)
-    Q[:, 3:5] = 0.05 * smap.upper[2] * rng.standard_normal((n, 2))
-    V = 1e-3 * rng.standard_normal((n, 6))
+    Q, V = T.loaded_bearing_states(smap, n, rng)
     maps_K = per_call(lambda q: smap.evaluate(q[:5]), [(q,) for q in Q], a.repeat)
     maps_rate = per_call(lambda q, v: smap.force_and_rate(q[:5], v[:5]), list(zip(Q, V)), a.repeat)
 
@@ -65,7 +62,7 @@ def main() -> None:
         return uf
 
     args = [(q[:3].copy(), q[3:].copy(), v[:3].copy(), v[3:].copy()) for q, v in zip(Q, V)]
-    legacy = MapLaw(model, b, statics.bearings.get(b.name))
+    legacy = MapLaw(law.law.stiffness_map, b.damping_factor, map_mirror(b))
     legacy.__class__ = type("LegacyMapLaw", (MapLaw,), {"__call__": T.legacy_map_call})
     t_legacy = per_call(chain(legacy), args, a.repeat)
     t_miss = per_call(chain(law), args, a.repeat)
