@@ -14,6 +14,7 @@ chunk's wall time.
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -25,7 +26,8 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
-from mbs_gearbox.record import read_mcap, read_metadata, recording_state
+from mbs_gearbox.record import read_attachments, read_mcap, read_metadata, recording_state
+from mbs_gearbox.record.topics import SOLVER_SETTINGS_ATTACHMENT
 
 pytestmark = pytest.mark.slow
 
@@ -58,6 +60,11 @@ def reference(tmp_path_factory) -> Path:
     p = cli(*RUN, "-o", out)
     assert p.returncode == 0, p.stderr
     return out
+
+
+def chunk(path: Path) -> float:
+    """The recorded chunk [s] (time between restart states) of the run that wrote ``path``."""
+    return float(json.loads(read_attachments(path)[SOLVER_SETTINGS_ATTACHMENT])["chunk"])
 
 
 def interrupt(out: Path, sig: int) -> subprocess.CompletedProcess:
@@ -154,8 +161,10 @@ def test_sigkill_leaves_a_file_recover_completes_and_resume_finishes(tmp_path, r
     assert not st.complete and st.restarts >= 1 and st.end_time is not None
     with pytest.raises(Exception):  # the defect of the issue: the standard reader cannot open a killed file
         messages(out)
-    # nothing lost but the unfinished chunk: all samples up to the last flushed chunk are the reference's
-    assert st.end_time == pytest.approx(st.restart_time, abs=1e-9)
+    # nothing lost but the unfinished chunk: all samples up to the last flushed chunk are the reference's. A kill
+    # after a chunk's samples are flushed but before its restart state is written leaves that one chunk beyond the
+    # last restart state (test_kill_between_a_chunk_and_its_restart_state_redoes_that_chunk makes this happen)
+    assert st.restart_time - 1e-9 <= st.end_time <= st.restart_time + chunk(reference) + 1e-9
     compared = assert_prefix_of_reference(out, reference, st.end_time, st.restart_time)
 
     p = cli("recover", out)
@@ -171,6 +180,51 @@ def test_sigkill_leaves_a_file_recover_completes_and_resume_finishes(tmp_path, r
     assert recording_state(out).status == rec.status  # the source is left as it was
     worst = assert_equals_reference(joined, reference)
     print(f"SIGKILL: resumed from the recovered file; largest bearing-force difference {worst:.3g}")
+
+
+# the run, killed by SIGKILL from inside the process right before its third restart state is written: the third
+# chunk's samples are flushed, its restart state is not
+KILL_BEFORE_THIRD_RESTART = """
+import os, signal, sys
+from mbs_gearbox.cli import main
+from mbs_gearbox.record.recorder import Recorder
+add, calls = Recorder.add_restart, []
+def add_or_die(self, t, data):
+    calls.append(t)
+    if len(calls) == 3:
+        self.flush()
+        os.kill(os.getpid(), signal.SIGKILL)
+    add(self, t, data)
+Recorder.add_restart = add_or_die
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_kill_between_a_chunk_and_its_restart_state_redoes_that_chunk(tmp_path, reference):
+    """The narrow window a random SIGKILL rarely hits, made certain: the file holds one completed chunk beyond its
+    last restart state. Recover keeps it (nothing on disk is lost); resume continues from the restart state before
+    it, takes none of the orphan chunk's samples, and redoes the chunk into the uninterrupted run's messages. A
+    resume that copied the messages after the last restart state would duplicate that chunk's samples and fail."""
+    out = tmp_path / "run.mcap"
+    p = subprocess.run(
+        [sys.executable, "-c", KILL_BEFORE_THIRD_RESTART, *RUN, "-o", str(out)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert p.returncode == -signal.SIGKILL, p.stderr
+    st = recording_state(out)
+    assert st.restarts == 2 and not st.complete
+    assert st.end_time == pytest.approx(st.restart_time + chunk(reference), abs=1e-9)
+    # the orphan chunk is a completed chunk: bit for bit the reference's, as is everything before it
+    assert_prefix_of_reference(out, reference, st.end_time, st.end_time)
+    assert cli("recover", out).returncode == 0
+    assert recording_state(out).end_time == st.end_time
+    joined = tmp_path / "joined.mcap"
+    p = cli(*RUN, "--resume", out, "-o", joined)
+    assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr
+    assert_equals_reference(joined, reference)
 
 
 def test_resume_refuses_other_options_and_a_completed_run(tmp_path, reference):

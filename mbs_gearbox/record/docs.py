@@ -81,7 +81,9 @@ the current time step, writes what it sampled, closes the file (summary and foot
 summary and footer: the standard reader's `make_reader(f).iter_messages()` refuses it,
 `mbs_gearbox.record.read_mcap` reads it front to back up to the last complete record, and
 `mbs-gearbox recover FILE.mcap` rewrites that readable part as a complete, indexed file. Either way only the
-chunk that was being computed is lost. `report` and `compare` warn on such files (`report` at the top of
+chunk that was being computed is lost (a process killed after a chunk's samples are flushed but
+before its restart state is written keeps that chunk's samples; a resume redoes the chunk from the restart
+state before it). `report` and `compare` warn on such files (`report` at the top of
 `summary.md`, under `warning` in `summary.json` and in every figure title).
 
 `mbs-gearbox run ... --resume FILE.mcap` (or `runup`) with the model and options of the stopped run checks
