@@ -87,6 +87,38 @@ def test_stiffness_parts_add_up_and_a_mesh_mode_exists():
     assert modes.strain[top, mesh] > 0.5 and top == len(modes.frequency_hz) - 1
 
 
+def test_couplings_on_flexible_shafts_count_as_driveline_not_as_shaft_strain():
+    """The test gearbox with TE excitation (seed 002, ``models/test_gearbox_te.toml``): flexible drive and driven
+    shafts, each on a 2700 N m/rad coupling to its motor or load machine. Independent of how the parts of ``K`` are
+    split: a shaft's strain energy is that of its own reduced stiffness on its coordinates, and the couplings' is
+    ``k |phi_rotor - phi_spin|^2`` from the model file's stiffness. The gear pair's torsional mode on the couplings
+    (~104 Hz) stores ~98 % of its strain energy in them. Putting a coupling's diagonal term at a flexible shaft's
+    spin coordinate into that shaft's part (as the remainder of a block does) gave 74 % to the drive shaft and 5 %
+    to the driveline there, and fails both checks."""
+    from mbs_gearbox.flex.checks import reduced_system
+
+    model = load(QUICKSTART.parent / "test_gearbox_te.toml")
+    lm = linear_model(model, rigid_housing=True)
+    modes = gearbox_modes(lm, model.drive.speed_rpm * math.pi / 30, n=8)
+    phi, parts = modes.shapes, list(modes.strain_parts)
+    K, _ = lm.at_speed(model.drive.speed_rpm)
+    total = np.real(np.einsum("ik,ij,jk->k", phi.conj(), K, phi))
+    for s, body in lm.shaft_bodies.items():
+        i = lm.blocks[s]
+        own = np.real(np.einsum("ik,ij,jk->k", phi[i].conj(), reduced_system(body)[1], phi[i])) / total
+        np.testing.assert_allclose(modes.strain[:, parts.index(f"shaft {s}")], own, rtol=0, atol=1e-9)
+    at = {lab: k for k, lab in enumerate(lm.labels)}
+    d = phi[at["motor.phz"]] - phi[at["drive.phz"]]
+    b = phi[at["driven.phz"]] - phi[at["load_machine.phz"]]
+    kd, kl = model.drive.coupling_stiffness, model.load.coupling_stiffness
+    coupling = (kd * np.abs(d) ** 2 + kl * np.abs(b) ** 2) / total
+    gear_pair = int(np.argmin(np.abs(modes.frequency_hz - 104.0)))
+    assert modes.types[gear_pair] == "torsional" and coupling[gear_pair] > 0.95
+    # the rest of the driveline part is the speed loops' angle gains, which act on the rotors, not on the gears
+    assert modes.strain[gear_pair, parts.index("driveline")] == pytest.approx(coupling[gear_pair], abs=5e-3)
+    assert np.all(modes.strain > -1e-9)
+
+
 def test_count_and_fmax_select_the_lowest_modes():
     """fmax between the closed-form conical and axial frequencies keeps exactly the modes below it; count
     keeps the lowest."""

@@ -202,6 +202,9 @@ class LinearModel:
         Name of each coordinate (``"<shaft>.ux"``, ``"housing.frame.ux"``, ``"housing.q3"``).
     blocks : dict
         Subsystem name -> index array of its coordinates (shafts, and ``"housing"``).
+    driveline : ndarray (n, n)
+        The part of ``K`` from the driveline elements: the drive's and the load's couplings, engaged clutches
+        and the speed loops' angle gains (zeros if there are none).
     """
 
     prepared: PreparedGearbox
@@ -220,6 +223,7 @@ class LinearModel:
     seat_maps: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]] = field(default_factory=dict)
     shaft_bodies: dict[str, ReducedBody] = field(default_factory=dict)
     housing_centre: np.ndarray | None = None  # origin of the housing body frame in the simulation frame
+    driveline: np.ndarray | None = None
 
     @property
     def model(self) -> GearboxModel:
@@ -512,12 +516,15 @@ def linear_model(
         meshes[pp.name] = link
 
     # --- clutches -----------------------------------------------------------------------------
+    # the driveline's stiffness is kept apart too: a coupling on a flexible shaft's spin coordinate lies inside
+    # that shaft's block, where only the strain-energy split can tell it from the shaft's own elasticity
+    Kd = np.zeros((n, n))
     for cl in model.clutches:
         if cl.engaged and cl.shaft_b:
             e = np.zeros(n)
             e[index[cl.shaft][5]] += 1.0
             e[index[cl.shaft_b][5]] -= 1.0
-            K += cl.torsional_stiffness * np.outer(e, e)
+            Kd += cl.torsional_stiffness * np.outer(e, e)
             ja, jb = parts.mass[cl.shaft].polar, parts.mass[cl.shaft_b].polar
             D += 2 * CLUTCH_DAMPING_RATIO * math.sqrt(cl.torsional_stiffness * ja * jb / (ja + jb)) * np.outer(e, e)
 
@@ -528,7 +535,7 @@ def linear_model(
     def couple(a: int, b: int, k: float, c: float) -> None:
         e = np.zeros(n)
         e[a], e[b] = 1.0, -1.0
-        K[:] += k * np.outer(e, e)
+        Kd[:] += k * np.outer(e, e)
         D[:] += c * np.outer(e, e)
 
     drv, ld = model.drive, model.load
@@ -547,8 +554,9 @@ def linear_model(
         if who in gains:  # a PI speed loop: ki on the angle, kp on the speed of its coordinate, to ground
             i = int(index[target][0]) if target in rotors else spin(target)
             kp, ki = gains[who]
-            K[i, i] += ki
+            Kd[i, i] += ki
             D[i, i] += kp
+    K += Kd
 
     # --- a kinematic drive holds the input spin: remove that coordinate -------------------------
     keep = np.ones(n, dtype=bool)
@@ -574,5 +582,6 @@ def linear_model(
         {s: {k: (c, A[:, keep]) for k, (c, A) in v.items()} for s, v in seat_maps.items()},
         shaft_bodies,
         housing.centre if body is not None else None,
+        Kd[cut],
     )
     return lm

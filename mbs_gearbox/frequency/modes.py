@@ -157,7 +157,8 @@ def stiffness_parts(lm: LinearModel, speed_rpm: float | None = None) -> dict[str
         parts[f"bearing {name}"] = b.B.T @ Kb @ b.B
     if lm.mounts:
         parts["mounts"] = sum(mt.H.T @ np.diag(mt.k) @ mt.H for mt in lm.mounts.values())
-    rest = K - sum(parts.values()) if parts else K.copy()
+    driveline = lm.driveline if lm.driveline is not None else np.zeros_like(lm.K)
+    rest = K - sum(parts.values(), driveline)
     elastic = {"housing": lm.blocks["housing"]} if "housing" in lm.blocks else {}
     elastic.update({f"shaft {s}": lm.blocks[s] for s in lm.shaft_bodies})
     for name, i in elastic.items():
@@ -165,7 +166,8 @@ def stiffness_parts(lm: LinearModel, speed_rpm: float | None = None) -> dict[str
         P[np.ix_(i, i)] = rest[np.ix_(i, i)]
         parts[name] = P
         rest = rest - P
-    parts["driveline"] = rest
+    # what is left outside the elastic bodies is round-off: every element of K is one of the parts above
+    parts["driveline"] = driveline + rest
     return parts
 
 
@@ -350,17 +352,18 @@ class ModalResult:
         if c.strain.size:
             groups = _share_groups(c)
             names = list(groups)
+            width = {n: max(len(n), 9) + 2 for n in names}  # whole names: 'shaft drive' and 'shaft driven' differ late
             lines += [
                 "",
                 "Whole gearbox: mode type (largest kinetic-energy share), whirl, strain-energy shares [%], "
                 f"mesh harmonic within {100 * NEAR_HARMONIC:g} % at {self.speed_rpm:g} rpm",
                 f"{'nu':>3} {'f [Hz]':>9}  {'type':<14}{'whirl':<9}"
-                + "".join(f"{n[:10]:>11}" for n in names)
+                + "".join(f"{n:>{width[n]}}" for n in names)
                 + "  near",
             ]
             near = self.near_harmonic()
             for i in range(k):
-                shares = "".join(f"{100 * groups[n][i]:>11.1f}" for n in names)
+                shares = "".join(f"{100 * groups[n][i]:>{width[n]}.1f}" for n in names)
                 lines.append(
                     f"{i + 1:>3} {c.frequency_hz[i]:>9.1f}  {c.types[i]:<14}{c.whirl[i] or '-':<9}{shares}  "
                     f"{near[i] or '-'}"
