@@ -363,7 +363,9 @@ class ModalResult:
             ]
             near = self.near_harmonic()
             for i in range(k):
-                shares = "".join(f"{100 * groups[n][i]:>{width[n]}.1f}" for n in names)
+                # a share that rounds to zero is printed as 0.0, also when round-off made it slightly negative
+                pct = [100 * groups[n][i] for n in names]
+                shares = "".join(f"{p if abs(p) >= 0.05 else 0.0:>{width[n]}.1f}" for n, p in zip(names, pct))
                 lines.append(
                     f"{i + 1:>3} {c.frequency_hz[i]:>9.1f}  {c.types[i]:<14}{c.whirl[i] or '-':<9}{shares}  "
                     f"{near[i] or '-'}"
