@@ -129,17 +129,19 @@ def runup(
     from pathlib import Path
 
     if segments != 1:
+        from dataclasses import fields
+
+        from .simulate.operating_point import RunupArgs
         from .studies.segmented_runup import run_segmented_runup
 
+        shape = {k: options.pop(k) for k in [f.name for f in fields(RunupArgs)] if k in options}
         return run_segmented_runup(
             _model(model),
             Path(output),
             segments,
-            from_rpm=from_rpm,
-            to_rpm=to_rpm,
-            ramp_time=time,
-            torque=torque,
-            rigid_housing=rigid_housing,
+            RunupArgs(
+                from_rpm=from_rpm, to_rpm=to_rpm, ramp_time=time, torque=torque, rigid_housing=rigid_housing, **shape
+            ),
             scheduler=scheduler,
             n_workers=workers,
             progress=progress,

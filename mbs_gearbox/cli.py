@@ -239,13 +239,26 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_runup(args: argparse.Namespace) -> int:
-    from .simulate.operating_point import run_runup
+    from dataclasses import asdict
+
+    from .simulate.operating_point import RunupArgs, run_runup
 
     start, end = getattr(args, "from"), args.to
     if start is not None and start == end:
         raise UsageError(f"--from and --to must differ (a run-up changes the speed), both are {end:g} rpm")
+    runup = RunupArgs(
+        from_rpm=start,
+        to_rpm=end,
+        ramp_time=args.time,
+        torque=args.torque,
+        runup_name=args.runup,
+        settle_time=args.settle,
+        settle_tolerance=args.settle_tol,
+        rigid_housing=args.rigid_housing,
+        time_step=args.step,
+    )
     if args.segments is not None:
-        return _segmented_runup(args, start, end)
+        return _segmented_runup(args, runup)
     given = [f"--{o}" for o in ("workers", "scheduler", "overlap") if getattr(args, o) is not None]
     if given or args.keep_segments:
         raise UsageError(f"{', '.join(given + ['--keep-segments'] * args.keep_segments)} need --segments N")
@@ -253,25 +266,11 @@ def _cmd_runup(args: argparse.Namespace) -> int:
     model = _load(args)
     return _simulate(
         output,
-        lambda: run_runup(
-            model,
-            from_rpm=start,
-            to_rpm=end,
-            ramp_time=args.time,
-            torque=args.torque,
-            output=output,
-            rigid_housing=args.rigid_housing,
-            time_step=args.step,
-            progress=not args.quiet,
-            runup_name=args.runup,
-            settle_time=args.settle,
-            settle_tolerance=args.settle_tol,
-            resume=resume,
-        ),
+        lambda: run_runup(model, **asdict(runup), output=output, progress=not args.quiet, resume=resume),
     )
 
 
-def _segmented_runup(args: argparse.Namespace, start: float | None, end: float | None) -> int:
+def _segmented_runup(args: argparse.Namespace, runup) -> int:
     """``runup --segments N``: the segments on a Dask cluster, joined (``--resume FILE``: the joined output
     whose segment files are beside it)."""
     from .studies.segmented_runup import run_segmented_runup
@@ -287,15 +286,7 @@ def _segmented_runup(args: argparse.Namespace, start: float | None, end: float |
             model,
             output,
             args.segments,
-            from_rpm=start,
-            to_rpm=end,
-            ramp_time=args.time,
-            torque=args.torque,
-            runup_name=args.runup,
-            settle_time=args.settle,
-            settle_tolerance=args.settle_tol,
-            rigid_housing=args.rigid_housing,
-            time_step=args.step,
+            runup,
             scheduler=args.scheduler,
             n_workers=args.workers,
             resume=args.resume is not None,

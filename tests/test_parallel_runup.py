@@ -20,7 +20,7 @@ from mbs_gearbox.model import load
 from mbs_gearbox.record import Run, read_attachments, read_metadata
 from mbs_gearbox.record import topics as T
 from mbs_gearbox.record.reader import RecordedGroup
-from mbs_gearbox.simulate.operating_point import run_runup
+from mbs_gearbox.simulate.operating_point import RunupArgs, run_runup
 from mbs_gearbox.simulate.segments import (
     ANGLE_SAMPLES,
     JOIN_SHARE,
@@ -34,6 +34,8 @@ from mbs_gearbox.studies.segmented_runup import run_segmented_runup
 #: the quick start's acceleration (1000 -> 3000 rpm in 0.5 s) over 0.2 s of ramp (two segments of 0.1 s, longer
 #: than the 87 ms overlap), rigid housing (cheap)
 RAMP = {"from_rpm": 1000.0, "to_rpm": 1800.0, "ramp_time": 0.2}
+#: the quick start's whole run-up, for plans
+QUICK_RAMP = RunupArgs(from_rpm=1000.0, to_rpm=3000.0, ramp_time=0.5, rigid_housing=True)
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +45,7 @@ def runs(tmp_path_factory):
     model = load("models/quickstart.toml")
     seq = run_runup(model, output=d / "seq.mcap", rigid_housing=True, progress=False, **RAMP)
     par = run_segmented_runup(
-        model, d / "par.mcap", 2, n_workers=2, rigid_housing=True, keep_segments=True, progress=False, **RAMP
+        model, d / "par.mcap", 2, RunupArgs(rigid_housing=True, **RAMP), n_workers=2, keep_segments=True, progress=False
     )
     return model, seq, par
 
@@ -211,7 +213,7 @@ def test_plan_segments_boundaries_and_angles():
     from mbs_gearbox.simulate.segments import plan_segments
 
     model = load("models/quickstart.toml")
-    plan, _ = plan_segments(model, 3, rigid_housing=True, from_rpm=1000.0, to_rpm=3000.0, ramp_time=0.5)
+    plan, _ = plan_segments(model, 3, QUICK_RAMP)
     w0, alpha = 1000.0 * math.pi / 30, 2000.0 * math.pi / 30 / 0.5
     sequential = SpeedProfile(w0, alpha, hold=plan.hold)
     segs = plan.segments
@@ -231,11 +233,11 @@ def test_plan_segments_boundaries_and_angles():
     for a, b, s in zip(simulated, simulated[1:], segs):
         assert abs(b - a - JOIN_SHARE * (s.end - s.begin)) < 2 * plan.step + 1e-12, simulated
     # many segments: the growth is halved until the first keeps half an equal share; parts still tile the ramp
-    many, _ = plan_segments(model, 5, rigid_housing=True, from_rpm=1000.0, to_rpm=3000.0, ramp_time=0.5)
+    many, _ = plan_segments(model, 5, QUICK_RAMP)
     assert 1.0 <= many.growth < 1 + JOIN_SHARE and many.segments[0].end >= 0.5 * 0.5 / 5 - many.step
     assert all(a.end == b.begin for a, b in zip(many.segments, many.segments[1:]))
     with pytest.raises(ValueError, match="less ramp than the overlap"):
-        plan_segments(model, 8, rigid_housing=True, from_rpm=1000.0, to_rpm=3000.0, ramp_time=0.5)
+        plan_segments(model, 8, QUICK_RAMP)
 
 
 def test_segmented_runup_with_a_record_rate(tmp_path):
@@ -254,7 +256,7 @@ def test_segmented_runup_with_a_record_rate(tmp_path):
     decimated = replace(model, solver=replace(model.solver, record_rate=rate))
     seq = run_runup(decimated, output=tmp_path / "seq.mcap", rigid_housing=True, progress=False, **RAMP)
     par = run_segmented_runup(
-        decimated, tmp_path / "par.mcap", 2, n_workers=2, rigid_housing=True, progress=False, **RAMP
+        decimated, tmp_path / "par.mcap", 2, RunupArgs(rigid_housing=True, **RAMP), n_workers=2, progress=False
     )
     a, b = Run(seq.output), Run(par.run.output)
     topic = a.topics_of(T.BEARING_FORCE)[0]
@@ -267,4 +269,4 @@ def test_segmented_runup_with_a_record_rate(tmp_path):
     assert all(j.continuous for j in par.run.summary["joins"])
     odd = replace(model, solver=replace(model.solver, record_rate=0.3 / model.solver.step))
     with pytest.raises(ValueError, match="record_rate"):
-        plan_segments(odd, 2, rigid_housing=True, **RAMP)
+        plan_segments(odd, 2, RunupArgs(rigid_housing=True, **RAMP))

@@ -567,6 +567,48 @@ def run_operating_point(
     )
 
 
+@dataclass(frozen=True)
+class RunupArgs:
+    """A run-up as asked for, shared by :func:`run_runup`, :func:`runup_operating_point` and the segmented
+    run-up (:mod:`mbs_gearbox.simulate.segments`); None takes the model's run-up ``runup_name`` (default its
+    first), the model's solver settings or the load torque.
+
+    Attributes
+    ----------
+    from_rpm, to_rpm : float, optional
+        Input speed at the start and at the end of the ramp [rpm].
+    ramp_time : float, optional
+        Duration of the ramp [s].
+    torque : float, optional
+        Output torque [N m].
+    runup_name : str, optional
+        The model's run-up to take the others from.
+    settle_time : float, optional
+        Longest settling at the start speed [s].
+    settle_tolerance : float, optional
+        Largest non-periodic residual of the steady start (default ``solver.settle_tolerance``).
+    rigid_housing : bool
+        Bearings to ground even if the model has a flexible housing.
+    time_step : float, optional
+        Fixed step [s] (default ``solver.step``).
+
+    Examples
+    --------
+    >>> RunupArgs(from_rpm=1000.0, to_rpm=2000.0, ramp_time=0.5).rigid_housing
+    False
+    """
+
+    from_rpm: float | None = None
+    to_rpm: float | None = None
+    ramp_time: float | None = None
+    torque: float | None = None
+    runup_name: str | None = None
+    settle_time: float | None = None
+    settle_tolerance: float | None = None
+    rigid_housing: bool = False
+    time_step: float | None = None
+
+
 def run_runup(
     model: GearboxModel,
     from_rpm: float | None = None,
@@ -598,7 +640,7 @@ def run_runup(
     the start steady takes, :func:`start_phase`); a given hold is not checked for steadiness (a segment after
     the first, whose overlap lets its start decay and whose join is checked).
     """
-    opd = runup_operating_point(model, from_rpm, to_rpm, ramp_time, torque, runup_name, settle_time)
+    opd = runup_operating_point(model, RunupArgs(from_rpm, to_rpm, ramp_time, torque, runup_name, settle_time))
     if ramp_angle is not None:
         if not math.isfinite(ramp_angle):
             raise ValueError(f"the ramp start angle must be a finite number of rad, got {ramp_angle}")
@@ -625,18 +667,11 @@ def run_runup(
     )
 
 
-def runup_operating_point(
-    model: GearboxModel,
-    from_rpm: float | None = None,
-    to_rpm: float | None = None,
-    ramp_time: float | None = None,
-    torque: float | None = None,
-    runup_name: str | None = None,
-    settle_time: float | None = None,
-) -> dict:
-    """The recorded ``operating_point`` of a run-up (without its ``hold``): the arguments of :func:`run_runup`,
-    None taken from the model's run-up ``runup_name`` (default its first), checked."""
-    ru = named(model.runups, runup_name, "run-up")
+def runup_operating_point(model: GearboxModel, args: RunupArgs) -> dict:
+    """The recorded ``operating_point`` of a run-up (without its ``hold``): ``args`` with None taken from the
+    model's run-up ``args.runup_name`` (default its first), checked."""
+    from_rpm, to_rpm, ramp_time, torque = args.from_rpm, args.to_rpm, args.ramp_time, args.torque
+    ru = named(model.runups, args.runup_name, "run-up")
     if ru is None and None in (from_rpm, to_rpm, ramp_time):
         raise ValueError("the model has no [[runups]]: give from_rpm, to_rpm and ramp_time")
     from_rpm = from_rpm if from_rpm is not None else ru.from_rpm
@@ -650,7 +685,7 @@ def runup_operating_point(
         raise ValueError(f"the ramp time must be a finite number > 0 s, got {ramp_time}")
     if not (math.isfinite(torque) and torque >= 0):
         raise ValueError(f"the torque must be a finite number >= 0 N m, got {torque}")
-    settle = settle_time if settle_time is not None else (ru.settle_time if ru is not None else RUNUP_SETTLE_TIME)
+    settle = args.settle_time if args.settle_time is not None else (ru.settle_time if ru else RUNUP_SETTLE_TIME)
     return {
         "kind": "runup",
         "name": ru.name if ru else "",

@@ -51,6 +51,7 @@ from mbs_gearbox.simulate.operating_point import (
     LONGEST_WINDOW,
     RunningStats,
     RunResult,
+    RunupArgs,
     run_runup,
     runup_operating_point,
     solver_metadata,
@@ -226,20 +227,9 @@ class SegmentPlan:
 
 
 def plan_segments(
-    model: GearboxModel,
-    n: int,
-    from_rpm: float | None = None,
-    to_rpm: float | None = None,
-    ramp_time: float | None = None,
-    torque: float | None = None,
-    runup_name: str | None = None,
-    settle_time: float | None = None,
-    settle_tolerance: float | None = None,
-    rigid_housing: bool = False,
-    time_step: float | None = None,
-    overlap: float | None = None,
+    model: GearboxModel, n: int, runup: RunupArgs, overlap: float | None = None
 ) -> tuple[SegmentPlan, object]:
-    """Split a run-up (the arguments of :func:`~.operating_point.run_runup`) into ``n`` segments.
+    """Split the run-up ``runup`` into ``n`` segments.
 
     The boundaries lie on whole steps, and every segment starts on the run-up's sample grid (with
     ``solver.record_rate``, its sample period must be a whole number of steps). ``overlap`` [s]
@@ -254,8 +244,9 @@ def plan_segments(
     """
     if not (isinstance(n, int) and n >= 1):
         raise ValueError(f"the number of segments must be an integer >= 1, got {n!r}")
-    op = runup_operating_point(model, from_rpm, to_rpm, ramp_time, torque, runup_name, settle_time)
-    step = float(time_step if time_step is not None else model.solver.step)
+    op = runup_operating_point(model, runup)
+    rigid_housing = runup.rigid_housing
+    step = float(runup.time_step if runup.time_step is not None else model.solver.step)
     period = step
     if model.solver.record_rate > 0 and 1.0 / model.solver.record_rate > step * (1 + 1e-9):
         period = 1.0 / model.solver.record_rate
@@ -274,7 +265,7 @@ def plan_segments(
             f"{model.path or 'model'}: harmonic forces {fixed} at fixed frequencies: their phase runs with each "
             "segment's own time, so a segmented run-up would restart it at every segment; run this model sequentially"
         )
-    tol = model.solver.settle_tolerance if settle_tolerance is None else settle_tolerance
+    tol = model.solver.settle_tolerance if runup.settle_tolerance is None else runup.settle_tolerance
     parts = derive(model, torque=op["torque"])
     if any(p.geometry is None for p in parts.pairs):
         raise ValueError("a segmented run-up needs spur or helical gear pairs (the model has worm pairs)")

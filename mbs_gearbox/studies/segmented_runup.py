@@ -21,7 +21,7 @@ from typing import Any
 from ..model import GearboxModel
 from ..record import read_metadata
 from ..record import topics as T
-from ..simulate.operating_point import RunResult
+from ..simulate.operating_point import RunResult, RunupArgs
 from ..simulate.segments import (
     SegmentJoin,
     SegmentPlan,
@@ -103,16 +103,8 @@ def run_segmented_runup(
     model: GearboxModel,
     output: Path,
     segments: int,
+    runup: RunupArgs | None = None,
     *,
-    from_rpm: float | None = None,
-    to_rpm: float | None = None,
-    ramp_time: float | None = None,
-    torque: float | None = None,
-    runup_name: str | None = None,
-    settle_time: float | None = None,
-    settle_tolerance: float | None = None,
-    rigid_housing: bool = False,
-    time_step: float | None = None,
     scheduler: str | None = None,
     n_workers: int | None = None,
     resume: bool = False,
@@ -121,8 +113,8 @@ def run_segmented_runup(
     retries: int = RETRIES,
     progress: bool = True,
 ) -> SegmentedResult:
-    """Run a run-up (the arguments of :func:`~mbs_gearbox.simulate.operating_point.run_runup`) as ``segments``
-    segments at the same time and join them into ``output``.
+    """Run the run-up ``runup`` (None: the model's first as it is) as ``segments`` segments at the same time and
+    join them into ``output``.
 
     Parameters
     ----------
@@ -149,20 +141,8 @@ def run_segmented_runup(
     t_start = time.perf_counter()
     output = Path(output).resolve()  # workers may run in another directory
     output.parent.mkdir(parents=True, exist_ok=True)
-    plan, prepared = plan_segments(
-        model,
-        segments,
-        from_rpm,
-        to_rpm,
-        ramp_time,
-        torque,
-        runup_name,
-        settle_time,
-        settle_tolerance,
-        rigid_housing,
-        time_step,
-        overlap,
-    )
+    runup = runup if runup is not None else RunupArgs()
+    plan, prepared = plan_segments(model, segments, runup, overlap)
     timings = {"plan_s": time.perf_counter() - t_start}
     if progress:
         print(f"{segments} segments; {plan.overlap.describe()}", file=sys.stderr)
@@ -201,9 +181,11 @@ def run_segmented_runup(
                 warm = (
                     None
                     if scheduler is None
-                    else client.submit(_prepare_task, model, rigid_housing, cache_dir, warm_caches, retries=retries)
+                    else client.submit(
+                        _prepare_task, model, runup.rigid_housing, cache_dir, warm_caches, retries=retries
+                    )
                 )
-                options = {"time_step": time_step, "settle_tolerance": settle_tolerance}
+                options = {"time_step": runup.time_step, "settle_tolerance": runup.settle_tolerance}
                 futures = [
                     client.submit(
                         _segment_task,

@@ -38,7 +38,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _timedomain import ROOT, spread, table, write_result  # noqa: E402
 
 from mbs_gearbox.model import load  # noqa: E402
-from mbs_gearbox.simulate.operating_point import run_runup  # noqa: E402
+from mbs_gearbox.simulate.operating_point import RunupArgs, run_runup  # noqa: E402
 from mbs_gearbox.simulate.segments import plan_segments  # noqa: E402
 from mbs_gearbox.studies.runner import dask_client, warm_caches  # noqa: E402
 from mbs_gearbox.studies.segmented_runup import run_segmented_runup  # noqa: E402
@@ -62,7 +62,7 @@ def _sequential(model, ramp: dict, out: Path, rigid: bool) -> dict:
 
 def _parallel(model, ramp: dict, out: Path, rigid: bool, workers: int) -> dict:
     t0 = time.perf_counter()
-    r = run_segmented_runup(model, out, workers, n_workers=workers, rigid_housing=rigid, progress=True, **ramp)
+    r = run_segmented_runup(model, out, workers, RunupArgs(rigid_housing=rigid, **ramp), n_workers=workers)
     wall = time.perf_counter() - t0
     plan = r.plan
     segments = []
@@ -115,7 +115,7 @@ def _ceiling(model, ramp: dict, rigid: bool, tmp: Path, rounds: int) -> dict:
 def _projection(model, seq: dict, par: dict, full: dict, workers: int) -> dict:
     """Wall time of the full run-up in ``workers`` segments on as many workers of the speed of one lone process,
     from the measured costs (module docstring)."""
-    plan, _ = plan_segments(model, workers, full["from_rpm"], full["to_rpm"], full["ramp_time"])
+    plan, _ = plan_segments(model, workers, RunupArgs(**full))
     segs = plan.segments
     simulated = [plan.hold + segs[0].end] + [s.ramp_time for s in segs[1:]]
     parts = [s.end - s.begin for s in segs]
