@@ -401,7 +401,8 @@ class Simulation:
                 if self.on_chunk is not None:
                     self.on_chunk(self)
             if bar is not None:
-                bar.update(n * h)
+                # the phase ends on the step grid, up to h/2 past its duration: the bar stops at its total
+                bar.update(max(0.0, min(n * h, bar.total - bar.n)))
                 bar.set_postfix(steps_per_s=f"{self.summary.steps / max(self.summary.wall_time, 1e-9):.0f}")
 
     def _interrupted(self, t: float, t_end: float) -> None:
