@@ -516,8 +516,9 @@ def linear_model(
         meshes[pp.name] = link
 
     # --- clutches -----------------------------------------------------------------------------
-    # the driveline's stiffness is kept apart too: a coupling on a flexible shaft's spin coordinate lies inside
-    # that shaft's block, where only the strain-energy split can tell it from the shaft's own elasticity
+    # the driveline's stiffness (clutches here, couplings and speed loops below) is kept apart in Kd: a coupling on a
+    # flexible shaft's spin coordinate lies inside that shaft's block, where the strain-energy split could not tell
+    # it from the shaft's own elasticity
     Kd = np.zeros((n, n))
     for cl in model.clutches:
         if cl.engaged and cl.shaft_b:
