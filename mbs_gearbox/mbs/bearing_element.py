@@ -57,18 +57,40 @@ def tilt_rates(rot: np.ndarray, angvel: np.ndarray) -> tuple[float, float]:
     return w0 - math.sin(a1) * spin_t, c0 * w1 + s0 * w2
 
 
-def _frame(axis_rotation: np.ndarray | None) -> list:
+def _frame(axis_rotation: np.ndarray | None) -> np.ndarray:
     R = np.eye(3) if axis_rotation is None else np.asarray(axis_rotation, dtype=float)
     if R.shape != (3, 3) or not np.allclose(R.T @ R, np.eye(3), atol=1e-10):
         raise ValueError("axis_rotation must be a 3x3 rotation matrix (marker frame -> bearing frame)")
-    return R.tolist()
+    return R
 
 
-def _rotations(axis_rotation: np.ndarray | None, shaft_rotation: np.ndarray | None) -> tuple[list, list]:
-    """``rotationMarker0/1``: the bearing axes in the housing marker's and in the shaft marker's axes (the
-    shaft marker's default to the housing marker's)."""
+def _turned(mbs: exu.MainSystem, marker: int, R: np.ndarray) -> int:
+    """``marker`` itself, or for a rotation ``R`` (columns: the bearing axes in the marker's axes) a copy of it
+    whose axes are the bearing's: its ``localHT`` rotation times ``R``. Exudyn 1.13 deprecates the connector's
+    own ``rotationMarker0/1`` for this."""
+    if np.array_equal(R, np.eye(3)):
+        return marker
+    d = dict(mbs.GetMarker(marker))
+    d.pop("name", None)
+    H = np.array(d["localHT"], dtype=float)
+    H[:3, :3] = H[:3, :3] @ R
+    d["localHT"] = H
+    d.pop("localPosition", None)  # the translation of localHT (a MarkerBodyRigid reports both)
+    return int(mbs.AddMarker(d))
+
+
+def _bearing_markers(
+    mbs: exu.MainSystem,
+    marker_housing: int,
+    marker_shaft: int,
+    axis_rotation: np.ndarray | None,
+    shaft_rotation: np.ndarray | None,
+) -> list[int]:
+    """The connector's markers 0 and 1 with the bearing axes: ``axis_rotation`` in the housing marker's axes,
+    ``shaft_rotation`` in the shaft marker's (default: the housing marker's)."""
     R0 = _frame(axis_rotation)
-    return R0, (R0 if shaft_rotation is None else _frame(shaft_rotation))
+    R1 = R0 if shaft_rotation is None else _frame(shaft_rotation)
+    return [_turned(mbs, marker_housing, R0), _turned(mbs, marker_shaft, R1)]
 
 
 def _add_user_bearing(
@@ -80,13 +102,10 @@ def _add_user_bearing(
     name: str,
     shaft_rotation: np.ndarray | None = None,
 ) -> BearingElement:
-    R0, R1 = _rotations(axis_rotation, shaft_rotation)
     obj = mbs.AddObject(
         ei.RigidBodySpringDamper(
             name=name,
-            markerNumbers=[marker_housing, marker_shaft],
-            rotationMarker0=R0,
-            rotationMarker1=R1,
+            markerNumbers=_bearing_markers(mbs, marker_housing, marker_shaft, axis_rotation, shaft_rotation),
             stiffness=np.zeros((6, 6)),
             damping=np.zeros((6, 6)),
             springForceTorqueUserFunction=uf,
@@ -113,7 +132,7 @@ def add_bearing(
     law : BearingLaw
         ``law(disp, rot, vel, angvel) -> 6 values`` in the bearing frame, see :data:`BearingLaw`.
     axis_rotation : (3, 3), optional
-        ``rotationMarker0/1``: columns = bearing axes in marker axes; z must be the spin axis.
+        Columns = bearing axes in marker axes; z must be the spin axis.
     """
 
     def uf(mbs_, t, item, disp, rot, vel, angvel, stiffness, damping, rotJ0, rotJ1, offset):
@@ -180,13 +199,10 @@ def add_linear_bearing(
         raise ValueError("stiffness and damping must be 6x6 or 6 diagonal values")
     if np.any(K[5, :] != 0) or np.any(K[:, 5] != 0) or np.any(D[5, :] != 0) or np.any(D[:, 5] != 0):
         raise ValueError("stiffness/damping row and column 5 (spin about the bearing axis) must be zero")
-    R0, R1 = _rotations(axis_rotation, shaft_rotation)
     obj = mbs.AddObject(
         ei.RigidBodySpringDamper(
             name=name,
-            markerNumbers=[marker_housing, marker_shaft],
-            rotationMarker0=R0,
-            rotationMarker1=R1,
+            markerNumbers=_bearing_markers(mbs, marker_housing, marker_shaft, axis_rotation, shaft_rotation),
             stiffness=K,
             damping=D,
             visualization=ei.VRigidBodySpringDamper(show=False),
