@@ -76,7 +76,6 @@ def load_model(stiffness_variation: bool = True, em: bool = True, cutoff_hz: flo
 #: eccentricity implies a restrained output.
 OUTPUT_STIFFNESS = 300.0
 OUTPUT_DAMPING_RATIO = 0.1
-FEED_SIGN = 1.0
 
 
 def _output_damping(model) -> float:
@@ -91,9 +90,7 @@ def restrain_output_td(gb, offset: float = 0.0) -> None:
     its zero is the static wheel angle that compresses the mesh by the static STE with the bearing
     deflections of :func:`mbs_gearbox.parts.solve_statics` (worm angle 0, rigid housing; the plastic housing's
     static deflection leaves the restraint a few per cent of the load, the mean mesh force is reported), plus
-    ``offset`` [rad]; and the motor's mean torque as a feed-forward on the rotor."""
-    import exudyn.itemInterface as ei
-
+    ``offset`` [rad]."""
     from mbs_gearbox.mbs.drive import SpeedProfile, add_speed_drive
     from mbs_gearbox.mbs.worm import to_node
     from mbs_gearbox.parts import solve_statics
@@ -113,10 +110,7 @@ def restrain_output_td(gb, offset: float = 0.0) -> None:
     add_speed_drive(
         gb.mbs, wheel.body, prof, mode="pd", kp=OUTPUT_STIFFNESS, kd=_output_damping(gb.model), name="output_chain"
     )
-    # the motor's mean air-gap torque: its 10 Hz PI loop would otherwise build it up from an angle lag of the rotor
-    # behind the kinematic angle, which the restrained wheel turns into a lost mesh load
-    rotor = gb.shafts[gb.model.drive.shaft].body
-    gb.mbs.AddLoad(ei.LoadCoordinate(markerNumber=rotor.spin_marker, load=FEED_SIGN * me.static_force * me.d1[5]))
+    # (the motor's mean air-gap torque is the feed-forward of its speed loop, mbs_gearbox.mbs.assembly)
     gb.mbs.Assemble()
 
 

@@ -196,6 +196,33 @@ def test_window_lift_worm_runs_with_the_worm_ratio():
     assert np.mean(mesh) == pytest.approx(g.normal_force(3.0), rel=0.01)
 
 
+def test_the_seed_models_slow_speed_loop_starts_steady_with_its_torque_as_feed_forward():
+    """The seed 003 model as it is (its 10 Hz speed loop, ki ~ 8e-3 N m/rad on the rotor), rigid housing. The loop's
+    feed-forward is the steady motor torque from the power balance of the lossless meshes, T_in = T_out z1 / z2 with
+    the model file's load torque and tooth numbers. The static equilibrium of the steady start then converges with
+    the rotor on its reference angle. Without the feed-forward the equilibrium is the rotor 5 rad behind, the static
+    Newton step overshoots the worm mesh out of contact (a singular stiffness), and the run starts from the
+    kinematic state under full load: on the flexible housing that start failed within 0.3 ms (`mbs-gearbox run`)."""
+    from mbs_gearbox.mbs import build_gearbox
+    from mbs_gearbox.mbs.drive import SpeedProfile
+    from mbs_gearbox.model import load
+    from mbs_gearbox.parts import prepare
+    from mbs_gearbox.simulate.steady_state import steady_start
+
+    m = load(MODELS / "window_lift_worm.toml")
+    z1, z2 = (g.teeth for g in m.gears)
+    w1 = m.drive.speed_rpm * math.pi / 30
+    gb = build_gearbox(prepare(m), rigid_housing=True, profile=SpeedProfile(w1))
+    assert gb.drive.feed == pytest.approx(m.load.torque * z1 / z2, rel=1e-9)
+    start = steady_start(gb, m.solver.step, m.solver.max_frequency, harmonic=False)
+    assert start.newton_iterations <= 5 and start.static_residual < 1e-6
+    spin = gb.mbs.GetMarker(gb.shafts["rotor"].body.spin_marker)["coordinate"]
+    q = gb.mbs.GetNodeOutput(
+        gb.shafts["rotor"].body.node, exu.OutputVariableType.Coordinates, exu.ConfigurationType.Initial
+    )
+    assert abs(float(q[spin])) < 1e-3  # the rotor's spin from its reference angle 0 at t = 0 [rad]
+
+
 #: a stiff PI speed loop on the rotor (the seed model's 10 Hz loop stands for the DC motor's torque-speed slope and
 #: lets the rotor lag while it spins up from the kinematic start): these tests check the worm mechanism at 6500 rpm
 STIFF_DRIVE = {

@@ -405,22 +405,28 @@ def add_drive_load(asm: Assembly) -> None:
         else:
             add_speed_controller(mbs, marker, kp, ki, ratio, profile, feed, name=name)
 
+    out = asm.shafts[ld.shaft]
+    ratio = asm.parts.ratios[ld.shaft]
+    road = RoadLoad(asm.prepared.torque, ld.linear_coefficient, ld.quadratic_coefficient)
     if d.kind == "kinematic":
         asm.drive = add_speed_drive(mbs, inp.body, profile, mode="constraint")
     else:
         kp, ki = gains["drive"]
+        # a loaded start holds the motor's steady torque in its speed loop's integral: the power the road load
+        # takes at the start speed (lossless meshes), as feed-forward. Without it the steady state is the rotor
+        # lagging T / ki behind its reference, radians for a slow loop: the driveline turned that far, which a
+        # worm mesh's static Newton step overshoots. A load ramped in from rest leaves it to the loop.
+        feed = -road.torque(ratio * profile.speed(0.0)) * ratio if asm.load_ramp == 0.0 else 0.0
         rotor = None
         if d.coupling_stiffness > 0.0:
             rotor = add_rotor(mbs, d.motor_inertia, profile.speed(0.0), name="motor", angle=profile.theta0)
             add_coupling(
                 mbs, rotor.spin_marker, inp.body.spin_marker, d.coupling_stiffness, d.coupling_damping, "motor_coupling"
             )
-            controller(rotor.node, 1, rotor.spin_marker, kp, ki, 1.0, 0.0, "motor_controller")
+            controller(rotor.node, 1, rotor.spin_marker, kp, ki, 1.0, feed, "motor_controller")
         else:
-            controller(inp.body.node, 6, inp.body.spin_marker, kp, ki, 1.0, 0.0, "motor_controller")
-        asm.drive = Motor(inp.body, profile, kp, ki, rotor, d.coupling_stiffness, d.coupling_damping)
-    out = asm.shafts[ld.shaft]
-    ratio = asm.parts.ratios[ld.shaft]
+            controller(inp.body.node, 6, inp.body.spin_marker, kp, ki, 1.0, feed, "motor_controller")
+        asm.drive = Motor(inp.body, profile, kp, ki, rotor, d.coupling_stiffness, d.coupling_damping, feed=feed)
     target, node, size, marker = out.body, out.body.node, 6, out.body.spin_marker
     if ld.coupling_stiffness > 0.0:
         asm.load_machine = target = add_rotor(
@@ -428,7 +434,6 @@ def add_drive_load(asm: Assembly) -> None:
         )
         add_coupling(mbs, marker, target.spin_marker, ld.coupling_stiffness, ld.coupling_damping, "load_coupling")
         node, size, marker = target.node, 1, target.spin_marker
-    road = RoadLoad(asm.prepared.torque, ld.linear_coefficient, ld.quadratic_coefficient)
     if ld.control == "speed":
         kp, ki = gains["load"]
         feed = road.torque(ratio * profile.speed(0.0))

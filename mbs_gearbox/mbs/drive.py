@@ -221,8 +221,9 @@ def add_speed_controller(
 @dataclass(frozen=True)
 class Motor:
     """A motor drive: a PI speed controller (``kp`` on the speed error [N m s/rad], ``ki`` on its integral, the
-    angle error [N m/rad]) acting on a rotor joined to the input shaft by a torsional coupling, or on the input
-    shaft itself (``rotor`` None). The controller is an element of the force bank."""
+    angle error [N m/rad], ``feed`` the integral's start value [N m]) acting on a rotor joined to the input shaft
+    by a torsional coupling, or on the input shaft itself (``rotor`` None). The controller is an element of the
+    force bank."""
 
     shaft: RigidBody
     profile: SpeedProfile
@@ -232,6 +233,7 @@ class Motor:
     stiffness: float = 0.0
     damping: float = 0.0
     mode: str = "motor"
+    feed: float = 0.0
 
     def torque(self, mbs: exu.MainSystem, t: float) -> float:
         """Torque the drive puts into the input shaft about +z [N m]: the coupling's, or the controller's."""
@@ -242,7 +244,7 @@ class Motor:
             qr = float(np.ravel(mbs.GetNodeOutput(self.rotor.node, ovt.Coordinates))[0])
             vr = float(np.ravel(mbs.GetNodeOutput(self.rotor.node, ovt.Coordinates_t))[0])
             return self.stiffness * (qr - q) + self.damping * (vr - v)
-        return self.ki * (self.profile.angle(t) - q) + self.kp * (self.profile.speed(t) - v)
+        return self.feed + self.ki * (self.profile.angle(t) - q) + self.kp * (self.profile.speed(t) - v)
 
 
 @dataclass(frozen=True)

@@ -35,6 +35,9 @@ from ..mbs import Gearbox
 
 #: largest static residual force accepted [N] (relative to the largest static mesh force, see steady_start)
 STATIC_TOLERANCE = 1e-9
+#: the same where Newton stops reducing it [N] (relative): a position-dependent load the stiffness lacks, an order
+#: ripple T(theta) on a rotor whose speed loop is softer than the ripple's slope, leaves Newton stalling there
+STALLED_TOLERANCE = 1e-6
 #: lines per period of the highest fitted frequency when the residual is sampled
 SAMPLES_PER_PERIOD = 4
 #: positions along the rigid rotation whose tangent stiffness is averaged for the harmonic response
@@ -329,12 +332,17 @@ def _steady_start(gb: Gearbox, res: _Residual, q: np.ndarray, v: np.ndarray, f_m
     _compress_meshes(gb, q)
     scale = max([abs(m.static_force) for m in gb.meshes.values()] + [1.0])
     it, r_max = 0, float("inf")
+    best = (float("inf"), q)
     for it in range(1, 21):
         M, K, D, N = res.linearised(q, v)
         rz = N @ res(q, v)
         r_max = float(np.abs(rz).max()) if rz.size else 0.0
         if r_max <= STATIC_TOLERANCE * scale:
             break
+        if r_max >= best[0] and best[0] <= STALLED_TOLERANCE * scale:
+            r_max, q = best  # the step no longer reduces the residual: keep the best state
+            break
+        best = min(best, (r_max, q), key=lambda b: b[0])
         q = q + N.T @ np.linalg.solve(K, rz)
     else:
         raise ValueError(f"steady start: no static equilibrium (largest residual {r_max:.3g} N after 20 iterations)")
