@@ -975,7 +975,9 @@ class Drive:
         0.0,
         "N m/rad",
         "Integral gain of the PI speed controller: torque per integrated speed error, i.e. per angle error of the "
-        "rotor against the speed profile (0: from controller_bandwidth).",
+        "rotor against the speed profile (0: from controller_bandwidth). A loaded start begins with the integral at "
+        "the steady motor torque (the load's power at the start speed through the gear ratio), the rotor on its "
+        "reference angle.",
         minimum=0.0,
     )
 
