@@ -16,11 +16,14 @@ import os
 import sys
 import warnings
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
 from .model import ModelError
+
+if TYPE_CHECKING:  # the command modules are imported when a command runs
+    from .simulate.operating_point import RunupArgs
 
 #: set to 1 to see the traceback of an internal error
 TRACEBACK_ENV = "MBS_GEARBOX_TRACEBACK"
@@ -270,7 +273,7 @@ def _cmd_runup(args: argparse.Namespace) -> int:
     )
 
 
-def _segmented_runup(args: argparse.Namespace, runup) -> int:
+def _segmented_runup(args: argparse.Namespace, runup: RunupArgs) -> int:
     """``runup --segments N``: the segments on a Dask cluster, joined (``--resume FILE``: the joined output
     whose segment files are beside it)."""
     from .studies.segmented_runup import run_segmented_runup

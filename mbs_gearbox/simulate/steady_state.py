@@ -341,6 +341,7 @@ def _steady_start(gb: Gearbox, res: _Residual, q: np.ndarray, v: np.ndarray, f_m
             break
         if r_max >= best[0] and best[0] <= STALLED_TOLERANCE * scale:
             r_max, q = best  # the step no longer reduces the residual: keep the best state
+            M, K, D, N = res.linearised(q, v)  # the harmonic response below is linearised at it
             break
         best = min(best, (r_max, q), key=lambda b: b[0])
         q = q + N.T @ np.linalg.solve(K, rz)
